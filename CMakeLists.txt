@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.25)
+project(archi VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "ARCHI over-actuated parallel robot: real-time core and operator console")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(ARCHI_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(ARCHI_BUILD_CONSOLE "Build the Qt6/Qwt operator console" ON)
+option(ARCHI_BUILD_TESTS "Build the tests and the benchmarks" ON)
+
+add_library(archi_warnings INTERFACE)
+target_compile_options(archi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${ARCHI_WERROR}>:-Werror>)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_subdirectory(shared)
+add_subdirectory(rtcore)
+if(ARCHI_BUILD_CONSOLE)
+  add_subdirectory(app)
+endif()
+if(ARCHI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

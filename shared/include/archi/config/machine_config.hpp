@@ -1,0 +1,34 @@
+#pragma once
+// The machine configuration file (TOML): everything that describes one installed machine.
+// resources/archi.toml is the annotated default; every key is optional.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "archi/control/control_settings.hpp"
+#include "archi/model/machine.hpp"
+#include "archi/plant/plant_settings.hpp"
+
+namespace archi {
+
+struct MachineConfig {
+  Machine machine;
+  ControlSettings control;
+  PlantSettings plant;
+};
+
+/// A configuration that cannot be used: says which file, which key and what is wrong.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads and checks a configuration file. Throws ConfigError.
+MachineConfig load_machine_config(const std::filesystem::path& file);
+
+/// The same from text; `source` names it in errors. Throws ConfigError.
+MachineConfig parse_machine_config(std::string_view text, std::string_view source);
+
+
+}  // namespace archi

@@ -1,0 +1,25 @@
+#pragma once
+// How the Cartesian controller is tuned: what a control engineer changes in the
+// machine configuration's [control] table.
+#include <array>
+
+#include "archi/distribution/force_distribution.hpp"
+
+namespace archi {
+
+struct ControlSettings {
+  double period = 0.0005;  ///< s: the 2 kHz control tick
+  /// Cartesian PD gains on e = x_d − x: [N/m, N/m, N·m/rad] and [N·s/m, N·s/m, N·m·s/rad].
+  std::array<double, 3> kp{3.0e5, 2.0e5, 1.0e3};
+  std::array<double, 3> kd{2.0e3, 1.2e3, 8.0};
+  /// Add the model's force for the desired acceleration and the drives' friction.
+  bool feedforward = true;
+  Strategy strategy = Strategy::min_infinity;
+  double preload = 0.0;  ///< N: P of the two-arm strategy
+  double continuity_slack = ForceDistribution::kDefaultContinuitySlack;  ///< N
+  double strategy_blend_time = 0.05;  ///< s: a strategy change blends over this time
+  double following_error = 0.005;     ///< m: |e_x| or |e_y| above this latches a fault
+  double following_error_theta = 0.03490658503988659;  ///< rad (2°)
+};
+
+}  // namespace archi

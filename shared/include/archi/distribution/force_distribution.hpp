@@ -1,0 +1,77 @@
+#pragma once
+// Force distribution: which of the drive forces F_d with J_mᵀ F_d = F_nac to apply
+// (paper III). The solutions form a line F_d = F̄ + λ·k, F̄ = J_mᵀ⁺ F_nac, k ∈ Ker(J_mᵀ).
+#include <optional>
+#include <string_view>
+
+#include "archi/model/machine.hpp"
+#include "archi/model/pose.hpp"
+
+namespace archi {
+
+enum class Strategy : int {
+  two_arm = 0,        ///< paper III.1: (f1 − f2)·u = P, P the preload
+  min_euclidean = 1,  ///< paper III.2: F_d = J_mᵀ⁺ F_nac
+  min_infinity = 2,   ///< paper III.3: min over λ of max_i |F̄_i + λ k_i|
+};
+inline constexpr int kStrategies = 3;
+
+/// "two-arm", "euclidean", "infinity": the names operators type.
+std::string_view strategy_name(Strategy s);
+std::optional<Strategy> parse_strategy(std::string_view name);
+
+struct Distribution {
+  DriveForces forces = DriveForces::Zero();  ///< F_d (N)
+  /// λ: the null-space (internal) component, F_d = J_mᵀ⁺ F_nac + λ·k with k a unit vector.
+  double internal = 0.0;
+  double peak = 0.0;              ///< ‖F_d‖∞ (N)
+  bool exceeds_limit = false;     ///< peak above the drive force limit
+  /// Even the minimum infinity norm is above the limit: no strategy can produce this
+  /// wrench, and the forces must be saturated.
+  bool wrench_infeasible = false;
+};
+
+/// The three strategies at one pose. Stateless but for the previous λ of the minimum
+/// infinity norm, which keeps its forces continuous where the optimum is not unique.
+/// One instance per control loop; every call is real-time safe.
+class ForceDistribution {
+ public:
+  /// `continuity_slack`: newtons the minimum infinity norm may give up to stay next to the
+  /// previous cycle's λ, so that its forces never step where the optimum is flat or turns
+  /// quickly (docs/model.md). 0 gives the exact optimum every cycle.
+  explicit ForceDistribution(const Machine& machine,
+                             double continuity_slack = kDefaultContinuitySlack);
+
+  /// Drive forces producing `wrench` at pose `x` with J_m = `jm` under `strategy`.
+  /// `preload` is P (N) of the two-arm strategy: P > 0 compresses the nacelle.
+  Distribution distribute(Strategy strategy, const Pose& x, const Jacobian& jm,
+                          const Wrench& wrench, double preload = 0.0);
+
+  /// Paper eq. 10. Real-time safe.
+  static DriveForces min_euclidean(const Jacobian& jm, const Wrench& wrench);
+
+  /// Paper eq. 9: F_d = (J_v⁻¹ J_q)ᵀ J_f⁻¹ [F_nac; P], at a pose every arm reaches
+  /// (one where jacobian() answers). Real-time safe.
+  static DriveForces two_arm(const Geometry& g, const Pose& x, const Wrench& wrench,
+                             double preload);
+
+  /// λ minimising max_i |F̄_i + λ k_i| (paper III.3: the optimum is where two of the lines
+  /// ±(F̄_i + λ k_i) cross, at most 12 candidates). Among λ within `slack` newtons of the
+  /// optimum, the one nearest `near`: the continuity rule of docs/model.md for flat or
+  /// nearly flat minima. Real-time safe.
+  static double min_infinity_lambda(const DriveForces& fbar, const DriveVector& k, double near,
+                                    double slack);
+
+  static constexpr double kDefaultContinuitySlack = 0.5;  ///< N
+
+  /// Forget the previous λ (after a stop, before a new move).
+  void reset() { lambda_ = 0.0; }
+
+ private:
+  Geometry geometry_;
+  double force_limit_;
+  double continuity_slack_;
+  double lambda_ = 0.0;
+};
+
+}  // namespace archi

@@ -1,0 +1,127 @@
+#include "archi/distribution/force_distribution.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "archi/model/jacobian.hpp"
+#include "archi/model/kinematics.hpp"
+
+namespace archi {
+namespace {
+
+constexpr std::array<std::string_view, kStrategies> kNames = {"two-arm", "euclidean", "infinity"};
+
+double infinity_norm(const DriveForces& fbar, const DriveVector& k, double lambda) {
+  return (fbar + lambda * k).cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+std::string_view strategy_name(Strategy s) { return kNames[static_cast<int>(s)]; }
+
+std::optional<Strategy> parse_strategy(std::string_view name) {
+  for (int i = 0; i < kStrategies; ++i)
+    if (kNames[i] == name) return static_cast<Strategy>(i);
+  return std::nullopt;
+}
+
+ForceDistribution::ForceDistribution(const Machine& machine, double continuity_slack)
+    : geometry_(machine.geometry),
+      force_limit_(machine.limits.drive_force),
+      continuity_slack_(continuity_slack) {}
+
+DriveForces ForceDistribution::min_euclidean(const Jacobian& jm, const Wrench& wrench) {
+  // F_d = J_mᵀ⁺ F_nac = J_m (J_mᵀ J_m)⁻¹ F_nac; the 3×3 inverse is Eigen's closed form.
+  const Eigen::Matrix3d normal = jm.transpose() * jm;
+  return jm * (normal.inverse() * wrench);
+}
+
+DriveForces ForceDistribution::two_arm(const Geometry& g, const Pose& x, const Wrench& wrench,
+                                       double preload) {
+  // f = [f1x, f1y, f2x, f2y], the forces of arms A and B on the nacelle at B12 and B34.
+  const double c = std::cos(x.z()), s = std::sin(x.z()), d = g.half_width;
+  Eigen::Matrix4d jf;
+  jf << 1, 0, 1, 0,                  //  f1 + f2 = (Fx, Fy)
+      0, 1, 0, 1,                    //
+      d * s, -d * c, -d * s, d * c,  //  moment about C = Mz
+      c, s, -c, -s;                  //  (f1 − f2)·u = P
+  const Eigen::Vector4d f = jf.inverse() * Eigen::Vector4d(wrench.x(), wrench.y(), wrench.z(), preload);
+  // Per sub-robot, J_v ḃ = J_q q̇ with row i of J_v = (B − P_i)ᵀ, J_q = diag((B − P_i)_x),
+  // P_i the drive's point on the rail, so B − P_i = (−σ_i s_i, y_b); statics
+  // F_d = (J_v⁻¹ J_q)ᵀ f.
+  constexpr double kSigma[4] = {-1.0, +1.0, -1.0, +1.0};
+  const ArmJoints b = arm_joints(g, x);
+  DriveForces fd;
+  for (int sub = 0; sub < 2; ++sub) {
+    const Eigen::Vector2d& joint = sub == 0 ? b.b12 : b.b34;
+    Eigen::Matrix2d jv, jq = Eigen::Matrix2d::Zero();
+    for (int r = 0; r < 2; ++r) {
+      const int i = 2 * sub + r;
+      const double reach = std::sqrt(g.arm_length[i] * g.arm_length[i] - joint.y() * joint.y());
+      const Eigen::Vector2d arm(-kSigma[i] * reach, joint.y());
+      jv.row(r) = arm.transpose();
+      jq(r, r) = arm.x();
+    }
+    fd.segment<2>(2 * sub) = (jv.inverse() * jq).transpose() * f.segment<2>(2 * sub);
+  }
+  return fd;
+}
+
+double ForceDistribution::min_infinity_lambda(const DriveForces& fbar, const DriveVector& k,
+                                              double near, double slack) {
+  // The optimum is a crossing of two lines ±(F̄_i + λ k_i): λ = −(F̄_i − F̄_j)/(k_i − k_j)
+  // or λ = −(F̄_i + F̄_j)/(k_i + k_j). Σ k_i = 0, so the norm grows without bound on both
+  // sides and the minimum exists.
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kDrives; ++i) {
+    for (int j = i + 1; j < kDrives; ++j) {
+      for (double sign : {-1.0, 1.0}) {
+        const double den = k(i) + sign * k(j);
+        if (den == 0.0) continue;
+        const double lambda = -(fbar(i) + sign * fbar(j)) / den;
+        best = std::min(best, infinity_norm(fbar, k, lambda));
+      }
+    }
+  }
+  // Every λ whose norm is within `slack` of the optimum: the intersection over the drives of
+  // |F̄_i + λ k_i| ≤ level. Of those, the one nearest `near`.
+  const double level = best + slack + 1e-12 * (1.0 + best);
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kDrives; ++i) {
+    if (k(i) == 0.0) continue;  // a flat line: below the level wherever the others are
+    const double a = (-level - fbar(i)) / k(i), b = (level - fbar(i)) / k(i);
+    lo = std::max(lo, std::min(a, b));
+    hi = std::min(hi, std::max(a, b));
+  }
+  return std::clamp(near, lo, std::max(lo, hi));
+}
+
+Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, const Jacobian& jm,
+                                           const Wrench& wrench, double preload) {
+  const DriveForces fbar = min_euclidean(jm, wrench);
+  const DriveVector k = null_vector(jm);
+  const double lambda_inf = min_infinity_lambda(fbar, k, lambda_, continuity_slack_);
+  Distribution out;
+  switch (strategy) {
+    case Strategy::two_arm:
+      out.forces = two_arm(geometry_, x, wrench, preload);
+      break;
+    case Strategy::min_euclidean:
+      out.forces = fbar;
+      break;
+    case Strategy::min_infinity:
+      out.forces = fbar + lambda_inf * k;
+      break;
+  }
+  out.internal = k.dot(out.forces);  // F̄ ⟂ k, so the null-space part is k·F_d
+  out.peak = out.forces.cwiseAbs().maxCoeff();
+  out.exceeds_limit = out.peak > force_limit_;
+  out.wrench_infeasible = infinity_norm(fbar, k, lambda_inf) > force_limit_ + continuity_slack_;
+  lambda_ = out.internal;
+  return out;
+}
+
+}  // namespace archi

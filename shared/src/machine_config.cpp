@@ -1,0 +1,207 @@
+#include "archi/config/machine_config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace archi {
+namespace {
+
+// Reads typed, range-checked values out of the TOML tree and remembers which keys it knew,
+// so that a misspelt key is an error instead of a silently ignored setting.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string_view source) : root_(root), source_(source) {}
+
+  void number(const char* key, double& target, double min, double max, const char* unit) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const auto value = node->value<double>();
+    if (!node->is_number() || !value) fail(key, "must be a number (" + std::string(unit) + ")");
+    check_range(key, *value, min, max, unit);
+    target = *value;
+  }
+
+  void angle(const char* key, double& target, double min_deg, double max_deg) {
+    double deg = target * 180.0 / kPi;
+    number(key, deg, min_deg, max_deg, "degrees");
+    target = deg * kPi / 180.0;
+  }
+
+  void integer(const char* key, int& target, int min, int max) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const auto value = node->value<int64_t>();
+    if (!node->is_integer() || !value) fail(key, "must be a whole number");
+    check_range(key, static_cast<double>(*value), min, max, "");
+    target = static_cast<int>(*value);
+  }
+
+  void boolean(const char* key, bool& target) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    if (!node->is_boolean()) fail(key, "must be true or false");
+    target = *node->value<bool>();
+  }
+
+  template <std::size_t N>
+  void numbers(const char* key, std::array<double, N>& target, double min, double max,
+               const char* unit) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || arr->size() != N)
+      fail(key, "must be a list of " + std::to_string(N) + " numbers (" + unit + ")");
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto value = (*arr)[i].value<double>();
+      if (!(*arr)[i].is_number() || !value) fail(key, "element " + std::to_string(i + 1) + " is not a number");
+      check_range(key, *value, min, max, unit);
+      target[i] = *value;
+    }
+  }
+
+  void strategy(const char* key, Strategy& target) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const auto name = node->value<std::string>();
+    const auto parsed = name ? parse_strategy(*name) : std::nullopt;
+    if (!parsed) fail(key, "must be one of \"two-arm\", \"euclidean\", \"infinity\"");
+    target = *parsed;
+  }
+
+  void strokes(const char* key, std::array<Stroke, 4>& target) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || arr->size() != 4) fail(key, "must be a list of 4 [min, max] pairs (m)");
+    for (std::size_t i = 0; i < 4; ++i) {
+      const toml::array* pair = (*arr)[i].as_array();
+      const auto lo = pair && pair->size() == 2 ? (*pair)[0].value<double>() : std::nullopt;
+      const auto hi = pair && pair->size() == 2 ? (*pair)[1].value<double>() : std::nullopt;
+      if (!lo || !hi || !std::isfinite(*lo) || !std::isfinite(*hi) || !(*lo < *hi))
+        fail(key, "drive " + std::to_string(i + 1) + " must be [min, max] with min < max (m)");
+      target[i] = {*lo, *hi};
+    }
+  }
+
+  // Every key of the file must have been read by now.
+  void reject_unknown_keys() const { walk(root_, ""); }
+
+ private:
+  const toml::node* find(const char* key) {
+    known_.insert(key);
+    return root_.at_path(key).node();
+  }
+
+  void walk(const toml::table& table, const std::string& prefix) const {
+    for (const auto& [k, v] : table) {
+      const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (const toml::table* sub = v.as_table()) {
+        walk(*sub, path);
+      } else if (!known_.count(path)) {
+        std::ostringstream known;
+        for (const auto& name : known_) known << "\n  " << name;
+        fail(path.c_str(), "is not a setting of this program (misspelt?); the known keys are:" + known.str());
+      }
+    }
+  }
+
+  void check_range(const char* key, double value, double min, double max, const char* unit) const {
+    if (!(value >= min && value <= max)) {
+      std::ostringstream msg;
+      msg << "is " << value << ", outside [" << min << ", " << max << "]"
+          << (*unit ? " " : "") << unit;
+      fail(key, msg.str());
+    }
+  }
+
+  [[noreturn]] void fail(const char* key, const std::string& what) const {
+    throw ConfigError(std::string(source_) + ": key '" + key + "' " + what);
+  }
+
+  const toml::table& root_;
+  std::string_view source_;
+  std::set<std::string> known_;
+};
+
+MachineConfig read(const toml::table& root, std::string_view source) {
+  MachineConfig c;
+  Reader r(root, source);
+  Geometry& g = c.machine.geometry;
+  Limits& lim = c.machine.limits;
+  Inertia& in = c.machine.inertia;
+
+  r.numbers("geometry.arm_length_m", g.arm_length, 0.1, 5.0, "m");
+  double width = 2.0 * g.half_width;
+  r.number("geometry.nacelle_width_m", width, 0.001, 1.0, "m");
+  g.half_width = width / 2.0;
+
+  r.number("drives.mass_kg", in.drive_mass, 0.01, 100.0, "kg");
+  r.number("drives.force_limit_N", lim.drive_force, 1.0, 1.0e5, "N");
+  r.number("drives.speed_limit_mps", lim.drive_speed, 0.01, 20.0, "m/s");
+  r.strokes("drives.stroke_m", lim.stroke);
+  r.number("drives.body_length_m", lim.drive_body_length, 0.0, 2.0, "m");
+  r.number("drives.coulomb_friction_N", in.coulomb_friction, 0.0, 1.0e3, "N");
+  r.number("drives.viscous_friction_Nspm", in.viscous_friction, 0.0, 1.0e4, "N·s/m");
+
+  r.number("nacelle.mass_kg", in.nacelle_mass, 0.01, 100.0, "kg");
+  r.number("nacelle.inertia_kgm2", in.nacelle_inertia, 1.0e-5, 10.0, "kg·m²");
+
+  r.angle("workspace.min_arm_angle_deg", lim.min_arm_angle, 0.0, 89.0);
+  r.angle("workspace.max_arm_angle_deg", lim.max_arm_angle, 1.0, 90.0);
+  if (!(lim.min_arm_angle < lim.max_arm_angle))
+    throw ConfigError(std::string(source) +
+                      ": workspace.min_arm_angle_deg must be below workspace.max_arm_angle_deg");
+
+  ControlSettings& ctl = c.control;
+  r.number("control.period_s", ctl.period, 1.0e-4, 1.0e-2, "s");
+  r.numbers("control.kp", ctl.kp, 0.0, 1.0e8, "N/m, N/m, N·m/rad");
+  r.numbers("control.kd", ctl.kd, 0.0, 1.0e6, "N·s/m, N·s/m, N·m·s/rad");
+  r.boolean("control.feedforward", ctl.feedforward);
+  r.strategy("control.strategy", ctl.strategy);
+  r.number("control.preload_N", ctl.preload, -lim.drive_force, lim.drive_force, "N");
+  r.number("control.continuity_slack_N", ctl.continuity_slack, 0.0, 100.0, "N");
+  r.number("control.strategy_blend_s", ctl.strategy_blend_time, 0.0, 5.0, "s");
+  double following_mm = ctl.following_error * 1e3;
+  r.number("control.following_error_mm", following_mm, 0.01, 1000.0, "mm");
+  ctl.following_error = following_mm / 1e3;
+  r.angle("control.following_error_deg", ctl.following_error_theta, 0.001, 180.0);
+
+  PlantSettings& p = c.plant;
+  r.number("plant.amplifier_time_constant_s", p.amplifier_time_constant, 0.0, 0.1, "s");
+  r.number("plant.encoder_resolution_m", p.encoder_resolution, 0.0, 1.0e-2, "m");
+  r.integer("plant.substeps", p.substeps, 1, 1000);
+  r.boolean("plant.gravity", p.gravity);
+  r.numbers("plant.arm_length_error_m", p.arm_length_error, -0.05, 0.05, "m");
+  r.numbers("plant.drive_offset_m", p.drive_offset, -0.05, 0.05, "m");
+
+  r.reject_unknown_keys();
+  return c;
+}
+
+}  // namespace
+
+MachineConfig parse_machine_config(std::string_view text, std::string_view source) {
+  try {
+    const toml::table root = toml::parse(text, source);
+    return read(root, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << source << ":" << e.source().begin.line << ":" << e.source().begin.column
+        << ": not valid TOML: " << e.description();
+    throw ConfigError(msg.str());
+  }
+}
+
+MachineConfig load_machine_config(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in)
+    throw ConfigError(file.string() + ": cannot be read (does it exist? pass --config FILE)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_machine_config(text.str(), file.string());
+}
+
+}  // namespace archi
