@@ -1,1 +1,7 @@
-# rtcore
+# archi-rtcore (the real-time core) and archi-sim (the same control law against the plant
+# model, faster than real time).
+foreach(part core sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -1,0 +1,41 @@
+#pragma once
+// A motion is a chain of segments, each starting and ending at rest (exact stop). A segment
+// is a plain value (no heap), so the real-time core can hold a program in a fixed array.
+#include <cstdint>
+
+#include "archi/model/pose.hpp"
+
+namespace archi {
+
+/// Desired motion at one instant.
+struct Setpoint {
+  Pose pose = Pose::Zero();
+  PoseRate velocity = PoseRate::Zero();
+  PoseRate acceleration = PoseRate::Zero();
+};
+
+/// Time law s(t) from 0 to 1 along a segment.
+enum class Profile : std::uint8_t {
+  sine_ramp = 0,  ///< the paper's: velocity ramp with sinusoidal blends over the first and
+                  ///< last third (V = 1/(1 − a), a = 1/3), docs/model.md
+  quintic = 1,    ///< fifth-order polynomial, zero velocity and acceleration at both ends
+};
+
+enum class SegmentKind : std::uint8_t {
+  line = 0,  ///< straight in x, y (also a point-to-point move: G0, G1)
+  arc = 1,   ///< circular arc in x, y about `center` (G2 clockwise, G3 counter-clockwise)
+};
+
+/// One segment: x, y along a line or arc, θ blended from start to end with the same law.
+struct Segment {
+  SegmentKind kind = SegmentKind::line;
+  Profile profile = Profile::sine_ramp;
+  Pose start = Pose::Zero();
+  Pose end = Pose::Zero();
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< arc only
+  std::int8_t direction = 1;  ///< arc only: +1 counter-clockwise, −1 clockwise
+  double duration = 0.0;      ///< s, > 0
+  std::int32_t source_line = -1;  ///< program line it came from, −1 for none
+};
+
+}  // namespace archi

@@ -1,0 +1,14 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+
+add_library(archi_model STATIC
+  kinematics.cpp
+  jacobian.cpp
+  workspace.cpp
+  force_distribution.cpp
+  machine_config.cpp
+)
+add_library(archi::model ALIAS archi_model)
+target_include_directories(archi_model PUBLIC ${PROJECT_SOURCE_DIR}/shared/include)
+target_link_libraries(archi_model PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP archi_warnings)
+set_target_properties(archi_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
