@@ -85,8 +85,13 @@ CODENAME=${VERSION_CODENAME:-bookworm}
 START=$SECONDS
 
 # ---------------------------------------------------------------- apt ------
+# One dpkg-query for the whole list keeps the already-installed case quick.
+installed=$(dpkg-query -W -f='${db:Status-Abbrev} ${Package}\n' "${APT_PACKAGES[@]}" 2>/dev/null |
+            awk '$1 == "ii" {print $2}' || true)
 missing=()
-for p in "${APT_PACKAGES[@]}"; do is_installed "$p" || missing+=("$p"); done
+for p in "${APT_PACKAGES[@]}"; do
+  grep -qxF "$p" <<<"$installed" || missing+=("$p")
+done
 
 if [[ ${ARCHI_SKIP_APT:-0} == 1 ]]; then
   say "apt: skipped (ARCHI_SKIP_APT=1; ${#missing[@]} listed package(s) not installed)"
@@ -236,7 +241,7 @@ build_qwt() {
   echo "$QWT_SHA256  $QWT_TARBALL" | sha256sum -c --quiet - >>"$LOG" 2>&1 ||
     fail "$QWT_TARBALL checksum mismatch"
 
-  run "unpack $QWT_TARBALL" tar -xjf "$QWT_TARBALL"
+  run "unpack $QWT_TARBALL" tar --no-same-owner -xjf "$QWT_TARBALL"
   cd "qwt-$QWT_VERSION"
   configure_qwt
 
