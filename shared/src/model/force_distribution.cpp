@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/LU>
+
 #include "archi/model/jacobian.hpp"
 #include "archi/model/kinematics.hpp"
 

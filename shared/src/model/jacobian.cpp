@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "archi/model/kinematics.hpp"
 
 namespace archi {

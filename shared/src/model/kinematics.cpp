@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "archi/model/jacobian.hpp"
 
 namespace archi {
