@@ -24,6 +24,9 @@ target_compile_options(archi_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
                        -Wno-sign-conversion $<$<BOOL:${ARCHI_WERROR}>:-Werror>)
 
 include(GNUInstallDirs)
+# Every program lands in <build>/bin, as it will in /usr/bin: the console finds the core
+# next to itself, the tests find the programs in one place.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
