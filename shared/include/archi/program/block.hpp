@@ -1,0 +1,52 @@
+#pragma once
+// A parsed machining program: one block per program line that holds words, with the modal
+// state (motion mode, distance mode, feed) already resolved, in the units the operator wrote
+// (millimetres, degrees, mm/min, seconds). plan_program turns blocks into SI segments.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace archi {
+
+/// A number an operator wrote after a letter, and the column of its letter.
+struct Word {
+  double value = 0.0;
+  int column = 0;
+};
+
+/// The modal motion group (RS-274/NGC group 1).
+enum class Motion : std::uint8_t {
+  rapid = 0,                 ///< G0: straight line at the planner's rapid speed
+  linear = 1,                ///< G1: straight line at the feed F
+  arc_clockwise = 2,         ///< G2: arc in XY, clockwise seen from +Z
+  arc_counterclockwise = 3,  ///< G3: arc in XY, counter-clockwise
+};
+
+/// G90 / G91: how X, Y and C are read. I and J are always incremental (from the arc's start).
+enum class Distance : std::uint8_t { absolute = 0, incremental = 1 };
+
+struct Block {
+  int line = 0;    ///< 1-based line of the program text
+  int column = 0;  ///< column of the block's first word
+  std::optional<int> number;          ///< N word
+  std::optional<Motion> motion;       ///< in force on this line (here or on an earlier line)
+  int motion_column = 0;              ///< column of this line's G0..G3; 0 when inherited
+  Distance distance = Distance::absolute;  ///< in force on this line
+  std::optional<Word> x_mm, y_mm, c_deg;   ///< target words present on this line
+  std::optional<Word> i_mm, j_mm;          ///< arc centre, relative to the arc's start point
+  std::optional<Word> r_mm;                ///< arc radius; negative: the arc longer than 180°
+  std::optional<double> feed_mm_per_min;   ///< F in force (F is modal); none before the first F
+  std::optional<Word> dwell_s;             ///< G4 P: dwell time
+  bool program_end = false;                ///< M2 or M30 (after this line's motion)
+
+  /// The line moves the machine (or would, if the target differs from where it is).
+  bool moves() const { return motion && (x_mm || y_mm || c_deg); }
+};
+
+/// A program that parsed: every block checked on its own and against the modal state. What
+/// depends on the start pose (arc geometry, incremental totals) is checked by plan_program.
+struct Program {
+  std::vector<Block> blocks;
+};
+
+}  // namespace archi

@@ -1,0 +1,43 @@
+#pragma once
+// Reading machining programs: the RS-274/NGC (LinuxCNC) subset that ARCHI understands.
+//
+//   G0            rapid move, straight line, at the planner's rapid speed
+//   G1            straight feed move at F
+//   G2 / G3       arc in XY, clockwise / counter-clockwise: centre I J relative to the start
+//                 point (LinuxCNC's default G91.1), or radius R (R < 0: the arc over 180°);
+//                 I J with end = start: a full circle
+//   G4 P<s>       dwell, seconds
+//   G17 G21 G94   accepted (XY plane, millimetres, feed per minute: the only modes)
+//   G20           refused: inches are not supported
+//   G90 / G91     absolute / incremental X, Y, C (modal)
+//   X Y           millimetres;   C  nacelle angle θ in degrees, unlimited (G90 C720: two turns)
+//   F             feed, modal: mm/min along the XY path, the *peak* tangential speed of the
+//                 move; on a pure rotation (no XY motion) degrees per minute of C, as LinuxCNC
+//   N             optional line number, first on its line
+//   M2 / M30      program end (required: a program without one is refused, so that a file cut
+//                 short is never run as if it were whole)
+//   ( ... ) ;     comments; '%' lines; blank lines; letters in either case; spaces between a
+//                 letter and its number
+//
+// The motion mode is modal: a line with only X, Y or C continues the last G0..G3. Any value
+// beyond ±1e6 in its unit (mm, °, mm/min, s) is refused as absurd.
+#include <filesystem>
+#include <string_view>
+
+#include "archi/program/block.hpp"
+#include "archi/program/program_error.hpp"
+
+namespace archi {
+
+using ParsedProgram = ProgramResult<Program>;
+
+/// Largest magnitude accepted for any number (mm, degrees, mm/min, seconds).
+inline constexpr double kProgramValueLimit = 1.0e6;
+
+/// Parses a program; the first error stops it and names its line and column.
+ParsedProgram parse_program(std::string_view text);
+
+/// Reads and parses a program file (.ngc); an unreadable file is an error on line 0.
+ParsedProgram load_program(const std::filesystem::path& file);
+
+}  // namespace archi

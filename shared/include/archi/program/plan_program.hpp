@@ -1,0 +1,65 @@
+#pragma once
+// From a parsed program to the chain of segments the real-time core runs (SI units: metres,
+// radians, seconds). Every segment starts where the previous one ended and at rest.
+//
+// Durations. F and the rapid speed are the *peak* tangential speed of a move. A profile
+// whose peak speed is k times its average speed moves a length l at peak speed v in
+//   T = k · l / v,   k = 1.5 for the sine/ramp law (V = 1/(1 − a), a = 1/3), 1.875 for the
+//   quintic (peak of 30τ² − 60τ³ + 30τ⁴ at τ = 1/2).
+//   G1/G2/G3 with XY motion: l along the path, v = F · override (θ follows with the same law)
+//   G1 with rotation only:   l = |Δθ|, v = F · override read as degrees per minute
+//   G0:                      the slower of |Δxy| at rapid_speed and |Δθ| at rapid_turn_rate
+//   G4 P:                    a zero-length line (start = end) lasting P seconds; P0 adds nothing
+// The feed override scales feed moves only (G1, G2, G3), as on a CNC; rapids and dwells keep
+// their time. A move that changes neither XY (by more than 1 nm) nor θ adds nothing.
+//
+// Arcs. `center` is the programmed centre; the radius at the end may differ from the one at
+// the start by up to the tolerance below, and the path blends the radius from one to the other
+// (as LinuxCNC and archi_motion's sample() do) to end exactly at `end`. A full circle has
+// end = start in XY exactly: its sweep is a whole turn.
+#include <cstddef>
+#include <vector>
+
+#include "archi/model/pose.hpp"
+#include "archi/program/parse_program.hpp"
+#include "archi/program/program_error.hpp"
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+struct ProgramPlanning {
+  double rapid_speed = 0.5;                 ///< m/s: peak speed of G0 in XY
+  double rapid_turn_rate = 2.0 * kPi;       ///< rad/s: peak rate of θ in G0 (1 turn/s)
+  Profile profile = Profile::sine_ramp;     ///< time law of every segment
+  double feed_override = 1.0;               ///< multiplies F (1.0 = 100 %), > 0
+  std::size_t max_segments = 4096;          ///< the core's program buffer
+};
+
+/// The motion of a program.
+struct PlannedMotion {
+  std::vector<Segment> segments;  ///< each with source_line set
+  Pose end = Pose::Zero();        ///< where the program leaves the nacelle
+  double duration() const;        ///< s, the sum of the segments'
+};
+
+using PlannedProgram = ProgramResult<PlannedMotion>;
+
+/// An arc's radius at its end may differ from the one at its start by at most this much (mm)
+/// and at most this fraction of the larger one. The absolute bound is that of archi_motion's
+/// arc_segment (trajectory/path.hpp), so every arc planned here passes its checks.
+inline constexpr double kArcRadiusTolerance_mm = 0.01;
+inline constexpr double kArcRadiusTolerance_relative = 0.001;
+
+/// Peak speed over average speed of a profile: the k of the durations above.
+double peak_to_average_speed(Profile profile);
+
+/// Plans `program` from the nacelle pose `start`. Errors name the program line (line 0 for
+/// invalid options or start pose).
+PlannedProgram plan_program(const Program& program, const Pose& start,
+                            const ProgramPlanning& options);
+
+/// The same from a parse result: a parse error passes through unchanged.
+PlannedProgram plan_program(const ParsedProgram& parsed, const Pose& start,
+                            const ProgramPlanning& options);
+
+}  // namespace archi

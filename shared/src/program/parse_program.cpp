@@ -1,0 +1,303 @@
+#include "archi/program/parse_program.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "line_words.hpp"
+
+namespace archi {
+namespace {
+
+using program_detail::LineWords;
+using program_detail::RawWord;
+
+constexpr std::string_view kGCodes = "G0, G1, G2, G3, G4, G17, G21, G90, G91 and G94";
+
+std::string motion_name(Motion m) { return "G" + std::to_string(static_cast<int>(m)); }
+
+/// The modal state carried from line to line.
+struct Modal {
+  std::optional<Motion> motion;
+  Distance distance = Distance::absolute;
+  std::optional<double> feed_mm_per_min;
+  int end_line = 0;  ///< line of M2/M30, 0 before it
+};
+
+class BlockReader {
+ public:
+  BlockReader(int line, Modal& modal) : line_(line), modal_(modal) {}
+
+  ProgramResult<Block> read(const LineWords& words);
+
+ private:
+  ProgramError error(int column, std::string message) const {
+    return ProgramError{line_, column, std::move(message)};
+  }
+  std::optional<ProgramError> read_g(const RawWord& w);
+  std::optional<ProgramError> read_m(const RawWord& w);
+  std::optional<ProgramError> check(Block& b);
+
+  int line_;
+  Modal& modal_;
+  std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_;
+  std::optional<Motion> motion_code_;
+  Distance distance_code_ = Distance::absolute;
+};
+
+std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
+  const double tenths = w.value * 10.0;
+  const long code = std::lround(tenths);
+  const std::string written = "G" + std::string(w.text);
+  if (std::abs(tenths - static_cast<double>(code)) > 1e-6)
+    return error(w.column, "unknown G code " + written + "; ARCHI understands " +
+                               std::string(kGCodes));
+  auto once = [&](std::optional<RawWord>& slot, const char* what) -> std::optional<ProgramError> {
+    if (slot)
+      return error(w.column, "G" + std::string(slot->text) + " and " + written + " on one line: " +
+                                 what + "; put them on separate lines");
+    slot = w;
+    return std::nullopt;
+  };
+  switch (code) {
+    case 0:
+    case 10:
+    case 20:
+    case 30:
+      motion_code_ = static_cast<Motion>(code / 10);
+      return once(motion_, "a line has one motion");
+    case 40:
+      return once(dwell_, "a line has one dwell");
+    case 170:  // XY plane
+    case 210:  // millimetres
+    case 940:  // feed per minute
+      return std::nullopt;
+    case 200:
+      return error(w.column, "G20 (inches) is not supported: write the program in millimetres "
+                             "and use G21");
+    case 180:
+    case 190:
+      return error(w.column, written + ": ARCHI moves in the XY plane only; use G17 or leave "
+                                       "the plane out");
+    case 930:
+    case 950:
+      return error(w.column, written + ": only feed per minute (G94, F in mm/min) is "
+                                       "supported; use G94");
+    case 900:
+    case 910:
+      distance_code_ = code == 900 ? Distance::absolute : Distance::incremental;
+      return once(distance_, "a line has one distance mode");
+    default:
+      return error(w.column, "unknown G code " + written + "; ARCHI understands " +
+                                 std::string(kGCodes));
+  }
+}
+
+std::optional<ProgramError> BlockReader::read_m(const RawWord& w) {
+  const std::string written = "M" + std::string(w.text);
+  if (w.value == 2.0 || w.value == 30.0) {
+    if (end_)
+      return error(w.column, "M" + std::string(end_->text) + " and " + written +
+                                 " on one line: the program ends once; keep one");
+    end_ = w;
+    return std::nullopt;
+  }
+  if (w.value == 3.0 || w.value == 4.0 || w.value == 5.0)
+    return error(w.column, written + ": ARCHI has no spindle; remove it (M2 or M30 end the "
+                                     "program)");
+  return error(w.column, "unknown M code " + written + "; ARCHI understands M2 and M30 (program "
+                                                       "end)");
+}
+
+ProgramResult<Block> BlockReader::read(const LineWords& words) {
+  Block b;
+  b.line = line_;
+  b.column = words.words.front().column;
+  if (modal_.end_line > 0)
+    return error(b.column, "nothing may follow the program end (line " +
+                               std::to_string(modal_.end_line) +
+                               "); delete this line or move the end below it");
+  for (std::size_t k = 0; k < words.words.size(); ++k) {
+    const RawWord& w = words.words[k];
+    std::optional<Word>* slot = nullptr;
+    switch (w.letter) {
+      case 'N':
+        if (k != 0)
+          return error(w.column, "N (the line number) must be the first word of its line");
+        if (w.value < 0.0 || w.value != std::floor(w.value))
+          return error(w.column, "N" + std::string(w.text) +
+                                     ": a line number is a whole number, for example N10");
+        b.number = static_cast<int>(w.value);
+        continue;
+      case 'G':
+        if (auto e = read_g(w)) return *e;
+        continue;
+      case 'M':
+        if (auto e = read_m(w)) return *e;
+        continue;
+      case 'F':
+        if (feed_)
+          return error(w.column, "F appears twice on this line; keep one");
+        feed_ = w;
+        continue;
+      case 'P':
+        if (p_) return error(w.column, "P appears twice on this line; keep one");
+        p_ = w;
+        continue;
+      case 'X': slot = &b.x_mm; break;
+      case 'Y': slot = &b.y_mm; break;
+      case 'C': slot = &b.c_deg; break;
+      case 'I': slot = &b.i_mm; break;
+      case 'J': slot = &b.j_mm; break;
+      case 'R': slot = &b.r_mm; break;
+      default: continue;  // read_words lets no other letter through
+    }
+    if (*slot)
+      return error(w.column, std::string(1, w.letter) + " appears twice on this line; keep one");
+    *slot = Word{w.value, w.column};
+  }
+  if (auto e = check(b)) return *e;
+  return b;
+}
+
+std::optional<ProgramError> BlockReader::check(Block& b) {
+  const std::optional<Word>* axes[] = {&b.x_mm, &b.y_mm, &b.c_deg};
+  const std::optional<Word>* arc_words[] = {&b.i_mm, &b.j_mm, &b.r_mm};
+  const char* axis_names = "XYC";
+  const char* arc_names = "IJR";
+  int first_axis = 0;
+  for (const auto* a : axes)
+    if (*a && (first_axis == 0 || (*a)->column < first_axis)) first_axis = (*a)->column;
+
+  if (dwell_) {
+    if (motion_)
+      return error(motion_->column, "G4 (dwell) and G" + std::string(motion_->text) +
+                                        " on one line: put the dwell on its own line");
+    for (int k = 0; k < 3; ++k)
+      if (*axes[k])
+        return error((*axes[k])->column, std::string(1, axis_names[k]) +
+                                             " on a dwell line: G4 takes only P (seconds); put "
+                                             "the move on its own line");
+    for (int k = 0; k < 3; ++k)
+      if (*arc_words[k])
+        return error((*arc_words[k])->column,
+                     std::string(1, arc_names[k]) + " on a dwell line: G4 takes only P (seconds)");
+    if (!p_) return error(dwell_->column, "G4 (dwell) needs its time: write G4 P0.5 for 0.5 s");
+    if (p_->value < 0.0)
+      return error(p_->column, "P" + std::string(p_->text) +
+                                   ": a dwell cannot be negative; write the time in seconds, "
+                                   "for example P0.5");
+    b.dwell_s = Word{p_->value, p_->column};
+  } else if (p_) {
+    return error(p_->column, "P is the dwell time and needs G4 on its line: write G4 P" +
+                                 std::string(p_->text));
+  }
+
+  if (distance_) modal_.distance = distance_code_;
+  b.distance = modal_.distance;
+
+  if (feed_) {
+    if (!(feed_->value > 0.0))
+      return error(feed_->column, "F" + std::string(feed_->text) +
+                                      ": the feed must be above 0 (mm/min), for example F600");
+    modal_.feed_mm_per_min = feed_->value;
+  }
+  b.feed_mm_per_min = modal_.feed_mm_per_min;
+
+  if (motion_) {
+    modal_.motion = motion_code_;
+    b.motion_column = motion_->column;
+  }
+  b.motion = modal_.motion;
+  const bool has_axes = first_axis != 0;
+  const int motion_column = b.motion_column != 0 ? b.motion_column : b.column;
+
+  if (has_axes && !b.motion)
+    return error(first_axis, "no motion mode yet: write G0 (rapid), G1 (feed), G2 or G3 (arc) "
+                             "before the first X, Y or C");
+
+  const bool arc = b.motion == Motion::arc_clockwise || b.motion == Motion::arc_counterclockwise;
+  const bool has_centre = b.i_mm || b.j_mm;
+  for (int k = 0; k < 3; ++k) {
+    if (*arc_words[k] && !arc) {
+      const std::string name(1, arc_names[k]);
+      return error((*arc_words[k])->column,
+                   name + " belongs to an arc (G2 or G3), but the motion here is " +
+                       (b.motion ? motion_name(*b.motion) : std::string("not set")) +
+                       "; write G2 or G3 on this line, or remove " + name);
+    }
+  }
+  if (arc) {
+    const std::string g = motion_name(*b.motion);
+    if ((has_centre || b.r_mm) && !(b.x_mm || b.y_mm))
+      return error(motion_column, g + " needs its end point: write X and/or Y (for a full "
+                                      "circle, the start point itself)");
+    if (has_centre && b.r_mm)
+      return error(b.r_mm->column, "an arc takes either its centre (I, J) or its radius (R), "
+                                   "not both; remove R or I and J");
+    if ((b.x_mm || b.y_mm) && !has_centre && !b.r_mm)
+      return error(motion_column, g + " needs its centre as I and J (relative to the start "
+                                      "point) or its radius as R, for example " + g +
+                                      " X10 Y0 I5 J0");
+    if (has_centre && (b.i_mm ? b.i_mm->value : 0.0) == 0.0 && (b.j_mm ? b.j_mm->value : 0.0) == 0.0)
+      return error(b.i_mm ? b.i_mm->column : b.j_mm->column,
+                   "I0 J0 puts the arc's centre on its start point: the arc has no radius. I and "
+                   "J are measured from the start point");
+    if (b.r_mm && b.r_mm->value == 0.0)
+      return error(b.r_mm->column, "R0: an arc needs a radius; write R10 (up to 180°) or R-10 "
+                                   "(more than 180°)");
+    if (b.c_deg && !(b.x_mm || b.y_mm))
+      return error(b.c_deg->column, g + " with C alone: an arc needs X and/or Y; turn with G0 "
+                                        "or G1 C...");
+  }
+  if (has_axes && b.motion != Motion::rapid && !b.feed_mm_per_min)
+    return error(motion_column, motion_name(*b.motion) +
+                                    " needs a feed: write F in mm/min (for example F600) on "
+                                    "this line or an earlier one");
+
+  if (end_) {
+    b.program_end = true;
+    modal_.end_line = line_;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+ParsedProgram parse_program(std::string_view text) {
+  Program program;
+  Modal modal;
+  bool moves = false;
+  int line = 0;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view content = text.substr(begin, end - begin);
+    ++line;
+    auto words = program_detail::read_words(content, line);
+    if (!words) return words.error();
+    if (!words->words.empty()) {
+      auto block = BlockReader(line, modal).read(*words);
+      if (!block) return block.error();
+      moves = moves || block->moves();
+      program.blocks.push_back(std::move(block).value());
+    }
+    if (end == text.size()) break;
+    begin = end + 1;
+  }
+  if (program.blocks.empty())
+    return ProgramError{1, 1, "the program is empty: write its moves (G0, G1, G2, G3) and end "
+                              "it with M2"};
+  const Block& last = program.blocks.back();
+  if (!moves)
+    return ProgramError{last.line, last.column,
+                        "the program moves nothing: it needs at least one G0, G1, G2 or G3 with "
+                        "X, Y or C"};
+  if (modal.end_line == 0)
+    return ProgramError{last.line, last.column,
+                        "the program has no end: add M2 (or M30) on a line after the last block; "
+                        "a program without one may have been cut short"};
+  return program;
+}
+
+}  // namespace archi

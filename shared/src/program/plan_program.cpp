@@ -1,0 +1,271 @@
+#include "archi/program/plan_program.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <optional>
+#include <string>
+
+namespace archi {
+namespace {
+
+constexpr double kMmPerMetre = 1000.0;
+constexpr double kSecondsPerMinute = 60.0;
+constexpr double kMinLength = 1.0e-9;  ///< m: less XY motion than this is none
+constexpr double kMinTurn = 1.0e-12;   ///< rad: less rotation than this is none
+constexpr double kPositionLimit = kProgramValueLimit / kMmPerMetre;  ///< m
+const double kAngleLimit = radians(kProgramValueLimit);              ///< rad
+
+/// Millimetres with three decimals, for messages.
+std::string mm(double metres) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.3f", metres * kMmPerMetre);
+  return text;
+}
+
+std::string number(double v) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+
+double radius_tolerance(double radius) {
+  return std::min(kArcRadiusTolerance_mm / kMmPerMetre, kArcRadiusTolerance_relative * radius);
+}
+
+ProgramError option_error(const std::string& message) {
+  return ProgramError{0, 0, "planning options: " + message};
+}
+
+std::optional<ProgramError> check_options(const Pose& start, const ProgramPlanning& o) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!start.allFinite()) return option_error("the start pose is not finite (NaN or infinite)");
+  if (!positive(o.rapid_speed))
+    return option_error("the rapid speed must be a positive number of m/s, not " +
+                        number(o.rapid_speed));
+  if (!positive(o.rapid_turn_rate))
+    return option_error("the rapid turn rate must be a positive number of rad/s, not " +
+                        number(o.rapid_turn_rate));
+  if (!positive(o.feed_override))
+    return option_error("the feed override must be above 0 (1.0 is 100 %), not " +
+                        number(o.feed_override));
+  if (o.max_segments == 0) return option_error("the segment limit must be at least 1");
+  if (peak_to_average_speed(o.profile) == 0.0)
+    return option_error("unknown profile " + std::to_string(static_cast<int>(o.profile)) +
+                        "; use sine_ramp or quintic");
+  return std::nullopt;
+}
+
+class Planner {
+ public:
+  Planner(const Pose& start, const ProgramPlanning& options)
+      : options_(options),
+        k_(peak_to_average_speed(options.profile)),
+        programmed_(start),
+        at_(start) {}
+
+  std::optional<ProgramError> run(const Block& b);
+  PlannedMotion result() && {
+    motion_.end = at_;
+    return std::move(motion_);
+  }
+
+ private:
+  ProgramError error(const Block& b, int column, std::string message) const {
+    return ProgramError{b.line, column, std::move(message)};
+  }
+  std::optional<ProgramError> target(const Block& b, Pose& to) const;
+  std::optional<ProgramError> straight(const Block& b, const Pose& to);
+  std::optional<ProgramError> arc(const Block& b, Pose to);
+  std::optional<ProgramError> push(const Block& b, Segment s);
+  /// m/s along the path, or rad/s for a rotation alone (F read as degrees per minute).
+  double feed_speed(const Block& b) const {
+    return *b.feed_mm_per_min / kMmPerMetre / kSecondsPerMinute * options_.feed_override;
+  }
+  double feed_turn_rate(const Block& b) const {
+    return radians(*b.feed_mm_per_min) / kSecondsPerMinute * options_.feed_override;
+  }
+
+  const ProgramPlanning& options_;
+  double k_;         ///< peak over average speed of the profile
+  Pose programmed_;  ///< where the program says the nacelle is (G91 adds to it)
+  Pose at_;          ///< where the last segment ends (programmed_ within 1 nm)
+  PlannedMotion motion_;
+};
+
+std::optional<ProgramError> Planner::target(const Block& b, Pose& to) const {
+  to = programmed_;
+  const bool incremental = b.distance == Distance::incremental;
+  struct Axis {
+    const std::optional<Word>& word;
+    int index;
+    double scale;  // typed unit to SI
+    double limit;
+    const char* name;
+    const char* unit;
+  };
+  const Axis axes[] = {
+      {b.x_mm, 0, 1.0 / kMmPerMetre, kPositionLimit, "X", " mm"},
+      {b.y_mm, 1, 1.0 / kMmPerMetre, kPositionLimit, "Y", " mm"},
+      {b.c_deg, 2, radians(1.0), kAngleLimit, "C", "°"},
+  };
+  for (const Axis& a : axes) {
+    if (!a.word) continue;
+    const double value = a.word->value * a.scale;
+    to(a.index) = incremental ? to(a.index) + value : value;
+    if (!(std::abs(to(a.index)) <= a.limit))
+      return error(b, a.word->column,
+                   std::string(a.name) + " reaches " + number(to(a.index) / a.scale) + a.unit +
+                       ", beyond ±1000000" + a.unit + "; check the incremental (G91) moves");
+  }
+  return std::nullopt;
+}
+
+std::optional<ProgramError> Planner::push(const Block& b, Segment s) {
+  if (motion_.segments.size() >= options_.max_segments)
+    return error(b, b.column, "the program needs more than " +
+                                  std::to_string(options_.max_segments) +
+                                  " segments, the most the core holds; split it into smaller "
+                                  "programs");
+  s.profile = options_.profile;
+  s.source_line = b.line;
+  motion_.segments.push_back(s);
+  at_ = s.end;
+  return std::nullopt;
+}
+
+std::optional<ProgramError> Planner::straight(const Block& b, const Pose& to) {
+  const double length = (to.head<2>() - at_.head<2>()).norm();
+  const double turn = std::abs(to.z() - at_.z());
+  if (length <= kMinLength && turn <= kMinTurn) return std::nullopt;  // nothing to move
+  double duration = 0.0;
+  if (b.motion == Motion::rapid)
+    duration = k_ * std::max(length / options_.rapid_speed, turn / options_.rapid_turn_rate);
+  else if (length > kMinLength)
+    duration = k_ * length / feed_speed(b);
+  else
+    duration = k_ * turn / feed_turn_rate(b);
+  Segment s;
+  s.kind = SegmentKind::line;
+  s.start = at_;
+  s.end = to;
+  s.duration = duration;
+  return push(b, s);
+}
+
+std::optional<ProgramError> Planner::arc(const Block& b, Pose to) {
+  const Eigen::Vector2d start = at_.head<2>();
+  const bool full_circle = (to.head<2>() - start).norm() <= kMinLength;
+  if (full_circle) to.head<2>() = start;
+  const Eigen::Vector2d end = to.head<2>();
+  const int direction = b.motion == Motion::arc_counterclockwise ? 1 : -1;
+  Eigen::Vector2d centre;
+  int column = 0;
+  if (b.r_mm) {
+    column = b.r_mm->column;
+    const double r = b.r_mm->value / kMmPerMetre;
+    if (full_circle)
+      return error(b, column, "R cannot describe a full circle (the end point is the start "
+                              "point): give the centre with I and J instead");
+    const Eigen::Vector2d chord = end - start;
+    const double half = chord.norm() / 2.0;
+    if (half > std::abs(r) + radius_tolerance(std::abs(r)))
+      return error(b, column, "R" + number(b.r_mm->value) + " is too small: the end point is " +
+                                  mm(2.0 * half) + " mm from the start, so the radius must be "
+                                  "at least " + mm(half) + " mm");
+    // LinuxCNC's rule: G2 with R > 0 or G3 with R < 0 has its centre right of the chord.
+    const bool right = (direction < 0) == (r > 0.0);
+    const Eigen::Vector2d across = right ? Eigen::Vector2d(chord.y(), -chord.x()) / chord.norm()
+                                         : Eigen::Vector2d(-chord.y(), chord.x()) / chord.norm();
+    const double offset = std::sqrt(std::max(0.0, r * r - half * half));
+    centre = (start + end) / 2.0 + offset * across;
+  } else if (b.i_mm || b.j_mm) {
+    column = b.i_mm ? b.i_mm->column : b.j_mm->column;
+    centre = start + Eigen::Vector2d(b.i_mm ? b.i_mm->value : 0.0, b.j_mm ? b.j_mm->value : 0.0) /
+                         kMmPerMetre;
+  } else {
+    return error(b, b.column, "an arc needs its centre as I and J or its radius as R");
+  }
+  const double r_start = (start - centre).norm();
+  const double r_end = (end - centre).norm();
+  if (std::abs(r_start - r_end) > radius_tolerance(std::max(r_start, r_end)))
+    return error(b, column,
+                 "the arc's radius is " + mm(r_start) + " mm at its start and " + mm(r_end) +
+                     " mm at its end (centre X" + mm(centre.x()) + " Y" + mm(centre.y()) +
+                     "); they must agree within 0.01 mm and 0.1 %. I and J are measured from the "
+                     "start point (X" + mm(start.x()) + " Y" + mm(start.y()) +
+                     "): check them, or give the radius with R");
+  double sweep = 2.0 * kPi;
+  if (!full_circle) {
+    const Eigen::Vector2d a = start - centre, e = end - centre;
+    sweep = direction * (std::atan2(e.y(), e.x()) - std::atan2(a.y(), a.x()));
+    while (sweep <= 0.0) sweep += 2.0 * kPi;
+    while (sweep > 2.0 * kPi) sweep -= 2.0 * kPi;
+  }
+  const double length = sweep * (r_start + r_end) / 2.0;  // the radius blends along the arc
+  Segment s;
+  s.kind = SegmentKind::arc;
+  s.start = at_;
+  s.end = to;
+  s.center = centre;
+  s.direction = static_cast<std::int8_t>(direction);
+  s.duration = k_ * length / feed_speed(b);
+  return push(b, s);
+}
+
+std::optional<ProgramError> Planner::run(const Block& b) {
+  if (b.dwell_s && b.dwell_s->value > 0.0) {
+    Segment s;
+    s.kind = SegmentKind::line;
+    s.start = at_;
+    s.end = at_;
+    s.duration = b.dwell_s->value;
+    if (auto e = push(b, s)) return e;
+  }
+  if (!b.moves()) return std::nullopt;
+  Pose to;
+  if (auto e = target(b, to)) return e;
+  if (b.motion != Motion::rapid && !(b.feed_mm_per_min && *b.feed_mm_per_min > 0.0))
+    return error(b, b.column, "this move needs a feed: write F in mm/min, for example F600");
+  const bool is_arc = b.motion == Motion::arc_clockwise || b.motion == Motion::arc_counterclockwise;
+  if (auto e = is_arc ? arc(b, to) : straight(b, to)) return e;
+  programmed_ = to;
+  return std::nullopt;
+}
+
+}  // namespace
+
+double PlannedMotion::duration() const {
+  return std::accumulate(segments.begin(), segments.end(), 0.0,
+                         [](double t, const Segment& s) { return t + s.duration; });
+}
+
+double peak_to_average_speed(Profile profile) {
+  switch (profile) {
+    case Profile::sine_ramp:
+      return 1.5;  // V = 1/(1 − a), a = 1/3 (docs/model.md)
+    case Profile::quintic:
+      return 1.875;  // ds/dτ of 10τ³ − 15τ⁴ + 6τ⁵ at τ = 1/2
+  }
+  return 0.0;
+}
+
+PlannedProgram plan_program(const Program& program, const Pose& start,
+                            const ProgramPlanning& options) {
+  if (auto e = check_options(start, options)) return *e;
+  Planner planner(start, options);
+  for (const Block& b : program.blocks) {
+    if (auto e = planner.run(b)) return *e;
+    if (b.program_end) break;
+  }
+  return std::move(planner).result();
+}
+
+PlannedProgram plan_program(const ParsedProgram& parsed, const Pose& start,
+                            const ProgramPlanning& options) {
+  if (!parsed) return parsed.error();
+  return plan_program(parsed.value(), start, options);
+}
+
+}  // namespace archi
