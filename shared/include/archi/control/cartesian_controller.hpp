@@ -35,7 +35,11 @@ class CartesianController {
 
   /// Switches strategy (and preload) without a step in drive forces: both solutions satisfy
   /// J_mᵀ F_d = F_nac, so their blend over `strategy_blend_time` does too. Real-time.
+  /// Selecting again during a blend: back to the strategy being left runs the blend backwards
+  /// from where it is; any other choice starts when the blend ends. A non-finite preload is
+  /// ignored.
   void select_strategy(Strategy strategy, double preload);
+  /// The last selected strategy and preload (in effect once any blend ends).
   Strategy strategy() const;
   double preload() const;
 
@@ -46,9 +50,30 @@ class CartesianController {
   const ControlSettings& settings() const { return settings_; }
 
  private:
+  // A strategy with its preload: what select_strategy() chooses.
+  struct Choice {
+    Strategy strategy;
+    double preload;
+    bool operator==(const Choice& other) const;
+  };
+  void start_blend(const Choice& next);
+
   Machine machine_;
   ControlSettings settings_;
-  // The implementation adds its per-tick state here (previous pose, blend, distributions).
+  // Forward model and velocity estimate.
+  Pose pose_ = Pose::Zero();           // last measured pose: the forward model's seed
+  DrivePositions previous_q_ = DrivePositions::Zero();
+  bool have_previous_q_ = false;
+  PoseRate velocity_ = PoseRate::Zero();
+  // Force distribution: `active_` computes the selected strategy; during a blend `previous_`
+  // still computes the one being left, each keeping its own λ history.
+  ForceDistribution active_;
+  ForceDistribution previous_;
+  Choice choice_;
+  Choice previous_choice_;
+  double blend_ = 1.0;  // progress of the current blend, 0..1; 1: none
+  bool pending_ = false;  // a choice made during a blend, started when it ends
+  Choice pending_choice_;
 };
 
 }  // namespace archi

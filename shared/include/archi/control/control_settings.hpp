@@ -11,7 +11,7 @@ struct ControlSettings {
   double period = 0.0005;  ///< s: the 2 kHz control tick
   /// Cartesian PD gains on e = x_d − x: [N/m, N/m, N·m/rad] and [N·s/m, N·s/m, N·m·s/rad].
   std::array<double, 3> kp{3.0e5, 2.0e5, 1.0e3};
-  std::array<double, 3> kd{2.0e3, 1.2e3, 8.0};
+  std::array<double, 3> kd{3.5e3, 2.5e3, 9.0};
   /// Add the model's force for the desired acceleration and the drives' friction.
   bool feedforward = true;
   Strategy strategy = Strategy::min_infinity;

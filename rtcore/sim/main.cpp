@@ -1,0 +1,332 @@
+// archi-sim: runs a move against the simulated plant under each force-distribution strategy
+// and prints the paper's comparison (Marquet et al., DETC 2002, IV.3). Parses and prints only;
+// the run itself is archi/motion/simulation.hpp.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/motion/simulation.hpp"
+#include "archi/trajectory/path.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace archi;
+
+namespace {
+
+// The paper's experiment (IV.3) and what it reports.
+const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
+const Pose kPaperTo(1.35, -0.65, 0.0);
+constexpr double kPaperDuration = 0.4;
+constexpr double kPaperForce[kStrategies] = {152.0, 141.0, 120.0};  // two-arm, euclidean, infinity
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// "x,y,θ" in metres and degrees.
+Pose parse_pose(const std::string& text, const char* option) {
+  std::istringstream in(text);
+  double v[3];
+  char comma1 = 0, comma2 = 0;
+  if (!(in >> v[0] >> comma1 >> v[1] >> comma2 >> v[2]) || comma1 != ',' || comma2 != ',' ||
+      !(in >> std::ws).eof())
+    throw UsageError(std::string("--") + option + " '" + text +
+                     "': expected x,y,θ in metres and degrees, e.g. 0.95,-0.5,90");
+  return Pose(v[0], v[1], radians(v[2]));
+}
+
+// resources/archi.toml next to the executable's tree (a build folder), the installed one, or
+// the source tree's; nothing: compiled defaults.
+std::optional<fs::path> default_config() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    fs::path dir = exe.parent_path();
+    for (int up = 0; up < 6 && !dir.empty(); ++up, dir = dir.parent_path()) {
+      if (fs::exists(dir / "resources/archi.toml", ec)) return dir / "resources/archi.toml";
+      if (dir == dir.parent_path()) break;
+    }
+  }
+  for (const fs::path& p :
+       {fs::path("/etc/archi/archi.toml"), fs::path(ARCHI_SOURCE_DIR) / "resources/archi.toml"})
+    if (fs::exists(p, ec)) return p;
+  return std::nullopt;
+}
+
+struct Run {
+  Strategy strategy;
+  SimulationResult result;
+};
+
+std::string pose_deg(const Pose& x) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.3f m, %.3f m, %.1f°)", x.x(), x.y(), degrees(x.z()));
+  return buf;
+}
+
+const Run* find_run(const std::vector<Run>& runs, Strategy s) {
+  for (const Run& r : runs)
+    if (r.strategy == s) return &r;
+  return nullptr;
+}
+
+std::optional<double> ratio_to_euclidean(const std::vector<Run>& runs, const Run& r) {
+  const Run* e = find_run(runs, Strategy::min_euclidean);
+  if (!e || !(e->result.peaks.max_drive_force > 0.0)) return std::nullopt;
+  return r.result.peaks.max_drive_force / e->result.peaks.max_drive_force;
+}
+
+void print_table(const std::vector<Run>& runs, const Segment& move, bool paper,
+                 const std::string& config_name, const MachineConfig& cfg) {
+  std::printf("ARCHI simulated plant: %.0f ms %s move %s -> %s, config %s\n", move.duration * 1e3,
+              move.profile == Profile::quintic ? "quintic" : "sine-ramp",
+              pose_deg(move.start).c_str(), pose_deg(move.end).c_str(), config_name.c_str());
+  std::printf("control %.0f µs, feed-forward %s, kp = [%g, %g, %g], kd = [%g, %g, %g]\n\n",
+              cfg.control.period * 1e6, cfg.control.feedforward ? "on" : "off", cfg.control.kp[0],
+              cfg.control.kp[1], cfg.control.kp[2], cfg.control.kd[0], cfg.control.kd[1],
+              cfg.control.kd[2]);
+  std::printf("%-10s %10s %7s %11s %11s %11s %10s %13s %13s %11s\n", "strategy", "max F (N)",
+              "ratio", "err x (mm)", "err y (mm)", "err θ (°)", "drive m/s", "nacelle m/s",
+              "accel m/s²", "rot rev/s");
+  for (const Run& r : runs) {
+    const SimulationPeaks& p = r.result.peaks;
+    const auto ratio = ratio_to_euclidean(runs, r);
+    char ratio_text[16] = "-";
+    if (ratio) std::snprintf(ratio_text, sizeof ratio_text, "%.3f", *ratio);
+    std::printf("%-10s %10.1f %7s %11.3f %11.3f %11.3f %10.2f %13.2f %13.1f %11.2f\n",
+                std::string(strategy_name(r.strategy)).c_str(), p.max_drive_force, ratio_text,
+                p.max_error.x() * 1e3, p.max_error.y() * 1e3, degrees(p.max_error.z()),
+                p.peak_drive_speed, p.peak_nacelle_speed, p.peak_nacelle_acceleration,
+                p.peak_angular_speed / (2.0 * kPi));
+  }
+  if (paper) {
+    std::printf("\npaper (IV.3): ");
+    for (int i = 0; i < kStrategies; ++i)
+      std::printf("%s %.0f N (%.2f)%s",
+                  std::string(strategy_name(static_cast<Strategy>(i))).c_str(), kPaperForce[i],
+                  kPaperForce[i] / kPaperForce[1], i + 1 < kStrategies ? ", " : "\n");
+    std::printf(
+        "              errors < 2.5 mm on x, y and < 0.5° on θ; drive speed above 2 m/s;\n"
+        "              nacelle 1.5 m/s on x, 2 g (19.6 m/s²), rotation \"close to 2 rev/s\"\n"
+        "              (a quarter turn in 0.4 s peaks at 0.94 rev/s with this law).\n"
+        "              Absolute forces depend on masses and friction the paper does not\n"
+        "              give: compare the ratios.\n");
+  }
+  std::printf(
+      "\nmax F: largest |F_i| written to the drives (friction feed-forward included); "
+      "the distribution alone:");
+  for (const Run& r : runs)
+    std::printf(" %s %.1f N", std::string(strategy_name(r.strategy)).c_str(),
+                r.result.peaks.max_distributed_force);
+  std::printf("\n");
+  for (const Run& r : runs) {
+    if (r.result.peaks.saturated_ticks > 0)
+      std::printf("warning: %s saturated the drive force limit on %d ticks\n",
+                  std::string(strategy_name(r.strategy)).c_str(), r.result.peaks.saturated_ticks);
+    if (r.result.plant_faults != 0)
+      std::printf(
+          "warning: %s: the plant reported faults 0x%x (a drive beyond its stroke or out "
+          "of reach)\n",
+          std::string(strategy_name(r.strategy)).c_str(), r.result.plant_faults);
+  }
+}
+
+void print_json(const std::vector<Run>& runs, const Segment& move, const std::string& config_name) {
+  std::ostringstream o;
+  o.precision(9);
+  auto pose = [&](const Pose& x) {
+    o << "[" << x.x() << ", " << x.y() << ", " << degrees(x.z()) << "]";
+  };
+  o << "{\"move\": {\"from\": ";
+  pose(move.start);
+  o << ", \"to\": ";
+  pose(move.end);
+  o << ", \"duration_s\": " << move.duration << ", \"profile\": \""
+    << (move.profile == Profile::quintic ? "quintic" : "sine-ramp") << "\"}, \"config\": \"";
+  for (char c : config_name) o << (c == '"' || c == '\\' ? "\\" : "") << c;
+  o << "\", \"strategies\": {";
+  const char* sep = "";
+  for (const Run& r : runs) {
+    const SimulationPeaks& p = r.result.peaks;
+    const auto ratio = ratio_to_euclidean(runs, r);
+    o << sep << "\"" << strategy_name(r.strategy) << "\": {"
+      << "\"max_drive_force_N\": " << p.max_drive_force << ", \"ratio_to_euclidean\": ";
+    if (ratio)
+      o << *ratio;
+    else
+      o << "null";
+    o << ", \"max_distributed_force_N\": " << p.max_distributed_force
+      << ", \"max_error_x_mm\": " << p.max_error.x() * 1e3
+      << ", \"max_error_y_mm\": " << p.max_error.y() * 1e3
+      << ", \"max_error_theta_deg\": " << degrees(p.max_error.z())
+      << ", \"peak_drive_speed_mps\": " << p.peak_drive_speed
+      << ", \"peak_nacelle_speed_mps\": " << p.peak_nacelle_speed
+      << ", \"peak_nacelle_accel_mps2\": " << p.peak_nacelle_acceleration
+      << ", \"peak_rotation_rps\": " << p.peak_angular_speed / (2.0 * kPi)
+      << ", \"max_force_step_N\": " << p.max_force_step
+      << ", \"saturated_ticks\": " << p.saturated_ticks
+      << ", \"plant_faults\": " << r.result.plant_faults << "}";
+    sep = ", ";
+  }
+  o << "}}\n";
+  std::cout << o.str();
+}
+
+void write_csv(const std::vector<Run>& runs, const fs::path& file) {
+  std::ofstream out(file);
+  if (!out) throw UsageError("--csv " + file.string() + ": cannot be written");
+  out << "strategy,t_s,xd_m,yd_m,thetad_deg,x_m,y_m,theta_deg,ex_mm,ey_mm,etheta_deg";
+  for (const char* col : {"q", "qd", "F", "Fapplied"})
+    for (int i = 1; i <= kDrives; ++i) out << "," << col << i;
+  out << ",internal_N,saturated,active_strategy\n";
+  out.precision(9);
+  for (const Run& r : runs) {
+    for (const TickSample& s : r.result.samples) {
+      out << strategy_name(r.strategy) << "," << s.time << "," << s.desired.pose.x() << ","
+          << s.desired.pose.y() << "," << degrees(s.desired.pose.z()) << "," << s.measured.x()
+          << "," << s.measured.y() << "," << degrees(s.measured.z()) << "," << s.error.x() * 1e3
+          << "," << s.error.y() * 1e3 << "," << degrees(s.error.z());
+      for (const DriveVector* v : {&s.encoders, &s.drive_velocities, &s.command, &s.applied})
+        for (int i = 0; i < kDrives; ++i) out << "," << (*v)(i);
+      out << "," << s.internal << "," << (s.saturated ? 1 : 0) << "," << strategy_name(s.strategy)
+          << "\n";
+    }
+  }
+  if (!out) throw UsageError("--csv " + file.string() + ": write failed (disk full?)");
+}
+
+int run(int argc, char** argv) {
+  po::options_description opts(
+      "archi-sim: a move against the simulated ARCHI plant, per force-distribution strategy.\n"
+      "Poses are x,y,θ in metres and degrees.\nOptions");
+  opts.add_options()("help,h", "this help")(
+      "move", po::value<std::string>()->default_value("paper"),
+      "'paper': the paper's 400 ms move (0.95,-0.5,90 -> 1.35,-0.65,0); overridden by --from/--to")(
+      "from", po::value<std::string>(), "start pose x,y,θ (m, m, degrees)")(
+      "to", po::value<std::string>(), "end pose x,y,θ (m, m, degrees)")(
+      "duration", po::value<double>(), "move duration (s); default 0.4")(
+      "profile", po::value<std::string>()->default_value("sine-ramp"), "sine-ramp or quintic")(
+      "strategy", po::value<std::string>()->default_value("all"),
+      "two-arm, euclidean, infinity or all")(
+      "preload", po::value<double>(), "two-arm preload P (N); default from the configuration")(
+      "settle", po::value<double>()->default_value(0.1, "0.1"), "time held at the end (s)")(
+      "no-feedforward", "PD only: no model feed-forward")(
+      "config", po::value<std::string>(), "machine configuration (default resources/archi.toml)")(
+      "json", "print the figures as one JSON object")(
+      "csv", po::value<std::string>(), "write every tick of every run to this CSV file");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, opts), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+
+  MachineConfig cfg;
+  std::string config_name = "compiled defaults";
+  std::optional<fs::path> config_file;
+  if (vm.count("config"))
+    config_file = vm["config"].as<std::string>();
+  else
+    config_file = default_config();
+  if (config_file) {
+    cfg = load_machine_config(*config_file);
+    config_name = config_file->string();
+  }
+  if (vm.count("preload")) {
+    const double p = vm["preload"].as<double>();
+    if (!(std::abs(p) <= cfg.machine.limits.drive_force))
+      throw UsageError("--preload must be within ±" +
+                       std::to_string(std::lround(cfg.machine.limits.drive_force)) +
+                       " N, the drive force limit");
+    cfg.control.preload = p;
+  }
+  if (vm.count("no-feedforward")) cfg.control.feedforward = false;
+
+  const std::string profile_name = vm["profile"].as<std::string>();
+  Profile profile;
+  if (profile_name == "sine-ramp")
+    profile = Profile::sine_ramp;
+  else if (profile_name == "quintic")
+    profile = Profile::quintic;
+  else
+    throw UsageError("--profile '" + profile_name + "': expected sine-ramp or quintic");
+
+  const bool custom = vm.count("from") || vm.count("to");
+  if (!custom && vm["move"].as<std::string>() != "paper")
+    throw UsageError("--move '" + vm["move"].as<std::string>() +
+                     "': the only named move is 'paper'; give --from and --to for another");
+  if (custom && !(vm.count("from") && vm.count("to")))
+    throw UsageError("give both --from and --to");
+  const Pose from = custom ? parse_pose(vm["from"].as<std::string>(), "from") : kPaperFrom;
+  const Pose to = custom ? parse_pose(vm["to"].as<std::string>(), "to") : kPaperTo;
+  const double duration = vm.count("duration") ? vm["duration"].as<double>() : kPaperDuration;
+  const double settle = vm["settle"].as<double>();
+  if (!(settle >= 0.0 && settle <= 60.0)) throw UsageError("--settle must be within [0, 60] s");
+  const Segment move = line_segment(from, to, duration, profile);
+  const bool paper = !custom && duration == kPaperDuration && profile == Profile::sine_ramp;
+
+  std::vector<Strategy> strategies;
+  const std::string which = vm["strategy"].as<std::string>();
+  if (which == "all") {
+    for (int i = 0; i < kStrategies; ++i) strategies.push_back(static_cast<Strategy>(i));
+  } else if (const auto s = parse_strategy(which)) {
+    strategies.push_back(*s);
+  } else {
+    throw UsageError("--strategy '" + which + "': expected two-arm, euclidean, infinity or all");
+  }
+
+  SimulationOptions options;
+  options.settle_time = settle;
+  options.record = vm.count("csv") > 0;
+  std::vector<Run> runs;
+  for (Strategy s : strategies) {
+    MachineConfig c = cfg;
+    c.control.strategy = s;
+    Run r{s, simulate(c, move, options)};
+    if (!r.result.ran()) {
+      std::cerr << "archi-sim: move refused under the " << strategy_name(s)
+                << " strategy: " << r.result.plan.reason << "\n";
+      return 1;
+    }
+    runs.push_back(std::move(r));
+  }
+  if (vm.count("csv")) write_csv(runs, vm["csv"].as<std::string>());
+  if (vm.count("json"))
+    print_json(runs, move, config_name);
+  else
+    print_table(runs, move, paper, config_name, cfg);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "archi-sim: " << e.what() << " (see --help)\n";
+  } catch (const ConfigError& e) {
+    std::cerr << "archi-sim: " << e.what() << "\n";
+  } catch (const PathError& e) {
+    std::cerr << "archi-sim: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "archi-sim: " << e.what() << "\n";
+  }
+  return 2;
+}

@@ -1,0 +1,54 @@
+#pragma once
+// Before anything moves, a motion (one segment or a chain of them) is checked along its whole
+// length at fine time steps: workspace, drive speeds J_m ẋ, and the drive forces the model
+// predicts (inverse dynamics → distribution under the chosen strategy and preload → friction).
+// Not real-time: a refusal explains itself in words.
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "archi/control/control_settings.hpp"
+#include "archi/model/machine.hpp"
+#include "archi/model/pose.hpp"
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+enum class PlanRefusal : std::uint8_t {
+  none = 0,
+  invalid_segment,  ///< not finite, no positive duration, arc radii disagree, unknown law
+  discontinuous,    ///< a segment does not start where the previous one ended
+  workspace,        ///< a pose on the way is outside the workspace (see archi::check_workspace)
+  drive_speed,      ///< a drive would move faster than its limit
+  drive_force,      ///< a drive would need more than its force limit
+};
+
+struct PlanVerdict {
+  bool ok = true;
+  double time = 0.0;         ///< s from the start of the motion where it is refused
+  Pose pose = Pose::Zero();  ///< the setpoint there
+  int segment = -1;          ///< index of the segment refused, −1 when ok
+  std::string reason;        ///< what is wrong, where, and what to change
+  PlanRefusal code = PlanRefusal::none;
+  /// Along the whole motion (all of it when ok): the largest predicted drive speed (m/s) and
+  /// drive force (N).
+  double peak_drive_speed = 0.0;
+  double peak_drive_force = 0.0;
+};
+
+struct PlanCheckOptions {
+  double time_step = 0.0005;  ///< s, at most 0.001: the check samples every step and each end
+};
+
+/// Checks `motion` (segments run one after the other) for `machine` under `control`'s strategy,
+/// preload and continuity slack.
+PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
+                       std::span<const Segment> motion, const PlanCheckOptions& options = {});
+
+PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
+                       const Segment& segment, const PlanCheckOptions& options = {});
+
+/// "(950.0 mm, −500.0 mm, 90.00°)": a pose for an operator.
+std::string describe_pose(const Pose& x);
+
+}  // namespace archi

@@ -1,0 +1,13 @@
+#pragma once
+// The setpoint of a segment at a time: what the control loop asks for each tick.
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+/// Pose, velocity and acceleration of `segment` at `t` seconds from its start, t clamped to
+/// [0, duration] (at rest before and after). Lines move C along the straight line, arcs move
+/// the angle about the centre (and the radius, if the ends' radii differ a little) with the
+/// same law; θ is blended from start to end. Real-time.
+Setpoint sample(const Segment& segment, double t);
+
+}  // namespace archi

@@ -1,0 +1,15 @@
+add_library(archi_motion STATIC
+  dynamics.cpp
+  profile.cpp
+  sample.cpp
+  path.cpp
+  jog.cpp
+  plant.cpp
+  simulated_drives.cpp
+  cartesian_controller.cpp
+  plan_check.cpp
+  simulation.cpp
+)
+add_library(archi::motion ALIAS archi_motion)
+target_link_libraries(archi_motion PUBLIC archi_model PRIVATE archi_warnings)
+set_target_properties(archi_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)

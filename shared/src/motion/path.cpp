@@ -1,0 +1,110 @@
+#include "archi/trajectory/path.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "archi/trajectory/profile.hpp"
+
+namespace archi {
+namespace {
+
+std::string mm_deg(const Pose& x) {
+  std::ostringstream out;
+  out << "(" << x.x() * 1e3 << " mm, " << x.y() * 1e3 << " mm, " << degrees(x.z()) << "°)";
+  return out.str();
+}
+
+void check_common(const Pose& from, const Pose& to, double duration, Profile profile) {
+  if (!from.allFinite()) throw PathError("segment start " + mm_deg(from) + " is not finite");
+  if (!to.allFinite()) throw PathError("segment end " + mm_deg(to) + " is not finite");
+  if (!(std::isfinite(duration) && duration > 0.0)) {
+    std::ostringstream msg;
+    msg << "segment duration " << duration << " s: it must be a positive number of seconds";
+    throw PathError(msg.str());
+  }
+  if (profile != Profile::sine_ramp && profile != Profile::quintic)
+    throw PathError("unknown time law (expected sine-ramp or quintic)");
+}
+
+}  // namespace
+
+Segment line_segment(const Pose& from, const Pose& to, double duration, Profile profile) {
+  check_common(from, to, duration, profile);
+  Segment seg;
+  seg.kind = SegmentKind::line;
+  seg.profile = profile;
+  seg.start = from;
+  seg.end = to;
+  seg.duration = duration;
+  return seg;
+}
+
+Segment arc_segment(const Pose& from, const Pose& to, const Eigen::Vector2d& center, int direction,
+                    double duration, Profile profile, double radius_tolerance) {
+  check_common(from, to, duration, profile);
+  if (!center.allFinite()) throw PathError("arc centre is not finite");
+  if (direction != 1 && direction != -1)
+    throw PathError("arc direction must be +1 (counter-clockwise, G3) or -1 (clockwise, G2)");
+  const double r0 = (from.head<2>() - center).norm(), r1 = (to.head<2>() - center).norm();
+  if (!(r0 > radius_tolerance))
+    throw PathError(
+        "arc centre is at the start point: the radius is zero; give a centre away "
+        "from the start");
+  if (std::abs(r1 - r0) > radius_tolerance) {
+    std::ostringstream msg;
+    msg << "arc radii differ: " << r0 * 1e3 << " mm to the start, " << r1 * 1e3
+        << " mm to the end (tolerance " << radius_tolerance * 1e3
+        << " mm); the end is not on the circle about the centre";
+    throw PathError(msg.str());
+  }
+  Segment seg;
+  seg.kind = SegmentKind::arc;
+  seg.profile = profile;
+  seg.start = from;
+  seg.end = to;
+  seg.center = center;
+  seg.direction = static_cast<std::int8_t>(direction);
+  seg.duration = duration;
+  return seg;
+}
+
+double arc_sweep(const Segment& arc) {
+  const Eigen::Vector2d a = arc.start.head<2>() - arc.center, b = arc.end.head<2>() - arc.center;
+  // Angle from a to b in (−π, π], then moved onto the arc's direction.
+  double sweep = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+  constexpr double kFullCircle = 1e-9;  // rad: end back at the start
+  if (arc.direction > 0) {
+    if (sweep < kFullCircle) sweep += 2.0 * kPi;
+  } else if (sweep > -kFullCircle) {
+    sweep -= 2.0 * kPi;
+  }
+  return sweep;
+}
+
+double path_length(const Segment& segment) {
+  if (segment.kind == SegmentKind::line)
+    return (segment.end.head<2>() - segment.start.head<2>()).norm();
+  // The radii agree within the tolerance: the mean radius times the sweep.
+  const double r0 = (segment.start.head<2>() - segment.center).norm();
+  const double r1 = (segment.end.head<2>() - segment.center).norm();
+  return 0.5 * (r0 + r1) * std::abs(arc_sweep(segment));
+}
+
+double duration_for_speed(const Segment& segment, double peak_speed, double peak_angular_speed) {
+  if (!(peak_speed > 0.0)) throw PathError("peak speed must be positive (m/s)");
+  if (!(peak_angular_speed > 0.0)) throw PathError("peak angular speed must be positive (rad/s)");
+  // The speed along the path peaks where ds/dτ does: v = |dp/ds| peak_rate / T.
+  double dp_ds = path_length(segment);
+  if (segment.kind == SegmentKind::arc) {
+    const double r0 = (segment.start.head<2>() - segment.center).norm();
+    const double r1 = (segment.end.head<2>() - segment.center).norm();
+    dp_ds = std::hypot(r1 - r0, std::max(r0, r1) * arc_sweep(segment));
+  }
+  const double rate = peak_rate(segment.profile);
+  const double turn = std::abs(segment.end.z() - segment.start.z());
+  return std::max(rate * dp_ds / peak_speed, rate * turn / peak_angular_speed);
+}
+
+}  // namespace archi

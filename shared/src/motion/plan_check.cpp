@@ -1,0 +1,173 @@
+#include "archi/motion/plan_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "archi/distribution/force_distribution.hpp"
+#include "archi/model/dynamics.hpp"
+#include "archi/model/jacobian.hpp"
+#include "archi/model/workspace.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+
+namespace archi {
+namespace {
+
+constexpr double kJoinTolerance = 1e-6;  // m and rad: where one segment ends the next starts
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
+  return buf;
+}
+
+double round_up_ms(double seconds) { return std::ceil(seconds * 1e3) / 1e3; }
+
+// The segment rebuilt through its constructor, which says what is wrong with it.
+std::string segment_problem(const Segment& s) {
+  try {
+    if (s.kind == SegmentKind::arc)
+      arc_segment(s.start, s.end, s.center, s.direction, s.duration, s.profile);
+    else if (s.kind == SegmentKind::line)
+      line_segment(s.start, s.end, s.duration, s.profile);
+    else
+      return "unknown segment kind";
+  } catch (const PathError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+PlanVerdict refuse(PlanVerdict v, PlanRefusal code, int segment, double t, const Pose& x,
+                   const std::string& why) {
+  v.ok = false;
+  v.code = code;
+  v.segment = segment;
+  v.time = t;
+  v.pose = x;
+  v.reason = "segment " + std::to_string(segment + 1) + format(", t = %.4f s", t) + ", at " +
+             describe_pose(x) + ": " + why;
+  return v;
+}
+
+}  // namespace
+
+std::string describe_pose(const Pose& x) {
+  return format("(%.1f mm, %.1f mm, %.2f°)", x.x() * 1e3, x.y() * 1e3, degrees(x.z()));
+}
+
+namespace {
+
+// What the machine would do at one setpoint of the motion.
+struct Prediction {
+  WorkspaceCheck workspace;
+  double speed = 0.0;  // max |q̇_i|
+  int speed_drive = 0;
+  double force = 0.0;  // max |F_i| under the strategy, friction included
+  int force_drive = 0;
+  double best_force = 0.0;  // the least max |F_i| of any distribution, friction included
+};
+
+class Predictor {
+ public:
+  Predictor(const Machine& machine, const ControlSettings& control)
+      : machine_(machine), control_(control), distribution_(machine, control.continuity_slack) {}
+
+  // In time order: the distribution keeps its continuity from one sample to the next.
+  Prediction operator()(const Setpoint& sp) {
+    Prediction p;
+    p.workspace = check_workspace(machine_, sp.pose);
+    if (!p.workspace.ok()) return p;
+    const Jacobian jm = *jacobian(machine_.geometry, sp.pose);  // reachable: checked above
+    const DriveVelocities qd = jm * sp.velocity;
+    p.speed = qd.cwiseAbs().maxCoeff(&p.speed_drive);
+    const Wrench wrench = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration);
+    const DriveForces fric = friction(machine_.inertia, qd);
+    const Distribution d =
+        distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload);
+    p.force = (d.forces + fric).cwiseAbs().maxCoeff(&p.force_drive);
+    // Every F with J_mᵀ (F − friction) = F_nac is F̄ + friction + λ·k: the best over λ.
+    const DriveForces base = ForceDistribution::min_euclidean(jm, wrench) + fric;
+    const DriveVector k = null_vector(jm);
+    p.best_force = (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k)
+                       .cwiseAbs()
+                       .maxCoeff();
+    return p;
+  }
+
+ private:
+  const Machine& machine_;
+  const ControlSettings& control_;
+  ForceDistribution distribution_;
+};
+
+}  // namespace
+
+PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
+                       std::span<const Segment> motion, const PlanCheckOptions& options) {
+  const double step = options.time_step > 0.0 ? std::min(options.time_step, 0.001) : 0.0005;
+  const Limits& lim = machine.limits;
+  Predictor predict(machine, control);
+  PlanVerdict v;
+  double t0 = 0.0;
+  for (int n = 0; n < static_cast<int>(motion.size()); ++n) {
+    const Segment& seg = motion[n];
+    if (const std::string problem = segment_problem(seg); !problem.empty())
+      return refuse(v, PlanRefusal::invalid_segment, n, t0, seg.start, problem);
+    if (n > 0 && (seg.start - motion[n - 1].end).cwiseAbs().maxCoeff() > kJoinTolerance)
+      return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start,
+                    "does not start where segment " + std::to_string(n) + " ends, " +
+                        describe_pose(motion[n - 1].end) + "; join them");
+    const int samples = static_cast<int>(std::ceil(seg.duration / step - 1e-9));
+    auto at = [&](int i) { return sample(seg, std::min(i * step, seg.duration)); };
+    for (int i = 0; i <= samples; ++i) {
+      const double t = std::min(i * step, seg.duration);
+      const Setpoint sp = at(i);
+      const Prediction p = predict(sp);
+      if (!p.workspace.ok())
+        return refuse(v, PlanRefusal::workspace, n, t0 + t, sp.pose, p.workspace.describe());
+      v.peak_drive_speed = std::max(v.peak_drive_speed, p.speed);
+      v.peak_drive_force = std::max(v.peak_drive_force, p.force);
+      if (p.speed <= lim.drive_speed && p.force <= lim.drive_force) continue;
+
+      // Refused here. The rest of the segment says how much longer it must take: speeds
+      // scale as 1/T along the same path, inertial forces as 1/T².
+      double peak_speed = p.speed, peak_force = p.force, peak_best = p.best_force;
+      for (int j = i + 1; j <= samples; ++j) {
+        const Prediction later = predict(at(j));
+        if (!later.workspace.ok()) continue;
+        peak_speed = std::max(peak_speed, later.speed);
+        peak_force = std::max(peak_force, later.force);
+        peak_best = std::max(peak_best, later.best_force);
+      }
+      if (p.speed > lim.drive_speed)
+        return refuse(v, PlanRefusal::drive_speed, n, t0 + t, sp.pose,
+                      format("drive %.0f would move at %.3f m/s (limit %.3f m/s); make this "
+                             "segment last at least %.3f s",
+                             p.speed_drive + 1.0, p.speed, lim.drive_speed,
+                             round_up_ms(seg.duration * peak_speed / lim.drive_speed)));
+      std::string why = format("drive %.0f would need %.1f N (limit %.0f N) under this strategy",
+                               p.force_drive + 1.0, p.force, lim.drive_force);
+      if (peak_best > lim.drive_force)
+        why += format(
+            "; no strategy can produce this motion in this time (the least peak "
+            "force of any distribution is %.0f N)",
+            peak_best);
+      else if (control.strategy != Strategy::min_infinity)
+        why += format("; the infinity strategy would need at most %.0f N", peak_best);
+      why += format("; make this segment last about %.3f s",
+                    round_up_ms(seg.duration * std::sqrt(peak_force / lim.drive_force)));
+      return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
+    }
+    t0 += seg.duration;
+  }
+  return v;
+}
+
+PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
+                       const Segment& segment, const PlanCheckOptions& options) {
+  return check_plan(machine, control, std::span<const Segment>(&segment, 1), options);
+}
+
+}  // namespace archi

@@ -1,0 +1,55 @@
+#include "archi/trajectory/sample.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/profile.hpp"
+
+namespace archi {
+namespace {
+
+// A point p(s) of the path of C and its derivatives with respect to s.
+struct PathPoint {
+  Eigen::Vector2d p, dp, ddp;
+};
+
+PathPoint line_point(const Segment& seg, double s) {
+  const Eigen::Vector2d delta = seg.end.head<2>() - seg.start.head<2>();
+  return {seg.start.head<2>() + s * delta, delta, Eigen::Vector2d::Zero()};
+}
+
+// p(s) = c + r(s) e(φ(s)), φ = φ0 + s Δφ, r = r0 + s (r1 − r0), e = (cos φ, sin φ).
+PathPoint arc_point(const Segment& seg, double s) {
+  const Eigen::Vector2d r0v = seg.start.head<2>() - seg.center;
+  const double r0 = r0v.norm();
+  const double r1 = (seg.end.head<2>() - seg.center).norm();
+  const double sweep = arc_sweep(seg);
+  const double phi = std::atan2(r0v.y(), r0v.x()) + s * sweep;
+  const double r = r0 + s * (r1 - r0), dr = r1 - r0;
+  const Eigen::Vector2d e(std::cos(phi), std::sin(phi)), e_perp(-e.y(), e.x());
+  return {seg.center + r * e, dr * e + r * sweep * e_perp,
+          2.0 * dr * sweep * e_perp - r * sweep * sweep * e};
+}
+
+}  // namespace
+
+Setpoint sample(const Segment& segment, double t) {
+  const double duration = segment.duration;
+  if (!(duration > 0.0)) return Setpoint{segment.end, PoseRate::Zero(), PoseRate::Zero()};
+  const ProfilePoint law = evaluate(segment.profile, t / duration);
+  const double sd = law.ds / duration, sdd = law.dds / (duration * duration);
+  const double s = law.s;
+  const PathPoint path =
+      segment.kind == SegmentKind::arc ? arc_point(segment, s) : line_point(segment, s);
+  const double dtheta = segment.end.z() - segment.start.z();
+  Setpoint out;
+  out.pose << path.p, segment.start.z() + s * dtheta;
+  out.velocity << path.dp * sd, dtheta * sd;
+  out.acceleration << path.ddp * sd * sd + path.dp * sdd, dtheta * sdd;
+  // The law ends exactly at s = 1; land on the programmed end, not on its rounding.
+  if (law.s >= 1.0) out.pose = segment.end;
+  return out;
+}
+
+}  // namespace archi

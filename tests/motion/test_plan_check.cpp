@@ -1,0 +1,125 @@
+// The plan check: the paper's move is accepted, and each kind of impossible motion is refused
+// at the first place it goes wrong, with the reason.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "archi/model/workspace.hpp"
+#include "archi/motion/plan_check.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+
+namespace archi {
+namespace {
+
+const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
+const Pose kPaperTo(1.35, -0.65, 0.0);
+
+ControlSettings with_strategy(Strategy s) {
+  ControlSettings c;
+  c.strategy = s;
+  return c;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST(PlanCheck, AcceptsThePapersMoveUnderEveryStrategy) {
+  const Machine m;
+  const Segment move = line_segment(kPaperFrom, kPaperTo, 0.4);
+  for (int s = 0; s < kStrategies; ++s) {
+    const PlanVerdict v = check_plan(m, with_strategy(static_cast<Strategy>(s)), move);
+    EXPECT_TRUE(v.ok) << v.reason;
+    EXPECT_EQ(v.code, PlanRefusal::none);
+    // The paper: drives above 2 m/s; the model's forces around a hundred newtons.
+    EXPECT_GT(v.peak_drive_speed, 2.0);
+    EXPECT_LT(v.peak_drive_speed, m.limits.drive_speed);
+    EXPECT_GT(v.peak_drive_force, 50.0);
+    EXPECT_LT(v.peak_drive_force, 200.0);
+  }
+}
+
+TEST(PlanCheck, RefusesATargetOutsideTheWorkspaceWhereItLeavesIt) {
+  const Machine m;
+  const ControlSettings c;
+  const Segment move = line_segment(kPaperFrom, Pose(1.9, -0.5, 0.0), 0.8);
+  const PlanVerdict v = check_plan(m, c, move);
+  ASSERT_FALSE(v.ok);
+  EXPECT_EQ(v.code, PlanRefusal::workspace);
+  EXPECT_EQ(v.segment, 0);
+  EXPECT_TRUE(contains(v.reason, "stroke")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "mm")) << v.reason;
+  // The first place outside: the setpoint there is outside, one step earlier it is inside.
+  EXPECT_FALSE(check_workspace(m, v.pose).ok());
+  EXPECT_TRUE(check_workspace(m, sample(move, v.time - 0.0005).pose).ok());
+  EXPECT_GT(v.time, 0.1);
+}
+
+TEST(PlanCheck, RefusesAMoveTooFastForTheDrivesAndSaysHowLongItMustTake) {
+  const Machine m;
+  const ControlSettings c;
+  const PlanVerdict v = check_plan(m, c, line_segment(kPaperFrom, kPaperTo, 0.3));
+  ASSERT_FALSE(v.ok);
+  EXPECT_EQ(v.code, PlanRefusal::drive_speed);
+  EXPECT_TRUE(contains(v.reason, "m/s")) << v.reason;
+  // The duration it suggests is enough, and not much more than enough.
+  const auto at = v.reason.find("at least ");
+  ASSERT_NE(at, std::string::npos) << v.reason;
+  const double suggested = std::stod(v.reason.substr(at + 9));
+  EXPECT_TRUE(check_plan(m, c, line_segment(kPaperFrom, kPaperTo, suggested)).ok);
+  EXPECT_FALSE(check_plan(m, c, line_segment(kPaperFrom, kPaperTo, suggested - 0.005)).ok);
+}
+
+TEST(PlanCheck, RefusesTooMuchForceAndPrefersTheInfinityStrategy) {
+  // The paper's point: with weaker drives (100 N) the Euclidean distribution cannot do the move
+  // (~108 N) while the minimum infinity norm (~92 N) can.
+  Machine m;
+  m.limits.drive_force = 100.0;
+  const Segment move = line_segment(kPaperFrom, kPaperTo, 0.4);
+  const PlanVerdict euclidean = check_plan(m, with_strategy(Strategy::min_euclidean), move);
+  ASSERT_FALSE(euclidean.ok);
+  EXPECT_EQ(euclidean.code, PlanRefusal::drive_force);
+  EXPECT_TRUE(contains(euclidean.reason, "infinity strategy would need")) << euclidean.reason;
+  EXPECT_TRUE(check_plan(m, with_strategy(Strategy::min_infinity), move).ok);
+  // Weaker still: no strategy can.
+  m.limits.drive_force = 80.0;
+  const PlanVerdict none = check_plan(m, with_strategy(Strategy::min_infinity), move);
+  ASSERT_FALSE(none.ok);
+  EXPECT_EQ(none.code, PlanRefusal::drive_force);
+  EXPECT_TRUE(contains(none.reason, "no strategy")) << none.reason;
+}
+
+TEST(PlanCheck, ChecksAChainAsOneMotion) {
+  const Machine m;
+  const ControlSettings c;
+  const std::vector<Segment> good = {line_segment(kPaperFrom, kPaperTo, 0.4),
+                                     line_segment(kPaperTo, kPaperFrom, 0.5, Profile::quintic)};
+  EXPECT_TRUE(check_plan(m, c, good).ok);
+  // The second segment leaves the workspace: the time counts from the start of the chain.
+  const std::vector<Segment> out = {line_segment(kPaperFrom, kPaperTo, 0.4),
+                                    line_segment(kPaperTo, Pose(1.35, -0.2, 0.0), 0.5)};
+  const PlanVerdict v = check_plan(m, c, out);
+  ASSERT_FALSE(v.ok);
+  EXPECT_EQ(v.segment, 1);
+  EXPECT_GT(v.time, 0.4);
+  EXPECT_TRUE(contains(v.reason, "segment 2")) << v.reason;
+  // Segments that do not join.
+  const std::vector<Segment> gap = {line_segment(kPaperFrom, kPaperTo, 0.4),
+                                    line_segment(kPaperTo + Pose(0.01, 0, 0), kPaperFrom, 0.5)};
+  EXPECT_EQ(check_plan(m, c, gap).code, PlanRefusal::discontinuous);
+}
+
+TEST(PlanCheck, RefusesASegmentBuiltByHandWithoutADuration) {
+  Segment s;
+  s.start = kPaperFrom;
+  s.end = kPaperTo;
+  s.duration = 0.0;
+  const PlanVerdict v = check_plan(Machine{}, ControlSettings{}, s);
+  EXPECT_EQ(v.code, PlanRefusal::invalid_segment);
+  EXPECT_TRUE(contains(v.reason, "duration")) << v.reason;
+}
+
+}  // namespace
+}  // namespace archi
