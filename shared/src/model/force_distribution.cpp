@@ -19,6 +19,39 @@ double infinity_norm(const DriveForces& fbar, const DriveVector& k, double lambd
   return (fbar + lambda * k).cwiseAbs().maxCoeff();
 }
 
+// min over λ of ‖F̄ + λk‖∞. The optimum is a crossing of two lines ±(F̄_i + λ k_i):
+// λ = −(F̄_i − F̄_j)/(k_i − k_j) or λ = −(F̄_i + F̄_j)/(k_i + k_j). Σ k_i = 0, so the norm
+// grows without bound on both sides and the minimum exists.
+double min_infinity_norm(const DriveForces& fbar, const DriveVector& k) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kDrives; ++i) {
+    for (int j = i + 1; j < kDrives; ++j) {
+      for (double sign : {-1.0, 1.0}) {
+        const double den = k(i) + sign * k(j);
+        if (den == 0.0) continue;
+        const double lambda = -(fbar(i) + sign * fbar(j)) / den;
+        best = std::min(best, infinity_norm(fbar, k, lambda));
+      }
+    }
+  }
+  return best;
+}
+
+// Of the λ with ‖F̄ + λk‖∞ ≤ level (the intersection over the drives of |F̄_i + λ k_i| ≤ level,
+// a little widened for rounding), the one nearest `near`.
+double nearest_within(const DriveForces& fbar, const DriveVector& k, double level, double near) {
+  level += 1e-12 * (1.0 + level);
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kDrives; ++i) {
+    if (k(i) == 0.0) continue;  // a flat line: below the level wherever the others are
+    const double a = (-level - fbar(i)) / k(i), b = (level - fbar(i)) / k(i);
+    lo = std::max(lo, std::min(a, b));
+    hi = std::min(hi, std::max(a, b));
+  }
+  return std::clamp(near, lo, std::max(lo, hi));
+}
+
 }  // namespace
 
 std::string_view strategy_name(Strategy s) { return kNames[static_cast<int>(s)]; }
@@ -73,39 +106,17 @@ DriveForces ForceDistribution::two_arm(const Geometry& g, const Pose& x, const W
 
 double ForceDistribution::min_infinity_lambda(const DriveForces& fbar, const DriveVector& k,
                                               double near, double slack) {
-  // The optimum is a crossing of two lines ±(F̄_i + λ k_i): λ = −(F̄_i − F̄_j)/(k_i − k_j)
-  // or λ = −(F̄_i + F̄_j)/(k_i + k_j). Σ k_i = 0, so the norm grows without bound on both
-  // sides and the minimum exists.
-  double best = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < kDrives; ++i) {
-    for (int j = i + 1; j < kDrives; ++j) {
-      for (double sign : {-1.0, 1.0}) {
-        const double den = k(i) + sign * k(j);
-        if (den == 0.0) continue;
-        const double lambda = -(fbar(i) + sign * fbar(j)) / den;
-        best = std::min(best, infinity_norm(fbar, k, lambda));
-      }
-    }
-  }
-  // Every λ whose norm is within `slack` of the optimum: the intersection over the drives of
-  // |F̄_i + λ k_i| ≤ level. Of those, the one nearest `near`.
-  const double level = best + slack + 1e-12 * (1.0 + best);
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < kDrives; ++i) {
-    if (k(i) == 0.0) continue;  // a flat line: below the level wherever the others are
-    const double a = (-level - fbar(i)) / k(i), b = (level - fbar(i)) / k(i);
-    lo = std::max(lo, std::min(a, b));
-    hi = std::min(hi, std::max(a, b));
-  }
-  return std::clamp(near, lo, std::max(lo, hi));
+  return nearest_within(fbar, k, min_infinity_norm(fbar, k) + slack, near);
 }
 
 Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, const Jacobian& jm,
                                            const Wrench& wrench, double preload) {
   const DriveForces fbar = min_euclidean(jm, wrench);
   const DriveVector k = null_vector(jm);
-  const double lambda_inf = min_infinity_lambda(fbar, k, lambda_, continuity_slack_);
+  const double best = min_infinity_norm(fbar, k);
+  // The slack trades newtons for continuity, but never pushes a drive past its limit.
+  const double slack = std::clamp(force_limit_ - best, 0.0, continuity_slack_);
+  const double lambda_inf = nearest_within(fbar, k, best + slack, lambda_);
   Distribution out;
   switch (strategy) {
     case Strategy::two_arm:
@@ -121,7 +132,7 @@ Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, con
   out.internal = k.dot(out.forces);  // F̄ ⟂ k, so the null-space part is k·F_d
   out.peak = out.forces.cwiseAbs().maxCoeff();
   out.exceeds_limit = out.peak > force_limit_;
-  out.wrench_infeasible = infinity_norm(fbar, k, lambda_inf) > force_limit_ + continuity_slack_;
+  out.wrench_infeasible = best > force_limit_;
   lambda_ = out.internal;
   return out;
 }

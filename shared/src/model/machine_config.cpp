@@ -15,19 +15,27 @@ class Reader {
  public:
   Reader(const toml::table& root, std::string_view source) : root_(root), source_(source) {}
 
-  void number(const char* key, double& target, double min, double max, const char* unit) {
+  /// Sets `target` if the file has `key`; says whether it had.
+  bool number(const char* key, double& target, double min, double max, const char* unit) {
     const toml::node* node = find(key);
-    if (!node) return;
+    if (!node) return false;
     const auto value = node->value<double>();
     if (!node->is_number() || !value) fail(key, "must be a number (" + std::string(unit) + ")");
     check_range(key, *value, min, max, unit);
     target = *value;
+    return true;
+  }
+
+  /// A value the file gives as target × scale (mm for m, the width for the half width). A
+  /// missing key leaves the target as it is, not rounded through the file's unit.
+  void scaled(const char* key, double& target, double scale, double min, double max, const char* unit) {
+    double value = 0.0;
+    if (number(key, value, min, max, unit)) target = value / scale;
   }
 
   void angle(const char* key, double& target, double min_deg, double max_deg) {
-    double deg = target * 180.0 / kPi;
-    number(key, deg, min_deg, max_deg, "degrees");
-    target = deg * kPi / 180.0;
+    double deg = 0.0;
+    if (number(key, deg, min_deg, max_deg, "degrees")) target = radians(deg);
   }
 
   void integer(const char* key, int& target, int min, int max) {
@@ -134,9 +142,7 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   Inertia& in = c.machine.inertia;
 
   r.numbers("geometry.arm_length_m", g.arm_length, 0.1, 5.0, "m");
-  double width = 2.0 * g.half_width;
-  r.number("geometry.nacelle_width_m", width, 0.001, 1.0, "m");
-  g.half_width = width / 2.0;
+  r.scaled("geometry.nacelle_width_m", g.half_width, 2.0, 0.001, 1.0, "m");
 
   r.number("drives.mass_kg", in.drive_mass, 0.01, 100.0, "kg");
   r.number("drives.force_limit_N", lim.drive_force, 1.0, 1.0e5, "N");
@@ -164,9 +170,7 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.number("control.preload_N", ctl.preload, -lim.drive_force, lim.drive_force, "N");
   r.number("control.continuity_slack_N", ctl.continuity_slack, 0.0, 100.0, "N");
   r.number("control.strategy_blend_s", ctl.strategy_blend_time, 0.0, 5.0, "s");
-  double following_mm = ctl.following_error * 1e3;
-  r.number("control.following_error_mm", following_mm, 0.01, 1000.0, "mm");
-  ctl.following_error = following_mm / 1e3;
+  r.scaled("control.following_error_mm", ctl.following_error, 1e3, 0.01, 1000.0, "mm");
   r.angle("control.following_error_deg", ctl.following_error_theta, 0.001, 180.0);
 
   PlantSettings& p = c.plant;

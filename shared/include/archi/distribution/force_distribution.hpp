@@ -38,7 +38,8 @@ class ForceDistribution {
  public:
   /// `continuity_slack`: newtons the minimum infinity norm may give up to stay next to the
   /// previous cycle's λ, so that its forces never step where the optimum is flat or turns
-  /// quickly (docs/model.md). 0 gives the exact optimum every cycle.
+  /// quickly (docs/model.md); never so many that a drive goes past the force limit when the
+  /// optimum is within it. 0 gives the exact optimum every cycle.
   explicit ForceDistribution(const Machine& machine,
                              double continuity_slack = kDefaultContinuitySlack);
 

@@ -1,0 +1,8 @@
+# Tests of archi_model: kinematics, Jacobian, force distribution, workspace, configuration.
+# random_cases.hpp and glpk_chebyshev.hpp are shared with tests/bench (included by path).
+include(${CMAKE_CURRENT_SOURCE_DIR}/glpk.cmake)
+
+archi_add_test(archi_model_tests
+  SOURCES test_kinematics.cpp test_jacobian.cpp test_distribution.cpp test_min_infinity_norm.cpp
+          test_workspace.cpp test_config.cpp
+  LIBS archi_model GLPK::glpk)
