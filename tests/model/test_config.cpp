@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
 #include <string>
 
 #include "archi/config/machine_config.hpp"
@@ -185,6 +186,22 @@ TEST(MachineConfig, NamesTheFileOfABadKey) {
     EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": key 'drives.speed_limit_mps'", 0), 0u) << e.what();
   }
   std::filesystem::remove(file);
+}
+
+TEST(MachineConfig, SearchPrefersTheEnvironmentThenTheSourceTreeOfABuild) {
+  namespace fs = std::filesystem;
+  const fs::path in_build = fs::path(ARCHI_BINARY_DIR) / "bin" / "archi-rtcore";
+  ::unsetenv("ARCHI_CONFIG");
+  EXPECT_EQ(find_machine_config(in_build), fs::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml");
+  ::setenv("ARCHI_CONFIG", "/somewhere/else.toml", 1);
+  EXPECT_EQ(find_machine_config(in_build), fs::path("/somewhere/else.toml"));
+  ::unsetenv("ARCHI_CONFIG");
+  // An installed program never reads the source tree it was built from.
+  const auto installed = find_machine_config("/nonexistent-prefix/bin/archi-rtcore");
+  if (fs::is_regular_file("/etc/archi/archi.toml"))
+    EXPECT_EQ(installed, fs::path("/etc/archi/archi.toml"));
+  else
+    EXPECT_FALSE(installed.has_value());
 }
 
 }  // namespace

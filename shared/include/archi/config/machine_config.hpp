@@ -2,6 +2,7 @@
 // The machine configuration file (TOML): everything that describes one installed machine.
 // resources/archi.toml is the annotated default; every key is optional.
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -29,6 +30,12 @@ MachineConfig load_machine_config(const std::filesystem::path& file);
 
 /// The same from text; `source` names it in errors. Throws ConfigError.
 MachineConfig parse_machine_config(std::string_view text, std::string_view source);
+
+/// The configuration a program uses when not given one, first found of: $ARCHI_CONFIG; the
+/// source tree's resources/archi.toml when `executable` runs from this project's build tree;
+/// /etc/archi/archi.toml; <prefix>/share/archi/archi.toml beside an installed `executable`.
+/// Nothing: the compiled defaults apply.
+std::optional<std::filesystem::path> find_machine_config(const std::filesystem::path& executable);
 
 
 }  // namespace archi

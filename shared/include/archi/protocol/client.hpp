@@ -1,0 +1,123 @@
+#pragma once
+// The console's side of the shared-memory protocol: connect to a running archi-rtcore, read
+// its status and telemetry, send it commands.
+//
+//   auto core = archi::CoreClient::connect("archi");
+//   core.enable();
+//   auto r = core.move_to({1.35, -0.65, 0.0}, 0.4, archi::Profile::sine_ramp);
+//   if (!r.accepted) std::cerr << r.message();
+//
+// Any number of clients may read status and telemetry; one at a time holds the command
+// channel (taken on the first send, released on destruction or `detach()`). The holder must
+// call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops for
+// more than kConsoleTimeout while the machine moves or jogs, the core brings it to a
+// controlled stop and latches "console lost". E-stop needs no command channel: estop() works
+// from any client at any time.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "archi/protocol/command.hpp"
+#include "archi/protocol/protocol_error.hpp"
+#include "archi/protocol/status.hpp"
+#include "archi/protocol/telemetry.hpp"
+#include "archi/protocol/timeouts.hpp"
+
+namespace archi {
+
+inline constexpr const char* kDefaultShmName = "archi";
+
+struct SharedLayout;
+class SharedSegment;
+
+struct TelemetryRead {
+  std::size_t count = 0;      ///< samples written to the output, oldest first
+  std::uint64_t dropped = 0;  ///< samples overwritten before this client read them
+};
+
+class CoreClient {
+ public:
+  /// Opens the core's segment. Throws ProtocolError saying which: no core (no segment of
+  /// that name), a segment that is not ARCHI's (bad magic), another protocol version (both
+  /// versions named), another layout size, or a core that is not alive (dead owner pid).
+  static CoreClient connect(const std::string& shm_name = kDefaultShmName);
+
+  CoreClient(CoreClient&&) noexcept;
+  CoreClient& operator=(CoreClient&&) noexcept;
+  ~CoreClient();  ///< releases the command channel if held
+
+  /// A consistent copy of the core's status (seqlock; retries while the core writes it).
+  StatusSnapshot status() const;
+
+  /// Sends one command and waits for its reply. Fills in sequence and checksum. Takes the
+  /// command channel if no live client holds it. Throws ProtocolError when another live
+  /// client holds the channel, the command ring stays full, or no reply comes within
+  /// `timeout` (core lost or stalled). A rejection is not an exception: see reply.accepted.
+  CommandReply send(Command command,
+                    std::chrono::milliseconds timeout = std::chrono::milliseconds{200});
+
+  CommandReply enable();
+  CommandReply disable();
+  /// Raises the e-stop request the core polls every tick (works without the command
+  /// channel) and, if this client can take the channel, also sends an estop command and
+  /// returns its reply; otherwise returns an accepted reply with sequence 0.
+  CommandReply estop();
+  CommandReply reset();
+  CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
+  /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`.
+  CommandReply move_to(const Pose& target, double duration_s,
+                       Profile profile = Profile::sine_ramp);
+  /// Loads a program: program_begin, one program_segment each, program_commit. Returns the
+  /// first rejection, or the commit's reply.
+  CommandReply send_program(std::span<const Segment> segments);
+  CommandReply start_program();
+  CommandReply pause_program();
+  CommandReply resume_program();
+  /// Stops a move or a program along its path, then holds (no fault).
+  CommandReply stop_program();
+  CommandReply set_feed_override(double ratio);
+  /// Jog at `velocity` (m/s, m/s, rad/s) for `lease_s`; call again before the lease ends to
+  /// keep going, with zero velocity (or stop renewing) to stop.
+  CommandReply jog(const PoseRate& velocity, double lease_s = kDefaultJogLease);
+  CommandReply set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd);
+  /// A command that changes nothing: measures the round trip through the core's tick.
+  CommandReply ping();
+
+  /// Telemetry samples published since the previous call (since connect for the first),
+  /// at most out.size() of them. Samples the core overwrote before they were read are
+  /// counted in `dropped` and skipped.
+  TelemetryRead read_telemetry(std::span<TelemetrySample> out);
+  /// Forget unread telemetry: the next read starts with the next sample published.
+  void skip_telemetry();
+  std::uint64_t telemetry_dropped_total() const { return dropped_total_; }
+
+  /// The core's heartbeat is younger than kCoreTimeout and its process exists.
+  bool core_alive() const;
+  /// Tells the core this client is alive (bumps a counter and a CLOCK_MONOTONIC stamp).
+  /// Only the holder of the command channel has a heartbeat the core watches; for any other
+  /// client this does nothing.
+  void heartbeat();
+
+  /// Releases the command channel (a motion in progress continues; a jog ends with its lease).
+  void detach();
+  bool holds_channel() const { return holds_channel_; }
+
+  const std::string& shm_name() const { return name_; }
+
+ private:
+  CoreClient(std::string name, std::unique_ptr<SharedSegment> segment);
+  bool take_channel();
+  CommandReply call(CommandKind kind);
+
+  std::string name_;
+  std::unique_ptr<SharedSegment> segment_;
+  SharedLayout* layout_ = nullptr;
+  std::uint64_t telemetry_cursor_ = 0;
+  std::uint64_t dropped_total_ = 0;
+  std::uint32_t next_sequence_ = 1;
+  bool holds_channel_ = false;
+};
+
+}  // namespace archi

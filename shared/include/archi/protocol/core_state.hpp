@@ -1,0 +1,45 @@
+#pragma once
+// The machine states an operator sees, and the faults that latch.
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace archi {
+
+enum class CoreState : std::uint8_t {
+  disabled = 0,  ///< drives off, no force
+  enabled = 1,   ///< drives on, holding the current setpoint
+  jogging = 2,   ///< following a jog velocity while its lease lasts
+  moving = 3,    ///< running a move or a program
+  stopping = 4,  ///< controlled stop in progress (e-stop, fault, console lost, program stop)
+  fault = 5,     ///< a fault latched; drives off; only `reset` (at rest) leaves it
+};
+inline constexpr int kCoreStates = 6;
+
+/// Why the core latched a fault. Only an explicit reset clears it.
+enum class FaultCode : std::uint8_t {
+  none = 0,
+  estop = 1,            ///< an e-stop was asked for
+  console_lost = 2,     ///< the commanding client's heartbeat stopped while moving or jogging
+  following_error = 3,  ///< |x_d − x| above the configured limit
+  drive_overspeed = 4,  ///< a measured drive speed above the drive speed limit
+  drive_fault = 5,      ///< the drive backend reported a fault or lost the drives
+  pose_lost = 6,        ///< the forward model found no pose for the encoder readings
+  workspace = 7,        ///< the measured pose left the workspace (a stroke, the arms' reach)
+};
+inline constexpr int kFaultCodes = 8;
+
+/// The machining program held by the core.
+enum class ProgramState : std::uint8_t {
+  empty = 0,    ///< nothing loaded
+  loading = 1,  ///< between program_begin and program_commit
+  ready = 2,    ///< committed and checked, can start
+  running = 3,
+  paused = 4,   ///< decelerated to rest along the path (feed 0), can resume
+};
+
+std::string_view state_name(CoreState s);           ///< "disabled", "enabled", ...
+std::string_view fault_name(FaultCode f);           ///< "none", "e-stop", "console lost", ...
+std::string_view program_state_name(ProgramState p);
+
+}  // namespace archi

@@ -1,0 +1,69 @@
+#pragma once
+// The core's status, copied whole under a seqlock (layout.hpp) a few tens of times a second.
+#include <cstdint>
+
+#include "archi/distribution/force_distribution.hpp"
+#include "archi/protocol/core_state.hpp"
+#include "archi/protocol/wire.hpp"
+
+namespace archi {
+
+/// Percentiles of one loop quantity, from a 1 µs-bin histogram (values past its last bin
+/// count as its upper edge; `max` is exact).
+struct LatencySummary {
+  double p50_us = 0.0;
+  double p99_us = 0.0;
+  double p999_us = 0.0;
+  double max_us = 0.0;
+  double mean_us = 0.0;
+};
+
+struct LoopSummary {
+  std::uint64_t ticks = 0;     ///< ticks measured
+  std::uint64_t overruns = 0;  ///< ticks that woke after their deadline (missed grid slots)
+  LatencySummary wake_latency; ///< wake-up time minus the grid instant
+  LatencySummary compute;      ///< wake-up to end of the tick's work
+  double period_mean_us = 0.0; ///< measured wake-to-wake period
+};
+
+struct StatusSnapshot {
+  std::uint32_t protocol_version = 0;
+  std::int32_t core_pid = 0;
+  std::uint64_t tick = 0;       ///< last tick number
+  double uptime = 0.0;          ///< s since the core started
+  CoreState state = CoreState::disabled;
+  FaultCode fault = FaultCode::none;  ///< latched fault, none if clear
+  bool realtime = false;        ///< SCHED_FIFO and mlockall both in force
+  bool drives_enabled = false;
+  char fault_text[120] = {};    ///< what happened, for the operator
+  char realtime_text[120] = {}; ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
+  char plant[48] = {};          ///< DriveIo::name(): "simulated plant", ...
+  Vec3 pose{};                  ///< measured x (m, m, rad)
+  Vec3 velocity{};              ///< measured ẋ (m/s, m/s, rad/s)
+  Vec3 setpoint{};              ///< x_d (m, m, rad)
+  Vec4 drive_force{};           ///< N
+  Strategy strategy = Strategy::min_infinity;
+  double preload = 0.0;         ///< N
+  Vec3 kp{};                    ///< N/m, N/m, N·m/rad
+  Vec3 kd{};                    ///< N·s/m, N·s/m, N·m·s/rad
+  double feed_override = 1.0;   ///< ratio
+  Vec3 jog_max_velocity{};      ///< fastest jog accepted per axis (m/s, m/s, rad/s)
+  ProgramState program = ProgramState::empty;
+  std::uint8_t reserved[3] = {};
+  std::int32_t program_segments = 0;  ///< segments loaded
+  std::int32_t program_segment = -1;  ///< index of the running segment, −1 for none
+  std::int32_t program_line = -1;     ///< its source line
+  LoopSummary loop;
+  std::uint64_t telemetry_published = 0;  ///< samples written since start
+  std::uint64_t commands_accepted = 0;
+  std::uint64_t commands_rejected = 0;
+  std::int32_t client_pid = 0;          ///< holder of the command channel, 0 if none
+  std::uint32_t rejected_client_version = 0;  ///< last hello with another version, 0 if none
+  double period = 0.0;          ///< s, the control period
+
+  std::string_view fault_message() const { return text_of(fault_text); }
+  std::string_view realtime_message() const { return text_of(realtime_text); }
+  std::string_view plant_name() const { return text_of(plant); }
+};
+
+}  // namespace archi

@@ -1,0 +1,12 @@
+find_package(Boost 1.74 REQUIRED)
+
+add_library(archi_protocol STATIC
+  core_state.cpp
+  command.cpp
+  shared_segment.cpp
+  client.cpp
+)
+add_library(archi::protocol ALIAS archi_protocol)
+target_link_libraries(archi_protocol PUBLIC archi_model Boost::headers Threads::Threads rt
+                      PRIVATE archi_warnings)
+set_target_properties(archi_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,204 @@
+#include "archi/protocol/client.hpp"
+
+#include <time.h>
+#include <unistd.h>
+
+#include <string>
+
+#include "archi/protocol/layout.hpp"
+#include "archi/protocol/shared_segment.hpp"
+
+namespace archi {
+
+namespace {
+
+void pause_us(long us) {
+  timespec t{0, us * 1000};
+  nanosleep(&t, nullptr);
+}
+
+CommandReply local_reply(bool accepted, std::string_view text) {
+  CommandReply r;
+  r.accepted = accepted;
+  copy_text(r.text, text);
+  return r;
+}
+
+}  // namespace
+
+CoreClient::CoreClient(std::string name, std::unique_ptr<SharedSegment> segment)
+    : name_(std::move(name)), segment_(std::move(segment)), layout_(&segment_->layout()) {
+  telemetry_cursor_ = layout_->telemetry.published();
+}
+
+CoreClient::CoreClient(CoreClient&& other) noexcept { *this = std::move(other); }
+
+CoreClient& CoreClient::operator=(CoreClient&& other) noexcept {
+  if (this != &other) {
+    detach();
+    name_ = std::move(other.name_);
+    segment_ = std::move(other.segment_);
+    layout_ = other.layout_;
+    telemetry_cursor_ = other.telemetry_cursor_;
+    dropped_total_ = other.dropped_total_;
+    next_sequence_ = other.next_sequence_;
+    holds_channel_ = other.holds_channel_;
+    other.layout_ = nullptr;
+    other.holds_channel_ = false;
+  }
+  return *this;
+}
+
+CoreClient::~CoreClient() { detach(); }
+
+CoreClient CoreClient::connect(const std::string& shm_name) {
+  auto segment = SharedSegment::open(shm_name);
+  CoreClient client(shm_name, std::move(segment));
+  if (!client.core_alive()) {
+    throw ProtocolError("core pid " + std::to_string(client.layout_->header.owner_pid) + " on '" +
+                        shm_name + "' is not running its loop (no heartbeat for " +
+                        std::to_string(kCoreTimeout.count()) + " ms)");
+  }
+  return client;
+}
+
+StatusSnapshot CoreClient::status() const {
+  StatusSnapshot s;
+  const std::int64_t give_up = monotonic_ns() + 20'000'000;
+  while (!layout_->status.try_load(s)) {
+    if (monotonic_ns() > give_up) {
+      throw ProtocolError("the status on '" + name_ +
+                          "' stays inconsistent: the core died while writing it");
+    }
+  }
+  return s;
+}
+
+bool CoreClient::core_alive() const {
+  const auto& h = layout_->header;
+  const std::int64_t age = monotonic_ns() - h.core_heartbeat_ns.load(std::memory_order_acquire);
+  return age < std::chrono::nanoseconds(kCoreTimeout).count() && process_alive(h.owner_pid);
+}
+
+void CoreClient::heartbeat() {
+  if (!layout_ || !holds_channel_) return;  // the slot's heartbeat is the holder's
+  layout_->client.heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
+  layout_->client.heartbeat.fetch_add(1, std::memory_order_acq_rel);
+}
+
+bool CoreClient::take_channel() {
+  const int me = getpid();
+  ClientSlot& slot = layout_->client;
+  for (;;) {
+    std::int32_t holder = slot.pid.load(std::memory_order_acquire);
+    if (holder == me) break;
+    if (holder != 0 && process_alive(holder)) return false;
+    // Announce this client's version and liveness before the core sees the new holder.
+    slot.hello_version.store(kProtocolVersion, std::memory_order_release);
+    slot.heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
+    if (slot.pid.compare_exchange_strong(holder, me, std::memory_order_acq_rel)) break;
+  }
+  layout_->replies.discard();  // answers meant for a previous holder
+  holds_channel_ = true;
+  heartbeat();
+  return true;
+}
+
+void CoreClient::detach() {
+  if (!layout_ || !holds_channel_) return;
+  std::int32_t me = getpid();
+  layout_->client.pid.compare_exchange_strong(me, 0, std::memory_order_acq_rel);
+  holds_channel_ = false;
+}
+
+CommandReply CoreClient::send(Command command, std::chrono::milliseconds timeout) {
+  if (!holds_channel_ && !take_channel()) {
+    throw ProtocolError("the command channel of '" + name_ + "' is held by another client (pid " +
+                        std::to_string(layout_->client.pid.load()) +
+                        "); close it first (e-stop works regardless)");
+  }
+  if (!core_alive()) throw ProtocolError("core lost: no heartbeat from the core on '" + name_ + "'");
+  command.sequence = next_sequence_++;
+  if (next_sequence_ == 0) next_sequence_ = 1;
+  command.checksum = command_checksum(command);
+  heartbeat();
+  const std::int64_t deadline = monotonic_ns() + std::chrono::nanoseconds(timeout).count();
+  while (!layout_->commands.push(command)) {
+    if (monotonic_ns() > deadline) {
+      throw ProtocolError("the core's command ring stays full: the core on '" + name_ +
+                          "' does not read its commands");
+    }
+    pause_us(50);
+  }
+  // The core answers at its next tick (≤ 500 µs); poll every 20 µs until then.
+  for (;;) {
+    while (auto reply = layout_->replies.pop()) {
+      if (reply->sequence == command.sequence) return *reply;
+    }
+    if (monotonic_ns() > deadline) {
+      throw ProtocolError("no reply to '" + std::string(command_name(command.kind)) + "' within " +
+                          std::to_string(timeout.count()) + " ms: " +
+                          (core_alive() ? "the core is stalled" : "core lost"));
+    }
+    pause_us(20);
+  }
+}
+
+CommandReply CoreClient::call(CommandKind kind) { return send(Command::make(kind)); }
+
+CommandReply CoreClient::enable() { return call(CommandKind::enable); }
+CommandReply CoreClient::disable() { return call(CommandKind::disable); }
+CommandReply CoreClient::reset() { return call(CommandKind::reset); }
+CommandReply CoreClient::start_program() { return call(CommandKind::program_start); }
+CommandReply CoreClient::pause_program() { return call(CommandKind::program_pause); }
+CommandReply CoreClient::resume_program() { return call(CommandKind::program_resume); }
+CommandReply CoreClient::stop_program() { return call(CommandKind::program_stop); }
+CommandReply CoreClient::ping() { return call(CommandKind::ping); }
+
+CommandReply CoreClient::estop() {
+  layout_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);
+  if (holds_channel_ || take_channel()) return call(CommandKind::estop);
+  return local_reply(true, "e-stop requested (the command channel is held by pid " +
+                               std::to_string(layout_->client.pid.load()) + ")");
+}
+
+CommandReply CoreClient::select_strategy(Strategy strategy, double preload_N) {
+  return send(Command::select_strategy(strategy, preload_N));
+}
+
+CommandReply CoreClient::move_to(const Pose& target, double duration_s, Profile profile) {
+  return send(Command::move(target, duration_s, profile), std::chrono::milliseconds{1000});
+}
+
+CommandReply CoreClient::send_program(std::span<const Segment> segments) {
+  CommandReply r = call(CommandKind::program_begin);
+  if (!r.accepted) return r;
+  for (const Segment& s : segments) {
+    r = send(Command::program_segment(s));
+    if (!r.accepted) return r;
+  }
+  return send(Command::make(CommandKind::program_commit), std::chrono::milliseconds{5000});
+}
+
+CommandReply CoreClient::set_feed_override(double ratio) {
+  return send(Command::feed_override(ratio));
+}
+
+CommandReply CoreClient::jog(const PoseRate& velocity, double lease_s) {
+  return send(Command::jog(velocity, lease_s));
+}
+
+CommandReply CoreClient::set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd) {
+  return send(Command::set_gains(kp, kd));
+}
+
+TelemetryRead CoreClient::read_telemetry(std::span<TelemetrySample> out) {
+  TelemetryRead r;
+  r.count = layout_->telemetry.read(telemetry_cursor_, out.data(), out.size(), r.dropped);
+  dropped_total_ += r.dropped;
+  return r;
+}
+
+void CoreClient::skip_telemetry() { telemetry_cursor_ = layout_->telemetry.published(); }
+
+}  // namespace archi
