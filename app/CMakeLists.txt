@@ -1,6 +1,6 @@
-# archi-console (Qt6 + Qwt operator console) and archi-ctl (command-line client).
-foreach(part console ctl)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
-endforeach()
+# archi-ctl (command-line client, always built) and archi-console (Qt6 + Qwt operator
+# console, ARCHI_BUILD_CONSOLE).
+add_subdirectory(ctl)
+if(ARCHI_BUILD_CONSOLE)
+  add_subdirectory(console)
+endif()

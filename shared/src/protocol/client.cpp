@@ -3,6 +3,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "archi/protocol/layout.hpp"
@@ -166,8 +168,20 @@ CommandReply CoreClient::select_strategy(Strategy strategy, double preload_N) {
   return send(Command::select_strategy(strategy, preload_N));
 }
 
+namespace {
+
+/// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
+/// motion every 0.5 ms (about 2 ms of work per second of motion), with a wide margin for a
+/// loaded machine.
+std::chrono::milliseconds plan_timeout(double motion_s) {
+  const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
+  return std::chrono::milliseconds{1000 + static_cast<long>(20.0 * s)};
+}
+
+}  // namespace
+
 CommandReply CoreClient::move_to(const Pose& target, double duration_s, Profile profile) {
-  return send(Command::move(target, duration_s, profile), std::chrono::milliseconds{1000});
+  return send(Command::move(target, duration_s, profile), plan_timeout(duration_s));
 }
 
 CommandReply CoreClient::send_program(std::span<const Segment> segments) {
@@ -177,7 +191,9 @@ CommandReply CoreClient::send_program(std::span<const Segment> segments) {
     r = send(Command::program_segment(s));
     if (!r.accepted) return r;
   }
-  return send(Command::make(CommandKind::program_commit), std::chrono::milliseconds{5000});
+  double total = 0.0;
+  for (const Segment& s : segments) total += s.duration;
+  return send(Command::make(CommandKind::program_commit), plan_timeout(total));
 }
 
 CommandReply CoreClient::set_feed_override(double ratio) {

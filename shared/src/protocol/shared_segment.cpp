@@ -93,9 +93,13 @@ SharedSegment::SharedSegment(std::string name, std::unique_ptr<Mapping> mapping,
 
 SharedSegment::~SharedSegment() {
   if (!owner_) return;
-  const bool still_mine = layout_->header.owner_pid == getpid();
   mapping_.reset();
-  if (still_mine) bip::shared_memory_object::remove(name_.c_str());
+  // Remove the name only if it still names this process's segment, not a successor's.
+  try {
+    if (inspect(name_).owner_pid == getpid()) bip::shared_memory_object::remove(name_.c_str());
+  } catch (const bip::interprocess_exception&) {
+    // Already gone.
+  }
 }
 
 std::unique_ptr<SharedSegment> SharedSegment::create(const std::string& name, std::string& note) {

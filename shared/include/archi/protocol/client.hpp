@@ -4,7 +4,7 @@
 //
 //   auto core = archi::CoreClient::connect("archi");
 //   core.enable();
-//   auto r = core.move_to({1.35, -0.65, 0.0}, 0.4, archi::Profile::sine_ramp);
+//   auto r = core.move_to(archi::Pose(1.35, -0.65, 0.0), 0.4, archi::Profile::sine_ramp);
 //   if (!r.accepted) std::cerr << r.message();
 //
 // Any number of clients may read status and telemetry; one at a time holds the command
@@ -12,7 +12,7 @@
 // call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops for
 // more than kConsoleTimeout while the machine moves or jogs, the core brings it to a
 // controlled stop and latches "console lost". E-stop needs no command channel: estop() works
-// from any client at any time.
+// from any client at any time. One CoreClient is used from one thread at a time.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -66,7 +66,8 @@ class CoreClient {
   CommandReply estop();
   CommandReply reset();
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
-  /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`.
+  /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
+  /// core plan-checks it first (about 2 ms per second of motion): the reply waits for that.
   CommandReply move_to(const Pose& target, double duration_s,
                        Profile profile = Profile::sine_ramp);
   /// Loads a program: program_begin, one program_segment each, program_commit. Returns the

@@ -1,0 +1,36 @@
+#pragma once
+// archi-console as a program: its command line, where its machine configuration comes from,
+// starting a core when none runs, and the unattended modes (screenshot, demo, benchmarks).
+#include <QString>
+#include <QStringList>
+#include <optional>
+
+#include "archi/config/machine_config.hpp"
+
+namespace archi::console {
+
+struct ConsoleOptions {
+  QString shm_name = "archi";
+  bool start_core = true;         ///< start archi-rtcore --plant sim when no core runs
+  QString config;                 ///< --config; empty: searched (find_config_file)
+  QString program;                ///< --program FILE: loaded at start
+  QString screenshot;             ///< --screenshot FILE: write a PNG of the window and exit
+  bool demo = false;              ///< enable and run the paper's move first
+  QString tab = "machine";        ///< --tab machine|comparison
+  bool benchmark_replot = false;  ///< print the replot rate of a full 60 s window and exit
+  double measure_cpu_s = 0.0;     ///< follow moves this long, print the console's CPU use, exit
+};
+
+/// Parses the arguments (after QApplication took its own). Nothing, with `error` set (or
+/// empty after --help / --version printed), when the console should not start.
+std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments, QString* error);
+
+/// --config if given, else resources/archi.toml next to the install (../share/archi/) or
+/// in the source tree, then /etc/archi/archi.toml: the same search as archi-rtcore's.
+/// Empty when none exists (the compiled defaults apply).
+QString find_config_file(const QString& given);
+
+/// Runs the console; returns the process exit code.
+int run_console(int argc, char** argv);
+
+}  // namespace archi::console

@@ -1,0 +1,62 @@
+#include "force_gauges.hpp"
+
+#include <qwt_thermo.h>
+
+#include <QGridLayout>
+#include <QLabel>
+#include <cmath>
+
+#include "palette.hpp"
+#include "qt_text.hpp"
+
+namespace archi::console {
+
+ForceGauges::ForceGauges(double force_limit_N, QWidget* parent) : QWidget(parent) {
+  setAutoFillBackground(true);  // opaque: a gauge's repaint stops here, not at the tab frame
+  auto* grid = new QGridLayout(this);
+  grid->setContentsMargins(4, 4, 4, 4);
+  grid->setHorizontalSpacing(2);
+  auto* title = new QLabel(QString("Drive force |F| (N)\nred above %1 N").arg(force_limit_N));
+  title->setAlignment(Qt::AlignCenter);
+  title->setWordWrap(true);
+  grid->addWidget(title, 0, 0, 1, 4);
+  QFont scale_font = font();
+  scale_font.setPointSize(7);
+  for (int d = 0; d < 4; ++d) {
+    auto* name = new QLabel(QString("F%1").arg(d + 1));
+    name->setAlignment(Qt::AlignCenter);
+    name->setStyleSheet(QString("font-weight: bold; color: %1").arg(drive_color(d).name()));
+    auto* t = new QwtThermo();
+    t->setOrientation(Qt::Vertical);
+    t->setScalePosition(d == 0 ? QwtThermo::LeadingScale : QwtThermo::NoScale);
+    t->setScale(0.0, std::ceil(force_limit_N * 1.1 / 100.0) * 100.0);
+    t->setAlarmLevel(force_limit_N);
+    t->setAlarmEnabled(true);
+    t->setAlarmBrush(limit_color());
+    t->setFillBrush(drive_color(d));
+    t->setPipeWidth(14);
+    t->setFont(scale_font);
+    t->setMinimumHeight(120);
+    auto* value = new QLabel("0 N");
+    value->setAlignment(Qt::AlignCenter);
+    value->setMinimumWidth(44);
+    grid->addWidget(name, 1, d);
+    grid->addWidget(t, 2, d, Qt::AlignHCenter);
+    grid->addWidget(value, 3, d);
+    thermo_[d] = t;
+    value_[d] = value;
+  }
+  grid->setRowStretch(2, 1);
+}
+
+void ForceGauges::show_forces(const std::array<double, 4>& force_N) {
+  for (int d = 0; d < 4; ++d) {
+    thermo_[d]->setValue(std::abs(force_N[d]));
+    const QString magnitude = fixed(std::abs(force_N[d]), 0);
+    value_[d]->setText(magnitude == "0" ? magnitude : (force_N[d] < 0 ? "−" : "+") + magnitude);
+  }
+}
+
+double ForceGauges::shown(int drive) const { return thermo_[drive & 3]->value(); }
+
+}  // namespace archi::console

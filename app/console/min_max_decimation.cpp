@@ -1,0 +1,72 @@
+#include "min_max_decimation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace archi::console {
+namespace {
+
+struct Point {
+  std::size_t order;  // index in the ring, for time order
+  double t;
+  double v;
+};
+
+}  // namespace
+
+void decimate_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
+                      DecimatedCurve& out) {
+  out.t.clear();
+  out.v.clear();
+  out.min = std::numeric_limits<double>::infinity();
+  out.max = -std::numeric_limits<double>::infinity();
+  if (ring.size() == 0 || !(t1 > t0) || columns < 1) return;
+
+  std::size_t begin = ring.lower_bound(t0);
+  std::size_t end = ring.lower_bound(t1);
+  while (end < ring.size() && ring.time(end) <= t1) ++end;  // samples exactly at t1
+  if (begin > 0) --begin;
+  if (end < ring.size()) ++end;
+
+  const double* times = ring.time_data();
+  const double* values = ring.value_data(channel);
+  const std::size_t capacity = ring.capacity();
+  const double per_column = static_cast<double>(columns) / (t1 - t0);
+  const double column_width = (t1 - t0) / static_cast<double>(columns);
+
+  Point first{}, lo{}, hi{}, last{};
+  double boundary = -std::numeric_limits<double>::infinity();  // end of the current column
+  auto emit = [&](const Point& p) {
+    if (!out.t.empty() && out.t.back() == p.t) return;
+    out.t.push_back(p.t);
+    out.v.push_back(p.v);
+  };
+  auto flush = [&] {
+    Point c[4] = {first, lo, hi, last};
+    std::sort(c, c + 4, [](const Point& a, const Point& b) { return a.order < b.order; });
+    for (const Point& p : c) emit(p);
+  };
+  bool open = false;
+  std::size_t k = ring.slot(begin);
+  for (std::size_t i = begin; i < end; ++i, k = k + 1 == capacity ? 0 : k + 1) {
+    const Point p{i, times[k], values[k]};
+    if (p.t >= t0 && p.t <= t1) {
+      out.min = std::min(out.min, p.v);
+      out.max = std::max(out.max, p.v);
+    }
+    if (!open || p.t >= boundary) {  // a new column (the division only once per column)
+      if (open) flush();
+      open = true;
+      boundary = t0 + (std::floor((p.t - t0) * per_column) + 1.0) * column_width;
+      first = lo = hi = p;
+    }
+    if (p.v < lo.v) lo = p;
+    if (p.v > hi.v) hi = p;
+    last = p;
+  }
+  if (open) flush();
+  if (out.min > out.max) out.min = out.max = 0.0;  // only neighbours outside the window
+}
+
+}  // namespace archi::console

@@ -1,0 +1,224 @@
+#include "move_planner.hpp"
+
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QVBoxLayout>
+#include <cmath>
+
+#include "archi/model/workspace.hpp"
+#include "archi/motion/plan_check.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+#include "qt_text.hpp"
+
+namespace archi::console {
+namespace {
+
+QDoubleSpinBox* spin(double lo, double hi, int decimals, double step, const QString& suffix) {
+  auto* s = new QDoubleSpinBox();
+  s->setRange(lo, hi);
+  s->setDecimals(decimals);
+  s->setSingleStep(step);
+  s->setSuffix(suffix);
+  s->setKeyboardTracking(false);  // validate a typed number when it is complete
+  s->setMinimumWidth(110);
+  return s;
+}
+
+constexpr int kPreviewPoints = 120;
+
+}  // namespace
+
+MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
+    : QWidget(parent), config_(config) {
+  auto* layout = new QVBoxLayout(this);
+
+  auto* target_box = new QGroupBox("Target pose");
+  auto* tg = new QGridLayout(target_box);
+  x_ = spin(-5000.0, 5000.0, 2, 10.0, " mm");
+  y_ = spin(-5000.0, 5000.0, 2, 10.0, " mm");
+  theta_ = spin(-36000.0, 36000.0, 2, 5.0, "°");
+  tg->addWidget(new QLabel("x"), 0, 0);
+  tg->addWidget(x_, 0, 1);
+  tg->addWidget(new QLabel("y"), 1, 0);
+  tg->addWidget(y_, 1, 1);
+  tg->addWidget(new QLabel("θ"), 2, 0);
+  tg->addWidget(theta_, 2, 1);
+  auto* presets = new QHBoxLayout();
+  auto* here = new QPushButton("Current");
+  here->setToolTip("Target = where the machine is now");
+  auto* paper_start = new QPushButton("Paper start");
+  paper_start->setToolTip("x_i = (950 mm, −500 mm, 90°), the start of the paper's move");
+  auto* paper_end = new QPushButton("Paper end");
+  paper_end->setToolTip("x_f = (1350 mm, −650 mm, 0°), the end of the paper's move");
+  presets->addWidget(here);
+  presets->addWidget(paper_start);
+  presets->addWidget(paper_end);
+  tg->addLayout(presets, 3, 0, 1, 2);
+  layout->addWidget(target_box);
+
+  auto* timing_box = new QGroupBox("Timing");
+  auto* tm = new QGridLayout(timing_box);
+  by_duration_ = new QRadioButton("Duration");
+  by_speed_ = new QRadioButton("Peak speed");
+  by_duration_->setChecked(true);
+  duration_ = spin(0.05, 600.0, 3, 0.1, " s");
+  duration_->setValue(kPaperMoveDuration_s);
+  speed_ = spin(1.0, 2500.0, 0, 50.0, " mm/s");
+  speed_->setValue(500.0);
+  turn_rate_ = spin(1.0, 1440.0, 0, 30.0, " °/s");
+  turn_rate_->setValue(360.0);
+  profile_ = new QComboBox();
+  profile_->addItem("sine/ramp (paper)", static_cast<int>(Profile::sine_ramp));
+  profile_->addItem("quintic", static_cast<int>(Profile::quintic));
+  tm->addWidget(by_duration_, 0, 0);
+  tm->addWidget(duration_, 0, 1);
+  tm->addWidget(by_speed_, 1, 0);
+  tm->addWidget(speed_, 1, 1);
+  tm->addWidget(turn_rate_, 2, 1);
+  tm->addWidget(new QLabel("Profile"), 3, 0);
+  tm->addWidget(profile_, 3, 1);
+  layout->addWidget(timing_box);
+
+  verdict_ = new QLabel();
+  verdict_->setWordWrap(true);
+  verdict_->setMinimumHeight(64);
+  verdict_->setAlignment(Qt::AlignTop | Qt::AlignLeft);
+  verdict_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  layout->addWidget(verdict_);
+  go_ = new QPushButton("Go");
+  go_->setMinimumHeight(40);
+  QFont f = go_->font();
+  f.setBold(true);
+  f.setPointSize(f.pointSize() + 2);
+  go_->setFont(f);
+  layout->addWidget(go_);
+  auto* hint = new QLabel(
+      "In the machine view: the dashed line is the planned path of the "
+      "centre, the dashed nacelle the target (green: allowed, red: refused).");
+  hint->setWordWrap(true);
+  hint->setStyleSheet("color: #555");
+  layout->addWidget(hint);
+  layout->addStretch(1);
+
+  set_target(paper_move_end());
+  for (QDoubleSpinBox* s : {x_, y_, theta_, duration_, speed_, turn_rate_})
+    connect(s, &QDoubleSpinBox::valueChanged, this, &MovePlanner::revalidate);
+  connect(by_duration_, &QRadioButton::toggled, this, &MovePlanner::revalidate);
+  connect(profile_, &QComboBox::currentIndexChanged, this, &MovePlanner::revalidate);
+  connect(here, &QPushButton::clicked, this, [this] { set_target(start_); });
+  connect(paper_start, &QPushButton::clicked, this, [this] { set_target(paper_move_start()); });
+  connect(paper_end, &QPushButton::clicked, this, [this] { set_target(paper_move_end()); });
+  connect(go_, &QPushButton::clicked, this, [this] {
+    if (plan_) emit goRequested(*plan_);
+  });
+  revalidate();
+}
+
+Pose MovePlanner::target() const {
+  return Pose(x_->value() / 1000.0, y_->value() / 1000.0, radians(theta_->value()));
+}
+
+void MovePlanner::set_start(const Pose& setpoint) {
+  if ((setpoint - start_).cwiseAbs().maxCoeff() < 1e-7) return;
+  start_ = setpoint;
+  revalidate();
+}
+
+void MovePlanner::set_strategy(Strategy strategy, double preload_N) {
+  if (strategy == config_.control.strategy && preload_N == config_.control.preload) return;
+  config_.control.strategy = strategy;
+  config_.control.preload = preload_N;
+  revalidate();
+}
+
+void MovePlanner::set_target(const Pose& t) {
+  const QSignalBlocker bx(x_), by(y_), bt(theta_);
+  x_->setValue(t.x() * 1000.0);
+  y_->setValue(t.y() * 1000.0);
+  theta_->setValue(degrees(t.z()));
+  revalidate();
+}
+
+void MovePlanner::set_duration(double seconds) {
+  by_duration_->setChecked(true);
+  duration_->setValue(seconds);
+  revalidate();
+}
+
+void MovePlanner::set_profile(Profile profile) {
+  profile_->setCurrentIndex(profile_->findData(static_cast<int>(profile)));
+}
+
+QString MovePlanner::verdict() const { return verdict_->text(); }
+
+void MovePlanner::set_commands_enabled(bool on) {
+  commands_enabled_ = on;
+  go_->setEnabled(on && plan_.has_value());
+}
+
+void MovePlanner::revalidate() {
+  plan_.reset();
+  duration_->setEnabled(by_duration_->isChecked());
+  speed_->setEnabled(!by_duration_->isChecked());
+  turn_rate_->setEnabled(!by_duration_->isChecked());
+  const Pose goal = target();
+  const auto profile = static_cast<Profile>(profile_->currentData().toInt());
+  auto refuse = [&](const QString& why, const std::vector<Pose>& path) {
+    verdict_->setText("<b style='color:#b00000'>Refused:</b> " + why.toHtmlEscaped());
+    go_->setEnabled(false);
+    emit previewChanged(path, goal, false);
+  };
+
+  const WorkspaceCheck target_check = check_workspace(config_.machine, goal);
+  if (!target_check.ok()) {
+    refuse("the target is outside the workspace: " + qt_text(target_check.describe()), {});
+    return;
+  }
+  Segment segment;
+  try {
+    segment = line_segment(start_, goal, 1.0, profile);
+    double duration = duration_->value();
+    if (!by_duration_->isChecked()) {
+      duration =
+          duration_for_speed(segment, speed_->value() / 1000.0, radians(turn_rate_->value()));
+      if (duration <= 0.0) {
+        verdict_->setText("Already there: nothing to move.");
+        go_->setEnabled(false);
+        emit previewChanged({}, goal, true);
+        return;
+      }
+    }
+    segment = line_segment(start_, goal, duration, profile);
+  } catch (const PathError& e) {
+    refuse(QString::fromStdString(e.what()), {});
+    return;
+  }
+  std::vector<Pose> path;
+  path.reserve(kPreviewPoints + 1);
+  for (int i = 0; i <= kPreviewPoints; ++i)
+    path.push_back(sample(segment, segment.duration * i / kPreviewPoints).pose);
+
+  const PlanVerdict v = check_plan(config_.machine, config_.control, segment);
+  if (!v.ok) {
+    refuse(qt_text(v.reason), path);
+    return;
+  }
+  plan_ = MovePlan{goal, segment.duration, profile};
+  verdict_->setText(QString("<b style='color:#1e7a32'>OK:</b> %1 s from %2; peak drive speed "
+                            "%3 m/s, peak drive force %4 N (predicted)")
+                        .arg(segment.duration, 0, 'f', 3)
+                        .arg(qt_text(describe_pose(start_)).toHtmlEscaped())
+                        .arg(v.peak_drive_speed, 0, 'f', 2)
+                        .arg(v.peak_drive_force, 0, 'f', 0));
+  go_->setEnabled(commands_enabled_);
+  emit previewChanged(path, goal, true);
+}
+
+}  // namespace archi::console

@@ -1,0 +1,79 @@
+#pragma once
+// The Move tab: a target pose (mm, mm, °), a duration or peak speeds, a time law; the move
+// is checked live (target against the workspace, then the whole path against workspace,
+// drive speeds and forces, exactly as the core will check it) and previewed before Go.
+#include <QWidget>
+#include <optional>
+#include <vector>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/model/pose.hpp"
+#include "archi/trajectory/segment.hpp"
+
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QPushButton;
+class QRadioButton;
+
+namespace archi::console {
+
+struct MovePlan {
+  Pose target;
+  double duration_s = 0.0;
+  Profile profile = Profile::sine_ramp;
+};
+
+/// The paper's move (IV): 400 ms, sine/ramp, from x_i to x_f.
+inline Pose paper_move_start() { return Pose(0.95, -0.5, kPi / 2.0); }
+inline Pose paper_move_end() { return Pose(1.35, -0.65, 0.0); }
+inline constexpr double kPaperMoveDuration_s = 0.4;
+
+class MovePlanner : public QWidget {
+  Q_OBJECT
+ public:
+  MovePlanner(const MachineConfig& config, QWidget* parent = nullptr);
+
+  /// Where the move would begin: the core's current setpoint (update while at rest).
+  void set_start(const Pose& setpoint);
+  /// The strategy the core uses, for the force check.
+  void set_strategy(Strategy strategy, double preload_N);
+  void set_target(const Pose& target);
+  void set_duration(double seconds);
+  void set_profile(Profile profile);
+
+  /// The checked move, or nothing when it is refused.
+  const std::optional<MovePlan>& plan() const { return plan_; }
+  /// The verdict an operator reads: why it is refused, or what it will do.
+  QString verdict() const;
+  QPushButton* go_button() const { return go_; }
+  void set_commands_enabled(bool on);
+
+ signals:
+  /// The path to preview (C's poses), the target and whether it is allowed.
+  void previewChanged(const std::vector<archi::Pose>& path, const archi::Pose& target,
+                      bool allowed);
+  void goRequested(const archi::console::MovePlan& plan);
+
+ private:
+  void revalidate();
+  Pose target() const;
+
+  MachineConfig config_;
+  Pose start_ = paper_move_start();
+  std::optional<MovePlan> plan_;
+  bool commands_enabled_ = false;
+  QDoubleSpinBox* x_ = nullptr;
+  QDoubleSpinBox* y_ = nullptr;
+  QDoubleSpinBox* theta_ = nullptr;
+  QRadioButton* by_duration_ = nullptr;
+  QRadioButton* by_speed_ = nullptr;
+  QDoubleSpinBox* duration_ = nullptr;
+  QDoubleSpinBox* speed_ = nullptr;
+  QDoubleSpinBox* turn_rate_ = nullptr;
+  QComboBox* profile_ = nullptr;
+  QLabel* verdict_ = nullptr;
+  QPushButton* go_ = nullptr;
+};
+
+}  // namespace archi::console

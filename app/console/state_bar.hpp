@@ -1,0 +1,52 @@
+#pragma once
+// Always visible at the top: connection, real-time or not, loop overruns, telemetry lost,
+// machine state, the latched fault with its Reset, Enable / Disable, the last refusal, and
+// the E-STOP button (also on Esc and F1, application-wide).
+#include <QWidget>
+
+#include "archi/protocol/status.hpp"
+
+class QLabel;
+class QPushButton;
+
+namespace archi::console {
+
+class StateBar : public QWidget {
+  Q_OBJECT
+ public:
+  explicit StateBar(QWidget* parent = nullptr);
+
+  void show_connected(const QString& shm_name, const StatusSnapshot& status,
+                      std::uint64_t telemetry_dropped);
+  void show_disconnected(const QString& why);
+  /// A line under the state: the last refusal or event, in words.
+  void show_message(const QString& text, bool alarm);
+
+  QPushButton* estop_button() const { return estop_; }
+  QPushButton* enable_button() const { return enable_; }
+  QPushButton* disable_button() const { return disable_; }
+  QPushButton* reset_button() const { return reset_; }
+  QString state_text() const;
+  QString connection_text() const;
+  QString message_text() const;
+
+ signals:
+  void estopRequested();
+  void enableRequested();
+  void disableRequested();
+  void resetRequested();
+
+ private:
+  QLabel* connection_ = nullptr;
+  QLabel* realtime_ = nullptr;
+  QLabel* loop_ = nullptr;
+  QLabel* state_ = nullptr;
+  QLabel* fault_ = nullptr;
+  QLabel* message_ = nullptr;
+  QPushButton* reset_ = nullptr;
+  QPushButton* enable_ = nullptr;
+  QPushButton* disable_ = nullptr;
+  QPushButton* estop_ = nullptr;
+};
+
+}  // namespace archi::console

@@ -1,0 +1,311 @@
+// archi-ctl: the command-line client of archi-rtcore, on the protocol's client library.
+//
+//   archi-ctl [--shm-name NAME] COMMAND [options]
+//
+// Exit status: 0 done; 1 refused by the core, fault or timeout; 2 bad usage; 3 no core or
+// core lost.
+#include <algorithm>
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "archi/protocol/client.hpp"
+#include "report.hpp"
+
+namespace po = boost::program_options;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr int kRefused = 1;
+constexpr int kUsage = 2;
+constexpr int kCoreLost = 3;
+
+constexpr const char* kUsageText =
+    "usage: archi-ctl [--shm-name NAME] COMMAND [options]\n\n"
+    "commands:\n"
+    "  status [--json]                         the core's state, pose, loop timing\n"
+    "  enable | disable | estop | reset        drives on / off, e-stop, clear a latched fault\n"
+    "  strategy two-arm|euclidean|infinity [--preload N]\n"
+    "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
+    "                                          metres and degrees; waits until the move ends\n"
+    "  stop                                    stop a move or program along its path\n"
+    "  jog --axis x|y|theta --speed v --seconds t   m/s or deg/s, renewing the lease\n"
+    "  wait [--timeout s]                      until the motion ends or faults\n"
+    "  record --seconds t --csv FILE           telemetry of every tick\n"
+    "  ping [--count N]                        command round trip through the core (us)\n";
+
+struct Usage : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+/// The core went away: reported as such, exit 3.
+struct CoreLost : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+po::variables_map parse(const std::vector<std::string>& args, const po::options_description& d,
+                        const po::positional_options_description* positional = nullptr) {
+  po::variables_map vm;
+  try {
+    po::command_line_parser p(args);
+    p.options(d);
+    if (positional) p.positional(*positional);
+    po::store(p.run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw Usage(e.what());
+  }
+  return vm;
+}
+
+archi::Pose parse_pose_deg(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) throw Usage("'" + item + "' in '" + text + "' is not a number");
+    v.push_back(value);
+  }
+  if (v.size() != 3) throw Usage("--to wants x,y,theta (metres, metres, degrees), got '" + text + "'");
+  return archi::Pose(v[0], v[1], archi::radians(v[2]));
+}
+
+/// Prints the reply; exit status for it.
+int report(const archi::CommandReply& r, const char* what) {
+  if (r.accepted) {
+    std::cout << what << ": " << r.message() << "\n";
+    return 0;
+  }
+  std::cerr << "archi-ctl: " << what << " refused (" << archi::reject_reason_name(r.reason)
+            << "): " << r.message() << "\n";
+  return kRefused;
+}
+
+bool in_motion(archi::CoreState s) {
+  return s == archi::CoreState::moving || s == archi::CoreState::jogging || s == archi::CoreState::stopping;
+}
+
+/// Until the machine is no longer moving, jogging or stopping; heartbeats meanwhile.
+int wait_for_rest(archi::CoreClient& core, double timeout_s) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    core.heartbeat();
+    if (!core.core_alive()) throw CoreLost("core lost while waiting for the motion to end");
+    const archi::StatusSnapshot s = core.status();
+    if (s.state == archi::CoreState::fault) {
+      std::cerr << "archi-ctl: fault: " << archi::fault_name(s.fault) << ": " << s.fault_message() << "\n";
+      return kRefused;
+    }
+    if (!in_motion(s.state)) {
+      std::cout << std::fixed << std::setprecision(4) << "at rest in state " << archi::state_name(s.state)
+                << ": x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta " << std::setprecision(2)
+                << archi::degrees(s.pose[2]) << " deg\n";
+      return 0;
+    }
+    if (std::chrono::steady_clock::now() > give_up) {
+      std::cerr << "archi-ctl: still " << archi::state_name(s.state) << " after " << timeout_s << " s\n";
+      return kRefused;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
+int cmd_status(archi::CoreClient& core, const std::vector<std::string>& args) {
+  po::options_description d("status");
+  d.add_options()("json", "print JSON");
+  const auto vm = parse(args, d);
+  const archi::StatusSnapshot s = core.status();
+  if (vm.count("json")) archi::print_status_json(std::cout, s);
+  else archi::print_status(std::cout, s);
+  return 0;
+}
+
+int cmd_strategy(archi::CoreClient& core, const std::vector<std::string>& args) {
+  std::string name;
+  double preload = 0.0;
+  po::options_description d("strategy");
+  d.add_options()("name", po::value(&name)->required(), "two-arm, euclidean or infinity")(
+      "preload", po::value(&preload), "N, two-arm strategy");
+  po::positional_options_description p;
+  p.add("name", 1);
+  parse(args, d, &p);
+  const std::optional<archi::Strategy> s = archi::parse_strategy(name);
+  if (!s) throw Usage("unknown strategy '" + name + "': two-arm, euclidean or infinity");
+  return report(core.select_strategy(*s, preload), "strategy");
+}
+
+int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
+  std::string to, profile = "sine-ramp";
+  double duration = 0.0;
+  po::options_description d("move");
+  d.add_options()("to", po::value(&to)->required(), "x,y,theta (m, m, deg)")(
+      "duration", po::value(&duration)->required(), "s")("profile", po::value(&profile), "sine-ramp or quintic")(
+      "no-wait", "return once the core accepted the move");
+  const auto vm = parse(args, d);
+  archi::Profile law;
+  if (profile == "sine-ramp") law = archi::Profile::sine_ramp;
+  else if (profile == "quintic") law = archi::Profile::quintic;
+  else throw Usage("unknown profile '" + profile + "': sine-ramp or quintic");
+  const int rc = report(core.move_to(parse_pose_deg(to), duration, law), "move");
+  if (rc != 0 || vm.count("no-wait")) return rc;
+  return wait_for_rest(core, duration + 5.0);
+}
+
+int cmd_jog(archi::CoreClient& core, const std::vector<std::string>& args) {
+  std::string axis;
+  double speed = 0.0, seconds = 0.0;
+  po::options_description d("jog");
+  d.add_options()("axis", po::value(&axis)->required(), "x, y or theta")(
+      "speed", po::value(&speed)->required(), "m/s (x, y) or deg/s (theta)")(
+      "seconds", po::value(&seconds)->required(), "how long");
+  parse(args, d);
+  archi::PoseRate v = archi::PoseRate::Zero();
+  if (axis == "x") v.x() = speed;
+  else if (axis == "y") v.y() = speed;
+  else if (axis == "theta") v.z() = archi::radians(speed);
+  else throw Usage("--axis must be x, y or theta, not '" + axis + "'");
+  if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw Usage("--seconds must be a non-negative number");
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  archi::CommandReply r = core.jog(v);
+  if (const int rc = report(r, "jog"); rc != 0) return rc;
+  while (std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(50ms);  // a third of the lease
+    r = core.jog(v);
+    if (!r.accepted) return report(r, "jog");
+  }
+  report(core.jog(archi::PoseRate::Zero()), "jog");
+  return wait_for_rest(core, 5.0);
+}
+
+int cmd_wait(archi::CoreClient& core, const std::vector<std::string>& args) {
+  double timeout = 60.0;
+  po::options_description d("wait");
+  d.add_options()("timeout", po::value(&timeout), "s");
+  parse(args, d);
+  return wait_for_rest(core, timeout);
+}
+
+int cmd_record(archi::CoreClient& core, const std::vector<std::string>& args) {
+  double seconds = 0.0;
+  std::string csv;
+  po::options_description d("record");
+  d.add_options()("seconds", po::value(&seconds)->required(), "s")("csv", po::value(&csv)->required(), "file");
+  parse(args, d);
+  std::ofstream out(csv);
+  if (!out) throw Usage("cannot write '" + csv + "'");
+  std::vector<archi::TelemetrySample> samples;
+  std::vector<archi::TelemetrySample> batch(4096);
+  core.skip_telemetry();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    const archi::TelemetryRead r = core.read_telemetry(batch);
+    samples.insert(samples.end(), batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(r.count));
+    if (!core.core_alive()) throw CoreLost("core lost while recording");
+    std::this_thread::sleep_for(20ms);
+  }
+  archi::write_telemetry_csv(out, samples);
+  const std::uint64_t produced =
+      samples.empty() ? 0 : samples.back().tick - samples.front().tick + 1;
+  std::cout << "recorded " << samples.size() << " samples to " << csv << ": " << produced
+            << " produced over the recording, " << core.telemetry_dropped_total() << " dropped\n";
+  return out ? 0 : kRefused;
+}
+
+int cmd_ping(archi::CoreClient& core, const std::vector<std::string>& args) {
+  int count = 1000;
+  po::options_description d("ping");
+  d.add_options()("count", po::value(&count), "round trips");
+  parse(args, d);
+  if (count < 1) throw Usage("--count must be at least 1");
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const archi::CommandReply r = core.ping();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!r.accepted) return report(r, "ping");
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    std::this_thread::sleep_for(std::chrono::microseconds(1000 + (i * 137) % 500));  // off the grid
+  }
+  std::sort(us.begin(), us.end());
+  auto at = [&](double p) { return us[std::min(us.size() - 1, static_cast<std::size_t>(p * static_cast<double>(us.size())))]; };
+  std::cout << std::fixed << std::setprecision(1) << "ping: " << count << " round trips, p50 " << at(0.5)
+            << " p99 " << at(0.99) << " p99.9 " << at(0.999) << " max " << us.back() << " us\n";
+  return 0;
+}
+
+int dispatch(archi::CoreClient& core, const std::string& command, const std::vector<std::string>& args) {
+  auto no_options = [&](const char* name) {
+    if (!args.empty()) throw Usage(std::string(name) + " takes no options");
+  };
+  if (command == "status") return cmd_status(core, args);
+  if (command == "enable") return no_options("enable"), report(core.enable(), "enable");
+  if (command == "disable") return no_options("disable"), report(core.disable(), "disable");
+  if (command == "estop") return no_options("estop"), report(core.estop(), "estop");
+  if (command == "reset") return no_options("reset"), report(core.reset(), "reset");
+  if (command == "stop") return no_options("stop"), report(core.stop_program(), "stop");
+  if (command == "strategy") return cmd_strategy(core, args);
+  if (command == "move") return cmd_move(core, args);
+  if (command == "jog") return cmd_jog(core, args);
+  if (command == "wait") return cmd_wait(core, args);
+  if (command == "record") return cmd_record(core, args);
+  if (command == "ping") return cmd_ping(core, args);
+  throw Usage("unknown command '" + command + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string shm_name = archi::kDefaultShmName;
+  std::string command;
+  std::vector<std::string> rest;
+  try {
+    po::options_description global("global");
+    global.add_options()("help,h", "")("shm-name", po::value(&shm_name), "")(
+        "command", po::value(&command), "")("args", po::value<std::vector<std::string>>(), "");
+    po::positional_options_description positional;
+    positional.add("command", 1).add("args", -1);
+    po::variables_map vm;
+    po::parsed_options parsed =
+        po::command_line_parser(argc, argv).options(global).positional(positional).allow_unregistered().run();
+    po::store(parsed, vm);
+    po::notify(vm);
+    if (vm.count("help") || command.empty()) {
+      std::cout << kUsageText;
+      return command.empty() && !vm.count("help") ? kUsage : 0;
+    }
+    rest = po::collect_unrecognized(parsed.options, po::include_positional);
+    rest.erase(rest.begin());  // the command itself
+  } catch (const po::error& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n" << kUsageText;
+    return kUsage;
+  }
+  try {
+    archi::CoreClient core = archi::CoreClient::connect(shm_name);
+    return dispatch(core, command, rest);
+  } catch (const Usage& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n" << kUsageText;
+    return kUsage;
+  } catch (const CoreLost& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n";
+    return kCoreLost;
+  } catch (const archi::ProtocolError& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n";
+    return kCoreLost;
+  }
+}

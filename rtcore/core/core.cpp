@@ -1,0 +1,440 @@
+#include "core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "archi/model/kinematics.hpp"
+#include "archi/model/workspace.hpp"
+#include "archi/trajectory/sample.hpp"
+#include "command_check.hpp"
+
+namespace archi {
+
+namespace {
+
+constexpr int kStatusEvery = 20;  ///< ticks between status snapshots (100 Hz)
+constexpr double kRestFilterTime = 0.01;  ///< s: low-pass of the nacelle speed for "at rest"
+
+}  // namespace
+
+Core::Core(const MachineConfig& config, DriveIo& drives, SharedLayout& shared, Planner& planner,
+           LogRing& log, const CoreSettings& settings)
+    : config_(config),
+      settings_(settings),
+      drives_(drives),
+      shared_(shared),
+      planner_(planner),
+      log_(log),
+      controller_(config.machine, config.control),
+      jog_(settings.jog) {
+  drives_.set_enabled(false);
+  drives_.write(DriveForces::Zero());
+  const DriveReadout in = drives_.read();
+  const std::optional<Pose> start =
+      forward_kinematics(config_.machine.geometry, in.position, settings_.pose_hint);
+  const Pose pose = start.value_or(settings_.pose_hint);
+  controller_.reset(pose);
+  step_.pose_valid = start.has_value();
+  step_.measured = pose;
+  q_history_.fill(in.position);
+  setpoint_ = Setpoint{pose, PoseRate::Zero(), PoseRate::Zero()};
+  hold_ = pose;
+  estop_seen_ = shared_.client.estop_requests.load(std::memory_order_acquire);
+  copy_text(realtime_text_, "not real-time: set-up not done");
+}
+
+void Core::set_realtime(const RealtimeSetup& setup) {
+  realtime_ = setup.realtime();
+  copy_text(realtime_text_, setup.description);
+  status_dirty_ = true;
+}
+
+void Core::log(std::string_view text) { log_.post(text, now_ns_); }
+
+void Core::tick(const TickTiming& timing) {
+  if (tick_ == 0) start_ns_ = timing.wake_ns;
+  now_ns_ = timing.wake_ns;
+  now_ = static_cast<double>(timing.wake_ns - start_ns_) * 1e-9;
+  // The measured period drives the controller, bounded so that one stalled tick cannot turn
+  // into a huge velocity estimate or setpoint jump.
+  const double period = config_.control.period;
+  const double dt = settings_.measured_period && timing.period_ns > 0
+                        ? std::clamp(static_cast<double>(timing.period_ns) * 1e-9, 0.25 * period, 4.0 * period)
+                        : period;
+  shared_.header.core_heartbeat.store(tick_, std::memory_order_release);
+  shared_.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
+
+  const DriveReadout in = drives_.read();
+  watch_client();
+  poll_estop();
+  take_plan_results();
+  read_commands();
+  setpoint_ = advance(dt);
+  step_ = controller_.step(in.position, setpoint_, dt);
+  supervise(in, dt);
+  written_ = drives_enabled_ ? step_.forces : DriveForces::Zero();
+  drives_.write(written_);
+
+  const std::int64_t compute_ns = monotonic_ns() - timing.wake_ns;
+  stats_.add(timing.wake_latency_ns, compute_ns, timing.period_ns, timing.overrun);
+  publish(timing, compute_ns);
+  ++tick_;
+}
+
+void Core::shutdown() {
+  drives_enabled_ = false;
+  drives_.set_enabled(false);
+  drives_.write(DriveForces::Zero());
+  if (state_ != CoreState::fault) state_ = CoreState::disabled;
+  source_ = Source::measured;
+  publish_status();
+}
+
+// ---------------------------------------------------------------- watching ---
+
+void Core::watch_client() {
+  ClientSlot& client = shared_.client;
+  const std::int32_t pid = client.pid.load(std::memory_order_acquire);
+  if (pid != client_pid_) {
+    Text t;
+    if (pid == 0) t << "client pid " << client_pid_ << " detached";
+    else t << "client pid " << pid << " holds the command channel";
+    log(t.view());
+    client_pid_ = pid;
+    client_version_ = kProtocolVersion;
+    console_lost_reported_ = false;
+    status_dirty_ = true;
+  }
+  if (pid == 0) return;
+  const std::uint32_t version = client.hello_version.load(std::memory_order_acquire);
+  if (version != client_version_) {
+    client_version_ = version;
+    if (version != kProtocolVersion) {
+      rejected_client_version_ = version;
+      Text t;
+      t << "client pid " << pid << " announced protocol version " << version << ", this core speaks "
+        << kProtocolVersion << ": its commands are rejected";
+      log(t.view());
+    }
+    status_dirty_ = true;
+  }
+  const double age =
+      static_cast<double>(now_ns_ - client.heartbeat_ns.load(std::memory_order_acquire)) * 1e-9;
+  if (age <= settings_.console_timeout) {
+    console_lost_reported_ = false;
+    return;
+  }
+  if (console_lost_reported_) return;
+  if (state_ == CoreState::jogging || state_ == CoreState::moving) {
+    console_lost_reported_ = true;
+    Text t;
+    t << "console lost: no heartbeat from client pid " << pid << " for ";
+    t.fixed(age * 1000.0, 0) << " ms while " << state_name(state_);
+    copy_text(fault_text_, t.view());
+    log(t.view());
+    begin_stop(StopReason::console_lost);
+  }
+}
+
+void Core::poll_estop() {
+  const std::uint64_t requests = shared_.client.estop_requests.load(std::memory_order_acquire);
+  if (requests == estop_seen_) return;
+  estop_seen_ = requests;
+  log("e-stop requested");
+  begin_stop(StopReason::estop);
+}
+
+// ------------------------------------------------------------------ motion ---
+
+Setpoint Core::advance(double dt) {
+  switch (source_) {
+    case Source::measured: {
+      // Drives off: follow the machine, so that enabling holds it where it is.
+      const Pose here = step_.pose_valid ? step_.measured : setpoint_.pose;
+      return Setpoint{here, PoseRate::Zero(), PoseRate::Zero()};
+    }
+    case Source::hold: return Setpoint{hold_, PoseRate::Zero(), PoseRate::Zero()};
+    case Source::jog: return advance_jog(dt);
+    case Source::trajectory: return advance_trajectory(dt);
+  }
+  return setpoint_;
+}
+
+Setpoint Core::advance_jog(double dt) {
+  if (now_ >= jog_lease_end_) jog_.stop();
+  // Keep the pose where the jog would come to rest inside the workspace: if one more step
+  // would put it outside, stop now (the current one was checked on the previous tick).
+  Jog probe = jog_;
+  probe.step(dt);
+  const Pose ahead = probe.stopping_pose() +
+                     Pose(probe.setpoint().velocity.array().sign() * settings_.jog_margin.array());
+  if (!probe.commanded().isZero(0.0) && !check_workspace(config_.machine, ahead).ok()) {
+    jog_.stop();
+    if (!jog_at_boundary_) log("jog stopped at the workspace boundary");
+    jog_at_boundary_ = true;
+  }
+  const Setpoint s = jog_.step(dt);
+  if (jog_.at_rest() && state_ == CoreState::jogging) {
+    state_ = CoreState::enabled;
+    hold_at(s.pose);
+    status_dirty_ = true;
+  }
+  return s;
+}
+
+Setpoint Core::advance_trajectory(double dt) {
+  Trajectory& tr = trajectory_;
+  const double f0 = tr.feed;
+  const double ramp = dt / settings_.feed_ramp_time;
+  tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
+  const double feed_rate = (tr.feed - f0) / dt;
+  tr.t += 0.5 * (f0 + tr.feed) * dt;
+  while (tr.index < tr.count && tr.t >= tr.segments[tr.index].duration) {
+    tr.t -= tr.segments[tr.index].duration;
+    ++tr.index;
+  }
+  if (tr.index >= tr.count) {  // done: at rest at the last segment's end
+    const Segment& last = tr.segments[tr.count - 1];
+    const Pose end = sample(last, last.duration).pose;
+    if (state_ == CoreState::moving) {
+      state_ = CoreState::enabled;
+      if (tr.program) program_state_ = ProgramState::ready;
+      log(tr.program ? "program done" : "move done");
+    }
+    hold_at(end);
+    status_dirty_ = true;
+    return Setpoint{end, PoseRate::Zero(), PoseRate::Zero()};
+  }
+  // Trajectory time runs at the feed f: ẋ = f·x'(τ), ẍ = f²·x''(τ) + ḟ·x'(τ).
+  Setpoint s = sample(tr.segments[tr.index], tr.t);
+  s.acceleration = s.acceleration * (tr.feed * tr.feed) + s.velocity * feed_rate;
+  s.velocity *= tr.feed;
+  return s;
+}
+
+void Core::hold_at(const Pose& pose) {
+  hold_ = pose;
+  source_ = Source::hold;
+}
+
+bool Core::at_rest() const {
+  return rest_filter_speed_ < settings_.rest_speed &&
+         rest_filter_angular_ < settings_.rest_angular_speed;
+}
+
+// ------------------------------------------------------------- supervision ---
+
+void Core::supervise(const DriveReadout& in, double dt) {
+  // Drive speeds from the encoders over four ticks (≈ 0.5 mm/s of quantisation noise).
+  for (std::size_t i = q_history_.size() - 1; i > 0; --i) {
+    q_history_[i] = q_history_[i - 1];
+    dt_history_[i] = dt_history_[i - 1];
+  }
+  q_history_[0] = in.position;
+  dt_history_[0] = dt;
+  q_count_ = std::min<int>(q_count_ + 1, static_cast<int>(q_history_.size()));
+
+  const double alpha = dt / (kRestFilterTime + dt);
+  const PoseRate v = step_.pose_valid ? step_.measured_velocity : PoseRate::Zero();
+  rest_filter_speed_ += alpha * (std::hypot(v.x(), v.y()) - rest_filter_speed_);
+  rest_filter_angular_ += alpha * (std::abs(v.z()) - rest_filter_angular_);
+
+  if (drives_enabled_) {
+    const ControlSettings& c = config_.control;
+    Text t;
+    if (!in.ok) {
+      t << "drive backend fault (bits " << in.faults << "): drives cut";
+      latch(FaultCode::drive_fault, t.view());
+    } else if (!step_.pose_valid) {
+      latch(FaultCode::pose_lost, "the forward model found no pose for the encoder readings: drives cut");
+    } else if (const WorkspaceCheck w = check_workspace(config_.machine, step_.measured);
+               w.has(WorkspaceViolation::stroke) || w.has(WorkspaceViolation::unreachable)) {
+      t << "the nacelle left the workspace (";
+      describe_violation(w, t);
+      t << "): drives cut";
+      latch(FaultCode::workspace, t.view());
+    } else if (std::abs(step_.error.x()) > c.following_error ||
+               std::abs(step_.error.y()) > c.following_error ||
+               std::abs(step_.error.z()) > c.following_error_theta) {
+      t << "following error (";
+      t.fixed(step_.error.x() * 1000.0, 2) << " mm, ";
+      t.fixed(step_.error.y() * 1000.0, 2) << " mm, ";
+      t.fixed(degrees(step_.error.z()), 2) << " deg) above (";
+      t.fixed(c.following_error * 1000.0, 1) << " mm, ";
+      t.fixed(degrees(c.following_error_theta), 1) << " deg): drives cut";
+      latch(FaultCode::following_error, t.view());
+    } else if (q_count_ == static_cast<int>(q_history_.size())) {
+      const double window = dt_history_[0] + dt_history_[1] + dt_history_[2] + dt_history_[3];
+      for (int i = 0; i < kDrives; ++i) {
+        const double speed = std::abs(q_history_[0][i] - q_history_[4][i]) / window;
+        if (speed > config_.machine.limits.drive_speed) {
+          t << "drive " << (i + 1) << " at ";
+          t.fixed(speed, 2) << " m/s, above its limit of ";
+          t.fixed(config_.machine.limits.drive_speed, 2) << " m/s: drives cut";
+          latch(FaultCode::drive_overspeed, t.view());
+          break;
+        }
+      }
+    }
+  }
+
+  if (state_ == CoreState::stopping) {
+    const bool source_still = source_ == Source::hold || source_ == Source::measured ||
+                              (source_ == Source::jog && jog_.at_rest()) ||
+                              (source_ == Source::trajectory && trajectory_.feed == 0.0);
+    if (source_still && at_rest()) {
+      finish_stop();
+    } else if (now_ - stop_started_ > settings_.stop_timeout) {
+      log("controlled stop not at rest in time: drives cut");
+      finish_stop();
+    }
+  }
+}
+
+void Core::begin_stop(StopReason reason) {
+  const bool latching = reason == StopReason::estop || reason == StopReason::console_lost;
+  if (latching && fault_ == FaultCode::none) {
+    fault_ = reason == StopReason::estop ? FaultCode::estop : FaultCode::console_lost;
+    if (reason == StopReason::estop) copy_text(fault_text_, "requested by an operator; reset to clear");
+  }
+  status_dirty_ = true;
+  switch (state_) {
+    case CoreState::disabled:
+    case CoreState::fault:
+      if (latching) state_ = CoreState::fault;
+      return;
+    case CoreState::stopping:
+      // An e-stop or a lost console during a program stop still ends with the drives off.
+      if (latching) stop_reason_ = reason;
+      return;
+    case CoreState::enabled: break;
+    case CoreState::jogging: jog_.stop(); break;
+    case CoreState::moving: trajectory_.feed_target = 0.0; break;
+  }
+  state_ = CoreState::stopping;
+  stop_reason_ = reason;
+  stop_started_ = now_;
+}
+
+void Core::finish_stop() {
+  if (stop_reason_ == StopReason::program_stop) {
+    state_ = CoreState::enabled;
+    hold_at(setpoint_.pose);
+    log("stopped, holding");
+  } else {
+    drives_enabled_ = false;
+    drives_.set_enabled(false);
+    state_ = CoreState::fault;
+    source_ = Source::measured;
+    log("controlled stop done: drives off");
+  }
+  if (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) {
+    program_state_ = ProgramState::ready;
+  }
+  stop_reason_ = StopReason::none;
+  status_dirty_ = true;
+}
+
+void Core::latch(FaultCode fault, std::string_view text) {
+  if (fault_ == FaultCode::none || fault_ == FaultCode::estop || fault_ == FaultCode::console_lost) {
+    // A hard fault during a controlled stop replaces the stop's reason: it is what cut the drives.
+    fault_ = fault;
+    copy_text(fault_text_, text);
+  }
+  log(text);
+  drives_enabled_ = false;
+  drives_.set_enabled(false);
+  state_ = CoreState::fault;
+  source_ = Source::measured;
+  stop_reason_ = StopReason::none;
+  if (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) {
+    program_state_ = ProgramState::ready;
+  }
+  status_dirty_ = true;
+}
+
+// ---------------------------------------------------------------- publish ---
+
+void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
+  TelemetrySample& s = sample_;
+  s.tick = tick_;
+  s.time_ns = timing.wake_ns;
+  s.time = now_;
+  s.desired = to_wire(setpoint_.pose);
+  s.desired_velocity = to_wire(setpoint_.velocity);
+  s.measured = to_wire(step_.measured);
+  s.measured_velocity = to_wire(step_.measured_velocity);
+  s.error = to_wire(step_.error);
+  s.drive_position = to_wire(q_history_[0]);
+  s.drive_force = to_wire(written_);
+  s.wrench = to_wire(step_.wrench);
+  s.internal_force = step_.distribution.internal;
+  s.feed = source_ == Source::trajectory ? trajectory_.feed : 0.0;
+  std::uint32_t flags = 0;
+  if (drives_enabled_) flags |= kDrivesEnabled;
+  if (step_.saturated) flags |= kSaturated;
+  if (step_.distribution.wrench_infeasible) flags |= kWrenchInfeasible;
+  if (!step_.pose_valid) flags |= kPoseInvalid;
+  if (jog_at_boundary_) flags |= kJogAtBoundary;
+  if (timing.overrun) flags |= kOverrun;
+  if (realtime_) flags |= kRealtime;
+  if (client_pid_ != 0) flags |= kClientAttached;
+  s.flags = flags;
+  s.state = state_;
+  s.fault = fault_;
+  s.strategy = controller_.strategy();
+  s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
+                       ? trajectory_.segments[trajectory_.index].source_line
+                       : -1;
+  s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  s.compute_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  s.period_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  shared_.telemetry.publish(s);
+
+  if (status_dirty_ || tick_ % kStatusEvery == 0) publish_status();
+  if (tick_ == 0) shared_.header.ready.store(1, std::memory_order_release);
+}
+
+void Core::publish_status() {
+  StatusSnapshot& st = status_;
+  st.protocol_version = kProtocolVersion;
+  st.core_pid = shared_.header.owner_pid;
+  st.tick = tick_;
+  st.uptime = now_;
+  st.state = state_;
+  st.fault = fault_;
+  st.realtime = realtime_;
+  st.drives_enabled = drives_enabled_;
+  std::memcpy(st.fault_text, fault_ == FaultCode::none ? "" : fault_text_,
+              fault_ == FaultCode::none ? 1 : sizeof st.fault_text);
+  std::memcpy(st.realtime_text, realtime_text_, sizeof st.realtime_text);
+  copy_text(st.plant, drives_.name());
+  st.pose = to_wire(step_.measured);
+  st.velocity = to_wire(step_.measured_velocity);
+  st.setpoint = to_wire(setpoint_.pose);
+  st.drive_force = to_wire(written_);
+  st.strategy = controller_.strategy();
+  st.preload = controller_.preload();
+  st.kp = controller_.settings().kp;
+  st.kd = controller_.settings().kd;
+  st.feed_override = feed_override_;
+  st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
+  st.program = program_state_;
+  st.program_segments = program_count_;
+  const bool running = source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
+  st.program_segment = running ? trajectory_.index : -1;
+  st.program_line = running ? trajectory_.segments[trajectory_.index].source_line : -1;
+  st.loop = stats_.summary();
+  st.telemetry_published = shared_.telemetry.published();
+  st.commands_accepted = accepted_;
+  st.commands_rejected = rejected_;
+  st.client_pid = client_pid_;
+  st.rejected_client_version = rejected_client_version_;
+  st.period = config_.control.period;
+  shared_.status.store(st);
+  status_dirty_ = false;
+}
+
+}  // namespace archi

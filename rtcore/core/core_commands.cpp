@@ -1,0 +1,410 @@
+// The commands' side of the core: each command is validated fully (fields, then state, then
+// for moves and programs the plan check) before anything changes, and answered once.
+#include <cmath>
+
+#include "archi/model/workspace.hpp"
+#include "command_check.hpp"
+#include "core.hpp"
+
+namespace archi {
+
+namespace {
+
+constexpr double kStartTolerance = 1.0e-4;        ///< m: a program must start where the machine holds
+constexpr double kStartToleranceTheta = 1.0e-3;   ///< rad
+
+template <std::size_t N>
+void pose_text(FixedText<N>& t, const Pose& x) {
+  t << "(";
+  t.fixed(x.x() * 1000.0, 1) << " mm, ";
+  t.fixed(x.y() * 1000.0, 1) << " mm, ";
+  t.fixed(degrees(x.z()), 2) << " deg)";
+}
+
+}  // namespace
+
+void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text) {
+  CommandReply r;
+  r.sequence = sequence;
+  r.accepted = accepted;
+  r.reason = accepted ? RejectReason::none : reason;
+  copy_text(r.text, text);
+  if (accepted) ++accepted_;
+  else ++rejected_;
+  status_dirty_ = true;
+  if (!shared_.replies.push(r)) log("reply ring full: a client is not reading its replies");
+}
+
+void Core::read_commands() {
+  for (int i = 0; i < kCommandsPerTick; ++i) {
+    const std::optional<Command> c = shared_.commands.pop();
+    if (!c) return;
+    handle(*c);
+  }
+}
+
+void Core::handle(const Command& c) {
+  Text why;
+  if (command_checksum(c) != c.checksum) {
+    reply(c.sequence, false, RejectReason::corrupt_record,
+          "checksum mismatch: the record was damaged or written by another build; send it again");
+    return;
+  }
+  if (client_version_ != kProtocolVersion) {
+    why << "this core speaks protocol version " << kProtocolVersion << ", the client announced "
+        << client_version_ << ": use a client from the same build";
+    reply(c.sequence, false, RejectReason::version_mismatch, why.view());
+    return;
+  }
+  if (const RejectReason r = check_fields(c, config_.machine, settings_, why); r != RejectReason::none) {
+    reply(c.sequence, false, r, why.view());
+    return;
+  }
+  switch (c.kind) {
+    case CommandKind::enable: on_enable(c); return;
+    case CommandKind::disable: on_disable(c); return;
+    case CommandKind::estop:
+      begin_stop(StopReason::estop);
+      reply(c.sequence, true, RejectReason::none, "e-stop: controlled stop, then drives off");
+      return;
+    case CommandKind::reset: on_reset(c); return;
+    case CommandKind::jog: on_jog(c); return;
+    case CommandKind::move: on_move(c); return;
+    case CommandKind::program_begin:
+    case CommandKind::program_segment:
+    case CommandKind::program_commit:
+    case CommandKind::program_start:
+    case CommandKind::program_pause:
+    case CommandKind::program_resume:
+    case CommandKind::program_stop: on_program(c); return;
+    case CommandKind::feed_override: on_feed(c); return;
+    case CommandKind::select_strategy: on_strategy(c); return;
+    case CommandKind::set_gains: on_gains(c); return;
+    case CommandKind::ping: reply(c.sequence, true, RejectReason::none, "pong"); return;
+  }
+}
+
+bool Core::reject_in_fault(const Command& c) {
+  if (fault_ == FaultCode::none) return false;
+  Text t;
+  t << "fault latched (" << fault_name(fault_) << "): reset it first, at rest";
+  reply(c.sequence, false, RejectReason::fault_latched, t.view());
+  return true;
+}
+
+void Core::on_enable(const Command& c) {
+  if (reject_in_fault(c)) return;
+  if (state_ != CoreState::disabled) {
+    if (state_ == CoreState::stopping) {
+      reply(c.sequence, false, RejectReason::wrong_state, "a controlled stop is in progress");
+    } else {
+      reply(c.sequence, true, RejectReason::none, "drives already enabled");
+    }
+    return;
+  }
+  if (!step_.pose_valid) {
+    reply(c.sequence, false, RejectReason::workspace,
+          "no pose from the encoders: check the drives before enabling");
+    return;
+  }
+  Text t;
+  const WorkspaceCheck here = check_workspace(config_.machine, step_.measured);
+  if (!here.ok()) {
+    t << "the machine is outside its workspace (";
+    describe_violation(here, t);
+    t << "): move it by hand before enabling";
+    reply(c.sequence, false, RejectReason::workspace, t.view());
+    return;
+  }
+  controller_.reset(step_.measured);
+  hold_at(step_.measured);
+  drives_.set_enabled(true);
+  drives_enabled_ = true;
+  state_ = CoreState::enabled;
+  t << "drives enabled, holding at ";
+  pose_text(t, hold_);
+  log(t.view());
+  reply(c.sequence, true, RejectReason::none, t.view());
+}
+
+void Core::on_disable(const Command& c) {
+  switch (state_) {
+    case CoreState::disabled:
+    case CoreState::fault: reply(c.sequence, true, RejectReason::none, "drives already off"); return;
+    case CoreState::enabled:
+      drives_enabled_ = false;
+      drives_.set_enabled(false);
+      state_ = CoreState::disabled;
+      source_ = Source::measured;
+      log("drives disabled");
+      reply(c.sequence, true, RejectReason::none, "drives off");
+      return;
+    default: {
+      Text t;
+      t << "the machine is " << state_name(state_) << ": stop it first (or e-stop)";
+      reply(c.sequence, false, RejectReason::not_at_rest, t.view());
+    }
+  }
+}
+
+void Core::on_reset(const Command& c) {
+  if (fault_ == FaultCode::none) {
+    reply(c.sequence, true, RejectReason::none, "no fault latched");
+    return;
+  }
+  if (state_ == CoreState::stopping || !at_rest()) {
+    reply(c.sequence, false, RejectReason::not_at_rest,
+          "the machine is still moving: reset once it is at rest");
+    return;
+  }
+  Text t;
+  t << "fault cleared (" << fault_name(fault_) << "); drives off: enable to continue";
+  fault_ = FaultCode::none;
+  fault_text_[0] = '\0';
+  state_ = CoreState::disabled;
+  source_ = Source::measured;
+  log(t.view());
+  reply(c.sequence, true, RejectReason::none, t.view());
+}
+
+void Core::on_jog(const Command& c) {
+  if (reject_in_fault(c)) return;
+  const PoseRate v = from_wire(c.velocity);
+  if (state_ == CoreState::enabled) {
+    jog_.reset(hold_);
+    state_ = CoreState::jogging;
+    source_ = Source::jog;
+    jog_at_boundary_ = false;
+  } else if (state_ != CoreState::jogging) {
+    Text t;
+    t << "cannot jog while " << state_name(state_)
+      << (state_ == CoreState::disabled ? ": enable first" : ": wait until the machine is at rest");
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  if (v.isZero(0.0)) {
+    jog_.stop();
+  } else {
+    if (jog_.commanded() != v) jog_at_boundary_ = false;
+    jog_.command(v);
+  }
+  jog_lease_end_ = now_ + c.lease;
+  status_dirty_ = true;
+  reply(c.sequence, true, RejectReason::none, v.isZero(0.0) ? "jog stopping" : "jogging");
+}
+
+void Core::on_move(const Command& c) {
+  if (reject_in_fault(c)) return;
+  if (state_ != CoreState::enabled) {
+    Text t;
+    t << "cannot move while " << state_name(state_)
+      << (state_ == CoreState::disabled ? ": enable first" : ": wait until the machine is at rest");
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  if (plan_pending_) {
+    reply(c.sequence, false, RejectReason::wrong_state, "another plan check is in progress");
+    return;
+  }
+  PlanRequest r;
+  r.sequence = c.sequence;
+  r.kind = CommandKind::move;
+  r.profile = c.profile;
+  r.from = to_wire(hold_);
+  r.to = c.pose;
+  r.duration = c.duration;
+  r.control = config_.control;
+  r.control.strategy = controller_.strategy();
+  r.control.preload = controller_.preload();
+  if (!planner_.request(r)) {
+    reply(c.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
+    return;
+  }
+  plan_pending_ = true;
+  plan_from_ = hold_;
+}
+
+void Core::take_plan_results() {
+  const std::optional<PlanResult> r = planner_.result();
+  if (!r) return;
+  plan_pending_ = false;
+  if (r->kind == CommandKind::program_commit) {
+    if (r->ok) {
+      program_state_ = ProgramState::ready;
+      program_checked_with_.strategy = controller_.strategy();
+      program_checked_with_.preload = controller_.preload();
+      reply(r->sequence, true, RejectReason::none, text_of(r->text));
+    } else {
+      program_state_ = ProgramState::empty;
+      program_count_ = 0;
+      reply(r->sequence, false, r->reason, text_of(r->text));
+    }
+    return;
+  }
+  if (!r->ok) {
+    reply(r->sequence, false, r->reason, text_of(r->text));
+    return;
+  }
+  if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != plan_from_) {
+    reply(r->sequence, false, RejectReason::wrong_state,
+          "the machine changed state while the move was being checked; send it again");
+    return;
+  }
+  move_segment_ = from_wire(r->segment);
+  trajectory_ = Trajectory{&move_segment_, 1, 0, 0.0, feed_override_, feed_override_, false};
+  state_ = CoreState::moving;
+  source_ = Source::trajectory;
+  log(text_of(r->text));
+  reply(r->sequence, true, RejectReason::none, text_of(r->text));
+}
+
+void Core::on_program(const Command& c) {
+  Text t;
+  const bool running = program_state_ == ProgramState::running || program_state_ == ProgramState::paused;
+  switch (c.kind) {
+    case CommandKind::program_begin:
+      if (running || plan_pending_) {
+        reply(c.sequence, false, RejectReason::wrong_state, "a program is running or being checked");
+        return;
+      }
+      program_count_ = 0;
+      program_state_ = ProgramState::loading;
+      reply(c.sequence, true, RejectReason::none, "loading a program");
+      return;
+    case CommandKind::program_segment:
+      if (program_state_ != ProgramState::loading || plan_pending_) {
+        reply(c.sequence, false, RejectReason::program_invalid, "no program being loaded: send program_begin first");
+        return;
+      }
+      if (program_count_ >= kProgramCapacity) {
+        t << "a program holds at most " << kProgramCapacity << " segments";
+        reply(c.sequence, false, RejectReason::program_invalid, t.view());
+        return;
+      }
+      program_[static_cast<std::size_t>(program_count_++)] = from_wire(c.segment);
+      status_dirty_ = true;
+      t << "segment " << program_count_;
+      reply(c.sequence, true, RejectReason::none, t.view());
+      return;
+    case CommandKind::program_commit: {
+      if (program_state_ != ProgramState::loading || plan_pending_) {
+        reply(c.sequence, false, RejectReason::program_invalid, "no program being loaded: send program_begin first");
+        return;
+      }
+      PlanRequest r;
+      r.sequence = c.sequence;
+      r.kind = CommandKind::program_commit;
+      r.chain = program_.data();
+      r.count = program_count_;
+      r.control = config_.control;
+      r.control.strategy = controller_.strategy();
+      r.control.preload = controller_.preload();
+      if (!planner_.request(r)) {
+        reply(c.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
+        return;
+      }
+      plan_pending_ = true;
+      return;
+    }
+    case CommandKind::program_start: {
+      if (reject_in_fault(c)) return;
+      if (program_state_ != ProgramState::ready) {
+        reply(c.sequence, false, RejectReason::program_invalid, "no checked program: load and commit one first");
+        return;
+      }
+      if (state_ != CoreState::enabled) {
+        t << "cannot start a program while " << state_name(state_);
+        reply(c.sequence, false, RejectReason::wrong_state, t.view());
+        return;
+      }
+      if (program_checked_with_.strategy != controller_.strategy() ||
+          program_checked_with_.preload != controller_.preload()) {
+        reply(c.sequence, false, RejectReason::program_invalid,
+              "the strategy changed since the program was checked: commit it again");
+        return;
+      }
+      const Pose start = program_[0].start;
+      if ((start.head<2>() - hold_.head<2>()).norm() > kStartTolerance ||
+          std::abs(start.z() - hold_.z()) > kStartToleranceTheta) {
+        t << "the program starts at ";
+        pose_text(t, start);
+        t << ", not where the machine holds: move there first";
+        reply(c.sequence, false, RejectReason::wrong_state, t.view());
+        return;
+      }
+      trajectory_ = Trajectory{program_.data(), program_count_, 0, 0.0, feed_override_, feed_override_, true};
+      state_ = CoreState::moving;
+      source_ = Source::trajectory;
+      program_state_ = ProgramState::running;
+      log("program started");
+      reply(c.sequence, true, RejectReason::none, "program started");
+      return;
+    }
+    case CommandKind::program_pause:
+      if (program_state_ != ProgramState::running || state_ != CoreState::moving) {
+        reply(c.sequence, false, RejectReason::wrong_state, "no program running");
+        return;
+      }
+      trajectory_.feed_target = 0.0;
+      program_state_ = ProgramState::paused;
+      reply(c.sequence, true, RejectReason::none, "pausing: decelerating along the path");
+      return;
+    case CommandKind::program_resume:
+      if (program_state_ != ProgramState::paused || state_ != CoreState::moving) {
+        reply(c.sequence, false, RejectReason::wrong_state, "no program paused");
+        return;
+      }
+      trajectory_.feed_target = feed_override_;
+      program_state_ = ProgramState::running;
+      reply(c.sequence, true, RejectReason::none, "resuming");
+      return;
+    case CommandKind::program_stop:
+      if (state_ != CoreState::moving) {
+        reply(c.sequence, false, RejectReason::wrong_state, "no move or program running");
+        return;
+      }
+      begin_stop(StopReason::program_stop);
+      reply(c.sequence, true, RejectReason::none, "stopping along the path, then holding");
+      return;
+    default: return;
+  }
+}
+
+void Core::on_feed(const Command& c) {
+  feed_override_ = c.value;
+  if (state_ == CoreState::moving && program_state_ != ProgramState::paused) {
+    trajectory_.feed_target = feed_override_;
+  }
+  status_dirty_ = true;
+  Text t;
+  t << "feed override ";
+  t.fixed(c.value * 100.0, 0) << " %";
+  reply(c.sequence, true, RejectReason::none, t.view());
+}
+
+void Core::on_strategy(const Command& c) {
+  if (state_ == CoreState::moving || state_ == CoreState::stopping) {
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "change the strategy at rest or while jogging, not during a move");
+    return;
+  }
+  controller_.select_strategy(c.strategy, c.value);
+  status_dirty_ = true;
+  Text t;
+  t << "strategy " << strategy_name(c.strategy) << ", preload ";
+  t.fixed(c.value, 1) << " N";
+  log(t.view());
+  reply(c.sequence, true, RejectReason::none, t.view());
+}
+
+void Core::on_gains(const Command& c) {
+  if (state_ != CoreState::disabled && state_ != CoreState::enabled) {
+    reply(c.sequence, false, RejectReason::wrong_state, "change gains at rest (disabled or holding)");
+    return;
+  }
+  controller_.set_gains(c.kp, c.kd);
+  status_dirty_ = true;
+  reply(c.sequence, true, RejectReason::none, "gains set");
+}
+
+}  // namespace archi

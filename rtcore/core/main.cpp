@@ -1,0 +1,95 @@
+// archi-rtcore: the real-time core. Options and set-up here; the loop is archi_core's.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "archi/plant/simulated_drives.hpp"
+#include "archi/protocol/shared_segment.hpp"
+#include "core.hpp"
+#include "loop_runner.hpp"
+#include "options.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
+
+int run(const archi::CoreOptions& options, const char* argv0) {
+  using namespace archi;
+  MachineConfig config;
+  const std::optional<std::filesystem::path> file =
+      options.config ? options.config : find_config(argv0);
+  if (file) {
+    config = load_machine_config(*file);
+    std::cerr << "archi-rtcore: configuration " << file->string() << "\n";
+  } else {
+    std::cerr << "archi-rtcore: no configuration file found: compiled defaults\n";
+  }
+
+  std::string note;
+  std::unique_ptr<SharedSegment> segment = SharedSegment::create(options.shm_name, note);
+  if (!note.empty()) std::cerr << "archi-rtcore: " << note << "\n";
+
+  SimulatedDrives drives(config, options.start_pose);
+  LogRing log;
+  Planner planner(config.machine);
+  CoreSettings settings;
+  settings.pose_hint = options.start_pose;
+  settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
+  auto core = std::make_unique<Core>(config, drives, segment->layout(), planner, log, settings);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);  // a closed log pipe must not kill the machine's controller
+  RealtimeSetup setup;
+  {
+    ServiceThread service(planner, log);  // before the loop thread turns real-time
+    setup = enter_realtime(options.realtime);
+    if (!setup.realtime()) {
+      std::cerr << "archi-rtcore: WARNING: *** NOT REAL-TIME *** " << setup.description
+                << "\narchi-rtcore: WARNING: the loop runs at normal priority; its timing is not "
+                   "guaranteed (flagged in the status)\n";
+    }
+    core->set_realtime(setup);
+    std::cerr << "archi-rtcore: pid " << getpid() << ", segment '" << options.shm_name << "', "
+              << drives.name() << ", period " << config.control.period * 1e6 << " us, "
+              << setup.description << "\n";
+    const auto period_ns = static_cast<std::int64_t>(config.control.period * 1e9 + 0.5);
+    run_loop(*core, period_ns, g_stop, options.duration);
+    core->shutdown();
+  }
+
+  const LoopSummary s = core->statistics().summary();
+  std::cerr << "archi-rtcore: " << s.ticks << " ticks, " << s.overruns << " overruns; wake-up latency p50 "
+            << s.wake_latency.p50_us << " p99 " << s.wake_latency.p99_us << " p99.9 "
+            << s.wake_latency.p999_us << " max " << s.wake_latency.max_us << " us; compute p99 "
+            << s.compute.p99_us << " max " << s.compute.max_us << " us\n";
+  if (options.stats_json) {
+    std::ofstream out(*options.stats_json);
+    out << core->statistics().to_json(setup.realtime(), setup.description);
+    if (!out) {
+      std::cerr << "archi-rtcore: cannot write " << options.stats_json->string() << "\n";
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const std::optional<archi::CoreOptions> options = archi::parse_options(argc, argv);
+    if (!options) return 0;
+    return run(*options, argv[0]);
+  } catch (const std::exception& e) {
+    std::cerr << "archi-rtcore: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,100 @@
+#include "options.hpp"
+
+#include <boost/program_options.hpp>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace po = boost::program_options;
+
+namespace archi {
+
+namespace {
+
+Pose parse_pose(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--start-pose: '" + item + "' is not a number");
+    }
+  }
+  if (v.size() != 3) {
+    throw std::invalid_argument("--start-pose wants x,y,theta (metres, metres, degrees), got '" + text + "'");
+  }
+  return Pose(v[0], v[1], radians(v[2]));
+}
+
+}  // namespace
+
+std::optional<CoreOptions> parse_options(int argc, char** argv) {
+  CoreOptions o;
+  std::string start_pose = "0.95,-0.5,90";
+  std::string config, stats_json;
+  po::options_description d(
+      "archi-rtcore: the real-time core of ARCHI (2 kHz control loop, shared-memory protocol)\n\n"
+      "Options");
+  d.add_options()
+      ("help,h", "print this help and exit")
+      ("config", po::value(&config), "machine configuration (TOML); default: resources/archi.toml "
+                                     "beside the program or in the source tree, /etc/archi/archi.toml, "
+                                     "else compiled defaults")
+      ("shm-name", po::value(&o.shm_name)->default_value(o.shm_name), "shared memory segment name")
+      ("priority", po::value(&o.realtime.priority)->default_value(o.realtime.priority), "SCHED_FIFO priority (1..99)")
+      ("cpu", po::value(&o.realtime.cpu)->default_value(o.realtime.cpu), "pin the loop to this CPU (-1: no pinning)")
+      ("plant", po::value(&o.plant)->default_value(o.plant), "drive I/O backend: sim (the simulated plant, in real time)")
+      ("no-realtime", "run at normal priority without locking memory")
+      ("duration", po::value(&o.duration)->default_value(0.0), "run this many seconds, then stop (0: until SIGINT/SIGTERM)")
+      ("stats-json", po::value(&stats_json), "write the loop statistics to this file at exit")
+      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(d).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (see --help)");
+  }
+  if (vm.count("help")) {
+    std::cout << d << "\n";
+    return std::nullopt;
+  }
+  o.realtime.enabled = vm.count("no-realtime") == 0;
+  if (o.realtime.priority < 1 || o.realtime.priority > 99) {
+    throw std::invalid_argument("--priority must be in 1..99, got " + std::to_string(o.realtime.priority));
+  }
+  if (o.plant != "sim") {
+    throw std::invalid_argument("--plant '" + o.plant + "': only 'sim' is built in (the simulated plant)");
+  }
+  if (!(o.duration >= 0.0)) throw std::invalid_argument("--duration must be 0 or more seconds");
+  if (o.shm_name.empty() || o.shm_name.find('/') != std::string::npos) {
+    throw std::invalid_argument("--shm-name must be a plain name without '/'");
+  }
+  if (!config.empty()) o.config = config;
+  if (!stats_json.empty()) o.stats_json = stats_json;
+  o.start_pose = parse_pose(start_pose);
+  return o;
+}
+
+std::optional<std::filesystem::path> find_config(const std::filesystem::path& executable) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  std::error_code ec;
+  const fs::path exe = fs::canonical(executable, ec);
+  if (!ec) candidates.push_back(exe.parent_path() / ".." / "share" / "archi" / "archi.toml");
+#ifdef ARCHI_SOURCE_DIR
+  candidates.push_back(fs::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml");
+#endif
+  candidates.push_back("/etc/archi/archi.toml");
+  for (const fs::path& p : candidates) {
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  return std::nullopt;
+}
+
+}  // namespace archi

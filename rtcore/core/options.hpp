@@ -1,0 +1,32 @@
+#pragma once
+// archi-rtcore's command line (Boost.Program_options) and where its configuration comes from.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/model/pose.hpp"
+#include "realtime.hpp"
+
+namespace archi {
+
+struct CoreOptions {
+  std::optional<std::filesystem::path> config;  ///< --config; none: search (see find_config)
+  std::string shm_name = "archi";
+  RealtimeRequest realtime;
+  std::string plant = "sim";
+  double duration = 0.0;        ///< s; 0 runs until SIGINT or SIGTERM
+  std::optional<std::filesystem::path> stats_json;
+  Pose start_pose{0.95, -0.5, radians(90.0)};  ///< simulated plant: where it starts
+};
+
+/// Parses argv. Returns nothing after printing --help. Throws std::invalid_argument with a
+/// message for the operator on a bad option.
+std::optional<CoreOptions> parse_options(int argc, char** argv);
+
+/// The configuration to load when --config is not given: resources/archi.toml next to the
+/// installed program (../share/archi/) or in the source tree, then /etc/archi/archi.toml.
+/// Nothing when none exists (compiled defaults).
+std::optional<std::filesystem::path> find_config(const std::filesystem::path& executable);
+
+}  // namespace archi

@@ -1,0 +1,61 @@
+#pragma once
+// Plan checks off the real-time path. The loop hands a move or a committed program to the
+// planner through a lock-free ring; a non-real-time thread builds the segment and runs
+// check_plan (motion/plan_check.hpp) on it, which allocates and takes milliseconds; the
+// verdict comes back through another ring and the loop answers the command then.
+#include <cstdint>
+#include <optional>
+
+#include "archi/control/control_settings.hpp"
+#include "archi/model/machine.hpp"
+#include "archi/protocol/command.hpp"
+#include "archi/protocol/spsc_ring.hpp"
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+struct PlanRequest {
+  std::uint32_t sequence = 0;  ///< the command being answered
+  CommandKind kind = CommandKind::move;  ///< move or program_commit
+  Profile profile = Profile::sine_ramp;  ///< move
+  Vec3 from{};                 ///< move: the current setpoint (m, m, rad)
+  Vec3 to{};                   ///< move: the target
+  double duration = 0.0;       ///< move: s
+  const Segment* chain = nullptr;  ///< program: the loop's program array, untouched meanwhile
+  std::int32_t count = 0;          ///< program: segments
+  ControlSettings control;     ///< strategy, preload and slack the check predicts forces with
+};
+
+struct PlanResult {
+  std::uint32_t sequence = 0;
+  CommandKind kind = CommandKind::move;
+  bool ok = false;
+  RejectReason reason = RejectReason::none;
+  WireSegment segment{};        ///< move: the segment to run
+  double peak_drive_speed = 0.0;  ///< m/s
+  double peak_drive_force = 0.0;  ///< N
+  char text[120] = {};          ///< the refusal, or a short summary of the plan
+};
+
+class Planner {
+ public:
+  explicit Planner(const Machine& machine) : machine_(machine) {}
+
+  /// Loop side. false when a check is already queued. Real-time.
+  bool request(const PlanRequest& r) noexcept { return requests_.push(r); }
+  /// Loop side. Real-time.
+  std::optional<PlanResult> result() noexcept { return results_.pop(); }
+
+  /// Service side (not real-time): runs one queued check, if any. true if it did.
+  bool serve_once();
+
+  /// The check itself, for the service thread and for tests.
+  PlanResult check(const PlanRequest& r) const;
+
+ private:
+  Machine machine_;
+  SpscRing<PlanRequest, 4> requests_;
+  SpscRing<PlanResult, 4> results_;
+};
+
+}  // namespace archi

@@ -1,0 +1,26 @@
+# The console: its pieces on their own, then the whole window against a real archi-rtcore
+# with the simulated plant (a child process per test, with a shared-memory name of its own).
+if(NOT ARCHI_BUILD_CONSOLE OR NOT TARGET archi_console_ui)
+  return()
+endif()
+find_package(Qt6 REQUIRED COMPONENTS Gui Test)
+
+archi_add_test(archi_console_unit_tests
+  SOURCES decimation_test.cpp workspace_map_test.cpp live_plots_test.cpp
+  LIBS archi_console_ui
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+
+archi_add_test(archi_console_tests
+  SOURCES core_under_test.cpp console_core_test.cpp
+  LIBS archi_console_ui Qt6::Test
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
+add_dependencies(archi_console_tests archi-rtcore)
+
+archi_add_test(archi_console_program_tests
+  SOURCES console_program_test.cpp
+  LIBS Qt6::Gui
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+target_compile_definitions(archi_console_program_tests PRIVATE
+  ARCHI_CONSOLE="$<TARGET_FILE:archi-console>" ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
+add_dependencies(archi_console_program_tests archi-console archi-rtcore)

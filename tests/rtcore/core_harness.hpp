@@ -1,0 +1,92 @@
+#pragma once
+// The core driven tick by tick in one process, against the simulated plant, with the test
+// playing the client through the same shared-memory layout (allocated in process memory) and
+// its own clock (500 µs per tick), and serving the planner between ticks.
+#include <memory>
+#include <optional>
+
+#include "archi/plant/simulated_drives.hpp"
+#include "archi/protocol/layout.hpp"
+#include "core.hpp"
+
+namespace archi::test {
+
+inline const Pose kPaperStart{0.95, -0.5, radians(90.0)};
+inline const Pose kPaperEnd{1.35, -0.65, 0.0};
+
+struct CoreHarness {
+  explicit CoreHarness(const Pose& start = kPaperStart, const MachineConfig& machine = MachineConfig{},
+                       const CoreSettings& settings = make_settings())
+      : config(machine),
+        drives(config, start),
+        shared(std::make_unique<SharedLayout>()),
+        planner(config.machine),
+        core(std::make_unique<Core>(config, drives, *shared, planner, log, settings)) {
+    now_ns = monotonic_ns();
+    attach();
+  }
+
+  static CoreSettings make_settings() {
+    CoreSettings s;
+    s.pose_hint = kPaperStart;
+    return s;
+  }
+
+  /// Takes the command channel as a client of the right version would.
+  void attach(std::uint32_t version = kProtocolVersion) {
+    shared->client.hello_version.store(version);
+    shared->client.pid.store(4242);
+    heartbeat();
+  }
+  void heartbeat() { shared->client.heartbeat_ns.store(now_ns); }
+
+  /// One tick at the next grid instant; the planner is served first when `serve`.
+  void tick(bool serve = true) {
+    if (serve && serve_planner) planner.serve_once();
+    TickTiming t;
+    now_ns += period_ns;
+    t.wake_ns = now_ns;
+    t.period_ns = period_ns;
+    core->tick(t);
+  }
+  void ticks(int n, bool beat = true) {
+    for (int i = 0; i < n; ++i) {
+      if (beat) heartbeat();
+      tick();
+    }
+  }
+
+  /// Sends `c` and ticks until its reply comes (at most 200 ticks).
+  std::optional<CommandReply> send(Command c) {
+    c.sequence = ++sequence;
+    c.checksum = command_checksum(c);
+    if (!shared->commands.push(c)) return std::nullopt;
+    for (int i = 0; i < 200; ++i) {
+      heartbeat();
+      tick();
+      while (auto r = shared->replies.pop())
+        if (r->sequence == c.sequence) return r;
+    }
+    return std::nullopt;
+  }
+  bool accepted(const Command& c) {
+    auto r = send(c);
+    return r && r->accepted;
+  }
+
+  Pose pose() const { return from_wire(core->last_sample().measured); }
+  Pose desired() const { return from_wire(core->last_sample().desired); }
+
+  MachineConfig config;
+  SimulatedDrives drives;
+  std::unique_ptr<SharedLayout> shared;
+  Planner planner;
+  LogRing log;
+  std::unique_ptr<Core> core;
+  std::int64_t now_ns = 0;
+  std::int64_t period_ns = 500'000;
+  std::uint32_t sequence = 0;
+  bool serve_planner = true;  ///< false: another thread serves the planner
+};
+
+}  // namespace archi::test

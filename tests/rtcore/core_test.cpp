@@ -1,0 +1,349 @@
+// The core's state machine, tick by tick against the simulated plant: what it accepts, what it
+// refuses, and how it stops.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "archi/model/workspace.hpp"
+#include "archi/trajectory/path.hpp"
+#include "core_harness.hpp"
+
+namespace archi {
+namespace {
+
+using test::CoreHarness;
+using test::kPaperEnd;
+using test::kPaperStart;
+
+/// Ticks until the state is no longer `s` (at most `limit` ticks); the number of ticks.
+int run_while(CoreHarness& h, CoreState s, int limit, bool beat = true) {
+  int n = 0;
+  while (h.core->state() == s && n < limit) {
+    h.ticks(1, beat);
+    ++n;
+  }
+  return n;
+}
+
+double nacelle_speed(const TelemetrySample& s) {
+  return std::hypot(s.measured_velocity[0], s.measured_velocity[1]);
+}
+
+TEST(Core, StartsDisabledAndEnableHoldsWhereTheMachineIs) {
+  CoreHarness h;
+  h.ticks(10);
+  EXPECT_EQ(h.core->state(), CoreState::disabled);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  h.ticks(400);
+  EXPECT_LT((h.pose() - kPaperStart).head<2>().norm(), 1e-5);
+  EXPECT_LT(std::abs(h.pose().z() - kPaperStart.z()), 1e-4);
+}
+
+TEST(Core, PaperMoveTracksWithinThePapersErrors) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  auto r = h.send(Command::move(kPaperEnd, 0.4, Profile::sine_ramp));
+  ASSERT_TRUE(r && r->accepted) << (r ? r->message() : "no reply");
+  ASSERT_EQ(h.core->state(), CoreState::moving);
+  double max_xy = 0.0, max_theta = 0.0;
+  int n = 0;
+  while (h.core->state() == CoreState::moving && n < 2000) {
+    h.ticks(1);
+    ++n;
+    const TelemetrySample& s = h.core->last_sample();
+    max_xy = std::max({max_xy, std::abs(s.error[0]), std::abs(s.error[1])});
+    max_theta = std::max(max_theta, std::abs(s.error[2]));
+  }
+  EXPECT_NEAR(n, 800, 3);  // 400 ms at 2 kHz
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  EXPECT_LT(max_xy, 0.0025);
+  EXPECT_LT(max_theta, radians(0.5));
+  h.ticks(200);
+  EXPECT_LT((h.pose() - kPaperEnd).head<2>().norm(), 1e-4);
+  EXPECT_LT(std::abs(h.pose().z() - kPaperEnd.z()), radians(0.01));
+}
+
+struct Refusal {
+  const char* what;
+  Command command;
+  RejectReason reason;
+};
+
+Command with_kind(std::uint16_t kind) {
+  Command c;
+  c.kind = static_cast<CommandKind>(kind);
+  return c;
+}
+
+TEST(Core, RefusesBadCommandsAndNothingMoves) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  h.ticks(100);
+  const Pose hold = h.desired();  // where enabling found the machine (encoder counts)
+  const double nan = std::nan("");
+  const double inf = INFINITY;
+  Command bad_profile = Command::move(kPaperEnd, 0.4, Profile::sine_ramp);
+  bad_profile.profile = static_cast<Profile>(7);
+  Command bad_strategy = Command::select_strategy(Strategy::two_arm, 0.0);
+  bad_strategy.strategy = static_cast<Strategy>(9);
+  Command bad_segment_kind;
+  bad_segment_kind.kind = CommandKind::program_segment;
+  bad_segment_kind.segment.kind = static_cast<SegmentKind>(5);
+  bad_segment_kind.segment.duration = 1.0;
+  const Refusal refusals[] = {
+      {"NaN target", Command::move(Pose(nan, -0.6, 0.0), 0.4, Profile::sine_ramp), RejectReason::not_finite},
+      {"infinite duration", Command::move(kPaperEnd, inf, Profile::sine_ramp), RejectReason::not_finite},
+      {"NaN jog", Command::jog(PoseRate(nan, 0, 0), 0.1), RejectReason::not_finite},
+      {"infinite jog", Command::jog(PoseRate(0, inf, 0), 0.1), RejectReason::not_finite},
+      {"target beyond the strokes", Command::move(Pose(3.0, -0.5, 0.0), 1.0, Profile::sine_ramp), RejectReason::workspace},
+      {"target with flat arms", Command::move(Pose(1.15, -0.05, 0.0), 1.0, Profile::sine_ramp), RejectReason::workspace},
+      {"paper move too fast for the drives", Command::move(kPaperEnd, 0.38, Profile::sine_ramp), RejectReason::drive_speed},
+      {"absurd duration", Command::move(kPaperEnd, 1e6, Profile::sine_ramp), RejectReason::out_of_range},
+      {"zero duration", Command::move(kPaperEnd, 0.0, Profile::sine_ramp), RejectReason::out_of_range},
+      {"jog over its speed limit", Command::jog(PoseRate(3.0, 0, 0), 0.1), RejectReason::out_of_range},
+      {"jog lease too long", Command::jog(PoseRate(0.1, 0, 0), 5.0), RejectReason::out_of_range},
+      {"unknown command", with_kind(99), RejectReason::unknown_command},
+      {"unknown profile", bad_profile, RejectReason::unknown_value},
+      {"unknown strategy", bad_strategy, RejectReason::unknown_value},
+      {"unknown segment kind", bad_segment_kind, RejectReason::unknown_value},
+      {"negative gain", Command::set_gains({-1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}), RejectReason::out_of_range},
+      {"NaN gain", Command::set_gains({1.0, 1.0, 1.0}, {nan, 1.0, 1.0}), RejectReason::not_finite},
+      {"feed override above 1", Command::feed_override(1.5), RejectReason::out_of_range},
+      {"preload beyond half the force limit", Command::select_strategy(Strategy::two_arm, 500.0), RejectReason::out_of_range},
+  };
+  for (const Refusal& f : refusals) {
+    const auto r = h.send(f.command);
+    ASSERT_TRUE(r) << f.what << ": no reply";
+    EXPECT_FALSE(r->accepted) << f.what;
+    EXPECT_EQ(r->reason, f.reason) << f.what << ": " << r->message();
+    EXPECT_FALSE(r->message().empty()) << f.what;
+    h.ticks(40);
+    EXPECT_EQ(h.core->state(), CoreState::enabled) << f.what;
+    EXPECT_LT((h.pose() - kPaperStart).head<2>().norm(), 1e-5) << f.what;
+    EXPECT_EQ(h.desired(), hold) << f.what;
+  }
+  // A record damaged after its checksum was computed.
+  Command c = Command::move(kPaperEnd, 0.4, Profile::sine_ramp);
+  c.sequence = 1000;
+  c.checksum = command_checksum(c);
+  c.pose[0] += 0.01;
+  ASSERT_TRUE(h.shared->commands.push(c));
+  h.ticks(2);
+  const auto r = h.shared->replies.pop();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->sequence, 1000u);
+  EXPECT_EQ(r->reason, RejectReason::corrupt_record);
+  h.ticks(40);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  EXPECT_EQ(h.desired(), hold);
+}
+
+TEST(Core, RefusesMotionInTheWrongState) {
+  CoreHarness h;
+  auto r = h.send(Command::move(kPaperEnd, 0.4, Profile::sine_ramp));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::wrong_state) << r->message();
+  r = h.send(Command::jog(PoseRate(0.1, 0, 0), 0.1));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::wrong_state);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 0.4, Profile::sine_ramp)));
+  r = h.send(Command::make(CommandKind::disable));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::not_at_rest);
+  r = h.send(Command::set_gains({1e5, 1e5, 1e3}, {1e3, 1e3, 5}));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::wrong_state);
+}
+
+TEST(Core, JogStopsAtTheWorkspaceBoundaryWithoutAFault) {
+  CoreHarness h(kPaperEnd);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  // +x at full jog speed until the strokes stop it, renewing the lease every 50 ms.
+  bool boundary = false;
+  for (int i = 0; i < 200 && !boundary; ++i) {
+    ASSERT_TRUE(h.accepted(Command::jog(PoseRate(0.25, 0, 0), 0.15)));
+    h.ticks(100);
+    boundary = (h.core->last_sample().flags & kJogAtBoundary) != 0;
+  }
+  ASSERT_TRUE(boundary);
+  h.ticks(600);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  EXPECT_EQ(h.core->fault(), FaultCode::none);
+  EXPECT_TRUE(check_workspace(h.config.machine, h.desired()).ok());
+  EXPECT_GT(h.desired().x(), kPaperEnd.x() + 0.05);
+  // At the boundary: within the jog's stopping distance (15.6 mm at 0.25 m/s, 2 m/s²) of it.
+  EXPECT_FALSE(check_workspace(h.config.machine, h.desired() + Pose(0.02, 0.0, 0.0)).ok());
+  // It still jogs away from the boundary.
+  ASSERT_TRUE(h.accepted(Command::jog(PoseRate(-0.1, 0, 0), 0.15)));
+  const double before = h.desired().x();
+  h.ticks(100);
+  EXPECT_LT(h.desired().x(), before);
+}
+
+TEST(Core, JogEndsWhenItsLeaseRunsOut) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::jog(PoseRate(0.1, 0, 0), 0.15)));
+  const int n = run_while(h, CoreState::jogging, 4000);
+  // 0.15 s lease, then 0.1 m/s decelerates at 2 m/s² in 0.05 s.
+  EXPECT_NEAR(n * 0.0005, 0.2, 0.01);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  const double travelled = h.desired().x() - kPaperStart.x();
+  EXPECT_GT(travelled, 0.01);
+  EXPECT_LT(travelled, 0.1 * 0.2);
+}
+
+TEST(Core, LosingTheConsoleMidMoveStopsAlongThePathAndLatches) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 3.0, Profile::sine_ramp)));
+  h.ticks(2000);  // 1 s in, cruising
+  ASSERT_EQ(h.core->state(), CoreState::moving);
+  ASSERT_GT(nacelle_speed(h.core->last_sample()), 0.05);
+  // The console stops beating.
+  int ticks_to_stop = 0, ticks_to_rest = -1;
+  const Eigen::Vector2d a = kPaperStart.head<2>(), b = kPaperEnd.head<2>();
+  double off_path = 0.0;
+  for (int i = 0; i < 4000 && h.core->state() != CoreState::fault; ++i) {
+    h.ticks(1, false);
+    const TelemetrySample& s = h.core->last_sample();
+    if (h.core->state() == CoreState::moving) ++ticks_to_stop;
+    const Eigen::Vector2d p(s.desired[0], s.desired[1]);
+    const Eigen::Vector2d d = (b - a).normalized();
+    off_path = std::max(off_path, std::abs(d.x() * (p - a).y() - d.y() * (p - a).x()));
+    if (ticks_to_rest < 0 && nacelle_speed(s) < 0.005 && h.core->state() != CoreState::moving) ticks_to_rest = i;
+  }
+  EXPECT_EQ(h.core->state(), CoreState::fault);
+  EXPECT_EQ(h.core->fault(), FaultCode::console_lost);
+  EXPECT_NEAR(ticks_to_stop * 0.0005, 0.2, 0.002);  // the console timeout
+  ASSERT_GE(ticks_to_rest, 0);
+  EXPECT_LT(ticks_to_rest * 0.0005, 0.2 + 0.1 + 0.05);  // timeout, feed ramp, settling
+  EXPECT_LT(off_path, 1e-6);  // decelerated along the line (from the held, encoder-read start)
+  // A new client: reset at rest, then enable again.
+  h.attach();
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::reset)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+}
+
+TEST(Core, EstopDuringAMoveIsAControlledStopThenDrivesOff) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 2.0, Profile::sine_ramp)));
+  h.ticks(1000);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::estop)));
+  EXPECT_EQ(h.core->state(), CoreState::stopping);
+  auto r = h.send(Command::make(CommandKind::reset));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::not_at_rest);
+  double peak_force = 0.0;
+  while (h.core->state() == CoreState::stopping) {
+    h.ticks(1);
+    for (double f : h.core->last_sample().drive_force) peak_force = std::max(peak_force, std::abs(f));
+  }
+  EXPECT_EQ(h.core->state(), CoreState::fault);
+  EXPECT_EQ(h.core->fault(), FaultCode::estop);
+  EXPECT_LE(peak_force, h.config.machine.limits.drive_force);
+  EXPECT_EQ(h.core->last_sample().flags & kDrivesEnabled, 0u);
+  r = h.send(Command::move(kPaperEnd, 1.0, Profile::sine_ramp));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::fault_latched);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::reset)));
+  EXPECT_EQ(h.core->state(), CoreState::disabled);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+}
+
+TEST(Core, EstopRequestWorksWithoutTheCommandChannel) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  h.shared->client.estop_requests.fetch_add(1);
+  h.ticks(100);
+  EXPECT_EQ(h.core->fault(), FaultCode::estop);
+  EXPECT_EQ(h.core->state(), CoreState::fault);
+}
+
+TEST(Core, FollowingErrorLatchesAndCutsTheDrives) {
+  MachineConfig weak;
+  weak.control.feedforward = false;  // with the model's feed-forward even weak gains track
+  CoreHarness h(kPaperStart, weak);
+  ASSERT_TRUE(h.accepted(Command::set_gains({100.0, 100.0, 1.0}, {0.0, 0.0, 0.0})));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 0.5, Profile::sine_ramp)));
+  run_while(h, CoreState::moving, 4000);
+  EXPECT_EQ(h.core->state(), CoreState::fault);
+  EXPECT_EQ(h.core->fault(), FaultCode::following_error);
+  EXPECT_EQ(h.core->last_sample().flags & kDrivesEnabled, 0u);
+}
+
+TEST(Core, ProgramRunsItsSegmentsInOrder) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  const Pose mid(1.15, -0.55, radians(45.0));
+  Segment a = line_segment(kPaperStart, mid, 0.5);
+  a.source_line = 10;
+  Segment b = line_segment(mid, kPaperEnd, 0.5, Profile::quintic);
+  b.source_line = 20;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
+  ASSERT_TRUE(h.accepted(Command::program_segment(a)));
+  ASSERT_TRUE(h.accepted(Command::program_segment(b)));
+  auto r = h.send(Command::make(CommandKind::program_commit));
+  ASSERT_TRUE(r && r->accepted) << (r ? r->message() : "no reply");
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_start)));
+  bool saw10 = false, saw20 = false;
+  while (h.core->state() == CoreState::moving) {
+    h.ticks(1);
+    const int line = h.core->last_sample().program_line;
+    if (line == 10) {
+      EXPECT_FALSE(saw20);
+      saw10 = true;
+    }
+    if (line == 20) saw20 = true;
+  }
+  EXPECT_TRUE(saw10 && saw20);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  h.ticks(200);
+  EXPECT_LT((h.pose() - kPaperEnd).head<2>().norm(), 1e-4);
+  // It starts where the machine holds only.
+  r = h.send(Command::make(CommandKind::program_start));
+  ASSERT_TRUE(r);
+  EXPECT_FALSE(r->accepted);
+}
+
+TEST(Core, PauseAndResumeAProgram) {
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  Segment a = line_segment(kPaperStart, kPaperEnd, 2.0);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
+  ASSERT_TRUE(h.accepted(Command::program_segment(a)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_commit)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_start)));
+  h.ticks(1000);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_pause)));
+  h.ticks(600);
+  const Pose paused = h.desired();
+  h.ticks(400);
+  EXPECT_EQ(h.desired(), paused);
+  EXPECT_EQ(h.core->state(), CoreState::moving);
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_resume)));
+  run_while(h, CoreState::moving, 10000);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  EXPECT_EQ(h.desired(), kPaperEnd);
+}
+
+TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {
+  CoreHarness h;
+  h.attach(kProtocolVersion + 6);
+  auto r = h.send(Command::make(CommandKind::enable));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->reason, RejectReason::version_mismatch);
+  EXPECT_NE(r->message().find(std::to_string(kProtocolVersion + 6)), std::string_view::npos);
+  h.ticks(40);
+  EXPECT_EQ(h.core->state(), CoreState::disabled);
+  StatusSnapshot s;
+  ASSERT_TRUE(h.shared->status.try_load(s));
+  EXPECT_EQ(s.rejected_client_version, kProtocolVersion + 6);
+}
+
+}  // namespace
+}  // namespace archi

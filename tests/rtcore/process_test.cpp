@@ -1,0 +1,326 @@
+// archi-rtcore and its clients as separate processes on real shared memory: the paper's move
+// seen through the telemetry, a client killed mid-move, a core killed, a second core, foreign
+// and mismatched segments, refused commands.
+#include <gtest/gtest.h>
+
+#include <boost/interprocess/mapped_region.hpp>
+#include <boost/interprocess/shared_memory_object.hpp>
+#include <cmath>
+#include <cstring>
+#include <functional>
+
+#include "archi/protocol/shared_segment.hpp"
+#include "process_harness.hpp"
+
+namespace archi {
+namespace {
+
+namespace bip = boost::interprocess;
+using namespace std::chrono_literals;
+using test::connect_when_up;
+using test::ctl;
+using test::start_core;
+using test::unique_shm_name;
+
+const Pose kStart{0.95, -0.5, radians(90.0)};
+const Pose kEnd{1.35, -0.65, 0.0};
+
+/// Reads telemetry at 50 Hz, like a console, until `done` says so or `limit` has passed.
+std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
+                                     const std::function<bool(const TelemetrySample&)>& done = {}) {
+  std::vector<TelemetrySample> all;
+  std::vector<TelemetrySample> batch(8192);
+  const auto end = std::chrono::steady_clock::now() + limit;
+  bool finished = false;
+  while (!finished && std::chrono::steady_clock::now() < end) {
+    core.heartbeat();
+    const TelemetryRead r = core.read_telemetry(batch);
+    for (std::size_t i = 0; i < r.count; ++i) {
+      all.push_back(batch[i]);
+      if (done && done(batch[i])) finished = true;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return all;
+}
+
+void expect_consecutive(const std::vector<TelemetrySample>& s) {
+  ASSERT_FALSE(s.empty());
+  std::size_t gaps = 0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    if (s[i].tick != s[i - 1].tick + 1) ++gaps;
+  EXPECT_EQ(gaps, 0u) << "ticks " << s.front().tick << ".." << s.back().tick;
+}
+
+double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
+
+TEST(RtcoreProcess, PaperMoveEveryTickDeliveredWithinThePapersErrors) {
+  const std::string shm = unique_shm_name();
+  auto core_process = start_core(shm);
+  CoreClient core = connect_when_up(shm);
+  const StatusSnapshot st = core.status();
+  std::cout << "core: " << st.realtime_message() << "\n";
+  ASSERT_TRUE(core.enable().accepted);
+  std::this_thread::sleep_for(100ms);
+  core.skip_telemetry();
+  const CommandReply r = core.move_to(kEnd, 0.4, Profile::sine_ramp);
+  ASSERT_TRUE(r.accepted) << r.message();
+  int after_move = 0;
+  const auto samples = collect(core, 3000ms, [&](const TelemetrySample& s) {
+    return s.state == CoreState::enabled && ++after_move > 200;
+  });
+  EXPECT_EQ(core.telemetry_dropped_total(), 0u);
+  expect_consecutive(samples);
+  std::size_t moving = 0;
+  double max_xy = 0.0, max_theta = 0.0;
+  for (const auto& s : samples) {
+    if (s.state != CoreState::moving) continue;
+    ++moving;
+    max_xy = std::max({max_xy, std::abs(s.error[0]), std::abs(s.error[1])});
+    max_theta = std::max(max_theta, std::abs(s.error[2]));
+  }
+  EXPECT_NEAR(static_cast<double>(moving), 800.0, 3.0);  // 400 ms of 500 µs ticks
+  EXPECT_LT(max_xy, 0.0025);
+  EXPECT_LT(max_theta, radians(0.5));
+  const Pose end = from_wire(samples.back().measured);
+  EXPECT_LT((end - kEnd).head<2>().norm(), 1e-4);
+  EXPECT_LT(std::abs(end.z() - kEnd.z()), radians(0.01));
+  std::cout << "max tracking error " << max_xy * 1000.0 << " mm, " << degrees(max_theta) << " deg; "
+            << samples.size() << " samples, none lost\n";
+}
+
+TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
+  const std::string shm = unique_shm_name();
+  auto core_process = start_core(shm);
+  CoreClient watcher = connect_when_up(shm);  // reads only: never holds the command channel
+  ASSERT_EQ(ctl(shm, {"enable"}).first, 0);
+  test::Process mover(test::binary("archi-ctl"),
+                      {"--shm-name", shm, "move", "--to", "1.35,-0.65,0", "--duration", "3"});
+  const auto until = std::chrono::steady_clock::now() + 5s;
+  while (watcher.status().state != CoreState::moving && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(5ms);
+  ASSERT_EQ(watcher.status().state, CoreState::moving) << mover.output();
+  std::this_thread::sleep_for(1000ms);  // cruising
+  watcher.skip_telemetry();
+  mover.kill(SIGKILL);
+  const std::int64_t killed_ns = monotonic_ns();
+  ASSERT_TRUE(mover.wait(2000ms));
+  int at_rest = 0;
+  const auto samples = collect(watcher, 4000ms, [&](const TelemetrySample& s) {
+    return s.state == CoreState::fault && ++at_rest > 100;
+  });
+  expect_consecutive(samples);
+  ASSERT_FALSE(samples.empty());
+  EXPECT_GT(speed(samples.front()), 0.05) << "it was moving when the client died";
+  std::int64_t stop_ns = 0, rest_ns = 0;
+  for (const auto& s : samples) {
+    if (!stop_ns && s.state != CoreState::moving) stop_ns = s.time_ns;
+    if (!rest_ns && stop_ns && speed(s) < 0.005) rest_ns = s.time_ns;
+  }
+  ASSERT_NE(stop_ns, 0);
+  ASSERT_NE(rest_ns, 0);
+  const double to_stop = static_cast<double>(stop_ns - killed_ns) * 1e-9;
+  const double to_rest = static_cast<double>(rest_ns - killed_ns) * 1e-9;
+  std::cout << "client killed: stop began after " << to_stop * 1000.0 << " ms, nacelle at rest after "
+            << to_rest * 1000.0 << " ms\n";
+  // Stated bound: console timeout 200 ms + feed ramp 100 ms + settling; 600 ms with margin.
+  EXPECT_LT(to_rest, 0.6);
+  EXPECT_GT(to_stop, 0.15);  // not before the heartbeat timeout
+  const StatusSnapshot st = watcher.status();
+  EXPECT_EQ(st.state, CoreState::fault);
+  EXPECT_EQ(st.fault, FaultCode::console_lost);
+  EXPECT_FALSE(st.drives_enabled);
+  // A new client takes the channel, resets at rest, enables.
+  CoreClient next = CoreClient::connect(shm);
+  const CommandReply reset = next.reset();
+  EXPECT_TRUE(reset.accepted) << reset.message();
+  const CommandReply enable = next.enable();
+  EXPECT_TRUE(enable.accepted) << enable.message();
+}
+
+TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSegmentTakenOver) {
+  const std::string shm = unique_shm_name();
+  auto first = start_core(shm);
+  CoreClient client = connect_when_up(shm);
+  ASSERT_TRUE(client.core_alive());
+  first->kill(SIGKILL);
+  const auto killed = std::chrono::steady_clock::now();
+  // Not reaped yet: a zombie, as under a console that started the core itself.
+  while (client.core_alive() && std::chrono::steady_clock::now() - killed < 1s)
+    std::this_thread::sleep_for(1ms);
+  const auto lost_after = std::chrono::steady_clock::now() - killed;
+  EXPECT_FALSE(client.core_alive());
+  EXPECT_LT(lost_after, 200ms);
+  std::cout << "core lost after "
+            << std::chrono::duration<double, std::milli>(lost_after).count() << " ms\n";
+  ASSERT_TRUE(first->wait(2000ms));
+  EXPECT_THROW(client.ping(), ProtocolError);
+  ASSERT_TRUE(test::segment_exists(shm)) << "a SIGKILLed core leaves its segment";
+
+  auto second = start_core(shm);
+  CoreClient again = connect_when_up(shm);
+  EXPECT_EQ(again.status().core_pid, second->pid());
+  EXPECT_TRUE(again.ping().accepted);
+  EXPECT_NE(second->output().find("no longer running"), std::string::npos) << second->output();
+
+  auto third = start_core(shm);
+  const std::optional<int> rc = third->wait(5000ms);
+  ASSERT_TRUE(rc) << "a second core on a live segment must refuse to start";
+  EXPECT_NE(*rc, 0);
+  EXPECT_NE(third->output().find("another archi-rtcore (pid " + std::to_string(second->pid()) + ")"),
+            std::string::npos)
+      << third->output();
+  EXPECT_TRUE(again.core_alive()) << "the refused core must leave the live one alone";
+
+  second->kill(SIGTERM);
+  EXPECT_EQ(second->wait(3000ms), 0);
+  EXPECT_FALSE(test::segment_exists(shm)) << "the core removes its segment on exit";
+}
+
+/// A segment written by hand: `version` and `magic` as given, owned by this (live) process.
+void write_fake_segment(const std::string& shm, std::uint64_t magic, std::uint32_t version) {
+  bip::shared_memory_object object(bip::create_only, shm.c_str(), bip::read_write);
+  object.truncate(sizeof(SharedLayout));
+  bip::mapped_region region(object, bip::read_write);
+  auto* header = static_cast<SegmentHeader*>(region.get_address());
+  header->magic = magic;
+  header->protocol_version = version;
+  header->layout_size = sizeof(SharedLayout);
+  header->owner_pid = getpid();
+  header->ready.store(1);
+}
+
+TEST(RtcoreProcess, OtherProtocolVersionIsAClearErrorOnBothSides) {
+  const std::string shm = unique_shm_name();
+  write_fake_segment(shm, kProtocolMagic, kProtocolVersion + 98);
+  try {
+    CoreClient::connect(shm);
+    ADD_FAILURE() << "connect to a version " << kProtocolVersion + 98 << " segment succeeded";
+  } catch (const ProtocolError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion + 98)), std::string::npos) << what;
+    EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion)), std::string::npos) << what;
+  }
+  auto core = start_core(shm);
+  const std::optional<int> rc = core->wait(5000ms);
+  ASSERT_TRUE(rc);
+  EXPECT_NE(*rc, 0);
+  EXPECT_NE(core->output().find("protocol version " + std::to_string(kProtocolVersion + 98)), std::string::npos)
+      << core->output();
+  bip::shared_memory_object::remove(shm.c_str());
+}
+
+TEST(RtcoreProcess, ForeignSegmentIsNeitherUsedNorReplaced) {
+  const std::string shm = unique_shm_name();
+  write_fake_segment(shm, 0x1234, 1);
+  try {
+    CoreClient::connect(shm);
+    ADD_FAILURE() << "connected to a foreign segment";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an ARCHI segment"), std::string::npos) << e.what();
+  }
+  auto core = start_core(shm);
+  const std::optional<int> rc = core->wait(5000ms);
+  ASSERT_TRUE(rc);
+  EXPECT_NE(*rc, 0);
+  EXPECT_NE(core->output().find("not an ARCHI segment"), std::string::npos) << core->output();
+  EXPECT_TRUE(test::segment_exists(shm));
+  bip::shared_memory_object::remove(shm.c_str());
+}
+
+TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
+  const std::string shm = unique_shm_name();
+  auto core_process = start_core(shm);
+  CoreClient observer = connect_when_up(shm);
+  // A client of version 9 speaks to the core through the raw segment.
+  auto segment = SharedSegment::open(shm);
+  SharedLayout& layout = segment->layout();
+  layout.client.hello_version.store(9);
+  layout.client.heartbeat_ns.store(monotonic_ns());
+  layout.client.pid.store(getpid());
+  Command c = Command::make(CommandKind::enable);
+  c.sequence = 77;
+  c.checksum = command_checksum(c);
+  ASSERT_TRUE(layout.commands.push(c));
+  std::optional<CommandReply> reply;
+  const auto until = std::chrono::steady_clock::now() + 2s;
+  while (!reply && std::chrono::steady_clock::now() < until) {
+    reply = layout.replies.pop();
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->sequence, 77u);
+  EXPECT_FALSE(reply->accepted);
+  EXPECT_EQ(reply->reason, RejectReason::version_mismatch);
+  EXPECT_NE(reply->message().find("announced 9"), std::string_view::npos) << reply->message();
+  std::this_thread::sleep_for(50ms);
+  const StatusSnapshot st = observer.status();
+  EXPECT_EQ(st.rejected_client_version, 9u);
+  EXPECT_EQ(st.state, CoreState::disabled);
+  layout.client.pid.store(0);
+  core_process->kill(SIGTERM);
+  ASSERT_TRUE(core_process->wait(3000ms));
+  EXPECT_NE(core_process->output().find("announced protocol version 9"), std::string::npos)
+      << core_process->output();
+}
+
+TEST(RtcoreProcess, BadCommandsAreRefusedWithAReasonAndNothingMoves) {
+  const std::string shm = unique_shm_name();
+  auto core_process = start_core(shm);
+  CoreClient core = connect_when_up(shm);
+  ASSERT_TRUE(core.enable().accepted);
+  std::this_thread::sleep_for(100ms);
+  const Vec3 hold = core.status().setpoint;
+  Command unknown = Command::make(CommandKind::enable);
+  unknown.kind = static_cast<CommandKind>(200);
+  struct Case {
+    const char* what;
+    Command command;
+    RejectReason reason;
+  } cases[] = {
+      {"NaN", Command::move(Pose(std::nan(""), -0.6, 0), 0.5, Profile::sine_ramp), RejectReason::not_finite},
+      {"infinite", Command::jog(PoseRate(INFINITY, 0, 0), 0.1), RejectReason::not_finite},
+      {"out of the workspace", Command::move(Pose(1.15, -0.9, 0), 1.0, Profile::sine_ramp), RejectReason::workspace},
+      {"over-speed", Command::move(kEnd, 0.38, Profile::sine_ramp), RejectReason::drive_speed},
+      {"unknown", unknown, RejectReason::unknown_command},
+  };
+  for (const Case& c : cases) {
+    core.skip_telemetry();
+    const CommandReply r = core.send(c.command);
+    EXPECT_FALSE(r.accepted) << c.what;
+    EXPECT_EQ(r.reason, c.reason) << c.what << ": " << r.message();
+    const auto samples = collect(core, 150ms);
+    ASSERT_FALSE(samples.empty());
+    for (const auto& s : samples) {
+      ASSERT_EQ(s.desired, hold) << c.what;
+      ASSERT_LT(std::hypot(s.measured[0] - hold[0], s.measured[1] - hold[1]), 1e-5) << c.what;
+      ASSERT_EQ(s.state, CoreState::enabled) << c.what;
+    }
+  }
+}
+
+TEST(RtcoreProcess, ArchiCtlReportsRefusalsAndALostCore) {
+  const std::string shm = unique_shm_name();
+  auto [rc, out] = ctl(shm, {"status"});
+  EXPECT_EQ(rc, 3);
+  EXPECT_NE(out.find("no core"), std::string::npos) << out;
+  auto core_process = start_core(shm);
+  connect_when_up(shm);
+  std::tie(rc, out) = ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "0.4"});
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("enable first"), std::string::npos) << out;
+  std::tie(rc, out) = ctl(shm, {"enable"});
+  EXPECT_EQ(rc, 0) << out;
+  std::tie(rc, out) = ctl(shm, {"jog", "--axis", "theta", "--speed", "30", "--seconds", "0.3"});
+  EXPECT_EQ(rc, 0) << out;
+  std::tie(rc, out) = ctl(shm, {"status", "--json"});
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("\"state\": \"enabled\""), std::string::npos) << out;
+  std::tie(rc, out) = ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "0.4"});
+  EXPECT_EQ(rc, 0) << out;
+  std::tie(rc, out) = ctl(shm, {"strategy", "bogus"});
+  EXPECT_EQ(rc, 2) << out;
+}
+
+}  // namespace
+}  // namespace archi
