@@ -33,8 +33,7 @@ target_include_directories(archi_console_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(archi_console_ui PUBLIC Qt6::Widgets Qwt::Qwt archi_protocol archi_motion
                                               archi_program archi_model
                                        PRIVATE archi_warnings)
-target_compile_definitions(archi_console_ui PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                    ARCHI_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(archi_console_ui PRIVATE ARCHI_VERSION="${PROJECT_VERSION}")
 
 add_executable(archi-console main.cpp)
 target_link_libraries(archi-console PRIVATE archi_console_ui archi_warnings)

@@ -16,6 +16,7 @@
 #include <memory>
 #include <sstream>
 
+#include "archi/config/machine_config.hpp"
 #include "archi/protocol/command.hpp"
 #include "comparison_runner.hpp"
 #include "core_launcher.hpp"
@@ -219,15 +220,9 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
 
 QString find_config_file(const QString& given) {
   if (!given.isEmpty()) return given;
-  QStringList candidates{
-      QDir(QCoreApplication::applicationDirPath()).filePath("../share/archi/archi.toml")};
-#ifdef ARCHI_SOURCE_DIR
-  candidates << QString(ARCHI_SOURCE_DIR) + "/resources/archi.toml";
-#endif
-  candidates << "/etc/archi/archi.toml";
-  for (const QString& c : candidates)
-    if (QFileInfo(c).isFile()) return QFileInfo(c).canonicalFilePath();
-  return {};
+  const auto found =
+      find_machine_config(QCoreApplication::applicationFilePath().toStdString());
+  return found ? QString::fromStdString(found->string()) : QString();
 }
 
 int run_console(int argc, char** argv) {

@@ -15,5 +15,4 @@ target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Thr
 
 add_executable(archi-rtcore main.cpp options.cpp)
 target_link_libraries(archi-rtcore PRIVATE archi_core Boost::program_options archi_warnings)
-target_compile_definitions(archi-rtcore PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS archi-rtcore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

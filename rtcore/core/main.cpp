@@ -20,11 +20,12 @@ static_assert(std::atomic<bool>::is_always_lock_free);
 
 extern "C" void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
 
-int run(const archi::CoreOptions& options, const char* argv0) {
+int run(const archi::CoreOptions& options) {
   using namespace archi;
   MachineConfig config;
   const std::optional<std::filesystem::path> file =
-      options.config ? options.config : find_config(argv0);
+      options.config ? options.config
+                     : find_machine_config(std::filesystem::read_symlink("/proc/self/exe"));
   if (file) {
     config = load_machine_config(*file);
     std::cerr << "archi-rtcore: configuration " << file->string() << "\n";
@@ -87,7 +88,7 @@ int main(int argc, char** argv) {
   try {
     const std::optional<archi::CoreOptions> options = archi::parse_options(argc, argv);
     if (!options) return 0;
-    return run(*options, argv[0]);
+    return run(*options);
   } catch (const std::exception& e) {
     std::cerr << "archi-rtcore: " << e.what() << "\n";
     return 2;

@@ -81,20 +81,4 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
   return o;
 }
 
-std::optional<std::filesystem::path> find_config(const std::filesystem::path& executable) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> candidates;
-  std::error_code ec;
-  const fs::path exe = fs::canonical(executable, ec);
-  if (!ec) candidates.push_back(exe.parent_path() / ".." / "share" / "archi" / "archi.toml");
-#ifdef ARCHI_SOURCE_DIR
-  candidates.push_back(fs::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml");
-#endif
-  candidates.push_back("/etc/archi/archi.toml");
-  for (const fs::path& p : candidates) {
-    if (fs::is_regular_file(p, ec)) return p;
-  }
-  return std::nullopt;
-}
-
 }  // namespace archi

@@ -11,7 +11,7 @@
 namespace archi {
 
 struct CoreOptions {
-  std::optional<std::filesystem::path> config;  ///< --config; none: search (see find_config)
+  std::optional<std::filesystem::path> config;  ///< --config; none: search (archi::find_machine_config)
   std::string shm_name = "archi";
   RealtimeRequest realtime;
   std::string plant = "sim";
@@ -23,10 +23,5 @@ struct CoreOptions {
 /// Parses argv. Returns nothing after printing --help. Throws std::invalid_argument with a
 /// message for the operator on a bad option.
 std::optional<CoreOptions> parse_options(int argc, char** argv);
-
-/// The configuration to load when --config is not given: resources/archi.toml next to the
-/// installed program (../share/archi/) or in the source tree, then /etc/archi/archi.toml.
-/// Nothing when none exists (compiled defaults).
-std::optional<std::filesystem::path> find_config(const std::filesystem::path& executable);
 
 }  // namespace archi

@@ -3,5 +3,4 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 add_executable(archi-sim main.cpp)
 target_link_libraries(archi-sim PRIVATE archi_motion Boost::program_options archi_warnings)
-target_compile_definitions(archi-sim PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS archi-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

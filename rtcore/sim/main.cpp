@@ -46,24 +46,6 @@ Pose parse_pose(const std::string& text, const char* option) {
   return Pose(v[0], v[1], radians(v[2]));
 }
 
-// resources/archi.toml next to the executable's tree (a build folder), the installed one, or
-// the source tree's; nothing: compiled defaults.
-std::optional<fs::path> default_config() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    fs::path dir = exe.parent_path();
-    for (int up = 0; up < 6 && !dir.empty(); ++up, dir = dir.parent_path()) {
-      if (fs::exists(dir / "resources/archi.toml", ec)) return dir / "resources/archi.toml";
-      if (dir == dir.parent_path()) break;
-    }
-  }
-  for (const fs::path& p :
-       {fs::path("/etc/archi/archi.toml"), fs::path(ARCHI_SOURCE_DIR) / "resources/archi.toml"})
-    if (fs::exists(p, ec)) return p;
-  return std::nullopt;
-}
-
 struct Run {
   Strategy strategy;
   SimulationResult result;
@@ -243,7 +225,7 @@ int run(int argc, char** argv) {
   if (vm.count("config"))
     config_file = vm["config"].as<std::string>();
   else
-    config_file = default_config();
+    config_file = find_machine_config(fs::read_symlink("/proc/self/exe"));
   if (config_file) {
     cfg = load_machine_config(*config_file);
     config_name = config_file->string();

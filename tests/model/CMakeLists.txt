@@ -6,3 +6,8 @@ archi_add_test(archi_model_tests
   SOURCES test_kinematics.cpp test_jacobian.cpp test_distribution.cpp test_min_infinity_norm.cpp
           test_workspace.cpp test_config.cpp
   LIBS archi_model GLPK::glpk)
+
+# The random test cases, for other test folders and the benchmark.
+add_library(archi_model_testing INTERFACE)
+target_include_directories(archi_model_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(archi_model_testing INTERFACE archi_model)
