@@ -24,3 +24,6 @@ step "build (preset ci)"
 cmake --build --preset ci
 step "test (preset ci)"
 ctest --preset ci --output-on-failure --no-tests=error "$@"
+
+step "Debian packages (cpack, lintian, install and start)"
+bash packaging/check-debs.sh build/ci

@@ -40,4 +40,4 @@ target_link_libraries(archi-console PRIVATE archi_console_ui archi_warnings)
 # Qwt is found outside the loader's path (/usr/local/qwt-6.3.0): remember where.
 set_target_properties(archi-console PROPERTIES BUILD_RPATH "${Qwt_LIBRARY_DIR}"
                                                INSTALL_RPATH "${Qwt_LIBRARY_DIR}")
-install(TARGETS archi-console RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS archi-console RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT console)

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/protocol/command.hpp"
@@ -226,6 +227,20 @@ QString find_config_file(const QString& given) {
 }
 
 int run_console(int argc, char** argv) {
+  // --help and --version need no display (a packager's man page, an ssh session): answer
+  // them before the GUI starts. QCommandLineParser prints and exits.
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "-h" || arg == "--help" || arg == "--help-all" || arg == "-v" || arg == "--version") {
+      QCoreApplication app(argc, argv);
+      QCoreApplication::setApplicationName("archi-console");
+      QCoreApplication::setApplicationVersion(ARCHI_VERSION);
+      QString error;
+      parse_console_options(QCoreApplication::arguments(), &error);
+      say(error);
+      return 2;
+    }
+  }
   QApplication app(argc, argv);
   QApplication::setApplicationName("archi-console");
   QApplication::setApplicationVersion(ARCHI_VERSION);

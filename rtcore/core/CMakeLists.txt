@@ -15,4 +15,4 @@ target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Thr
 
 add_executable(archi-rtcore main.cpp options.cpp)
 target_link_libraries(archi-rtcore PRIVATE archi_core Boost::program_options archi_warnings)
-install(TARGETS archi-rtcore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS archi-rtcore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT rtcore)

@@ -1,4 +1,6 @@
 #pragma once
+#include <chrono>
+#include <thread>
 // The core driven tick by tick in one process, against the simulated plant, with the test
 // playing the client through the same shared-memory layout (allocated in process memory) and
 // its own clock (500 µs per tick), and serving the planner between ticks.
@@ -61,11 +63,16 @@ struct CoreHarness {
     c.sequence = ++sequence;
     c.checksum = command_checksum(c);
     if (!shared->commands.push(c)) return std::nullopt;
-    for (int i = 0; i < 200; ++i) {
+    // Moves and programs are answered once the planner thread has checked them: on a busy
+    // machine that can take longer than 200 fast ticks, so after those, tick at about the
+    // real rate until a deadline.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    for (int i = 0; std::chrono::steady_clock::now() < deadline; ++i) {
       heartbeat();
       tick();
       while (auto r = shared->replies.pop())
         if (r->sequence == c.sequence) return r;
+      if (i >= 200) std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
     return std::nullopt;
   }

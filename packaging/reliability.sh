@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# ARCHI's reliability runs, beyond the CI suite (which already runs tests/reliability):
+#
+#   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan, whole suite incl. the
+#                                            console) and tsan (ThreadSanitizer, no GUI)
+#   packaging/reliability.sh fuzz [SECONDS]  preset fuzz; each libFuzzer target SECONDS (30)
+#   packaging/reliability.sh soak [SECONDS]  archi-soak for SECONDS (120), build/reliability
+#   packaging/reliability.sh all             sanitizers + fuzz 30 + soak 120, with a summary
+#
+# Any finding fails the run (exit non-zero). Extra arguments after `sanitizers` go to ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+
+step() { printf '[reliability] %s\n' "$*"; }
+die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
+
+export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
+
+sanitizers() {
+  step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer)"
+  cmake --preset asan
+  cmake --build --preset asan
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+  LSAN_OPTIONS="suppressions=$ROOT/tests/reliability/lsan.supp:print_suppressions=0" \
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    ctest --preset asan --output-on-failure --no-tests=error "$@"
+  step "tsan: configure, build, test (ThreadSanitizer, no GUI)"
+  cmake --preset tsan
+  cmake --build --preset tsan
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/reliability/tsan.supp" \
+    ctest --preset tsan --output-on-failure --no-tests=error "$@"
+}
+
+fuzz() {
+  local seconds=${1:-30}
+  [[ $seconds =~ ^[0-9]+$ ]] || die "fuzz SECONDS must be a whole number, got '$seconds'"
+  step "fuzz: configure and build (preset fuzz, clang)"
+  cmake --preset fuzz
+  cmake --build --preset fuzz --target fuzz_config fuzz_command fuzz_gcode
+  local failed=0
+  for name in config command gcode; do
+    local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
+    local artifacts="$ROOT/build/fuzz/artifacts-$name/"
+    mkdir -p "$work" "$artifacts"
+    step "fuzz_$name for ${seconds} s (seeds tests/fuzz/corpus/$name)"
+    if ! "$ROOT/build/fuzz/bin/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 \
+           -artifact_prefix="$artifacts" "$work" "$ROOT/tests/fuzz/corpus/$name" \
+           > "$ROOT/build/fuzz/fuzz_$name.log" 2>&1; then
+      tail -n 40 "$ROOT/build/fuzz/fuzz_$name.log" >&2
+      step "fuzz_$name FAILED: reproducer in $artifacts"
+      failed=1
+    else
+      grep -E '^stat::number_of_executed_units|^stat::peak_rss' "$ROOT/build/fuzz/fuzz_$name.log" |
+        sed "s/^/[reliability]   fuzz_$name /" || true
+    fi
+  done
+  return $failed
+}
+
+soak() {
+  local seconds=${1:-120}
+  step "soak: build archi-soak (build/reliability)"
+  cmake -S "$ROOT" -B "$ROOT/build/reliability" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DARCHI_WERROR=ON -DARCHI_BUILD_CONSOLE=OFF > /dev/null
+  cmake --build "$ROOT/build/reliability" -j2 --target archi-soak archi-rtcore
+  step "soak for ${seconds} s"
+  "$ROOT/build/reliability/bin/archi-soak" --seconds "$seconds"
+}
+
+timed() {  # timed NAME COMMAND...: runs it, records "NAME ok|FAILED in Ns"
+  local name=$1; shift
+  local start=$SECONDS rc=0
+  "$@" || rc=$?
+  SUMMARY+=("$(printf '%-12s %-6s %5d s' "$name" "$([[ $rc == 0 ]] && echo ok || echo FAILED)" $((SECONDS - start)))")
+  return $rc
+}
+
+case ${1:-} in
+  sanitizers) shift; sanitizers "$@" ;;
+  fuzz) fuzz "${2:-30}" ;;
+  soak) soak "${2:-120}" ;;
+  all)
+    SUMMARY=()
+    rc=0
+    timed sanitizers sanitizers || rc=1
+    timed fuzz fuzz 30 || rc=1
+    timed soak soak 120 || rc=1
+    step "summary ($(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
+    for line in "${SUMMARY[@]}"; do step "  $line"; done
+    exit $rc
+    ;;
+  *) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+esac
