@@ -83,6 +83,9 @@ class Core {
   void handle(const Command& c);
   void reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text);
   void take_plan_results();
+  /// Hands a move or program to the planner thread, checked under the current strategy;
+  /// rejects the command if the planner is busy. Real-time.
+  bool submit_plan(PlanRequest request);
   bool reject_in_fault(const Command& c);
   void on_enable(const Command& c);
   void on_disable(const Command& c);

@@ -213,15 +213,20 @@ void Core::on_move(const Command& c) {
   r.from = to_wire(hold_);
   r.to = c.pose;
   r.duration = c.duration;
-  r.control = config_.control;
-  r.control.strategy = controller_.strategy();
-  r.control.preload = controller_.preload();
-  if (!planner_.request(r)) {
-    reply(c.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
-    return;
+  if (submit_plan(r)) plan_from_ = hold_;
+}
+
+bool Core::submit_plan(PlanRequest request) {
+  // Checked under the strategy the machine will run it with.
+  request.control = config_.control;
+  request.control.strategy = controller_.strategy();
+  request.control.preload = controller_.preload();
+  if (!planner_.request(request)) {
+    reply(request.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
+    return false;
   }
   plan_pending_ = true;
-  plan_from_ = hold_;
+  return true;
 }
 
 void Core::take_plan_results() {
@@ -296,14 +301,7 @@ void Core::on_program(const Command& c) {
       r.kind = CommandKind::program_commit;
       r.chain = program_.data();
       r.count = program_count_;
-      r.control = config_.control;
-      r.control.strategy = controller_.strategy();
-      r.control.preload = controller_.preload();
-      if (!planner_.request(r)) {
-        reply(c.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
-        return;
-      }
-      plan_pending_ = true;
+      submit_plan(r);
       return;
     }
     case CommandKind::program_start: {
