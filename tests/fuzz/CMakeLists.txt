@@ -1,5 +1,5 @@
 # libFuzzer targets, one per parser that takes outside input. Each has a seed corpus in
-# corpus/<name>/; `packaging/fuzz.sh SECONDS` runs them all.
+# corpus/<name>/; `packaging/reliability.sh fuzz SECONDS` runs them all.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ARCHI_BUILD_FUZZERS needs clang: configure with the 'fuzz' preset")
 endif()
@@ -12,3 +12,5 @@ function(archi_add_fuzzer name source)
 endfunction()
 
 archi_add_fuzzer(fuzz_config fuzz_config.cpp archi_model)
+archi_add_fuzzer(fuzz_command fuzz_command.cpp archi_core)
+archi_add_fuzzer(fuzz_gcode fuzz_gcode.cpp archi_program)

@@ -1,0 +1,197 @@
+#pragma once
+// What the fault-matrix tests share on top of tests/rtcore/process_harness.hpp: a scripted
+// client in a forked child (so that it can be killed like a console), telemetry collection,
+// the raw command channel (records written straight into the ring) and a temporary machine
+// configuration file.
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "archi/protocol/shared_segment.hpp"
+#include "process_harness.hpp"
+
+namespace archi::test {
+
+using namespace std::chrono_literals;
+
+inline const Pose kStart{0.95, -0.5, radians(90.0)};
+inline const Pose kEnd{1.35, -0.65, 0.0};
+
+inline double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
+inline double seconds_between(std::int64_t from_ns, std::int64_t to_ns) {
+  return static_cast<double>(to_ns - from_ns) * 1e-9;
+}
+
+/// Reads telemetry every 10 ms (keeping this client's heartbeat) until `done` or `limit`.
+inline std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
+                                            const std::function<bool(const TelemetrySample&)>& done = {}) {
+  std::vector<TelemetrySample> all;
+  std::vector<TelemetrySample> batch(kTelemetryRingSize);
+  const auto end = std::chrono::steady_clock::now() + limit;
+  bool finished = false;
+  while (!finished && std::chrono::steady_clock::now() < end) {
+    core.heartbeat();
+    const TelemetryRead r = core.read_telemetry(batch);
+    for (std::size_t i = 0; i < r.count && !finished; ++i) {
+      all.push_back(batch[i]);
+      if (done && done(batch[i])) finished = true;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  return all;
+}
+
+/// Waits `time`, keeping this client's heartbeat (every 10 ms).
+inline void idle(CoreClient& core, std::chrono::milliseconds time) {
+  const auto end = std::chrono::steady_clock::now() + time;
+  while (std::chrono::steady_clock::now() < end) {
+    core.heartbeat();
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(10ms, end - std::chrono::steady_clock::now()));
+  }
+}
+
+/// Waits (polling the status, keeping the heartbeat) until `pred` holds or `limit` passes;
+/// true if it held.
+inline bool wait_status(CoreClient& core, std::chrono::milliseconds limit,
+                        const std::function<bool(const StatusSnapshot&)>& pred) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred(core.status())) return true;
+    core.heartbeat();
+    std::this_thread::sleep_for(2ms);
+  }
+  return pred(core.status());
+}
+
+/// The first sample at or after `from_ns` where the nacelle is at rest in state `state`
+/// (after having left the motion), or nothing.
+inline std::optional<TelemetrySample> first_rest(const std::vector<TelemetrySample>& samples,
+                                                 std::int64_t from_ns, CoreState state) {
+  for (const auto& s : samples)
+    if (s.time_ns >= from_ns && s.state == state && speed(s) < 0.005 &&
+        std::abs(s.measured_velocity[2]) < 0.05)
+      return s;
+  return std::nullopt;
+}
+
+/// A client in a child process running `script` with its own CoreClient, then calling `keep`
+/// every 10 ms (renewing a jog, heartbeating) until killed. The parent waits for the script's
+/// end through a pipe.
+class ForkedClient {
+ public:
+  ForkedClient(const std::string& shm, const std::function<bool(CoreClient&)>& script,
+               const std::function<void(CoreClient&)>& keep) {
+    int fds[2];
+    if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    pid_ = fork();
+    if (pid_ == 0) {
+      close(fds[0]);
+      char ok = 'n';
+      try {
+        CoreClient c = CoreClient::connect(shm);
+        ok = script(c) ? 'y' : 'n';
+        if (write(fds[1], &ok, 1) != 1) _exit(3);
+        for (;;) {
+          keep(c);
+          std::this_thread::sleep_for(10ms);
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "forked client: %s\n", e.what());
+        if (write(fds[1], &ok, 1) != 1) _exit(3);
+      }
+      _exit(2);
+    }
+    close(fds[1]);
+    char ok = 'n';
+    script_ok_ = read(fds[0], &ok, 1) == 1 && ok == 'y';
+    close(fds[0]);
+  }
+  ~ForkedClient() {
+    if (pid_ > 0 && !reaped_) {
+      ::kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool script_ok() const { return script_ok_; }
+  /// SIGKILL; returns the CLOCK_MONOTONIC instant of the kill.
+  std::int64_t kill() {
+    ::kill(pid_, SIGKILL);
+    const std::int64_t t = monotonic_ns();
+    waitpid(pid_, nullptr, 0);
+    reaped_ = true;
+    return t;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool script_ok_ = false;
+  bool reaped_ = false;
+};
+
+/// The command channel driven by hand: records pushed raw into the ring, replies popped raw.
+class RawChannel {
+ public:
+  explicit RawChannel(const std::string& shm) : segment_(SharedSegment::open(shm)), layout_(segment_->layout()) {
+    layout_.client.hello_version.store(kProtocolVersion);
+    beat();
+    layout_.client.pid.store(getpid());
+  }
+  ~RawChannel() { layout_.client.pid.store(0); }
+  void beat() { layout_.client.heartbeat_ns.store(monotonic_ns()); }
+
+  /// Pushes `c` as is (no sequence or checksum filled in) and waits for the reply to `c.sequence`.
+  std::optional<CommandReply> send_raw(const Command& c, std::chrono::milliseconds limit = 1000ms) {
+    beat();
+    if (!layout_.commands.push(c)) return std::nullopt;
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end) {
+      while (auto r = layout_.replies.pop())
+        if (r->sequence == c.sequence) return r;
+      beat();
+      std::this_thread::sleep_for(1ms);
+    }
+    return std::nullopt;
+  }
+  /// Fills in a fresh sequence number and a correct checksum, then sends.
+  std::optional<CommandReply> send(Command c) {
+    c.sequence = next();
+    c.checksum = command_checksum(c);
+    return send_raw(c);
+  }
+  std::uint32_t next() { return ++sequence_; }
+
+ private:
+  std::unique_ptr<SharedSegment> segment_;
+  SharedLayout& layout_;
+  std::uint32_t sequence_ = 100000;
+};
+
+/// A machine configuration file in /tmp, removed with the object.
+class TempConfig {
+ public:
+  explicit TempConfig(const std::string& toml)
+      : path_("/tmp/archi-reliability-" + std::to_string(getpid()) + "-" + std::to_string(++count()) + ".toml") {
+    std::ofstream(path_) << toml;
+  }
+  ~TempConfig() { std::remove(path_.c_str()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  static int& count() {
+    static int n = 0;
+    return n;
+  }
+  std::string path_;
+};
+
+}  // namespace archi::test
