@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build ARCHI and run its whole test suite exactly as CI does (.ci/run calls
 # this): dependencies, then the `ci` CMake preset (warnings are errors),
-# build, ctest. Run from anywhere:
+# build, ctest, the Debian packages, the fuzzers and the soak run. Run from anywhere:
 #
 #   ./packaging/test.sh
 #
@@ -27,3 +27,8 @@ ctest --preset ci --output-on-failure --no-tests=error "$@"
 
 step "Debian packages (cpack, lintian, install and start)"
 bash packaging/check-debs.sh build/ci
+
+step "fuzz: the command, G-code and configuration parsers, 30 s each (libFuzzer)"
+bash packaging/reliability.sh fuzz 30
+step "soak: 120 s of programs, moves, strategy changes and e-stops against a real core"
+build/ci/bin/archi-soak --seconds 120
