@@ -190,7 +190,7 @@ void MechanismView::paintEvent(QPaintEvent*) {
   // Arms, drives, nacelle.
   const ArmJoints b = arm_joints(machine_.geometry, measured_);
   for (int d = 0; d < 4; ++d) {
-    const Eigen::Vector2d joint = d < 2 ? b.b12 : b.b34;
+    const Eigen::Vector2d joint = b.of_drive(d);
     const QColor color = live_ ? drive_color(d) : QColor(170, 170, 170);
     p.setPen(QPen(color, 3, Qt::SolidLine, Qt::RoundCap));
     p.drawLine(w.map(QPointF(q_[d], 0.0)), w.map(QPointF(joint.x(), joint.y())));

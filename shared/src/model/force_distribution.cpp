@@ -86,7 +86,6 @@ DriveForces ForceDistribution::two_arm(const Geometry& g, const Pose& x, const W
   // Per sub-robot, J_v ḃ = J_q q̇ with row i of J_v = (B − P_i)ᵀ, J_q = diag((B − P_i)_x),
   // P_i the drive's point on the rail, so B − P_i = (−σ_i s_i, y_b); statics
   // F_d = (J_v⁻¹ J_q)ᵀ f.
-  constexpr double kSigma[4] = {-1.0, +1.0, -1.0, +1.0};
   const ArmJoints b = arm_joints(g, x);
   DriveForces fd;
   for (int sub = 0; sub < 2; ++sub) {
@@ -95,7 +94,7 @@ DriveForces ForceDistribution::two_arm(const Geometry& g, const Pose& x, const W
     for (int r = 0; r < 2; ++r) {
       const int i = 2 * sub + r;
       const double reach = std::sqrt(g.arm_length[i] * g.arm_length[i] - joint.y() * joint.y());
-      const Eigen::Vector2d arm(-kSigma[i] * reach, joint.y());
+      const Eigen::Vector2d arm(-kDriveSide[i] * reach, joint.y());
       jv.row(r) = arm.transpose();
       jq(r, r) = arm.x();
     }

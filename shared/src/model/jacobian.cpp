@@ -9,8 +9,6 @@
 namespace archi {
 namespace {
 
-constexpr double kSigma[4] = {-1.0, +1.0, -1.0, +1.0};
-
 // ∂B/∂θ for B12 (sign −1) and B34 (sign +1): ±d·(−sin θ, cos θ).
 Eigen::Vector2d joint_rate_per_theta(const Geometry& g, double theta, int drive) {
   const double side = drive < 2 ? -1.0 : 1.0;
@@ -24,12 +22,12 @@ std::optional<Jacobian> jacobian(const Geometry& g, const Pose& x) {
   const ArmJoints b = arm_joints(g, x);
   Jacobian jm;
   for (int i = 0; i < kDrives; ++i) {
-    const Eigen::Vector2d& bi = i < 2 ? b.b12 : b.b34;
+    const Eigen::Vector2d& bi = b.of_drive(i);
     const double s2 = g.arm_length[i] * g.arm_length[i] - bi.y() * bi.y();
     if (!(s2 > 0.0)) return std::nullopt;
     const double r = bi.y() / std::sqrt(s2);  // y_b / s_i
     const Eigen::Vector2d db = joint_rate_per_theta(g, x.z(), i);
-    jm.row(i) << 1.0, -kSigma[i] * r, db.x() - kSigma[i] * r * db.y();
+    jm.row(i) << 1.0, -kDriveSide[i] * r, db.x() - kDriveSide[i] * r * db.y();
   }
   return jm;
 }
@@ -40,7 +38,7 @@ std::optional<Jacobian> jacobian_derivative(const Geometry& g, const Pose& x, co
   const double theta_rate = xd.z();
   Jacobian jd;
   for (int i = 0; i < kDrives; ++i) {
-    const Eigen::Vector2d& bi = i < 2 ? b.b12 : b.b34;
+    const Eigen::Vector2d& bi = b.of_drive(i);
     const double l2 = g.arm_length[i] * g.arm_length[i];
     const double s2 = l2 - bi.y() * bi.y();
     if (!(s2 > 0.0)) return std::nullopt;
@@ -52,8 +50,8 @@ std::optional<Jacobian> jacobian_derivative(const Geometry& g, const Pose& x, co
     // d(∂B/∂θ)/dt = ∂²B/∂θ² θ̇, and ∂²B/∂θ² = −(B − C).
     const Eigen::Vector2d bc = bi - x.head<2>();
     const Eigen::Vector2d db_rate = -bc * theta_rate;
-    jd.row(i) << 0.0, -kSigma[i] * r_rate,
-        db_rate.x() - kSigma[i] * (r_rate * db.y() + r * db_rate.y());
+    jd.row(i) << 0.0, -kDriveSide[i] * r_rate,
+        db_rate.x() - kDriveSide[i] * (r_rate * db.y() + r * db_rate.y());
   }
   return jd;
 }

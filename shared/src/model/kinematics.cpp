@@ -9,12 +9,6 @@
 namespace archi {
 namespace {
 
-constexpr double kSigma[4] = {-1.0, +1.0, -1.0, +1.0};
-
-
-// The arm joint a drive's arm ends at: B12 for drives 1, 2, B34 for drives 3, 4.
-const Eigen::Vector2d& joint_of(const ArmJoints& b, int drive) { return drive < 2 ? b.b12 : b.b34; }
-
 // q_i(x) − q_i for the drives of `set`, and its Jacobian, for Gauss–Newton.
 struct Residual {
   DriveVector r = DriveVector::Zero();
@@ -51,10 +45,10 @@ std::optional<DrivePositions> inverse_kinematics(const Geometry& g, const Pose& 
   const ArmJoints b = arm_joints(g, x);
   DrivePositions q;
   for (int i = 0; i < kDrives; ++i) {
-    const Eigen::Vector2d& bi = joint_of(b, i);
+    const Eigen::Vector2d& bi = b.of_drive(i);
     const double s2 = g.arm_length[i] * g.arm_length[i] - bi.y() * bi.y();
     if (!(s2 > 0.0)) return std::nullopt;
-    q(i) = bi.x() + kSigma[i] * std::sqrt(s2) - g.drive_offset[i];
+    q(i) = bi.x() + kDriveSide[i] * std::sqrt(s2) - g.drive_offset[i];
   }
   return q;
 }

@@ -14,10 +14,15 @@
 
 namespace archi {
 
+/// σ_i: the side of its joint drive i sits on, −1 for drives 1 and 3, +1 for drives 2 and 4.
+inline constexpr double kDriveSide[kDrives] = {-1.0, +1.0, -1.0, +1.0};
+
 /// The two arm joints of the nacelle.
 struct ArmJoints {
   Eigen::Vector2d b12;  ///< B12, where arms 1 and 2 meet (sub-robot A)
   Eigen::Vector2d b34;  ///< B34, where arms 3 and 4 meet (sub-robot B)
+  /// The joint drive i's arm ends at (i = 0..3): B12 for drives 1, 2, B34 for drives 3, 4.
+  const Eigen::Vector2d& of_drive(int i) const { return i < 2 ? b12 : b34; }
 };
 
 /// B12 and B34 of a pose. Real-time safe.
