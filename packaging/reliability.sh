@@ -17,19 +17,15 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
-sanitizers() {
+sanitizers() {  # the sanitizer options are in the test presets (CMakePresets.json)
   step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer)"
   cmake --preset asan
   cmake --build --preset asan
-  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
-  LSAN_OPTIONS="suppressions=$ROOT/tests/reliability/lsan.supp:print_suppressions=0" \
-  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    ctest --preset asan --output-on-failure --no-tests=error "$@"
+  ctest --preset asan --output-on-failure --no-tests=error "$@"
   step "tsan: configure, build, test (ThreadSanitizer, no GUI)"
   cmake --preset tsan
   cmake --build --preset tsan
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/reliability/tsan.supp" \
-    ctest --preset tsan --output-on-failure --no-tests=error "$@"
+  ctest --preset tsan --output-on-failure --no-tests=error "$@"
 }
 
 fuzz() {

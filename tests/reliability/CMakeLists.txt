@@ -17,3 +17,38 @@ target_link_libraries(archi-soak PRIVATE archi_program archi_protocol archi_moti
 target_compile_definitions(archi-soak PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               ARCHI_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(archi-soak archi-rtcore)
+
+# In a sanitizer build, one canary per sanitizer commits the defect it exists to find; each
+# test passes only when the sanitizer reports it under the options of the test preset.
+if(ARCHI_SANITIZE)
+  find_package(Threads REQUIRED)
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads archi_warnings)
+  set(canaries)
+  if(ARCHI_SANITIZE MATCHES "address")
+    list(APPEND canaries "HeapOverflow|heap-overflow|AddressSanitizer: heap-buffer-overflow"
+         "Leak|leak|LeakSanitizer: detected memory leaks")
+  endif()
+  if(ARCHI_SANITIZE MATCHES "undefined")
+    list(APPEND canaries "SignedOverflow|signed-overflow|runtime error: signed integer overflow")
+  endif()
+  if(ARCHI_SANITIZE MATCHES "thread")
+    list(APPEND canaries "DataRace|data-race|ThreadSanitizer: data race")
+  endif()
+  foreach(canary IN LISTS canaries)
+    string(REPLACE "|" ";" fields "${canary}")
+    list(GET fields 0 name)
+    list(GET fields 1 defect)
+    list(GET fields 2 report)
+    # Through sh: the sanitizers abort (abort_on_error=1), which CTest would count as a failure
+    # whatever the output says.
+    add_test(NAME SanitizerCanary.${name}IsReported
+             COMMAND sh -c "\"$0\" ${defect}; echo \"sanitizer_canary exit status $?\""
+                     $<TARGET_FILE:sanitizer_canary>)
+    set_tests_properties(SanitizerCanary.${name}IsReported PROPERTIES PASS_REGULAR_EXPRESSION "${report}")
+  endforeach()
+  # The soak's random programs, moves, strategy changes and e-stops, with the core and the
+  # client instrumented (CI runs the full 120 s soak on the optimised build).
+  add_test(NAME Soak.ThirtySecondsUnderTheSanitizer COMMAND archi-soak --seconds 30)
+  set_tests_properties(Soak.ThirtySecondsUnderTheSanitizer PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
+endif()
