@@ -1,7 +1,7 @@
 // The fault matrix with real processes: archi-rtcore --plant sim on its own segment, clients
 // killed, the core frozen, telemetry left unread, a weak drive configuration, the workspace
 // limits approached, e-stop in every state. Each test prints what it measured
-// ("[measured] ...") for tests/reliability/FAULT_MATRIX.md; none asserts wall-clock speed
+// ("[measured] ...") for the fault matrix in the README; none asserts wall-clock speed
 // beyond the protocol's own stated timeouts.
 #include <gtest/gtest.h>
 

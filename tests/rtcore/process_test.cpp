@@ -1,7 +1,8 @@
 // archi-rtcore and its clients as separate processes on real shared memory: the paper's move
 // seen through the telemetry, a client killed mid-move, a core killed, a second core, foreign
-// and mismatched segments, refused commands.
+// and mismatched segments (version, layout size), stale segments, refused commands.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <boost/interprocess/mapped_region.hpp>
 #include <boost/interprocess/shared_memory_object.hpp>
@@ -177,17 +178,27 @@ TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSegmentTakenOver) {
   EXPECT_FALSE(test::segment_exists(shm)) << "the core removes its segment on exit";
 }
 
-/// A segment written by hand: `version` and `magic` as given, owned by this (live) process.
-void write_fake_segment(const std::string& shm, std::uint64_t magic, std::uint32_t version) {
+/// A segment written by hand: `magic`, `version` and `layout_size` as given (the object has
+/// that size), owned by `owner` (this live process unless told otherwise).
+void write_fake_segment(const std::string& shm, std::uint64_t magic, std::uint32_t version,
+                        std::uint64_t layout_size = sizeof(SharedLayout), pid_t owner = getpid()) {
   bip::shared_memory_object object(bip::create_only, shm.c_str(), bip::read_write);
-  object.truncate(sizeof(SharedLayout));
+  object.truncate(static_cast<bip::offset_t>(layout_size));
   bip::mapped_region region(object, bip::read_write);
   auto* header = static_cast<SegmentHeader*>(region.get_address());
   header->magic = magic;
   header->protocol_version = version;
-  header->layout_size = sizeof(SharedLayout);
-  header->owner_pid = getpid();
+  header->layout_size = layout_size;
+  header->owner_pid = owner;
   header->ready.store(1);
+}
+
+/// The pid of a process that has exited and been reaped.
+pid_t dead_pid() {
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  waitpid(child, nullptr, 0);
+  return child;
 }
 
 TEST(RtcoreProcess, OtherProtocolVersionIsAClearErrorOnBothSides) {
@@ -226,6 +237,54 @@ TEST(RtcoreProcess, ForeignSegmentIsNeitherUsedNorReplaced) {
   EXPECT_NE(core->output().find("not an ARCHI segment"), std::string::npos) << core->output();
   EXPECT_TRUE(test::segment_exists(shm));
   bip::shared_memory_object::remove(shm.c_str());
+}
+
+TEST(RtcoreProcess, SegmentOfAnotherLayoutSizeIsAClearErrorOnBothSides) {
+  const std::string shm = unique_shm_name();
+  const std::uint64_t other_size = sizeof(SharedLayout) / 2;
+  write_fake_segment(shm, kProtocolMagic, kProtocolVersion, other_size);
+  try {
+    CoreClient::connect(shm);
+    ADD_FAILURE() << "connected to a segment of " << other_size << " bytes";
+  } catch (const ProtocolError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("layout size mismatch"), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(other_size) + " bytes"), std::string::npos) << what;
+  }
+  auto core = start_core(shm);  // its owner (this process) is alive: the core must not take it
+  const std::optional<int> rc = core->wait(5000ms);
+  ASSERT_TRUE(rc);
+  EXPECT_NE(*rc, 0);
+  EXPECT_NE(core->output().find("another archi-rtcore (pid " + std::to_string(getpid()) + ")"),
+            std::string::npos)
+      << core->output();
+  EXPECT_TRUE(test::segment_exists(shm));
+  bip::shared_memory_object::remove(shm.c_str());
+}
+
+TEST(RtcoreProcess, StaleSegmentIsNamedToClientsAndReplacedByANewCore) {
+  const std::string shm = unique_shm_name();
+  const pid_t gone = dead_pid();
+  // Left by a core that died: a client must say so, not wait for it.
+  write_fake_segment(shm, kProtocolMagic, kProtocolVersion, sizeof(SharedLayout), gone);
+  try {
+    CoreClient::connect(shm);
+    ADD_FAILURE() << "connected to a segment whose core is gone";
+  } catch (const ProtocolError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("left by core pid " + std::to_string(gone)), std::string::npos) << what;
+    EXPECT_NE(what.find("start archi-rtcore"), std::string::npos) << what;
+  }
+  // Left by a dead core of another build (other version, other size): a new core replaces it.
+  bip::shared_memory_object::remove(shm.c_str());
+  write_fake_segment(shm, kProtocolMagic, kProtocolVersion + 1, sizeof(SharedLayout) / 2, gone);
+  auto core = start_core(shm);
+  CoreClient client = connect_when_up(shm);
+  EXPECT_EQ(client.status().core_pid, core->pid());
+  EXPECT_TRUE(client.ping().accepted);
+  EXPECT_NE(core->output().find("left by core pid " + std::to_string(gone) + ", which is no longer running"),
+            std::string::npos)
+      << core->output();
 }
 
 TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
