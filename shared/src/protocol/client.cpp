@@ -113,13 +113,33 @@ void CoreClient::detach() {
   holds_channel_ = false;
 }
 
-CommandReply CoreClient::send(Command command, std::chrono::milliseconds timeout) {
+namespace {
+
+/// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
+/// motion every 0.5 ms (about 2 ms of work per second of motion), with a wide margin for a
+/// loaded machine.
+std::chrono::milliseconds plan_timeout(double motion_s) {
+  const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
+  return std::chrono::milliseconds{1000 + static_cast<long>(20.0 * s)};
+}
+
+constexpr std::chrono::milliseconds kReplyTimeout{200};
+
+}  // namespace
+
+CommandReply CoreClient::send(Command command) {
   if (!holds_channel_ && !take_channel()) {
     throw ProtocolError("the command channel of '" + name_ + "' is held by another client (pid " +
                         std::to_string(layout_->client.pid.load()) +
                         "); close it first (e-stop works regardless)");
   }
   if (!core_alive()) throw ProtocolError("core lost: no heartbeat from the core on '" + name_ + "'");
+  if (command.kind == CommandKind::program_begin) program_motion_s_ = 0.0;
+  if (command.kind == CommandKind::program_segment) program_motion_s_ += command.segment.duration;
+  const std::chrono::milliseconds timeout =
+      command.kind == CommandKind::move             ? plan_timeout(command.duration)
+      : command.kind == CommandKind::program_commit ? plan_timeout(program_motion_s_)
+                                                    : kReplyTimeout;
   command.sequence = next_sequence_++;
   if (next_sequence_ == 0) next_sequence_ = 1;
   command.checksum = command_checksum(command);
@@ -168,20 +188,9 @@ CommandReply CoreClient::select_strategy(Strategy strategy, double preload_N) {
   return send(Command::select_strategy(strategy, preload_N));
 }
 
-namespace {
-
-/// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
-/// motion every 0.5 ms (about 2 ms of work per second of motion), with a wide margin for a
-/// loaded machine.
-std::chrono::milliseconds plan_timeout(double motion_s) {
-  const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
-  return std::chrono::milliseconds{1000 + static_cast<long>(20.0 * s)};
-}
-
-}  // namespace
 
 CommandReply CoreClient::move_to(const Pose& target, double duration_s, Profile profile) {
-  return send(Command::move(target, duration_s, profile), plan_timeout(duration_s));
+  return send(Command::move(target, duration_s, profile));
 }
 
 CommandReply CoreClient::send_program(std::span<const Segment> segments) {
@@ -191,9 +200,7 @@ CommandReply CoreClient::send_program(std::span<const Segment> segments) {
     r = send(Command::program_segment(s));
     if (!r.accepted) return r;
   }
-  double total = 0.0;
-  for (const Segment& s : segments) total += s.duration;
-  return send(Command::make(CommandKind::program_commit), plan_timeout(total));
+  return send(Command::make(CommandKind::program_commit));
 }
 
 CommandReply CoreClient::set_feed_override(double ratio) {

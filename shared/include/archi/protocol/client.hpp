@@ -53,10 +53,11 @@ class CoreClient {
 
   /// Sends one command and waits for its reply. Fills in sequence and checksum. Takes the
   /// command channel if no live client holds it. Throws ProtocolError when another live
-  /// client holds the channel, the command ring stays full, or no reply comes within
-  /// `timeout` (core lost or stalled). A rejection is not an exception: see reply.accepted.
-  CommandReply send(Command command,
-                    std::chrono::milliseconds timeout = std::chrono::milliseconds{200});
+  /// client holds the channel, the command ring stays full, or no reply comes in the time
+  /// the command needs (core lost or stalled): 200 ms, and for a move or a program commit
+  /// also the core's plan check of its motion (1 s + 20 ms per second of motion). A
+  /// rejection is not an exception: see reply.accepted.
+  CommandReply send(Command command);
 
   CommandReply enable();
   CommandReply disable();
@@ -118,6 +119,7 @@ class CoreClient {
   std::uint64_t telemetry_cursor_ = 0;
   std::uint64_t dropped_total_ = 0;
   std::uint32_t next_sequence_ = 1;
+  double program_motion_s_ = 0.0;  ///< durations of the segments sent since program_begin
   bool holds_channel_ = false;
 };
 
