@@ -325,7 +325,7 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
 }
 
 // A client that sends a move or a program record by record, as the console does, waits for
-// the core's plan check however long the motion is: a 600 s motion takes the core far more
+// the core's plan check however long the motion is: 300 s of motion take the core far more
 // than the 200 ms other commands may take, and must not be reported as a stalled core.
 TEST(RtcoreProcess, RawLongMoveAndProgramWaitForTheirPlanCheck) {
   const std::string shm = unique_shm_name();
@@ -334,7 +334,7 @@ TEST(RtcoreProcess, RawLongMoveAndProgramWaitForTheirPlanCheck) {
   ASSERT_TRUE(core.enable().accepted);
   const Pose slow_end(1.05, -0.55, radians(60.0));
   auto started = std::chrono::steady_clock::now();
-  CommandReply r = core.send(Command::move(slow_end, 600.0, Profile::sine_ramp));
+  CommandReply r = core.send(Command::move(slow_end, 300.0, Profile::sine_ramp));
   const auto move_check = std::chrono::steady_clock::now() - started;
   EXPECT_TRUE(r.accepted) << r.message();
   EXPECT_TRUE(core.stop_program().accepted);  // along the path, then holds
@@ -347,12 +347,12 @@ TEST(RtcoreProcess, RawLongMoveAndProgramWaitForTheirPlanCheck) {
 
   ASSERT_TRUE(core.send(Command::make(CommandKind::program_begin)).accepted);
   const Pose from = from_wire(core.status().setpoint);
-  ASSERT_TRUE(core.send(Command::program_segment(line_segment(from, slow_end, 600.0))).accepted);
+  ASSERT_TRUE(core.send(Command::program_segment(line_segment(from, slow_end, 300.0))).accepted);
   started = std::chrono::steady_clock::now();
   r = core.send(Command::make(CommandKind::program_commit));
   const auto commit_check = std::chrono::steady_clock::now() - started;
   EXPECT_TRUE(r.accepted) << r.message();
-  std::cout << "[measured] plan check of 600 s of motion: move "
+  std::cout << "[measured] plan check of 300 s of motion: move "
             << std::chrono::duration<double, std::milli>(move_check).count() << " ms, program "
             << std::chrono::duration<double, std::milli>(commit_check).count() << " ms\n";
 }

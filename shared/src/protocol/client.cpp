@@ -116,11 +116,12 @@ void CoreClient::detach() {
 namespace {
 
 /// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
-/// motion every 0.5 ms (about 2 ms of work per second of motion), with a wide margin for a
-/// loaded machine.
+/// motion every 0.5 ms (about 2.5 ms of work per second of motion optimised, 25 ms under
+/// AddressSanitizer), with a wide margin for a loaded machine. A core that dies meanwhile is
+/// seen at once (send checks its heartbeat while it waits).
 std::chrono::milliseconds plan_timeout(double motion_s) {
   const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
-  return std::chrono::milliseconds{1000 + static_cast<long>(20.0 * s)};
+  return std::chrono::milliseconds{1000 + static_cast<long>(100.0 * s)};
 }
 
 constexpr std::chrono::milliseconds kReplyTimeout{200};
@@ -152,15 +153,28 @@ CommandReply CoreClient::send(Command command) {
     }
     pause_us(50);
   }
-  // The core answers at its next tick (≤ 500 µs); poll every 20 µs until then.
+  // The core answers at its next tick (≤ 500 µs), a plan-checked command when its check is
+  // done; poll every 20 µs until then. While a long check runs, keep this client's heartbeat
+  // and give up as soon as the core itself is gone.
+  constexpr std::int64_t kAliveCheck_ns = 10'000'000;
+  std::int64_t next_alive_check = monotonic_ns() + kAliveCheck_ns;
   for (;;) {
     while (auto reply = layout_->replies.pop()) {
       if (reply->sequence == command.sequence) return *reply;
     }
-    if (monotonic_ns() > deadline) {
+    const std::int64_t now = monotonic_ns();
+    if (now > deadline) {
       throw ProtocolError("no reply to '" + std::string(command_name(command.kind)) + "' within " +
                           std::to_string(timeout.count()) + " ms: " +
                           (core_alive() ? "the core is stalled" : "core lost"));
+    }
+    if (now > next_alive_check) {
+      if (!core_alive()) {
+        throw ProtocolError("core lost while waiting for the reply to '" +
+                            std::string(command_name(command.kind)) + "'");
+      }
+      heartbeat();
+      next_alive_check = now + kAliveCheck_ns;
     }
     pause_us(20);
   }

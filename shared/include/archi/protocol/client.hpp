@@ -55,8 +55,9 @@ class CoreClient {
   /// command channel if no live client holds it. Throws ProtocolError when another live
   /// client holds the channel, the command ring stays full, or no reply comes in the time
   /// the command needs (core lost or stalled): 200 ms, and for a move or a program commit
-  /// also the core's plan check of its motion (1 s + 20 ms per second of motion). A
-  /// rejection is not an exception: see reply.accepted.
+  /// also the core's plan check of its motion (1 s + 100 ms per second of motion; the
+  /// heartbeats go on meanwhile, and a core lost meanwhile ends the wait). A rejection is not
+  /// an exception: see reply.accepted.
   CommandReply send(Command command);
 
   CommandReply enable();
