@@ -202,7 +202,6 @@ CommandReply CoreClient::select_strategy(Strategy strategy, double preload_N) {
   return send(Command::select_strategy(strategy, preload_N));
 }
 
-
 CommandReply CoreClient::move_to(const Pose& target, double duration_s, Profile profile) {
   return send(Command::move(target, duration_s, profile));
 }
