@@ -155,7 +155,7 @@ int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
   po::options_description d("move");
   d.add_options()("to", po::value(&to)->required(), "x,y,theta (m, m, deg)")(
       "duration", po::value(&duration)->required(), "s")("profile", po::value(&profile), "sine-ramp or quintic")(
-      "no-wait", "return once the core accepted the move");
+      "no-wait", "return once the core accepted the move, handing the motion over to the core");
   const auto vm = parse(args, d);
   archi::Profile law;
   if (profile == "sine-ramp") law = archi::Profile::sine_ramp;
@@ -297,7 +297,12 @@ int main(int argc, char** argv) {
   }
   try {
     archi::CoreClient core = archi::CoreClient::connect(shm_name);
-    return dispatch(core, command, rest);
+    const int rc = dispatch(core, command, rest);
+    // archi-ctl commands are one-shot: a motion still running when one returns (move
+    // --no-wait, or a strategy sent during a move) was meant to go on. Only a killed
+    // archi-ctl leaves it unwatched, and the core stops it as a lost console.
+    core.detach(archi::Detach::let_motion_finish);
+    return rc;
   } catch (const Usage& e) {
     std::cerr << "archi-ctl: " << e.what() << "\n" << kUsageText;
     return kUsage;

@@ -97,15 +97,32 @@ void Core::shutdown() {
 void Core::watch_client() {
   ClientSlot& client = shared_.client;
   const std::int32_t pid = client.pid.load(std::memory_order_acquire);
+  const std::uint64_t beat = client.heartbeat.load(std::memory_order_acquire);
   if (pid != client_pid_) {
+    const std::int32_t previous = client_pid_;
+    const bool handed_over = client.handover.load(std::memory_order_acquire) != 0;
     Text t;
-    if (pid == 0) t << "client pid " << client_pid_ << " detached";
+    if (pid == 0) t << "client pid " << previous << (handed_over ? " handed the motion over and detached" : " detached");
     else t << "client pid " << pid << " holds the command channel";
     log(t.view());
     client_pid_ = pid;
     client_version_ = kProtocolVersion;
+    client_beat_ = beat;
+    client_beat_changed_ns_ = now_ns_;
     console_lost_reported_ = false;
     status_dirty_ = true;
+    // The commanding client went (cleanly or replaced after dying) while the machine moves:
+    // nobody watches that motion any more, unless it was explicitly handed over.
+    const bool motion = state_ == CoreState::jogging || state_ == CoreState::moving;
+    if (previous != 0 && motion && !(pid == 0 && handed_over)) {
+      console_lost_reported_ = true;
+      Text why;
+      why << "console lost: client pid " << previous << " released the command channel while "
+          << state_name(state_) << " without handing the motion over";
+      copy_text(fault_text_, why.view());
+      log(why.view());
+      begin_stop(StopReason::console_lost);
+    }
   }
   if (pid == 0) return;
   const std::uint32_t version = client.hello_version.load(std::memory_order_acquire);
@@ -120,8 +137,12 @@ void Core::watch_client() {
     }
     status_dirty_ = true;
   }
-  const double age =
-      static_cast<double>(now_ns_ - client.heartbeat_ns.load(std::memory_order_acquire)) * 1e-9;
+  // The heartbeat is judged on this core's clock: when the holder's counter last changed.
+  if (beat != client_beat_) {
+    client_beat_ = beat;
+    client_beat_changed_ns_ = now_ns_;
+  }
+  const double age = static_cast<double>(now_ns_ - client_beat_changed_ns_) * 1e-9;
   if (age <= settings_.console_timeout) {
     console_lost_reported_ = false;
     return;

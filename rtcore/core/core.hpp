@@ -168,6 +168,8 @@ class Core {
   std::int32_t client_pid_ = 0;
   std::uint32_t client_version_ = kProtocolVersion;
   std::uint32_t rejected_client_version_ = 0;
+  std::uint64_t client_beat_ = 0;               ///< the holder's heartbeat counter, last seen
+  std::int64_t client_beat_changed_ns_ = 0;     ///< core clock when it last changed
   std::uint64_t estop_seen_ = 0;
   bool console_lost_reported_ = false;
 

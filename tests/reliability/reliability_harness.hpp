@@ -147,7 +147,7 @@ class RawChannel {
     layout_.client.pid.store(getpid());
   }
   ~RawChannel() { layout_.client.pid.store(0); }
-  void beat() { layout_.client.heartbeat_ns.store(monotonic_ns()); }
+  void beat() { layout_.client.heartbeat.fetch_add(1); }
 
   /// Pushes `c` as is (no sequence or checksum filled in) and waits for the reply to `c.sequence`.
   std::optional<CommandReply> send_raw(const Command& c, std::chrono::milliseconds limit = 1000ms) {

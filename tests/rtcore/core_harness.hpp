@@ -40,7 +40,7 @@ struct CoreHarness {
     shared->client.pid.store(4242);
     heartbeat();
   }
-  void heartbeat() { shared->client.heartbeat_ns.store(now_ns); }
+  void heartbeat() { shared->client.heartbeat.fetch_add(1); }
 
   /// One tick at the next grid instant; the planner is served first when `serve`.
   void tick(bool serve = true) {

@@ -296,7 +296,7 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   auto segment = SharedSegment::open(shm);
   SharedLayout& layout = segment->layout();
   layout.client.hello_version.store(9);
-  layout.client.heartbeat_ns.store(monotonic_ns());
+  layout.client.heartbeat.fetch_add(1);
   layout.client.pid.store(getpid());
   Command c = Command::make(CommandKind::enable);
   c.sequence = 77;

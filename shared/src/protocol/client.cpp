@@ -84,7 +84,6 @@ bool CoreClient::core_alive() const {
 
 void CoreClient::heartbeat() {
   if (!layout_ || !holds_channel_) return;  // the slot's heartbeat is the holder's
-  layout_->client.heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
   layout_->client.heartbeat.fetch_add(1, std::memory_order_acq_rel);
 }
 
@@ -97,7 +96,7 @@ bool CoreClient::take_channel() {
     if (holder != 0 && process_alive(holder)) return false;
     // Announce this client's version and liveness before the core sees the new holder.
     slot.hello_version.store(kProtocolVersion, std::memory_order_release);
-    slot.heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
+    slot.handover.store(0, std::memory_order_release);
     if (slot.pid.compare_exchange_strong(holder, me, std::memory_order_acq_rel)) break;
   }
   layout_->replies.discard();  // answers meant for a previous holder
@@ -106,8 +105,9 @@ bool CoreClient::take_channel() {
   return true;
 }
 
-void CoreClient::detach() {
+void CoreClient::detach(Detach mode) {
   if (!layout_ || !holds_channel_) return;
+  layout_->client.handover.store(mode == Detach::let_motion_finish ? 1 : 0, std::memory_order_release);
   std::int32_t me = getpid();
   layout_->client.pid.compare_exchange_strong(me, 0, std::memory_order_acq_rel);
   holds_channel_ = false;
@@ -191,8 +191,12 @@ CommandReply CoreClient::resume_program() { return call(CommandKind::program_res
 CommandReply CoreClient::stop_program() { return call(CommandKind::program_stop); }
 CommandReply CoreClient::ping() { return call(CommandKind::ping); }
 
-CommandReply CoreClient::estop() {
+void CoreClient::request_estop() noexcept {
   layout_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);
+}
+
+CommandReply CoreClient::estop() {
+  request_estop();
   if (holds_channel_ || take_channel()) return call(CommandKind::estop);
   return local_reply(true, "e-stop requested (the command channel is held by pid " +
                                std::to_string(layout_->client.pid.load()) + ")");

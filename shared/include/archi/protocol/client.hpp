@@ -11,8 +11,11 @@
 // channel (taken on the first send, released on destruction or `detach()`). The holder must
 // call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops for
 // more than kConsoleTimeout while the machine moves or jogs, the core brings it to a
-// controlled stop and latches "console lost". E-stop needs no command channel: estop() works
-// from any client at any time. One CoreClient is used from one thread at a time.
+// controlled stop and latches "console lost". Releasing the channel while the machine moves
+// or jogs is the same loss, unless the holder hands the motion over explicitly
+// (`detach(Detach::let_motion_finish)`). E-stop needs no command channel: request_estop()
+// works from any client, any thread, at any time. One CoreClient is used from one thread at
+// a time (request_estop() excepted).
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -31,6 +34,13 @@ inline constexpr const char* kDefaultShmName = "archi";
 
 struct SharedLayout;
 class SharedSegment;
+
+/// What releasing the command channel does to a motion in progress.
+enum class Detach : std::uint8_t {
+  stop_motion,        ///< the core treats it as a lost console: controlled stop, fault latched
+  let_motion_finish,  ///< hand the motion over: a move or program runs to its end, a jog to
+                      ///< the end of its lease
+};
 
 struct TelemetryRead {
   std::size_t count = 0;      ///< samples written to the output, oldest first
@@ -66,6 +76,10 @@ class CoreClient {
   /// channel) and, if this client can take the channel, also sends an estop command and
   /// returns its reply; otherwise returns an accepted reply with sequence 0.
   CommandReply estop();
+  /// Only raises the e-stop request the core polls every tick: no command channel, no
+  /// waiting, safe from any thread while another uses this client. The core reacts within
+  /// one tick.
+  void request_estop() noexcept;
   CommandReply reset();
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
@@ -98,13 +112,15 @@ class CoreClient {
 
   /// The core's heartbeat is younger than kCoreTimeout and its process exists.
   bool core_alive() const;
-  /// Tells the core this client is alive (bumps a counter and a CLOCK_MONOTONIC stamp).
+  /// Tells the core this client is alive (bumps a counter the core watches on its own clock).
   /// Only the holder of the command channel has a heartbeat the core watches; for any other
   /// client this does nothing.
   void heartbeat();
 
-  /// Releases the command channel (a motion in progress continues; a jog ends with its lease).
-  void detach();
+  /// Releases the command channel. By default (and on destruction) a motion or jog in
+  /// progress is stopped by the core as a lost console; `Detach::let_motion_finish` hands it
+  /// over instead.
+  void detach(Detach mode = Detach::stop_motion);
   bool holds_channel() const { return holds_channel_; }
 
   const std::string& shm_name() const { return name_; }

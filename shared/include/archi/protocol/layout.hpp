@@ -24,7 +24,7 @@
 namespace archi {
 
 inline constexpr std::uint64_t kProtocolMagic = 0x4d48534948435241ull;  // "ARCHISHM" little-endian
-inline constexpr std::uint32_t kProtocolVersion = 1;
+inline constexpr std::uint32_t kProtocolVersion = 2;
 
 struct SegmentHeader {
   // Frozen across versions.
@@ -42,8 +42,14 @@ struct SegmentHeader {
 struct ClientSlot {
   std::atomic<std::int32_t> pid{0};              ///< command channel holder, 0 if none
   std::atomic<std::uint32_t> hello_version{0};   ///< the holder's protocol version
-  std::atomic<std::uint64_t> heartbeat{0};       ///< bumped by the holder
-  std::atomic<std::int64_t> heartbeat_ns{0};     ///< CLOCK_MONOTONIC of its last heartbeat
+  /// Bumped by the holder. The core judges it on its own clock (when it last changed), never
+  /// on a time the client writes.
+  std::atomic<std::uint64_t> heartbeat{0};
+  /// Set by a holder that releases the channel and explicitly leaves its motion running
+  /// ("detach and let it finish"); cleared by the next holder. A holder that goes without it
+  /// while the machine moves or jogs is a lost console.
+  std::atomic<std::uint32_t> handover{0};
+  std::atomic<std::uint32_t> reserved{0};
   std::atomic<std::uint64_t> estop_requests{0};  ///< any client may bump it; the core stops
 };
 
