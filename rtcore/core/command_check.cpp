@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "archi/control/control_settings.hpp"
 #include "archi/model/workspace.hpp"
 
 namespace archi {
@@ -126,8 +127,10 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
     case CommandKind::program_segment: return check_segment(c.segment, settings, why);
     case CommandKind::feed_override:
       if (!std::isfinite(c.value)) return bad(why, RejectReason::not_finite, "feed override is NaN or infinite");
-      if (c.value < 0.0 || c.value > 1.0) {
-        return bad(why, RejectReason::out_of_range, "feed override must be in [0, 1]");
+      if (c.value < 0.0 || c.value > kMaxFeedOverride) {
+        why << "feed override must be in [0, ";
+        why.fixed(kMaxFeedOverride, 2) << "]";
+        return RejectReason::out_of_range;
       }
       return RejectReason::none;
     case CommandKind::select_strategy: {

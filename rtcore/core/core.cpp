@@ -9,6 +9,7 @@
 #include "archi/model/workspace.hpp"
 #include "archi/trajectory/sample.hpp"
 #include "command_check.hpp"
+#include "drive_guard.hpp"
 
 namespace archi {
 
@@ -57,30 +58,67 @@ void Core::tick(const TickTiming& timing) {
   if (tick_ == 0) start_ns_ = timing.wake_ns;
   now_ns_ = timing.wake_ns;
   now_ = static_cast<double>(timing.wake_ns - start_ns_) * 1e-9;
-  // The measured period drives the controller, bounded so that one stalled tick cannot turn
-  // into a huge velocity estimate or setpoint jump.
+  // On hardware the drives move in wall-clock time: the controller, the trajectory and the
+  // velocity estimates use the true period (a stall beyond the limit latches a fault in
+  // watch_period). The simulated plant advances one nominal period per write, whatever the
+  // wall clock did: there the nominal period is the true one.
   const double period = config_.control.period;
   const double dt = settings_.measured_period && timing.period_ns > 0
-                        ? std::clamp(static_cast<double>(timing.period_ns) * 1e-9, 0.25 * period, 4.0 * period)
+                        ? static_cast<double>(timing.period_ns) * 1e-9
                         : period;
   shared_.header.core_heartbeat.store(tick_, std::memory_order_release);
   shared_.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
 
-  const DriveReadout in = drives_.read();
+  readout_ = drives_.read();
+  watch_period(timing);
   watch_client();
   poll_estop();
   take_plan_results();
   read_commands();
   setpoint_ = advance(dt);
-  step_ = controller_.step(in.position, setpoint_, dt);
-  supervise(in, dt);
-  written_ = drives_enabled_ ? step_.forces : DriveForces::Zero();
+  step_ = controller_.step(readout_.position, setpoint_, dt);
+  supervise(readout_, dt);
+  written_ = DriveForces::Zero();
+  if (drives_enabled_) {
+    const GuardedForces guarded = guard_drive_forces(step_.forces, config_.machine.limits.drive_force);
+    if (!guarded.finite) {
+      latch(FaultCode::command_guard,
+            "the controller computed a non-finite drive force: zero written, drives cut");
+    } else {
+      written_ = guarded.forces;
+    }
+  }
   drives_.write(written_);
 
   const std::int64_t compute_ns = monotonic_ns() - timing.wake_ns;
-  stats_.add(timing.wake_latency_ns, compute_ns, timing.period_ns, timing.overrun);
+  // A tick is late if it woke a period late or its work ended past the next grid instant.
+  const auto period_ns = static_cast<std::int64_t>(period * 1e9 + 0.5);
+  const bool overrun = timing.overrun || timing.wake_latency_ns + compute_ns > period_ns;
+  stats_.add(timing.wake_latency_ns, compute_ns, timing.period_ns, overrun);
   publish(timing, compute_ns);
   ++tick_;
+}
+
+void Core::watch_period(const TickTiming& timing) {
+  // After a late tick the encoder window spans a gap of another length: start it again.
+  if (timing.overrun) q_count_ = 0;
+  const double gap = static_cast<double>(timing.period_ns) * 1e-9;
+  if (!drives_enabled_ || tick_ == 0 || gap <= settings_.stall_limit) return;
+  Text t;
+  t << "loop stalled: ";
+  t.fixed(gap * 1e3, 1) << " ms between two ticks (limit ";
+  t.fixed(settings_.stall_limit * 1e3, 1) << " ms) with the drives on; controlled stop, then drives off";
+  log(t.view());
+  begin_stop(StopReason::loop_stalled, FaultCode::loop_stalled, t.view());
+}
+
+void Core::begin_shutdown(std::string_view why) {
+  if (shutting_down_) return;
+  shutting_down_ = true;
+  Text t;
+  t << why << ": stopping the machine along its path, then drives off, then exit";
+  log(t.view());
+  begin_stop(StopReason::shutdown);
 }
 
 void Core::shutdown() {
@@ -106,6 +144,7 @@ void Core::watch_client() {
     else t << "client pid " << pid << " holds the command channel";
     log(t.view());
     client_pid_ = pid;
+    ++holder_epoch_;
     client_version_ = kProtocolVersion;
     client_beat_ = beat;
     client_beat_changed_ns_ = now_ns_;
@@ -119,9 +158,8 @@ void Core::watch_client() {
       Text why;
       why << "console lost: client pid " << previous << " released the command channel while "
           << state_name(state_) << " without handing the motion over";
-      copy_text(fault_text_, why.view());
       log(why.view());
-      begin_stop(StopReason::console_lost);
+      begin_stop(StopReason::console_lost, FaultCode::console_lost, why.view());
     }
   }
   if (pid == 0) return;
@@ -153,9 +191,8 @@ void Core::watch_client() {
     Text t;
     t << "console lost: no heartbeat from client pid " << pid << " for ";
     t.fixed(age * 1000.0, 0) << " ms while " << state_name(state_);
-    copy_text(fault_text_, t.view());
     log(t.view());
-    begin_stop(StopReason::console_lost);
+    begin_stop(StopReason::console_lost, FaultCode::console_lost, t.view());
   }
 }
 
@@ -208,7 +245,7 @@ Setpoint Core::advance_jog(double dt) {
 Setpoint Core::advance_trajectory(double dt) {
   Trajectory& tr = trajectory_;
   const double f0 = tr.feed;
-  const double ramp = dt / settings_.feed_ramp_time;
+  const double ramp = dt * kMaxFeedOverride / config_.control.feed_ramp_time;
   tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
   const double feed_rate = (tr.feed - f0) / dt;
   tr.t += 0.5 * (f0 + tr.feed) * dt;
@@ -315,11 +352,17 @@ void Core::supervise(const DriveReadout& in, double dt) {
 }
 
 void Core::begin_stop(StopReason reason) {
-  const bool latching = reason == StopReason::estop || reason == StopReason::console_lost;
+  if (reason == StopReason::estop) begin_stop(reason, FaultCode::estop, "requested by an operator; reset to clear");
+  else begin_stop(reason, FaultCode::none, {});
+}
+
+void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text) {
+  const bool latching = fault != FaultCode::none;
   if (latching && fault_ == FaultCode::none) {
-    fault_ = reason == StopReason::estop ? FaultCode::estop : FaultCode::console_lost;
-    if (reason == StopReason::estop) copy_text(fault_text_, "requested by an operator; reset to clear");
+    fault_ = fault;
+    copy_text(fault_text_, text);
   }
+  cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
   status_dirty_ = true;
   switch (state_) {
     case CoreState::disabled:
@@ -327,8 +370,8 @@ void Core::begin_stop(StopReason reason) {
       if (latching) state_ = CoreState::fault;
       return;
     case CoreState::stopping:
-      // An e-stop or a lost console during a program stop still ends with the drives off.
-      if (latching) stop_reason_ = reason;
+      // A fault or a shutdown during a program stop still ends with the drives off.
+      if (reason != StopReason::program_stop && stop_reason_ == StopReason::program_stop) stop_reason_ = reason;
       return;
     case CoreState::enabled: break;
     case CoreState::jogging: jog_.stop(); break;
@@ -347,7 +390,7 @@ void Core::finish_stop() {
   } else {
     drives_enabled_ = false;
     drives_.set_enabled(false);
-    state_ = CoreState::fault;
+    state_ = fault_ == FaultCode::none ? CoreState::disabled : CoreState::fault;
     source_ = Source::measured;
     log("controlled stop done: drives off");
   }
@@ -359,12 +402,14 @@ void Core::finish_stop() {
 }
 
 void Core::latch(FaultCode fault, std::string_view text) {
-  if (fault_ == FaultCode::none || fault_ == FaultCode::estop || fault_ == FaultCode::console_lost) {
+  if (fault_ == FaultCode::none || fault_ == FaultCode::estop || fault_ == FaultCode::console_lost ||
+      fault_ == FaultCode::loop_stalled) {
     // A hard fault during a controlled stop replaces the stop's reason: it is what cut the drives.
     fault_ = fault;
     copy_text(fault_text_, text);
   }
   log(text);
+  cancel_plan("cancelled: a fault cut the drives");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::fault;

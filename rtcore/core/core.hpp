@@ -7,9 +7,13 @@
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
-// (workspace, drive speed, predicted force) before it starts, a jog stops short of the
-// workspace boundary, the controller saturates drive forces, and a measured drive speed
-// above the limit or a following error latches a fault.
+// (workspace, drive speed, predicted force, also under any feed change) before it starts,
+// and starts only in the context it was checked in (strategy, preload, gains, the client
+// holding the channel); a jog stops short of the workspace boundary, the controller
+// saturates drive forces, a final guard checks every force written, and a measured drive
+// speed above the limit or a following error latches a fault. A loop stall with the drives
+// on, an e-stop, a lost console and a shutdown are controlled stops along the path, then
+// drives off (stop category 1).
 #include <array>
 #include <cstdint>
 
@@ -50,6 +54,16 @@ class Core {
   /// One control tick. Real-time: no allocation, no lock, no blocking call.
   void tick(const TickTiming& timing);
 
+  /// Starts the controlled stop before exit (`why`: "stop signal", "end of --duration"): a
+  /// motion or jog decelerates along its path, then the drives go off at rest (or at the stop
+  /// timeout); from now on only e-stop, disable and ping are accepted. Real-time.
+  void begin_shutdown(std::string_view why);
+  bool shutting_down() const { return shutting_down_; }
+  /// The shutdown's stop is over: drives off, machine at rest (or stop timeout).
+  bool shutdown_complete() const {
+    return shutting_down_ && state_ != CoreState::stopping && !drives_enabled_;
+  }
+
   /// Drives off; the final status published. Call after the last tick.
   void shutdown();
 
@@ -61,7 +75,20 @@ class Core {
   bool realtime() const { return realtime_; }
 
  private:
-  enum class StopReason : std::uint8_t { none, estop, console_lost, program_stop };
+  /// Why a controlled stop runs. All but program_stop end with the drives off; estop,
+  /// console_lost and loop_stalled latch their fault.
+  enum class StopReason : std::uint8_t { none, estop, console_lost, loop_stalled, program_stop, shutdown };
+
+  /// What a plan check depends on besides the motion: a result starts motion only if this is
+  /// still what it was when the check was asked for.
+  struct MotionContext {
+    Strategy strategy = Strategy::min_infinity;
+    double preload = 0.0;
+    std::array<double, 3> kp{};
+    std::array<double, 3> kd{};
+    std::uint64_t holder = 0;  ///< holder_epoch_: which holding of the command channel
+    bool operator==(const MotionContext&) const = default;
+  };
   /// Where this tick's setpoint comes from.
   enum class Source : std::uint8_t { measured, hold, jog, trajectory };
 
@@ -83,9 +110,15 @@ class Core {
   void handle(const Command& c);
   void reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text);
   void take_plan_results();
-  /// Hands a move or program to the planner thread, checked under the current strategy;
+  /// Hands a move or program to the planner thread, checked under the current context;
   /// rejects the command if the planner is busy. Real-time.
   bool submit_plan(PlanRequest request);
+  /// A stop came while a check is pending: its command is answered now, and the planner told
+  /// to stop checking. Real-time.
+  void cancel_plan(std::string_view why);
+  MotionContext context() const;
+  /// What differs between `then` and now, for a refusal.
+  void describe_change(const MotionContext& then, Text& t) const;
   bool reject_in_fault(const Command& c);
   void on_enable(const Command& c);
   void on_disable(const Command& c);
@@ -100,11 +133,14 @@ class Core {
   // Motion and supervision (core.cpp).
   void watch_client();
   void poll_estop();
+  void watch_period(const TickTiming& timing);
   Setpoint advance(double dt);
   Setpoint advance_trajectory(double dt);
   Setpoint advance_jog(double dt);
   void supervise(const DriveReadout& in, double dt);
   void begin_stop(StopReason reason);
+  /// A latching controlled stop: `fault` with `text` (unless a fault is already latched).
+  void begin_stop(StopReason reason, FaultCode fault, std::string_view text);
   void finish_stop();
   void latch(FaultCode fault, std::string_view text);
   void hold_at(const Pose& pose);
@@ -128,6 +164,8 @@ class Core {
   StopReason stop_reason_ = StopReason::none;
   double stop_started_ = 0.0;        ///< s, core time
   bool drives_enabled_ = false;
+  bool shutting_down_ = false;
+  DriveReadout readout_;             ///< this tick's
   bool realtime_ = false;
   char realtime_text_[120] = {};
 
@@ -148,11 +186,17 @@ class Core {
   std::array<Segment, kProgramCapacity> program_{};
   int program_count_ = 0;
   ProgramState program_state_ = ProgramState::empty;
-  ControlSettings program_checked_with_;  ///< strategy and preload the commit was checked for
+  double program_motion_ = 0.0;           ///< s: the loaded segments' durations, added up
+  MotionContext program_context_;         ///< what the committed program was checked in
   double feed_override_ = 1.0;
 
-  // Outstanding plan check.
+  // Outstanding plan check: pending until its result comes back, even when answered early.
   bool plan_pending_ = false;
+  bool plan_answered_ = false;            ///< cancelled: its command has had its reply
+  std::uint64_t plan_ticket_ = 0;
+  std::uint32_t plan_sequence_ = 0;
+  CommandKind plan_kind_ = CommandKind::move;
+  MotionContext plan_context_;
   Pose plan_from_ = Pose::Zero();
 
   // Measurements.
@@ -166,6 +210,7 @@ class Core {
 
   // Client watch.
   std::int32_t client_pid_ = 0;
+  std::uint64_t holder_epoch_ = 0;              ///< +1 at every change of holder
   std::uint32_t client_version_ = kProtocolVersion;
   std::uint32_t rejected_client_version_ = 0;
   std::uint64_t client_beat_ = 0;               ///< the holder's heartbeat counter, last seen

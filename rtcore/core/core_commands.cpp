@@ -60,6 +60,12 @@ void Core::handle(const Command& c) {
     reply(c.sequence, false, r, why.view());
     return;
   }
+  if (shutting_down_ && c.kind != CommandKind::estop && c.kind != CommandKind::disable &&
+      c.kind != CommandKind::ping) {
+    reply(c.sequence, false, RejectReason::shutting_down,
+          "the core is stopping the machine to exit (stop signal or end of --duration); start it again");
+    return;
+  }
   switch (c.kind) {
     case CommandKind::enable: on_enable(c); return;
     case CommandKind::disable: on_disable(c); return;
@@ -102,12 +108,17 @@ void Core::on_enable(const Command& c) {
     }
     return;
   }
+  Text t;
+  if (!readout_.ok) {
+    t << "the drives report a fault (bits " << readout_.faults << "): clear it at the drives before enabling";
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
   if (!step_.pose_valid) {
     reply(c.sequence, false, RejectReason::workspace,
           "no pose from the encoders: check the drives before enabling");
     return;
   }
-  Text t;
   const WorkspaceCheck here = check_workspace(config_.machine, step_.measured);
   if (!here.ok()) {
     t << "the machine is outside its workspace (";
@@ -216,38 +227,89 @@ void Core::on_move(const Command& c) {
   if (submit_plan(r)) plan_from_ = hold_;
 }
 
+Core::MotionContext Core::context() const {
+  MotionContext m;
+  m.strategy = controller_.strategy();
+  m.preload = controller_.preload();
+  m.kp = controller_.settings().kp;
+  m.kd = controller_.settings().kd;
+  m.holder = holder_epoch_;
+  return m;
+}
+
+void Core::describe_change(const MotionContext& then, Text& t) const {
+  const MotionContext now = context();
+  if (now.holder != then.holder) t << "another client took the command channel";
+  else if (now.strategy != then.strategy || now.preload != then.preload) t << "the strategy or preload changed";
+  else if (now.kp != then.kp || now.kd != then.kd) t << "the gains changed";
+  else t << "nothing";
+}
+
 bool Core::submit_plan(PlanRequest request) {
   // Checked under the strategy the machine will run it with.
   request.control = config_.control;
   request.control.strategy = controller_.strategy();
   request.control.preload = controller_.preload();
-  if (!planner_.request(request)) {
+  const std::uint64_t ticket = planner_.request(request);
+  if (ticket == 0) {
     reply(request.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
     return false;
   }
   plan_pending_ = true;
+  plan_answered_ = false;
+  plan_ticket_ = ticket;
+  plan_sequence_ = request.sequence;
+  plan_kind_ = request.kind;
+  plan_context_ = context();
   return true;
+}
+
+void Core::cancel_plan(std::string_view why) {
+  if (!plan_pending_ || plan_answered_) return;
+  planner_.cancel(plan_ticket_);
+  plan_answered_ = true;
+  if (plan_kind_ == CommandKind::program_commit) {
+    program_state_ = ProgramState::empty;
+    program_count_ = 0;
+    program_motion_ = 0.0;
+  }
+  reply(plan_sequence_, false, RejectReason::plan_cancelled, why);
 }
 
 void Core::take_plan_results() {
   const std::optional<PlanResult> r = planner_.result();
-  if (!r) return;
+  if (!r || r->ticket != plan_ticket_) return;
   plan_pending_ = false;
+  if (plan_answered_) return;  // cancelled: answered when the stop came
+  Text t;
+  const bool same_context = context() == plan_context_;
   if (r->kind == CommandKind::program_commit) {
-    if (r->ok) {
+    if (r->ok && same_context) {
       program_state_ = ProgramState::ready;
-      program_checked_with_.strategy = controller_.strategy();
-      program_checked_with_.preload = controller_.preload();
+      program_context_ = plan_context_;
       reply(r->sequence, true, RejectReason::none, text_of(r->text));
+      return;
+    }
+    program_state_ = ProgramState::empty;
+    program_count_ = 0;
+    program_motion_ = 0.0;
+    if (r->ok) {
+      describe_change(plan_context_, t);
+      t << " while the program was being checked: load it again";
+      reply(r->sequence, false, RejectReason::wrong_state, t.view());
     } else {
-      program_state_ = ProgramState::empty;
-      program_count_ = 0;
       reply(r->sequence, false, r->reason, text_of(r->text));
     }
     return;
   }
   if (!r->ok) {
     reply(r->sequence, false, r->reason, text_of(r->text));
+    return;
+  }
+  if (!same_context) {
+    describe_change(plan_context_, t);
+    t << " while the move was being checked: send it again";
+    reply(r->sequence, false, RejectReason::wrong_state, t.view());
     return;
   }
   if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != plan_from_) {
@@ -273,6 +335,7 @@ void Core::on_program(const Command& c) {
         return;
       }
       program_count_ = 0;
+      program_motion_ = 0.0;
       program_state_ = ProgramState::loading;
       reply(c.sequence, true, RejectReason::none, "loading a program");
       return;
@@ -286,6 +349,13 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;
       }
+      if (program_motion_ + c.segment.duration > settings_.max_program_motion) {
+        t << "a program holds at most ";
+        t.fixed(settings_.max_program_motion, 0) << " s of motion (so that its check stays bounded): split it";
+        reply(c.sequence, false, RejectReason::program_invalid, t.view());
+        return;
+      }
+      program_motion_ += c.segment.duration;
       program_[static_cast<std::size_t>(program_count_++)] = from_wire(c.segment);
       status_dirty_ = true;
       t << "segment " << program_count_;
@@ -315,10 +385,10 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::wrong_state, t.view());
         return;
       }
-      if (program_checked_with_.strategy != controller_.strategy() ||
-          program_checked_with_.preload != controller_.preload()) {
-        reply(c.sequence, false, RejectReason::program_invalid,
-              "the strategy changed since the program was checked: commit it again");
+      if (context() != program_context_) {
+        describe_change(program_context_, t);
+        t << " since the program was checked: load it again";
+        reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;
       }
       const Pose start = program_[0].start;
@@ -386,6 +456,11 @@ void Core::on_strategy(const Command& c) {
           "change the strategy at rest or while jogging, not during a move");
     return;
   }
+  if (plan_pending_) {
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "a plan check under the current strategy is in progress: change it once that command is answered");
+    return;
+  }
   controller_.select_strategy(c.strategy, c.value);
   status_dirty_ = true;
   Text t;
@@ -398,6 +473,11 @@ void Core::on_strategy(const Command& c) {
 void Core::on_gains(const Command& c) {
   if (state_ != CoreState::disabled && state_ != CoreState::enabled) {
     reply(c.sequence, false, RejectReason::wrong_state, "change gains at rest (disabled or holding)");
+    return;
+  }
+  if (plan_pending_) {
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "a plan check is in progress: change the gains once that command is answered");
     return;
   }
   controller_.set_gains(c.kp, c.kd);

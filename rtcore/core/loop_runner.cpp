@@ -9,19 +9,21 @@ namespace archi {
 
 namespace {
 
+constexpr timespec kServicePause{0, 200'000};  ///< between two looks of the service threads
+
 timespec to_timespec(std::int64_t ns) {
   return timespec{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
 }
 
 }  // namespace
 
-void run_loop(Core& core, std::int64_t period_ns, const std::atomic<bool>& stop, double duration_s) {
+bool run_loop(Core& core, std::int64_t period_ns, const StopSignals& signals, double duration_s) {
   std::int64_t next = (monotonic_ns() / period_ns + 2) * period_ns;  // on the grid, a little ahead
   const std::int64_t end = duration_s > 0.0
                                ? next + static_cast<std::int64_t>(duration_s * 1e9)
                                : std::numeric_limits<std::int64_t>::max();
   std::int64_t previous_wake = 0;
-  while (!stop.load(std::memory_order_relaxed) && next < end) {
+  for (;;) {
     const timespec at = to_timespec(next);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) != 0) {
     }  // EINTR: a signal (the stop request is checked after the tick)
@@ -34,17 +36,29 @@ void run_loop(Core& core, std::int64_t period_ns, const std::atomic<bool>& stop,
     previous_wake = timing.wake_ns;
     next += period_ns;
     if (timing.overrun) next += (timing.wake_latency_ns / period_ns) * period_ns;
+
+    const int received = signals.load(std::memory_order_relaxed);
+    if (received >= 2) return false;
+    if (!core.shutting_down() && (received >= 1 || next >= end)) {
+      core.begin_shutdown(received >= 1 ? "stop signal" : "end of --duration");
+    }
+    if (core.shutdown_complete()) return true;
   }
 }
 
 ServiceThread::ServiceThread(Planner& planner, LogRing& log) : planner_(planner), log_(log) {
-  thread_ = std::thread([this] {
+
+  planner_thread_ = std::thread([this] {
     while (!stop_.load(std::memory_order_acquire)) {
       while (planner_.serve_once()) {
       }
+      nanosleep(&kServicePause, nullptr);
+    }
+  });
+  log_thread_ = std::thread([this] {
+    while (!stop_.load(std::memory_order_acquire)) {
       log_.drain(stderr, "archi-rtcore: ");
-      const timespec pause{0, 200'000};
-      nanosleep(&pause, nullptr);
+      nanosleep(&kServicePause, nullptr);
     }
     log_.drain(stderr, "archi-rtcore: ");
   });
@@ -52,7 +66,8 @@ ServiceThread::ServiceThread(Planner& planner, LogRing& log) : planner_(planner)
 
 ServiceThread::~ServiceThread() {
   stop_.store(true, std::memory_order_release);
-  thread_.join();
+  planner_thread_.join();
+  log_thread_.join();
 }
 
 }  // namespace archi

@@ -15,10 +15,9 @@
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
+archi::StopSignals g_stop_signals{0};
 
-extern "C" void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
+extern "C" void on_signal(int) { g_stop_signals.fetch_add(1, std::memory_order_relaxed); }
 
 int run(const archi::CoreOptions& options) {
   using namespace archi;
@@ -43,6 +42,7 @@ int run(const archi::CoreOptions& options) {
   CoreSettings settings;
   settings.pose_hint = options.start_pose;
   settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
+  settings.stall_limit = options.stall_limit.value_or(kSimulatedStallLimit);
   auto core = std::make_unique<Core>(config, drives, segment->layout(), planner, log, settings);
 
   std::signal(SIGINT, on_signal);
@@ -62,7 +62,9 @@ int run(const archi::CoreOptions& options) {
               << drives.name() << ", period " << config.control.period * 1e6 << " us, "
               << setup.description << "\n";
     const auto period_ns = static_cast<std::int64_t>(config.control.period * 1e9 + 0.5);
-    run_loop(*core, period_ns, g_stop, options.duration);
+    if (!run_loop(*core, period_ns, g_stop_signals, options.duration)) {
+      std::cerr << "archi-rtcore: a second stop signal during the controlled stop: drives cut at once\n";
+    }
     core->shutdown();
   }
 

@@ -52,7 +52,9 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
       ("no-realtime", "run at normal priority without locking memory")
       ("duration", po::value(&o.duration)->default_value(0.0), "run this many seconds, then stop (0: until SIGINT/SIGTERM)")
       ("stats-json", po::value(&stats_json), "write the loop statistics to this file at exit")
-      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)");
+      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)")
+      ("stall-limit-ms", po::value<double>(), "latch 'loop stalled' when two ticks are further apart than this with the drives on "
+                                             "(default: 100 ms on the simulated plant, which waits for the loop; 2.5 ms on drives)");
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(argc, argv).options(d).run(), vm);
@@ -74,6 +76,13 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
   if (!(o.duration >= 0.0)) throw std::invalid_argument("--duration must be 0 or more seconds");
   if (o.shm_name.empty() || o.shm_name.find('/') != std::string::npos) {
     throw std::invalid_argument("--shm-name must be a plain name without '/'");
+  }
+  if (vm.count("stall-limit-ms")) {
+    const double ms = vm["stall-limit-ms"].as<double>();
+    if (!(ms >= 1.0 && ms <= 10000.0)) {
+      throw std::invalid_argument("--stall-limit-ms must be in [1, 10000] ms, got " + std::to_string(ms));
+    }
+    o.stall_limit = ms * 1e-3;
   }
   if (!config.empty()) o.config = config;
   if (!stats_json.empty()) o.stats_json = stats_json;

@@ -1,5 +1,6 @@
 #include "planner.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <span>
 #include <string>
@@ -20,6 +21,7 @@ RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
     case PlanRefusal::workspace: return RejectReason::workspace;
     case PlanRefusal::drive_speed: return RejectReason::drive_speed;
     case PlanRefusal::drive_force: return RejectReason::drive_force;
+    case PlanRefusal::cancelled: return RejectReason::plan_cancelled;
   }
   return RejectReason::program_invalid;
 }
@@ -28,16 +30,35 @@ RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
 
 PlanResult Planner::check(const PlanRequest& r) const {
   PlanResult out;
+  out.ticket = r.ticket;
   out.sequence = r.sequence;
   out.kind = r.kind;
   PlanVerdict verdict;
   std::string summary;
+  PlanCheckOptions options;
+  const auto started = std::chrono::steady_clock::now();
+  options.cancelled = [&](std::string& why) {
+    if (cancelled_up_to_.load(std::memory_order_acquire) >= r.ticket) {
+      why = "cancelled by a stop before the plan check ended; nothing moved";
+      return true;
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > max_check_time_) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "the plan check ran past its limit of %.0f s: split the motion into shorter "
+                    "programs or moves",
+                    max_check_time_);
+      why = text;
+      return true;
+    }
+    return false;
+  };
   try {
     if (r.kind == CommandKind::move) {
       const Segment segment =
           line_segment(from_wire(r.from), from_wire(r.to), r.duration, r.profile);
       out.segment = to_wire(segment);
-      verdict = check_plan(machine_, r.control, segment);
+      verdict = check_plan(machine_, r.control, segment, options);
       summary = "move to " + describe_pose(segment.end);
     } else {
       if (r.count <= 0) {
@@ -46,12 +67,21 @@ PlanResult Planner::check(const PlanRequest& r) const {
         return out;
       }
       verdict = check_plan(machine_, r.control,
-                           std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)));
+                           std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
       summary = "program of " + std::to_string(r.count) + " segments checked";
     }
   } catch (const PathError& e) {
     out.reason = r.kind == CommandKind::move ? RejectReason::out_of_range : RejectReason::program_invalid;
     copy_text(out.text, e.what());
+    return out;
+  } catch (const std::exception& e) {
+    // Whatever failed, the command is refused with what happened; the thread goes on.
+    out.reason = RejectReason::plan_cancelled;
+    copy_text(out.text, std::string("the plan check failed: ") + e.what() + "; nothing moved");
+    return out;
+  } catch (...) {
+    out.reason = RejectReason::plan_cancelled;
+    copy_text(out.text, "the plan check failed with an unknown error; nothing moved");
     return out;
   }
   out.peak_drive_speed = verdict.peak_drive_speed;

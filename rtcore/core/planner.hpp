@@ -3,6 +3,12 @@
 // planner through a lock-free ring; a non-real-time thread builds the segment and runs
 // check_plan (motion/plan_check.hpp) on it, which allocates and takes milliseconds; the
 // verdict comes back through another ring and the loop answers the command then.
+//
+// Every request gets a ticket. The loop may cancel a check (a stop came meanwhile): the check
+// ends at its next cancellation point, a few hundred samples later, and its result still comes
+// back so that the loop knows the planner no longer reads the program. A check also ends when
+// it runs longer than its time limit, and an exception in it becomes a refusal.
+#include <atomic>
 #include <cstdint>
 #include <optional>
 
@@ -24,9 +30,11 @@ struct PlanRequest {
   const Segment* chain = nullptr;  ///< program: the loop's program array, untouched meanwhile
   std::int32_t count = 0;          ///< program: segments
   ControlSettings control;     ///< strategy, preload and slack the check predicts forces with
+  std::uint64_t ticket = 0;    ///< set by Planner::request
 };
 
 struct PlanResult {
+  std::uint64_t ticket = 0;    ///< the request's
   std::uint32_t sequence = 0;
   CommandKind kind = CommandKind::move;
   bool ok = false;
@@ -37,12 +45,22 @@ struct PlanResult {
   char text[120] = {};          ///< the refusal, or a short summary of the plan
 };
 
+inline constexpr double kDefaultMaxCheckTime = 30.0;  ///< s a plan check may run
+
 class Planner {
  public:
-  explicit Planner(const Machine& machine) : machine_(machine) {}
+  explicit Planner(const Machine& machine, double max_check_time = kDefaultMaxCheckTime)
+      : machine_(machine), max_check_time_(max_check_time) {}
 
-  /// Loop side. false when a check is already queued. Real-time.
-  bool request(const PlanRequest& r) noexcept { return requests_.push(r); }
+  /// Loop side. The request's ticket (> 0), or 0 when a check is already queued. Real-time.
+  std::uint64_t request(PlanRequest r) noexcept {
+    r.ticket = next_ticket_;
+    if (!requests_.push(r)) return 0;
+    return next_ticket_++;
+  }
+  /// Loop side: the check with `ticket`, and any earlier one, stops at its next cancellation
+  /// point. Real-time.
+  void cancel(std::uint64_t ticket) noexcept { cancelled_up_to_.store(ticket, std::memory_order_release); }
   /// Loop side. Real-time.
   std::optional<PlanResult> result() noexcept { return results_.pop(); }
 
@@ -54,6 +72,9 @@ class Planner {
 
  private:
   Machine machine_;
+  double max_check_time_;
+  std::uint64_t next_ticket_ = 1;  ///< loop side only
+  std::atomic<std::uint64_t> cancelled_up_to_{0};
   SpscRing<PlanRequest, 4> requests_;
   SpscRing<PlanResult, 4> results_;
 };

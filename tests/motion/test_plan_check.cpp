@@ -2,6 +2,8 @@
 // at the first place it goes wrong, with the reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -73,18 +75,28 @@ TEST(PlanCheck, RefusesAMoveTooFastForTheDrivesAndSaysHowLongItMustTake) {
 }
 
 TEST(PlanCheck, RefusesTooMuchForceAndPrefersTheInfinityStrategy) {
-  // The paper's point: with weaker drives (100 N) the Euclidean distribution cannot do the move
-  // (~108 N) while the minimum infinity norm (~92 N) can.
+  // The paper's point: with weaker drives the Euclidean distribution cannot do the move while
+  // the minimum infinity norm can, at the programmed feed (~108 N against ~92 N) and under
+  // any stop or feed change along it. The limit: halfway between what each needs.
   Machine m;
-  m.limits.drive_force = 100.0;
   const Segment move = line_segment(kPaperFrom, kPaperTo, 0.4);
+  const PlanVerdict e750 = check_plan(m, with_strategy(Strategy::min_euclidean), move);
+  const PlanVerdict i750 = check_plan(m, with_strategy(Strategy::min_infinity), move);
+  ASSERT_TRUE(e750.ok && i750.ok);
+  const double needs_euclidean = std::max(e750.peak_drive_force, e750.peak_ramp_force);
+  const double needs_infinity = std::max(i750.peak_drive_force, i750.peak_ramp_force);
+  std::printf("[measured] paper's move: Euclidean %.1f N (%.1f N under a feed change), infinity %.1f N (%.1f N)\n",
+              e750.peak_drive_force, e750.peak_ramp_force, i750.peak_drive_force, i750.peak_ramp_force);
+  ASSERT_LT(needs_infinity, 0.95 * needs_euclidean);
+  m.limits.drive_force = 0.5 * (needs_infinity + needs_euclidean);
   const PlanVerdict euclidean = check_plan(m, with_strategy(Strategy::min_euclidean), move);
   ASSERT_FALSE(euclidean.ok);
   EXPECT_EQ(euclidean.code, PlanRefusal::drive_force);
   EXPECT_TRUE(contains(euclidean.reason, "infinity strategy would need")) << euclidean.reason;
-  EXPECT_TRUE(check_plan(m, with_strategy(Strategy::min_infinity), move).ok);
+  const PlanVerdict infinity = check_plan(m, with_strategy(Strategy::min_infinity), move);
+  EXPECT_TRUE(infinity.ok) << infinity.reason;
   // Weaker still: no strategy can.
-  m.limits.drive_force = 80.0;
+  m.limits.drive_force = 0.9 * i750.peak_drive_force;
   const PlanVerdict none = check_plan(m, with_strategy(Strategy::min_infinity), move);
   ASSERT_FALSE(none.ok);
   EXPECT_EQ(none.code, PlanRefusal::drive_force);

@@ -67,12 +67,19 @@ struct Prediction {
   double force = 0.0;  // max |F_i| under the strategy, friction included
   int force_drive = 0;
   double best_force = 0.0;  // the least max |F_i| of any distribution, friction included
+  // The same under the worst feed change at this point (f in [0, f_max], |ḟ| at the ramp).
+  double ramp_force = 0.0;
+  int ramp_drive = 0;
+  double ramp_best_force = 0.0;
 };
 
 class Predictor {
  public:
   Predictor(const Machine& machine, const ControlSettings& control)
-      : machine_(machine), control_(control), distribution_(machine, control.continuity_slack) {}
+      : machine_(machine),
+        control_(control),
+        distribution_(machine, control.continuity_slack),
+        ramp_rate_(kMaxFeedOverride / control.feed_ramp_time) {}
 
   // In time order: the distribution keeps its continuity from one sample to the next.
   Prediction operator()(const Setpoint& sp) {
@@ -81,25 +88,80 @@ class Predictor {
     if (!p.workspace.ok()) return p;
     const Jacobian jm = *jacobian(machine_.geometry, sp.pose);  // reachable: checked above
     const DriveVelocities qd = jm * sp.velocity;
-    p.speed = qd.cwiseAbs().maxCoeff(&p.speed_drive);
+    p.speed = kMaxFeedOverride * qd.cwiseAbs().maxCoeff(&p.speed_drive);
     const Wrench wrench = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration);
     const DriveForces fric = friction(machine_.inertia, qd);
     const Distribution d =
         distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload);
     p.force = (d.forces + fric).cwiseAbs().maxCoeff(&p.force_drive);
-    // Every F with J_mᵀ (F − friction) = F_nac is F̄ + friction + λ·k: the best over λ.
-    const DriveForces base = ForceDistribution::min_euclidean(jm, wrench) + fric;
-    const DriveVector k = null_vector(jm);
-    p.best_force = (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k)
-                       .cwiseAbs()
-                       .maxCoeff();
+    p.best_force = least_peak(jm, wrench, fric);
+    predict_ramp(sp, jm, qd, p);
     return p;
   }
 
  private:
+  // Every F with J_mᵀ (F − friction) = F_nac is F̄ + friction + λ·k: the best over λ.
+  static double least_peak(const Jacobian& jm, const Wrench& wrench, const DriveForces& fric) {
+    const DriveForces base = ForceDistribution::min_euclidean(jm, wrench) + fric;
+    const DriveVector k = null_vector(jm);
+    return (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k).cwiseAbs().maxCoeff();
+  }
+
+  // The corners of f² ∈ {0, f_max²}, f ∈ {0, f_max}, ḟ = ±rate: W = f²·W₁ + ḟ·W₂ + G with
+  // W₁ = M x'' + h(x, x') the programmed wrench without gravity and W₂ = M x'. Under the
+  // minimum infinity norm the core may stay up to the continuity slack above the optimum.
+  void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd, Prediction& p) {
+    const PoseRate zero = PoseRate::Zero();
+    const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
+    const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
+    const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
+    const DriveForces full_friction = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    const double f2 = kMaxFeedOverride * kMaxFeedOverride;
+    const double slack = control_.continuity_slack;
+    constexpr double kFarLambda = 1.0e12;  // N: "nearest to" this picks an end of the interval
+    for (const double s : {0.0, f2})
+      for (const double rate : {-ramp_rate_, ramp_rate_})
+        for (const bool moving : {false, true}) {
+          const Wrench w = s * w1 + rate * w2 + g;
+          const DriveForces fric = moving ? full_friction : DriveForces::Zero();
+          const double best = least_peak(jm, w, fric);
+          int drive = 0;
+          double peak = 0.0;
+          switch (control_.strategy) {
+            case Strategy::min_infinity: {
+              // The core distributes the wrench, then adds friction, and may keep λ anywhere
+              // within the slack of the optimum: the peak is at one end of that interval.
+              const DriveForces fbar = ForceDistribution::min_euclidean(jm, w);
+              const DriveVector k = null_vector(jm);
+              for (const double side : {-kFarLambda, kFarLambda}) {
+                const double lambda = ForceDistribution::min_infinity_lambda(fbar, k, side, slack);
+                int at = 0;
+                const double here = (fbar + lambda * k + fric).cwiseAbs().maxCoeff(&at);
+                if (here > peak) peak = here, drive = at;
+              }
+              break;
+            }
+            case Strategy::min_euclidean:
+              peak = (ForceDistribution::min_euclidean(jm, w) + fric).cwiseAbs().maxCoeff(&drive);
+              break;
+            case Strategy::two_arm:
+              peak = (ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload) + fric)
+                         .cwiseAbs()
+                         .maxCoeff(&drive);
+              break;
+          }
+          if (peak > p.ramp_force) {
+            p.ramp_force = peak;
+            p.ramp_drive = drive;
+          }
+          p.ramp_best_force = std::max(p.ramp_best_force, best);
+        }
+  }
+
   const Machine& machine_;
   const ControlSettings& control_;
   ForceDistribution distribution_;
+  double ramp_rate_;  // |ḟ| at the feed ramp (1/s)
 };
 
 }  // namespace
@@ -111,6 +173,9 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
   Predictor predict(machine, control);
   PlanVerdict v;
   double t0 = 0.0;
+  constexpr int kCancelEvery = 256;  // samples between two questions to options.cancelled
+  int until_cancel_check = 0;
+  std::string cancel_reason;
   for (int n = 0; n < static_cast<int>(motion.size()); ++n) {
     const Segment& seg = motion[n];
     if (const std::string problem = segment_problem(seg); !problem.empty())
@@ -124,22 +189,31 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
     for (int i = 0; i <= samples; ++i) {
       const double t = std::min(i * step, seg.duration);
       const Setpoint sp = at(i);
+      if (options.cancelled && --until_cancel_check <= 0) {
+        until_cancel_check = kCancelEvery;
+        if (options.cancelled(cancel_reason))
+          return refuse(v, PlanRefusal::cancelled, n, t0 + t, sp.pose, cancel_reason);
+      }
       const Prediction p = predict(sp);
       if (!p.workspace.ok())
         return refuse(v, PlanRefusal::workspace, n, t0 + t, sp.pose, p.workspace.describe());
       v.peak_drive_speed = std::max(v.peak_drive_speed, p.speed);
       v.peak_drive_force = std::max(v.peak_drive_force, p.force);
-      if (p.speed <= lim.drive_speed && p.force <= lim.drive_force) continue;
+      v.peak_ramp_force = std::max(v.peak_ramp_force, p.ramp_force);
+      if (p.speed <= lim.drive_speed && p.force <= lim.drive_force && p.ramp_force <= lim.drive_force) continue;
 
       // Refused here. The rest of the segment says how much longer it must take: speeds
       // scale as 1/T along the same path, inertial forces as 1/T².
       double peak_speed = p.speed, peak_force = p.force, peak_best = p.best_force;
+      double peak_ramp = p.ramp_force, peak_ramp_best = p.ramp_best_force;
       for (int j = i + 1; j <= samples; ++j) {
         const Prediction later = predict(at(j));
         if (!later.workspace.ok()) continue;
         peak_speed = std::max(peak_speed, later.speed);
         peak_force = std::max(peak_force, later.force);
         peak_best = std::max(peak_best, later.best_force);
+        peak_ramp = std::max(peak_ramp, later.ramp_force);
+        peak_ramp_best = std::max(peak_ramp_best, later.ramp_best_force);
       }
       if (p.speed > lim.drive_speed)
         return refuse(v, PlanRefusal::drive_speed, n, t0 + t, sp.pose,
@@ -147,6 +221,22 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                              "segment last at least %.3f s",
                              p.speed_drive + 1.0, p.speed, lim.drive_speed,
                              round_up_ms(seg.duration * peak_speed / lim.drive_speed)));
+      if (p.force <= lim.drive_force) {
+        // Fine at the programmed feed, too much if the feed changes here. Inertial forces
+        // scale as 1/T² and the ramp's as 1/T: stretching by the force ratio covers both.
+        std::string why = format(
+            "drive %.0f would need %.1f N (limit %.0f N) if the feed changed here (a pause, a "
+            "feed override change or a controlled stop ramps it over %.3f s)",
+            p.ramp_drive + 1.0, p.ramp_force, lim.drive_force, control.feed_ramp_time);
+        if (peak_ramp_best > lim.drive_force)
+          why += format("; no strategy can stop this motion within its force limit (at least %.0f N)",
+                        peak_ramp_best);
+        else if (control.strategy != Strategy::min_infinity)
+          why += format("; the infinity strategy would need at least %.0f N", peak_ramp_best);
+        why += format("; make this segment last about %.3f s",
+                      round_up_ms(seg.duration * peak_ramp / lim.drive_force));
+        return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
+      }
       std::string why = format("drive %.0f would need %.1f N (limit %.0f N) under this strategy",
                                p.force_drive + 1.0, p.force, lim.drive_force);
       if (peak_best > lim.drive_force)
@@ -155,9 +245,10 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
             "force of any distribution is %.0f N)",
             peak_best);
       else if (control.strategy != Strategy::min_infinity)
-        why += format("; the infinity strategy would need at most %.0f N", peak_best);
+        why += format("; the infinity strategy would need at least %.0f N", peak_best);
       why += format("; make this segment last about %.3f s",
-                    round_up_ms(seg.duration * std::sqrt(peak_force / lim.drive_force)));
+                    round_up_ms(seg.duration * std::max(std::sqrt(peak_force / lim.drive_force),
+                                                        peak_ramp / lim.drive_force)));
       return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
     }
     t0 += seg.duration;

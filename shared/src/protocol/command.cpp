@@ -129,6 +129,8 @@ std::string_view reject_reason_name(RejectReason r) {
     case RejectReason::drive_force: return "drive force";
     case RejectReason::program_invalid: return "program invalid";
     case RejectReason::version_mismatch: return "version mismatch";
+    case RejectReason::plan_cancelled: return "plan check cancelled";
+    case RejectReason::shutting_down: return "shutting down";
   }
   return "unknown";
 }

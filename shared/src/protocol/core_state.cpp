@@ -24,6 +24,8 @@ std::string_view fault_name(FaultCode f) {
     case FaultCode::drive_fault: return "drive fault";
     case FaultCode::pose_lost: return "pose lost";
     case FaultCode::workspace: return "workspace";
+    case FaultCode::loop_stalled: return "loop stalled";
+    case FaultCode::command_guard: return "drive command guard";
   }
   return "unknown";
 }

@@ -7,6 +7,9 @@
 
 namespace archi {
 
+/// The fastest a trajectory is followed: feed override ratios run from 0 to this.
+inline constexpr double kMaxFeedOverride = 1.0;
+
 struct ControlSettings {
   double period = 0.0005;  ///< s: the 2 kHz control tick
   /// Cartesian PD gains on e = x_d − x: [N/m, N/m, N·m/rad] and [N·s/m, N·s/m, N·m·s/rad].
@@ -18,6 +21,10 @@ struct ControlSettings {
   double preload = 0.0;  ///< N: P of the two-arm strategy
   double continuity_slack = ForceDistribution::kDefaultContinuitySlack;  ///< N
   double strategy_blend_time = 0.05;  ///< s: a strategy change blends over this time
+  /// s for the feed to ramp between 0 and kMaxFeedOverride: pause, resume, feed override
+  /// changes, program stop and every controlled stop (e-stop, console lost, shutdown). The
+  /// plan check includes the forces of that ramp anywhere along a motion.
+  double feed_ramp_time = 0.1;
   double following_error = 0.005;     ///< m: |e_x| or |e_y| above this latches a fault
   double following_error_theta = 0.03490658503988659;  ///< rad (2°)
 };

@@ -2,8 +2,16 @@
 // Before anything moves, a motion (one segment or a chain of them) is checked along its whole
 // length at fine time steps: workspace, drive speeds J_m ẋ, and the drive forces the model
 // predicts (inverse dynamics → distribution under the chosen strategy and preload → friction).
+//
+// The core follows a trajectory x(τ) at a feed f = dτ/dt that an operator or a stop may
+// change at any instant: ẋ = f·x', ẍ = f²·x'' + ḟ·x', with f in [0, kMaxFeedOverride] and
+// |ḟ| ≤ kMaxFeedOverride / feed_ramp_time (pause, resume, feed override, e-stop ramp). So the
+// force check holds for every such f and ḟ, not only for the programmed f = 1: the wrench is
+// affine in (f², ḟ) and the friction in f (past its smoothing speed), every strategy's peak
+// force is convex in them, so the worst case is at the corners of that box.
 // Not real-time: a refusal explains itself in words.
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 
@@ -21,6 +29,7 @@ enum class PlanRefusal : std::uint8_t {
   workspace,        ///< a pose on the way is outside the workspace (see archi::check_workspace)
   drive_speed,      ///< a drive would move faster than its limit
   drive_force,      ///< a drive would need more than its force limit
+  cancelled,        ///< PlanCheckOptions::cancelled said stop before the end
 };
 
 struct PlanVerdict {
@@ -34,14 +43,20 @@ struct PlanVerdict {
   /// drive force (N).
   double peak_drive_speed = 0.0;
   double peak_drive_force = 0.0;
+  /// The largest drive force a feed change anywhere along the checked part could ask for (N).
+  double peak_ramp_force = 0.0;
 };
 
 struct PlanCheckOptions {
   double time_step = 0.0005;  ///< s, at most 0.001: the check samples every step and each end
+  /// Asked every few hundred samples; true ends the check with PlanRefusal::cancelled and the
+  /// reason it returns in `cancel_reason`. Empty: never cancelled.
+  std::function<bool(std::string& cancel_reason)> cancelled;
 };
 
 /// Checks `motion` (segments run one after the other) for `machine` under `control`'s strategy,
-/// preload and continuity slack.
+/// preload and continuity slack, at the programmed feed and under any feed change the core
+/// may make (control.feed_ramp_time).
 PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        std::span<const Segment> motion, const PlanCheckOptions& options = {});
 

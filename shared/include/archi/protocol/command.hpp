@@ -95,6 +95,8 @@ enum class RejectReason : std::uint16_t {
   drive_force = 11,      ///< the motion needs a drive force above the force limit
   program_invalid = 12,  ///< program chain broken, empty, too long, or not loading
   version_mismatch = 13, ///< the client announced another protocol version
+  plan_cancelled = 14,   ///< the plan check was cancelled (a stop, or its time limit)
+  shutting_down = 15,    ///< the core is stopping the machine to exit (SIGTERM, --duration)
 };
 
 std::string_view reject_reason_name(RejectReason r);  ///< "not finite", "workspace", ...

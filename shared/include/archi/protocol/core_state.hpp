@@ -26,8 +26,10 @@ enum class FaultCode : std::uint8_t {
   drive_fault = 5,      ///< the drive backend reported a fault or lost the drives
   pose_lost = 6,        ///< the forward model found no pose for the encoder readings
   workspace = 7,        ///< the measured pose left the workspace (a stroke, the arms' reach)
+  loop_stalled = 8,     ///< a tick came later than the stall limit while the drives were on
+  command_guard = 9,    ///< the force to write was not finite: zero written, drives cut
 };
-inline constexpr int kFaultCodes = 8;
+inline constexpr int kFaultCodes = 10;
 
 /// The machining program held by the core.
 enum class ProgramState : std::uint8_t {
