@@ -94,7 +94,11 @@ class BadInput : public ::testing::Test {
     channel_.emplace(shm_);
     const auto r = channel_->send(Command::make(CommandKind::enable));
     ASSERT_TRUE(r && r->accepted);
-    std::this_thread::sleep_for(100ms);
+    // The watcher holds no channel; the raw channel's heartbeat is kept meanwhile.
+    ASSERT_TRUE(test::wait_until(2s, [&] {
+      const StatusSnapshot s = watcher_->status();
+      return test::holding(s) && s.commands_accepted >= 1;
+    }, [&] { channel_->beat(); })) << "not holding after enable";
     before_ = watcher_->status();
   }
 
@@ -116,7 +120,12 @@ class BadInput : public ::testing::Test {
   }
   /// Nothing changed and every record sent was counted as rejected.
   void expect_unchanged() {
-    std::this_thread::sleep_for(60ms);  // a status publication or two
+    // Every reply has come back: wait for the status to count them all, and for one more
+    // publication after that.
+    EXPECT_TRUE(test::wait_until(2s, [&] {
+      return watcher_->status().commands_rejected >= before_.commands_rejected + sent_;
+    }, [&] { channel_->beat(); })) << "the status never counted the " << sent_ << " rejections";
+    EXPECT_TRUE(test::status_republished(*watcher_, watcher_->status().tick));
     const StatusSnapshot after = watcher_->status();
     EXPECT_EQ(observe(after), observe(before_));
     EXPECT_EQ(after.commands_rejected, before_.commands_rejected + sent_);
@@ -229,10 +238,12 @@ TEST_F(BadInput, NanInFieldsAKindDoesNotReadIsIgnored) {
   const auto m = channel_->send(move);
   ASSERT_TRUE(m);
   EXPECT_TRUE(m->accepted) << m->message();
-  for (int i = 0; i < 250; ++i) {  // the move takes 2 s; keep the channel's heartbeat
-    channel_->beat();
-    std::this_thread::sleep_for(10ms);
-  }
+  // The move takes 2 s: until it has ended at its target (the channel's heartbeat kept).
+  const auto arrived = [&] {
+    const StatusSnapshot s = watcher_->status();
+    return s.state != CoreState::moving && std::hypot(s.pose[0] - kEnd.x(), s.pose[1] - kEnd.y()) < 1e-4;
+  };
+  EXPECT_TRUE(test::wait_until(5s, arrived, [&] { channel_->beat(); }));
   const StatusSnapshot st = watcher_->status();
   EXPECT_EQ(st.state, CoreState::enabled) << st.fault_message();
   EXPECT_LT(std::hypot(st.pose[0] - kEnd.x(), st.pose[1] - kEnd.y()), 1e-4);

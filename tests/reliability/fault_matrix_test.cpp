@@ -22,6 +22,7 @@ using test::collect;
 using test::connect_when_up;
 using test::first_rest;
 using test::ForkedClient;
+using test::holding;
 using test::kEnd;
 using test::kStart;
 using test::seconds_between;
@@ -29,6 +30,7 @@ using test::speed;
 using test::start_core;
 using test::unique_shm_name;
 using test::idle;
+using test::status_republished;
 using test::wait_status;
 
 std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
@@ -73,8 +75,10 @@ TEST(FaultMatrix, ConsoleKilledDuringAJogStopsTheMachineAndLatches) {
       [](CoreClient& c) { return c.enable().accepted && c.jog(PoseRate(0.1, 0, 0), kMaxJogLease).accepted; },
       [](CoreClient& c) { c.jog(PoseRate(0.1, 0, 0), kMaxJogLease); });
   ASSERT_TRUE(jogger.script_ok());
-  ASSERT_TRUE(wait_status(watcher, 2s, [](const StatusSnapshot& s) { return s.state == CoreState::jogging; }));
-  std::this_thread::sleep_for(300ms);
+  // At the jog's speed (0.1 m/s), not just jogging.
+  ASSERT_TRUE(wait_status(watcher, 2s, [](const StatusSnapshot& s) {
+    return s.state == CoreState::jogging && s.velocity[0] > 0.095;
+  })) << "never jogged at 0.1 m/s: " << state_name(watcher.status().state);
   watcher.skip_telemetry();
   const std::int64_t killed = jogger.kill();
   const StopTimes t = measure_stop(watcher, killed, CoreState::jogging, CoreState::fault);
@@ -98,16 +102,18 @@ TEST(FaultMatrix, ConsoleKilledDuringAProgramStopsAlongThePathAndLatches) {
   ForkedClient runner(
       shm,
       [&](CoreClient& c) {
-        if (!c.enable().accepted) return false;
-        std::this_thread::sleep_for(50ms);
+        if (!c.enable().accepted || !wait_status(c, 2s, holding)) return false;
         const CommandReply r = c.send_program(program);
         if (!r.accepted) std::fprintf(stderr, "program refused: %s\n", std::string(r.message()).c_str());
         return r.accepted && c.start_program().accepted;
       },
       [](CoreClient& c) { c.heartbeat(); });
   ASSERT_TRUE(runner.script_ok());
-  ASSERT_TRUE(wait_status(watcher, 2s, [](const StatusSnapshot& s) { return s.program == ProgramState::running; }));
-  std::this_thread::sleep_for(1000ms);  // well into the first segment, cruising
+  // Cruising in the first segment (0.21 m long, 1.5 s, peak 0.21 m/s), far enough from the
+  // second that the stop (console timeout + feed ramp) ends on the first.
+  ASSERT_TRUE(wait_status(watcher, 3s, [](const StatusSnapshot& s) {
+    return s.program == ProgramState::running && s.program_segment == 0 && speed(s) > 0.15;
+  })) << "never cruising in the first segment: " << program_state_name(watcher.status().program);
   watcher.skip_telemetry();
   const std::int64_t killed = runner.kill();
   const StopTimes t = measure_stop(watcher, killed, CoreState::moving, CoreState::fault);
@@ -136,7 +142,7 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
   auto core_process = start_core(shm, {"--config", default_config()});
   CoreClient client = connect_when_up(shm);
   ASSERT_TRUE(client.enable().accepted);
-  std::this_thread::sleep_for(200ms);
+  ASSERT_TRUE(wait_status(client, 2s, holding)) << "not holding after enable";
   const StatusSnapshot before = client.status();
   ASSERT_TRUE(client.core_alive());
   core_process->kill(SIGSTOP);
@@ -151,8 +157,7 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
   const std::int64_t send_at = monotonic_ns();
   EXPECT_THROW(client.ping(), ProtocolError);
   const double send_failed = seconds_between(send_at, monotonic_ns());
-  std::this_thread::sleep_for(500ms);
-  client.heartbeat();
+  idle(client, 500ms);  // the stimulus: frozen for half a second
   core_process->kill(SIGCONT);
   const std::int64_t resumed = monotonic_ns();
   while (!client.core_alive() && seconds_between(resumed, monotonic_ns()) < 2.0) {
@@ -165,7 +170,10 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
             << seen_alive * 1e3 << " ms\n";
   EXPECT_LT(seen_lost, 0.2);
   EXPECT_TRUE(client.core_alive());
-  std::this_thread::sleep_for(200ms);
+  // The loop has caught up and published its status since (the frozen period counted).
+  EXPECT_TRUE(wait_status(client, 2s, [&](const StatusSnapshot& s) {
+    return s.loop.overruns > before.loop.overruns && s.state != CoreState::disabled;
+  })) << "no status with the frozen period after SIGCONT";
   const CommandReply ping = client.ping();
   EXPECT_TRUE(ping.accepted) << ping.message();
   const StatusSnapshot after = client.status();
@@ -190,9 +198,9 @@ TEST(FaultMatrix, TelemetryUnreadForFiveSecondsCountsEveryDroppedSample) {
   ASSERT_TRUE(client.enable().accepted);
   std::vector<TelemetrySample> batch(kTelemetryRingSize);
   client.skip_telemetry();
-  std::this_thread::sleep_for(20ms);
-  TelemetryRead r = client.read_telemetry(batch);
-  ASSERT_GT(r.count, 0u);
+  TelemetryRead r;
+  ASSERT_TRUE(test::wait_until(2s, [&] { return (r = client.read_telemetry(batch)).count > 0; }))
+      << "no telemetry within 2 s";
   const std::uint64_t first = batch[0].tick;
   std::uint64_t delivered = r.count, dropped = r.dropped, last = batch[r.count - 1].tick;
   const std::uint64_t commands_before = client.status().commands_accepted;
@@ -225,12 +233,9 @@ TEST(FaultMatrix, TelemetryUnreadForFiveSecondsCountsEveryDroppedSample) {
   EXPECT_EQ(gaps_after, 0u);
   const CommandReply ping = client.ping();
   EXPECT_TRUE(ping.accepted) << ping.message();
-  // The status snapshot is republished every few ticks: give it 200 ms to show the ping.
-  StatusSnapshot st = client.status();
-  for (int i = 0; i < 20 && st.commands_accepted < commands_before + 1; ++i) {
-    std::this_thread::sleep_for(10ms);
-    st = client.status();
-  }
+  // The status snapshot is republished every 10 ms: wait for it to show the ping.
+  wait_status(client, 2s, [&](const StatusSnapshot& s) { return s.commands_accepted >= commands_before + 1; });
+  const StatusSnapshot st = client.status();
   EXPECT_EQ(st.state, CoreState::enabled);
   EXPECT_EQ(st.fault, FaultCode::none);
   EXPECT_EQ(st.commands_accepted, commands_before + 1);
@@ -245,7 +250,7 @@ TEST(FaultMatrix, SixtyNewtonDrivesRefuseAFastMoveAndNeverExceedTheirLimit) {
   auto core_process = start_core(shm, {"--config", weak.path()});
   CoreClient client = connect_when_up(shm);
   ASSERT_TRUE(client.enable().accepted);
-  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(wait_status(client, 2s, holding)) << "not holding after enable";
   const CommandReply fast = client.move_to(kEnd, 0.4, Profile::sine_ramp);
   EXPECT_FALSE(fast.accepted);
   EXPECT_EQ(fast.reason, RejectReason::drive_force) << fast.message();
@@ -356,7 +361,7 @@ TEST(FaultMatrix, MoveBeyondEachLimitIsRefusedWithTheReasonAndNothingMoves) {
   auto core_process = start_core(shm, {"--config", default_config(), "--start-pose", "1.15,-0.5,0"});
   CoreClient client = connect_when_up(shm);
   ASSERT_TRUE(client.enable().accepted);
-  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(wait_status(client, 2s, holding)) << "not holding after enable";
   const Vec3 hold = client.status().setpoint;
   struct Case {
     const char* limit;
@@ -375,7 +380,8 @@ TEST(FaultMatrix, MoveBeyondEachLimitIsRefusedWithTheReasonAndNothingMoves) {
     EXPECT_FALSE(r.accepted) << c.limit;
     EXPECT_EQ(r.reason, RejectReason::workspace) << c.limit << ": " << r.message();
     EXPECT_NE(r.message().find(c.says), std::string_view::npos) << r.message();
-    std::this_thread::sleep_for(50ms);
+    // Whatever the refused move did would show in the next status publications.
+    ASSERT_TRUE(status_republished(client, client.status().tick)) << "no status published";
     const StatusSnapshot st = client.status();
     EXPECT_EQ(st.state, CoreState::enabled);
     EXPECT_EQ(st.setpoint, hold) << c.limit;
@@ -392,8 +398,7 @@ struct EstopCase {
 /// Reset, enable, and move back to the start pose if the last stop left it elsewhere.
 bool enabled_at_start(CoreClient& c) {
   if (c.status().state == CoreState::fault && !c.reset().accepted) return false;
-  if (!c.enable().accepted) return false;
-  idle(c, 50ms);
+  if (!c.enable().accepted || !wait_status(c, 2s, holding)) return false;
   const Vec3 at = c.status().setpoint;
   if (std::hypot(at[0] - kStart.x(), at[1] - kStart.y()) > 1e-3 || std::abs(at[2] - kStart.z()) > 1e-3) {
     const CommandReply back = c.move_to(kStart, 1.5);
@@ -401,12 +406,11 @@ bool enabled_at_start(CoreClient& c) {
       std::cerr << "move back to the start refused: " << back.message() << "\n";
       return false;
     }
-    // The status is published at about 50 Hz: wait for the arrival, not just for "enabled".
+    // The status is published every 10 ms: wait for the arrival at rest, not just for "enabled".
     const auto arrived = [](const StatusSnapshot& s) {
-      return s.state == CoreState::enabled && std::hypot(s.setpoint[0] - kStart.x(), s.setpoint[1] - kStart.y()) < 1e-6;
+      return holding(s) && std::hypot(s.setpoint[0] - kStart.x(), s.setpoint[1] - kStart.y()) < 1e-6;
     };
     if (!wait_status(c, 3s, arrived)) return false;
-    idle(c, 100ms);
   }
   const StatusSnapshot st = c.status();
   if (st.state != CoreState::enabled) std::cerr << "not enabled at the start: " << st.fault_message() << "\n";
@@ -417,8 +421,8 @@ bool program_running(CoreClient& c) {
   if (!enabled_at_start(c)) return false;
   const std::vector<Segment> program{line_segment(kStart, kEnd, 3.0)};
   if (!c.send_program(program).accepted || !c.start_program().accepted) return false;
-  idle(c, 800ms);
-  return c.status().program == ProgramState::running;
+  // Under way (the 3 s line peaks at 0.21 m/s).
+  return wait_status(c, 3s, [](const StatusSnapshot& s) { return s.program == ProgramState::running && speed(s) > 0.1; });
 }
 
 TEST(FaultMatrix, EstopInEveryStateEndsInFaultAtRestWithDrivesOff) {
@@ -431,24 +435,26 @@ TEST(FaultMatrix, EstopInEveryStateEndsInFaultAtRestWithDrivesOff) {
       {"jogging",
        [](CoreClient& c) {
          if (!enabled_at_start(c)) return false;
-         for (int i = 0; i < 15; ++i) {
+         // Renewing the jog every 20 ms until it runs at its 0.2 m/s (at most 2 s).
+         for (int i = 0; i < 100; ++i) {
            if (!c.jog(PoseRate(0.2, 0, 0), 0.15).accepted) return false;
+           const StatusSnapshot s = c.status();
+           if (s.state == CoreState::jogging && s.velocity[0] > 0.19) return true;
            idle(c, 20ms);
          }
-         return c.status().state == CoreState::jogging;
+         return false;
        }},
       {"moving",
        [](CoreClient& c) {
          if (!enabled_at_start(c) || !c.move_to(kEnd, 2.0).accepted) return false;
-         idle(c, 800ms);
-         return c.status().state == CoreState::moving;
+         // Under way (the 2 s move peaks at 0.32 m/s).
+         return wait_status(c, 3s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && speed(s) > 0.2; });
        }},
       {"program running", program_running},
       {"program paused",
        [](CoreClient& c) {
          if (!program_running(c) || !c.pause_program().accepted) return false;
-         idle(c, 400ms);
-         return c.status().program == ProgramState::paused;
+         return wait_status(c, 2s, [](const StatusSnapshot& s) { return s.program == ProgramState::paused && speed(s) < 0.005; });
        }},
       {"fault (e-stop latched)",
        [](CoreClient& c) {

@@ -1,8 +1,8 @@
 #pragma once
-// What the fault-matrix tests share on top of tests/rtcore/process_harness.hpp: a scripted
-// client in a forked child (so that it can be killed like a console), telemetry collection,
-// the raw command channel (records written straight into the ring) and a temporary machine
-// configuration file.
+// What the fault-matrix tests share on top of tests/rtcore/process_harness.hpp (poses,
+// telemetry collection, waits on a condition): a scripted client in a forked child (so that
+// it can be killed like a console), the raw command channel (records written straight into
+// the ring) and a temporary machine configuration file.
 #include <sys/types.h>
 #include <unistd.h>
 
@@ -24,53 +24,8 @@ namespace archi::test {
 
 using namespace std::chrono_literals;
 
-inline const Pose kStart{0.95, -0.5, radians(90.0)};
-inline const Pose kEnd{1.35, -0.65, 0.0};
-
-inline double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
 inline double seconds_between(std::int64_t from_ns, std::int64_t to_ns) {
   return static_cast<double>(to_ns - from_ns) * 1e-9;
-}
-
-/// Reads telemetry every 10 ms (keeping this client's heartbeat) until `done` or `limit`.
-inline std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
-                                            const std::function<bool(const TelemetrySample&)>& done = {}) {
-  std::vector<TelemetrySample> all;
-  std::vector<TelemetrySample> batch(kTelemetryRingSize);
-  const auto end = std::chrono::steady_clock::now() + limit;
-  bool finished = false;
-  while (!finished && std::chrono::steady_clock::now() < end) {
-    core.heartbeat();
-    const TelemetryRead r = core.read_telemetry(batch);
-    for (std::size_t i = 0; i < r.count && !finished; ++i) {
-      all.push_back(batch[i]);
-      if (done && done(batch[i])) finished = true;
-    }
-    std::this_thread::sleep_for(10ms);
-  }
-  return all;
-}
-
-/// Waits `time`, keeping this client's heartbeat (every 10 ms).
-inline void idle(CoreClient& core, std::chrono::milliseconds time) {
-  const auto end = std::chrono::steady_clock::now() + time;
-  while (std::chrono::steady_clock::now() < end) {
-    core.heartbeat();
-    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(10ms, end - std::chrono::steady_clock::now()));
-  }
-}
-
-/// Waits (polling the status, keeping the heartbeat) until `pred` holds or `limit` passes;
-/// true if it held.
-inline bool wait_status(CoreClient& core, std::chrono::milliseconds limit,
-                        const std::function<bool(const StatusSnapshot&)>& pred) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred(core.status())) return true;
-    core.heartbeat();
-    std::this_thread::sleep_for(2ms);
-  }
-  return pred(core.status());
 }
 
 /// The first sample at or after `from_ns` where the nacelle is at rest in state `state`

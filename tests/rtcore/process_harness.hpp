@@ -1,6 +1,7 @@
 #pragma once
 // Real archi-rtcore and archi-ctl processes for the tests: started with posix_spawn, their
-// output in a file, each on its own shared-memory segment ("archi-test-<pid>-<n>").
+// output in a file, each on its own shared-memory segment ("archi-test-<pid>-<n>"); the
+// paper's poses; telemetry collection and waits on a condition (never on a fixed time).
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -10,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -24,6 +27,78 @@
 extern char** environ;
 
 namespace archi::test {
+
+using namespace std::chrono_literals;
+
+/// The paper's move: from (0.95 m, -0.5 m, 90°) to (1.35 m, -0.65 m, 0°).
+inline const Pose kStart{0.95, -0.5, radians(90.0)};
+inline const Pose kEnd{1.35, -0.65, 0.0};
+
+/// Nacelle speed in the plane (m/s).
+inline double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
+inline double speed(const StatusSnapshot& s) { return std::hypot(s.velocity[0], s.velocity[1]); }
+
+/// Reads telemetry every 10 ms (keeping this client's heartbeat) until `done` holds for a
+/// sample (the last one returned) or `limit` has passed.
+inline std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
+                                            const std::function<bool(const TelemetrySample&)>& done = {}) {
+  std::vector<TelemetrySample> all;
+  std::vector<TelemetrySample> batch(kTelemetryRingSize);
+  const auto end = std::chrono::steady_clock::now() + limit;
+  bool finished = false;
+  while (!finished && std::chrono::steady_clock::now() < end) {
+    core.heartbeat();
+    const TelemetryRead r = core.read_telemetry(batch);
+    for (std::size_t i = 0; i < r.count && !finished; ++i) {
+      all.push_back(batch[i]);
+      if (done && done(batch[i])) finished = true;
+    }
+    if (!finished) std::this_thread::sleep_for(10ms);
+  }
+  return all;
+}
+
+/// Waits `time`, keeping this client's heartbeat (every 10 ms): for a test whose stimulus is
+/// a duration (a core frozen, telemetry left unread), not for synchronisation.
+inline void idle(CoreClient& core, std::chrono::milliseconds time) {
+  const auto end = std::chrono::steady_clock::now() + time;
+  while (std::chrono::steady_clock::now() < end) {
+    core.heartbeat();
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(10ms, end - std::chrono::steady_clock::now()));
+  }
+}
+
+/// Polls `pred` every 2 ms, calling `meanwhile` before each poll (a heartbeat), until it
+/// holds or `limit` passes; true if it held.
+inline bool wait_until(std::chrono::milliseconds limit, const std::function<bool()>& pred,
+                       const std::function<void()>& meanwhile = {}) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (meanwhile) meanwhile();
+    if (pred()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return pred();
+}
+
+/// Waits (polling the status, keeping the heartbeat) until `pred` holds or `limit` passes;
+/// true if it held.
+inline bool wait_status(CoreClient& core, std::chrono::milliseconds limit,
+                        const std::function<bool(const StatusSnapshot&)>& pred) {
+  return wait_until(limit, [&] { return pred(core.status()); }, [&] { core.heartbeat(); });
+}
+
+/// Enabled, drives on, at rest (within the velocity estimate's noise), as the core's
+/// published status shows it (republished every 10 ms).
+inline bool holding(const StatusSnapshot& s) {
+  return s.state == CoreState::enabled && s.drives_enabled && speed(s) < 0.005 && std::abs(s.velocity[2]) < 0.05;
+}
+
+/// Waits until the core has published its status at least twice after tick `after` (its
+/// tick counter, every 10 ms): whatever a command did to it shows there by then.
+inline bool status_republished(CoreClient& core, std::uint64_t after, std::chrono::milliseconds limit = 2s) {
+  return wait_status(core, limit, [&](const StatusSnapshot& s) { return s.tick >= after + 40; });
+}
 
 inline std::string binary(const std::string& name) { return std::string(ARCHI_BINARY_DIR) + "/bin/" + name; }
 

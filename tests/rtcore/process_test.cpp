@@ -19,32 +19,15 @@ namespace {
 
 namespace bip = boost::interprocess;
 using namespace std::chrono_literals;
+using test::collect;
 using test::connect_when_up;
 using test::ctl;
+using test::holding;
+using test::kEnd;
+using test::speed;
 using test::start_core;
 using test::unique_shm_name;
-
-const Pose kStart{0.95, -0.5, radians(90.0)};
-const Pose kEnd{1.35, -0.65, 0.0};
-
-/// Reads telemetry at 50 Hz, like a console, until `done` says so or `limit` has passed.
-std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
-                                     const std::function<bool(const TelemetrySample&)>& done = {}) {
-  std::vector<TelemetrySample> all;
-  std::vector<TelemetrySample> batch(8192);
-  const auto end = std::chrono::steady_clock::now() + limit;
-  bool finished = false;
-  while (!finished && std::chrono::steady_clock::now() < end) {
-    core.heartbeat();
-    const TelemetryRead r = core.read_telemetry(batch);
-    for (std::size_t i = 0; i < r.count; ++i) {
-      all.push_back(batch[i]);
-      if (done && done(batch[i])) finished = true;
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  return all;
-}
+using test::wait_status;
 
 void expect_consecutive(const std::vector<TelemetrySample>& s) {
   ASSERT_FALSE(s.empty());
@@ -54,8 +37,6 @@ void expect_consecutive(const std::vector<TelemetrySample>& s) {
   EXPECT_EQ(gaps, 0u) << "ticks " << s.front().tick << ".." << s.back().tick;
 }
 
-double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
-
 TEST(RtcoreProcess, PaperMoveEveryTickDeliveredWithinThePapersErrors) {
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);
@@ -63,7 +44,7 @@ TEST(RtcoreProcess, PaperMoveEveryTickDeliveredWithinThePapersErrors) {
   const StatusSnapshot st = core.status();
   std::cout << "core: " << st.realtime_message() << "\n";
   ASSERT_TRUE(core.enable().accepted);
-  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(wait_status(core, 2s, holding)) << "not holding after enable: " << core.status().fault_message();
   core.skip_telemetry();
   const CommandReply r = core.move_to(kEnd, 0.4, Profile::sine_ramp);
   ASSERT_TRUE(r.accepted) << r.message();
@@ -102,7 +83,9 @@ TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
   while (watcher.status().state != CoreState::moving && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(5ms);
   ASSERT_EQ(watcher.status().state, CoreState::moving) << mover.output();
-  std::this_thread::sleep_for(1000ms);  // cruising
+  // Cruising (the 3 s move peaks at 0.21 m/s).
+  ASSERT_TRUE(wait_status(watcher, 3s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && speed(s) > 0.1; }))
+      << "never reached 0.1 m/s: " << state_name(watcher.status().state);
   watcher.skip_telemetry();
   mover.kill(SIGKILL);
   const std::int64_t killed_ns = monotonic_ns();
@@ -362,7 +345,7 @@ TEST(RtcoreProcess, BadCommandsAreRefusedWithAReasonAndNothingMoves) {
   auto core_process = start_core(shm);
   CoreClient core = connect_when_up(shm);
   ASSERT_TRUE(core.enable().accepted);
-  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(wait_status(core, 2s, holding)) << "not holding after enable: " << core.status().fault_message();
   const Vec3 hold = core.status().setpoint;
   Command unknown = Command::make(CommandKind::enable);
   unknown.kind = static_cast<CommandKind>(200);
