@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <iostream>
 #include <memory>
 #include <thread>
 
@@ -101,24 +103,47 @@ TEST(BroadcastRing, ConcurrentReaderSeesOnlyWholeRecordsInOrder) {
   EXPECT_EQ(read + dropped, kCount);
 }
 
+// Concurrent by construction: the writer starts only once the reader runs and keeps writing
+// until the reader has made kReads consistent reads and seen kVersions distinct versions, so
+// however the two threads are scheduled the reader copies while the writer writes. Bounded:
+// both give up after kLimit, and the test then says what was missing.
 TEST(Seqlock, ReaderNeverSeesATornSnapshot) {
+  constexpr std::uint64_t kReads = 200000;
+  constexpr std::uint64_t kVersions = 200;
+  constexpr auto kLimit = std::chrono::seconds(20);
   auto lock = std::make_unique<Seqlock<Stamp>>();
   lock->store(Stamp::of(0));
-  std::atomic<bool> done{false};
+  std::atomic<bool> reader_started{false}, reader_done{false};
+  std::atomic<std::uint64_t> written{0};
+  const auto give_up = std::chrono::steady_clock::now() + kLimit;
   std::thread writer([&] {
-    for (std::uint64_t i = 1; i < 300000; ++i) lock->store(Stamp::of(i));
-    done = true;
+    while (!reader_started.load() && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+    std::uint64_t i = 0;
+    while (!reader_done.load(std::memory_order_relaxed)) {
+      lock->store(Stamp::of(++i));
+      if (i % 1024 == 0 && std::chrono::steady_clock::now() > give_up) break;
+    }
+    written = i;
   });
-  std::uint64_t reads = 0, last = 0;
-  while (!done) {
+  std::uint64_t reads = 0, versions = 0, torn = 0, backwards = 0, last = 0;
+  reader_started = true;
+  while (reads < kReads || versions < kVersions) {
     const Stamp s = lock->load();
-    ASSERT_TRUE(s.consistent());
-    ASSERT_GE(s.words[0], last);
+    if (!s.consistent()) ++torn;
+    if (s.words[0] < last) ++backwards;
+    if (s.words[0] != last) ++versions;
     last = s.words[0];
     ++reads;
+    if (reads % 1024 == 0 && std::chrono::steady_clock::now() > give_up) break;
   }
+  reader_done = true;
   writer.join();
-  EXPECT_GT(reads, 0u);
+  std::cout << "[measured] seqlock: " << reads << " reads saw " << versions << " versions of "
+            << written.load() << " written\n";
+  EXPECT_EQ(torn, 0u) << "torn snapshots";
+  EXPECT_EQ(backwards, 0u) << "versions read out of order";
+  EXPECT_GE(reads, kReads) << "the reader ran out of time (" << kLimit.count() << " s)";
+  EXPECT_GE(versions, kVersions) << "the reader did not see the writer write (" << kLimit.count() << " s)";
 }
 
 TEST(Command, ChecksumCatchesAChangedField) {
