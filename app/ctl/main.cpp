@@ -8,15 +8,16 @@
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "archi/protocol/client.hpp"
+#include "recorder.hpp"
 #include "report.hpp"
 
 namespace po = boost::program_options;
@@ -39,7 +40,7 @@ constexpr const char* kUsageText =
     "  stop                                    stop a move or program along its path\n"
     "  jog --axis x|y|theta --speed v --seconds t   m/s or deg/s, renewing the lease\n"
     "  wait [--timeout s]                      until the motion ends or faults\n"
-    "  record --seconds t --csv FILE           telemetry of every tick\n"
+    "  record --seconds t --csv FILE           telemetry of every tick, written as it comes\n"
     "  ping [--count N]                        command round trip through the core (us)\n";
 
 struct Usage : std::invalid_argument {
@@ -200,30 +201,38 @@ int cmd_wait(archi::CoreClient& core, const std::vector<std::string>& args) {
   return wait_for_rest(core, timeout);
 }
 
+/// Streams every tick of telemetry to the CSV file as it comes (see CsvRecorder): a core
+/// lost mid-recording leaves the file with everything received up to the loss, then exit 3.
 int cmd_record(archi::CoreClient& core, const std::vector<std::string>& args) {
   double seconds = 0.0;
   std::string csv;
   po::options_description d("record");
   d.add_options()("seconds", po::value(&seconds)->required(), "s")("csv", po::value(&csv)->required(), "file");
   parse(args, d);
-  std::ofstream out(csv);
-  if (!out) throw Usage("cannot write '" + csv + "'");
-  std::vector<archi::TelemetrySample> samples;
-  std::vector<archi::TelemetrySample> batch(4096);
+  if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw Usage("--seconds must be a non-negative number");
+  std::optional<archi::CsvRecorder> file;
+  try {
+    file.emplace(csv);
+  } catch (const archi::RecordError& e) {
+    throw Usage(e.what());  // an unusable --csv, as before: exit 2
+  }
+  archi::CsvRecorder& recorder = *file;
   core.skip_telemetry();
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < end) {
-    const archi::TelemetryRead r = core.read_telemetry(batch);
-    samples.insert(samples.end(), batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(r.count));
-    if (!core.core_alive()) throw CoreLost("core lost while recording");
-    std::this_thread::sleep_for(20ms);
+    recorder.drain(core);
+    if (!core.core_alive()) {
+      recorder.drain_all(core);  // what the core published before it went is still mapped
+      std::cout << "recorded " << recorder.summary(core) << " before the core was lost\n";
+      throw CoreLost("core lost while recording (no heartbeat from it, or its process ended); " +
+                     csv + " keeps every sample received up to the loss");
+    }
+    std::this_thread::sleep_for(20ms);  // the ring holds 4 s: each read takes about 40 samples
   }
-  archi::write_telemetry_csv(out, samples);
-  const std::uint64_t produced =
-      samples.empty() ? 0 : samples.back().tick - samples.front().tick + 1;
-  std::cout << "recorded " << samples.size() << " samples to " << csv << ": " << produced
-            << " produced over the recording, " << core.telemetry_dropped_total() << " dropped\n";
-  return out ? 0 : kRefused;
+  recorder.drain(core);
+  recorder.sync();
+  std::cout << "recorded " << recorder.summary(core) << "\n";
+  return 0;
 }
 
 int cmd_ping(archi::CoreClient& core, const std::vector<std::string>& args) {
@@ -306,6 +315,9 @@ int main(int argc, char** argv) {
   } catch (const Usage& e) {
     std::cerr << "archi-ctl: " << e.what() << "\n" << kUsageText;
     return kUsage;
+  } catch (const archi::RecordError& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n";
+    return kRefused;
   } catch (const CoreLost& e) {
     std::cerr << "archi-ctl: " << e.what() << "\n";
     return kCoreLost;

@@ -96,10 +96,13 @@ void print_status_json(std::ostream& out, const StatusSnapshot& s) {
       << "}\n";
 }
 
-void write_telemetry_csv(std::ostream& out, std::span<const TelemetrySample> samples) {
+void write_telemetry_csv_header(std::ostream& out) {
   out << "tick,time_s,x_d_m,y_d_m,theta_d_deg,x_m,y_m,theta_deg,err_x_mm,err_y_mm,err_theta_deg,"
          "q1_m,q2_m,q3_m,q4_m,f1_N,f2_N,f3_N,f4_N,fx_N,fy_N,mz_Nm,lambda_N,feed,state,fault,"
          "strategy,program_line,flags,wake_latency_us,compute_us\n";
+}
+
+void write_telemetry_csv_rows(std::ostream& out, std::span<const TelemetrySample> samples) {
   out << std::setprecision(9);
   for (const TelemetrySample& s : samples) {
     out << s.tick << ',' << s.time << ',' << s.desired[0] << ',' << s.desired[1] << ','

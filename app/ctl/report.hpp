@@ -11,7 +11,9 @@ namespace archi {
 void print_status(std::ostream& out, const StatusSnapshot& s);
 void print_status_json(std::ostream& out, const StatusSnapshot& s);
 
-/// Header line, then one line per sample; angles in degrees, lengths in metres.
-void write_telemetry_csv(std::ostream& out, std::span<const TelemetrySample> samples);
+/// Telemetry as CSV: the header line, then one line per sample (write_telemetry_csv_rows,
+/// any number of times); angles in degrees, lengths in metres.
+void write_telemetry_csv_header(std::ostream& out);
+void write_telemetry_csv_rows(std::ostream& out, std::span<const TelemetrySample> samples);
 
 }  // namespace archi
