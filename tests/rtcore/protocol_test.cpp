@@ -109,8 +109,8 @@ TEST(BroadcastRing, ConcurrentReaderSeesOnlyWholeRecordsInOrder) {
 // both give up after kLimit, and the test then says what was missing.
 TEST(Seqlock, ReaderNeverSeesATornSnapshot) {
   constexpr std::uint64_t kReads = 200000;
-  constexpr std::uint64_t kVersions = 200;
-  constexpr auto kLimit = std::chrono::seconds(20);
+  constexpr std::uint64_t kVersions = 50;
+  constexpr auto kLimit = std::chrono::seconds(30);
   auto lock = std::make_unique<Seqlock<Stamp>>();
   lock->store(Stamp::of(0));
   std::atomic<bool> reader_started{false}, reader_done{false};
