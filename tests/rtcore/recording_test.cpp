@@ -2,6 +2,7 @@
 // core killed or stopped mid-recording leaves a file with every tick up to the loss; the file
 // grows at least once a second; the recorder's memory does not grow with the recording.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -129,6 +130,7 @@ void core_lost_mid_recording(int signal, const char* how) {
                               << recorder.output();
   core_process->kill(signal);
   ASSERT_TRUE(core_process->wait(5000ms)) << "the core did not end on signal " << signal;
+  ::shm_unlink(("/" + shm).c_str());  // a SIGKILLed core leaves its segment (still mapped here)
   // What the core published last (the ring is still mapped here).
   std::vector<TelemetrySample> batch(kTelemetryRingSize);
   std::uint64_t last_published = 0;
