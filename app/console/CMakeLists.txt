@@ -1,6 +1,6 @@
 # archi-console: the Qt6 Widgets + Qwt operator console. The widgets live in
 # archi_console_ui so that the tests drive the same code; main.cpp only starts it.
-find_package(Qt6 REQUIRED COMPONENTS Widgets)
+find_package(Qt6 REQUIRED COMPONENTS Widgets Concurrent)
 find_package(Qwt 6.3 REQUIRED)
 
 add_library(archi_console_ui STATIC
@@ -30,7 +30,7 @@ add_library(archi_console_ui STATIC
 )
 set_target_properties(archi_console_ui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(archi_console_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(archi_console_ui PUBLIC Qt6::Widgets Qwt::Qwt archi_protocol archi_motion
+target_link_libraries(archi_console_ui PUBLIC Qt6::Widgets Qt6::Concurrent Qwt::Qwt archi_protocol archi_motion
                                               archi_program archi_model
                                        PRIVATE archi_warnings)
 target_compile_definitions(archi_console_ui PRIVATE ARCHI_VERSION="${PROJECT_VERSION}")

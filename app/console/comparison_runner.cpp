@@ -70,6 +70,7 @@ void ComparisonRunner::cancel(const QString& why) {
 
 void ComparisonRunner::fail(const QString& why) {
   phase_ = Phase::idle;
+  ++attempt_;  // replies still on their way belong to no run
   restore_strategy();
   emit finished(false, why);
 }
@@ -85,25 +86,38 @@ void ComparisonRunner::begin_strategy() {
                     .arg(strategy_title(strategy))
                     .arg(index_ + 1)
                     .arg(kStrategies));
-  const CommandReply chosen = link_.send(
-      Command::select_strategy(strategy, strategy == Strategy::two_arm ? preload_ : 0.0));
-  if (!chosen.accepted) return fail("strategy refused: " + qt_text(chosen.message()));
+  phase_ = Phase::waiting;
+  const std::uint64_t attempt = ++attempt_;
+  link_.send(
+      Command::select_strategy(strategy, strategy == Strategy::two_arm ? preload_ : 0.0), this,
+      [this, attempt](const CommandReply& chosen) {
+        if (attempt != attempt_ || phase_ != Phase::waiting) return;  // cancelled meanwhile
+        if (!chosen.accepted) return fail("strategy refused: " + qt_text(chosen.message()));
+        go_to_start();
+      });
+}
 
+void ComparisonRunner::go_to_start() {
   const Pose from = from_wire(link_.status().setpoint);
   const Pose start = motion_.front().start;
-  phase_ = Phase::to_start;
   phase_clock_.start();
   seen_motion_ = false;
   if ((start - from).cwiseAbs().maxCoeff() < 1e-5) {
     phase_ = Phase::settle;
     return;
   }
+  phase_ = Phase::to_start;
   const double duration =
       std::max(0.5, duration_for_speed(line_segment(from, start, 1.0, Profile::quintic),
                                        kToStartSpeed, kToStartTurnRate));
   phase_timeout_s_ = duration + 3.0;
-  const CommandReply moved = link_.send(Command::move(start, duration, Profile::quintic));
-  if (!moved.accepted) return fail("move to the start refused: " + qt_text(moved.message()));
+  const std::uint64_t attempt = attempt_;
+  link_.send(Command::move(start, duration, Profile::quintic), this,
+             [this, attempt](const CommandReply& moved) {
+               if (attempt != attempt_ || !running()) return;
+               if (!moved.accepted)
+                 fail("move to the start refused: " + qt_text(moved.message()));
+             });
 }
 
 void ComparisonRunner::send_motion() {
@@ -114,21 +128,30 @@ void ComparisonRunner::send_motion() {
                     .arg(strategy_title(runs_.back().strategy))
                     .arg(index_ + 1)
                     .arg(kStrategies));
-  CommandReply r;
+  // The samples are collected from now on: the machine is at rest, so the first moving
+  // sample is this motion's, even when it comes before the reply.
+  phase_ = Phase::sending;
+  seen_motion_ = false;
+  const std::uint64_t attempt = ++attempt_;
+  auto started = [this, attempt](const CommandReply& r) {
+    if (attempt != attempt_ || phase_ != Phase::sending) return;
+    if (!r.accepted) return fail("the motion was refused: " + qt_text(r.message()));
+    phase_ = Phase::run;
+    phase_clock_.start();
+    phase_timeout_s_ = motion_duration(motion_) + 3.0;
+  };
   if (motion_.size() == 1 && motion_.front().kind == SegmentKind::line &&
       motion_.front().source_line < 0) {
     const Segment& s = motion_.front();
-    r = link_.send(Command::move(s.end, s.duration, s.profile));
+    link_.send(Command::move(s.end, s.duration, s.profile), this, started);
   } else {
     // A program: load it, then start it.
-    r = link_.send_program(motion_);
-    if (r.accepted) r = link_.send(Command::make(CommandKind::program_start));
+    link_.send_program(motion_, this, [this, attempt, started](const CommandReply& r) {
+      if (attempt != attempt_ || phase_ != Phase::sending) return;
+      if (!r.accepted) return fail("the motion was refused: " + qt_text(r.message()));
+      link_.send(Command::make(CommandKind::program_start), this, started);
+    });
   }
-  if (!r.accepted) return fail("the motion was refused: " + qt_text(r.message()));
-  phase_ = Phase::run;
-  phase_clock_.start();
-  phase_timeout_s_ = motion_duration(motion_) + 3.0;
-  seen_motion_ = false;
 }
 
 void ComparisonRunner::step() {
@@ -138,7 +161,8 @@ void ComparisonRunner::step() {
     return fail("the core faulted: " + qt_text(status.fault_message()));
   const double elapsed = static_cast<double>(phase_clock_.elapsed()) / 1000.0;
 
-  if (phase_ == Phase::run || phase_ == Phase::tail) {
+  if (phase_ == Phase::waiting) return;
+  if (phase_ == Phase::sending || phase_ == Phase::run || phase_ == Phase::tail) {
     StrategyRun& run = runs_.back();
     for (const TelemetrySample& s : link_.last_batch()) {
       if (s.state == CoreState::moving && !seen_motion_) {
@@ -182,6 +206,8 @@ void ComparisonRunner::step() {
       }
       break;
     case Phase::idle:
+    case Phase::waiting:
+    case Phase::sending:
       break;
   }
 }

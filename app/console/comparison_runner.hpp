@@ -55,9 +55,11 @@ class ComparisonRunner : public QObject {
   void finished(bool ok, const QString& message);
 
  private:
-  enum class Phase { idle, to_start, settle, run, tail };
+    /// waiting: for the strategy's reply; sending: for the motion's (samples already kept).
+  enum class Phase { idle, waiting, to_start, settle, sending, run, tail };
   void step();
   void begin_strategy();
+  void go_to_start();
   void send_motion();
   void fail(const QString& why);
   /// Back to the strategy the operator had chosen before the comparison.
@@ -75,6 +77,7 @@ class ComparisonRunner : public QObject {
   QElapsedTimer phase_clock_;
   double phase_timeout_s_ = 0.0;
   bool seen_motion_ = false;
+  std::uint64_t attempt_ = 0;  ///< tells a reply to a cancelled step from a current one
 };
 
 }  // namespace archi::console

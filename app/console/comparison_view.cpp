@@ -1,5 +1,7 @@
 #include "comparison_view.hpp"
 
+#include <QtConcurrent/QtConcurrentRun>
+
 #include <qwt_legend.h>
 #include <qwt_plot.h>
 #include <qwt_plot_curve.h>
@@ -66,9 +68,8 @@ QString percent(double ratio) {
 
 }  // namespace
 
-ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramMotion program_motion,
-                               QWidget* parent)
-    : QWidget(parent), runner_(runner), program_motion_(std::move(program_motion)) {
+ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramSource program, QWidget* parent)
+    : QWidget(parent), runner_(runner), program_(std::move(program)) {
   auto* layout = new QVBoxLayout(this);
   auto* controls = new QHBoxLayout();
   controls->addWidget(new QLabel("Motion"));
@@ -130,6 +131,8 @@ ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramMotion program_m
   show_results();
 
   connect(run_, &QPushButton::clicked, this, &ComparisonView::runRequested);
+  connect(&check_, &QFutureWatcher<ProgramCheck>::finished, this,
+          &ComparisonView::on_program_checked);
   connect(curves_, &QComboBox::currentIndexChanged, this, &ComparisonView::draw_curves);
   connect(png_, &QPushButton::clicked, this, [this] {
     const QString f = QFileDialog::getSaveFileName(this, "Export the comparison as PNG",
@@ -154,19 +157,44 @@ ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramMotion program_m
 }
 
 bool ComparisonView::run(bool simulated, double preload_N) {
-  std::vector<Segment> motion;
+  if (check_.isRunning()) {
+    progress_->setText("The program is still being checked: the comparison starts when it passes.");
+    return false;
+  }
   if (motion_->currentIndex() == 0) {
+    std::vector<Segment> motion;
     motion.push_back(line_segment(paper_move_start(), paper_move_end(), kPaperMoveDuration_s,
                                   Profile::sine_ramp));
-  } else {
-    QString why;
-    const auto planned = program_motion_(&why);
-    if (!planned) {
-      progress_->setText("Cannot compare the program: " + why);
-      return false;
-    }
-    motion = *planned;
+    return begin(std::move(motion), simulated, preload_N);
   }
+  QString why;
+  const auto job = program_.job(&why);
+  if (!job) {
+    progress_->setText("Cannot compare the program: " + why);
+    return false;
+  }
+  pending_ = {program_.generation(), simulated, preload_N};
+  progress_->setText("Checking the program from the paper's start pose…");
+  run_->setEnabled(false);
+  check_.setFuture(QtConcurrent::run(job));
+  return true;
+}
+
+void ComparisonView::on_program_checked() {
+  const ProgramCheck c = check_.result();
+  run_->setEnabled(true);
+  if (motion_->currentIndex() != 1 || program_.generation() != pending_.generation) {
+    progress_->setText("Another program was loaded while it was checked: run the comparison again.");
+    return;
+  }
+  if (!c.ok) {
+    progress_->setText("Cannot compare the program: " + qt_text(to_string(c.error)));
+    return;
+  }
+  begin(c.segments, pending_.simulated, pending_.preload_N);
+}
+
+bool ComparisonView::begin(std::vector<Segment> motion, bool simulated, double preload_N) {
   if (!simulated && QMessageBox::question(
                         this, "Run on the real machine?",
                         "The core drives real hardware, not the simulated plant. The "

@@ -2,13 +2,16 @@
 // The Comparison tab: runs one motion under each strategy (ComparisonRunner), overlays their
 // drive forces and internal forces, and shows the paper's table beside the measured one.
 // Exports the page as PNG and the recorded data as CSV.
+#include <QFutureWatcher>
 #include <QWidget>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <vector>
 
 #include "archi/trajectory/segment.hpp"
 #include "comparison_runner.hpp"
+#include "program_panel.hpp"
 
 class QComboBox;
 class QLabel;
@@ -21,13 +24,19 @@ namespace archi::console {
 class ComparisonView : public QWidget {
   Q_OBJECT
  public:
-  /// `program_motion` gives the loaded program's motion planned from the paper's start pose,
-  /// or nothing (with the reason) when no program is ready.
-  using ProgramMotion = std::function<std::optional<std::vector<Segment>>(QString* why)>;
-  ComparisonView(ComparisonRunner& runner, ProgramMotion program_motion, QWidget* parent = nullptr);
+  /// Where the loaded program comes from: `job` gives its planning and check from the paper's
+  /// start pose (run in the background), or nothing with the reason when none is loaded;
+  /// `generation` changes with each program loaded.
+  struct ProgramSource {
+    std::function<std::function<ProgramCheck()>(QString* why)> job;
+    std::function<std::uint64_t()> generation;
+  };
+  ComparisonView(ComparisonRunner& runner, ProgramSource program, QWidget* parent = nullptr);
 
   /// Starts the comparison; asks first when the core does not drive the simulated plant
-  /// (`simulated` false). False if it could not begin (the reason is shown).
+  /// (`simulated` false). For the loaded program, its check runs first in the background and
+  /// the comparison starts when it passes, if the program is still the one loaded. False if
+  /// it could not begin (the reason is shown).
   bool run(bool simulated, double preload_N);
   bool write_png(const QString& path) const;
   bool write_csv(const QString& path, QString* error) const;
@@ -43,9 +52,17 @@ class ComparisonView : public QWidget {
  private:
   void show_results();
   void draw_curves();
+  bool begin(std::vector<Segment> motion, bool simulated, double preload_N);
+  void on_program_checked();
 
   ComparisonRunner& runner_;
-  ProgramMotion program_motion_;
+  ProgramSource program_;
+  QFutureWatcher<ProgramCheck> check_;
+  struct Pending {
+    std::uint64_t generation = 0;
+    bool simulated = true;
+    double preload_N = 0.0;
+  } pending_;
   QComboBox* motion_ = nullptr;
   QComboBox* curves_ = nullptr;
   QPushButton* run_ = nullptr;

@@ -83,13 +83,13 @@ void JogController::stop(const QString& why) {
 
 void JogController::send_velocity() {
   ++jog_commands_;
-  const CommandReply r = link_.send(Command::jog(velocity(), kLease_s));
-  if (!r.accepted && jogging()) {
+  link_.send(Command::jog(velocity(), kLease_s), this, [this](const CommandReply& r) {
+    if (r.accepted || !jogging()) return;
     held_ = {0, 0, 0};
     renew_.stop();
     emit message(QString("jog refused: %1").arg(qt_text(r.message())));
     emit joggingChanged(false);
-  }
+  });
 }
 
 void JogController::step(JogAxis axis, int direction) {
@@ -107,8 +107,9 @@ void JogController::step(JogAxis axis, int direction) {
       std::max(kMinStepDuration_s,
                duration_for_speed(s, full_linear_ * override_, full_angular_ * override_));
   ++step_commands_;
-  const CommandReply r = link_.send(Command::move(to, duration, Profile::quintic));
-  if (!r.accepted) emit message(QString("step refused: %1").arg(qt_text(r.message())));
+  link_.send(Command::move(to, duration, Profile::quintic), this, [this](const CommandReply& r) {
+    if (!r.accepted) emit message(QString("step refused: %1").arg(qt_text(r.message())));
+  });
 }
 
 }  // namespace archi::console

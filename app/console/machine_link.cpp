@@ -1,19 +1,41 @@
 #include "machine_link.hpp"
 
 #include <QDateTime>
+#include <chrono>
 
 namespace archi::console {
 namespace {
 constexpr std::size_t kBatch = 8192;  // the core's whole telemetry ring: nothing is left behind
 constexpr qint64 kRetryConnect_ms = 250;
+/// The command thread's heartbeat period while idle (the core wants one every 100 ms).
+constexpr std::chrono::milliseconds kHeartbeat{20};
+/// The GUI counts as frozen when it has not polled for this long: the heartbeat stops and
+/// the core's watchdog (kConsoleTimeout) stops a motion nobody can watch.
+constexpr std::int64_t kGuiFrozen_ns = 150'000'000;
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 }  // namespace
 
 MachineLink::MachineLink(QString shm_name, QObject* parent)
     : QObject(parent), shm_name_(std::move(shm_name)), batch_(kBatch) {
   connect(&poll_timer_, &QTimer::timeout, this, &MachineLink::poll);
+  gui_alive_ns_ = now_ns();
+  thread_ = std::thread([this] { command_loop(); });
 }
 
-MachineLink::~MachineLink() = default;
+MachineLink::~MachineLink() {
+  {
+    const std::lock_guard lock(mutex_);
+    quit_ = true;
+    queue_.clear();
+  }
+  wake_.notify_all();
+  thread_.join();
+}
 
 void MachineLink::start(int interval_ms) {
   poll_timer_.setTimerType(Qt::PreciseTimer);
@@ -21,12 +43,12 @@ void MachineLink::start(int interval_ms) {
 }
 
 std::uint64_t MachineLink::dropped() const {
-  return client_ ? client_->telemetry_dropped_total() : 0;
+  return reader_ ? reader_->telemetry_dropped_total() : 0;
 }
 
 void MachineLink::go_down(const QString& why) {
-  const bool was_up = client_ != nullptr;
-  client_.reset();
+  const bool was_up = reader_ != nullptr;
+  reader_.reset();
   latest_.reset();
   batch_count_ = 0;
   down_reason_ = why;
@@ -34,32 +56,47 @@ void MachineLink::go_down(const QString& why) {
 }
 
 void MachineLink::poll() {
+  gui_alive_ns_.store(now_ns(), std::memory_order_release);
   const qint64 now = QDateTime::currentMSecsSinceEpoch();
-  if (!client_) {
+  if (!reader_) {
     if (now < next_connect_ms_) return;
     next_connect_ms_ = now + kRetryConnect_ms;
     try {
-      client_ = std::make_unique<CoreClient>(CoreClient::connect(shm_name_.toStdString()));
+      reader_ = std::make_unique<CoreClient>(CoreClient::connect(shm_name_.toStdString()));
     } catch (const ProtocolError& e) {
       down_reason_ = QString::fromStdString(e.what());
       return;
     }
     down_reason_.clear();
-    status_ = client_->status();
-    client_->skip_telemetry();  // history from before we came is not ours to plot
+    status_ = reader_->status();
+    reader_->skip_telemetry();  // history from before we came is not ours to plot
     emit connectionChanged(true);
   }
-  if (!client_->core_alive()) {
+  const bool alive = reader_->core_alive();
+  if (alive) {
+    try {
+      status_ = reader_->status();
+    } catch (const ProtocolError& e) {
+      go_down(QString::fromStdString(e.what()));
+      return;
+    }
+  }
+  // Also when the core is gone: what it published before is still mapped, and a recorder
+  // keeps it.
+  read_batch();
+  if (!alive) {
     go_down(QString("core lost: no heartbeat from the core on '%1' (stopped or crashed)")
                 .arg(shm_name_));
     return;
   }
-  if (client_->holds_channel()) client_->heartbeat();
-  status_ = client_->status();
+  emit statusChanged();
+}
+
+void MachineLink::read_batch() {
   batch_count_ = 0;
   TelemetryRead r;
   do {
-    r = client_->read_telemetry(
+    r = reader_->read_telemetry(
         std::span<TelemetrySample>(batch_.data() + batch_count_, batch_.size() - batch_count_));
     batch_count_ += r.count;
   } while (r.count > 0 && batch_count_ < batch_.size());
@@ -67,7 +104,6 @@ void MachineLink::poll() {
     latest_ = batch_[batch_count_ - 1];
     emit telemetryArrived();
   }
-  emit statusChanged();
 }
 
 CommandReply MachineLink::refusal(const QString& why) {
@@ -77,33 +113,131 @@ CommandReply MachineLink::refusal(const QString& why) {
   return r;
 }
 
-template <class Call>
-CommandReply MachineLink::guarded(CommandKind kind, Call&& call) {
-  CommandReply reply;
-  if (!client_) {
-    reply = refusal("no core: " + down_reason_);
-  } else {
+void MachineLink::deliver(const Request& r, const CommandReply& reply) {
+  QMetaObject::invokeMethod(
+      this,
+      [this, kind = r.kind, handler = r.on_reply, context = r.context,
+       has_context = r.has_context, reply] {
+        if (handler && (!has_context || context)) handler(reply);
+        emit commandAnswered(kind, reply);
+      },
+      Qt::QueuedConnection);
+}
+
+void MachineLink::enqueue(Request r) {
+  if (!reader_ && r.kind != CommandKind::estop) {
+    deliver(r, refusal("no core: " + down_reason_));
+    return;
+  }
+  {
+    const std::lock_guard lock(mutex_);
+    r.estop_generation = estop_generation_.load();
+    if (r.kind == CommandKind::jog && !queue_.empty() && queue_.back().kind == CommandKind::jog) {
+      queue_.back() = std::move(r);  // the newest velocity is the only one that matters
+      return;
+    }
+    queue_.push_back(std::move(r));
+    pending_.fetch_add(1, std::memory_order_acq_rel);
+  }
+  wake_.notify_one();
+}
+
+void MachineLink::send(const Command& command, QObject* context, ReplyHandler on_reply) {
+  Request r;
+  r.context = context;
+  r.has_context = context != nullptr;
+  r.kind = command.kind;
+  r.command = command;
+  r.on_reply = std::move(on_reply);
+  enqueue(std::move(r));
+}
+
+void MachineLink::send_program(std::vector<Segment> segments, QObject* context,
+                               ReplyHandler on_reply) {
+  Request r;
+  r.context = context;
+  r.has_context = context != nullptr;
+  r.kind = CommandKind::program_commit;
+  r.program = std::move(segments);
+  r.on_reply = std::move(on_reply);
+  enqueue(std::move(r));
+}
+
+void MachineLink::estop() {
+  ++estops_;
+  // First the flag the core polls every tick: no channel, no queue, no waiting.
+  if (reader_) reader_->request_estop();
+  std::deque<Request> dropped;
+  {
+    const std::lock_guard lock(mutex_);
+    estop_generation_.fetch_add(1, std::memory_order_acq_rel);
+    dropped.swap(queue_);
+    pending_.fetch_sub(static_cast<int>(dropped.size()), std::memory_order_acq_rel);
+    Request r;
+    r.kind = CommandKind::estop;
+    r.command = Command::make(CommandKind::estop);
+    r.estop_generation = estop_generation_.load();
+    queue_.push_back(std::move(r));
+    pending_.fetch_add(1, std::memory_order_acq_rel);
+  }
+  wake_.notify_one();
+  for (const Request& r : dropped) deliver(r, refusal("not sent: E-STOP was pressed first"));
+}
+
+CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, const Request& r) {
+  if (r.kind != CommandKind::estop &&
+      r.estop_generation != estop_generation_.load(std::memory_order_acquire))
+    return refusal("not sent: E-STOP was pressed first");
+  if (client && !client->core_alive()) client.reset();  // a new core may run under the name
+  if (!client) {
     try {
-      reply = call(*client_);
+      client = std::make_unique<CoreClient>(CoreClient::connect(shm_name_.toStdString()));
     } catch (const ProtocolError& e) {
-      reply = refusal(QString::fromStdString(e.what()));
+      return refusal(QString("no core: %1").arg(e.what()));
     }
   }
-  emit commandAnswered(kind, reply);
-  return reply;
+  try {
+    if (r.kind == CommandKind::estop) return client->estop();
+    if (r.kind != CommandKind::program_commit || r.program.empty()) return client->send(r.command);
+    CommandReply reply = client->send(Command::make(CommandKind::program_begin));
+    if (!reply.accepted) return reply;
+    for (const Segment& s : r.program) {
+      if (r.estop_generation != estop_generation_.load(std::memory_order_acquire))
+        return refusal("program load abandoned: E-STOP was pressed");
+      reply = client->send(Command::program_segment(s));
+      if (!reply.accepted) return reply;
+    }
+    return client->send(Command::make(CommandKind::program_commit));
+  } catch (const ProtocolError& e) {
+    if (!client->core_alive()) client.reset();
+    return refusal(QString::fromStdString(e.what()));
+  }
 }
 
-CommandReply MachineLink::send(const Command& command) {
-  return guarded(command.kind, [&](CoreClient& c) { return c.send(command); });
-}
-
-CommandReply MachineLink::send_program(std::span<const Segment> segments) {
-  return guarded(CommandKind::program_commit,
-                 [&](CoreClient& c) { return c.send_program(segments); });
-}
-
-CommandReply MachineLink::estop() {
-  return guarded(CommandKind::estop, [](CoreClient& c) { return c.estop(); });
+void MachineLink::command_loop() {
+  std::unique_ptr<CoreClient> client;  // the console's only commanding client
+  std::unique_lock lock(mutex_);
+  while (!quit_) {
+    if (queue_.empty()) {
+      wake_.wait_for(lock, kHeartbeat);
+      if (quit_) break;
+      if (queue_.empty()) {
+        const bool gui_alive =
+            now_ns() - gui_alive_ns_.load(std::memory_order_acquire) < kGuiFrozen_ns;
+        if (client && client->holds_channel() && gui_alive) client->heartbeat();
+        continue;
+      }
+    }
+    Request r = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    const CommandReply reply = execute(client, r);
+    pending_.fetch_sub(1, std::memory_order_acq_rel);
+    deliver(r, reply);
+    lock.lock();
+  }
+  lock.unlock();
+  client.reset();  // releases the channel: a motion still running is stopped by the core
 }
 
 }  // namespace archi::console

@@ -1,14 +1,29 @@
 #pragma once
-// The console's one connection to the core. Polls its status and telemetry on a timer
-// (default 50 Hz), keeps the command channel's heartbeat, notices a lost core within
-// kCoreTimeout plus one poll, and sends commands. Everything the console does to the
-// machine goes through send().
+// The console's connection to the core, in two parts so that the GUI thread never waits:
+//
+// - a reader (GUI thread) polls status and telemetry on a timer (default 50 Hz) and notices
+//   a lost core within kCoreTimeout plus one poll. It never sends a command.
+// - a command thread owns the only CoreClient that sends: it executes the queued requests
+//   in order (send, send_program), keeps the channel's heartbeat while the GUI is alive, and
+//   delivers each reply back on the GUI thread (the handler given with the request, then
+//   commandAnswered).
+//
+// E-stop does not queue behind anything: estop() raises the request flag the core polls
+// every tick (CoreClient::request_estop(), no channel needed) at once from the GUI thread,
+// drops every request not yet sent, and then queues an estop command.
 #include <QObject>
+#include <QPointer>
 #include <QString>
 #include <QTimer>
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
+#include <thread>
 #include <vector>
 
 #include "archi/protocol/client.hpp"
@@ -18,15 +33,18 @@ namespace archi::console {
 class MachineLink : public QObject {
   Q_OBJECT
  public:
+  /// Called on the GUI thread with the core's reply (or a refusal saying why none came).
+  using ReplyHandler = std::function<void(const CommandReply&)>;
+
   explicit MachineLink(QString shm_name, QObject* parent = nullptr);
-  ~MachineLink() override;
+  ~MachineLink() override;  ///< stops the command thread (its client releases the channel)
 
   /// Starts polling every `interval_ms`; while disconnected it tries to connect every 250 ms.
   void start(int interval_ms = 20);
   /// One poll now: connect if needed, read status and telemetry, check the core is alive.
   void poll();
 
-  bool connected() const { return client_ != nullptr; }
+  bool connected() const { return reader_ != nullptr; }
   /// Why the link is down (empty while connected).
   const QString& down_reason() const { return down_reason_; }
   const QString& shm_name() const { return shm_name_; }
@@ -40,15 +58,21 @@ class MachineLink : public QObject {
   /// Samples lost because they were overwritten before being read (since connecting).
   std::uint64_t dropped() const;
 
-  /// Sends a command and returns the core's reply. Without a core, or when the client
-  /// fails (channel held by another console, no reply), the reply is a rejection whose
-  /// text says why. Emits commandAnswered either way.
-  CommandReply send(const Command& command);
-  /// Loads a program on the core (begin, segments, commit): the first refusal or the commit's
-  /// reply.
-  CommandReply send_program(std::span<const Segment> segments);
-  /// E-stop: raised through the request flag the core polls, with or without the channel.
-  CommandReply estop();
+  /// Queues a command; returns at once. `on_reply` (and commandAnswered) get the core's
+  /// reply, or a refusal whose text says why (no core, channel held by another console, no
+  /// reply, dropped by an e-stop). A jog queued behind a jog not yet sent replaces it.
+  /// `on_reply` runs only while `context` still exists.
+  void send(const Command& command, QObject* context = nullptr, ReplyHandler on_reply = {});
+  /// Queues a program load (begin, segments, commit): the reply is the first refusal or the
+  /// commit's. An e-stop meanwhile abandons it between two records.
+  void send_program(std::vector<Segment> segments, QObject* context = nullptr,
+                    ReplyHandler on_reply = {});
+  /// E-stop, whatever the command thread is doing: see the top of this file.
+  void estop();
+  /// E-stops since construction (a reply handler can tell whether one came in between).
+  std::uint64_t estops() const { return estops_; }
+  /// Requests queued or being executed.
+  bool busy() const { return pending_.load(std::memory_order_acquire) > 0; }
 
  signals:
   void connectionChanged(bool connected);
@@ -58,14 +82,27 @@ class MachineLink : public QObject {
   void commandAnswered(archi::CommandKind kind, const archi::CommandReply& reply);
 
  private:
+  struct Request {
+    CommandKind kind = CommandKind::ping;
+    Command command;
+    std::vector<Segment> program;  ///< for program_commit: the whole load
+    ReplyHandler on_reply;
+    QPointer<QObject> context;
+    bool has_context = false;
+    std::uint64_t estop_generation = 0;
+  };
   void go_down(const QString& why);
+  /// Reads every telemetry sample published since the last read into batch_.
+  void read_batch();
   static CommandReply refusal(const QString& why);
-  /// Runs `call` on the client, turning a missing core or a ProtocolError into a refusal.
-  template <class Call>
-  CommandReply guarded(CommandKind kind, Call&& call);
+  void enqueue(Request r);
+  void deliver(const Request& r, const CommandReply& reply);
+  /// The command thread: executes requests, keeps the heartbeat.
+  void command_loop();
+  CommandReply execute(std::unique_ptr<CoreClient>& client, const Request& r);
 
   QString shm_name_;
-  std::unique_ptr<CoreClient> client_;
+  std::unique_ptr<CoreClient> reader_;
   QString down_reason_ = "not connected yet";
   StatusSnapshot status_{};
   std::optional<TelemetrySample> latest_;
@@ -73,6 +110,19 @@ class MachineLink : public QObject {
   std::size_t batch_count_ = 0;
   QTimer poll_timer_;
   qint64 next_connect_ms_ = 0;
+  std::uint64_t estops_ = 0;
+
+  // Shared with the command thread.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Request> queue_;
+  bool quit_ = false;
+  std::atomic<int> pending_{0};
+  std::atomic<std::uint64_t> estop_generation_{0};
+  /// CLOCK_MONOTONIC of the GUI's last poll: the channel's heartbeat stops when the GUI
+  /// freezes, so that the core's watchdog still sees a console that cannot react.
+  std::atomic<std::int64_t> gui_alive_ns_{0};
+  std::thread thread_;
 };
 
 }  // namespace archi::console

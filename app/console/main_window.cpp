@@ -6,6 +6,7 @@
 #include <QHBoxLayout>
 #include <QIcon>
 #include <QLabel>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QShortcut>
 #include <QSplitter>
@@ -91,15 +92,13 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   machine->setChildrenCollapsible(false);
 
   comparison_view_ = new ComparisonView(
-      *comparison_runner_, [this](QString* why) -> std::optional<std::vector<Segment>> {
-        if (!program_->loaded()) {
-          *why = "no program is loaded (Program tab)";
-          return std::nullopt;
-        }
-        const auto planned = program_->plan_from(paper_move_start());
-        if (!planned) *why = program_->error_text();
-        return planned;
-      });
+      *comparison_runner_,
+      {[this](QString* why) -> std::function<ProgramCheck()> {
+         auto job = program_->planning_job(paper_move_start());
+         if (!job) *why = "no program is loaded (Program tab)";
+         return job;
+       },
+       [this] { return program_->program_generation(); }});
   main_tabs_ = new QTabWidget();
   main_tabs_->addTab(machine, "Machine");
   main_tabs_->addTab(comparison_view_, "Strategy comparison");
@@ -133,6 +132,7 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   connect(planner_, &MovePlanner::goRequested, this, [this](const MovePlan& plan) {
     link_.send(Command::move(plan.target, plan.duration_s, plan.profile));
   });
+  connect(program_, &ProgramPanel::checked, this, &MainWindow::update_controls);
   connect(program_, &ProgramPanel::previewChanged, this, [this](const std::vector<Pose>& path) {
     program_preview_ = {path, std::nullopt, true};
     show_preview();
@@ -177,6 +177,8 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   connect(&link_, &MachineLink::connectionChanged, this, &MainWindow::on_connection);
   connect(&link_, &MachineLink::telemetryArrived, this, &MainWindow::on_telemetry);
   connect(&link_, &MachineLink::statusChanged, this, &MainWindow::on_status);
+  connect(&link_, &MachineLink::statusChanged, this, &MainWindow::close_when_at_rest);
+  connect(&link_, &MachineLink::connectionChanged, this, &MainWindow::close_when_at_rest);
   connect(&link_, &MachineLink::commandAnswered, this, &MainWindow::on_command);
   on_connection(link_.connected());
 }
@@ -193,6 +195,11 @@ void MainWindow::show_preview() {
   mechanism_->show_target(p.target, p.allowed);
 }
 
+void MainWindow::set_offline_hint(const QString& hint) {
+  offline_hint_ = hint;
+  if (!link_.connected()) on_connection(false);
+}
+
 void MainWindow::show_control_tab(ControlTab tab) {
   control_tabs_->setCurrentIndex(static_cast<int>(tab));
 }
@@ -202,22 +209,37 @@ void MainWindow::show_comparison(bool on) { main_tabs_->setCurrentIndex(on ? 1 :
 bool MainWindow::commands_available() const { return link_.connected(); }
 
 void MainWindow::estop() {
+  link_.estop();  // first: the core sees it at its next tick, whatever else is queued
   jog_->stop("jog stopped: e-stop");
-  const CommandReply r = link_.estop();
-  state_bar_->show_message(r.accepted
-                               ? "E-STOP: the core stops the machine and disables the drives; "
-                                 "Reset when it is safe."
-                               : "E-STOP failed: " + qt_text(r.message()),
-                           true);
+  if (!link_.connected()) {
+    state_bar_->show_message(
+        "E-STOP: no core is connected; the request is sent when one answers. Check the "
+        "machine's hardware stop.",
+        true);
+    return;
+  }
+  state_bar_->show_message(
+      "E-STOP: the core stops the machine and disables the drives; Reset when it is safe.", true);
 }
 
 void MainWindow::start_program() {
-  const auto segments = program_->plan_from(from_wire(link_.status().setpoint));
-  if (!segments) return;
-  const CommandReply loaded = link_.send_program(*segments);
-  if (!loaded.accepted) return;
-  link_.send(Command::feed_override(program_->feed_override()));
-  link_.send(Command::make(CommandKind::program_start));
+  const Pose from = from_wire(link_.status().setpoint);
+  const auto segments = program_->checked_plan(from);
+  if (!segments) {
+    state_bar_->show_message(
+        program_->checking()
+            ? "the program is still being checked: Start again when it says Ready"
+            : "the program is not checked from where the machine is: wait for Ready, then Start",
+        true);
+    program_->set_start(from);
+    return;
+  }
+  const std::uint64_t estops = link_.estops();
+  link_.send_program(*segments, this, [this, estops](const CommandReply& loaded) {
+    if (!loaded.accepted || link_.estops() != estops) return;  // refused, or E-STOP since
+    link_.send(Command::feed_override(program_->feed_override()));
+    link_.send(Command::make(CommandKind::program_start));
+  });
 }
 
 bool MainWindow::run_comparison() {
@@ -254,7 +276,17 @@ void MainWindow::stop_recording() {
 void MainWindow::on_connection(bool up) {
   if (!up) {
     jog_->stop("jog stopped: the core was lost");
-    state_bar_->show_disconnected(link_.down_reason());
+    if (recorder_.recording()) {
+      const QString path = recorder_.path();
+      stop_recording();
+      record_text_->setText(
+          QString("core lost: recording ended; the %1 rows received up to the loss are in %2")
+              .arg(recorder_.rows())
+              .arg(path));
+    }
+    state_bar_->show_disconnected(offline_hint_.isEmpty()
+                                      ? link_.down_reason()
+                                      : offline_hint_ + " — " + link_.down_reason());
     mechanism_->show_no_state();
     last_state_.reset();
   }
@@ -264,9 +296,14 @@ void MainWindow::on_connection(bool up) {
 void MainWindow::on_telemetry() {
   const auto batch = link_.last_batch();
   for (const TelemetrySample& s : batch) plots_->append(plot_sample(s));
-  recorder_.append(batch);
-  if (recorder_.recording())
-    record_text_->setText(QString("recording: %1 rows").arg(recorder_.rows()));
+  if (recorder_.recording()) {
+    if (recorder_.append(batch)) {
+      record_text_->setText(QString("recording: %1 rows").arg(recorder_.rows()));
+    } else {
+      stop_recording();
+      state_bar_->show_message(recorder_.error(), true);
+    }
+  }
   views_dirty_ = true;  // the gauges and the mechanism follow at the display rate
   const TelemetrySample& s = batch.back();
   const bool at_boundary = (s.flags & kJogAtBoundary) != 0;
@@ -319,7 +356,51 @@ void MainWindow::update_controls() {
   comparison_view_->set_commands_enabled(up && (enabled || comparison_runner_->running()));
 }
 
+bool MainWindow::machine_in_motion() const {
+  if (jog_->jogging()) return true;
+  if (!link_.connected()) return false;
+  const StatusSnapshot& s = link_.status();
+  return s.state == CoreState::moving || s.state == CoreState::jogging ||
+         s.state == CoreState::stopping || s.program == ProgramState::running ||
+         s.program == ProgramState::paused;
+}
+
+void MainWindow::close_when_at_rest() {
+  if (!closing_) return;
+  const bool deadline = close_clock_.elapsed() > kCloseStop_ms;
+  if (machine_in_motion() && !deadline) return;
+  if (machine_in_motion()) {  // the stop did not come: stop it hard rather than leave it
+    link_.estop();
+    state_bar_->show_message("the machine did not stop in time: E-STOP, then closing", true);
+  }
+  close_ready_ = true;
+  close();
+}
+
 void MainWindow::closeEvent(QCloseEvent* event) {
+  if (!close_ready_ && machine_in_motion()) {
+    event->ignore();
+    if (closing_) return;  // already stopping, closes at rest
+    QMessageBox ask(QMessageBox::Warning, "Close the console?",
+                    "The machine is moving. Stop it and close?", QMessageBox::NoButton, this);
+    ask.setObjectName("closeWhileMoving");
+    ask.setInformativeText(
+        "Closing the console without stopping would leave the motion without anyone "
+        "watching it. Stop and close stops it along its path (a jog at once), waits until "
+        "the machine is at rest, then closes.");
+    QPushButton* stop = ask.addButton("Stop and close", QMessageBox::AcceptRole);
+    ask.addButton(QMessageBox::Cancel);
+    ask.setDefaultButton(stop);
+    ask.exec();
+    if (ask.clickedButton() != stop) return;
+    jog_->stop("jog stopped: the console is closing");
+    if (link_.connected() && link_.status().state != CoreState::jogging)
+      link_.send(Command::make(CommandKind::program_stop));
+    closing_ = true;
+    close_clock_.start();
+    state_bar_->show_message("stopping the machine before closing…", false);
+    return;
+  }
   jog_->stop("jog stopped: the console is closing");
   comparison_runner_->cancel("the console is closing");
   stop_recording();

@@ -3,6 +3,7 @@
 // side panel with Jog / Move / Program / Strategy tabs, the mechanism view, force gauges and
 // live plots) and the strategy comparison as its own tab. Every command goes through the
 // MachineLink; losing the core greys every command out at once.
+#include <QElapsedTimer>
 #include <QMainWindow>
 #include <optional>
 #include <vector>
@@ -42,6 +43,14 @@ class MainWindow : public QMainWindow {
   void show_control_tab(ControlTab tab);
   void show_comparison(bool on);
 
+  /// The machine moves, jogs or runs a program (closing the window asks first).
+  bool machine_in_motion() const;
+  /// Closing was confirmed and waits for the machine to come to rest.
+  bool closing() const { return closing_; }
+
+  /// Shown with the reason while no core answers (e.g. "waiting for the core service").
+  void set_offline_hint(const QString& hint);
+
   /// Commands are possible at all: a core is connected.
   bool commands_available() const;
 
@@ -80,6 +89,7 @@ class MainWindow : public QMainWindow {
   void show_preview();
   void start_program();
   void estop();
+  void close_when_at_rest();
 
   MachineConfig config_;
   MachineLink& link_;
@@ -97,6 +107,12 @@ class MainWindow : public QMainWindow {
   QTimer* display_timer_ = nullptr;
   bool views_dirty_ = false;
   bool jog_at_boundary_ = false;
+  /// "Stop and close": waiting for rest (at most kCloseStop_ms, then E-STOP).
+  static constexpr qint64 kCloseStop_ms = 10000;
+  bool closing_ = false;
+  bool close_ready_ = false;
+  QString offline_hint_;
+  QElapsedTimer close_clock_;
 
   StateBar* state_bar_ = nullptr;
   QTabWidget* main_tabs_ = nullptr;

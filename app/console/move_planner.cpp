@@ -9,6 +9,7 @@
 #include <QPushButton>
 #include <QRadioButton>
 #include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
 #include <cmath>
 
 #include "archi/model/workspace.hpp"
@@ -118,6 +119,7 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   connect(go_, &QPushButton::clicked, this, [this] {
     if (plan_) emit goRequested(*plan_);
   });
+  connect(&watcher_, &QFutureWatcher<PlanVerdict>::finished, this, &MovePlanner::on_checked);
   revalidate();
 }
 
@@ -165,6 +167,9 @@ void MovePlanner::set_commands_enabled(bool on) {
 
 void MovePlanner::revalidate() {
   plan_.reset();
+  ++generation_;
+  checking_ = false;
+  queued_.reset();
   duration_->setEnabled(by_duration_->isChecked());
   speed_->setEnabled(!by_duration_->isChecked());
   turn_rate_->setEnabled(!by_duration_->isChecked());
@@ -174,6 +179,7 @@ void MovePlanner::revalidate() {
     verdict_->setText("<b style='color:#b00000'>Refused:</b> " + why.toHtmlEscaped());
     go_->setEnabled(false);
     emit previewChanged(path, goal, false);
+    emit checked();
   };
 
   const WorkspaceCheck target_check = check_workspace(config_.machine, goal);
@@ -192,6 +198,7 @@ void MovePlanner::revalidate() {
         verdict_->setText("Already there: nothing to move.");
         go_->setEnabled(false);
         emit previewChanged({}, goal, true);
+        emit checked();
         return;
       }
     }
@@ -205,20 +212,56 @@ void MovePlanner::revalidate() {
   for (int i = 0; i <= kPreviewPoints; ++i)
     path.push_back(sample(segment, segment.duration * i / kPreviewPoints).pose);
 
-  const PlanVerdict v = check_plan(config_.machine, config_.control, segment);
+  // The whole path against workspace, drive speeds and forces: in the background.
+  checking_ = true;
+  verdict_->setText(QString("Checking %1 s of motion against the workspace, drive speeds and "
+                            "forces…")
+                        .arg(segment.duration, 0, 'f', 3));
+  go_->setEnabled(false);
+  emit previewChanged(path, goal, false);
+  Check check{generation_, segment, goal, std::move(path)};
+  if (watcher_.isRunning()) {
+    queued_ = std::move(check);  // started when the running one ends
+  } else {
+    launch(std::move(check));
+  }
+}
+
+void MovePlanner::launch(Check check) {
+  running_ = std::move(check);
+  watcher_.setFuture(QtConcurrent::run(
+      [machine = config_.machine, control = config_.control, segment = running_.segment] {
+        return check_plan(machine, control, segment);
+      }));
+}
+
+void MovePlanner::on_checked() {
+  const PlanVerdict v = watcher_.result();
+  const Check done = std::move(running_);
+  if (queued_) {
+    launch(std::move(*queued_));
+    queued_.reset();
+  }
+  if (done.generation != generation_) return;  // what is typed has changed since
+  checking_ = false;
+  const Segment& segment = done.segment;
   if (!v.ok) {
-    refuse(qt_text(v.reason), path);
+    verdict_->setText("<b style='color:#b00000'>Refused:</b> " + qt_text(v.reason).toHtmlEscaped());
+    go_->setEnabled(false);
+    emit previewChanged(done.path, done.goal, false);
+    emit checked();
     return;
   }
-  plan_ = MovePlan{goal, segment.duration, profile};
+  plan_ = MovePlan{done.goal, segment.duration, segment.profile};
   verdict_->setText(QString("<b style='color:#1e7a32'>OK:</b> %1 s from %2; peak drive speed "
                             "%3 m/s, peak drive force %4 N (predicted)")
                         .arg(segment.duration, 0, 'f', 3)
-                        .arg(qt_text(describe_pose(start_)).toHtmlEscaped())
+                        .arg(qt_text(describe_pose(segment.start)).toHtmlEscaped())
                         .arg(v.peak_drive_speed, 0, 'f', 2)
                         .arg(v.peak_drive_force, 0, 'f', 0));
   go_->setEnabled(commands_enabled_);
-  emit previewChanged(path, goal, true);
+  emit previewChanged(done.path, done.goal, true);
+  emit checked();
 }
 
 }  // namespace archi::console

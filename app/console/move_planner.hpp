@@ -1,13 +1,18 @@
 #pragma once
 // The Move tab: a target pose (mm, mm, °), a duration or peak speeds, a time law; the move
 // is checked live (target against the workspace, then the whole path against workspace,
-// drive speeds and forces, exactly as the core will check it) and previewed before Go.
+// drive speeds and forces, exactly as the core will check it) and previewed before Go. The
+// path check runs in the background (a 600 s move takes the check over a second): Go waits
+// for it, and a result is shown only if it still matches what is typed.
+#include <QFutureWatcher>
 #include <QWidget>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose.hpp"
+#include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/segment.hpp"
 
 class QComboBox;
@@ -42,10 +47,12 @@ class MovePlanner : public QWidget {
   void set_duration(double seconds);
   void set_profile(Profile profile);
 
-  /// The checked move, or nothing when it is refused.
+  /// The checked move, or nothing when it is refused or still being checked.
   const std::optional<MovePlan>& plan() const { return plan_; }
   /// The verdict an operator reads: why it is refused, or what it will do.
   QString verdict() const;
+  /// The path check of what is typed is still running.
+  bool checking() const { return checking_; }
   QPushButton* go_button() const { return go_; }
   void set_commands_enabled(bool on);
 
@@ -54,15 +61,30 @@ class MovePlanner : public QWidget {
   void previewChanged(const std::vector<archi::Pose>& path, const archi::Pose& target,
                       bool allowed);
   void goRequested(const archi::console::MovePlan& plan);
+  /// The background check of what is typed has ended (plan() and verdict() tell how).
+  void checked();
 
  private:
+  struct Check {
+    std::uint64_t generation = 0;
+    Segment segment;
+    Pose goal;
+    std::vector<Pose> path;
+  };
   void revalidate();
+  void launch(Check check);
+  void on_checked();
   Pose target() const;
 
   MachineConfig config_;
   Pose start_ = paper_move_start();
   std::optional<MovePlan> plan_;
   bool commands_enabled_ = false;
+  std::uint64_t generation_ = 0;  ///< of what is typed; a check of an older one is stale
+  bool checking_ = false;
+  Check running_;                 ///< the check in the background
+  std::optional<Check> queued_;   ///< the newest one asked for while another ran
+  QFutureWatcher<PlanVerdict> watcher_;
   QDoubleSpinBox* x_ = nullptr;
   QDoubleSpinBox* y_ = nullptr;
   QDoubleSpinBox* theta_ = nullptr;

@@ -9,6 +9,7 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 
 #include "archi/motion/plan_check.hpp"
@@ -19,6 +20,32 @@
 #include "qt_text.hpp"
 
 namespace archi::console {
+
+ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
+                            const ControlSettings& control) {
+  ProgramCheck c;
+  const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+  if (!planned) {
+    c.error = planned.error();
+    return c;
+  }
+  c.segments = planned->segments;
+  c.duration_s = planned->duration();
+  for (const Segment& s : c.segments) {
+    const int n = std::clamp(static_cast<int>(s.duration / 0.01), 1, 200);
+    for (int i = 0; i <= n; ++i) c.path.push_back(sample(s, s.duration * i / n).pose);
+  }
+  c.verdict = check_plan(machine, control, c.segments);
+  if (!c.verdict.ok) {
+    const int line = c.verdict.segment >= 0
+                         ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line
+                         : 0;
+    c.error = ProgramError{line, 0, c.verdict.reason};
+    return c;
+  }
+  c.ok = true;
+  return c;
+}
 
 ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     : QWidget(parent), config_(config), start_(paper_move_start()) {
@@ -70,6 +97,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     feed_text_->setText(QString("%1 %").arg(v));
     emit feedOverrideChanged(v / 100.0);
   });
+  connect(&watcher_, &QFutureWatcher<ProgramCheck>::finished, this, &ProgramPanel::on_checked);
   update_buttons();
 }
 
@@ -90,6 +118,10 @@ bool ProgramPanel::load_file(const QString& path) {
 
 bool ProgramPanel::load_text(const QString& text, const QString& name) {
   parsed_.reset();
+  checked_.reset();
+  ++program_generation_;
+  ++generation_;
+  checking_ = false;
   title_->setText(name);
   view_->set_program_text(text);
   const ParsedProgram parsed = parse_program(text.toStdString());
@@ -99,53 +131,88 @@ bool ProgramPanel::load_text(const QString& text, const QString& name) {
     return false;
   }
   parsed_ = parsed.value();
-  return plan_from(start_).has_value();
+  view_->show_error(0, 0);
+  error_.clear();
+  recheck();
+  return true;
 }
 
-std::optional<std::vector<Segment>> ProgramPanel::plan_from(const Pose& start) {
-  if (!parsed_) return std::nullopt;
-  start_ = start;
-  const PlannedProgram planned = plan_program(*parsed_, start, ProgramPlanning{});
-  if (!planned) {
-    show_error(planned.error());
-    emit previewChanged({});
-    return std::nullopt;
+void ProgramPanel::recheck() {
+  checked_.reset();
+  if (!parsed_) return;
+  ++generation_;
+  checking_ = true;
+  status_->setText(QString("Checking the program from %1 against the workspace, drive speeds "
+                           "and forces…")
+                       .arg(qt_text(describe_pose(start_)))
+                       .toHtmlEscaped());
+  update_buttons();
+  if (watcher_.isRunning()) {
+    queued_ = true;
+    return;
   }
-  const std::vector<Segment>& segments = planned->segments;
-  std::vector<Pose> path;
-  for (const Segment& s : segments) {
-    const int n = std::clamp(static_cast<int>(s.duration / 0.01), 1, 200);
-    for (int i = 0; i <= n; ++i) path.push_back(sample(s, s.duration * i / n).pose);
+  running_generation_ = generation_;
+  running_start_ = start_;
+  watcher_.setFuture(QtConcurrent::run(planning_job(start_)));
+}
+
+std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
+  if (!parsed_) return {};
+  return [program = *parsed_, start, machine = config_.machine, control = config_.control] {
+    return plan_and_check(program, start, machine, control);
+  };
+}
+
+void ProgramPanel::on_checked() {
+  ProgramCheck c = watcher_.result();
+  const std::uint64_t done = running_generation_;
+  const Pose from = running_start_;
+  if (queued_) {
+    queued_ = false;
+    running_generation_ = generation_;
+    running_start_ = start_;
+    watcher_.setFuture(QtConcurrent::run(planning_job(start_)));
   }
-  emit previewChanged(path);
-  const PlanVerdict v = check_plan(config_.machine, config_.control, segments);
-  if (!v.ok) {
-    const int line = v.segment >= 0 ? segments[static_cast<std::size_t>(v.segment)].source_line : 0;
-    show_error(ProgramError{line, 0, v.reason});
-    return std::nullopt;
+  if (done != generation_) return;  // the program, its start or the strategy changed since
+  checking_ = false;
+  emit previewChanged(c.path);
+  if (!c.ok) {
+    show_error(c.error);
+    emit checked();
+    return;
   }
   view_->show_error(0, 0);
   error_.clear();
   show_ok(QString("Ready: %1 segments, %2 s from %3; peak drive speed %4 m/s, force %5 N "
                   "(predicted).")
-              .arg(segments.size())
-              .arg(planned->duration(), 0, 'f', 2)
-              .arg(qt_text(describe_pose(start)))
-              .arg(v.peak_drive_speed, 0, 'f', 2)
-              .arg(v.peak_drive_force, 0, 'f', 0));
+              .arg(c.segments.size())
+              .arg(c.duration_s, 0, 'f', 2)
+              .arg(qt_text(describe_pose(from)))
+              .arg(c.verdict.peak_drive_speed, 0, 'f', 2)
+              .arg(c.verdict.peak_drive_force, 0, 'f', 0));
+  checked_start_ = from;
+  checked_ = std::move(c);
   update_buttons();
-  return segments;
+  emit checked();
+}
+
+std::optional<std::vector<Segment>> ProgramPanel::checked_plan(const Pose& start) const {
+  if (!checked_ || checking_ || (start - checked_start_).cwiseAbs().maxCoeff() >= 1e-7)
+    return std::nullopt;
+  return checked_->segments;
 }
 
 void ProgramPanel::set_start(const Pose& setpoint) {
   if ((setpoint - start_).cwiseAbs().maxCoeff() < 1e-7) return;
   start_ = setpoint;
-  if (parsed_) plan_from(setpoint);
+  if (parsed_) recheck();
 }
 
 void ProgramPanel::set_strategy(Strategy strategy, double preload_N) {
+  if (strategy == config_.control.strategy && preload_N == config_.control.preload) return;
   config_.control.strategy = strategy;
   config_.control.preload = preload_N;
+  if (parsed_) recheck();
 }
 
 void ProgramPanel::show_error(const ProgramError& e) {
@@ -178,7 +245,8 @@ void ProgramPanel::set_commands_enabled(bool on) {
 void ProgramPanel::update_buttons() {
   const bool running = core_state_ == ProgramState::running;
   const bool paused = core_state_ == ProgramState::paused;
-  run_start_->setEnabled(commands_enabled_ && parsed_ && error_.isEmpty() && !running && !paused);
+  run_start_->setEnabled(commands_enabled_ && parsed_ && checked_ && !checking_ &&
+                         error_.isEmpty() && !running && !paused);
   pause_->setEnabled(commands_enabled_ && running);
   resume_->setEnabled(commands_enabled_ && paused);
   stop_->setEnabled(commands_enabled_ && (running || paused));

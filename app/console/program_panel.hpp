@@ -1,12 +1,19 @@
 #pragma once
 // The Program tab: load a G-code file, see it with its errors at their line and column,
 // run it (start, pause, resume, stop) with a feed override, and follow the running line.
+// Planning and checking the whole motion runs in the background (a long program takes the
+// check over a second); its result is shown only if it still matches what is loaded, from
+// where, under which strategy.
 #include <QString>
+#include <QFutureWatcher>
 #include <QWidget>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
+#include "archi/motion/plan_check.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/protocol/core_state.hpp"
 #include "archi/trajectory/segment.hpp"
@@ -19,20 +26,42 @@ namespace archi::console {
 
 class ProgramView;
 
+/// A program planned from a start pose and checked as the core will check it.
+struct ProgramCheck {
+  bool ok = false;
+  ProgramError error;             ///< when not ok: where and why
+  std::vector<Segment> segments;  ///< planned (also when the check refused them)
+  std::vector<Pose> path;         ///< C's poses along them, for the preview
+  double duration_s = 0.0;
+  PlanVerdict verdict;
+};
+
+/// Plans and checks; pure, safe on any thread.
+ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
+                            const ControlSettings& control);
+
 class ProgramPanel : public QWidget {
   Q_OBJECT
  public:
   ProgramPanel(const MachineConfig& config, QWidget* parent = nullptr);
 
-  /// Reads, parses and checks a program file (from `start`, where it would run from).
-  /// False when it cannot run; the error is shown at its line and column.
+  /// Reads and parses a program file, then checks it in the background from where it would
+  /// run. False when it cannot be read or parsed; the error is shown at its line and column
+  /// (a refusal by the check is shown when the check ends: checked()).
   bool load_file(const QString& path);
   /// The same from text; `name` for the title.
   bool load_text(const QString& text, const QString& name);
 
-  /// Plans the loaded program from `start` (the current setpoint) and checks the whole
-  /// motion as the core will. The segments, or nothing with the error shown.
-  std::optional<std::vector<Segment>> plan_from(const Pose& start);
+  /// The loaded program's segments as checked from `start` under the current strategy, or
+  /// nothing when the check from there has not ended, or refused it.
+  std::optional<std::vector<Segment>> checked_plan(const Pose& start) const;
+  /// A check of the loaded program from `start` to run on another thread (for the
+  /// comparison), or nothing when no program is loaded.
+  std::function<ProgramCheck()> planning_job(const Pose& start) const;
+  /// Changes with each program loaded.
+  std::uint64_t program_generation() const { return program_generation_; }
+  /// The check of the loaded program is still running.
+  bool checking() const { return checking_; }
 
   /// Where the program would start: the current setpoint (update while at rest); a loaded
   /// program is checked again from there.
@@ -60,17 +89,31 @@ class ProgramPanel : public QWidget {
   void feedOverrideChanged(double ratio);
   /// The planned path of C, for the mechanism view (empty when nothing is loaded).
   void previewChanged(const std::vector<archi::Pose>& path);
+  /// The background check of the loaded program has ended.
+  void checked();
 
  private:
   void show_error(const ProgramError& e);
   void show_ok(const QString& text);
   void update_buttons();
+  /// Starts (or queues) the check of the loaded program from start_.
+  void recheck();
+  void on_checked();
 
   MachineConfig config_;
   Pose start_;
   std::optional<Program> parsed_;
   QString error_;
   bool commands_enabled_ = false;
+  std::uint64_t program_generation_ = 0;
+  std::uint64_t generation_ = 0;  ///< of program, start and strategy; older checks are stale
+  std::uint64_t running_generation_ = 0;
+  Pose running_start_;
+  bool checking_ = false;
+  bool queued_ = false;  ///< a newer check is wanted when the running one ends
+  std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok
+  Pose checked_start_;
+  QFutureWatcher<ProgramCheck> watcher_;
   ProgramState core_state_ = ProgramState::empty;
   QLabel* title_ = nullptr;
   ProgramView* view_ = nullptr;

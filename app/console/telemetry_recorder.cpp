@@ -51,18 +51,38 @@ bool TelemetryRecorder::start(const QString& path, QString* error) {
   out_.setDevice(&file_);
   out_ << header() << '\n';
   rows_ = 0;
+  error_.clear();
+  flush();
   return true;
 }
 
-void TelemetryRecorder::append(std::span<const TelemetrySample> samples) {
-  if (!recording()) return;
+bool TelemetryRecorder::append(std::span<const TelemetrySample> samples) {
+  if (!recording()) return false;
   for (const TelemetrySample& s : samples) out_ << row(s) << '\n';
   rows_ += samples.size();
+  if (since_flush_.elapsed() >= kFlush_ms) flush();
+  if (out_.status() != QTextStream::Ok || file_.error() != QFileDevice::NoError) {
+    error_ = QString("recording to %1 stopped after %2 rows: %3; free some space or record "
+                     "elsewhere")
+                 .arg(file_.fileName())
+                 .arg(rows_)
+                 .arg(file_.errorString());
+    stop();
+    return false;
+  }
+  return true;
+}
+
+void TelemetryRecorder::flush() {
+  if (!recording()) return;
+  out_.flush();  // QTextStream → QFile → write(2): in the kernel, safe from a crash of ours
+  file_.flush();
+  since_flush_.start();
 }
 
 void TelemetryRecorder::stop() {
   if (!recording()) return;
-  out_.flush();
+  flush();
   out_.setDevice(nullptr);
   file_.close();
 }

@@ -186,7 +186,8 @@ TEST_F(Console, ThePapersMoveFeedsEveryTickToThePlots) {
   planner->set_profile(Profile::sine_ramp);
   planner->set_duration(kPaperMoveDuration_s);
   planner->set_target(paper_move_end());
-  ASSERT_TRUE(planner->plan().has_value()) << planner->verdict().toStdString();
+  ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 5000))
+      << planner->verdict().toStdString();  // checked in the background
   ASSERT_TRUE(planner->go_button()->isEnabled());
   planner->go_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
@@ -204,6 +205,7 @@ TEST_F(Console, EstopKeyStopsTheMachineAndLatches) {
   window_->planner()->set_duration(3.0);
   window_->planner()->set_profile(Profile::quintic);
   window_->planner()->set_target(paper_move_end());
+  ASSERT_TRUE(wait_until([&] { return window_->planner()->plan().has_value(); }, 5000));
   window_->planner()->go_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
   pump(500);
@@ -225,12 +227,16 @@ TEST_F(Console, ARefusedTargetShowsItsReasonAndSendsNothing) {
   MovePlanner* planner = window_->planner();
   planner->set_target(Pose(1.15, -0.03, 0.0));
   EXPECT_FALSE(planner->plan().has_value());
+  ASSERT_TRUE(wait_until([&] { return !planner->checking(); }, 5000));
   EXPECT_TRUE(planner->verdict().contains("Refused"));
   EXPECT_TRUE(planner->verdict().contains("flat")) << planner->verdict().toStdString();
   EXPECT_FALSE(planner->go_button()->isEnabled());
   planner->go_button()->click();
   planner->set_target(paper_move_end());
   planner->set_duration(0.05);  // far too fast for the drives
+  EXPECT_FALSE(planner->plan().has_value());
+  EXPECT_FALSE(planner->go_button()->isEnabled()) << "no Go while it is checked";
+  ASSERT_TRUE(wait_until([&] { return !planner->checking(); }, 5000));
   EXPECT_FALSE(planner->plan().has_value());
   EXPECT_TRUE(planner->verdict().contains("speed") || planner->verdict().contains("force"))
       << planner->verdict().toStdString();
@@ -256,7 +262,7 @@ TEST_F(Console, AProgramRunsWithItsRunningLineHighlighted) {
   ProgramPanel* program = window_->program_panel();
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/contour-pocket.ngc"))
       << program->error_text().toStdString();
-  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 1000));
+  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));
   program->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000))
       << "program state " << program_state_name(status().program);
@@ -282,7 +288,7 @@ TEST_F(Console, AProgramPausesAndResumesAlongItsPath) {
   ProgramPanel* program = window_->program_panel();
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"))
       << program->error_text().toStdString();
-  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 1000));
+  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));
   program->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
   pump(1200);
@@ -325,7 +331,7 @@ TEST_F(Console, LosingTheCoreGreysOutEveryCommandAtOnce) {
   window_->show_control_tab(MainWindow::ControlTab::program);
   ASSERT_TRUE(
       window_->program_panel()->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"));
-  ASSERT_TRUE(window_->planner()->go_button()->isEnabled());
+  ASSERT_TRUE(wait_until([&] { return window_->planner()->go_button()->isEnabled(); }, 5000));
   QElapsedTimer since_kill;
   core_->kill_hard();
   since_kill.start();
