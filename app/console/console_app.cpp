@@ -125,12 +125,17 @@ void prepare_machine(Script& script, MainWindow& w, MachineLink& link) {
           },
           [state] { return state() == CoreState::enabled; }, 3.0)
       .then(
-          "move to the paper's start",
+          "check the move to the paper's start",
           [&w] {
             w.show_control_tab(MainWindow::ControlTab::move);
             w.planner()->set_profile(Profile::quintic);
             w.planner()->set_duration(1.0);
             w.planner()->set_target(paper_move_start());
+          },
+          [&w] { return !w.planner()->checking(); }, 5.0)
+      .then(
+          "move to the paper's start",
+          [&w] {
             if (w.planner()->plan()) w.planner()->go_button()->click();
           },
           [&link, state, &script] {
@@ -144,13 +149,15 @@ void prepare_machine(Script& script, MainWindow& w, MachineLink& link) {
 void paper_move(Script& script, MainWindow& w, MachineLink& link) {
   script
       .then(
-          "run the paper's move",
+          "check the paper's move",
           [&w] {
             w.planner()->set_profile(Profile::sine_ramp);
             w.planner()->set_duration(kPaperMoveDuration_s);
             w.planner()->set_target(paper_move_end());
-            w.planner()->go_button()->click();
           },
+          [&w] { return !w.planner()->checking(); }, 5.0)
+      .then(
+          "run the paper's move", [&w] { w.planner()->go_button()->click(); },
           [&link, &script] {
             return script.step_elapsed() > 0.1 && link.status().state == CoreState::enabled &&
                    (from_wire(link.status().setpoint) - paper_move_end()).norm() < 1e-6;
@@ -168,6 +175,9 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
   p.addHelpOption();
   p.addVersionOption();
   const QCommandLineOption shm("shm-name", "Shared memory segment of the core.", "NAME", "archi");
+  const QCommandLineOption start("start-core",
+                                 "When no core runs, start one with the simulated plant, even "
+                                 "where the core service is installed.");
   const QCommandLineOption no_start("no-start-core", "Only connect; never start a core.");
   const QCommandLineOption config("config", "Machine configuration (TOML).", "FILE");
   const QCommandLineOption program("program", "Load this G-code program at start.", "FILE");
@@ -181,7 +191,7 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
                                  "Print the replot rate of a full 60 s window, then exit.");
   const QCommandLineOption cpu(
       "measure-cpu", "Follow moves for SECONDS, print the console's CPU use, exit.", "SECONDS");
-  for (const auto* o : {&shm, &no_start, &config, &program, &screenshot, &demo, &tab, &bench, &cpu})
+  for (const auto* o : {&shm, &start, &no_start, &config, &program, &screenshot, &demo, &tab, &bench, &cpu})
     p.addOption(*o);
   if (!p.parse(arguments)) {
     *error = p.errorText() + "; see --help";
@@ -193,7 +203,13 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
   }
   ConsoleOptions o;
   o.shm_name = p.value(shm);
-  o.start_core = !p.isSet(no_start);
+  if (p.isSet(start) && p.isSet(no_start)) {
+    *error = "--start-core and --no-start-core contradict each other: give one";
+    return std::nullopt;
+  }
+  o.start_core = p.isSet(start)      ? CoreStart::always
+                 : p.isSet(no_start) ? CoreStart::never
+                                     : CoreStart::automatic;
   o.config = p.value(config);
   o.program = p.value(program);
   o.screenshot = p.value(screenshot);
@@ -224,6 +240,25 @@ QString find_config_file(const QString& given) {
   const auto found =
       find_machine_config(QCoreApplication::applicationFilePath().toStdString());
   return found ? QString::fromStdString(found->string()) : QString();
+}
+
+bool should_start_core(CoreStart mode, QString* why_not) {
+  switch (mode) {
+    case CoreStart::always:
+      return true;
+    case CoreStart::never:
+      *why_not = "waiting for a core (--no-start-core)";
+      return false;
+    case CoreStart::automatic:
+      break;
+  }
+  const QString unit = installed_core_unit();
+  if (unit.isEmpty()) return true;
+  *why_not = QString("waiting for the core service (systemctl status archi-rtcore); it is "
+                     "installed (%1), so the console starts no core of its own unless "
+                     "given --start-core")
+                 .arg(unit);
+  return false;
 }
 
 int run_console(int argc, char** argv) {
@@ -264,7 +299,8 @@ int run_console(int argc, char** argv) {
   CoreLauncher launcher;  // declared first: stopped last, after the link let go
   MachineLink link(options->shm_name);
   link.poll();
-  if (!link.connected() && options->start_core) {
+  QString waiting;
+  if (!link.connected() && should_start_core(options->start_core, &waiting)) {
     const QString core = find_core_executable();
     if (core.isEmpty()) {
       say("no core runs on '" + options->shm_name +
@@ -280,7 +316,9 @@ int run_console(int argc, char** argv) {
   }
   link.start();
 
+  if (!waiting.isEmpty()) say(waiting);
   MainWindow window(config, link);
+  window.set_offline_hint(waiting);
   window.resize(1600, 1000);
   window.show();
   if (!options->program.isEmpty()) {

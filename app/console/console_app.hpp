@@ -9,9 +9,16 @@
 
 namespace archi::console {
 
+/// Whether the console starts a simulated core (archi-rtcore --plant sim) when none runs.
+enum class CoreStart {
+  automatic,  ///< only where no archi-rtcore service is installed (installed_core_unit())
+  always,     ///< --start-core
+  never,      ///< --no-start-core
+};
+
 struct ConsoleOptions {
   QString shm_name = "archi";
-  bool start_core = true;         ///< start archi-rtcore --plant sim when no core runs
+  CoreStart start_core = CoreStart::automatic;
   QString config;                 ///< --config; empty: searched (find_config_file)
   QString program;                ///< --program FILE: loaded at start
   QString screenshot;             ///< --screenshot FILE: write a PNG of the window and exit
@@ -29,6 +36,9 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
 /// in the source tree, then /etc/archi/archi.toml: the same search as archi-rtcore's.
 /// Empty when none exists (the compiled defaults apply).
 QString find_config_file(const QString& given);
+
+/// Whether to start a core when none answers, and if not, what to tell the operator.
+bool should_start_core(CoreStart mode, QString* why_not);
 
 /// Runs the console; returns the process exit code.
 int run_console(int argc, char** argv);

@@ -18,6 +18,20 @@ QString find_core_executable() {
   return QStandardPaths::findExecutable(name);
 }
 
+QStringList core_unit_dirs() {
+  const QByteArray given = qgetenv("ARCHI_CONSOLE_UNIT_DIRS");
+  if (!given.isNull()) return QString::fromLocal8Bit(given).split(':', Qt::SkipEmptyParts);
+  return {"/lib/systemd/system", "/usr/lib/systemd/system", "/etc/systemd/system"};
+}
+
+QString installed_core_unit() {
+  for (const QString& dir : core_unit_dirs()) {
+    const QFileInfo unit(QDir(dir).filePath("archi-rtcore.service"));
+    if (unit.exists()) return unit.filePath();
+  }
+  return {};
+}
+
 CoreLauncher::~CoreLauncher() { stop(); }
 
 bool CoreLauncher::start(const QString& executable, const QString& shm_name,

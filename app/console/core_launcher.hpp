@@ -1,6 +1,9 @@
 #pragma once
 // Starting a core with the simulated plant when none runs, so that one command gives a
-// working machine; stopping it again when the console exits.
+// working machine on a laptop; stopping it again when the console exits. On a machine where
+// the core is a service (an archi-rtcore systemd unit is installed) the console never starts
+// one on its own: a console opened while the service restarts would take the segment's name
+// and the service would then refuse to start.
 #include <QProcess>
 #include <QString>
 #include <QStringList>
@@ -9,6 +12,13 @@ namespace archi::console {
 
 /// archi-rtcore next to the console (install bindir or build tree), else on PATH. Empty if none.
 QString find_core_executable();
+
+/// The directories searched for an installed core service: /lib/systemd/system,
+/// /usr/lib/systemd/system, /etc/systemd/system; ARCHI_CONSOLE_UNIT_DIRS (':'-separated)
+/// replaces them (for tests).
+QStringList core_unit_dirs();
+/// The installed archi-rtcore.service unit file, or empty when there is none.
+QString installed_core_unit();
 
 class CoreLauncher {
  public:

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <QCoreApplication>
+#include <QFile>
 #include <QFileInfo>
 #include <QImage>
 #include <QProcess>
@@ -26,8 +27,25 @@ bool segment_exists(const QString& name) {
   return std::filesystem::exists("/dev/shm/" + name.toStdString());
 }
 
-int run(const QStringList& args, QString* output, int timeout_ms = 60000) {
+/// A directory standing for the system's unit directories (ARCHI_CONSOLE_UNIT_DIRS): empty,
+/// as on a laptop, or with an archi-rtcore.service, as on an installed machine.
+struct UnitDirs {
+  explicit UnitDirs(bool service_installed) {
+    if (service_installed) {
+      QFile unit(dir.filePath("archi-rtcore.service"));
+      if (unit.open(QIODevice::WriteOnly)) unit.write("[Unit]\nDescription=ARCHI core\n");
+    }
+  }
+  QTemporaryDir dir;
+};
+
+int run(const QStringList& args, QString* output, int timeout_ms = 60000,
+        const UnitDirs* units = nullptr) {
+  static const UnitDirs none(false);
   QProcess p;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert("ARCHI_CONSOLE_UNIT_DIRS", (units ? units : &none)->dir.path());
+  p.setProcessEnvironment(env);
   p.setProcessChannelMode(QProcess::MergedChannels);
   p.start(ARCHI_CONSOLE, args);
   if (!p.waitForFinished(timeout_ms)) {
@@ -69,6 +87,47 @@ TEST(ConsoleProgram, WithNoStartCoreItOnlyWaitsForOne) {
   EXPECT_FALSE(output.contains("started")) << output.toStdString();
   EXPECT_FALSE(segment_exists(name));
   EXPECT_TRUE(QFileInfo(dir.filePath("x.png")).isFile()) << "the window is still drawn, offline";
+}
+
+TEST(ConsoleProgram, WhereTheCoreServiceIsInstalledItStartsNoCoreAndSaysItWaits) {
+  core_app();
+  QTemporaryDir dir;
+  const UnitDirs installed(true);
+  const QString name = unique_name("service");
+  const QString png = dir.filePath("waiting.png");
+  QString output;
+  const int code = run({"--shm-name", name, "--screenshot", png}, &output, 60000, &installed);
+  EXPECT_NE(code, 0) << "no core answers: the scripted run fails";
+  EXPECT_FALSE(output.contains("started")) << output.toStdString();
+  EXPECT_TRUE(output.contains("waiting for the core service (systemctl status archi-rtcore)"))
+      << output.toStdString();
+  EXPECT_TRUE(output.contains("--start-core")) << "says how to start one anyway";
+  EXPECT_FALSE(segment_exists(name)) << "the name stays free for the service";
+  EXPECT_TRUE(QFileInfo(png).isFile()) << "the window is still drawn, waiting";
+}
+
+TEST(ConsoleProgram, WithStartCoreItStartsOneEvenWhereTheServiceIsInstalled) {
+  core_app();
+  QTemporaryDir dir;
+  const UnitDirs installed(true);
+  const QString name = unique_name("forced");
+  QString output;
+  const int code = run({"--shm-name", name, "--start-core", "--screenshot",
+                        dir.filePath("forced.png")},
+                       &output, 60000, &installed);
+  EXPECT_EQ(code, 0) << output.toStdString();
+  EXPECT_TRUE(output.contains("started")) << output.toStdString();
+  EXPECT_FALSE(segment_exists(name));
+}
+
+TEST(ConsoleProgram, HelpShowsHowTheCoreIsStarted) {
+  core_app();
+  QString output;
+  EXPECT_EQ(run({"--help"}, &output), 0);
+  EXPECT_TRUE(output.contains("--start-core")) << output.toStdString();
+  EXPECT_TRUE(output.contains("--no-start-core")) << output.toStdString();
+  EXPECT_EQ(run({"--start-core", "--no-start-core"}, &output), 2);
+  EXPECT_TRUE(output.contains("contradict")) << output.toStdString();
 }
 
 TEST(ConsoleProgram, ABadOptionSaysWhatIsWrong) {
