@@ -19,7 +19,7 @@ constexpr double kRestFilterTime = 0.01;  ///< s: low-pass of the nacelle speed 
 
 }  // namespace
 
-Core::Core(const MachineConfig& config, DriveIo& drives, SharedLayout& shared, Planner& planner,
+Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Planner& planner,
            LogRing& log, const CoreSettings& settings)
     : config_(config),
       settings_(settings),
@@ -41,7 +41,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedLayout& shared, P
   q_history_.fill(in.position);
   setpoint_ = Setpoint{pose, PoseRate::Zero(), PoseRate::Zero()};
   hold_ = pose;
-  estop_seen_ = shared_.client.estop_requests.load(std::memory_order_acquire);
+  estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
 }
 
@@ -63,8 +63,8 @@ void Core::tick(const TickTiming& timing) {
   const double dt = settings_.measured_period && timing.period_ns > 0
                         ? std::clamp(static_cast<double>(timing.period_ns) * 1e-9, 0.25 * period, 4.0 * period)
                         : period;
-  shared_.header.core_heartbeat.store(tick_, std::memory_order_release);
-  shared_.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
+  shared_.core.header.core_heartbeat.store(tick_, std::memory_order_release);
+  shared_.core.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
 
   const DriveReadout in = drives_.read();
   watch_client();
@@ -95,16 +95,24 @@ void Core::shutdown() {
 // ---------------------------------------------------------------- watching ---
 
 void Core::watch_client() {
-  ClientSlot& client = shared_.client;
-  const std::int32_t pid = client.pid.load(std::memory_order_acquire);
+  ClientSlot& client = shared_.command.client;
+  const std::uint64_t token = client.token.load(std::memory_order_acquire);
   const std::uint64_t beat = client.heartbeat.load(std::memory_order_acquire);
-  if (pid != client_pid_) {
+  if (token != client_token_) {
     const std::int32_t previous = client_pid_;
+    const bool had_holder = client_token_ != 0;
+    const std::int32_t pid = shared_.core.connections.pid_of(token);  // 0: no such connection
     const bool handed_over = client.handover.load(std::memory_order_acquire) != 0;
+    // What the previous holder queued is not the new holder's: dropped, then the new holder
+    // is told it is served (it sends nothing before).
+    shared_.command.commands.discard();
+    shared_.core.header.holder_token.store(token, std::memory_order_release);
     Text t;
-    if (pid == 0) t << "client pid " << previous << (handed_over ? " handed the motion over and detached" : " detached");
+    if (token == 0) t << "client pid " << previous << (handed_over ? " handed the motion over and detached" : " detached");
+    else if (pid == 0) t << "a client with no open connection (pid " << client.pid.load(std::memory_order_relaxed) << " by its own word) holds the command channel";
     else t << "client pid " << pid << " holds the command channel";
     log(t.view());
+    client_token_ = token;
     client_pid_ = pid;
     client_version_ = kProtocolVersion;
     client_beat_ = beat;
@@ -114,7 +122,7 @@ void Core::watch_client() {
     // The commanding client went (cleanly or replaced after dying) while the machine moves:
     // nobody watches that motion any more, unless it was explicitly handed over.
     const bool motion = state_ == CoreState::jogging || state_ == CoreState::moving;
-    if (previous != 0 && motion && !(pid == 0 && handed_over)) {
+    if (had_holder && motion && !(token == 0 && handed_over)) {
       console_lost_reported_ = true;
       Text why;
       why << "console lost: client pid " << previous << " released the command channel while "
@@ -124,7 +132,8 @@ void Core::watch_client() {
       begin_stop(StopReason::console_lost);
     }
   }
-  if (pid == 0) return;
+  const std::int32_t pid = client_pid_;
+  if (client_token_ == 0) return;
   const std::uint32_t version = client.hello_version.load(std::memory_order_acquire);
   if (version != client_version_) {
     client_version_ = version;
@@ -160,7 +169,7 @@ void Core::watch_client() {
 }
 
 void Core::poll_estop() {
-  const std::uint64_t requests = shared_.client.estop_requests.load(std::memory_order_acquire);
+  const std::uint64_t requests = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   if (requests == estop_seen_) return;
   estop_seen_ = requests;
   log("e-stop requested");
@@ -401,7 +410,7 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   if (jog_at_boundary_) flags |= kJogAtBoundary;
   if (timing.overrun) flags |= kOverrun;
   if (realtime_) flags |= kRealtime;
-  if (client_pid_ != 0) flags |= kClientAttached;
+  if (client_token_ != 0) flags |= kClientAttached;
   s.flags = flags;
   s.state = state_;
   s.fault = fault_;
@@ -412,16 +421,16 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
   s.compute_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
   s.period_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  shared_.telemetry.publish(s);
+  shared_.core.telemetry.publish(s);
 
   if (status_dirty_ || tick_ % kStatusEvery == 0) publish_status();
-  if (tick_ == 0) shared_.header.ready.store(1, std::memory_order_release);
+  if (tick_ == 0) shared_.core.header.ready.store(1, std::memory_order_release);
 }
 
 void Core::publish_status() {
   StatusSnapshot& st = status_;
   st.protocol_version = kProtocolVersion;
-  st.core_pid = shared_.header.owner_pid;
+  st.core_pid = shared_.core.header.core_pid;
   st.tick = tick_;
   st.uptime = now_;
   st.state = state_;
@@ -448,13 +457,13 @@ void Core::publish_status() {
   st.program_segment = running ? trajectory_.index : -1;
   st.program_line = running ? trajectory_.segments[trajectory_.index].source_line : -1;
   st.loop = stats_.summary();
-  st.telemetry_published = shared_.telemetry.published();
+  st.telemetry_published = shared_.core.telemetry.published();
   st.commands_accepted = accepted_;
   st.commands_rejected = rejected_;
   st.client_pid = client_pid_;
   st.rejected_client_version = rejected_client_version_;
   st.period = config_.control.period;
-  shared_.status.store(st);
+  shared_.core.status.store(st);
   status_dirty_ = false;
 }
 

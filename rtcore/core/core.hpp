@@ -41,7 +41,7 @@ inline constexpr int kCommandsPerTick = 8;     ///< commands read per tick at mo
 class Core {
  public:
   /// Everything is allocated here; tick() allocates nothing. The drives start disabled.
-  Core(const MachineConfig& config, DriveIo& drives, SharedLayout& shared, Planner& planner,
+  Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Planner& planner,
        LogRing& log, const CoreSettings& settings = CoreSettings{});
 
   /// Records what the real-time set-up achieved, for the status. Not real-time.
@@ -116,7 +116,7 @@ class Core {
   MachineConfig config_;
   CoreSettings settings_;
   DriveIo& drives_;
-  SharedLayout& shared_;
+  SharedAreas shared_;
   Planner& planner_;
   LogRing& log_;
   CartesianController controller_;
@@ -165,7 +165,8 @@ class Core {
   double rest_filter_angular_ = 0.0;   ///< rad/s
 
   // Client watch.
-  std::int32_t client_pid_ = 0;
+  std::uint64_t client_token_ = 0;  ///< the holder's connection token, 0 if none
+  std::int32_t client_pid_ = 0;     ///< its pid as the kernel gave it to the core, 0 if unknown
   std::uint32_t client_version_ = kProtocolVersion;
   std::uint32_t rejected_client_version_ = 0;
   std::uint64_t client_beat_ = 0;               ///< the holder's heartbeat counter, last seen

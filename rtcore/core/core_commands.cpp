@@ -32,12 +32,16 @@ void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std
   if (accepted) ++accepted_;
   else ++rejected_;
   status_dirty_ = true;
-  if (!shared_.replies.push(r)) log("reply ring full: a client is not reading its replies");
+  // Tagged with the holder's token: every client sees every reply, only the holder takes it.
+  ReplyRecord record;
+  record.token = client_token_;
+  record.reply = r;
+  shared_.core.replies.publish(record);
 }
 
 void Core::read_commands() {
   for (int i = 0; i < kCommandsPerTick; ++i) {
-    const std::optional<Command> c = shared_.commands.pop();
+    const std::optional<Command> c = shared_.command.commands.pop();
     if (!c) return;
     handle(*c);
   }

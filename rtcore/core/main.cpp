@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "archi/plant/simulated_drives.hpp"
-#include "archi/protocol/shared_segment.hpp"
+#include "archi/protocol/core_endpoint.hpp"
 #include "core.hpp"
 #include "loop_runner.hpp"
 #include "options.hpp"
@@ -33,9 +33,8 @@ int run(const archi::CoreOptions& options) {
     std::cerr << "archi-rtcore: no configuration file found: compiled defaults\n";
   }
 
-  std::string note;
-  std::unique_ptr<SharedSegment> segment = SharedSegment::create(options.shm_name, note);
-  if (!note.empty()) std::cerr << "archi-rtcore: " << note << "\n";
+  // Machine `shm_name` is this process's for its lifetime (the kernel releases it on exit).
+  std::unique_ptr<CoreEndpoint> endpoint = CoreEndpoint::open(options.shm_name);
 
   SimulatedDrives drives(config, options.start_pose);
   LogRing log;
@@ -43,7 +42,7 @@ int run(const archi::CoreOptions& options) {
   CoreSettings settings;
   settings.pose_hint = options.start_pose;
   settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
-  auto core = std::make_unique<Core>(config, drives, segment->layout(), planner, log, settings);
+  auto core = std::make_unique<Core>(config, drives, endpoint->areas(), planner, log, settings);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -58,7 +57,8 @@ int run(const archi::CoreOptions& options) {
                    "guaranteed (flagged in the status)\n";
     }
     core->set_realtime(setup);
-    std::cerr << "archi-rtcore: pid " << getpid() << ", segment '" << options.shm_name << "', "
+    std::cerr << "archi-rtcore: pid " << getpid() << ", machine '" << options.shm_name
+              << "' (@archi-rtcore/" << options.shm_name << "), "
               << drives.name() << ", period " << config.control.period * 1e6 << " us, "
               << setup.description << "\n";
     const auto period_ns = static_cast<std::int64_t>(config.control.period * 1e9 + 0.5);

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "archi/protocol/shared_segment.hpp"
+#include "archi/protocol/core_connection.hpp"
 #include "process_harness.hpp"
 
 namespace archi::test {
@@ -138,25 +138,37 @@ class ForkedClient {
   bool reaped_ = false;
 };
 
-/// The command channel driven by hand: records pushed raw into the ring, replies popped raw.
+/// The command channel driven by hand: records pushed raw into the ring, replies read raw
+/// (those tagged with this connection's token).
 class RawChannel {
  public:
-  explicit RawChannel(const std::string& shm) : segment_(SharedSegment::open(shm)), layout_(segment_->layout()) {
-    layout_.client.hello_version.store(kProtocolVersion);
+  explicit RawChannel(const std::string& shm, std::uint32_t version = kProtocolVersion)
+      : connection_(CoreConnection::open(shm)), command_(connection_->command()) {
+    command_.client.hello_version.store(version);
     beat();
-    layout_.client.pid.store(getpid());
+    command_.client.pid.store(getpid());
+    command_.client.token.store(connection_->token());
+    cursor_ = core().replies.published();
+    // Served once the core has dropped what a previous holder queued.
+    const auto end = std::chrono::steady_clock::now() + 1s;
+    while (core().header.holder_token.load() != connection_->token() && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(100us);
   }
-  ~RawChannel() { layout_.client.pid.store(0); }
-  void beat() { layout_.client.heartbeat.fetch_add(1); }
+  ~RawChannel() { command_.client.token.store(0); }
+  void beat() { command_.client.heartbeat.fetch_add(1); }
+  const CoreArea& core() const { return connection_->core(); }
+  CommandArea& command() { return command_; }
 
   /// Pushes `c` as is (no sequence or checksum filled in) and waits for the reply to `c.sequence`.
   std::optional<CommandReply> send_raw(const Command& c, std::chrono::milliseconds limit = 1000ms) {
     beat();
-    if (!layout_.commands.push(c)) return std::nullopt;
+    if (!command_.commands.push(c)) return std::nullopt;
     const auto end = std::chrono::steady_clock::now() + limit;
     while (std::chrono::steady_clock::now() < end) {
-      while (auto r = layout_.replies.pop())
-        if (r->sequence == c.sequence) return r;
+      ReplyRecord r;
+      std::uint64_t lost = 0;
+      while (core().replies.read(cursor_, &r, 1, lost) == 1)
+        if (r.token == connection_->token() && r.reply.sequence == c.sequence) return r.reply;
       beat();
       std::this_thread::sleep_for(1ms);
     }
@@ -171,8 +183,9 @@ class RawChannel {
   std::uint32_t next() { return ++sequence_; }
 
  private:
-  std::unique_ptr<SharedSegment> segment_;
-  SharedLayout& layout_;
+  std::unique_ptr<CoreConnection> connection_;
+  CommandArea& command_;
+  std::uint64_t cursor_ = 0;
   std::uint32_t sequence_ = 100000;
 };
 

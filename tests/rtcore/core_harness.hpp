@@ -2,7 +2,7 @@
 #include <chrono>
 #include <thread>
 // The core driven tick by tick in one process, against the simulated plant, with the test
-// playing the client through the same shared-memory layout (allocated in process memory) and
+// playing the client through the same shared-memory areas (allocated in process memory) and
 // its own clock (500 µs per tick), and serving the planner between ticks.
 #include <memory>
 #include <optional>
@@ -16,14 +16,56 @@ namespace archi::test {
 inline const Pose kPaperStart{0.95, -0.5, radians(90.0)};
 inline const Pose kPaperEnd{1.35, -0.65, 0.0};
 
+/// Both areas in process memory, seen as one client holding token kToken sees them.
+struct InProcessAreas {
+  static constexpr std::uint64_t kToken = 42;
+
+  /// The replies tagged for kToken, oldest first, from where the last pop left off.
+  class Replies {
+   public:
+    explicit Replies(const CoreArea& core) : core_(core) {}
+    std::optional<CommandReply> pop() {
+      ReplyRecord r;
+      std::uint64_t lost = 0;
+      while (core_.replies.read(cursor_, &r, 1, lost) == 1)
+        if (r.token == kToken) return r.reply;
+      return std::nullopt;
+    }
+
+   private:
+    const CoreArea& core_;
+    std::uint64_t cursor_ = 0;
+  };
+
+  InProcessAreas()
+      : core_area(std::make_unique<CoreArea>()),
+        command_area(std::make_unique<CommandArea>()),
+        client(command_area->client),
+        commands(command_area->commands),
+        status(core_area->status),
+        replies(*core_area) {
+    core_area->header.core_pid = 4240;
+    core_area->connections.pid[0].store(4242);
+    core_area->connections.token[0].store(kToken);
+  }
+  SharedAreas areas() { return SharedAreas{*core_area, *command_area}; }
+
+  std::unique_ptr<CoreArea> core_area;
+  std::unique_ptr<CommandArea> command_area;
+  ClientSlot& client;
+  SpscRing<Command, kCommandRingSize>& commands;
+  Seqlock<StatusSnapshot>& status;
+  Replies replies;
+};
+
 struct CoreHarness {
   explicit CoreHarness(const Pose& start = kPaperStart, const MachineConfig& machine = MachineConfig{},
                        const CoreSettings& settings = make_settings())
       : config(machine),
         drives(config, start),
-        shared(std::make_unique<SharedLayout>()),
+        shared(std::make_unique<InProcessAreas>()),
         planner(config.machine),
-        core(std::make_unique<Core>(config, drives, *shared, planner, log, settings)) {
+        core(std::make_unique<Core>(config, drives, shared->areas(), planner, log, settings)) {
     now_ns = monotonic_ns();
     attach();
   }
@@ -38,6 +80,7 @@ struct CoreHarness {
   void attach(std::uint32_t version = kProtocolVersion) {
     shared->client.hello_version.store(version);
     shared->client.pid.store(4242);
+    shared->client.token.store(InProcessAreas::kToken);
     heartbeat();
   }
   void heartbeat() { shared->client.heartbeat.fetch_add(1); }
@@ -62,6 +105,9 @@ struct CoreHarness {
   std::optional<CommandReply> send(Command c) {
     c.sequence = ++sequence;
     c.checksum = command_checksum(c);
+    // As a client does: nothing is sent before the core serves this holder (one tick).
+    for (int i = 0; i < 2 && shared->core_area->header.holder_token.load() != shared->client.token.load(); ++i)
+      tick();
     if (!shared->commands.push(c)) return std::nullopt;
     // Moves and programs are answered once the planner thread has checked them: on a busy
     // machine that can take longer than 200 fast ticks, so after those, tick at about the
@@ -86,7 +132,7 @@ struct CoreHarness {
 
   MachineConfig config;
   SimulatedDrives drives;
-  std::unique_ptr<SharedLayout> shared;
+  std::unique_ptr<InProcessAreas> shared;
   Planner planner;
   LogRing log;
   std::unique_ptr<Core> core;

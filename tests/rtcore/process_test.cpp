@@ -1,23 +1,21 @@
 // archi-rtcore and its clients as separate processes on real shared memory: the paper's move
 // seen through the telemetry, a client killed mid-move, a core killed, a second core, foreign
-// and mismatched segments (version, layout size), stale segments, refused commands.
+// processes and mismatched cores on the name (version, layout size), refused commands.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include <boost/interprocess/mapped_region.hpp>
-#include <boost/interprocess/shared_memory_object.hpp>
 #include <cmath>
 #include <cstring>
 #include <functional>
 
-#include "archi/protocol/shared_segment.hpp"
+#include "archi/protocol/core_connection.hpp"
+#include "fake_core.hpp"
 #include "archi/trajectory/path.hpp"
 #include "process_harness.hpp"
 
 namespace archi {
 namespace {
 
-namespace bip = boost::interprocess;
 using namespace std::chrono_literals;
 using test::connect_when_up;
 using test::ctl;
@@ -140,7 +138,27 @@ TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
   EXPECT_TRUE(enable.accepted) << enable.message();
 }
 
-TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSegmentTakenOver) {
+/// Polls `condition` until it holds (true) or `limit` passes (false).
+bool wait_until(std::chrono::milliseconds limit, const std::function<bool()>& condition) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  return true;
+}
+
+/// Whether a core (or anything) holds the name of machine `shm`.
+bool name_taken(const std::string& shm) {
+  try {
+    CoreConnection::open(shm);
+    return true;
+  } catch (const ProtocolError& e) {
+    return std::string(e.what()).find("no core on") == std::string::npos;
+  }
+}
+
+TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSuccessorStartsAtOnce) {
   const std::string shm = unique_shm_name();
   auto first = start_core(shm);
   CoreClient client = connect_when_up(shm);
@@ -153,21 +171,20 @@ TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSegmentTakenOver) {
   const auto lost_after = std::chrono::steady_clock::now() - killed;
   EXPECT_FALSE(client.core_alive());
   EXPECT_LT(lost_after, 200ms);
-  std::cout << "core lost after "
-            << std::chrono::duration<double, std::milli>(lost_after).count() << " ms\n";
-  ASSERT_TRUE(first->wait(2000ms));
+  std::cout << "[measured] core lost after "
+            << std::chrono::duration<double, std::milli>(lost_after).count() << " ms (its connection closed)\n";
   EXPECT_THROW(client.ping(), ProtocolError);
-  ASSERT_TRUE(test::segment_exists(shm)) << "a SIGKILLed core leaves its segment";
+  EXPECT_FALSE(name_taken(shm)) << "the kernel releases a killed core's name, zombie or not";
+  ASSERT_TRUE(first->wait(2000ms));
 
   auto second = start_core(shm);
   CoreClient again = connect_when_up(shm);
   EXPECT_EQ(again.status().core_pid, second->pid());
   EXPECT_TRUE(again.ping().accepted);
-  EXPECT_NE(second->output().find("no longer running"), std::string::npos) << second->output();
 
   auto third = start_core(shm);
   const std::optional<int> rc = third->wait(5000ms);
-  ASSERT_TRUE(rc) << "a second core on a live segment must refuse to start";
+  ASSERT_TRUE(rc) << "a second core on a live machine must refuse to start";
   EXPECT_NE(*rc, 0);
   EXPECT_NE(third->output().find("another archi-rtcore (pid " + std::to_string(second->pid()) + ")"),
             std::string::npos)
@@ -176,38 +193,16 @@ TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSegmentTakenOver) {
 
   second->kill(SIGTERM);
   EXPECT_EQ(second->wait(3000ms), 0);
-  EXPECT_FALSE(test::segment_exists(shm)) << "the core removes its segment on exit";
-}
-
-/// A segment written by hand: `magic`, `version` and `layout_size` as given (the object has
-/// that size), owned by `owner` (this live process unless told otherwise).
-void write_fake_segment(const std::string& shm, std::uint64_t magic, std::uint32_t version,
-                        std::uint64_t layout_size = sizeof(SharedLayout), pid_t owner = getpid()) {
-  bip::shared_memory_object object(bip::create_only, shm.c_str(), bip::read_write);
-  object.truncate(static_cast<bip::offset_t>(layout_size));
-  bip::mapped_region region(object, bip::read_write);
-  auto* header = static_cast<SegmentHeader*>(region.get_address());
-  header->magic = magic;
-  header->protocol_version = version;
-  header->layout_size = layout_size;
-  header->owner_pid = owner;
-  header->ready.store(1);
-}
-
-/// The pid of a process that has exited and been reaped.
-pid_t dead_pid() {
-  const pid_t child = fork();
-  if (child == 0) _exit(0);
-  waitpid(child, nullptr, 0);
-  return child;
+  EXPECT_FALSE(name_taken(shm)) << "the core releases its name on exit";
 }
 
 TEST(RtcoreProcess, OtherProtocolVersionIsAClearErrorOnBothSides) {
   const std::string shm = unique_shm_name();
-  write_fake_segment(shm, kProtocolMagic, kProtocolVersion + 98);
+  // A core of another version: only the frozen prefix of its hello is this build's.
+  test::FakeCore other(shm, test::FakeCore::hello(kProtocolVersion + 98, 12345, 64));
   try {
     CoreClient::connect(shm);
-    ADD_FAILURE() << "connect to a version " << kProtocolVersion + 98 << " segment succeeded";
+    ADD_FAILURE() << "connect to a version " << kProtocolVersion + 98 << " core succeeded";
   } catch (const ProtocolError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion + 98)), std::string::npos) << what;
@@ -219,93 +214,112 @@ TEST(RtcoreProcess, OtherProtocolVersionIsAClearErrorOnBothSides) {
   EXPECT_NE(*rc, 0);
   EXPECT_NE(core->output().find("protocol version " + std::to_string(kProtocolVersion + 98)), std::string::npos)
       << core->output();
-  bip::shared_memory_object::remove(shm.c_str());
 }
 
-TEST(RtcoreProcess, ForeignSegmentIsNeitherUsedNorReplaced) {
+TEST(RtcoreProcess, ForeignProcessOnTheNameIsNeitherUsedNorReplaced) {
   const std::string shm = unique_shm_name();
-  write_fake_segment(shm, 0x1234, 1);
-  try {
-    CoreClient::connect(shm);
-    ADD_FAILURE() << "connected to a foreign segment";
-  } catch (const ProtocolError& e) {
-    EXPECT_NE(std::string(e.what()).find("not an ARCHI segment"), std::string::npos) << e.what();
+  {
+    test::FakeCore foreign(shm, {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '!', 0, 1, 2, 3, 4, 5, 6, 7});
+    try {
+      CoreClient::connect(shm);
+      ADD_FAILURE() << "connected to a foreign process";
+    } catch (const ProtocolError& e) {
+      EXPECT_NE(std::string(e.what()).find("not an ARCHI core"), std::string::npos) << e.what();
+      std::cout << "[measured] client: " << e.what() << "\n";
+    }
+    auto core = start_core(shm);
+    const std::optional<int> rc = core->wait(5000ms);
+    ASSERT_TRUE(rc);
+    EXPECT_NE(*rc, 0);
+    EXPECT_NE(core->output().find("pid " + std::to_string(getpid())), std::string::npos) << core->output();
+    EXPECT_NE(core->output().find("not an ARCHI core"), std::string::npos) << core->output();
+    EXPECT_TRUE(name_taken(shm));
   }
-  auto core = start_core(shm);
-  const std::optional<int> rc = core->wait(5000ms);
-  ASSERT_TRUE(rc);
-  EXPECT_NE(*rc, 0);
-  EXPECT_NE(core->output().find("not an ARCHI segment"), std::string::npos) << core->output();
-  EXPECT_TRUE(test::segment_exists(shm));
-  bip::shared_memory_object::remove(shm.c_str());
-}
-
-TEST(RtcoreProcess, SegmentOfAnotherLayoutSizeIsAClearErrorOnBothSides) {
-  const std::string shm = unique_shm_name();
-  const std::uint64_t other_size = sizeof(SharedLayout) / 2;
-  write_fake_segment(shm, kProtocolMagic, kProtocolVersion, other_size);
+  {
+    // Abstract names are per socket type: a stream socket on the name is another name; the
+    // core starts and its clients reach it.
+    test::FakeCore stream(shm, {'x'}, SOCK_STREAM);
+    auto core = start_core(shm);
+    CoreClient client = connect_when_up(shm);
+    EXPECT_EQ(client.status().core_pid, core->pid());
+  }
+  // Bound, answering nothing.
+  test::FakeCore silent(shm, {});
   try {
     CoreClient::connect(shm);
-    ADD_FAILURE() << "connected to a segment of " << other_size << " bytes";
+    ADD_FAILURE() << "connected to a silent process";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an ARCHI core"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no hello within 2 s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RtcoreProcess, CoreOfAnotherLayoutSizeIsAClearErrorOnBothSides) {
+  const std::string shm = unique_shm_name();
+  const std::uint64_t other_size = sizeof(CoreArea) / 2;
+  test::FakeCore other(shm, test::FakeCore::hello(kProtocolVersion, other_size));
+  try {
+    CoreClient::connect(shm);
+    ADD_FAILURE() << "connected to a core area of " << other_size << " bytes";
   } catch (const ProtocolError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("layout size mismatch"), std::string::npos) << what;
-    EXPECT_NE(what.find(std::to_string(other_size) + " bytes"), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(other_size)), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(sizeof(CoreArea))), std::string::npos) << what;
   }
-  auto core = start_core(shm);  // its owner (this process) is alive: the core must not take it
+  auto core = start_core(shm);  // the name's holder (this process) is alive: the core must refuse
   const std::optional<int> rc = core->wait(5000ms);
   ASSERT_TRUE(rc);
   EXPECT_NE(*rc, 0);
   EXPECT_NE(core->output().find("another archi-rtcore (pid " + std::to_string(getpid()) + ")"),
             std::string::npos)
       << core->output();
-  EXPECT_TRUE(test::segment_exists(shm));
-  bip::shared_memory_object::remove(shm.c_str());
 }
 
-TEST(RtcoreProcess, StaleSegmentIsNamedToClientsAndReplacedByANewCore) {
+TEST(RtcoreProcess, NameOfAGoneCoreIsFreeAtOnceAndClientsAreToldToStartOne) {
   const std::string shm = unique_shm_name();
-  const pid_t gone = dead_pid();
-  // Left by a core that died: a client must say so, not wait for it.
-  write_fake_segment(shm, kProtocolMagic, kProtocolVersion, sizeof(SharedLayout), gone);
+  { test::FakeCore gone(shm, test::FakeCore::hello(kProtocolVersion + 1, 1)); }
   try {
     CoreClient::connect(shm);
-    ADD_FAILURE() << "connected to a segment whose core is gone";
+    ADD_FAILURE() << "connected to a machine whose core is gone";
   } catch (const ProtocolError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("left by core pid " + std::to_string(gone)), std::string::npos) << what;
+    EXPECT_NE(what.find("no core on machine '" + shm + "'"), std::string::npos) << what;
     EXPECT_NE(what.find("start archi-rtcore"), std::string::npos) << what;
   }
-  // Left by a dead core of another build (other version, other size): a new core replaces it.
-  bip::shared_memory_object::remove(shm.c_str());
-  write_fake_segment(shm, kProtocolMagic, kProtocolVersion + 1, sizeof(SharedLayout) / 2, gone);
   auto core = start_core(shm);
   CoreClient client = connect_when_up(shm);
   EXPECT_EQ(client.status().core_pid, core->pid());
   EXPECT_TRUE(client.ping().accepted);
-  EXPECT_NE(core->output().find("left by core pid " + std::to_string(gone) + ", which is no longer running"),
-            std::string::npos)
-      << core->output();
 }
 
 TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);
   CoreClient observer = connect_when_up(shm);
-  // A client of version 9 speaks to the core through the raw segment.
-  auto segment = SharedSegment::open(shm);
-  SharedLayout& layout = segment->layout();
-  layout.client.hello_version.store(9);
-  layout.client.heartbeat.fetch_add(1);
-  layout.client.pid.store(getpid());
+  // A client of version 9 speaks to the core through the raw areas.
+  auto connection = CoreConnection::open(shm);
+  CommandArea& command = connection->command();
+  const CoreArea& core = connection->core();
+  command.client.hello_version.store(9);
+  command.client.heartbeat.fetch_add(1);
+  command.client.pid.store(getpid());
+  command.client.token.store(connection->token());
+  std::uint64_t cursor = core.replies.published();
+  const auto served_by = std::chrono::steady_clock::now() + 2s;
+  while (core.header.holder_token.load() != connection->token() && std::chrono::steady_clock::now() < served_by)
+    std::this_thread::sleep_for(100us);
   Command c = Command::make(CommandKind::enable);
   c.sequence = 77;
   c.checksum = command_checksum(c);
-  ASSERT_TRUE(layout.commands.push(c));
+  ASSERT_TRUE(command.commands.push(c));
   std::optional<CommandReply> reply;
   const auto until = std::chrono::steady_clock::now() + 2s;
   while (!reply && std::chrono::steady_clock::now() < until) {
-    reply = layout.replies.pop();
+    ReplyRecord r;
+    std::uint64_t lost = 0;
+    while (!reply && core.replies.read(cursor, &r, 1, lost) == 1)
+      if (r.token == connection->token()) reply = r.reply;
     std::this_thread::sleep_for(1ms);
   }
   ASSERT_TRUE(reply);
@@ -313,11 +327,9 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   EXPECT_FALSE(reply->accepted);
   EXPECT_EQ(reply->reason, RejectReason::version_mismatch);
   EXPECT_NE(reply->message().find("announced 9"), std::string_view::npos) << reply->message();
-  std::this_thread::sleep_for(50ms);
-  const StatusSnapshot st = observer.status();
-  EXPECT_EQ(st.rejected_client_version, 9u);
-  EXPECT_EQ(st.state, CoreState::disabled);
-  layout.client.pid.store(0);
+  ASSERT_TRUE(wait_until(2s, [&] { return observer.status().rejected_client_version == 9u; }));
+  EXPECT_EQ(observer.status().state, CoreState::disabled);
+  command.client.token.store(0);
   core_process->kill(SIGTERM);
   ASSERT_TRUE(core_process->wait(3000ms));
   EXPECT_NE(core_process->output().find("announced protocol version 9"), std::string::npos)

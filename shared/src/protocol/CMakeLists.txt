@@ -3,7 +3,9 @@ find_package(Boost 1.74 REQUIRED)
 add_library(archi_protocol STATIC
   core_state.cpp
   command.cpp
-  shared_segment.cpp
+  sealed_area.cpp
+  core_endpoint.cpp
+  core_connection.cpp
   client.cpp
 )
 add_library(archi::protocol ALIAS archi_protocol)

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <string>
 
+#include "archi/protocol/core_connection.hpp"
 #include "archi/protocol/layout.hpp"
-#include "archi/protocol/shared_segment.hpp"
 
 namespace archi {
 
@@ -28,9 +28,16 @@ CommandReply local_reply(bool accepted, std::string_view text) {
 
 }  // namespace
 
-CoreClient::CoreClient(std::string name, std::unique_ptr<SharedSegment> segment)
-    : name_(std::move(name)), segment_(std::move(segment)), layout_(&segment_->layout()) {
-  telemetry_cursor_ = layout_->telemetry.published();
+CoreClient::CoreClient(std::string name, std::unique_ptr<CoreConnection> connection)
+    : name_(std::move(name)),
+      connection_(std::move(connection)),
+      core_(&connection_->core()),
+      command_(&connection_->command()),
+      token_(connection_->token()) {
+  telemetry_cursor_ = core_->telemetry.published();
+  reply_cursor_ = core_->replies.published();
+  core_tick_seen_ = core_->header.core_heartbeat.load(std::memory_order_acquire);
+  core_tick_changed_ns_ = monotonic_ns();
 }
 
 CoreClient::CoreClient(CoreClient&& other) noexcept { *this = std::move(other); }
@@ -39,13 +46,20 @@ CoreClient& CoreClient::operator=(CoreClient&& other) noexcept {
   if (this != &other) {
     detach();
     name_ = std::move(other.name_);
-    segment_ = std::move(other.segment_);
-    layout_ = other.layout_;
+    connection_ = std::move(other.connection_);
+    core_ = other.core_;
+    command_ = other.command_;
+    token_ = other.token_;
     telemetry_cursor_ = other.telemetry_cursor_;
+    reply_cursor_ = other.reply_cursor_;
     dropped_total_ = other.dropped_total_;
-    next_sequence_ = other.next_sequence_;
+    sequence_counter_ = other.sequence_counter_;
+    core_tick_seen_ = other.core_tick_seen_;
+    core_tick_changed_ns_ = other.core_tick_changed_ns_;
+    program_motion_s_ = other.program_motion_s_;
     holds_channel_ = other.holds_channel_;
-    other.layout_ = nullptr;
+    other.core_ = nullptr;
+    other.command_ = nullptr;
     other.holds_channel_ = false;
   }
   return *this;
@@ -54,11 +68,10 @@ CoreClient& CoreClient::operator=(CoreClient&& other) noexcept {
 CoreClient::~CoreClient() { detach(); }
 
 CoreClient CoreClient::connect(const std::string& shm_name) {
-  auto segment = SharedSegment::open(shm_name);
-  CoreClient client(shm_name, std::move(segment));
+  CoreClient client(shm_name, CoreConnection::open(shm_name));
   if (!client.core_alive()) {
-    throw ProtocolError("core pid " + std::to_string(client.layout_->header.owner_pid) + " on '" +
-                        shm_name + "' is not running its loop (no heartbeat for " +
+    throw ProtocolError("core pid " + std::to_string(client.core_->header.core_pid) + " on '" + shm_name +
+                        "' is not running its loop (no heartbeat for " +
                         std::to_string(kCoreTimeout.count()) + " ms)");
   }
   return client;
@@ -67,7 +80,7 @@ CoreClient CoreClient::connect(const std::string& shm_name) {
 StatusSnapshot CoreClient::status() const {
   StatusSnapshot s;
   const std::int64_t give_up = monotonic_ns() + 20'000'000;
-  while (!layout_->status.try_load(s)) {
+  while (!core_->status.try_load(s)) {
     if (monotonic_ns() > give_up) {
       throw ProtocolError("the status on '" + name_ +
                           "' stays inconsistent: the core died while writing it");
@@ -77,40 +90,79 @@ StatusSnapshot CoreClient::status() const {
 }
 
 bool CoreClient::core_alive() const {
-  const auto& h = layout_->header;
-  const std::int64_t age = monotonic_ns() - h.core_heartbeat_ns.load(std::memory_order_acquire);
-  return age < std::chrono::nanoseconds(kCoreTimeout).count() && process_alive(h.owner_pid);
+  if (!core_ || !connection_->open_now()) return false;  // the core's process is gone
+  const CoreHeader& h = core_->header;
+  const std::int64_t now = monotonic_ns();
+  const std::uint64_t tick = h.core_heartbeat.load(std::memory_order_acquire);
+  if (tick != core_tick_seen_) {
+    core_tick_seen_ = tick;
+    core_tick_changed_ns_ = now;
+  }
+  const std::int64_t timeout = std::chrono::nanoseconds(kCoreTimeout).count();
+  const std::int64_t stamped_age = now - h.core_heartbeat_ns.load(std::memory_order_acquire);
+  return now - core_tick_changed_ns_ < timeout && stamped_age < timeout;
 }
 
 void CoreClient::heartbeat() {
-  if (!layout_ || !holds_channel_) return;  // the slot's heartbeat is the holder's
-  layout_->client.heartbeat.fetch_add(1, std::memory_order_acq_rel);
+  if (!command_ || !holds_channel_) return;  // the slot's heartbeat is the holder's
+  command_->client.heartbeat.fetch_add(1, std::memory_order_acq_rel);
 }
 
+std::int32_t CoreClient::holder_pid() const {
+  return core_->connections.pid_of(command_->client.token.load(std::memory_order_acquire));
+}
+
+namespace {
+
+constexpr std::chrono::milliseconds kReplyTimeout{200};
+
+}  // namespace
+
 bool CoreClient::take_channel() {
-  const int me = getpid();
-  ClientSlot& slot = layout_->client;
+  ClientSlot& slot = command_->client;
   for (;;) {
-    std::int32_t holder = slot.pid.load(std::memory_order_acquire);
-    if (holder == me) break;
-    if (holder != 0 && process_alive(holder)) return false;
+    std::uint64_t holder = slot.token.load(std::memory_order_acquire);
+    if (holder == token_) break;
+    // Held by an open connection (this process's or another's): not ours to take. A holder
+    // whose connection is closed is gone, whatever its pid has become since.
+    if (holder != 0 && core_->connections.open(holder)) return false;
     // Announce this client's version and liveness before the core sees the new holder.
     slot.hello_version.store(kProtocolVersion, std::memory_order_release);
     slot.handover.store(0, std::memory_order_release);
-    if (slot.pid.compare_exchange_strong(holder, me, std::memory_order_acq_rel)) break;
+    slot.pid.store(getpid(), std::memory_order_release);
+    if (slot.token.compare_exchange_strong(holder, token_, std::memory_order_acq_rel)) break;
   }
-  layout_->replies.discard();  // answers meant for a previous holder
   holds_channel_ = true;
   heartbeat();
+  // The core drops what a previous holder queued, then says it serves this token: nothing is
+  // sent before that, so nothing of ours is dropped and nothing of theirs runs for us.
+  const std::int64_t deadline = monotonic_ns() + std::chrono::nanoseconds(kReplyTimeout).count();
+  while (core_->header.holder_token.load(std::memory_order_acquire) != token_) {
+    if (slot.token.load(std::memory_order_acquire) != token_) {
+      holds_channel_ = false;  // overwritten meanwhile
+      return false;
+    }
+    if (monotonic_ns() > deadline) {
+      throw ProtocolError(std::string("the core on '") + name_ + "' did not take this client as holder within " +
+                          std::to_string(kReplyTimeout.count()) + " ms: " +
+                          (core_alive() ? "the core is stalled" : "core lost"));
+    }
+    pause_us(20);
+  }
   return true;
 }
 
 void CoreClient::detach(Detach mode) {
-  if (!layout_ || !holds_channel_) return;
-  layout_->client.handover.store(mode == Detach::let_motion_finish ? 1 : 0, std::memory_order_release);
-  std::int32_t me = getpid();
-  layout_->client.pid.compare_exchange_strong(me, 0, std::memory_order_acq_rel);
+  if (!command_ || !holds_channel_) return;
+  command_->client.handover.store(mode == Detach::let_motion_finish ? 1 : 0, std::memory_order_release);
+  std::uint64_t me = token_;
+  command_->client.token.compare_exchange_strong(me, 0, std::memory_order_acq_rel);
   holds_channel_ = false;
+}
+
+std::uint32_t CoreClient::next_sequence() {
+  if (++sequence_counter_ == 0) sequence_counter_ = 1;
+  return static_cast<std::uint32_t>(token_ & 0xffffu) << 16 | sequence_counter_;
 }
 
 namespace {
@@ -124,14 +176,12 @@ std::chrono::milliseconds plan_timeout(double motion_s) {
   return std::chrono::milliseconds{1000 + static_cast<long>(100.0 * s)};
 }
 
-constexpr std::chrono::milliseconds kReplyTimeout{200};
-
 }  // namespace
 
 CommandReply CoreClient::send(Command command) {
   if (!holds_channel_ && !take_channel()) {
     throw ProtocolError("the command channel of '" + name_ + "' is held by another client (pid " +
-                        std::to_string(layout_->client.pid.load()) +
+                        std::to_string(holder_pid()) +
                         "); close it first (e-stop works regardless)");
   }
   if (!core_alive()) throw ProtocolError("core lost: no heartbeat from the core on '" + name_ + "'");
@@ -141,12 +191,11 @@ CommandReply CoreClient::send(Command command) {
       command.kind == CommandKind::move             ? plan_timeout(command.duration)
       : command.kind == CommandKind::program_commit ? plan_timeout(program_motion_s_)
                                                     : kReplyTimeout;
-  command.sequence = next_sequence_++;
-  if (next_sequence_ == 0) next_sequence_ = 1;
+  command.sequence = next_sequence();
   command.checksum = command_checksum(command);
   heartbeat();
   const std::int64_t deadline = monotonic_ns() + std::chrono::nanoseconds(timeout).count();
-  while (!layout_->commands.push(command)) {
+  while (!command_->commands.push(command)) {
     if (monotonic_ns() > deadline) {
       throw ProtocolError("the core's command ring stays full: the core on '" + name_ +
                           "' does not read its commands");
@@ -159,8 +208,13 @@ CommandReply CoreClient::send(Command command) {
   constexpr std::int64_t kAliveCheck_ns = 10'000'000;
   std::int64_t next_alive_check = monotonic_ns() + kAliveCheck_ns;
   for (;;) {
-    while (auto reply = layout_->replies.pop()) {
-      if (reply->sequence == command.sequence) return *reply;
+    // Every client reads every reply; only one with this connection's token and this
+    // command's sequence is this client's.
+    ReplyRecord records[16];
+    std::uint64_t lost = 0;
+    while (const std::size_t n = core_->replies.read(reply_cursor_, records, 16, lost)) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (records[i].token == token_ && records[i].reply.sequence == command.sequence) return records[i].reply;
     }
     const std::int64_t now = monotonic_ns();
     if (now > deadline) {
@@ -192,14 +246,14 @@ CommandReply CoreClient::stop_program() { return call(CommandKind::program_stop)
 CommandReply CoreClient::ping() { return call(CommandKind::ping); }
 
 void CoreClient::request_estop() noexcept {
-  layout_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);
+  command_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);
 }
 
 CommandReply CoreClient::estop() {
   request_estop();
   if (holds_channel_ || take_channel()) return call(CommandKind::estop);
   return local_reply(true, "e-stop requested (the command channel is held by pid " +
-                               std::to_string(layout_->client.pid.load()) + ")");
+                               std::to_string(holder_pid()) + ")");
 }
 
 CommandReply CoreClient::select_strategy(Strategy strategy, double preload_N) {
@@ -234,11 +288,11 @@ CommandReply CoreClient::set_gains(const std::array<double, 3>& kp, const std::a
 
 TelemetryRead CoreClient::read_telemetry(std::span<TelemetrySample> out) {
   TelemetryRead r;
-  r.count = layout_->telemetry.read(telemetry_cursor_, out.data(), out.size(), r.dropped);
+  r.count = core_->telemetry.read(telemetry_cursor_, out.data(), out.size(), r.dropped);
   dropped_total_ += r.dropped;
   return r;
 }
 
-void CoreClient::skip_telemetry() { telemetry_cursor_ = layout_->telemetry.published(); }
+void CoreClient::skip_telemetry() { telemetry_cursor_ = core_->telemetry.published(); }
 
 }  // namespace archi

@@ -1,6 +1,7 @@
 #pragma once
-// The console's side of the shared-memory protocol: connect to a running archi-rtcore, read
-// its status and telemetry, send it commands.
+// The console's side of the shared-memory protocol: connect to a running archi-rtcore (its
+// socket on machine `name`, core_connection.hpp), read its status and telemetry, send it
+// commands.
 //
 //   auto core = archi::CoreClient::connect("archi");
 //   core.enable();
@@ -8,7 +9,9 @@
 //   if (!r.accepted) std::cerr << r.message();
 //
 // Any number of clients may read status and telemetry; one at a time holds the command
-// channel (taken on the first send, released on destruction or `detach()`). The holder must
+// channel (taken on the first send, released on destruction or `detach()`). The holder is
+// a connection (its token), not a process: two CoreClient objects in one process never both
+// hold it, and a reply is accepted only if it carries this connection's token and sequence. The holder must
 // call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops for
 // more than kConsoleTimeout while the machine moves or jogs, the core brings it to a
 // controlled stop and latches "console lost". Releasing the channel while the machine moves
@@ -32,8 +35,9 @@ namespace archi {
 
 inline constexpr const char* kDefaultShmName = "archi";
 
-struct SharedLayout;
-class SharedSegment;
+struct CoreArea;
+struct CommandArea;
+class CoreConnection;
 
 /// What releasing the command channel does to a motion in progress.
 enum class Detach : std::uint8_t {
@@ -49,9 +53,10 @@ struct TelemetryRead {
 
 class CoreClient {
  public:
-  /// Opens the core's segment. Throws ProtocolError saying which: no core (no segment of
-  /// that name), a segment that is not ARCHI's (bad magic), another protocol version (both
-  /// versions named), another layout size, or a core that is not alive (dead owner pid).
+  /// Connects to the core on machine `shm_name`. Throws ProtocolError saying which: no core
+  /// (nothing holds the name), something that is not an ARCHI core, another protocol version
+  /// (both versions named), another layout size (both named), refused (not in the core's
+  /// group), or a core that is not running its loop.
   static CoreClient connect(const std::string& shm_name = kDefaultShmName);
 
   CoreClient(CoreClient&&) noexcept;
@@ -110,7 +115,8 @@ class CoreClient {
   void skip_telemetry();
   std::uint64_t telemetry_dropped_total() const { return dropped_total_; }
 
-  /// The core's heartbeat is younger than kCoreTimeout and its process exists.
+  /// The core's connection is open, and its tick counter has changed within kCoreTimeout
+  /// on this client's clock (and the time the core stamped is that recent too).
   bool core_alive() const;
   /// Tells the core this client is alive (bumps a counter the core watches on its own clock).
   /// Only the holder of the command channel has a heartbeat the core watches; for any other
@@ -126,16 +132,23 @@ class CoreClient {
   const std::string& shm_name() const { return name_; }
 
  private:
-  CoreClient(std::string name, std::unique_ptr<SharedSegment> segment);
+  CoreClient(std::string name, std::unique_ptr<CoreConnection> connection);
   bool take_channel();
+  std::uint32_t next_sequence();
   CommandReply call(CommandKind kind);
+  std::int32_t holder_pid() const;
 
   std::string name_;
-  std::unique_ptr<SharedSegment> segment_;
-  SharedLayout* layout_ = nullptr;
+  std::unique_ptr<CoreConnection> connection_;
+  const CoreArea* core_ = nullptr;
+  CommandArea* command_ = nullptr;
+  std::uint64_t token_ = 0;
   std::uint64_t telemetry_cursor_ = 0;
+  std::uint64_t reply_cursor_ = 0;
   std::uint64_t dropped_total_ = 0;
-  std::uint32_t next_sequence_ = 1;
+  std::uint16_t sequence_counter_ = 0;  ///< sequences: (token mod 2^16) << 16 | counter
+  mutable std::uint64_t core_tick_seen_ = 0;       ///< the core's tick counter, last seen
+  mutable std::int64_t core_tick_changed_ns_ = 0;  ///< this client's clock when it changed
   double program_motion_s_ = 0.0;  ///< durations of the segments sent since program_begin
   bool holds_channel_ = false;
 };

@@ -27,10 +27,17 @@ class SpscRing {
     return true;
   }
 
-  /// Consumer only. Nothing when empty. Real-time.
+  /// Consumer only. Nothing when empty. Indices that say more than Capacity records are
+  /// queued were damaged (the ring is in memory other processes write): the consumer drops
+  /// everything queued rather than read garbage forever. Real-time.
   std::optional<T> pop() noexcept {
     const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
-    if (tail == head_.load(std::memory_order_acquire)) return std::nullopt;
+    const std::uint64_t head = head_.load(std::memory_order_acquire);
+    if (tail == head) return std::nullopt;
+    if (head - tail > Capacity) {
+      tail_.store(head, std::memory_order_release);
+      return std::nullopt;
+    }
     T value = slots_[tail & (Capacity - 1)].load();
     tail_.store(tail + 1, std::memory_order_release);
     return value;
