@@ -53,10 +53,15 @@ setpriv --reuid=archi-rtcore --regid=archi --clear-groups \
   sh -c "umask 0007; exec /usr/bin/archi-rtcore --config /etc/archi/archi.toml --plant sim --shm-name $shm --duration 20" \
   >/tmp/archi-pkgtest.log 2>&1 &
 core_pid=$!
-for _ in $(seq 50); do [[ -e /dev/shm/$shm ]] && break; sleep 0.1; done
+# The core holds the abstract socket @archi-rtcore/NAME (nothing in /dev/shm).
+for _ in $(seq 50); do grep -q "@archi-rtcore/$shm\$" /proc/net/unix && break; sleep 0.1; done
 sleep 0.5
 /usr/bin/archi-ctl --shm-name "$shm" status || { cat /tmp/archi-pkgtest.log; fail "archi-ctl status"; }
-mode=$(stat -c '%a %G' "/dev/shm/$shm")
-[[ $mode == "660 archi" ]] || fail "segment is '$mode', expected '660 archi'"
+# Members of archi are served, anyone else is refused with the group to join.
+setpriv --reuid=nobody --regid=archi --init-groups /usr/bin/archi-ctl --shm-name "$shm" status >/dev/null ||
+  fail "a member of archi is refused"
+out=$(setpriv --reuid=nobody --regid=nogroup --clear-groups /usr/bin/archi-ctl --shm-name "$shm" status 2>&1) &&
+  fail "a user outside archi was served"
+grep -q "only members of group 'archi'" <<<"$out" || fail "refusal does not name the group: $out"
 grep -qi 'not real-time' /tmp/archi-pkgtest.log && fail "the core's user did not get SCHED_FIFO"
-say "ok: packages install, the core runs real-time as archi-rtcore, segment $mode"
+say "ok: packages install, the core runs real-time as archi-rtcore, serves group archi only"

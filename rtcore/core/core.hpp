@@ -153,6 +153,8 @@ class Core {
 
   // Outstanding plan check.
   bool plan_pending_ = false;
+  std::uint64_t plan_owner_token_ = 0;     ///< the holder that asked for it (replies go to it)
+  std::uint32_t plan_owner_sequence_ = 0;
   Pose plan_from_ = Pose::Zero();
 
   // Measurements.

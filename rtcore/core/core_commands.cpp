@@ -32,9 +32,15 @@ void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std
   if (accepted) ++accepted_;
   else ++rejected_;
   status_dirty_ = true;
-  // Tagged with the holder's token: every client sees every reply, only the holder takes it.
+  // Tagged with the token of the holder that sent the command: every client sees every reply,
+  // only that holder takes it. A plan check's answer goes to the holder that asked for it,
+  // even if another holder has taken the channel meanwhile.
   ReplyRecord record;
   record.token = client_token_;
+  if (plan_owner_token_ != 0 && !plan_pending_ && sequence == plan_owner_sequence_) {
+    record.token = plan_owner_token_;
+    plan_owner_token_ = 0;
+  }
   record.reply = r;
   shared_.core.replies.publish(record);
 }
@@ -230,6 +236,8 @@ bool Core::submit_plan(PlanRequest request) {
     return false;
   }
   plan_pending_ = true;
+  plan_owner_token_ = client_token_;  // its answer is this holder's (reply())
+  plan_owner_sequence_ = request.sequence;
   return true;
 }
 

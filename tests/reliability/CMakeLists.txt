@@ -8,6 +8,10 @@ archi_add_test(reliability_bad_input_test SOURCES bad_input_test.cpp LIBS archi_
                PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_bad_input_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_bad_input_test archi-rtcore)
+archi_add_test(reliability_ownership_test SOURCES ownership_test.cpp LIBS archi_protocol archi_motion archi_model
+               PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+target_include_directories(reliability_ownership_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
+add_dependencies(reliability_ownership_test archi-rtcore)
 
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 add_executable(archi-soak soak.cpp)
