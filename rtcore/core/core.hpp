@@ -45,7 +45,7 @@ inline constexpr int kCommandsPerTick = 8;     ///< commands read per tick at mo
 class Core {
  public:
   /// Everything is allocated here; tick() allocates nothing. The drives start disabled.
-  Core(const MachineConfig& config, DriveIo& drives, SharedLayout& shared, Planner& planner,
+  Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Planner& planner,
        LogRing& log, const CoreSettings& settings = CoreSettings{});
 
   /// Records what the real-time set-up achieved, for the status. Not real-time.
@@ -86,7 +86,7 @@ class Core {
     double preload = 0.0;
     std::array<double, 3> kp{};
     std::array<double, 3> kd{};
-    std::uint64_t holder = 0;  ///< holder_epoch_: which holding of the command channel
+    std::uint64_t holder = 0;  ///< the command channel holder's connection token
     bool operator==(const MotionContext&) const = default;
   };
   /// Where this tick's setpoint comes from.
@@ -108,7 +108,15 @@ class Core {
   // Commands (core_commands.cpp).
   void read_commands();
   void handle(const Command& c);
+  /// Answers a command of the current holder.
   void reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text);
+  /// Answers a command of the holder with connection `token`.
+  void reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, RejectReason reason,
+                std::string_view text);
+  /// Answers the pending plan check's command, to the holder that sent it.
+  void answer_plan(bool accepted, RejectReason reason, std::string_view text) {
+    reply_to(plan_context_.holder, plan_sequence_, accepted, reason, text);
+  }
   void take_plan_results();
   /// Hands a move or program to the planner thread, checked under the current context;
   /// rejects the command if the planner is busy. Real-time.
@@ -152,7 +160,7 @@ class Core {
   MachineConfig config_;
   CoreSettings settings_;
   DriveIo& drives_;
-  SharedLayout& shared_;
+  SharedAreas shared_;
   Planner& planner_;
   LogRing& log_;
   CartesianController controller_;
@@ -209,8 +217,8 @@ class Core {
   double rest_filter_angular_ = 0.0;   ///< rad/s
 
   // Client watch.
-  std::int32_t client_pid_ = 0;
-  std::uint64_t holder_epoch_ = 0;              ///< +1 at every change of holder
+  std::uint64_t client_token_ = 0;  ///< the holder's connection token, 0 if none
+  std::int32_t client_pid_ = 0;     ///< its pid as the kernel gave it to the core, 0 if unknown
   std::uint32_t client_version_ = kProtocolVersion;
   std::uint32_t rejected_client_version_ = 0;
   std::uint64_t client_beat_ = 0;               ///< the holder's heartbeat counter, last seen

@@ -24,6 +24,11 @@ void pose_text(FixedText<N>& t, const Pose& x) {
 }  // namespace
 
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text) {
+  reply_to(client_token_, sequence, accepted, reason, text);
+}
+
+void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, RejectReason reason,
+                    std::string_view text) {
   CommandReply r;
   r.sequence = sequence;
   r.accepted = accepted;
@@ -32,12 +37,18 @@ void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std
   if (accepted) ++accepted_;
   else ++rejected_;
   status_dirty_ = true;
-  if (!shared_.replies.push(r)) log("reply ring full: a client is not reading its replies");
+  // Tagged with the token of the holder that sent the command: every client sees every reply,
+  // only that holder takes it. A plan check's answer goes to the holder that asked for it,
+  // even if another holder has taken the channel meanwhile (answer_plan).
+  ReplyRecord record;
+  record.token = token;
+  record.reply = r;
+  shared_.core.replies.publish(record);
 }
 
 void Core::read_commands() {
   for (int i = 0; i < kCommandsPerTick; ++i) {
-    const std::optional<Command> c = shared_.commands.pop();
+    const std::optional<Command> c = shared_.command.commands.pop();
     if (!c) return;
     handle(*c);
   }
@@ -233,7 +244,7 @@ Core::MotionContext Core::context() const {
   m.preload = controller_.preload();
   m.kp = controller_.settings().kp;
   m.kd = controller_.settings().kd;
-  m.holder = holder_epoch_;
+  m.holder = client_token_;
   return m;
 }
 
@@ -273,7 +284,7 @@ void Core::cancel_plan(std::string_view why) {
     program_count_ = 0;
     program_motion_ = 0.0;
   }
-  reply(plan_sequence_, false, RejectReason::plan_cancelled, why);
+  answer_plan(false, RejectReason::plan_cancelled, why);
 }
 
 void Core::take_plan_results() {
@@ -287,7 +298,7 @@ void Core::take_plan_results() {
     if (r->ok && same_context) {
       program_state_ = ProgramState::ready;
       program_context_ = plan_context_;
-      reply(r->sequence, true, RejectReason::none, text_of(r->text));
+      answer_plan(true, RejectReason::none, text_of(r->text));
       return;
     }
     program_state_ = ProgramState::empty;
@@ -296,24 +307,24 @@ void Core::take_plan_results() {
     if (r->ok) {
       describe_change(plan_context_, t);
       t << " while the program was being checked: load it again";
-      reply(r->sequence, false, RejectReason::wrong_state, t.view());
+      answer_plan(false, RejectReason::wrong_state, t.view());
     } else {
-      reply(r->sequence, false, r->reason, text_of(r->text));
+      answer_plan(false, r->reason, text_of(r->text));
     }
     return;
   }
   if (!r->ok) {
-    reply(r->sequence, false, r->reason, text_of(r->text));
+    answer_plan(false, r->reason, text_of(r->text));
     return;
   }
   if (!same_context) {
     describe_change(plan_context_, t);
     t << " while the move was being checked: send it again";
-    reply(r->sequence, false, RejectReason::wrong_state, t.view());
+    answer_plan(false, RejectReason::wrong_state, t.view());
     return;
   }
   if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != plan_from_) {
-    reply(r->sequence, false, RejectReason::wrong_state,
+    answer_plan(false, RejectReason::wrong_state,
           "the machine changed state while the move was being checked; send it again");
     return;
   }
@@ -322,7 +333,7 @@ void Core::take_plan_results() {
   state_ = CoreState::moving;
   source_ = Source::trajectory;
   log(text_of(r->text));
-  reply(r->sequence, true, RejectReason::none, text_of(r->text));
+  answer_plan(true, RejectReason::none, text_of(r->text));
 }
 
 void Core::on_program(const Command& c) {

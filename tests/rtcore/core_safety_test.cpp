@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/path.hpp"
@@ -30,19 +31,33 @@ std::uint32_t push(CoreHarness& h, Command c) {
   return c.sequence;
 }
 
-/// The reply to `sequence` if the core has sent it (other replies are dropped).
-std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence) {
-  while (auto r = h.shared->replies.pop())
-    if (r->sequence == sequence) return r;
-  return std::nullopt;
+constexpr std::uint64_t kHolder = test::InProcessAreas::kToken;
+constexpr std::uint64_t kOtherHolder = kHolder + 1;  ///< a token with no open connection
+
+/// Every reply to `sequence` the core addressed to `token`, oldest first.
+std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+  std::vector<CommandReply> out;
+  std::uint64_t cursor = 0, lost = 0;
+  ReplyRecord r;
+  while (h.shared->core_area->replies.read(cursor, &r, 1, lost) == 1)
+    if (r.token == token && r.reply.sequence == sequence) out.push_back(r.reply);
+  return out;
+}
+
+/// The reply to `sequence` if the core has sent it.
+std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+  const std::vector<CommandReply> all = replies_for(h, sequence, token);
+  if (all.empty()) return std::nullopt;
+  return all.front();
 }
 
 /// Ticks (heartbeat on, planner not served) until the reply to `sequence` comes, at most `limit`.
-std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence, int limit = 50) {
+std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder,
+                                             int limit = 50) {
   for (int i = 0; i < limit; ++i) {
     h.heartbeat();
     h.tick(false);
-    if (auto r = reply_to(h, sequence)) return r;
+    if (auto r = reply_to(h, sequence, token)) return r;
   }
   return std::nullopt;
 }
@@ -97,7 +112,7 @@ TEST(CoreSafety, ACheckedMoveDoesNotStartForANewHolderOfTheChannel) {
   const std::uint32_t move = push(h, Command::move(kPaperEnd, 0.6, Profile::sine_ramp));
   h.tick(false);
   // The client that asked dies; another takes the channel before the check is done.
-  h.shared->client.pid.store(4343);
+  h.shared->client.token.store(kOtherHolder);
   h.tick(false);
   h.planner.serve_once();
   const std::optional<CommandReply> r = tick_until_reply(h, move);
@@ -114,8 +129,10 @@ TEST(CoreSafety, AProgramCheckedByAnotherHolderDoesNotStart) {
   ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
   ASSERT_TRUE(h.accepted(Command::program_segment(line_segment(kPaperStart, mid, 1.0))));
   ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_commit)));
-  h.shared->client.pid.store(4343);
-  const std::optional<CommandReply> r = h.send(Command::make(CommandKind::program_start));
+  h.shared->client.token.store(kOtherHolder);
+  h.tick();
+  const std::uint32_t start = push(h, Command::make(CommandKind::program_start));
+  const std::optional<CommandReply> r = tick_until_reply(h, start, kOtherHolder);
   ASSERT_TRUE(r);
   EXPECT_FALSE(r->accepted);
   EXPECT_NE(r->message().find("another client"), std::string_view::npos) << r->message();
@@ -172,7 +189,7 @@ TEST(CoreSafety, AnEstopCancelsAPendingCheckAndAnswersItAtOnce) {
   // answered twice.
   h.planner.serve_once();
   for (int i = 0; i < 20; ++i) h.tick(false);
-  EXPECT_FALSE(reply_to(h, move));
+  EXPECT_EQ(replies_for(h, move).size(), 1u);
   EXPECT_EQ(h.core->fault(), FaultCode::estop);
   EXPECT_NE(h.core->state(), CoreState::moving);
 }
@@ -360,7 +377,7 @@ class FaultyDrives : public DriveIo {
 TEST(CoreSafety, EnableIsRefusedWhileTheDrivesReportAFault) {
   CoreHarness h;
   FaultyDrives drives(h.drives);
-  h.core = std::make_unique<Core>(h.config, drives, *h.shared, h.planner, h.log, CoreHarness::make_settings());
+  h.core = std::make_unique<Core>(h.config, drives, h.shared->areas(), h.planner, h.log, CoreHarness::make_settings());
   h.ticks(5);
   const std::optional<CommandReply> r = h.send(Command::make(CommandKind::enable));
   ASSERT_TRUE(r);
@@ -380,7 +397,7 @@ TEST(CoreSafety, AHolderThatDetachesMidMoveWithoutHandingOverIsALostConsole) {
   ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 3.0, Profile::sine_ramp)));
   h.ticks(1000);
   h.shared->client.handover.store(0);
-  h.shared->client.pid.store(0);
+  h.shared->client.token.store(0);
   h.tick();
   EXPECT_EQ(h.core->fault(), FaultCode::console_lost);
   EXPECT_EQ(h.core->state(), CoreState::stopping);
@@ -392,7 +409,7 @@ TEST(CoreSafety, AHolderThatHandsTheMoveOverLetsItFinish) {
   ASSERT_TRUE(h.accepted(Command::move(kPaperEnd, 1.0, Profile::sine_ramp)));
   h.ticks(500);
   h.shared->client.handover.store(1);
-  h.shared->client.pid.store(0);
+  h.shared->client.token.store(0);
   for (int i = 0; i < 2000 && h.core->state() == CoreState::moving; ++i) h.tick();
   EXPECT_EQ(h.core->fault(), FaultCode::none);
   EXPECT_EQ(h.core->state(), CoreState::enabled);
