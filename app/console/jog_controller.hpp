@@ -1,8 +1,9 @@
 #pragma once
-// Jogging by hand, with the safety rules learned from LinuxCNC's bug tracker (design.md):
-// a continuous jog is a velocity with a short lease, renewed on a timer while a button or
-// key is held (never per key event, so auto-repeat cannot flood the core); it stops when
-// the window loses focus, the mode changes, or continuous and incremental are switched.
+// Jogging by hand, with the safety rules learned from LinuxCNC's bug tracker
+// (docs/design.md "Jog safety"): a continuous jog is a velocity with a short lease, renewed on
+// a timer while a button or key is held (never per key event, so auto-repeat cannot flood the
+// core); it stops when the window loses focus, the mode changes, or continuous and incremental
+// are switched.
 // An incremental jog is one small move.
 #include <QObject>
 #include <QString>

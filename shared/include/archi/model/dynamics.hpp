@@ -1,5 +1,5 @@
 #pragma once
-// Rigid-body dynamics of ARCHI by virtual work (docs/model.md "Velocity and statics"): massless
+// Rigid-body dynamics of ARCHI by virtual work (docs/model.md "Dynamics"): massless
 // arms, the nacelle (mass m_n, inertia I_n about its centre C) and four drive carriages of mass
 // m_d moving along x. With q̇ = J_m ẋ and q̈ = J_m ẍ + J̇_m ẋ, each carriage passes
 // F_d − friction(q̇) − m_d q̈ through its arm, and the nacelle's own inertia takes the rest:

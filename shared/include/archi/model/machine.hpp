@@ -33,7 +33,7 @@ struct Limits {
   double drive_body_length = 0.25;            ///< m: closest two drives of one sub-robot may be
 };
 
-/// Moving masses and friction (model.md: total moving mass ≈ 15 kg).
+/// Moving masses and friction (docs/model.md "Masses and friction": total moving mass ≈ 15 kg).
 struct Inertia {
   double drive_mass = 3.15;        ///< kg, each drive carriage
   double nacelle_mass = 2.4;       ///< kg, nacelle with its arms, centre of mass at C
