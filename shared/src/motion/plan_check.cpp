@@ -107,55 +107,56 @@ class Predictor {
     return (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k).cwiseAbs().maxCoeff();
   }
 
-  // The corners of f² ∈ {0, f_max²}, f ∈ {0, f_max}, ḟ = ±rate: W = f²·W₁ + ḟ·W₂ + G with
-  // W₁ = M x'' + h(x, x') the programmed wrench without gravity and W₂ = M x'. Under the
-  // minimum infinity norm the core may stay up to the continuity slack above the optimum.
+  // The corners of f² ∈ {0, f_max²}, ḟ = ±rate, and each drive's friction at rest or at full
+  // feed: W = f²·W₁ + ḟ·W₂ + G with W₁ = M x'' + h(x, x') the programmed wrench without
+  // gravity and W₂ = M x'. Taking f² and f (through the friction) as independent only widens
+  // the box. Each bound below is convex in (f², ḟ) and monotone in each drive's friction, so
+  // its largest value is at a corner:
+  // - two-arm and Euclidean: F_i = (linear map of W)_i + friction_i, drive by drive;
+  // - minimum infinity norm: the core distributes W, then adds friction, and keeps λ within
+  //   the continuity slack of the optimum, so max_i |F_i| ≤ ‖F*(W)‖∞ + slack + max_i |friction_i|,
+  //   ‖F*(W)‖∞ being convex in W.
   void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd, Prediction& p) {
     const PoseRate zero = PoseRate::Zero();
     const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
     const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
     const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
-    const DriveForces full_friction = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    const DriveForces full = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    const DriveVector k = null_vector(jm);
     const double f2 = kMaxFeedOverride * kMaxFeedOverride;
-    const double slack = control_.continuity_slack;
-    constexpr double kFarLambda = 1.0e12;  // N: "nearest to" this picks an end of the interval
+    auto consider = [&](double peak, int drive) {
+      if (peak > p.ramp_force) {
+        p.ramp_force = peak;
+        p.ramp_drive = drive;
+      }
+    };
     for (const double s : {0.0, f2})
-      for (const double rate : {-ramp_rate_, ramp_rate_})
-        for (const bool moving : {false, true}) {
-          const Wrench w = s * w1 + rate * w2 + g;
-          const DriveForces fric = moving ? full_friction : DriveForces::Zero();
-          const double best = least_peak(jm, w, fric);
-          int drive = 0;
-          double peak = 0.0;
-          switch (control_.strategy) {
-            case Strategy::min_infinity: {
-              // The core distributes the wrench, then adds friction, and may keep λ anywhere
-              // within the slack of the optimum: the peak is at one end of that interval.
-              const DriveForces fbar = ForceDistribution::min_euclidean(jm, w);
-              const DriveVector k = null_vector(jm);
-              for (const double side : {-kFarLambda, kFarLambda}) {
-                const double lambda = ForceDistribution::min_infinity_lambda(fbar, k, side, slack);
-                int at = 0;
-                const double here = (fbar + lambda * k + fric).cwiseAbs().maxCoeff(&at);
-                if (here > peak) peak = here, drive = at;
-              }
-              break;
+      for (const double rate : {-ramp_rate_, ramp_rate_}) {
+        const Wrench w = s * w1 + rate * w2 + g;
+        const DriveForces fbar = ForceDistribution::min_euclidean(jm, w);
+        p.ramp_best_force = std::max({p.ramp_best_force, least_peak(jm, w, DriveForces::Zero()),
+                                      least_peak(jm, w, full)});
+        int drive = 0;
+        switch (control_.strategy) {
+          case Strategy::min_infinity: {
+            const DriveForces optimum = fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k;
+            (optimum + full).cwiseAbs().maxCoeff(&drive);  // the drive to name
+            consider(optimum.cwiseAbs().maxCoeff() + control_.continuity_slack + full.cwiseAbs().maxCoeff(), drive);
+            break;
+          }
+          case Strategy::min_euclidean:
+          case Strategy::two_arm: {
+            const DriveForces base = control_.strategy == Strategy::min_euclidean
+                                         ? fbar
+                                         : ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload);
+            for (const DriveForces& fric : {DriveForces(DriveForces::Zero()), full}) {
+              const double peak = (base + fric).cwiseAbs().maxCoeff(&drive);
+              consider(peak, drive);
             }
-            case Strategy::min_euclidean:
-              peak = (ForceDistribution::min_euclidean(jm, w) + fric).cwiseAbs().maxCoeff(&drive);
-              break;
-            case Strategy::two_arm:
-              peak = (ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload) + fric)
-                         .cwiseAbs()
-                         .maxCoeff(&drive);
-              break;
+            break;
           }
-          if (peak > p.ramp_force) {
-            p.ramp_force = peak;
-            p.ramp_drive = drive;
-          }
-          p.ramp_best_force = std::max(p.ramp_best_force, best);
         }
+      }
   }
 
   const Machine& machine_;

@@ -7,8 +7,9 @@
 // change at any instant: ẋ = f·x', ẍ = f²·x'' + ḟ·x', with f in [0, kMaxFeedOverride] and
 // |ḟ| ≤ kMaxFeedOverride / feed_ramp_time (pause, resume, feed override, e-stop ramp). So the
 // force check holds for every such f and ḟ, not only for the programmed f = 1: the wrench is
-// affine in (f², ḟ) and the friction in f (past its smoothing speed), every strategy's peak
-// force is convex in them, so the worst case is at the corners of that box.
+// affine in (f², ḟ), each drive's friction lies between none and its full-feed value, and a
+// bound on every strategy's peak force is convex in those, so the worst case is at the
+// corners of that box (docs/model.md, "Plan check").
 // Not real-time: a refusal explains itself in words.
 #include <cstdint>
 #include <functional>
