@@ -8,7 +8,8 @@
 #include <QImage>
 #include <QProcess>
 #include <QTemporaryDir>
-#include <filesystem>
+#include <fstream>
+#include <string>
 
 namespace {
 
@@ -23,8 +24,13 @@ QString unique_name(const char* what) {
   return QString("archi-console-%1-%2").arg(what).arg(QCoreApplication::applicationPid());
 }
 
-bool segment_exists(const QString& name) {
-  return std::filesystem::exists("/dev/shm/" + name.toStdString());
+/// A core owns machine `name`: its abstract socket @archi-rtcore/NAME is bound.
+bool core_running(const QString& name) {
+  std::ifstream unix_sockets("/proc/net/unix");
+  const std::string bound = " @archi-rtcore/" + name.toStdString();
+  for (std::string line; std::getline(unix_sockets, line);)
+    if (line.size() >= bound.size() && line.compare(line.size() - bound.size(), bound.size(), bound) == 0) return true;
+  return false;
 }
 
 /// A directory standing for the system's unit directories (ARCHI_CONSOLE_UNIT_DIRS): empty,
@@ -61,7 +67,7 @@ TEST(ConsoleProgram, StartsItsOwnCoreAndStopsItOnExit) {
   core_app();
   QTemporaryDir dir;
   const QString name = unique_name("own-core");
-  ASSERT_FALSE(segment_exists(name));
+  ASSERT_FALSE(core_running(name));
   const QString png = dir.filePath("main.png");
   QString output;
   const int code = run({"--shm-name", name, "--screenshot", png, "--demo"}, &output);
@@ -69,7 +75,7 @@ TEST(ConsoleProgram, StartsItsOwnCoreAndStopsItOnExit) {
   EXPECT_TRUE(output.contains("started")) << output.toStdString();
   EXPECT_TRUE(output.contains("--plant sim")) << output.toStdString();
   EXPECT_FALSE(output.contains("failed")) << output.toStdString();
-  EXPECT_FALSE(segment_exists(name)) << "the core it started is gone, with its segment";
+  EXPECT_FALSE(core_running(name)) << "the core it started is still running";
   const QImage shot(png);
   ASSERT_FALSE(shot.isNull());
   EXPECT_GE(shot.width(), 1200);
@@ -85,7 +91,7 @@ TEST(ConsoleProgram, WithNoStartCoreItOnlyWaitsForOne) {
       run({"--shm-name", name, "--no-start-core", "--screenshot", dir.filePath("x.png")}, &output);
   EXPECT_NE(code, 0) << "no core to connect to: the scripted run fails";
   EXPECT_FALSE(output.contains("started")) << output.toStdString();
-  EXPECT_FALSE(segment_exists(name));
+  EXPECT_FALSE(core_running(name));
   EXPECT_TRUE(QFileInfo(dir.filePath("x.png")).isFile()) << "the window is still drawn, offline";
 }
 
@@ -102,7 +108,7 @@ TEST(ConsoleProgram, WhereTheCoreServiceIsInstalledItStartsNoCoreAndSaysItWaits)
   EXPECT_TRUE(output.contains("waiting for the core service (systemctl status archi-rtcore)"))
       << output.toStdString();
   EXPECT_TRUE(output.contains("--start-core")) << "says how to start one anyway";
-  EXPECT_FALSE(segment_exists(name)) << "the name stays free for the service";
+  EXPECT_FALSE(core_running(name)) << "the name stays free for the service";
   EXPECT_TRUE(QFileInfo(png).isFile()) << "the window is still drawn, waiting";
 }
 
@@ -117,7 +123,7 @@ TEST(ConsoleProgram, WithStartCoreItStartsOneEvenWhereTheServiceIsInstalled) {
                        &output, 60000, &installed);
   EXPECT_EQ(code, 0) << output.toStdString();
   EXPECT_TRUE(output.contains("started")) << output.toStdString();
-  EXPECT_FALSE(segment_exists(name));
+  EXPECT_FALSE(core_running(name));
 }
 
 TEST(ConsoleProgram, HelpShowsHowTheCoreIsStarted) {
