@@ -45,7 +45,7 @@ struct PlanResult {
   char text[120] = {};          ///< the refusal, or a short summary of the plan
 };
 
-inline constexpr double kDefaultMaxCheckTime = 30.0;  ///< s a plan check may run
+inline constexpr double kDefaultMaxCheckTime = 60.0;  ///< s a plan check may run (3600 s of motion: about 25 s)
 
 class Planner {
  public:

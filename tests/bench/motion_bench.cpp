@@ -1,6 +1,7 @@
 // archi-bench, motion part: one control tick of the Cartesian controller (forward model, PD,
-// feed-forward, distribution, limit), one plant tick, and the paper's whole move simulated.
-// Run: archi-bench --benchmark_filter='Control|Plant|Simulate'.
+// feed-forward, distribution, limit), one plant tick, the paper's whole move simulated, and the
+// plan check per second of motion.
+// Run: archi-bench --benchmark_filter='Control|Plant|Simulate|PlanCheck'.
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
@@ -8,6 +9,7 @@
 
 #include "archi/control/cartesian_controller.hpp"
 #include "archi/model/jacobian.hpp"
+#include "archi/motion/plan_check.hpp"
 #include "archi/motion/simulation.hpp"
 #include "archi/plant/plant.hpp"
 #include "archi/trajectory/path.hpp"
@@ -88,6 +90,19 @@ void BM_SimulatePaperMove(benchmark::State& state) {
   state.SetLabel(std::string(strategy_name(cfg.control.strategy)));
 }
 BENCHMARK(BM_SimulatePaperMove)->DenseRange(0, kStrategies - 1)->Unit(benchmark::kMillisecond);
+
+// The plan check of the paper's path done in 10 s under one strategy: 20,000 samples, each at
+// the programmed feed and at the corners of every feed change (plan_check.hpp). Time per
+// second of motion = the figure / 10.
+void BM_PlanCheck10sOfMotion(benchmark::State& state) {
+  MachineConfig cfg;
+  cfg.control.strategy = static_cast<Strategy>(state.range(0));
+  const Segment move =
+      line_segment(Pose(0.95, -0.5, kPi / 2.0), Pose(1.35, -0.65, 0.0), 10.0, Profile::sine_ramp);
+  for (auto _ : state) benchmark::DoNotOptimize(check_plan(cfg.machine, cfg.control, move).ok);
+  state.SetLabel(std::string(strategy_name(cfg.control.strategy)));
+}
+BENCHMARK(BM_PlanCheck10sOfMotion)->DenseRange(0, kStrategies - 1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace archi

@@ -168,12 +168,13 @@ std::uint32_t CoreClient::next_sequence() {
 namespace {
 
 /// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
-/// motion every 0.5 ms (about 2.5 ms of work per second of motion optimised, 25 ms under
-/// AddressSanitizer), with a wide margin for a loaded machine. A core that dies meanwhile is
-/// seen at once (send checks its heartbeat while it waits).
+/// motion every 0.5 ms, at the programmed feed and at the corners of every feed change (about
+/// 7 ms of work per second of motion optimised, 70 ms under AddressSanitizer), with a margin
+/// for a loaded machine; the core's planner gives up by itself after kDefaultMaxCheckTime. A
+/// core that dies meanwhile is seen at once (send checks its heartbeat while it waits).
 std::chrono::milliseconds plan_timeout(double motion_s) {
   const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
-  return std::chrono::milliseconds{1000 + static_cast<long>(100.0 * s)};
+  return std::chrono::milliseconds{1000 + static_cast<long>(200.0 * s)};
 }
 
 }  // namespace

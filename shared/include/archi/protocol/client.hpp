@@ -70,7 +70,7 @@ class CoreClient {
   /// command channel if no live client holds it. Throws ProtocolError when another live
   /// client holds the channel, the command ring stays full, or no reply comes in the time
   /// the command needs (core lost or stalled): 200 ms, and for a move or a program commit
-  /// also the core's plan check of its motion (1 s + 100 ms per second of motion; the
+  /// also the core's plan check of its motion (1 s + 200 ms per second of motion; the
   /// heartbeats go on meanwhile, and a core lost meanwhile ends the wait). A rejection is not
   /// an exception: see reply.accepted.
   CommandReply send(Command command);
@@ -88,7 +88,7 @@ class CoreClient {
   CommandReply reset();
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
-  /// core plan-checks it first (about 2 ms per second of motion): the reply waits for that.
+  /// core plan-checks it first (about 7 ms per second of motion): the reply waits for that.
   CommandReply move_to(const Pose& target, double duration_s,
                        Profile profile = Profile::sine_ramp);
   /// Loads a program: program_begin, one program_segment each, program_commit. Returns the
