@@ -20,6 +20,7 @@ namespace {
 using namespace std::chrono_literals;
 using test::collect;
 using test::connect_when_up;
+using test::default_config;
 using test::first_rest;
 using test::ForkedClient;
 using test::holding;
@@ -33,7 +34,6 @@ using test::idle;
 using test::status_republished;
 using test::wait_status;
 
-std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
 Machine default_machine() { return load_machine_config(default_config()).machine; }
 
 struct StopTimes {

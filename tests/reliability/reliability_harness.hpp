@@ -144,6 +144,9 @@ class RawChannel {
   std::uint32_t sequence_ = 100000;
 };
 
+/// The machine configuration in the source tree, the one the packages install.
+inline std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+
 /// A machine configuration file in /tmp, removed with the object.
 class TempConfig {
  public:

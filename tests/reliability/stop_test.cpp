@@ -19,6 +19,7 @@ namespace {
 using namespace std::chrono_literals;
 using test::collect;
 using test::connect_when_up;
+using test::default_config;
 using test::kEnd;
 using test::kStart;
 using test::seconds_between;
@@ -27,7 +28,6 @@ using test::start_core;
 using test::unique_shm_name;
 using test::wait_status;
 
-std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
 
 bool drives_on(const TelemetrySample& s) { return (s.flags & kDrivesEnabled) != 0; }
 

@@ -194,16 +194,21 @@ TEST(CoreSafety, AnEstopCancelsAPendingCheckAndAnswersItAtOnce) {
   EXPECT_NE(h.core->state(), CoreState::moving);
 }
 
-TEST(CoreSafety, ACancelledCheckEndsEarly) {
-  MachineConfig config;
-  Planner planner(config.machine);
+/// The paper's path as a move of `duration` s, for the planner alone.
+PlanRequest paper_path_request(const MachineConfig& config, double duration) {
   PlanRequest r;
   r.kind = CommandKind::move;
   r.from = to_wire(kPaperStart);
   r.to = to_wire(kPaperEnd);
-  r.duration = 600.0;
+  r.duration = duration;
   r.control = config.control;
-  const std::uint64_t ticket = planner.request(r);
+  return r;
+}
+
+TEST(CoreSafety, ACancelledCheckEndsEarly) {
+  MachineConfig config;
+  Planner planner(config.machine);
+  const std::uint64_t ticket = planner.request(paper_path_request(config, 600.0));
   ASSERT_NE(ticket, 0u);
   planner.cancel(ticket);
   ASSERT_TRUE(planner.serve_once());
@@ -217,13 +222,7 @@ TEST(CoreSafety, ACancelledCheckEndsEarly) {
 TEST(CoreSafety, APlanCheckPastItsTimeLimitIsRefusedWithThatReason) {
   MachineConfig config;
   Planner planner(config.machine, 0.0);  // any check runs past a zero limit
-  PlanRequest r;
-  r.kind = CommandKind::move;
-  r.from = to_wire(kPaperStart);
-  r.to = to_wire(kPaperEnd);
-  r.duration = 10.0;
-  r.control = config.control;
-  ASSERT_NE(planner.request(r), 0u);
+  ASSERT_NE(planner.request(paper_path_request(config, 10.0)), 0u);
   ASSERT_TRUE(planner.serve_once());
   const std::optional<PlanResult> result = planner.result();
   ASSERT_TRUE(result);

@@ -25,6 +25,7 @@ using test::kEnd;
 using test::speed;
 using test::start_core;
 using test::unique_shm_name;
+using test::wait_until;
 using test::wait_status;
 
 void expect_consecutive(const std::vector<TelemetrySample>& s) {
@@ -119,16 +120,6 @@ TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
   EXPECT_TRUE(reset.accepted) << reset.message();
   const CommandReply enable = next.enable();
   EXPECT_TRUE(enable.accepted) << enable.message();
-}
-
-/// Polls `condition` until it holds (true) or `limit` passes (false).
-bool wait_until(std::chrono::milliseconds limit, const std::function<bool()>& condition) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(1ms);
-  }
-  return true;
 }
 
 /// Whether a core (or anything) holds the name of machine `shm`.
