@@ -106,7 +106,9 @@ void expect_controlled_stop(const StopRecord& r, const char* what, bool along_li
   EXPECT_TRUE(r.left_motion) << "no controlled stop (the drives were cut at speed)";
   EXPECT_GE(r.time_to_off, 0.0) << "the drives never went off";
   EXPECT_LT(r.speed_at_off, 0.01) << "the drives went off at speed";
-  if (along_line) EXPECT_LT(r.off_path, 1e-6) << "the stop left the path";
+  if (along_line) {
+    EXPECT_LT(r.off_path, 1e-6) << "the stop left the path";
+  }
 }
 
 TEST(Stopping, SigtermDuringAMoveStopsAlongThePathThenDrivesOffThenExitsZero) {
