@@ -43,6 +43,32 @@ TEST(PlanCheck, AcceptsThePapersMoveUnderEveryStrategy) {
   }
 }
 
+TEST(PlanCheck, FromAStartTimeChecksOnlyTheRestOfTheFirstSegment) {
+  // What a strategy change mid-motion asks for: the part already run is not checked again.
+  Machine m;
+  const ControlSettings euclidean = with_strategy(Strategy::min_euclidean);
+  const Segment move = line_segment(kPaperFrom, kPaperTo, 0.4);
+  const PlanVerdict whole = check_plan(m, euclidean, move);
+  PlanCheckOptions rest;
+  rest.start_time = 0.36;
+  const PlanVerdict tail = check_plan(m, euclidean, move, rest);
+  ASSERT_TRUE(whole.ok && tail.ok);
+  const double whole_need = std::max(whole.peak_drive_force, whole.peak_ramp_force);
+  const double tail_need = std::max(tail.peak_drive_force, tail.peak_ramp_force);
+  ASSERT_LT(tail_need, 0.9 * whole_need) << "the end of the move needs as much as its whole";
+  m.limits.drive_force = 0.5 * (whole_need + tail_need);
+  const PlanVerdict refused = check_plan(m, euclidean, move);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.code, PlanRefusal::drive_force);
+  EXPECT_GE(refused.drive, 0);
+  EXPECT_GT(refused.demand, m.limits.drive_force);
+  const PlanVerdict accepted = check_plan(m, euclidean, move, rest);
+  EXPECT_TRUE(accepted.ok) << accepted.reason;
+  // A start time past the end checks the end point only.
+  rest.start_time = 1.0;
+  EXPECT_TRUE(check_plan(m, euclidean, move, rest).ok);
+}
+
 TEST(PlanCheck, RefusesATargetOutsideTheWorkspaceWhereItLeavesIt) {
   const Machine m;
   const ControlSettings c;

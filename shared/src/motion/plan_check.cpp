@@ -185,10 +185,13 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start,
                     "does not start where segment " + std::to_string(n) + " ends, " +
                         describe_pose(motion[n - 1].end) + "; join them");
-    const int samples = static_cast<int>(std::ceil(seg.duration / step - 1e-9));
-    auto at = [&](int i) { return sample(seg, std::min(i * step, seg.duration)); };
+    // The first segment from options.start_time: what ran before it is not checked again.
+    const double from = n == 0 ? std::clamp(options.start_time, 0.0, seg.duration) : 0.0;
+    const int samples = static_cast<int>(std::ceil((seg.duration - from) / step - 1e-9));
+    auto time_of = [&](int i) { return std::min(from + i * step, seg.duration); };
+    auto at = [&](int i) { return sample(seg, time_of(i)); };
     for (int i = 0; i <= samples; ++i) {
-      const double t = std::min(i * step, seg.duration);
+      const double t = time_of(i);
       const Setpoint sp = at(i);
       if (options.cancelled && --until_cancel_check <= 0) {
         until_cancel_check = kCancelEvery;
@@ -216,13 +219,19 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
         peak_ramp = std::max(peak_ramp, later.ramp_force);
         peak_ramp_best = std::max(peak_ramp_best, later.ramp_best_force);
       }
-      if (p.speed > lim.drive_speed)
+      if (p.speed > lim.drive_speed) {
+        v.drive = p.speed_drive;
+        v.demand = p.speed;
         return refuse(v, PlanRefusal::drive_speed, n, t0 + t, sp.pose,
                       format("drive %.0f would move at %.3f m/s (limit %.3f m/s); make this "
                              "segment last at least %.3f s",
                              p.speed_drive + 1.0, p.speed, lim.drive_speed,
                              round_up_ms(seg.duration * peak_speed / lim.drive_speed)));
+      }
       if (p.force <= lim.drive_force) {
+        v.drive = p.ramp_drive;
+        v.demand = p.ramp_force;
+        v.under_feed_change = true;
         // Fine at the programmed feed, too much if the feed changes here. Inertial forces
         // scale as 1/T² and the ramp's as 1/T: stretching by the force ratio covers both.
         std::string why = format(
@@ -238,6 +247,8 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                       round_up_ms(seg.duration * peak_ramp / lim.drive_force));
         return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
       }
+      v.drive = p.force_drive;
+      v.demand = p.force;
       std::string why = format("drive %.0f would need %.1f N (limit %.0f N) under this strategy",
                                p.force_drive + 1.0, p.force, lim.drive_force);
       if (peak_best > lim.drive_force)

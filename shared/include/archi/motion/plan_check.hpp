@@ -38,6 +38,11 @@ struct PlanVerdict {
   double time = 0.0;         ///< s from the start of the motion where it is refused
   Pose pose = Pose::Zero();  ///< the setpoint there
   int segment = -1;          ///< index of the segment refused, −1 when ok
+  /// drive_speed, drive_force: the drive refused (0-based) and what it would need (m/s or N);
+  /// −1 and 0 otherwise.
+  int drive = -1;
+  double demand = 0.0;
+  bool under_feed_change = false;  ///< drive_force: only if the feed changed there
   std::string reason;        ///< what is wrong, where, and what to change
   PlanRefusal code = PlanRefusal::none;
   /// Along the whole motion (all of it when ok): the largest predicted drive speed (m/s) and
@@ -50,6 +55,9 @@ struct PlanVerdict {
 
 struct PlanCheckOptions {
   double time_step = 0.0005;  ///< s, at most 0.001: the check samples every step and each end
+  /// s into the first segment where the check begins: the part before it has already run
+  /// (a strategy change mid-motion checks only the rest). Clamped to the segment.
+  double start_time = 0.0;
   /// Asked every few hundred samples; true ends the check with PlanRefusal::cancelled and the
   /// reason it returns in `cancel_reason`. Empty: never cancelled.
   std::function<bool(std::string& cancel_reason)> cancelled;
