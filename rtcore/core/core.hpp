@@ -79,8 +79,8 @@ class Core {
   /// console_lost and loop_stalled latch their fault.
   enum class StopReason : std::uint8_t { none, estop, console_lost, loop_stalled, program_stop, shutdown };
 
-  /// What a plan check depends on besides the motion: a result starts motion only if this is
-  /// still what it was when the check was asked for.
+  /// What a plan check depends on besides the motion: a result starts motion, or changes the
+  /// strategy of a running one, only if this is still what it was when the check was asked for.
   struct MotionContext {
     Strategy strategy = Strategy::min_infinity;
     double preload = 0.0;
@@ -118,9 +118,16 @@ class Core {
     reply_to(plan_context_.holder, plan_sequence_, accepted, reason, text);
   }
   void take_plan_results();
-  /// Hands a move or program to the planner thread, checked under the current context;
-  /// rejects the command if the planner is busy. Real-time.
-  bool submit_plan(PlanRequest request);
+  /// The verdict on the rest of the motion under a strategy asked for during it. Real-time.
+  void finish_strategy_change(const PlanResult& r);
+  /// Selects the strategy now (blended over strategy_blend_s) and answers `sequence` of
+  /// `holder`; `how` ends the reply ("at rest", "during the move; ..."). Real-time.
+  void change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy, double preload,
+                       std::string_view how);
+  /// Hands a move, a program or the rest of a motion to the planner thread, checked under
+  /// `strategy` and `preload` (the current ones but for a strategy change) and the current
+  /// context otherwise; rejects the command if the planner is busy. Real-time.
+  bool submit_plan(PlanRequest request, Strategy strategy, double preload);
   /// A stop came while a check is pending: its command is answered now, and the planner told
   /// to stop checking. Real-time.
   void cancel_plan(std::string_view why);
@@ -190,6 +197,7 @@ class Core {
   double jog_lease_end_ = 0.0;       ///< s, core time
   bool jog_at_boundary_ = false;
   Trajectory trajectory_;
+  std::uint64_t motion_ = 0;         ///< counts the moves and programs started: which one runs
   Segment move_segment_;
   std::array<Segment, kProgramCapacity> program_{};
   int program_count_ = 0;
@@ -206,6 +214,10 @@ class Core {
   CommandKind plan_kind_ = CommandKind::move;
   MotionContext plan_context_;
   Pose plan_from_ = Pose::Zero();
+  // A strategy change checked against the rest of a motion: which motion, and the change.
+  std::uint64_t plan_motion_ = 0;
+  Strategy plan_strategy_ = Strategy::min_infinity;
+  double plan_preload_ = 0.0;
 
   // Measurements.
   ControlStep step_;

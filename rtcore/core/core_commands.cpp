@@ -235,7 +235,7 @@ void Core::on_move(const Command& c) {
   r.from = to_wire(hold_);
   r.to = c.pose;
   r.duration = c.duration;
-  if (submit_plan(r)) plan_from_ = hold_;
+  if (submit_plan(r, controller_.strategy(), controller_.preload())) plan_from_ = hold_;
 }
 
 Core::MotionContext Core::context() const {
@@ -256,11 +256,11 @@ void Core::describe_change(const MotionContext& then, Text& t) const {
   else t << "nothing";
 }
 
-bool Core::submit_plan(PlanRequest request) {
+bool Core::submit_plan(PlanRequest request, Strategy strategy, double preload) {
   // Checked under the strategy the machine will run it with.
   request.control = config_.control;
-  request.control.strategy = controller_.strategy();
-  request.control.preload = controller_.preload();
+  request.control.strategy = strategy;
+  request.control.preload = preload;
   const std::uint64_t ticket = planner_.request(request);
   if (ticket == 0) {
     reply(request.sequence, false, RejectReason::wrong_state, "the planner is busy; send it again");
@@ -284,6 +284,12 @@ void Core::cancel_plan(std::string_view why) {
     program_count_ = 0;
     program_motion_ = 0.0;
   }
+  if (plan_kind_ == CommandKind::select_strategy) {
+    answer_plan(false, RejectReason::plan_cancelled,
+                "strategy change cancelled: a stop or a fault came before the rest of the motion was "
+                "checked; strategy unchanged");
+    return;
+  }
   answer_plan(false, RejectReason::plan_cancelled, why);
 }
 
@@ -292,6 +298,10 @@ void Core::take_plan_results() {
   if (!r || r->ticket != plan_ticket_) return;
   plan_pending_ = false;
   if (plan_answered_) return;  // cancelled: answered when the stop came
+  if (r->kind == CommandKind::select_strategy) {
+    finish_strategy_change(*r);
+    return;
+  }
   Text t;
   const bool same_context = context() == plan_context_;
   if (r->kind == CommandKind::program_commit) {
@@ -330,6 +340,7 @@ void Core::take_plan_results() {
   }
   move_segment_ = from_wire(r->segment);
   trajectory_ = Trajectory{&move_segment_, 1, 0, 0.0, feed_override_, feed_override_, false};
+  ++motion_;
   state_ = CoreState::moving;
   source_ = Source::trajectory;
   log(text_of(r->text));
@@ -382,13 +393,18 @@ void Core::on_program(const Command& c) {
       r.kind = CommandKind::program_commit;
       r.chain = program_.data();
       r.count = program_count_;
-      submit_plan(r);
+      submit_plan(r, controller_.strategy(), controller_.preload());
       return;
     }
     case CommandKind::program_start: {
       if (reject_in_fault(c)) return;
       if (program_state_ != ProgramState::ready) {
         reply(c.sequence, false, RejectReason::program_invalid, "no checked program: load and commit one first");
+        return;
+      }
+      if (plan_pending_) {
+        reply(c.sequence, false, RejectReason::wrong_state,
+              "a plan check (a move or a strategy change) is in progress: start once it is answered");
         return;
       }
       if (state_ != CoreState::enabled) {
@@ -412,6 +428,7 @@ void Core::on_program(const Command& c) {
         return;
       }
       trajectory_ = Trajectory{program_.data(), program_count_, 0, 0.0, feed_override_, feed_override_, true};
+      ++motion_;
       state_ = CoreState::moving;
       source_ = Source::trajectory;
       program_state_ = ProgramState::running;
@@ -462,23 +479,83 @@ void Core::on_feed(const Command& c) {
 }
 
 void Core::on_strategy(const Command& c) {
-  if (state_ == CoreState::moving || state_ == CoreState::stopping) {
+  if (state_ == CoreState::stopping) {
     reply(c.sequence, false, RejectReason::wrong_state,
-          "change the strategy at rest or while jogging, not during a move");
+          "a controlled stop is in progress: change the strategy once the machine holds or is off");
     return;
   }
   if (plan_pending_) {
     reply(c.sequence, false, RejectReason::wrong_state,
-          "a plan check under the current strategy is in progress: change it once that command is answered");
+          "a plan check is in progress (a move, a program or a strategy change): change the strategy "
+          "once that command is answered");
     return;
   }
-  controller_.select_strategy(c.strategy, c.value);
+  // The preload only means something to the two-arm strategy.
+  const bool same = c.strategy == controller_.strategy() &&
+                    (c.strategy != Strategy::two_arm || c.value == controller_.preload());
+  if (state_ != CoreState::moving || same) {
+    // At rest, holding or jogging: the motion to come is checked under the new strategy when
+    // it is asked for; a jog's forces are limited by the controller.
+    change_strategy(client_token_, c.sequence, c.strategy, c.value, same ? "(unchanged)" : "");
+    return;
+  }
+  // During a move or a program: a new context, checked before it is taken. The rest of the
+  // motion, from the current segment and time, under the new strategy and preload; the result
+  // is taken in finish_strategy_change.
+  PlanRequest r;
+  r.sequence = c.sequence;
+  r.kind = CommandKind::select_strategy;
+  r.chain = trajectory_.segments + trajectory_.index;
+  r.count = trajectory_.count - trajectory_.index;
+  r.start_time = trajectory_.t;
+  r.first_segment = trajectory_.index;
+  if (!submit_plan(r, c.strategy, c.value)) return;
+  plan_motion_ = motion_;
+  plan_strategy_ = c.strategy;
+  plan_preload_ = c.value;
+}
+
+void Core::finish_strategy_change(const PlanResult& r) {
+  Text t;
+  if (context() != plan_context_) {
+    describe_change(plan_context_, t);
+    t << " while the rest of the motion was being checked: strategy unchanged, send it again";
+    answer_plan(false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  const bool same_motion = state_ == CoreState::moving && motion_ == plan_motion_;
+  if (same_motion) {
+    if (!r.ok) {
+      answer_plan(false, r.reason, text_of(r.text));
+      return;
+    }
+    t << "during the " << (trajectory_.program ? "program" : "move") << ", blended; its rest checked: peak ";
+    t.fixed(r.peak_drive_force, 0) << " N";
+    change_strategy(plan_context_.holder, plan_sequence_, plan_strategy_, plan_preload_, t.view());
+    return;
+  }
+  if (fault_ == FaultCode::none && (state_ == CoreState::enabled || state_ == CoreState::jogging)) {
+    // The motion ended before its rest was checked: what remains is what a change at rest
+    // meets, so the change is made as at rest, whatever the verdict on the motion that ended.
+    change_strategy(plan_context_.holder, plan_sequence_, plan_strategy_, plan_preload_,
+                    "at rest: the motion ended before its rest was checked");
+    return;
+  }
+  // A stop or a fault cancels the check (cancel_plan): not reached, kept as a refusal.
+  t << "the machine is " << state_name(state_) << ": strategy unchanged";
+  answer_plan(false, RejectReason::wrong_state, t.view());
+}
+
+void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy, double preload,
+                           std::string_view how) {
+  controller_.select_strategy(strategy, preload);
   status_dirty_ = true;
   Text t;
-  t << "strategy " << strategy_name(c.strategy) << ", preload ";
-  t.fixed(c.value, 1) << " N";
+  t << "strategy " << strategy_name(strategy) << ", preload ";
+  t.fixed(preload, 1) << " N";
+  if (!how.empty()) t << " " << how;
   log(t.view());
-  reply(c.sequence, true, RejectReason::none, t.view());
+  reply_to(holder, sequence, true, RejectReason::none, t.view());
 }
 
 void Core::on_gains(const Command& c) {

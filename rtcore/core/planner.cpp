@@ -5,6 +5,7 @@
 #include <span>
 #include <string>
 
+#include "archi/distribution/force_distribution.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/path.hpp"
 
@@ -16,7 +17,7 @@ RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
   switch (refusal) {
     case PlanRefusal::none: return RejectReason::none;
     case PlanRefusal::invalid_segment:
-      return kind == CommandKind::move ? RejectReason::out_of_range : RejectReason::program_invalid;
+      return kind == CommandKind::program_commit ? RejectReason::program_invalid : RejectReason::out_of_range;
     case PlanRefusal::discontinuous: return RejectReason::program_invalid;
     case PlanRefusal::workspace: return RejectReason::workspace;
     case PlanRefusal::drive_speed: return RejectReason::drive_speed;
@@ -24,6 +25,22 @@ RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
     case PlanRefusal::cancelled: return RejectReason::plan_cancelled;
   }
   return RejectReason::program_invalid;
+}
+
+// A strategy change refused: the drive and the force first, so that they survive the reply's
+// 119 characters; the rest of the verdict's reason (its advice on durations) does not apply.
+std::string strategy_refusal(const PlanRequest& r, const PlanVerdict& v, const Machine& machine) {
+  if (v.code != PlanRefusal::drive_force || v.drive < 0) return v.reason;
+  double into = v.time;  // the verdict's time runs from the start of chain[0]
+  for (int i = 0; i < v.segment && i < r.count; ++i) into -= r.chain[i].duration;
+  const std::string strategy(strategy_name(r.control.strategy));
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "%s: drive %d would need %.1f N (limit %.0f N)%s, segment %d at %.3f s; strategy "
+                "unchanged",
+                strategy.c_str(), v.drive + 1, v.demand, machine.limits.drive_force,
+                v.under_feed_change ? " if the feed changed" : "", r.first_segment + v.segment + 1, into);
+  return text;
 }
 
 }  // namespace
@@ -60,6 +77,11 @@ PlanResult Planner::check(const PlanRequest& r) const {
       out.segment = to_wire(segment);
       verdict = check_plan(machine_, r.control, segment, options);
       summary = "move to " + describe_pose(segment.end);
+    } else if (r.kind == CommandKind::select_strategy) {
+      options.start_time = r.start_time;
+      verdict = check_plan(machine_, r.control,
+                           std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
+      summary = "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
       if (r.count <= 0) {
         out.reason = RejectReason::program_invalid;
@@ -88,7 +110,8 @@ PlanResult Planner::check(const PlanRequest& r) const {
   out.peak_drive_force = verdict.peak_drive_force;
   if (!verdict.ok) {
     out.reason = reason_of(verdict.code, r.kind);
-    copy_text(out.text, verdict.reason);
+    copy_text(out.text, r.kind == CommandKind::select_strategy ? strategy_refusal(r, verdict, machine_)
+                                                               : verdict.reason);
     return out;
   }
   out.ok = true;

@@ -20,15 +20,22 @@
 
 namespace archi {
 
+/// What to check: a `move` (from → to), a `program_commit` (chain), or a `select_strategy`
+/// during a move or a program: the rest of the motion (chain from `start_time` into its first
+/// segment) under the new strategy and preload in `control`.
 struct PlanRequest {
   std::uint32_t sequence = 0;  ///< the command being answered
-  CommandKind kind = CommandKind::move;  ///< move or program_commit
+  CommandKind kind = CommandKind::move;  ///< move, program_commit or select_strategy
   Profile profile = Profile::sine_ramp;  ///< move
   Vec3 from{};                 ///< move: the current setpoint (m, m, rad)
   Vec3 to{};                   ///< move: the target
   double duration = 0.0;       ///< move: s
-  const Segment* chain = nullptr;  ///< program: the loop's program array, untouched meanwhile
-  std::int32_t count = 0;          ///< program: segments
+  /// program, select_strategy: the loop's segments (program array or the move's segment),
+  /// untouched while the check is pending
+  const Segment* chain = nullptr;
+  std::int32_t count = 0;          ///< program, select_strategy: segments
+  double start_time = 0.0;         ///< select_strategy: s into chain[0] where the rest begins
+  std::int32_t first_segment = 0;  ///< select_strategy: chain[0]'s index in the motion (for the text)
   ControlSettings control;     ///< strategy, preload and slack the check predicts forces with
   std::uint64_t ticket = 0;    ///< set by Planner::request
 };

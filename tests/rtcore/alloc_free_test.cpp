@@ -122,6 +122,9 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
     all_answered &= h.accepted(Command::make(CommandKind::program_commit));
     all_answered &= h.accepted(Command::make(CommandKind::program_start));
     h.ticks(300);
+    // A strategy change during the program: the rest of it is checked, then blended in.
+    all_answered &= h.accepted(Command::select_strategy(Strategy::min_euclidean, 0.0));
+    h.ticks(50);
     all_answered &= h.accepted(Command::feed_override(0.5));
     h.ticks(100);
     all_answered &= h.accepted(Command::make(CommandKind::estop));

@@ -4,8 +4,11 @@
 // The core driven tick by tick in one process, against the simulated plant, with the test
 // playing the client through the same shared-memory areas (allocated in process memory) and
 // its own clock (500 µs per tick), and serving the planner between ticks.
+#include <gtest/gtest.h>
+
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "archi/plant/simulated_drives.hpp"
 #include "archi/protocol/layout.hpp"
@@ -141,5 +144,47 @@ struct CoreHarness {
   std::uint32_t sequence = 0;
   bool serve_planner = true;  ///< false: another thread serves the planner
 };
+
+// Commands queued and replies looked for without the harness's send(), for tests that place
+// a command between the steps of a tick or a plan check.
+
+/// Queues `c` without ticking; its sequence number.
+inline std::uint32_t push(CoreHarness& h, Command c) {
+  c.sequence = ++h.sequence;
+  c.checksum = command_checksum(c);
+  EXPECT_TRUE(h.shared->commands.push(c));
+  return c.sequence;
+}
+
+inline constexpr std::uint64_t kHolder = test::InProcessAreas::kToken;
+inline constexpr std::uint64_t kOtherHolder = kHolder + 1;  ///< a token with no open connection
+
+/// Every reply to `sequence` the core addressed to `token`, oldest first.
+inline std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+  std::vector<CommandReply> out;
+  std::uint64_t cursor = 0, lost = 0;
+  ReplyRecord r;
+  while (h.shared->core_area->replies.read(cursor, &r, 1, lost) == 1)
+    if (r.token == token && r.reply.sequence == sequence) out.push_back(r.reply);
+  return out;
+}
+
+/// The reply to `sequence` if the core has sent it.
+inline std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+  const std::vector<CommandReply> all = replies_for(h, sequence, token);
+  if (all.empty()) return std::nullopt;
+  return all.front();
+}
+
+/// Ticks (heartbeat on, planner not served) until the reply to `sequence` comes, at most `limit`.
+inline std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder,
+                                             int limit = 50) {
+  for (int i = 0; i < limit; ++i) {
+    h.heartbeat();
+    h.tick(false);
+    if (auto r = reply_to(h, sequence, token)) return r;
+  }
+  return std::nullopt;
+}
 
 }  // namespace archi::test

@@ -23,44 +23,12 @@ using test::CoreHarness;
 using test::kPaperEnd;
 using test::kPaperStart;
 
-/// Queues `c` without ticking; its sequence number.
-std::uint32_t push(CoreHarness& h, Command c) {
-  c.sequence = ++h.sequence;
-  c.checksum = command_checksum(c);
-  EXPECT_TRUE(h.shared->commands.push(c));
-  return c.sequence;
-}
-
-constexpr std::uint64_t kHolder = test::InProcessAreas::kToken;
-constexpr std::uint64_t kOtherHolder = kHolder + 1;  ///< a token with no open connection
-
-/// Every reply to `sequence` the core addressed to `token`, oldest first.
-std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
-  std::vector<CommandReply> out;
-  std::uint64_t cursor = 0, lost = 0;
-  ReplyRecord r;
-  while (h.shared->core_area->replies.read(cursor, &r, 1, lost) == 1)
-    if (r.token == token && r.reply.sequence == sequence) out.push_back(r.reply);
-  return out;
-}
-
-/// The reply to `sequence` if the core has sent it.
-std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
-  const std::vector<CommandReply> all = replies_for(h, sequence, token);
-  if (all.empty()) return std::nullopt;
-  return all.front();
-}
-
-/// Ticks (heartbeat on, planner not served) until the reply to `sequence` comes, at most `limit`.
-std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder,
-                                             int limit = 50) {
-  for (int i = 0; i < limit; ++i) {
-    h.heartbeat();
-    h.tick(false);
-    if (auto r = reply_to(h, sequence, token)) return r;
-  }
-  return std::nullopt;
-}
+using test::kHolder;
+using test::kOtherHolder;
+using test::push;
+using test::replies_for;
+using test::reply_to;
+using test::tick_until_reply;
 
 double nacelle_speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
 

@@ -176,6 +176,11 @@ std::chrono::milliseconds plan_timeout(double motion_s) {
   return std::chrono::milliseconds{1000 + static_cast<long>(100.0 * s)};
 }
 
+/// A strategy change during a move or a program waits for the core's check of the rest of the
+/// motion, which the core bounds at 30 s (kDefaultMaxCheckTime in rtcore/core/planner.hpp); at
+/// rest it is answered at the next tick.
+constexpr std::chrono::milliseconds kStrategyChangeTimeout{31'000};
+
 }  // namespace
 
 CommandReply CoreClient::send(Command command) {
@@ -190,6 +195,7 @@ CommandReply CoreClient::send(Command command) {
   const std::chrono::milliseconds timeout =
       command.kind == CommandKind::move             ? plan_timeout(command.duration)
       : command.kind == CommandKind::program_commit ? plan_timeout(program_motion_s_)
+      : command.kind == CommandKind::select_strategy ? kStrategyChangeTimeout
                                                     : kReplyTimeout;
   command.sequence = next_sequence();
   command.checksum = command_checksum(command);

@@ -86,6 +86,9 @@ class CoreClient {
   /// one tick.
   void request_estop() noexcept;
   CommandReply reset();
+  /// At rest or jogging the change is immediate. During a move or a program the core first
+  /// checks the rest of the motion under the new strategy (about 2 ms per second of it): the
+  /// reply waits for that, and a refusal names the drive and the force it would exceed.
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
   /// core plan-checks it first (about 2 ms per second of motion): the reply waits for that.
