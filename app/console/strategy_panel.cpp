@@ -62,8 +62,11 @@ StrategyPanel::StrategyPanel(double force_limit_N, QWidget* parent) : QWidget(pa
   active_->setWordWrap(true);
   layout->addWidget(active_);
   auto* hint = new QLabel(
-      "The core blends from the old distribution to the new one over a few "
-      "tens of milliseconds, so the drive forces never step.");
+      "The core blends from the old distribution to the new one over "
+      "strategy_blend_s (50 ms), so the drive forces never step. At rest or jogging the "
+      "change is immediate; during a move or a program the core first checks the rest of "
+      "the motion under the new strategy and refuses the change, naming the drive and the "
+      "force, if that would exceed a drive's limit. Not during a controlled stop.");
   hint->setWordWrap(true);
   hint->setStyleSheet("color: #555");
   layout->addWidget(hint);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -91,7 +92,12 @@ TEST(StrategyChange, DuringAMoveTheRestIsCheckedThenTheStrategySwitchesAtOneTick
   samples.push_back(h.core->last_sample());
   ASSERT_FALSE(reply_to(h, change)) << "answered before the rest of the move was checked";
   EXPECT_EQ(h.core->last_sample().strategy, Strategy::min_infinity) << "changed before its check";
+  const auto check_started = std::chrono::steady_clock::now();
   h.planner.serve_once();
+  const double check_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - check_started).count();
+  std::printf("[measured] check of the rest of the paper's move (%.0f ms of it) under Euclidean: %.2f ms\n",
+              (kMove - (kChangeAt + 1) * 0.0005) * 1e3, check_ms);
   h.ticks(1);
   samples.push_back(h.core->last_sample());
   const std::optional<CommandReply> r = reply_to(h, change);
