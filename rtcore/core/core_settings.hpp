@@ -21,7 +21,7 @@ struct CoreSettings {
   double rest_angular_speed = 0.05;  ///< rad/s
   double max_duration = 600.0;     ///< s: longest move or segment accepted
   /// s: the most motion one program may hold, so that its plan check stays bounded (with the
-  /// planner's own time limit, kDefaultMaxCheckTime).
+  /// planner's own time limit, kPlanCheckTimeLimit).
   double max_program_motion = 3600.0;
   double min_move_duration = 0.01; ///< s: shortest move accepted
   JogLimits jog;                   ///< jog velocity and acceleration limits

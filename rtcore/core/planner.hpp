@@ -9,6 +9,7 @@
 // back so that the loop knows the planner no longer reads the program. A check also ends when
 // it runs longer than its time limit, and an exception in it becomes a refusal.
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <optional>
 
@@ -16,6 +17,7 @@
 #include "archi/model/machine.hpp"
 #include "archi/protocol/command.hpp"
 #include "archi/protocol/spsc_ring.hpp"
+#include "archi/protocol/timeouts.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
@@ -52,11 +54,10 @@ struct PlanResult {
   char text[120] = {};          ///< the refusal, or a short summary of the plan
 };
 
-inline constexpr double kDefaultMaxCheckTime = 60.0;  ///< s a plan check may run (3600 s of motion: about 25 s)
-
 class Planner {
  public:
-  explicit Planner(const Machine& machine, double max_check_time = kDefaultMaxCheckTime)
+  explicit Planner(const Machine& machine,
+                   double max_check_time = std::chrono::duration<double>(kPlanCheckTimeLimit).count())
       : machine_(machine), max_check_time_(max_check_time) {}
 
   /// Loop side. The request's ticket (> 0), or 0 when a check is already queued. Real-time.

@@ -170,7 +170,7 @@ namespace {
 /// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
 /// motion every 0.5 ms, at the programmed feed and at the corners of every feed change (about
 /// 7 ms of work per second of motion optimised, 70 ms under AddressSanitizer), with a margin
-/// for a loaded machine; the core's planner gives up by itself after kDefaultMaxCheckTime. A
+/// for a loaded machine; the core's planner gives up by itself after kPlanCheckTimeLimit. A
 /// core that dies meanwhile is seen at once (send checks its heartbeat while it waits).
 std::chrono::milliseconds plan_timeout(double motion_s) {
   const double s = std::isfinite(motion_s) && motion_s > 0.0 ? std::min(motion_s, 1.0e5) : 0.0;
@@ -178,9 +178,8 @@ std::chrono::milliseconds plan_timeout(double motion_s) {
 }
 
 /// A strategy change during a move or a program waits for the core's check of the rest of the
-/// motion, which the core bounds at 30 s (kDefaultMaxCheckTime in rtcore/core/planner.hpp); at
-/// rest it is answered at the next tick.
-constexpr std::chrono::milliseconds kStrategyChangeTimeout{31'000};
+/// motion, which the core bounds at kPlanCheckTimeLimit; at rest it is answered at the next tick.
+constexpr std::chrono::milliseconds kStrategyChangeTimeout = kPlanCheckTimeLimit + std::chrono::seconds(1);
 
 }  // namespace
 
