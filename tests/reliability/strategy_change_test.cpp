@@ -118,7 +118,7 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
   for (std::size_t k = switched + blend_ticks; k < samples.size(); ++k)
     for (int i = 0; i < kDrives; ++i) apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
   const double allowance = kPi / 2.0 / blend_ticks * apart;
-  std::cout << "[measured] archi-ctl strategy euclidean " << (switched * kPeriod * 1e3)
+  std::cout << "[measured] archi-ctl strategy euclidean " << (static_cast<double>(switched) * kPeriod * 1e3)
             << " ms into a 1 s move: largest tick-to-tick drive force step over the blend " << with << " N ("
             << without << " N without the change); the strategies " << apart << " N apart, the blend may add "
             << allowance << " N; reply: " << changed.second;
