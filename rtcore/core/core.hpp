@@ -153,6 +153,8 @@ class Core {
   Setpoint advance_trajectory(double dt);
   Setpoint advance_jog(double dt);
   void supervise(const DriveReadout& in, double dt);
+  /// A controlled stop for `reason`: estop latches its fault, program_stop ends holding,
+  /// shutdown ends with the drives off. Cancels a pending plan check.
   void begin_stop(StopReason reason);
   /// A latching controlled stop: `fault` with `text` (unless a fault is already latched).
   void begin_stop(StopReason reason, FaultCode fault, std::string_view text);
