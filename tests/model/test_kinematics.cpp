@@ -57,8 +57,11 @@ TEST(InverseKinematics, EncoderOffsetsShiftTheReadings) {
   for (int i = 0; i < kDrives; ++i) EXPECT_NEAR(q(i), q0(i) - g.drive_offset[i], 1e-15);
 }
 
-// forward ∘ inverse = identity, for every drive set, with full turns of θ: `near` is up to
-// 2.5 rad and a few centimetres away from the pose and must still pick its turn.
+// forward ∘ inverse = identity, for every drive set, with full turns of θ. With all four
+// drives `near` is up to 2.5 rad and a few centimetres away from the pose and must still
+// pick its turn. Three drives have two assembly modes and `near` picks one (the pose's own
+// below): there it is up to 0.05 rad and 5 mm away (whole turns: the next test). Near a
+// singular subset (|k_j| < 0.25) the two modes come together and no seed tells them apart.
 TEST(ForwardKinematics, InvertsTheInverseModel) {
   Geometry g;
   g.arm_length = {0.881, 0.879, 0.8805, 0.88};  // unequal arms, known to the model
@@ -71,8 +74,12 @@ TEST(ForwardKinematics, InvertsTheInverseModel) {
     const DrivePositions q = *inverse_kinematics(g, x);
     const Pose near = x + Pose(random.uniform(-0.03, 0.03), random.uniform(-0.03, 0.03),
                                random.uniform(-2.5, 2.5));
+    const Pose near3 = x + Pose(random.uniform(-0.005, 0.005), random.uniform(-0.005, 0.005),
+                                random.uniform(-0.05, 0.05));
+    const DriveVector k = null_vector(*jacobian(g, x));
     for (DriveSet set : kSets) {
-      const auto back = forward_kinematics(g, q, near, set);
+      if (set != DriveSet::all && std::abs(k(static_cast<int>(set) - 1)) < 0.25) continue;
+      const auto back = forward_kinematics(g, q, set == DriveSet::all ? near : near3, set);
       ASSERT_TRUE(back) << "pose " << x.transpose() << " set " << static_cast<int>(set);
       EXPECT_NEAR(back->x(), x.x(), 1e-10);
       EXPECT_NEAR(back->y(), x.y(), 1e-10);
@@ -153,6 +160,60 @@ TEST(ForwardKinematics, ThreeOfFourDifferOnARobotWithAnArmLengthError) {
   }
   EXPECT_GT(refused, 0) << "no near-singular set: the test does not see that case";
   EXPECT_GT(solved, 7000);
+}
+
+// The reading of the drive a 3-of-4 model leaves out plays no part: 5–10 cm off, the other
+// three still give the pose the inverse model was given, in its assembly mode, from seeds a
+// several millimetres, up to 0.05 rad and whole turns away, on an imperfect robot the model knows.
+// (Seeding from all four drives, as before, refused these or found the other mode.)
+TEST(ForwardKinematics, ThreeOfFourIgnoreALargeErrorOnTheDriveTheyLeaveOut) {
+  Geometry g;
+  g.arm_length = {0.8812, 0.879, 0.8805, 0.88};
+  g.drive_offset = {0.001, 0.0, -0.002, 0.0005};
+  Machine m;
+  m.geometry = g;
+  test::RandomCases random(7, m);
+  int checked = 0;
+  for (int n = 0; n < 3000; ++n) {
+    const Pose x = random.pose();
+    const DriveVector k = null_vector(*jacobian(g, x));
+    for (int skip = 0; skip < kDrives; ++skip) {
+      if (std::abs(k(skip)) < 0.25) continue;  // nearly singular subset: see the test above
+      DrivePositions q = *inverse_kinematics(g, x);
+      q(skip) += (random.uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0) * random.uniform(0.05, 0.10);
+      const Pose turned = x + Pose(0, 0, 2.0 * kPi * std::round(random.uniform(-2.4, 2.4)));
+      const Pose near = turned + Pose(random.uniform(-0.005, 0.005), random.uniform(-0.005, 0.005),
+                                      random.uniform(-0.05, 0.05));
+      const auto back = forward_kinematics(g, q, near, static_cast<DriveSet>(skip + 1));
+      ASSERT_TRUE(back) << "pose " << x.transpose() << " without drive " << skip + 1;
+      ASSERT_LT(pose_distance(g, *back, turned), 1e-10)
+          << "pose " << x.transpose() << " without drive " << skip + 1 << ": " << back->transpose();
+      EXPECT_NEAR(back->z(), turned.z(), 1e-10);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 8000);
+}
+
+// The case: the nacelle at θ = 0.3 with drive 4 reading 8 cm short. Seeding from all
+// four drives converged to the other assembly mode (θ ≈ 1.21) and returned it as valid.
+TEST(ForwardKinematics, NearPicksTheAssemblyModeOfThreeDrives) {
+  const Geometry g;
+  const Pose x(1.15, -0.55, 0.3);
+  DrivePositions q = *inverse_kinematics(g, x);
+  const DriveVector k = null_vector(*jacobian(g, x));
+  for (int skip = 0; skip < kDrives; ++skip) {
+    if (std::abs(k(skip)) < 0.25) continue;
+    for (double error : {-0.1, -0.08, -0.05, 0.05, 0.08, 0.1}) {
+      DrivePositions bad = q;
+      bad(skip) += error;
+      const auto back = forward_kinematics(g, bad, Pose(1.16, -0.54, 0.3 + 0.2 + 4.0 * kPi),
+                                           static_cast<DriveSet>(skip + 1));
+      ASSERT_TRUE(back) << "without drive " << skip + 1 << ", error " << error;
+      EXPECT_LT(pose_distance(g, *back, x + Pose(0, 0, 4.0 * kPi)), 1e-10)
+          << "without drive " << skip + 1 << ", error " << error << ": " << back->transpose();
+    }
+  }
 }
 
 TEST(ForwardKinematics, RefusesDrivePositionsOfNoPose) {

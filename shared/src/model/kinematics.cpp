@@ -75,14 +75,67 @@ std::optional<Pose> forward_kinematics_closed_form(const Geometry& g, const Driv
   return Pose(c.x(), c.y(), unwrap_angle(std::atan2(u.y(), u.x()), near_theta));
 }
 
+namespace {
+
+// The seed of a 3-drive forward model, from the three trusted drives only. The sub-robot with
+// both drives trusted gives its joint by the closed form; the other joint lies on the circle
+// of radius 2d about it (the nacelle) and on the circle of radius L_i about its trusted
+// drive's carriage: two points at most, the two assembly modes. Of those below the rails and
+// on drive i's side of its carriage (the inverse model's branch), the one whose θ is nearest
+// near's. The two modes turn the nacelle about the trusted joint, so they differ in θ by far
+// more than in position: θ alone tells them apart best.
+std::optional<Pose> three_drive_seed(const Geometry& g, const DrivePositions& q, const Pose& near,
+                                     int skipped) {
+  const int trusted_sub = skipped < 2 ? 1 : 0;  // the sub-robot without the skipped drive
+  const int i = skipped ^ 1;                    // the skipped drive's partner: trusted
+  const int a = 2 * trusted_sub;
+  const double qa = q(a) + g.drive_offset[a], qb = q(a + 1) + g.drive_offset[a + 1];
+  const double la = g.arm_length[a], lb = g.arm_length[a + 1];
+  if (!(qb > qa)) return std::nullopt;
+  const double xt = 0.5 * (qa + qb) + (la * la - lb * lb) / (2.0 * (qb - qa));
+  const double depth2 = la * la - (xt - qa) * (xt - qa);
+  if (!(depth2 > 0.0)) return std::nullopt;
+  const Eigen::Vector2d bt(xt, -std::sqrt(depth2));
+  // Circle (bt, 2d) ∩ circle (p, L_i).
+  const Eigen::Vector2d p(q(i) + g.drive_offset[i], 0.0);
+  const double r1 = 2.0 * g.half_width, r2 = g.arm_length[i];
+  const Eigen::Vector2d dp = p - bt;
+  const double dist = dp.norm();
+  if (!(dist > 0.0)) return std::nullopt;
+  const double along = (r1 * r1 - r2 * r2 + dist * dist) / (2.0 * dist);
+  const double h2 = r1 * r1 - along * along;
+  if (!(h2 >= 0.0)) return std::nullopt;
+  const Eigen::Vector2d e = dp / dist, n(-e.y(), e.x());
+  std::optional<Pose> best;
+  double best_distance = 0.0;
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector2d bo = bt + along * e + side * std::sqrt(h2) * n;
+    if (!(bo.y() < 0.0) || !(-kDriveSide[i] * (bo.x() - p.x()) >= 0.0)) continue;
+    const Eigen::Vector2d& b12 = trusted_sub == 1 ? bo : bt;
+    const Eigen::Vector2d& b34 = trusted_sub == 1 ? bt : bo;
+    const Eigen::Vector2d c = 0.5 * (b12 + b34), u = b34 - b12;
+    const double theta = unwrap_angle(std::atan2(u.y(), u.x()), near.z());
+    const double distance = std::abs(theta - near.z());
+    if (best && distance >= best_distance) continue;
+    best = Pose(c.x(), c.y(), theta);
+    best_distance = distance;
+  }
+  return best;
+}
+
+}  // namespace
+
 std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q,
                                        const Pose& near, DriveSet set) {
-  if (!near.allFinite()) return std::nullopt;
-  auto x = forward_kinematics_closed_form(g, q, near.z());
-  if (!x) return std::nullopt;
+  if (!near.allFinite() || !q.allFinite()) return std::nullopt;
   const int skipped = static_cast<int>(set) - 1;  // −1: all four drives
-  // Gauss–Newton on the inverse model: x ← x − J⁺ r. From the closed-form seed it converges
-  // to machine precision in two or three steps; a fixed count keeps it real-time.
+  // All four: the closed form. Three: from those three alone, in the mode nearest `near`, so
+  // that the skipped drive's reading, however wrong, plays no part.
+  auto x = skipped < 0 ? forward_kinematics_closed_form(g, q, near.z())
+                       : three_drive_seed(g, q, near, skipped);
+  if (!x) return std::nullopt;
+  // Gauss–Newton on the inverse model: x ← x − J⁺ r. From either seed it converges to
+  // machine precision in two or three steps; a fixed count keeps it real-time.
   constexpr int kSteps = 5;
   for (int step = 0; step < kSteps; ++step) {
     const auto res = residual(g, q, *x, skipped);
@@ -92,7 +145,7 @@ std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& 
   }
   const auto res = residual(g, q, *x, skipped);
   // A set of three solves exactly; all four must leave only the robot's imperfection.
-  if (!res || !res->r.allFinite()) return std::nullopt;
+  if (!res || !res->r.allFinite() || !x->allFinite()) return std::nullopt;
   if (skipped >= 0 && res->r.cwiseAbs().maxCoeff() > 1e-9) return std::nullopt;
   return x;
 }

@@ -35,9 +35,11 @@ std::optional<DrivePositions> inverse_kinematics(const Geometry& g, const Pose& 
 /// Which drives a forward solution trusts: all four (least squares) or three of them.
 enum class DriveSet { all, without_1, without_2, without_3, without_4 };
 
-/// Forward model. `near` is the previous (or expected) pose: it picks the assembly mode
-/// and unwraps θ onto the unlimited turn count. With all four drives it is the
-/// least-squares pose, min Σ (q_i(x) − q_i)²; with three it solves them exactly. On a
+/// Forward model. `near` is the previous (or expected) pose: it unwraps θ onto the unlimited
+/// turn count and, for three drives, picks the assembly mode (the one whose θ is nearest
+/// near's). With all four drives it is the least-squares pose, min Σ (q_i(x) − q_i)², seeded
+/// by the closed form; with three it is seeded from those three alone (the skipped drive's
+/// reading plays no part) and solves them exactly. On a
 /// perfect robot every set gives the same pose. Nothing where the drive positions are
 /// not those of any pose. Real-time safe (fixed number of Gauss–Newton steps).
 std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q,
@@ -45,7 +47,7 @@ std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& 
 
 /// The paper's closed form from all four drives: B12 from (q1, q2), B34 from (q3, q4),
 /// C their midpoint, θ = atan2(B34 − B12) unwrapped next to `near_theta`. Exact on a
-/// perfect robot; the seed of forward_kinematics. Real-time safe.
+/// perfect robot; the seed of forward_kinematics with all four drives. Real-time safe.
 std::optional<Pose> forward_kinematics_closed_form(const Geometry& g, const DrivePositions& q,
                                                    double near_theta);
 
