@@ -184,5 +184,99 @@ TEST(MinInfinityNorm, TakesTheLambdaNearestTheHintOnAFlatMinimum) {
   }
 }
 
+// What is written to the drives is F = F̄ + friction + λk: the minimum infinity norm is that
+// of the sum, checked against GLPK's LP of the same commanded peak (min ‖F‖∞ subject to
+// J_mᵀ F = F_nac + J_mᵀ friction). Distributing the wrench first and adding friction after,
+// as before, is often above it.
+TEST(MinInfinityNorm, MinimisesThePeakOfWhatIsCommandedFrictionIncluded) {
+  const Machine m;
+  test::GlpkChebyshev lp;
+  test::RandomCases random(41);
+  int worse_after = 0;
+  for (int n = 0; n < 5000; ++n) {
+    ForceDistribution exact(m, 0.0), after(m, 0.0);
+    const Pose x = random.pose();
+    const Jacobian jm = *jacobian(m.geometry, x);
+    const Wrench w = random.wrench(n % 2 ? 300.0 : 30.0, n % 2 ? 200.0 : 5.0);
+    DriveForces fric;
+    for (int i = 0; i < kDrives; ++i) fric(i) = random.uniform(-15.0, 15.0);
+    const Distribution d = exact.distribute(Strategy::min_infinity, x, jm, w, 0.0, fric);
+    const double best = lp.solve(jm, w + jm.transpose() * fric)->peak;
+    ASSERT_NEAR(d.peak, best, 1e-9 * (1.0 + best)) << "at " << x.transpose() << ", wrench " << w.transpose();
+    EXPECT_NEAR(d.peak, d.forces.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((jm.transpose() * (d.forces - fric) - w).norm(), 1e-9 * (1.0 + w.norm()));
+    EXPECT_NEAR(d.internal, null_vector(jm).dot(d.forces - fric), 1e-9 * (1.0 + best));
+    const DriveForces old = after.distribute(Strategy::min_infinity, x, jm, w).forces + fric;
+    EXPECT_GE(old.cwiseAbs().maxCoeff(), best - 1e-9 * (1.0 + best));
+    if (old.cwiseAbs().maxCoeff() > best + 0.1) ++worse_after;
+    // The other strategies add the friction to their own forces.
+    for (Strategy s : {Strategy::min_euclidean, Strategy::two_arm}) {
+      ForceDistribution a(m, 0.0), b(m, 0.0);
+      EXPECT_LT((a.distribute(s, x, jm, w, 20.0, fric).forces -
+                 (b.distribute(s, x, jm, w, 20.0).forces + fric)).cwiseAbs().maxCoeff(), 1e-9);
+    }
+  }
+  EXPECT_GT(worse_after, 500) << "friction after the optimum was rarely worse: the test is weak";
+}
+
+// A rank-deficient or non-finite J_m has no null vector: zero and a flag, never 0/0.
+TEST(NullVector, SingularJacobianGivesZeroAndAFlag) {
+  const Geometry g;
+  const Jacobian good = *jacobian(g, Pose(1.15, -0.55, 0.3));
+  bool singular = true;
+  const DriveVector k = null_vector(good, &singular);
+  EXPECT_FALSE(singular);
+  EXPECT_NEAR(k.norm(), 1.0, 1e-12);
+  Jacobian rank2 = good;
+  rank2.col(2) = 2.0 * rank2.col(1);
+  Jacobian nan = good;
+  nan(2, 1) = NAN;
+  for (const Jacobian& jm : {Jacobian(Jacobian::Zero()), rank2, nan}) {
+    singular = false;
+    const DriveVector z = null_vector(jm, &singular);
+    EXPECT_TRUE(singular);
+    EXPECT_TRUE(z.allFinite());
+    EXPECT_EQ(z.norm(), 0.0);
+  }
+}
+
+// Nothing non-finite reaches the distribution's history: a NaN wrench, NaN friction or a
+// singular J_m gives zero forces with `singular`, and the next good call is as if it had not
+// happened (before, one NaN made every later λ NaN until reset()).
+TEST(MinInfinityNorm, ANonFiniteInputNeverReachesTheHistory) {
+  const Machine m;
+  const Pose x(1.15, -0.55, 0.3);
+  const Jacobian jm = *jacobian(m.geometry, x);
+  const Wrench w(40.0, -30.0, 2.0);
+  Jacobian rank2 = jm;
+  rank2.col(2) = rank2.col(1);
+  ForceDistribution reference(m);
+  const Distribution first = reference.distribute(Strategy::min_infinity, x, jm, w);
+  const Distribution expected = reference.distribute(Strategy::min_infinity, x, jm, 1.01 * w);
+  for (int bad = 0; bad < 4; ++bad) {
+    for (Strategy s : {Strategy::min_infinity, Strategy::min_euclidean, Strategy::two_arm}) {
+      ForceDistribution d(m);
+      ASSERT_EQ(d.distribute(Strategy::min_infinity, x, jm, w).internal, first.internal);
+      const Wrench nan_wrench(NAN, 0.0, 0.0);
+      DriveForces nan_friction = DriveForces::Zero();
+      nan_friction(1) = INFINITY;
+      const Distribution b =
+          bad == 0   ? d.distribute(s, x, jm, nan_wrench)
+          : bad == 1 ? d.distribute(s, x, jm, w, 0.0, nan_friction)
+          : bad == 2 ? d.distribute(s, x, rank2, w)
+                     : d.distribute(s, x, jm, w, NAN);
+      EXPECT_TRUE(b.singular) << bad;
+      EXPECT_TRUE(b.wrench_infeasible) << bad;
+      EXPECT_TRUE(b.forces.allFinite()) << bad;
+      EXPECT_EQ(b.forces.norm(), 0.0) << bad;
+      EXPECT_EQ(b.internal, first.internal) << bad;
+      const Distribution after = d.distribute(Strategy::min_infinity, x, jm, 1.01 * w);
+      EXPECT_FALSE(after.singular);
+      EXPECT_TRUE(after.forces.allFinite()) << bad;
+      EXPECT_EQ(after.internal, expected.internal) << bad;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace archi

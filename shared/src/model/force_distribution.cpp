@@ -109,26 +109,39 @@ double ForceDistribution::min_infinity_lambda(const DriveForces& fbar, const Dri
 }
 
 Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, const Jacobian& jm,
-                                           const Wrench& wrench, double preload) {
-  const DriveForces fbar = min_euclidean(jm, wrench);
-  const DriveVector k = null_vector(jm);
-  const double best = min_infinity_norm(fbar, k);
+                                           const Wrench& wrench, double preload,
+                                           const DriveForces& friction) {
+  Distribution out;
+  bool singular = false;
+  const DriveVector k = null_vector(jm, &singular);
+  // Every F_d with J_mᵀ (F_d − friction) = F_nac is F̄ + friction + λ·k.
+  const DriveForces base =
+      singular ? DriveForces(DriveForces::Zero()) : DriveForces(min_euclidean(jm, wrench) + friction);
+  auto undefined = [&] {
+    Distribution none;  // zero forces; the history keeps its last finite λ
+    none.internal = lambda_;
+    none.wrench_infeasible = true;
+    none.singular = true;
+    return none;
+  };
+  if (singular || !base.allFinite() || !std::isfinite(preload)) return undefined();
+  const double best = min_infinity_norm(base, k);
   // The slack trades newtons for continuity, but never pushes a drive past its limit.
   const double slack = std::clamp(force_limit_ - best, 0.0, continuity_slack_);
-  const double lambda_inf = nearest_within(fbar, k, best + slack, lambda_);
-  Distribution out;
+  const double lambda_inf = nearest_within(base, k, best + slack, lambda_);
   switch (strategy) {
     case Strategy::two_arm:
-      out.forces = two_arm(geometry_, x, wrench, preload);
+      out.forces = two_arm(geometry_, x, wrench, preload) + friction;
       break;
     case Strategy::min_euclidean:
-      out.forces = fbar;
+      out.forces = base;
       break;
     case Strategy::min_infinity:
-      out.forces = fbar + lambda_inf * k;
+      out.forces = base + lambda_inf * k;
       break;
   }
-  out.internal = k.dot(out.forces);  // F̄ ⟂ k, so the null-space part is k·F_d
+  if (!out.forces.allFinite()) return undefined();
+  out.internal = k.dot(out.forces - friction);  // F̄ ⟂ k, so the null-space part is k·F
   out.peak = out.forces.cwiseAbs().maxCoeff();
   out.exceeds_limit = out.peak > force_limit_;
   out.wrench_infeasible = best > force_limit_;

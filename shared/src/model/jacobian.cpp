@@ -56,7 +56,7 @@ std::optional<Jacobian> jacobian_derivative(const Geometry& g, const Pose& x, co
   return jd;
 }
 
-DriveVector null_vector(const Jacobian& jm) {
+DriveVector null_vector(const Jacobian& jm, bool* singular) {
   // Generalised cross product of the three columns of J_m: k_i = (−1)^i det(J_m without row i).
   DriveVector k;
   for (int i = 0; i < kDrives; ++i) {
@@ -65,7 +65,12 @@ DriveVector null_vector(const Jacobian& jm) {
       if (r != i) minor.row(row++) = jm.row(r);
     k(i) = (i % 2 == 0 ? 1.0 : -1.0) * minor.determinant();
   }
-  return k / k.norm();
+  // A rank-deficient (or non-finite) J_m has no one-dimensional kernel: zero, and say so,
+  // rather than 0/0. The cofactors of a reachable pose are of the order of d (0.055 m).
+  const double norm = k.norm();
+  const bool degenerate = !(norm > kSingularNullVectorNorm) || !std::isfinite(norm);
+  if (singular) *singular = degenerate;
+  return degenerate ? DriveVector(DriveVector::Zero()) : DriveVector(k / norm);
 }
 
 PoseRate pose_rate(const Jacobian& jm, const DriveVelocities& qd) {

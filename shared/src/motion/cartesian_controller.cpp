@@ -123,22 +123,24 @@ ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& s
     if (const auto w =
             inverse_dynamics(machine_, setpoint.pose, setpoint.velocity, setpoint.acceleration))
       out.wrench += *w;
-    // The drives' friction at their desired velocities, added per drive after the distribution.
+    // The drives' friction at their desired velocities: the distribution optimises the sum.
     const auto j_desired = jacobian(g, setpoint.pose);
     friction_ff = friction(machine_.inertia,
                            DriveVelocities((j_desired ? *j_desired : *jm) * setpoint.velocity));
   }
 
   // Distribution under the selected strategy, blended with the previous one after a change.
-  out.distribution = active_.distribute(choice_.strategy, *x, *jm, out.wrench, choice_.preload);
+  out.friction = friction_ff;
+  out.distribution =
+      active_.distribute(choice_.strategy, *x, *jm, out.wrench, choice_.preload, friction_ff);
   if (blend_ < 1.0) {
     const Distribution left = previous_.distribute(previous_choice_.strategy, *x, *jm, out.wrench,
-                                                   previous_choice_.preload);
+                                                   previous_choice_.preload, friction_ff);
     blend_ = std::min(1.0, blend_ + dt / settings_.strategy_blend_time);
     const double w = blend_weight(blend_);
     Distribution& d = out.distribution;
     d.forces = (1.0 - w) * left.forces + w * d.forces;
-    d.internal = null_vector(*jm).dot(d.forces);
+    d.internal = null_vector(*jm).dot(d.forces - friction_ff);
     d.peak = d.forces.cwiseAbs().maxCoeff();
     d.exceeds_limit = d.peak > machine_.limits.drive_force;
     if (blend_ >= 1.0 && pending_) {
@@ -147,8 +149,8 @@ ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& s
     }
   }
 
-  // Friction per drive, then the force limit: scaled as a whole, the wrench keeps its direction.
-  out.forces = out.distribution.forces + friction_ff;
+  // The force limit: scaled as a whole, the wrench keeps its direction.
+  out.forces = out.distribution.forces;
   const double peak = out.forces.cwiseAbs().maxCoeff();
   if (peak > machine_.limits.drive_force) {
     out.forces *= machine_.limits.drive_force / peak;

@@ -91,9 +91,10 @@ class Predictor {
     p.speed = kMaxFeedOverride * qd.cwiseAbs().maxCoeff(&p.speed_drive);
     const Wrench wrench = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration);
     const DriveForces fric = friction(machine_.inertia, qd);
+    // The controller's distribution: friction in, the minimum infinity norm over the sum.
     const Distribution d =
-        distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload);
-    p.force = (d.forces + fric).cwiseAbs().maxCoeff(&p.force_drive);
+        distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload, fric);
+    p.force = d.forces.cwiseAbs().maxCoeff(&p.force_drive);
     p.best_force = least_peak(jm, wrench, fric);
     predict_ramp(sp, jm, qd, p);
     return p;
@@ -113,9 +114,12 @@ class Predictor {
   // the box. Each bound below is convex in (f², ḟ) and monotone in each drive's friction, so
   // its largest value is at a corner:
   // - two-arm and Euclidean: F_i = (linear map of W)_i + friction_i, drive by drive;
-  // - minimum infinity norm: the core distributes W, then adds friction, and keeps λ within
-  //   the continuity slack of the optimum, so max_i |F_i| ≤ ‖F*(W)‖∞ + slack + max_i |friction_i|,
-  //   ‖F*(W)‖∞ being convex in W.
+  // - minimum infinity norm: the core minimises the peak of what it commands, W's
+  //   distribution plus friction, ‖F*(W, fric)‖∞ = min_λ ‖F̄(W) + fric + λk‖∞, and keeps λ
+  //   within the continuity slack of that optimum. Taking λ = λ*(W, 0) shows
+  //   ‖F*(W, fric)‖∞ ≤ ‖F*(W, 0) + fric‖∞ ≤ ‖F*(W, 0)‖∞ + max_i |friction_i|, so
+  //   max_i |F_i| ≤ ‖F*(W, 0)‖∞ + slack + max_i |friction_i|: still an upper bound of what
+  //   is commanded (safe, not tight), and convex in W since ‖F*(W, 0)‖∞ is.
   void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd, Prediction& p) {
     const PoseRate zero = PoseRate::Zero();
     const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
@@ -242,7 +246,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
           why += format("; no strategy can stop this motion within its force limit (at least %.0f N)",
                         peak_ramp_best);
         else if (control.strategy != Strategy::min_infinity)
-          why += format("; the infinity strategy would need at least %.0f N", peak_ramp_best);
+          why += format("; the infinity strategy would need at least %.0f N (its optimum, friction included)", peak_ramp_best);
         why += format("; make this segment last about %.3f s",
                       round_up_ms(seg.duration * peak_ramp / lim.drive_force));
         return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
@@ -257,7 +261,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
             "force of any distribution is %.0f N)",
             peak_best);
       else if (control.strategy != Strategy::min_infinity)
-        why += format("; the infinity strategy would need at least %.0f N", peak_best);
+        why += format("; the infinity strategy would need %.0f N (its optimum, friction included)", peak_best);
       why += format("; make this segment last about %.3f s",
                     round_up_ms(seg.duration * std::max(std::sqrt(peak_force / lim.drive_force),
                                                         peak_ramp / lim.drive_force)));

@@ -67,7 +67,7 @@ const TickSample& MotionSimulation::tick() {
   s.measured_velocity = step.measured_velocity;
   s.error = step.error;
   s.encoders = readout.position;
-  s.distributed = step.distribution.forces;
+  s.distributed = step.distribution.forces - step.friction;
   s.command = step.forces;
   s.internal = step.distribution.internal;
   s.strategy = controller_.strategy();

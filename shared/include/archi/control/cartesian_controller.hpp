@@ -16,7 +16,8 @@ struct ControlStep {
   PoseRate measured_velocity = PoseRate::Zero();
   Pose error = Pose::Zero();                 ///< x_d − x
   Wrench wrench = Wrench::Zero();            ///< F_nac the PD and feed-forward ask for
-  Distribution distribution;                 ///< before the limit
+  DriveForces friction = DriveForces::Zero();  ///< the friction feed-forward in it
+  Distribution distribution;                 ///< friction included, before the limit
   DriveForces forces = DriveForces::Zero();  ///< what to write to the drives, within the limit
   bool saturated = false;                    ///< forces were scaled down to the limit
 };

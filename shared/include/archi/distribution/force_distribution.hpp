@@ -29,6 +29,9 @@ struct Distribution {
   /// Even the minimum infinity norm is above the limit: no strategy can produce this
   /// wrench, and the forces must be saturated.
   bool wrench_infeasible = false;
+  /// J_m singular (no null vector) or the wrench or friction not finite: nothing can be
+  /// distributed. Forces are zero, `wrench_infeasible` is set and the previous λ is kept.
+  bool singular = false;
 };
 
 /// The three strategies at one pose. Stateless but for the previous λ of the minimum
@@ -43,10 +46,15 @@ class ForceDistribution {
   explicit ForceDistribution(const Machine& machine,
                              double continuity_slack = kDefaultContinuitySlack);
 
-  /// Drive forces producing `wrench` at pose `x` with J_m = `jm` under `strategy`.
-  /// `preload` is P (N) of the two-arm strategy: P > 0 compresses the nacelle.
+  /// The drive forces to command, F_d = F + friction with J_mᵀ F = `wrench`, at pose `x`
+  /// with J_m = `jm` under `strategy`. `friction` is the drives' friction feed-forward: the
+  /// minimum infinity norm minimises max_i |F̄_i + friction_i + λ k_i|, the peak of what is
+  /// really commanded; the others add it to their F. `preload` is P (N) of the two-arm
+  /// strategy: P > 0 compresses the nacelle. `internal` is λ = k·(F_d − friction). Never
+  /// stores a non-finite λ.
   Distribution distribute(Strategy strategy, const Pose& x, const Jacobian& jm,
-                          const Wrench& wrench, double preload = 0.0);
+                          const Wrench& wrench, double preload = 0.0,
+                          const DriveForces& friction = DriveForces::Zero());
 
   /// Paper eq. 10. Real-time safe.
   static DriveForces min_euclidean(const Jacobian& jm, const Wrench& wrench);

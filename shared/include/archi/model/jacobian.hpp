@@ -25,8 +25,11 @@ std::optional<Jacobian> jacobian_derivative(const Geometry& g, const Pose& x, co
 
 /// Unit vector k with J_mᵀ k = 0, by cofactors (k_i = (−1)^i det of J_m without row i),
 /// so that it varies smoothly with the pose and never flips sign on its own. Its sum is
-/// zero (first row of J_mᵀ). Real-time safe.
-DriveVector null_vector(const Jacobian& jm);
+/// zero (first row of J_mᵀ). Where J_m is rank-deficient or not finite (the norm of the
+/// cofactors at most kSingularNullVectorNorm) there is no such k: the zero vector, and
+/// `*singular` (if given) is set true; otherwise false. Real-time safe.
+DriveVector null_vector(const Jacobian& jm, bool* singular = nullptr);
+inline constexpr double kSingularNullVectorNorm = 1e-12;
 
 /// ẋ = J_m⁺ q̇ (paper eq. 2), least squares. Real-time safe.
 PoseRate pose_rate(const Jacobian& jm, const DriveVelocities& qd);
