@@ -15,7 +15,7 @@ struct CoreSettings {
   double stop_timeout = 1.0;       ///< s: a controlled stop not at rest by then cuts the drives
   /// s between two ticks beyond which, with the drives on, the loop counts as stalled: the
   /// amplifiers held the last force meanwhile. Latches "loop stalled", controlled stop.
-  /// Five periods by default.
+  /// Five periods by default; infinity: off.
   double stall_limit = 0.0025;
   double rest_speed = 0.005;       ///< m/s: nacelle speed below which it is at rest
   double rest_angular_speed = 0.05;  ///< rad/s

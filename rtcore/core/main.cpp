@@ -5,6 +5,7 @@
 #include <csignal>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "archi/plant/simulated_drives.hpp"
@@ -41,7 +42,9 @@ int run(const archi::CoreOptions& options) {
   CoreSettings settings;
   settings.pose_hint = options.start_pose;
   settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
-  settings.stall_limit = options.stall_limit.value_or(kSimulatedStallLimit);
+  // The simulated plant waits for the loop: a stall cannot move it, so no stall latches unless
+  // --stall-limit-ms asks for the supervision.
+  settings.stall_limit = options.stall_limit.value_or(std::numeric_limits<double>::infinity());
   auto core = std::make_unique<Core>(config, drives, endpoint->areas(), planner, log, settings);
 
   std::signal(SIGINT, on_signal);

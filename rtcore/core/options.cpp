@@ -54,7 +54,7 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
       ("stats-json", po::value(&stats_json), "write the loop statistics to this file at exit")
       ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)")
       ("stall-limit-ms", po::value<double>(), "latch 'loop stalled' when two ticks are further apart than this with the drives on "
-                                             "(default: 100 ms on the simulated plant, which waits for the loop; 2.5 ms on drives)");
+                                             "(default: off on the simulated plant, which waits for the loop; 2.5 ms on drives)");
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(argc, argv).options(d).run(), vm);

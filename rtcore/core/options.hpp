@@ -19,13 +19,11 @@ struct CoreOptions {
   std::optional<std::filesystem::path> stats_json;
   Pose start_pose{0.95, -0.5, radians(90.0)};  ///< simulated plant: where it starts
   /// --stall-limit-ms: s between two ticks beyond which a loop with the drives on latches
-  /// "loop stalled"; none: the plant's default (kSimulatedStallLimit for --plant sim).
+  /// "loop stalled"; none: the plant's default. The simulated plant waits for the loop (its
+  /// time is the tick count), so a stall cannot let it run away: there the supervision is off
+  /// unless asked for. Drives keep CoreSettings' default.
   std::optional<double> stall_limit;
 };
-
-/// The simulated plant waits for the loop (its time is the tick count): a stall cannot let it
-/// run away, so on it only a hang-sized stall latches. Hardware keeps CoreSettings' default.
-inline constexpr double kSimulatedStallLimit = 0.1;
 
 /// Parses argv. Returns nothing after printing --help. Throws std::invalid_argument with a
 /// message for the operator on a bad option.

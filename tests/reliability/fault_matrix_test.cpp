@@ -137,7 +137,7 @@ TEST(FaultMatrix, ConsoleKilledDuringAProgramStopsAlongThePathAndLatches) {
 
 // ------------------------------------------------------------- core stall ---
 
-TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenLatchesLoopStalledAtRest) {
+TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm, {"--config", default_config()});
   CoreClient client = connect_when_up(shm);
@@ -170,11 +170,12 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenLatchesLoopStalledAtRest) {
             << seen_alive * 1e3 << " ms\n";
   EXPECT_LT(seen_lost, 0.2);
   EXPECT_TRUE(client.core_alive());
-  // The loop has caught up, counted the frozen period, and latched it: the amplifiers of a
-  // real machine would have held their last force meanwhile.
+  // The loop has caught up and published its status since (the frozen period counted). The
+  // simulated plant waited with it, so nothing latches (stop_test.cpp asks for the stall
+  // supervision and sees it latch).
   EXPECT_TRUE(wait_status(client, 2s, [&](const StatusSnapshot& s) {
-    return s.loop.overruns > before.loop.overruns && s.fault == FaultCode::loop_stalled && !s.drives_enabled;
-  })) << "no loop-stalled fault after SIGCONT: " << client.status().fault_message();
+    return s.loop.overruns > before.loop.overruns && s.state != CoreState::disabled;
+  })) << "no status with the frozen period after SIGCONT";
   const CommandReply ping = client.ping();
   EXPECT_TRUE(ping.accepted) << ping.message();
   const StatusSnapshot after = client.status();
@@ -182,10 +183,9 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenLatchesLoopStalledAtRest) {
             << fault_name(after.fault) << ", overruns " << before.loop.overruns << " -> " << after.loop.overruns
             << ", setpoint moved " << std::hypot(after.setpoint[0] - before.setpoint[0], after.setpoint[1] - before.setpoint[1]) * 1e3
             << " mm\n";
-  EXPECT_EQ(after.state, CoreState::fault) << after.fault_message();
-  EXPECT_EQ(after.fault, FaultCode::loop_stalled) << after.fault_message();
-  EXPECT_NE(after.fault_message().find("ms between two ticks"), std::string_view::npos) << after.fault_message();
-  EXPECT_FALSE(after.drives_enabled);
+  EXPECT_EQ(after.state, CoreState::enabled) << after.fault_message();
+  EXPECT_EQ(after.fault, FaultCode::none) << after.fault_message();
+  EXPECT_TRUE(after.drives_enabled);
   EXPECT_EQ(after.setpoint, before.setpoint);
   EXPECT_LT(std::hypot(after.pose[0] - before.pose[0], after.pose[1] - before.pose[1]), 1e-5);
   EXPECT_GT(after.loop.overruns, before.loop.overruns) << "the frozen period is counted as overrun";

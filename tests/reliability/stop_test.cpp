@@ -262,18 +262,20 @@ TEST(Stopping, AnEstopCancelsThePlanCheckOfALongMove) {
 // ----------------------------------------------------------------- stalls ---
 
 TEST(Stopping, ALoopStallWithTheDrivesOnLatchesWithItsLength) {
+  // The supervision asked for on the simulated plant (which waits for the loop, so it is off
+  // there by default), with a limit above what this shared machine's scheduler does anyway.
   const std::string shm = unique_shm_name();
-  auto core = start_core(shm, {"--config", default_config()});
+  auto core = start_core(shm, {"--config", default_config(), "--stall-limit-ms", "100"});
   CoreClient c = connect_when_up(shm);
   ASSERT_TRUE(c.enable().accepted);
   ASSERT_TRUE(wait_status(c, 1s, [](const StatusSnapshot& s) { return s.drives_enabled; }));
   core->kill(SIGSTOP);
-  std::this_thread::sleep_for(150ms);  // the stall being measured (the sim plant's limit: 100 ms)
+  std::this_thread::sleep_for(300ms);  // the stall being measured
   core->kill(SIGCONT);
   ASSERT_TRUE(wait_status(c, 2s, [](const StatusSnapshot& s) { return s.fault == FaultCode::loop_stalled && !s.drives_enabled; }))
       << c.status().fault_message();
   const StatusSnapshot st = c.status();
- std::cout << "[measured] core SIGSTOPped 150 ms while holding: " << st.fault_message() << "\n";
+ std::cout << "[measured] core SIGSTOPped 300 ms while holding: " << st.fault_message() << "\n";
   EXPECT_EQ(st.state, CoreState::fault);
   EXPECT_NE(st.fault_message().find("ms between two ticks"), std::string_view::npos) << st.fault_message();
 }
