@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite (which already runs tests/reliability):
 #
-#   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan, whole suite incl. the
-#                                            console) and tsan (ThreadSanitizer, no GUI)
+#   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan) and tsan
+#                                            (ThreadSanitizer), both without the GUI
 #   packaging/reliability.sh fuzz [SECONDS]  preset fuzz; each libFuzzer target SECONDS (30)
 #   packaging/reliability.sh soak [SECONDS]  archi-soak for SECONDS (120), build/reliability
 #   packaging/reliability.sh all             sanitizers + fuzz 30 + soak 120, with a summary
@@ -18,7 +18,7 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
 sanitizers() {  # the sanitizer options are in the test presets (CMakePresets.json)
-  step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer)"
+  step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
   cmake --preset asan
   cmake --build --preset asan
   ctest --preset asan --output-on-failure --no-tests=error "$@"

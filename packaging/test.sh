@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Build ARCHI and run its whole test suite exactly as CI does (.ci/run calls
 # this): dependencies, then the `ci` CMake preset (warnings are errors),
-# build, ctest, the Debian packages, the fuzzers, the soak run, then the whole suite again
-# under AddressSanitizer + UBSan and the GUI-less suite under ThreadSanitizer. Run from anywhere:
+# build, ctest, the Debian packages, the fuzzers, the soak run, then the suite without the GUI
+# again under AddressSanitizer + UBSan and under ThreadSanitizer. Run from anywhere:
 #
 #   ./packaging/test.sh
 #
@@ -33,5 +33,5 @@ step "fuzz: the command, G-code and configuration parsers, 30 s each (libFuzzer)
 bash packaging/reliability.sh fuzz 30
 step "soak: 120 s of programs, moves, strategy changes and e-stops against a real core"
 build/ci/bin/archi-soak --seconds 120
-step "sanitizers: the whole suite under ASan + UBSan, the suite without the GUI under TSan"
+step "sanitizers: the suite without the GUI under ASan + UBSan and under TSan"
 bash packaging/reliability.sh sanitizers "$@"

@@ -47,9 +47,13 @@ TEST(RtcoreProcess, PaperMoveEveryTickDeliveredWithinThePapersErrors) {
   core.skip_telemetry();
   const CommandReply r = core.move_to(kEnd, 0.4, Profile::sine_ramp);
   ASSERT_TRUE(r.accepted) << r.message();
+  // Until 200 samples after the move (the samples before it, while the core checked it, do
+  // not count: under a sanitizer that check takes longer than 200 ticks).
   int after_move = 0;
-  const auto samples = collect(core, 3000ms, [&](const TelemetrySample& s) {
-    return s.state == CoreState::enabled && ++after_move > 200;
+  bool moved = false;
+  const auto samples = collect(core, 5000ms, [&](const TelemetrySample& s) {
+    moved = moved || s.state == CoreState::moving;
+    return moved && s.state == CoreState::enabled && ++after_move > 200;
   });
   EXPECT_EQ(core.telemetry_dropped_total(), 0u);
   expect_consecutive(samples);

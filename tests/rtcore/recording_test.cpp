@@ -217,6 +217,9 @@ Rss recording_rss(const std::string& shm, int seconds, std::size_t& samples) {
 }
 
 TEST(Recording, MemoryDoesNotGrowWithTheLengthOfTheRecording) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer's own allocator and shadow memory make resident memory say nothing here";
+#endif
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);
   connect_when_up(shm);

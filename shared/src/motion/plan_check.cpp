@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/model/dynamics.hpp"
@@ -66,11 +67,9 @@ struct Prediction {
   int speed_drive = 0;
   double force = 0.0;  // max |F_i| under the strategy, friction included
   int force_drive = 0;
-  double best_force = 0.0;  // the least max |F_i| of any distribution, friction included
   // The same under the worst feed change at this point (f in [0, f_max], |ḟ| at the ramp).
   double ramp_force = 0.0;
   int ramp_drive = 0;
-  double ramp_best_force = 0.0;
 };
 
 class Predictor {
@@ -95,9 +94,34 @@ class Predictor {
     const Distribution d =
         distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload, fric);
     p.force = d.forces.cwiseAbs().maxCoeff(&p.force_drive);
-    p.best_force = least_peak(jm, wrench, fric);
     predict_ramp(sp, jm, qd, p);
     return p;
+  }
+
+  /// For a refusal only: the least peak force of any distribution at `sp` (friction
+  /// included), at the programmed feed and under the worst feed change. Stateless.
+  struct Least {
+    double programmed = 0.0;
+    double feed_change = 0.0;
+  };
+  Least least(const Setpoint& sp) const {
+    Least out;
+    const std::optional<Jacobian> jm = jacobian(machine_.geometry, sp.pose);
+    if (!jm) return out;
+    const DriveVelocities qd = *jm * sp.velocity;
+    const PoseRate zero = PoseRate::Zero();
+    const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
+    const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
+    const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
+    const DriveForces full = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    out.programmed = least_peak(*jm, w1 + g, friction(machine_.inertia, qd));
+    const double f2 = kMaxFeedOverride * kMaxFeedOverride;
+    for (const double s : {0.0, f2})
+      for (const double rate : {-ramp_rate_, ramp_rate_}) {
+        const Wrench w = s * w1 + rate * w2 + g;
+        out.feed_change = std::max({out.feed_change, least_peak(*jm, w, DriveForces::Zero()), least_peak(*jm, w, full)});
+      }
+    return out;
   }
 
  private:
@@ -128,6 +152,10 @@ class Predictor {
     const DriveForces full = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
     const DriveVector k = null_vector(jm);
     const double f2 = kMaxFeedOverride * kMaxFeedOverride;
+    // F̄ is linear in the wrench: three minimum-norm solutions serve every corner.
+    const DriveForces fbar1 = ForceDistribution::min_euclidean(jm, w1);
+    const DriveForces fbar2 = ForceDistribution::min_euclidean(jm, w2);
+    const DriveForces fbarg = ForceDistribution::min_euclidean(jm, g);
     auto consider = [&](double peak, int drive) {
       if (peak > p.ramp_force) {
         p.ramp_force = peak;
@@ -137,9 +165,7 @@ class Predictor {
     for (const double s : {0.0, f2})
       for (const double rate : {-ramp_rate_, ramp_rate_}) {
         const Wrench w = s * w1 + rate * w2 + g;
-        const DriveForces fbar = ForceDistribution::min_euclidean(jm, w);
-        p.ramp_best_force = std::max({p.ramp_best_force, least_peak(jm, w, DriveForces::Zero()),
-                                      least_peak(jm, w, full)});
+        const DriveForces fbar = s * fbar1 + rate * fbar2 + fbarg;
         int drive = 0;
         switch (control_.strategy) {
           case Strategy::min_infinity: {
@@ -212,16 +238,19 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
 
       // Refused here. The rest of the segment says how much longer it must take: speeds
       // scale as 1/T along the same path, inertial forces as 1/T².
-      double peak_speed = p.speed, peak_force = p.force, peak_best = p.best_force;
-      double peak_ramp = p.ramp_force, peak_ramp_best = p.ramp_best_force;
+      const Predictor::Least here = predict.least(sp);
+      double peak_speed = p.speed, peak_force = p.force, peak_best = here.programmed;
+      double peak_ramp = p.ramp_force, peak_ramp_best = here.feed_change;
       for (int j = i + 1; j <= samples; ++j) {
-        const Prediction later = predict(at(j));
+        const Setpoint later_sp = at(j);
+        const Prediction later = predict(later_sp);
         if (!later.workspace.ok()) continue;
+        const Predictor::Least least_later = predict.least(later_sp);
         peak_speed = std::max(peak_speed, later.speed);
         peak_force = std::max(peak_force, later.force);
-        peak_best = std::max(peak_best, later.best_force);
+        peak_best = std::max(peak_best, least_later.programmed);
         peak_ramp = std::max(peak_ramp, later.ramp_force);
-        peak_ramp_best = std::max(peak_ramp_best, later.ramp_best_force);
+        peak_ramp_best = std::max(peak_ramp_best, least_later.feed_change);
       }
       if (p.speed > lim.drive_speed) {
         v.drive = p.speed_drive;
