@@ -169,7 +169,7 @@ namespace {
 
 /// How long the core's plan check of `motion_s` seconds of motion may take: it samples the
 /// motion every 0.5 ms, at the programmed feed and at the corners of every feed change (about
-/// 7 ms of work per second of motion optimised, 70 ms under AddressSanitizer), with a margin
+/// 4 ms of work per second of motion optimised, 40 ms under AddressSanitizer), with a margin
 /// for a loaded machine; the core's planner gives up by itself after kPlanCheckTimeLimit. A
 /// core that dies meanwhile is seen at once (send checks its heartbeat while it waits).
 std::chrono::milliseconds plan_timeout(double motion_s) {

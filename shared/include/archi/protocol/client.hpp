@@ -91,7 +91,7 @@ class CoreClient {
   /// reply waits for that, and a refusal names the drive and the force it would exceed.
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
-  /// core plan-checks it first (about 7 ms per second of motion): the reply waits for that.
+  /// core plan-checks it first (about 4 ms per second of motion): the reply waits for that.
   CommandReply move_to(const Pose& target, double duration_s,
                        Profile profile = Profile::sine_ramp);
   /// Loads a program: program_begin, one program_segment each, program_commit. Returns the
