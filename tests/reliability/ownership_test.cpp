@@ -409,10 +409,11 @@ TEST(Ownership, AReplyForAPreviousHolderIsNeverTakenByTheNext) {
   const auto r = next.send_raw(ping);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->message(), "pong");
-  // Wait for the old move's answer and look at whom it was for.
+  // Wait for the old move's answer and look at whom it was for: at the latest when the
+  // planner gives up on it (a sanitizer build checks ten times slower).
   std::uint64_t cursor = 0;
   std::optional<ReplyRecord> old_answer;
-  ASSERT_TRUE(wait_until(10s, [&] {
+  ASSERT_TRUE(wait_until(kPlanCheckTimeLimit + 5s, [&] {
     ReplyRecord rec;
     std::uint64_t lost = 0;
     while (next.core().replies.read(cursor, &rec, 1, lost) == 1)

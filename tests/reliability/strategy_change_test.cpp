@@ -146,9 +146,13 @@ TEST(StrategyChange, OnWeakDrivesAChangeTheRestOfTheMoveCannotBearIsRefusedAndNo
   EXPECT_NE(r.message().find(" N (limit "), std::string_view::npos) << r.message();
   std::cout << "[measured] " << limit << " N drives, two-arm P = 50 N asked during the paper's move: "
             << reject_reason_name(r.reason) << ": " << r.message() << "\n";
+  // Until the move has ended (the samples while the core checked the move come first and
+  // are holding ones: under a sanitizer that check takes many ticks).
   int settled = 0;
-  const auto samples = collect(client, 2s, [&](const TelemetrySample& s) {
-    return s.state == CoreState::enabled && ++settled > 20;
+  bool moved = false;
+  const auto samples = collect(client, 5s, [&](const TelemetrySample& s) {
+    moved = moved || s.state == CoreState::moving;
+    return moved && s.state == CoreState::enabled && ++settled > 20;
   });
   double peak = 0.0;
   for (const TelemetrySample& s : samples) {
