@@ -17,15 +17,18 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
-sanitizers() {  # the sanitizer options are in the test presets (CMakePresets.json)
+# The sanitizer options are in the test presets (CMakePresets.json). ASan + UBSan run the
+# whole suite without the GUI; TSan only the tests with more than one thread or process
+# (labels `threads` and `process`): the single-threaded maths has no race for it to find.
+sanitizers() {
   step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
   cmake --preset asan
   cmake --build --preset asan
   ctest --preset asan --output-on-failure --no-tests=error "$@"
-  step "tsan: configure, build, test (ThreadSanitizer, no GUI)"
+  step "tsan: configure, build, test (ThreadSanitizer, the tests labelled threads and process)"
   cmake --preset tsan
-  cmake --build --preset tsan
-  ctest --preset tsan --output-on-failure --no-tests=error "$@"
+  cmake --build --preset tsan --target archi_tests_threads archi_tests_process
+  ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process)$' "$@"
 }
 
 fuzz() {

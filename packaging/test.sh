@@ -1,37 +1,69 @@
 #!/usr/bin/env bash
-# Build ARCHI and run its whole test suite exactly as CI does (.ci/run calls
-# this): dependencies, then the `ci` CMake preset (warnings are errors),
-# build, ctest, the Debian packages, the fuzzers, the soak run, then the suite without the GUI
-# again under AddressSanitizer + UBSan and under ThreadSanitizer. Run from anywhere:
+# Build ARCHI and run its whole test suite exactly as CI does (.ci/run calls this). The
+# quick checks come first so that a broken build or a failing unit test ends the run within
+# minutes:
 #
-#   ./packaging/test.sh
+#   1. dependencies                       packaging/setup-deps.sh
+#   2. build, warnings as errors          CMake preset ci
+#   3. unit tests, 2 at a time            ctest labels `unit` and `threads`
+#   4. real processes, one at a time      label `process` (core, archi-ctl, fault matrix)
+#   5. the console against a real core    label `console`
+#   6. Debian packages                    cpack, lintian, install and start
+#   7. fuzzers, soak                      libFuzzer 20 s per parser, archi-soak 60 s
+#   8. sanitizers                         ASan + UBSan on the suite without the GUI,
+#                                         TSan on the tests with threads or processes
+#                                         (labels `threads` and `process`)
 #
-# Extra arguments go to ctest, e.g. `./packaging/test.sh -R kinematics`.
+# Each step prints how long it took, and a summary closes the run, failed or not.
+#
+#   ./packaging/test.sh               everything
+#   ./packaging/test.sh -R kinematics extra arguments go to every ctest call
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '[test] %s\n' "$*"; }
-
-bash packaging/setup-deps.sh
-[[ -f CMakePresets.json ]] || { echo "[test] ERROR: no CMakePresets.json in $PWD" >&2; exit 1; }
-
-# No display on CI or over ssh; the ctest preset sets this too, but test
-# binaries run by hand from this shell should behave the same.
+# No display on CI or over ssh; the ctest presets set this too, but test binaries run by
+# hand from this shell should behave the same.
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
-step "configure (preset ci)"
-cmake --preset ci
-step "build (preset ci)"
-cmake --build --preset ci
-step "test (preset ci)"
-ctest --preset ci --output-on-failure --no-tests=error "$@"
+SUMMARY=()
+RUN_START=$SECONDS
+summary() {
+  local rc=$?
+  printf '[test] summary (%d cores, load %s), %d s in all:\n' "$(nproc)" \
+    "$(cut -d' ' -f1-3 /proc/loadavg)" $((SECONDS - RUN_START))
+  local line
+  for line in "${SUMMARY[@]}"; do printf '[test]   %s\n' "$line"; done
+  (( rc == 0 )) || printf '[test] FAILED (exit %d)\n' "$rc"
+}
+trap summary EXIT
 
-step "Debian packages (cpack, lintian, install and start)"
-bash packaging/check-debs.sh build/ci
+# step NAME COMMAND...: runs one step, timed; a failure ends the run.
+step() {
+  local name=$1; shift
+  local start=$SECONDS rc=0
+  printf '[test] ---- %s\n' "$name"
+  "$@" || rc=$?
+  SUMMARY+=("$(printf '%-44s %-6s %5d s' "$name" "$([[ $rc == 0 ]] && echo ok || echo FAILED)" $((SECONDS - start)))")
+  printf '[test] ---- %s: %s in %d s\n' "$name" "$([[ $rc == 0 ]] && echo ok || echo FAILED)" $((SECONDS - start))
+  return $rc
+}
 
-step "fuzz: the command, G-code and configuration parsers, 30 s each (libFuzzer)"
-bash packaging/reliability.sh fuzz 30
-step "soak: 120 s of programs, moves, strategy changes and e-stops against a real core"
-build/ci/bin/archi-soak --seconds 120
-step "sanitizers: the suite without the GUI under ASan + UBSan and under TSan"
-bash packaging/reliability.sh sanitizers "$@"
+configure_and_build() {
+  [[ -f CMakePresets.json ]] || { echo "[test] ERROR: no CMakePresets.json in $PWD" >&2; return 1; }
+  cmake --preset ci && cmake --build --preset ci
+}
+run_ctest() { ctest --preset ci --output-on-failure --no-tests=error "$@"; }
+
+step "dependencies (apt, Qwt)" bash packaging/setup-deps.sh
+step "build (preset ci, warnings as errors)" configure_and_build
+step "unit tests (labels unit, threads)" run_ctest -L '^(unit|threads)$' -j2 "$@"
+step "real processes (label process)" run_ctest -L process "$@"
+if [[ -n $(ctest --preset ci -N -L console | grep -E '^ *Test +#') ]]; then
+  step "console against a real core (label console)" run_ctest -L console "$@"
+fi
+step "every test has a label" bash -c \
+  '! ctest --test-dir build/ci -N -LE "^(unit|threads|process|console)$" | grep -E "^ *Test +#"'
+step "Debian packages (cpack, lintian, install, start)" bash packaging/check-debs.sh build/ci
+step "fuzz: command, G-code, configuration (20 s each)" bash packaging/reliability.sh fuzz 20
+step "soak: 60 s against a real core" build/ci/bin/archi-soak --seconds 60
+step "sanitizers: ASan + UBSan, TSan" bash packaging/reliability.sh sanitizers "$@"

@@ -15,3 +15,5 @@ endif()
 
 add_test(NAME archi-bench.smoke
          COMMAND archi-bench --benchmark_min_time=0.01 --benchmark_filter=MinInfinity)
+set_tests_properties(archi-bench.smoke PROPERTIES LABELS unit)
+archi_label_target(archi-bench unit)

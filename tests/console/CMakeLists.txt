@@ -13,6 +13,7 @@ archi_add_test(archi_console_unit_tests
 archi_add_test(archi_console_tests
   SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp
   LIBS archi_console_ui Qt6::Test
+  LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
 add_dependencies(archi_console_tests archi-rtcore)
@@ -20,6 +21,7 @@ add_dependencies(archi_console_tests archi-rtcore)
 archi_add_test(archi_console_program_tests
   SOURCES console_program_test.cpp
   LIBS Qt6::Gui
+  LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_program_tests PRIVATE
   ARCHI_CONSOLE="$<TARGET_FILE:archi-console>" ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")

@@ -1,11 +1,12 @@
 # The shared-memory protocol, the core's state machine tick by tick, its allocation-free loop,
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
-archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp LIBS archi_protocol)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core)
+archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp LIBS archi_protocol LABEL threads)
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core
+               LABEL threads)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)
   archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core)
 endif()
 archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp LIBS archi_core
-               PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 add_dependencies(rtcore_process_test archi-rtcore archi-ctl)
