@@ -24,7 +24,7 @@ bool known(CommandKind k) {
 constexpr double kMaxGainKp = 1.0e7;  ///< N/m (or N·m/rad): far above any stable tuning
 constexpr double kMaxGainKd = 1.0e5;  ///< N·s/m
 
-using Text = FixedText<119>;
+using Text = MessageText;
 
 RejectReason bad(Text& why, RejectReason r, std::string_view what) {
   why << what;

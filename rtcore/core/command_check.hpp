@@ -12,9 +12,9 @@ namespace archi {
 /// none when the fields of `c` (those its kind uses) are valid; otherwise the reason, with
 /// `why` saying which field and what would be right. Real-time.
 RejectReason check_fields(const Command& c, const Machine& machine, const CoreSettings& settings,
-                          FixedText<119>& why);
+                          MessageText& why);
 
 /// Names the first workspace violation of `check` in `why` (without allocating). Real-time.
-void describe_violation(const WorkspaceCheck& check, FixedText<119>& why);
+void describe_violation(const WorkspaceCheck& check, MessageText& why);
 
 }  // namespace archi

@@ -39,7 +39,6 @@ struct TickTiming {
   bool overrun = false;              ///< grid instants were missed before this one
 };
 
-inline constexpr int kProgramCapacity = 2048;  ///< segments in one program
 inline constexpr int kCommandsPerTick = 8;     ///< commands read per tick at most
 
 class Core {
@@ -103,7 +102,7 @@ class Core {
     bool program = false;
   };
 
-  using Text = FixedText<119>;
+  using Text = MessageText;
 
   // Commands (core_commands.cpp).
   void read_commands();
@@ -177,14 +176,14 @@ class Core {
 
   CoreState state_ = CoreState::disabled;
   FaultCode fault_ = FaultCode::none;
-  char fault_text_[120] = {};
+  char fault_text_[kTextCapacity] = {};
   StopReason stop_reason_ = StopReason::none;
   double stop_started_ = 0.0;        ///< s, core time
   bool drives_enabled_ = false;
   bool shutting_down_ = false;
   DriveReadout readout_;             ///< this tick's
   bool realtime_ = false;
-  char realtime_text_[120] = {};
+  char realtime_text_[kTextCapacity] = {};
 
   // Time.
   std::uint64_t tick_ = 0;

@@ -366,7 +366,7 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::program_invalid, "no program being loaded: send program_begin first");
         return;
       }
-      if (program_count_ >= kProgramCapacity) {
+      if (static_cast<std::size_t>(program_count_) >= kProgramCapacity) {
         t << "a program holds at most " << kProgramCapacity << " segments";
         reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;

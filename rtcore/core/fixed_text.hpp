@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "archi/protocol/wire.hpp"
+
 namespace archi {
 
 template <std::size_t N>
@@ -50,5 +52,8 @@ class FixedText {
   char text_[N] = {};
   std::size_t size_ = 0;
 };
+
+/// A reply text, fault line or log line: what fits the wire's text fields.
+using MessageText = FixedText<kTextCapacity - 1>;
 
 }  // namespace archi

@@ -51,7 +51,7 @@ struct PlanResult {
   WireSegment segment{};        ///< move: the segment to run
   double peak_drive_speed = 0.0;  ///< m/s
   double peak_drive_force = 0.0;  ///< N
-  char text[120] = {};          ///< the refusal, or a short summary of the plan
+  char text[kTextCapacity] = {};          ///< the refusal, or a short summary of the plan
 };
 
 class Planner {

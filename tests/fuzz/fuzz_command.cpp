@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memcpy(&c, data, size < sizeof c ? size : sizeof c);
   (void)command_checksum(c);
   (void)command_name(c.kind);
-  FixedText<119> why;
+  MessageText why;
   const RejectReason reason = check_fields(c, config.machine, settings, why);
   require(reject_reason_name(reason) != "unknown");
   if (reason != RejectReason::none) {

@@ -1,7 +1,7 @@
 # The shared-memory protocol, the core's state machine tick by tick, its allocation-free loop,
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
 archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp LIBS archi_protocol LABEL threads)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core archi_program
                LABEL threads)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)

@@ -7,5 +7,5 @@ add_library(archi_program STATIC
   plan_program.cpp
 )
 add_library(archi::program ALIAS archi_program)
-target_link_libraries(archi_program PUBLIC archi_model PRIVATE archi_warnings)
+target_link_libraries(archi_program PUBLIC archi_model archi_protocol PRIVATE archi_warnings)
 set_target_properties(archi_program PROPERTIES POSITION_INDEPENDENT_CODE ON)

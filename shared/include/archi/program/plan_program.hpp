@@ -23,6 +23,7 @@
 #include "archi/model/pose.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/program/program_error.hpp"
+#include "archi/protocol/command.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
@@ -32,7 +33,7 @@ struct ProgramPlanning {
   double rapid_turn_rate = 2.0 * kPi;       ///< rad/s: peak rate of θ in G0 (1 turn/s)
   Profile profile = Profile::sine_ramp;     ///< time law of every segment
   double feed_override = 1.0;               ///< multiplies F (1.0 = 100 %), > 0
-  std::size_t max_segments = 4096;          ///< the core's program buffer
+  std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
 };
 
 /// The motion of a program.

@@ -30,6 +30,10 @@ enum class CommandKind : std::uint16_t {
   ping = 17,            ///< answered at once, changes nothing: the command round trip
 };
 
+/// Segments one program holds in the core: a longer program is refused at planning, before
+/// anything is sent (the console's and archi-ctl's planner take this as their limit).
+inline constexpr std::size_t kProgramCapacity = 2048;
+
 /// A segment on the wire (trajectory/segment.hpp's Segment, without Eigen members).
 struct WireSegment {
   SegmentKind kind = SegmentKind::line;
@@ -107,7 +111,7 @@ struct CommandReply {
   bool accepted = false;
   std::uint8_t reserved = 0;
   RejectReason reason = RejectReason::none;
-  char text[120] = {};          ///< what was wrong and what to do, NUL-terminated
+  char text[kTextCapacity] = {};          ///< what was wrong and what to do, NUL-terminated
 
   std::string_view message() const { return text_of(text); }
 };

@@ -35,8 +35,8 @@ struct StatusSnapshot {
   FaultCode fault = FaultCode::none;  ///< latched fault, none if clear
   bool realtime = false;        ///< SCHED_FIFO and mlockall both in force
   bool drives_enabled = false;
-  char fault_text[120] = {};    ///< what happened, for the operator
-  char realtime_text[120] = {}; ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
+  char fault_text[kTextCapacity] = {};    ///< what happened, for the operator
+  char realtime_text[kTextCapacity] = {}; ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
   char plant[48] = {};          ///< DriveIo::name(): "simulated plant", ...
   Vec3 pose{};                  ///< measured x (m, m, rad)
   Vec3 velocity{};              ///< measured ẋ (m/s, m/s, rad/s)
