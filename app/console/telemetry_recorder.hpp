@@ -1,15 +1,15 @@
 #pragma once
 // Recording telemetry to a CSV file, one row per control tick, for as long as the operator
-// wants. Columns in the units an operator reads (mm, degrees, N). Rows stream to the file as
+// wants, in the columns `archi-ctl record` writes (protocol/telemetry_csv.hpp). Rows stream to the file as
 // they come (memory stays bounded: a text buffer of a few kB) and reach the file at least
 // every kFlush_ms, so whatever happens to the core or the console, the file keeps every
 // sample received up to then.
 #include <QElapsedTimer>
 #include <QFile>
 #include <QString>
-#include <QTextStream>
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include "archi/protocol/telemetry.hpp"
 
@@ -39,7 +39,7 @@ class TelemetryRecorder {
 
  private:
   QFile file_;
-  QTextStream out_;
+  std::string text_;  ///< rows not yet written to the file
   std::uint64_t rows_ = 0;
   QElapsedTimer since_flush_;
   QString error_;

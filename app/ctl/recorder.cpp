@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "archi/protocol/layout.hpp"
-#include "report.hpp"
+#include "archi/protocol/telemetry_csv.hpp"
 
 namespace archi {
 
@@ -22,7 +22,7 @@ CsvRecorder::CsvRecorder(std::string path) : path_(std::move(path)), batch_(kTel
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0)
     throw RecordError("cannot create '" + path_ + "': " + why(errno) + "; give --csv a writable file");
-  write_telemetry_csv_header(text_);
+  text_ = telemetry_csv_header() + '\n';
   write_text();
   sync();
 }
@@ -38,7 +38,7 @@ std::size_t CsvRecorder::drain(CoreClient& core) {
     if (samples_ == 0) first_tick_ = got.front().tick;
     for (std::size_t i = 0; i < got.size(); i += kLinesPerWrite) {
       const auto lines = got.subspan(i, std::min(kLinesPerWrite, got.size() - i));
-      write_telemetry_csv_rows(text_, lines);
+      for (const TelemetrySample& s : lines) append_telemetry_csv_row(text_, s);
       write_text();
       samples_ += lines.size();
       last_tick_ = lines.back().tick;
@@ -55,7 +55,7 @@ void CsvRecorder::drain_all(CoreClient& core) {
 }
 
 void CsvRecorder::write_text() {
-  const std::string_view text = text_.view();
+  const std::string_view text = text_;
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
@@ -65,7 +65,7 @@ void CsvRecorder::write_text() {
                         " samples: " + why(errno) + " (they are in the file; free space or choose another --csv)");
     done += static_cast<std::size_t>(n);
   }
-  text_.str(std::string());
+  text_.clear();
 }
 
 void CsvRecorder::sync() {

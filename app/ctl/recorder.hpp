@@ -1,7 +1,6 @@
 #pragma once
 // archi-ctl record: telemetry streamed to a CSV file as it arrives, in constant memory.
 #include <cstdint>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,7 +15,7 @@ struct RecordError : std::runtime_error {
 };
 
 /// Appends every telemetry sample a client reads to a CSV file (the columns of
-/// write_telemetry_csv_header). Memory is fixed: one batch of the ring's size and the text of
+/// protocol/telemetry_csv.hpp, the console's too). Memory is fixed: one batch of the ring's size and the text of
 /// kLinesPerWrite lines. Each drain() writes what it read straight to the file (the kernel
 /// then has it: a crash of this process or of the core loses nothing already drained); the
 /// file is also synced to the disk at least every kSyncEveryNs.
@@ -53,7 +52,7 @@ class CsvRecorder {
   std::string path_;
   int fd_ = -1;
   std::vector<TelemetrySample> batch_;
-  std::ostringstream text_;
+  std::string text_;  ///< the rows not yet written; its capacity is kept
   std::uint64_t samples_ = 0;
   std::uint64_t first_tick_ = 0;
   std::uint64_t last_tick_ = 0;

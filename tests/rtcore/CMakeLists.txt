@@ -1,6 +1,7 @@
 # The shared-memory protocol, the core's state machine tick by tick, its allocation-free loop,
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
-archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp LIBS archi_protocol LABEL threads)
+archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test.cpp LIBS archi_protocol
+               LABEL threads)
 archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core archi_program
                LABEL threads)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
@@ -9,4 +10,6 @@ if(NOT ARCHI_SANITIZE)
 endif()
 archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp LIBS archi_core
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(rtcore_process_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(rtcore_process_test archi-rtcore archi-ctl)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <nlohmann/json.hpp>
 
 #include "archi/protocol/core_connection.hpp"
 #include "fake_core.hpp"
@@ -398,7 +399,10 @@ TEST(RtcoreProcess, ArchiCtlReportsRefusalsAndALostCore) {
   EXPECT_EQ(rc, 0) << out;
   std::tie(rc, out) = ctl(shm, {"status", "--json"});
   EXPECT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("\"state\": \"enabled\""), std::string::npos) << out;
+  const nlohmann::json status = nlohmann::json::parse(out);  // throws if it is not JSON
+  EXPECT_EQ(status.at("state"), "enabled") << out;
+  EXPECT_EQ(status.at("drives_enabled"), true) << out;
+  EXPECT_EQ(status.at("drive_force_N").size(), 4u) << out;
   std::tie(rc, out) = ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "0.4"});
   EXPECT_EQ(rc, 0) << out;
   std::tie(rc, out) = ctl(shm, {"strategy", "bogus"});
