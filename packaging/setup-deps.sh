@@ -28,7 +28,7 @@ APT_PACKAGES=(
   libeigen3-dev libboost-dev libboost-program-options-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libglpk-dev
   xvfb xauth x11-apps imagemagick rt-tests
-  lintian dpkg-dev fakeroot help2man clang libclang-rt-14-dev
+  lintian dpkg-dev fakeroot help2man clang libclang-rt-14-dev clang-format clang-tidy
   bzip2 ca-certificates
 )
 

@@ -5,7 +5,7 @@
 #
 #   1. dependencies                       packaging/setup-deps.sh
 #   2. build, warnings as errors          CMake preset ci
-#   3. unit tests, 2 at a time            ctest labels `unit` and `threads`
+#   3. unit tests, 2 at a time            ctest labels `unit` and `threads`; clang-tidy
 #   4. real processes, one at a time      label `process` (core, archi-ctl, fault matrix)
 #   5. the console against a real core    label `console`
 #   6. Debian packages                    cpack, lintian, install and start
@@ -57,6 +57,7 @@ run_ctest() { ctest --preset ci --output-on-failure --no-tests=error "$@"; }
 step "dependencies (apt, Qwt)" bash packaging/setup-deps.sh
 step "build (preset ci, warnings as errors)" configure_and_build
 step "unit tests (labels unit, threads)" run_ctest -L '^(unit|threads)$' -j2 "$@"
+step "clang-tidy (shared/src, rtcore)" bash packaging/lint.sh tidy build/ci
 step "real processes (label process)" run_ctest -L process "$@"
 if [[ -n $(ctest --preset ci -N -L console | grep -E '^ *Test +#') ]]; then
   step "console against a real core (label console)" run_ctest -L console "$@"

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include "archi/protocol/layout.hpp"
 #include "archi/protocol/telemetry_csv.hpp"
@@ -14,7 +15,7 @@ namespace archi {
 
 namespace {
 
-std::string why(int error) { return std::strerror(error); }
+std::string why(int error) { return std::generic_category().message(error); }
 
 }  // namespace
 

@@ -92,7 +92,7 @@ void Core::tick(const TickTiming& timing) {
 
   const std::int64_t compute_ns = monotonic_ns() - timing.wake_ns;
   // A tick is late if it woke a period late or its work ended past the next grid instant.
-  const auto period_ns = static_cast<std::int64_t>(period * 1e9 + 0.5);
+  const auto period_ns = std::llround(period * 1e9);
   const bool overrun = timing.overrun || timing.wake_latency_ns + compute_ns > period_ns;
   stats_.add(timing.wake_latency_ns, compute_ns, timing.period_ns, overrun);
   publish(timing, compute_ns);
@@ -241,7 +241,7 @@ Setpoint Core::advance_jog(double dt) {
     if (!jog_at_boundary_) log("jog stopped at the workspace boundary");
     jog_at_boundary_ = true;
   }
-  const Setpoint s = jog_.step(dt);
+  Setpoint s = jog_.step(dt);
   if (jog_.at_rest() && state_ == CoreState::jogging) {
     state_ = CoreState::enabled;
     hold_at(s.pose);

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <iostream>
@@ -64,7 +65,7 @@ int run(const archi::CoreOptions& options) {
               << "' (@archi-rtcore/" << options.shm_name << "), "
               << drives.name() << ", period " << config.control.period * 1e6 << " us, "
               << setup.description << "\n";
-    const auto period_ns = static_cast<std::int64_t>(config.control.period * 1e9 + 0.5);
+    const auto period_ns = std::int64_t{std::llround(config.control.period * 1e9)};
     if (!run_loop(*core, period_ns, g_stop_signals, options.duration)) {
       std::cerr << "archi-rtcore: a second stop signal during the controlled stop: drives cut at once\n";
     }

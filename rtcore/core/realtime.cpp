@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 namespace archi {
 
@@ -20,7 +21,7 @@ constexpr std::size_t kPrefaultStack = 256 * 1024;
   asm volatile("" : : "r"(stack) : "memory");  // keep the writes: they are the point
 }
 
-std::string error_text(int err) { return std::strerror(err); }
+std::string error_text(int err) { return std::generic_category().message(err); }
 
 }  // namespace
 

@@ -22,6 +22,7 @@
 #include <dirent.h>
 #include <functional>
 #include <random>
+#include <system_error>
 
 #include "archi/protocol/core_hello.hpp"
 #include "archi/protocol/unique_fd.hpp"
@@ -56,7 +57,7 @@ RawAreas receive_areas(const std::string& shm) {
   std::memcpy(a.sun_path, name.data(), name.size());
   if (connect(r.link.get(), reinterpret_cast<sockaddr*>(&a),
               static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + name.size())) != 0) {
-    r.error = std::string("connect: ") + std::strerror(errno);
+    r.error = std::string("connect: ") + std::generic_category().message(errno);
     return r;
   }
   iovec io{&r.hello, sizeof r.hello};

@@ -9,7 +9,9 @@ namespace archi {
 std::optional<std::filesystem::path> find_machine_config(const std::filesystem::path& executable) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (const char* env = std::getenv("ARCHI_CONFIG"); env && *env) return fs::path(env);
+  // Read at start-up only, and nothing in the programs sets the environment.
+  if (const char* env = std::getenv("ARCHI_CONFIG"); env && *env)  // NOLINT(concurrency-mt-unsafe)
+    return fs::path(env);
   const fs::path exe = fs::weakly_canonical(executable, ec);
   const fs::path build_tree = fs::weakly_canonical(ARCHI_BINARY_DIR, ec);
   const auto [end, unused] = std::mismatch(build_tree.begin(), build_tree.end(), exe.begin(), exe.end());

@@ -61,7 +61,7 @@ void Plant::command(const DriveForces& forces) {
 }
 
 DriveForces Plant::amplifier_force(double t) const {
-  const DriveForces target = enabled_ ? target_ : DriveForces::Zero();
+  DriveForces target = enabled_ ? target_ : DriveForces::Zero();
   const double tau = settings_.amplifier_time_constant;
   if (!(tau > 0.0)) return target;
   return target + (force_ - target) * std::exp(-t / tau);

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <vector>
+#include <system_error>
 
 #include "archi/protocol/core_hello.hpp"
 #include "archi/protocol/sealed_area.hpp"
@@ -97,7 +98,7 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
   const std::string machine = "machine '" + name + "'";
   const std::string socket_name = core_socket_display_name(name);
   UniqueFd fd(socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0));
-  if (!fd) throw ProtocolError(std::string("cannot create a socket: ") + std::strerror(errno));
+  if (!fd) throw ProtocolError(std::string("cannot create a socket: ") + std::generic_category().message(errno));
   const timeval limit{2, 0};  // a full backlog must not hang a client
   setsockopt(fd.get(), SOL_SOCKET, SO_SNDTIMEO, &limit, sizeof limit);
   const SocketAddress address(core_socket_name(name));
@@ -111,7 +112,7 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
                           "another type): check --shm-name");
     }
     throw ProtocolError("cannot connect to the core on " + machine + " (" + socket_name +
-                        "): " + std::strerror(errno));
+                        "): " + std::generic_category().message(errno));
   }
   ucred peer{};
   socklen_t length = sizeof peer;

@@ -16,6 +16,7 @@
 #include <new>
 #include <thread>
 #include <vector>
+#include <system_error>
 
 #include "archi/protocol/core_hello.hpp"
 #include "archi/protocol/sealed_area.hpp"
@@ -170,7 +171,7 @@ void CoreEndpoint::State::serve() {
     for (const Connection& c : connections) polled.push_back({c.fd.get(), POLLIN, 0});
     if (poll(polled.data(), polled.size(), -1) < 0) {
       if (errno == EINTR) continue;
-      log_line(std::string("the acceptor stops: poll: ") + std::strerror(errno));
+      log_line(std::string("the acceptor stops: poll: ") + std::generic_category().message(errno));
       return;
     }
     if (polled[0].revents) return;
@@ -250,14 +251,14 @@ CoreEndpoint::CoreEndpoint(std::string name, std::unique_ptr<State> state)
 
 std::unique_ptr<CoreEndpoint> CoreEndpoint::open(const std::string& name) {
   UniqueFd listener(socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
-  if (!listener) throw ProtocolError(std::string("cannot create the core's socket: ") + std::strerror(errno));
+  if (!listener) throw ProtocolError(std::string("cannot create the core's socket: ") + std::generic_category().message(errno));
   const SocketAddress address(core_socket_name(name));
   if (bind(listener.get(), address.get(), address.length()) != 0) {
     if (errno == EADDRINUSE) refuse_second_core(name);
-    throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " + std::strerror(errno));
+    throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " + std::generic_category().message(errno));
   }
   if (listen(listener.get(), 64) != 0)
-    throw ProtocolError(std::string("cannot listen on the core's socket: ") + std::strerror(errno));
+    throw ProtocolError(std::string("cannot listen on the core's socket: ") + std::generic_category().message(errno));
 
   SealedArea core_area = SealedArea::create("archi-core-area:" + name, sizeof(CoreArea));
   SealedArea command_area = SealedArea::create("archi-command-area:" + name, sizeof(CommandArea));
@@ -273,7 +274,7 @@ std::unique_ptr<CoreEndpoint> CoreEndpoint::open(const std::string& name) {
   command_area.freeze_seals();
   UniqueFd read_only = core_area.reopen_read_only();
   UniqueFd stop(eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
-  if (!stop) throw ProtocolError(std::string("cannot create an eventfd: ") + std::strerror(errno));
+  if (!stop) throw ProtocolError(std::string("cannot create an eventfd: ") + std::generic_category().message(errno));
 
   auto state = std::unique_ptr<State>(new State{std::move(listener), std::move(stop), std::move(core_area),
                                                 std::move(command_area), std::move(read_only), name, {}, 1, {}});

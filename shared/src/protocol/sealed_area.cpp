@@ -9,6 +9,7 @@
 #include <boost/interprocess/mapped_region.hpp>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include "archi/protocol/protocol_error.hpp"
 
@@ -24,7 +25,7 @@ namespace {
 
 std::string fd_path(int fd) { return "/proc/self/fd/" + std::to_string(fd); }
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() { return std::generic_category().message(errno); }
 
 }  // namespace
 
