@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "archi/model/pose_text.hpp"
 #include "archi/protocol/client.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
@@ -68,22 +69,11 @@ po::variables_map parse(const std::vector<std::string>& args, const po::options_
 }
 
 archi::Pose parse_pose_deg(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) throw Usage("'" + item + "' in '" + text + "' is not a number");
-    v.push_back(value);
+  try {
+    return archi::parse_pose_text(text, "--to");
+  } catch (const std::invalid_argument& e) {
+    throw Usage(e.what());
   }
-  if (v.size() != 3) throw Usage("--to wants x,y,theta (metres, metres, degrees), got '" + text + "'");
-  return archi::Pose(v[0], v[1], archi::radians(v[2]));
 }
 
 /// Prints the reply; exit status for it.

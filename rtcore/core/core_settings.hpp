@@ -5,6 +5,7 @@
 #include "archi/model/pose.hpp"
 #include "archi/protocol/timeouts.hpp"
 #include "archi/trajectory/jog.hpp"
+#include "archi/trajectory/paper_move.hpp"
 
 namespace archi {
 
@@ -34,7 +35,7 @@ struct CoreSettings {
   bool measured_period = true;
   /// Where the forward model starts looking at power-up (picks θ's turn and the assembly
   /// mode); a hardware machine would home instead. The paper's start pose by default.
-  Pose pose_hint{0.95, -0.5, 1.5707963267948966};
+  Pose pose_hint = kPaperMoveStart;
 };
 
 }  // namespace archi

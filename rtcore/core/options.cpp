@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "archi/model/pose_text.hpp"
+
 #include <boost/program_options.hpp>
 #include <iostream>
 #include <sstream>
@@ -12,30 +14,12 @@ namespace archi {
 
 namespace {
 
-Pose parse_pose(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--start-pose: '" + item + "' is not a number");
-    }
-  }
-  if (v.size() != 3) {
-    throw std::invalid_argument("--start-pose wants x,y,theta (metres, metres, degrees), got '" + text + "'");
-  }
-  return Pose(v[0], v[1], radians(v[2]));
-}
 
 }  // namespace
 
 std::optional<CoreOptions> parse_options(int argc, char** argv) {
   CoreOptions o;
-  std::string start_pose = "0.95,-0.5,90";
+  std::string start_pose;
   std::string config, stats_json;
   po::options_description d(
       "archi-rtcore: the real-time core of ARCHI (2 kHz control loop, shared-memory protocol)\n\n"
@@ -52,7 +36,7 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
       ("no-realtime", "run at normal priority without locking memory")
       ("duration", po::value(&o.duration)->default_value(0.0), "run this many seconds, then stop (0: until SIGINT/SIGTERM)")
       ("stats-json", po::value(&stats_json), "write the loop statistics to this file at exit")
-      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)")
+      ("start-pose", po::value(&start_pose), "simulated plant's start pose x,y,theta (m, m, deg); default: the paper's start, 0.95,-0.5,90")
       ("stall-limit-ms", po::value<double>(), "latch 'loop stalled' when two ticks are further apart than this with the drives on "
                                              "(default: off on the simulated plant, which waits for the loop; 2.5 ms on drives)");
   po::variables_map vm;
@@ -86,7 +70,7 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
   }
   if (!config.empty()) o.config = config;
   if (!stats_json.empty()) o.stats_json = stats_json;
-  o.start_pose = parse_pose(start_pose);
+  if (!start_pose.empty()) o.start_pose = parse_pose_text(start_pose, "--start-pose");
   return o;
 }
 

@@ -6,6 +6,7 @@
 
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "realtime.hpp"
 
 namespace archi {
@@ -17,7 +18,7 @@ struct CoreOptions {
   std::string plant = "sim";
   double duration = 0.0;        ///< s; 0 runs until SIGINT or SIGTERM
   std::optional<std::filesystem::path> stats_json;
-  Pose start_pose{0.95, -0.5, radians(90.0)};  ///< simulated plant: where it starts
+  Pose start_pose = kPaperMoveStart;  ///< simulated plant: where it starts
   /// --stall-limit-ms: s between two ticks beyond which a loop with the drives on latches
   /// "loop stalled"; none: the plant's default. The simulated plant waits for the loop (its
   /// time is the tick count), so a stall cannot let it run away: there the supervision is off

@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
+#include "archi/model/pose_text.hpp"
 #include "archi/motion/simulation.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 
 namespace po = boost::program_options;
@@ -24,9 +26,6 @@ using namespace archi;
 namespace {
 
 // The paper's experiment (IV.3) and what it reports.
-const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
-const Pose kPaperTo(1.35, -0.65, 0.0);
-constexpr double kPaperDuration = 0.4;
 constexpr double kPaperForce[kStrategies] = {152.0, 141.0, 120.0};  // two-arm, euclidean, infinity
 
 class UsageError : public std::runtime_error {
@@ -34,16 +33,12 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// "x,y,θ" in metres and degrees.
 Pose parse_pose(const std::string& text, const char* option) {
-  std::istringstream in(text);
-  double v[3];
-  char comma1 = 0, comma2 = 0;
-  if (!(in >> v[0] >> comma1 >> v[1] >> comma2 >> v[2]) || comma1 != ',' || comma2 != ',' ||
-      !(in >> std::ws).eof())
-    throw UsageError(std::string("--") + option + " '" + text +
-                     "': expected x,y,θ in metres and degrees, e.g. 0.95,-0.5,90");
-  return Pose(v[0], v[1], radians(v[2]));
+  try {
+    return parse_pose_text(text, std::string("--") + option);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
 }
 
 struct Run {
@@ -255,13 +250,13 @@ int run(int argc, char** argv) {
                      "': the only named move is 'paper'; give --from and --to for another");
   if (custom && !(vm.count("from") && vm.count("to")))
     throw UsageError("give both --from and --to");
-  const Pose from = custom ? parse_pose(vm["from"].as<std::string>(), "from") : kPaperFrom;
-  const Pose to = custom ? parse_pose(vm["to"].as<std::string>(), "to") : kPaperTo;
-  const double duration = vm.count("duration") ? vm["duration"].as<double>() : kPaperDuration;
+  const Pose from = custom ? parse_pose(vm["from"].as<std::string>(), "from") : kPaperMoveStart;
+  const Pose to = custom ? parse_pose(vm["to"].as<std::string>(), "to") : kPaperMoveEnd;
+  const double duration = vm.count("duration") ? vm["duration"].as<double>() : kPaperMoveDuration;
   const double settle = vm["settle"].as<double>();
   if (!(settle >= 0.0 && settle <= 60.0)) throw UsageError("--settle must be within [0, 60] s");
   const Segment move = line_segment(from, to, duration, profile);
-  const bool paper = !custom && duration == kPaperDuration && profile == Profile::sine_ramp;
+  const bool paper = !custom && duration == kPaperMoveDuration && profile == Profile::sine_ramp;
 
   std::vector<Strategy> strategies;
   const std::string which = vm["strategy"].as<std::string>();

@@ -11,14 +11,15 @@
 #include "archi/model/dynamics.hpp"
 #include "archi/model/jacobian.hpp"
 #include "archi/motion/simulation.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
 
 namespace archi {
 namespace {
 
-const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
-const Pose kPaperTo(1.35, -0.65, 0.0);
+const Pose kPaperFrom = kPaperMoveStart;
+const Pose kPaperTo = kPaperMoveEnd;
 const Segment kPaperMove = line_segment(kPaperFrom, kPaperTo, 0.4, Profile::sine_ramp);
 
 SimulationPeaks run(const std::vector<Segment>& motion, Strategy s, bool feedforward = true) {

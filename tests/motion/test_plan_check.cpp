@@ -9,14 +9,15 @@
 
 #include "archi/model/workspace.hpp"
 #include "archi/motion/plan_check.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
 
 namespace archi {
 namespace {
 
-const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
-const Pose kPaperTo(1.35, -0.65, 0.0);
+const Pose kPaperFrom = kPaperMoveStart;
+const Pose kPaperTo = kPaperMoveEnd;
 
 ControlSettings with_strategy(Strategy s) {
   ControlSettings c;

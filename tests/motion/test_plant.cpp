@@ -11,14 +11,15 @@
 #include "archi/motion/simulation.hpp"
 #include "archi/plant/plant.hpp"
 #include "archi/plant/simulated_drives.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 
 namespace archi {
 namespace {
 
 const Pose kCentre(1.15, -0.55, 0.3);
-const Pose kPaperFrom(0.95, -0.5, kPi / 2.0);
-const Pose kPaperTo(1.35, -0.65, 0.0);
+const Pose kPaperFrom = kPaperMoveStart;
+const Pose kPaperTo = kPaperMoveEnd;
 
 // The largest |W_drives − ΔKE − ΔPE − friction losses| over the paper's move and its settle,
 // in closed loop, checked after every tick.

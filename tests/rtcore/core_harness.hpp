@@ -12,12 +12,13 @@
 
 #include "archi/plant/simulated_drives.hpp"
 #include "archi/protocol/layout.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "core.hpp"
 
 namespace archi::test {
 
-inline const Pose kPaperStart{0.95, -0.5, radians(90.0)};
-inline const Pose kPaperEnd{1.35, -0.65, 0.0};
+inline const Pose kPaperStart = kPaperMoveStart;
+inline const Pose kPaperEnd = kPaperMoveEnd;
 
 /// Both areas in process memory, seen as one client holding token kToken sees them.
 struct InProcessAreas {

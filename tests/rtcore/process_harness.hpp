@@ -23,6 +23,7 @@
 
 #include "archi/protocol/client.hpp"
 #include "archi/protocol/layout.hpp"
+#include "archi/trajectory/paper_move.hpp"
 
 extern char** environ;
 
@@ -31,8 +32,8 @@ namespace archi::test {
 using namespace std::chrono_literals;
 
 /// The paper's move: from (0.95 m, -0.5 m, 90°) to (1.35 m, -0.65 m, 0°).
-inline const Pose kStart{0.95, -0.5, radians(90.0)};
-inline const Pose kEnd{1.35, -0.65, 0.0};
+inline const Pose kStart = kPaperMoveStart;
+inline const Pose kEnd = kPaperMoveEnd;
 
 /// Nacelle speed in the plane (m/s).
 inline double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }

@@ -8,6 +8,7 @@ add_library(archi_model STATIC
   force_distribution.cpp
   machine_config.cpp
   find_machine_config.cpp
+  pose_text.cpp
 )
 add_library(archi::model ALIAS archi_model)
 target_include_directories(archi_model PUBLIC ${PROJECT_SOURCE_DIR}/shared/include)
