@@ -34,6 +34,7 @@ constexpr const char* kUsageText =
     "commands:\n"
     "  status [--json]                         the core's state, pose, loop timing\n"
     "  enable | disable | estop | reset        drives on / off, e-stop, clear a latched fault\n"
+    "  home [--timeout s]                      homing: search the home switches, then the safe pose\n"
     "  strategy two-arm|euclidean|infinity [--preload N]\n"
     "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
     "                                          metres and degrees; waits until the move ends\n"
@@ -193,6 +194,38 @@ int cmd_jog(archi::CoreClient& core, const std::vector<std::string>& args) {
   return wait_for_rest(core, 5.0);
 }
 
+/// Starts homing and follows it to its end (the safe pose reached, or why not).
+int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
+  double timeout = 120.0;
+  po::options_description d("home");
+  d.add_options()("timeout", po::value(&timeout), "s");
+  parse(args, d);
+  if (const int rc = report(core.home(), "home"); rc != 0) return rc;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  for (;;) {
+    core.heartbeat();
+    if (!core.core_alive()) throw CoreLost("core lost while homing");
+    const archi::StatusSnapshot s = core.status();
+    if (s.state == archi::CoreState::fault) {
+      std::cerr << "archi-ctl: fault while homing: " << archi::fault_name(s.fault) << ": " << s.fault_message() << "\n";
+      return kRefused;
+    }
+    if (s.homing == 0 && !in_motion(s.state)) {
+      if (!s.homed) {
+        std::cerr << "archi-ctl: " << s.homing_message() << "\n";
+        return kRefused;
+      }
+      std::cout << "home: " << s.homing_message() << "\n";
+      return 0;
+    }
+    if (std::chrono::steady_clock::now() > give_up) {
+      std::cerr << "archi-ctl: homing not finished after " << timeout << " s: " << s.homing_message() << "\n";
+      return kRefused;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
 int cmd_wait(archi::CoreClient& core, const std::vector<std::string>& args) {
   double timeout = 60.0;
   po::options_description d("wait");
@@ -272,6 +305,7 @@ int dispatch(archi::CoreClient& core, const std::string& command, const std::vec
   if (command == "move") return cmd_move(core, args);
   if (command == "jog") return cmd_jog(core, args);
   if (command == "wait") return cmd_wait(core, args);
+  if (command == "home") return cmd_home(core, args);
   if (command == "record") return cmd_record(core, args);
   if (command == "ping") return cmd_ping(core, args);
   throw Usage("unknown command '" + command + "'");

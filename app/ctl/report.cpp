@@ -38,6 +38,8 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << "\n";
   out << "real-time   " << (s.realtime ? "yes" : "NO") << ": " << s.realtime_message() << "\n";
   out << "plant       " << s.plant_name() << "\n";
+  out << "homing      " << (s.homed ? "homed" : "NOT HOMED") << (s.homing != 0 ? " (homing in progress)" : "") << ": "
+      << s.homing_message() << "\n";
   out << std::setprecision(4) << "pose        x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta "
       << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
   out << std::setprecision(4) << "setpoint    x " << s.setpoint[0] << " m, y " << s.setpoint[1]
@@ -71,7 +73,9 @@ void print_status_json(std::ostream& out, const StatusSnapshot& s) {
       << ", \"fault_text\": " << json_string(s.fault_message())
       << ", \"realtime\": " << (s.realtime ? "true" : "false")
       << ", \"realtime_text\": " << json_string(s.realtime_message())
-      << ", \"plant\": " << json_string(s.plant_name()) << ", \"pose\": ";
+      << ", \"plant\": " << json_string(s.plant_name())
+      << ", \"homed\": " << (s.homed ? "true" : "false") << ", \"homing\": " << static_cast<int>(s.homing)
+      << ", \"homing_text\": " << json_string(s.homing_message()) << ", \"pose\": ";
   pose_json(out, s.pose);
   out << ", \"velocity\": {\"x_mps\": " << s.velocity[0] << ", \"y_mps\": " << s.velocity[1]
       << ", \"theta_degps\": " << degrees(s.velocity[2]) << "}, \"setpoint\": ";

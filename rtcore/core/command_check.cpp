@@ -18,7 +18,7 @@ bool known(Strategy s) {
 bool known(CommandKind k) {
   const auto v = static_cast<std::uint16_t>(k);
   return v >= static_cast<std::uint16_t>(CommandKind::enable) &&
-         v <= static_cast<std::uint16_t>(CommandKind::ping);
+         v <= static_cast<std::uint16_t>(CommandKind::home);
 }
 
 constexpr double kMaxGainKp = 1.0e7;  ///< N/m (or N·m/rad): far above any stable tuning

@@ -44,6 +44,8 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   hold_ = pose;
   estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
+  homed_ = settings_.start_homed;
+  copy_text(homing_text_, homed_ ? "no homing needed" : "not homed: positions assumed at the park pose; run home");
 }
 
 void Core::set_realtime(const RealtimeSetup& setup) {
@@ -70,11 +72,18 @@ void Core::tick(const TickTiming& timing) {
   shared_.core.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
 
   readout_ = drives_.read();
+  raw_position_ = readout_.position;
+  readout_.position += home_correction_;
+  // The external chain removed the power: the drives are cut this tick (no ramp is possible).
+  if (readout_.estop && (drives_enabled_ || state_ != CoreState::fault)) {
+    latch(FaultCode::estop, "external e-stop chain open: drives off; close the chain, then reset");
+  }
   watch_period(timing);
   watch_client();
   poll_estop();
   take_plan_results();
   read_commands();
+  advance_homing();
   setpoint_ = advance(dt);
   step_ = controller_.step(readout_.position, setpoint_, dt);
   supervise(readout_, dt);
@@ -268,6 +277,7 @@ Setpoint Core::advance_trajectory(double dt) {
       state_ = CoreState::enabled;
       if (tr.program) program_state_ = ProgramState::ready;
       log(tr.program ? "program done" : "move done");
+      if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
     }
     hold_at(end);
     status_dirty_ = true;
@@ -288,6 +298,101 @@ void Core::hold_at(const Pose& pose) {
 bool Core::at_rest() const {
   return rest_filter_speed_ < settings_.rest_speed &&
          rest_filter_angular_ < settings_.rest_angular_speed;
+}
+
+// ------------------------------------------------------------------ homing ---
+
+void Core::end_homing(std::string_view text) {
+  homing_ = Homing::idle;
+  copy_text(homing_text_, text);
+  log(text);
+  status_dirty_ = true;
+}
+
+void Core::advance_homing() {
+  const HomingSettings& h = config_.homing;
+  switch (homing_) {
+    case Homing::idle:
+    case Homing::to_safe_pose: return;
+    case Homing::seeking: {
+      jog_lease_end_ = now_ + 1.0;  // the core renews its own search
+      for (int i = 0; i < kDrives; ++i) {
+        const auto bit = static_cast<std::uint8_t>(1u << i);
+        if (home_seen_ & bit) continue;
+        if (readout_.home_active & bit) home_switch_seen_ |= bit;
+        // The reference is the switch's edge, or the first index pulse after it where wired.
+        const bool index = (readout_.index_wired & bit) != 0;
+        if ((home_switch_seen_ & bit) && (!index || (readout_.index_active & bit))) {
+          home_seen_ |= bit;
+          home_edge_[i] = raw_position_[i];
+        }
+      }
+      if (home_seen_ == 0xF) {
+        jog_.stop();
+        homing_ = Homing::settling;
+        copy_text(homing_text_, "homing: all references found, settling");
+        status_dirty_ = true;
+        return;
+      }
+      Text t;
+      if (jog_at_boundary_ || std::abs(step_.measured.x() - homing_start_x_) > h.travel) {
+        t << "homing failed: no home reference on drive(s)";
+        for (int i = 0; i < kDrives; ++i)
+          if (!(home_seen_ & (1u << i))) t << " " << (i + 1);
+        t << " within ";
+        t.fixed(jog_at_boundary_ ? std::abs(step_.measured.x() - homing_start_x_) : h.travel, 3)
+            << " m of travel" << (jog_at_boundary_ ? " (workspace boundary)" : "") << "; not homed";
+        jog_.stop();
+        end_homing(t.view());
+      }
+      return;
+    }
+    case Homing::settling: {
+      if (state_ != CoreState::enabled || !at_rest()) return;
+      // The references were taken on the raw readings: the correction maps raw to true.
+      for (int i = 0; i < kDrives; ++i) home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
+      readout_.position = raw_position_ + home_correction_;
+      const Pose safe(h.safe_pose[0], h.safe_pose[1], h.safe_pose[2]);
+      const std::optional<Pose> pose = forward_kinematics(config_.machine.geometry, readout_.position, safe);
+      if (!pose || !check_workspace(config_.machine, *pose).ok()) {
+        home_correction_ = DrivePositions::Zero();
+        readout_.position = raw_position_;
+        end_homing("homing failed: the references give no pose inside the workspace (check homing.switch_position_m)");
+        return;
+      }
+      homed_ = true;
+      controller_.reset(*pose);
+      step_.measured = *pose;
+      step_.pose_valid = true;
+      q_history_.fill(readout_.position);
+      q_count_ = 0;
+      hold_at(*pose);
+      setpoint_ = Setpoint{*pose, PoseRate::Zero(), PoseRate::Zero()};
+      const double distance = std::hypot(safe.x() - pose->x(), safe.y() - pose->y());
+      PlanRequest r;
+      r.sequence = 0;  // the core's own move: its answer is for nobody
+      r.kind = CommandKind::move;
+      r.profile = Profile::sine_ramp;
+      r.from = to_wire(*pose);
+      r.to = to_wire(safe);
+      r.duration = std::max(1.0, std::max(2.0 * distance / h.move_speed, 2.0 * std::abs(safe.z() - pose->z()) / 0.2));
+      Text t;
+      t << "homed (corrections ";
+      for (int i = 0; i < kDrives; ++i) t.fixed(home_correction_[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
+      if (submit_plan(r, controller_.strategy(), controller_.preload())) {
+        plan_from_ = hold_;
+        homing_ = Homing::to_safe_pose;
+        t << "to the safe pose";
+        copy_text(homing_text_, t.view());
+        log(t.view());
+        status_dirty_ = true;
+      } else {
+        t << "planner busy: move to the safe pose";
+        end_homing(t.view());
+      }
+      return;
+    }
+  }
 }
 
 // ------------------------------------------------------------- supervision ---
@@ -371,6 +476,7 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
     copy_text(fault_text_, text);
   }
   cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
+  if (homing_ != Homing::idle) end_homing(homed_ ? "homed; the move to the safe pose was stopped" : "homing stopped: not homed");
   status_dirty_ = true;
   switch (state_) {
     case CoreState::disabled:
@@ -418,6 +524,7 @@ void Core::latch(FaultCode fault, std::string_view text) {
   }
   log(text);
   cancel_plan("cancelled: a fault cut the drives");
+  if (homing_ != Homing::idle) end_homing(homed_ ? "homed; a fault stopped the move to the safe pose" : "homing stopped by a fault: not homed");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::fault;
@@ -507,6 +614,9 @@ void Core::publish_status() {
   st.client_pid = client_pid_;
   st.rejected_client_version = rejected_client_version_;
   st.period = config_.control.period;
+  st.homed = homed_;
+  st.homing = static_cast<std::uint8_t>(homing_);
+  std::memcpy(st.homing_text, homing_text_, sizeof st.homing_text);
   shared_.core.status.store(st);
   status_dirty_ = false;
 }

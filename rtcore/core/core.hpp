@@ -144,8 +144,15 @@ class Core {
   void on_strategy(const Command& c);
   void on_gains(const Command& c);
   void on_feed(const Command& c);
+  void on_home(const Command& c);
+  /// Refuses `c` with not_homed if the positions are not referenced. Real-time.
+  bool reject_not_homed(const Command& c);
 
   // Motion and supervision (core.cpp).
+  /// The homing sequence's step this tick (seek the switches, settle, set the positions,
+  /// start the move to the safe pose). Real-time.
+  void advance_homing();
+  void end_homing(std::string_view text);
   void watch_client();
   void poll_estop();
   void watch_period(const TickTiming& timing);
@@ -220,6 +227,18 @@ class Core {
   std::uint64_t plan_motion_ = 0;
   Strategy plan_strategy_ = Strategy::min_infinity;
   double plan_preload_ = 0.0;
+
+  // Homing: positions are raw + home_correction_.
+  enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
+  bool homed_ = true;
+  Homing homing_ = Homing::idle;
+  DrivePositions raw_position_ = DrivePositions::Zero();   ///< this tick's, as the backend read it
+  DrivePositions home_correction_ = DrivePositions::Zero();
+  DrivePositions home_edge_ = DrivePositions::Zero();      ///< raw positions at the references
+  std::uint8_t home_switch_seen_ = 0;
+  std::uint8_t home_seen_ = 0;
+  double homing_start_x_ = 0.0;
+  char homing_text_[96] = {};
 
   // Measurements.
   ControlStep step_;

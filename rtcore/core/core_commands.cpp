@@ -98,6 +98,7 @@ void Core::handle(const Command& c) {
     case CommandKind::select_strategy: on_strategy(c); return;
     case CommandKind::set_gains: on_gains(c); return;
     case CommandKind::ping: reply(c.sequence, true, RejectReason::none, "pong"); return;
+    case CommandKind::home: on_home(c); return;
   }
 }
 
@@ -154,6 +155,7 @@ void Core::on_disable(const Command& c) {
     case CoreState::disabled:
     case CoreState::fault: reply(c.sequence, true, RejectReason::none, "drives already off"); return;
     case CoreState::enabled:
+      if (homing_ != Homing::idle) end_homing(homed_ ? "homed; drives disabled before the safe pose" : "homing stopped: drives disabled; not homed");
       drives_enabled_ = false;
       drives_.set_enabled(false);
       state_ = CoreState::disabled;
@@ -189,9 +191,89 @@ void Core::on_reset(const Command& c) {
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
+bool Core::reject_not_homed(const Command& c) {
+  if (homed_ && homing_ == Homing::idle) return false;
+  if (homing_ != Homing::idle) {
+    reply(c.sequence, false, RejectReason::wrong_state, "homing in progress: wait for it to end (or stop it)");
+    return true;
+  }
+  reply(c.sequence, false, RejectReason::not_homed,
+        "not homed: only drive-space jogs (all drives together along x) and home are allowed; run home");
+  return true;
+}
+
+void Core::on_home(const Command& c) {
+  if (reject_in_fault(c)) return;
+  if (homing_ != Homing::idle) {
+    reply(c.sequence, false, RejectReason::wrong_state, "homing already in progress");
+    return;
+  }
+  if (readout_.home_wired == 0 && homed_) {
+    reply(c.sequence, true, RejectReason::none, "this plant needs no homing (its positions are absolute)");
+    return;
+  }
+  if (state_ != CoreState::enabled || plan_pending_) {
+    Text t;
+    t << "cannot home while " << state_name(state_)
+      << (state_ == CoreState::disabled ? ": enable first" : ": wait until the machine is at rest");
+    if (plan_pending_) t << " (a plan check is pending)";
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  Text t;
+  if (readout_.home_wired != 0xF) {
+    t << "drive(s) without a home switch ([hardware] inputs.home_switch):";
+    for (int i = 0; i < kDrives; ++i)
+      if (!(readout_.home_wired & (1u << i))) t << " " << (i + 1);
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  if (readout_.home_active != 0) {
+    t << "drive(s) already on their home switch:";
+    for (int i = 0; i < kDrives; ++i)
+      if (readout_.home_active & (1u << i)) t << " " << (i + 1);
+    t << "; jog +x off the switches first";
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  // All four drives at one speed along −x: a pure translation of the nacelle, whatever the
+  // (still unknown) pose, so y and θ do not change while the references are searched.
+  const double speed = config_.homing.speed;
+  homed_ = false;
+  home_seen_ = 0;
+  home_switch_seen_ = 0;
+  homing_start_x_ = step_.measured.x();
+  jog_.reset(hold_);
+  state_ = CoreState::jogging;
+  source_ = Source::jog;
+  jog_at_boundary_ = false;
+  jog_.command(PoseRate(-speed, 0.0, 0.0));
+  jog_lease_end_ = now_ + 1.0;
+  homing_ = Homing::seeking;
+  t << "homing: all drives toward -x at ";
+  t.fixed(speed * 1000.0, 1) << " mm/s until the home references";
+  copy_text(homing_text_, t.view());
+  log(t.view());
+  status_dirty_ = true;
+  reply(c.sequence, true, RejectReason::none, t.view());
+}
+
 void Core::on_jog(const Command& c) {
   if (reject_in_fault(c)) return;
   const PoseRate v = from_wire(c.velocity);
+  if (homing_ != Homing::idle) {
+    reply(c.sequence, false, RejectReason::wrong_state, "homing in progress: wait for it to end (or stop it)");
+    return;
+  }
+  if (!homed_ && (v.y() != 0.0 || v.z() != 0.0 || std::abs(v.x()) > config_.homing.jog_speed)) {
+    // Before homing the pose is an assumption: only the motion every drive shares (the same
+    // speed on all four, a translation along x that no pose error changes) and slowly.
+    Text t;
+    t << "not homed: only drive-space jogs (x only, all drives together, at most ";
+    t.fixed(config_.homing.jog_speed * 1000.0, 0) << " mm/s) and home are allowed";
+    reply(c.sequence, false, RejectReason::not_homed, t.view());
+    return;
+  }
   if (state_ == CoreState::enabled) {
     jog_.reset(hold_);
     state_ = CoreState::jogging;
@@ -217,6 +299,7 @@ void Core::on_jog(const Command& c) {
 
 void Core::on_move(const Command& c) {
   if (reject_in_fault(c)) return;
+  if (reject_not_homed(c)) return;
   if (state_ != CoreState::enabled) {
     Text t;
     t << "cannot move while " << state_name(state_)
@@ -324,16 +407,23 @@ void Core::take_plan_results() {
     return;
   }
   if (!r->ok) {
+    if (homing_ == Homing::to_safe_pose) {
+      Text h;
+      h << "homed; the move to the safe pose was refused: " << text_of(r->text);
+      end_homing(h.view());
+    }
     answer_plan(false, r->reason, text_of(r->text));
     return;
   }
   if (!same_context) {
+    if (homing_ == Homing::to_safe_pose) end_homing("homed; the context changed before the move to the safe pose");
     describe_change(plan_context_, t);
     t << " while the move was being checked: send it again";
     answer_plan(false, RejectReason::wrong_state, t.view());
     return;
   }
   if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != plan_from_) {
+    if (homing_ == Homing::to_safe_pose) end_homing("homed; the machine changed state before the move to the safe pose");
     answer_plan(false, RejectReason::wrong_state,
           "the machine changed state while the move was being checked; send it again");
     return;
@@ -397,6 +487,7 @@ void Core::on_program(const Command& c) {
       return;
     }
     case CommandKind::program_start: {
+      if (reject_not_homed(c)) return;
       if (reject_in_fault(c)) return;
       if (program_state_ != ProgramState::ready) {
         reply(c.sequence, false, RejectReason::program_invalid, "no checked program: load and commit one first");

@@ -35,6 +35,10 @@ struct CoreSettings {
   /// Where the forward model starts looking at power-up (picks θ's turn and the assembly
   /// mode); a hardware machine would home instead. The paper's start pose by default.
   Pose pose_hint{0.95, -0.5, 1.5707963267948966};
+  /// false for drives with incremental encoders (--plant comedi, comedi-sim): the core starts
+  /// "not homed" and accepts only drive-space jogs and `home` until homing has set the
+  /// positions (MachineConfig::homing).
+  bool start_homed = true;
 };
 
 }  // namespace archi

@@ -1,14 +1,23 @@
 // archi-rtcore: the real-time core. Options and set-up here; the loop is archi_core's.
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+
 #include <atomic>
 #include <csignal>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "archi/plant/simulated_drives.hpp"
+#include "comedi_drives.hpp"
+#ifdef ARCHI_COMEDI_SIM
+#include "sim_board.hpp"
+#endif
 #include "archi/protocol/core_endpoint.hpp"
 #include "core.hpp"
 #include "loop_runner.hpp"
@@ -17,6 +26,61 @@
 namespace {
 
 archi::StopSignals g_stop_signals{0};
+
+#ifdef ARCHI_COMEDI_SIM
+constexpr bool kSimulatedBoard = true;  // this build links the simulated board for libcomedi
+#else
+constexpr bool kSimulatedBoard = false;  // this build links libcomedi
+
+/// --plant comedi-sim runs the same core linked against the simulated board instead of
+/// libcomedi: a second executable, archi-rtcore-comedi-sim, beside this one (build tree) or in
+/// the package's libexec folder. exec keeps the pid, the arguments and the environment.
+[[noreturn]] void exec_simulated_board_build(char** argv) {
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe");
+  const std::vector<std::filesystem::path> candidates{self.parent_path() / "archi-rtcore-comedi-sim",
+                                                      std::filesystem::path(ARCHI_LIBEXEC_DIR) / "archi-rtcore-comedi-sim"};
+  for (const auto& c : candidates) {
+    if (::access(c.c_str(), X_OK) == 0) {
+      ::execv(c.c_str(), argv);
+      throw std::runtime_error("--plant comedi-sim: cannot run " + c.string() + ": " + std::strerror(errno));
+    }
+  }
+  throw std::runtime_error("--plant comedi-sim: archi-rtcore-comedi-sim is not installed beside " + self.string() +
+                           " nor in " ARCHI_LIBEXEC_DIR);
+}
+#endif
+
+/// The drive backend `options.plant` names, and the core settings that go with it.
+std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options, const archi::MachineConfig& config,
+                                            archi::CoreSettings& settings) {
+  using namespace archi;
+  if (options.plant == "sim") {
+    settings.pose_hint = options.start_pose;
+    settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
+    // The simulated plant waits for the loop: a stall cannot move it, so no stall latches unless
+    // --stall-limit-ms asks for the supervision.
+    settings.stall_limit = options.stall_limit.value_or(std::numeric_limits<double>::infinity());
+    return std::make_unique<SimulatedDrives>(config, options.start_pose);
+  }
+  // Incremental encoders: not homed at start; the pose assumed until homing is the park pose.
+  const HomingSettings& h = config.homing;
+  settings.pose_hint = Pose(h.safe_pose[0], h.safe_pose[1], h.safe_pose[2]);
+  settings.start_homed = false;
+  if (options.plant == "comedi") {
+    if (kSimulatedBoard) throw std::invalid_argument("--plant comedi: this is the simulated board's build; run archi-rtcore");
+    if (options.stall_limit) settings.stall_limit = *options.stall_limit;  // else the hardware default
+    return std::make_unique<ComediDrives>(config.hardware, "Comedi " + config.hardware.force_device);
+  }
+#ifdef ARCHI_COMEDI_SIM
+  // The simulated board's plant also advances one period per write: its clock is the tick count.
+  settings.measured_period = false;
+  settings.stall_limit = options.stall_limit.value_or(std::numeric_limits<double>::infinity());
+  attach_simulated_board(config, options.start_pose);
+  return std::make_unique<ComediDrives>(config.hardware, "simulated Comedi board");
+#else
+  throw std::logic_error("--plant comedi-sim is handled before run()");
+#endif
+}
 
 extern "C" void on_signal(int) { g_stop_signals.fetch_add(1, std::memory_order_relaxed); }
 
@@ -36,15 +100,16 @@ int run(const archi::CoreOptions& options) {
   // Machine `shm_name` is this process's for its lifetime (the kernel releases it on exit).
   std::unique_ptr<CoreEndpoint> endpoint = CoreEndpoint::open(options.shm_name);
 
-  SimulatedDrives drives(config, options.start_pose);
+  CoreSettings settings;
+  std::unique_ptr<DriveIo> backend;
+  try {
+    backend = make_drives(options, config, settings);
+  } catch (const HardwareError& e) {
+    throw std::runtime_error(std::string("drive backend: ") + e.what() + (file ? " (configuration " + file->string() + ")" : ""));
+  }
+  DriveIo& drives = *backend;
   LogRing log;
   Planner planner(config.machine);
-  CoreSettings settings;
-  settings.pose_hint = options.start_pose;
-  settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
-  // The simulated plant waits for the loop: a stall cannot move it, so no stall latches unless
-  // --stall-limit-ms asks for the supervision.
-  settings.stall_limit = options.stall_limit.value_or(std::numeric_limits<double>::infinity());
   auto core = std::make_unique<Core>(config, drives, endpoint->areas(), planner, log, settings);
 
   std::signal(SIGINT, on_signal);
@@ -93,6 +158,9 @@ int main(int argc, char** argv) {
   try {
     const std::optional<archi::CoreOptions> options = archi::parse_options(argc, argv);
     if (!options) return 0;
+#ifndef ARCHI_COMEDI_SIM
+    if (options->plant == "comedi-sim") exec_simulated_board_build(argv);
+#endif
     return run(*options);
   } catch (const std::exception& e) {
     std::cerr << "archi-rtcore: " << e.what() << "\n";

@@ -48,11 +48,13 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
       ("shm-name", po::value(&o.shm_name)->default_value(o.shm_name), "shared memory segment name")
       ("priority", po::value(&o.realtime.priority)->default_value(o.realtime.priority), "SCHED_FIFO priority (1..99)")
       ("cpu", po::value(&o.realtime.cpu)->default_value(o.realtime.cpu), "pin the loop to this CPU (-1: no pinning)")
-      ("plant", po::value(&o.plant)->default_value(o.plant), "drive I/O backend: sim (the simulated plant, in real time)")
+      ("plant", po::value(&o.plant)->default_value(o.plant), "drive I/O backend: sim (the simulated plant, in real time), comedi (DAQ boards through "
+                                                 "Comedi, [hardware] in the configuration), comedi-sim (the Comedi backend against a "
+                                                 "simulated board)")
       ("no-realtime", "run at normal priority without locking memory")
       ("duration", po::value(&o.duration)->default_value(0.0), "run this many seconds, then stop (0: until SIGINT/SIGTERM)")
       ("stats-json", po::value(&stats_json), "write the loop statistics to this file at exit")
-      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's start pose x,y,theta (m, m, deg)")
+      ("start-pose", po::value(&start_pose)->default_value(start_pose), "simulated plant's (or simulated board's) start pose x,y,theta (m, m, deg)")
       ("stall-limit-ms", po::value<double>(), "latch 'loop stalled' when two ticks are further apart than this with the drives on "
                                              "(default: off on the simulated plant, which waits for the loop; 2.5 ms on drives)");
   po::variables_map vm;
@@ -70,8 +72,8 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
   if (o.realtime.priority < 1 || o.realtime.priority > 99) {
     throw std::invalid_argument("--priority must be in 1..99, got " + std::to_string(o.realtime.priority));
   }
-  if (o.plant != "sim") {
-    throw std::invalid_argument("--plant '" + o.plant + "': only 'sim' is built in (the simulated plant)");
+  if (o.plant != "sim" && o.plant != "comedi" && o.plant != "comedi-sim") {
+    throw std::invalid_argument("--plant '" + o.plant + "': sim, comedi or comedi-sim");
   }
   if (!(o.duration >= 0.0)) throw std::invalid_argument("--duration must be 0 or more seconds");
   if (o.shm_name.empty() || o.shm_name.find('/') != std::string::npos) {

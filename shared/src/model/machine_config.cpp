@@ -47,6 +47,35 @@ class Reader {
     target = static_cast<int>(*value);
   }
 
+  template <std::size_t N>
+  void integers(const char* key, std::array<int, N>& target, int min, int max) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const toml::array* arr = node->as_array();
+    if (!arr || arr->size() != N) fail(key, "must be a list of " + std::to_string(N) + " whole numbers");
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto value = (*arr)[i].value<int64_t>();
+      if (!(*arr)[i].is_integer() || !value) fail(key, "element " + std::to_string(i + 1) + " is not a whole number");
+      check_range(key, static_cast<double>(*value), min, max, "");
+      target[i] = static_cast<int>(*value);
+    }
+  }
+
+  /// +1 or −1 per drive.
+  void polarities(const char* key, std::array<int, 4>& target) {
+    integers(key, target, -1, 1);
+    for (int p : target)
+      if (p == 0) fail(key, "elements must be 1 or -1");
+  }
+
+  void text(const char* key, std::string& target) {
+    const toml::node* node = find(key);
+    if (!node) return;
+    const auto value = node->value<std::string>();
+    if (!node->is_string() || !value || value->empty()) fail(key, "must be a non-empty string");
+    target = *value;
+  }
+
   void boolean(const char* key, bool& target) {
     const toml::node* node = find(key);
     if (!node) return;
@@ -134,6 +163,42 @@ class Reader {
   std::set<std::string> known_;
 };
 
+void read_hardware(Reader& r, HardwareSettings& hw, double drive_force, std::string_view source) {
+  constexpr int kMaxSub = 255, kMaxChannel = 255;
+  r.text("hardware.force.device", hw.force_device);
+  r.integer("hardware.force.subdevice", hw.force_subdevice, 0, kMaxSub);
+  r.integers("hardware.force.channel", hw.force_channel, 0, kMaxChannel);
+  r.integer("hardware.force.range", hw.force_range, 0, 255);
+  r.numbers("hardware.force.newtons_per_volt", hw.newtons_per_volt, 0.01, 1.0e5, "N/V");
+  r.polarities("hardware.force.polarity", hw.force_polarity);
+  r.numbers("hardware.force.offset_V", hw.force_offset_V, -1.0, 1.0, "V");
+  hw.force_limit_N = drive_force;
+  r.number("hardware.force.limit_N", hw.force_limit_N, 0.0, drive_force, "N (at most drives.force_limit_N)");
+
+  r.text("hardware.encoder.device", hw.encoder_device);
+  r.integers("hardware.encoder.subdevice", hw.encoder_subdevice, 0, kMaxSub);
+  r.integers("hardware.encoder.channel", hw.encoder_channel, 0, kMaxChannel);
+  r.numbers("hardware.encoder.metres_per_count", hw.metres_per_count, 1.0e-9, 1.0e-2, "m");
+  r.polarities("hardware.encoder.polarity", hw.encoder_polarity);
+  r.numbers("hardware.encoder.offset_m", hw.encoder_offset_m, -5.0, 5.0, "m");
+
+  r.text("hardware.inputs.device", hw.input_device);
+  r.integer("hardware.inputs.subdevice", hw.input_subdevice, 0, kMaxSub);
+  r.integers("hardware.inputs.amplifier_fault", hw.amplifier_fault, -1, kMaxChannel);
+  r.integers("hardware.inputs.limit_switch", hw.limit_switch, -1, kMaxChannel);
+  r.integers("hardware.inputs.home_switch", hw.home_switch, -1, kMaxChannel);
+  r.integers("hardware.inputs.index_pulse", hw.index_pulse, -1, kMaxChannel);
+  r.integer("hardware.inputs.estop_chain", hw.estop_chain, -1, kMaxChannel);
+  r.boolean("hardware.inputs.active_low", hw.inputs_active_low);
+
+  r.text("hardware.outputs.device", hw.output_device);
+  r.integer("hardware.outputs.subdevice", hw.output_subdevice, 0, kMaxSub);
+  r.integer("hardware.outputs.amplifier_enable", hw.amplifier_enable, 0, kMaxChannel);
+  r.integer("hardware.outputs.charge_pump", hw.charge_pump, -1, kMaxChannel);
+  r.integer("hardware.outputs.spindle", hw.spindle, -1, kMaxChannel);
+  (void)source;
+}
+
 MachineConfig read(const toml::table& root, std::string_view source) {
   MachineConfig c;
   Reader r(root, source);
@@ -181,6 +246,17 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.boolean("plant.gravity", p.gravity);
   r.numbers("plant.arm_length_error_m", p.arm_length_error, -0.05, 0.05, "m");
   r.numbers("plant.drive_offset_m", p.drive_offset, -0.05, 0.05, "m");
+
+  read_hardware(r, c.hardware, lim.drive_force, source);
+  HomingSettings& h = c.homing;
+  r.number("homing.speed_mps", h.speed, 0.001, 0.2, "m/s");
+  r.number("homing.travel_m", h.travel, 0.01, 3.0, "m");
+  r.numbers("homing.switch_position_m", h.switch_position, -5.0, 5.0, "m");
+  std::array<double, 3> safe{h.safe_pose[0], h.safe_pose[1], degrees(h.safe_pose[2])};
+  r.numbers("homing.safe_pose", safe, -1.0e4, 1.0e4, "m, m, degrees");
+  h.safe_pose = {safe[0], safe[1], radians(safe[2])};
+  r.number("homing.move_speed_mps", h.move_speed, 0.001, 0.5, "m/s");
+  r.number("homing.jog_speed_mps", h.jog_speed, 0.001, 0.2, "m/s");
 
   r.reject_unknown_keys();
   return c;

@@ -250,6 +250,7 @@ CommandReply CoreClient::pause_program() { return call(CommandKind::program_paus
 CommandReply CoreClient::resume_program() { return call(CommandKind::program_resume); }
 CommandReply CoreClient::stop_program() { return call(CommandKind::program_stop); }
 CommandReply CoreClient::ping() { return call(CommandKind::ping); }
+CommandReply CoreClient::home() { return call(CommandKind::home); }
 
 void CoreClient::request_estop() noexcept {
   command_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);

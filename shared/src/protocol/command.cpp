@@ -109,6 +109,7 @@ std::string_view command_name(CommandKind k) {
     case CommandKind::select_strategy: return "select_strategy";
     case CommandKind::set_gains: return "set_gains";
     case CommandKind::ping: return "ping";
+    case CommandKind::home: return "home";
   }
   return "unknown";
 }
@@ -131,6 +132,7 @@ std::string_view reject_reason_name(RejectReason r) {
     case RejectReason::version_mismatch: return "version mismatch";
     case RejectReason::plan_cancelled: return "plan check cancelled";
     case RejectReason::shutting_down: return "shutting down";
+    case RejectReason::not_homed: return "not homed";
   }
   return "unknown";
 }

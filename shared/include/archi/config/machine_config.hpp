@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "archi/config/hardware_settings.hpp"
 #include "archi/control/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/plant/plant_settings.hpp"
@@ -17,6 +18,8 @@ struct MachineConfig {
   Machine machine;
   ControlSettings control;
   PlantSettings plant;
+  HardwareSettings hardware;  ///< [hardware]: the Comedi wiring (--plant comedi, comedi-sim)
+  HomingSettings homing;      ///< [homing]: for plants with incremental encoders
 };
 
 /// A configuration that cannot be used: says which file, which key and what is wrong.

@@ -14,6 +14,17 @@ struct DriveReadout {
   DrivePositions position = DrivePositions::Zero();  ///< encoder positions q (m)
   bool ok = true;             ///< false: the backend lost the drives (cable, amplifier fault)
   std::uint32_t faults = 0;   ///< backend-specific fault bits, 0 when ok
+  /// The external e-stop chain (or a drive's safe torque off) is open: power is removed by
+  /// the safety circuit, whatever this program does. The core latches an e-stop at once.
+  bool estop = false;
+  /// Homing references, bit i for drive i: which drives have one (`*_wired`) and which are
+  /// active now. A home switch is active on its −x side; an index pulse at its marker. A
+  /// backend with absolute encoders, or a drive that homes itself (CiA 402 homing mode),
+  /// reports none wired and positions that need no homing.
+  std::uint8_t home_wired = 0;
+  std::uint8_t home_active = 0;
+  std::uint8_t index_wired = 0;
+  std::uint8_t index_active = 0;
 };
 
 class DriveIo {

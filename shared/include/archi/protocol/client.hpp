@@ -109,6 +109,8 @@ class CoreClient {
   CommandReply set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd);
   /// A command that changes nothing: measures the round trip through the core's tick.
   CommandReply ping();
+  /// Starts the homing sequence (answered at once; follow it in status().homing / homed).
+  CommandReply home();
 
   /// Telemetry samples published since the previous call (since connect for the first),
   /// at most out.size() of them. Samples the core overwrote before they were read are

@@ -28,6 +28,8 @@ enum class CommandKind : std::uint16_t {
   select_strategy = 15, ///< `strategy` and `value` = preload P (N, two-arm strategy only)
   set_gains = 16,       ///< `kp`, `kd` (not while moving or jogging)
   ping = 17,            ///< answered at once, changes nothing: the command round trip
+  home = 18,            ///< run the homing sequence (enabled, at rest): search the home
+                        ///< switches, set the positions, move to the safe pose
 };
 
 /// A segment on the wire (trajectory/segment.hpp's Segment, without Eigen members).
@@ -97,6 +99,7 @@ enum class RejectReason : std::uint16_t {
   version_mismatch = 13, ///< the client announced another protocol version
   plan_cancelled = 14,   ///< the plan check was cancelled (a stop, or its time limit)
   shutting_down = 15,    ///< the core is stopping the machine to exit (SIGTERM, --duration)
+  not_homed = 16,        ///< the positions are not referenced yet: home first (archi-ctl home)
 };
 
 std::string_view reject_reason_name(RejectReason r);  ///< "not finite", "workspace", ...

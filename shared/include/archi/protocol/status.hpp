@@ -60,6 +60,14 @@ struct StatusSnapshot {
   std::int32_t client_pid = 0;          ///< holder of the command channel, 0 if none
   std::uint32_t rejected_client_version = 0;  ///< last hello with another version, 0 if none
   double period = 0.0;          ///< s, the control period
+  /// The drive positions are referenced (homed, or a plant that needs no homing). Not homed,
+  /// the core accepts only drive-space jogs and `home`.
+  bool homed = true;
+  std::uint8_t homing = 0;      ///< 0 idle, 1 searching the switches, 2 settling, 3 to the safe pose
+  std::uint8_t reserved2[6] = {};
+  char homing_text[96] = {};    ///< the last homing result or why it stopped
+
+  std::string_view homing_message() const { return text_of(homing_text); }
 
   std::string_view fault_message() const { return text_of(fault_text); }
   std::string_view realtime_message() const { return text_of(realtime_text); }
