@@ -76,6 +76,7 @@ struct World {
   int control_fd = -1, state_fd = -1;
   Injection injection;
   std::uint64_t board_tick = 0, applied_tick = 0, control_read_at = ~0ull;
+  std::array<double, 4> force_peak{};  // |amplifier output| since the start (N)
 };
 
 World& world() {
@@ -147,13 +148,15 @@ void read_control() {
 void write_state() {
   World& w = world();
   if (w.state_fd < 0) return;
-  char buf[256];
+  char buf[320];
   const DrivePositions q = w.plant->drive_positions();
-  int n = std::snprintf(buf, sizeof buf, "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%.7f,%.7f,%.7f,%.7f",
+  const auto& f = w.force_peak;
+  int n = std::snprintf(buf, sizeof buf,
+                        "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%.7f,%.7f,%.7f,%.7f fpk=%.3f,%.3f,%.3f,%.3f",
                         static_cast<unsigned long long>(w.board_tick), static_cast<unsigned long long>(w.applied_tick),
-                        amplifiers_on() ? 1 : 0, chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3]);
-  if (n < 0) return;
-  while (n < 200) buf[n++] = ' ';  // fixed length: no truncation needed
+                        amplifiers_on() ? 1 : 0, chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3]);
+  if (n < 0 || n > 300) return;
+  while (n < 300) buf[n++] = ' ';  // fixed length: no truncation needed
   buf[n++] = '\n';
   (void)!pwrite(w.state_fd, buf, static_cast<std::size_t>(n), 0);
 }
@@ -267,6 +270,8 @@ void step_plant() {
   w.plant->set_enabled(amplifiers_on());
   w.plant->command(f);
   w.plant->advance(w.config.control.period);
+  for (int i = 0; i < 4; ++i)
+    w.force_peak[static_cast<std::size_t>(i)] = std::max(w.force_peak[static_cast<std::size_t>(i)], std::abs(w.plant->drive_forces()[i]));
   ++w.board_tick;
   if (w.board_tick % 10 == 0 || w.applied_tick + 1 == w.board_tick) write_state();
 }

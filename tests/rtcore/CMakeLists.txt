@@ -9,3 +9,10 @@ endif()
 archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp LIBS archi_core
                PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 add_dependencies(rtcore_process_test archi-rtcore archi-ctl)
+
+# The Comedi backend: its conversions and configuration, then real cores on the simulated board.
+archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)
+target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/rtcore/comedi)
+archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
+               PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)

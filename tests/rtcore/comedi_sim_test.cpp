@@ -1,0 +1,386 @@
+// The Comedi backend end to end: real archi-rtcore processes with --plant comedi-sim (the
+// backend's comedilib calls answered by the simulated board, rtcore/comedi/sim_board.hpp).
+// Homing, the paper's move against --plant sim, every injected board fault with its reaction
+// counted in ticks, and [hardware] errors that keep the core from starting. Each test prints
+// what it measured ("[measured] ...") for the README's fault matrix; nothing asserts
+// wall-clock speed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "process_harness.hpp"
+
+namespace archi {
+namespace {
+
+using namespace std::chrono_literals;
+using test::collect;
+using test::connect_when_up;
+using test::ctl;
+using test::holding;
+using test::kEnd;
+using test::kStart;
+using test::unique_shm_name;
+using test::wait_status;
+
+std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+
+/// What the simulated board last wrote to its state file.
+struct BoardState {
+  std::uint64_t board_tick = 0, applied_tick = 0;
+  int enable = -1, chain = -1;
+  std::array<double, 4> q{}, force_peak{};
+};
+
+/// A simulated board's control and state files, named to it through the environment of the
+/// cores this test starts.
+class SimBoard {
+ public:
+  SimBoard() {
+    static int n = 0;
+    const std::string base = "/tmp/archi-simboard-" + std::to_string(getpid()) + "-" + std::to_string(++n);
+    control_ = base + ".control";
+    state_ = base + ".state";
+    std::ofstream(control_).flush();
+    std::remove(state_.c_str());
+    ::setenv("ARCHI_SIM_BOARD_CONTROL", control_.c_str(), 1);
+    ::setenv("ARCHI_SIM_BOARD_STATE", state_.c_str(), 1);
+  }
+  ~SimBoard() {
+    ::unsetenv("ARCHI_SIM_BOARD_CONTROL");
+    ::unsetenv("ARCHI_SIM_BOARD_STATE");
+    std::remove(control_.c_str());
+    std::remove(state_.c_str());
+  }
+  /// Replaces the control file's content in place: one pwrite of a fixed length (the board
+  /// keeps the file open, so it must stay the same file).
+  void inject(const std::string& text) {
+    std::string padded = text;
+    padded.resize(256, ' ');
+    padded.back() = '\n';
+    const int fd = ::open(control_.c_str(), O_WRONLY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::pwrite(fd, padded.data(), padded.size(), 0), static_cast<ssize_t>(padded.size()));
+    ::close(fd);
+  }
+  BoardState state() const {
+    std::ifstream in(state_);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    BoardState s;
+    unsigned long long bt = 0, at = 0;
+    std::sscanf(text.c_str(), "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%lf,%lf,%lf,%lf fpk=%lf,%lf,%lf,%lf",
+                &bt, &at, &s.enable, &s.chain, &s.q[0], &s.q[1], &s.q[2], &s.q[3], &s.force_peak[0],
+                &s.force_peak[1], &s.force_peak[2], &s.force_peak[3]);
+    s.board_tick = bt;
+    s.applied_tick = at;
+    return s;
+  }
+
+ private:
+  std::string control_, state_;
+};
+
+std::unique_ptr<test::Process> start_comedi_sim(const std::string& shm, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--shm-name", shm, "--plant", "comedi-sim", "--config", default_config()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return std::make_unique<test::Process>(test::binary("archi-rtcore"), args);
+}
+
+bool drives_on(const TelemetrySample& s) { return (s.flags & kDrivesEnabled) != 0; }
+
+// ------------------------------------------------------------------ homing ---
+
+TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
+  SimBoard board;
+  const std::string shm = unique_shm_name();
+  // The machine stands 10 mm in +x of the park pose the encoders' offsets assume.
+  auto core_process = start_comedi_sim(shm, {"--start-pose", "0.96,-0.5,90"});
+  CoreClient core = connect_when_up(shm);
+  StatusSnapshot st = core.status();
+  EXPECT_EQ(st.plant_name(), "simulated Comedi board");
+  EXPECT_FALSE(st.homed);
+  EXPECT_NEAR(st.pose[0], 0.95, 1e-4) << "before homing the pose is the assumed park pose";
+
+  ASSERT_TRUE(core.enable().accepted);
+  ASSERT_TRUE(wait_status(core, 5s, holding));
+  CommandReply r = core.move_to(kEnd, 3.0, Profile::sine_ramp);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.reason, RejectReason::not_homed) << r.message();
+  r = core.jog(PoseRate(0.0, 0.01, 0.0));
+  EXPECT_EQ(r.reason, RejectReason::not_homed) << "a Cartesian jog before homing: " << r.message();
+  r = core.jog(PoseRate(0.05, 0.0, 0.0));
+  EXPECT_EQ(r.reason, RejectReason::not_homed) << "a drive-space jog faster than homing.jog_speed_mps";
+  r = core.jog(PoseRate(0.01, 0.0, 0.0));
+  EXPECT_TRUE(r.accepted) << "a slow drive-space jog: " << r.message();
+  core.jog(PoseRate::Zero());
+  ASSERT_TRUE(wait_status(core, 5s, holding));
+  core.detach(Detach::let_motion_finish);
+
+  const auto [rc, out] = ctl(shm, {"home"});
+  ASSERT_EQ(rc, 0) << out;
+  CoreClient watcher = connect_when_up(shm);
+  st = watcher.status();
+  EXPECT_TRUE(st.homed) << st.homing_message();
+  EXPECT_EQ(st.homing, 0);
+  // At the safe pose, as the core measures it and as the board's carriages truly stand.
+  ASSERT_TRUE(wait_status(watcher, 5s, holding));
+  EXPECT_NEAR(st.pose[0], 0.95, 1e-4);
+  EXPECT_NEAR(st.pose[1], -0.5, 1e-4);
+  watcher.skip_telemetry();
+  const auto samples = collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
+  ASSERT_FALSE(samples.empty());
+  const TelemetrySample& last = samples.back();
+  ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
+  const BoardState b = board.state();
+  double worst = 0.0;
+  for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(last.drive_position[static_cast<std::size_t>(i)] - b.q[static_cast<std::size_t>(i)]));
+  // The switch edges are taken on the tick they are seen: at 20 mm/s one tick is 10 µm.
+  EXPECT_LT(worst, 2.5e-5) << "the core's drive positions after homing vs the board's carriages";
+  std::cout << "[measured] homing from 10 mm off the park pose: drive positions within " << worst * 1e6
+            << " um of the carriages; " << out;
+
+  // Homed: the paper's move is accepted now.
+  const auto [rc2, out2] = ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "3"});
+  EXPECT_EQ(rc2, 0) << out2;
+}
+
+TEST(ComediSim, SimulatedPlantNeedsNoHomingAndSaysSo) {
+  const std::string shm = unique_shm_name();
+  auto core_process = test::start_core(shm);
+  CoreClient core = connect_when_up(shm);
+  const StatusSnapshot st = core.status();
+  EXPECT_TRUE(st.homed);
+  EXPECT_EQ(st.plant_name(), "simulated plant");
+  ASSERT_TRUE(core.enable().accepted);
+  const CommandReply r = core.home();
+  EXPECT_TRUE(r.accepted) << r.message();
+}
+
+// ---------------------------------------------------- force ratios vs sim ---
+
+/// Peak |commanded force| per drive over the paper's move (0.6 s) from `core`, which holds at
+/// the paper's start pose.
+std::array<double, 4> paper_move_peaks(CoreClient& core) {
+  core.skip_telemetry();
+  const CommandReply r = core.move_to(kEnd, 0.6, Profile::sine_ramp);
+  EXPECT_TRUE(r.accepted) << r.message();
+  int after = 0;
+  bool moved = false;
+  const auto samples = collect(core, 20000ms, [&](const TelemetrySample& s) {
+    moved = moved || s.state == CoreState::moving;
+    return moved && s.state != CoreState::moving && ++after > 50;
+  });
+  std::array<double, 4> peak{};
+  std::size_t moving = 0;
+  for (const auto& s : samples) {
+    if (s.state != CoreState::moving) continue;
+    ++moving;
+    for (std::size_t i = 0; i < 4; ++i) peak[i] = std::max(peak[i], std::abs(s.drive_force[i]));
+  }
+  EXPECT_GT(moving, 1000u);
+  EXPECT_EQ(samples.back().fault, FaultCode::none) << "the move faulted";
+  return peak;
+}
+
+TEST(ComediSim, PaperMoveGivesTheForceRatiosOfTheSimulatedPlant) {
+  std::array<double, 4> sim{}, board_cmd{};
+  {
+    const std::string shm = unique_shm_name();
+    auto core_process = test::start_core(shm);
+    CoreClient core = connect_when_up(shm);
+    ASSERT_TRUE(core.enable().accepted);
+    ASSERT_TRUE(wait_status(core, 5s, holding));
+    sim = paper_move_peaks(core);
+  }
+  SimBoard board;
+  BoardState before{}, after{};
+  {
+    const std::string shm = unique_shm_name();
+    auto core_process = start_comedi_sim(shm);
+    {
+      CoreClient core = connect_when_up(shm);
+      ASSERT_TRUE(core.enable().accepted);
+      ASSERT_TRUE(wait_status(core, 5s, holding));
+      core.detach(Detach::let_motion_finish);
+    }
+    const auto [rc, out] = ctl(shm, {"home"});
+    ASSERT_EQ(rc, 0) << out;
+    CoreClient core = connect_when_up(shm);
+    ASSERT_TRUE(wait_status(core, 5s, holding));
+    before = board.state();
+    board_cmd = paper_move_peaks(core);
+    ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > before.board_tick + 2000; }));
+    after = board.state();
+  }
+  std::cout << "[measured] paper move (0.6 s) peak |F| per drive, sim vs comedi-sim commanded vs comedi-sim amplifier output (N):";
+  for (std::size_t i = 0; i < 4; ++i) {
+    std::cout << " drive " << i + 1 << " " << sim[i] << " / " << board_cmd[i] << " / " << after.force_peak[i] << ";";
+    EXPECT_NEAR(board_cmd[i] / sim[i], 1.0, 0.03) << "commanded, drive " << i + 1;
+    // What the amplifiers made of the volts (the board's plant, through force constant and DAC).
+    EXPECT_NEAR(after.force_peak[i] / sim[i], 1.0, 0.03) << "amplifier output, drive " << i + 1;
+  }
+  std::cout << "\n";
+  // The ratios between the drives, the distribution's signature.
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_NEAR((board_cmd[i] / board_cmd[0]) / (sim[i] / sim[0]), 1.0, 0.03);
+}
+
+// ------------------------------------------------------------ fault matrix ---
+
+struct Reaction {
+  std::uint64_t ticks = 0;  ///< from the tick that read the fault to the first with drives off and a fault
+  FaultCode fault = FaultCode::none;
+  std::string text;
+};
+
+/// Holding on the simulated board, injects `control` and counts the ticks to the latched fault
+/// with the drives off.
+Reaction inject_while_holding(SimBoard& board, CoreClient& core, const std::string& control) {
+  EXPECT_TRUE(core.enable().accepted);
+  EXPECT_TRUE(wait_status(core, 5s, holding));
+  core.skip_telemetry();
+  const std::uint64_t applied_before = board.state().applied_tick;
+  board.inject(control);
+  const auto samples = collect(core, 10000ms, [](const TelemetrySample& s) {
+    return s.fault != FaultCode::none && !drives_on(s);
+  });
+  Reaction r;
+  EXPECT_FALSE(samples.empty());
+  if (samples.empty()) return r;
+  const TelemetrySample& hit = samples.back();
+  EXPECT_NE(hit.fault, FaultCode::none) << "no fault latched after '" << control << "'";
+  EXPECT_FALSE(drives_on(hit));
+  BoardState b;
+  EXPECT_TRUE(test::wait_until(3s, [&] {
+    b = board.state();
+    return b.applied_tick != applied_before && b.board_tick > hit.tick + 2;
+  }));
+  // The core's tick k reads the control when the board has counted k + 1 writes.
+  const std::uint64_t read_tick = b.applied_tick - 1;
+  EXPECT_GE(hit.tick, read_tick);
+  r.ticks = hit.tick - read_tick;
+  r.fault = hit.fault;
+  r.text = std::string(core.status().fault_message());
+  std::cout << "[measured] " << control << ": " << fault_name(r.fault) << " latched, drives off, " << r.ticks
+            << " tick(s) after the board applied it; '" << r.text << "'; board amplifiers "
+            << (b.enable ? "ON" : "off") << ", e-stop chain " << (b.chain ? "closed" : "OPEN") << "\n";
+  EXPECT_EQ(b.enable, 0) << "the board's amplifiers are still powered";
+  return r;
+}
+
+class ComediSimFault : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    shm_ = unique_shm_name();
+    process_ = start_comedi_sim(shm_);
+    core_.emplace(connect_when_up(shm_));
+  }
+  void TearDown() override {
+    core_.reset();
+    process_.reset();
+  }
+  SimBoard board_;
+  std::string shm_;
+  std::unique_ptr<test::Process> process_;
+  std::optional<CoreClient> core_;
+};
+
+TEST_F(ComediSimFault, AmplifierFaultLatchesDriveFaultInTheSameTickAndBlocksEnable) {
+  const Reaction r = inject_while_holding(board_, *core_, "amplifier_fault=2");
+  EXPECT_EQ(r.fault, FaultCode::drive_fault);
+  EXPECT_EQ(r.ticks, 0u);
+  EXPECT_NE(r.text.find("bits 2"), std::string::npos) << r.text;  // bit 1: drive 2's amplifier
+  // The amplifier still reports its fault: reset clears the latch, enable stays refused.
+  ASSERT_TRUE(wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
+  EXPECT_TRUE(core_->reset().accepted);
+  EXPECT_FALSE(core_->enable().accepted);
+  board_.inject("");
+  ASSERT_TRUE(wait_status(*core_, 5s, [&](const StatusSnapshot&) { return core_->enable().accepted; }));
+}
+
+TEST_F(ComediSimFault, LimitSwitchLatchesDriveFaultInTheSameTick) {
+  const Reaction r = inject_while_holding(board_, *core_, "limit_switch=3");
+  EXPECT_EQ(r.fault, FaultCode::drive_fault);
+  EXPECT_EQ(r.ticks, 0u);
+  EXPECT_NE(r.text.find("bits 64"), std::string::npos) << r.text;  // bit 6: drive 3's limit
+}
+
+TEST_F(ComediSimFault, EstopChainOpenedLatchesAnEstopInTheSameTick) {
+  const Reaction r = inject_while_holding(board_, *core_, "estop_open=1");
+  EXPECT_EQ(r.fault, FaultCode::estop);
+  EXPECT_EQ(r.ticks, 0u);
+  // While the chain is open a reset does not hold: the e-stop latches again.
+  ASSERT_TRUE(wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
+  core_->reset();
+  ASSERT_TRUE(test::status_republished(*core_, core_->status().tick));
+  EXPECT_EQ(core_->status().fault, FaultCode::estop);
+  EXPECT_FALSE(core_->enable().accepted);
+}
+
+TEST_F(ComediSimFault, EncoderGlitchLatchesAFaultWithinFourTicks) {
+  // 20 000 counts = 20 mm on drive 1 in one tick.
+  const Reaction r = inject_while_holding(board_, *core_, "encoder_glitch=1:20000");
+  EXPECT_NE(r.fault, FaultCode::none);
+  EXPECT_LE(r.ticks, 4u);
+}
+
+TEST_F(ComediSimFault, FailingComedilibCallLatchesDriveFaultAndTheChargePumpDropsTheAmplifiers) {
+  const Reaction r = inject_while_holding(board_, *core_, "fail_calls=1");
+  EXPECT_EQ(r.fault, FaultCode::drive_fault);
+  EXPECT_LE(r.ticks, 1u);
+  EXPECT_NE(r.text.find("bits 512"), std::string::npos) << r.text;  // bit 9: the read failed
+}
+
+TEST_F(ComediSimFault, StuckChargePumpOpensTheChainAndLatchesAnEstop) {
+  const Reaction r = inject_while_holding(board_, *core_, "charge_pump_stuck=1");
+  EXPECT_EQ(r.fault, FaultCode::estop);
+  EXPECT_LE(r.ticks, static_cast<std::uint64_t>(3 + 1));  // kChargePumpTicks writes, then the next read
+}
+
+// ------------------------------------------------------- [hardware] errors ---
+
+/// Starts comedi-sim with `hardware` as the whole configuration file; its exit code and output.
+std::pair<int, std::string> start_with(const std::string& hardware) {
+  SimBoard board;
+  const std::string file = "/tmp/archi-comedi-config-" + std::to_string(getpid()) + ".toml";
+  std::ofstream(file) << hardware;
+  const std::string shm = unique_shm_name();
+  test::Process p(test::binary("archi-rtcore"), {"--shm-name", shm, "--plant", "comedi-sim", "--config", file});
+  const std::optional<int> rc = p.wait(30s);
+  std::remove(file.c_str());
+  return {rc.value_or(-1), p.output()};
+}
+
+TEST(ComediSimConfig, WrongSubdeviceMissingChannelOrBadDeviceKeepTheCoreFromStarting) {
+  struct Case {
+    const char* toml;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"[hardware.force]\nsubdevice = 2\n", "hardware.force.subdevice = 2"},
+      {"[hardware.force]\nchannel = [0, 1, 2, 7]\n", "hardware.force.channel[4] = 7"},
+      {"[hardware.encoder]\ndevice = \"/dev/comedi9\"\n", "hardware.encoder.device = \"/dev/comedi9\""},
+      {"[hardware.encoder]\nsubdevice = [0, 1, 8, 3]\n", "hardware.encoder.subdevice[3] = 8"},
+      {"[hardware.inputs]\nhome_switch = [16, 17, 18, 40]\n", "hardware.inputs.home_switch[4] = 40"},
+      {"[hardware.outputs]\nsubdevice = 1\n", "hardware.outputs.subdevice = 1"},
+      {"[hardware.force]\nrange = 3\n", "hardware.force.range = 3"},
+      {"[hardware.force]\nnewtons_per_volt = [75, 75, 50, 75]\n", "hardware.force.newtons_per_volt[3]"},
+      {"[hardware.force]\npolarity = [1, 0, 1, 1]\n", "hardware.force.polarity"},
+      {"[hardware.force]\nbogus = 1\n", "hardware.force.bogus"},
+  };
+  for (const Case& c : cases) {
+    const auto [rc, out] = start_with(c.toml);
+    EXPECT_NE(rc, 0) << c.toml;
+    EXPECT_NE(rc, -1) << "still running: " << c.toml;
+    EXPECT_NE(out.find(c.key), std::string::npos) << "expected '" << c.key << "' in: " << out;
+    std::cout << "[measured] " << c.key << " -> exit " << rc << ": " << out.substr(out.rfind("archi-rtcore: ") == std::string::npos ? 0 : out.rfind("archi-rtcore: "));
+  }
+}
+
+}  // namespace
+}  // namespace archi
