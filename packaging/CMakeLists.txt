@@ -98,9 +98,14 @@ set(CPACK_DEBIAN_RTCORE_DESCRIPTION "ARCHI real-time control core
  The 2 kHz SCHED_FIFO control loop of the ARCHI over-actuated parallel robot:
  trajectory or jog setpoint, Cartesian PD, force distribution (two-arm like,
  minimum Euclidean norm, minimum infinity norm), limits and drive I/O, with a
- built-in simulated plant. Also archi-ctl (command-line client) and archi-sim
- (the control law against the plant model, faster than real time).")
-set(CPACK_DEBIAN_RTCORE_PACKAGE_DEPENDS "systemd | systemd-standalone-sysusers")
+ built-in simulated plant, and a Comedi backend for DAQ boards (analog force
+ commands, encoder counters, amplifier enable, charge pump, limit and home
+ switches, e-stop chain) with a simulated board to test it (--plant comedi-sim).
+ Also archi-ctl (command-line client) and archi-sim (the control law against the
+ plant model, faster than real time).")
+# libcomedi0 is also found by shlibdeps (archi-rtcore links it); named here so that the
+# dependency holds even where shlibdeps is switched off.
+set(CPACK_DEBIAN_RTCORE_PACKAGE_DEPENDS "systemd | systemd-standalone-sysusers, libcomedi0")
 set(CPACK_DEBIAN_RTCORE_PACKAGE_CONTROL_EXTRA
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/archi-rtcore/postinst
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/archi-rtcore/prerm

@@ -25,7 +25,7 @@ readonly QWT_SHA256=dcb085896c28aaec5518cbc08c0ee2b4e60ada7ac929d82639f6189851a6
 APT_PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   qt6-base-dev qt6-base-dev-tools qmake6 libgl-dev
-  libeigen3-dev libboost-dev libboost-program-options-dev libtomlplusplus-dev
+  libeigen3-dev libboost-dev libboost-program-options-dev libtomlplusplus-dev libcomedi-dev
   libgtest-dev libgmock-dev libbenchmark-dev libglpk-dev
   xvfb xauth x11-apps imagemagick rt-tests
   lintian dpkg-dev fakeroot help2man clang libclang-rt-14-dev

@@ -119,6 +119,8 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   connect(state_bar_, &StateBar::estopRequested, this, &MainWindow::estop);
   connect(state_bar_, &StateBar::enableRequested, this,
           [this] { link_.send(Command::make(CommandKind::enable)); });
+  connect(state_bar_, &StateBar::homeRequested, this,
+          [this] { link_.send(Command::make(CommandKind::home)); });
   connect(state_bar_, &StateBar::disableRequested, this,
           [this] { link_.send(Command::make(CommandKind::disable)); });
   connect(state_bar_, &StateBar::resetRequested, this,

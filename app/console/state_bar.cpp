@@ -64,6 +64,9 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   info->addWidget(connection_, 0, 1);
   info->addWidget(realtime_, 0, 2);
   info->addWidget(loop_, 0, 3);
+  homing_ = new QLabel();
+  homing_->setVisible(false);
+  info->addWidget(homing_, 0, 4);
   info->addWidget(fault_, 1, 1, 1, 3);
   info->addWidget(message_, 2, 1, 1, 3);
   info->setColumnStretch(1, 1);
@@ -72,7 +75,10 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   reset_ = new QPushButton("Reset fault");
   enable_ = new QPushButton("Enable");
   disable_ = new QPushButton("Disable");
-  for (QPushButton* b : {reset_, enable_, disable_}) {
+  home_ = new QPushButton("Home");
+  home_->setVisible(false);
+  home_->setToolTip("Run the homing sequence: all drives slowly toward -x to their home switches, then the safe pose");
+  for (QPushButton* b : {reset_, enable_, disable_, home_}) {
     b->setMinimumSize(88, 44);
     layout->addWidget(b);
   }
@@ -89,6 +95,7 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   connect(enable_, &QPushButton::clicked, this, &StateBar::enableRequested);
   connect(disable_, &QPushButton::clicked, this, &StateBar::disableRequested);
   connect(reset_, &QPushButton::clicked, this, &StateBar::resetRequested);
+  connect(home_, &QPushButton::clicked, this, &StateBar::homeRequested);
   show_disconnected("not connected yet");
 }
 
@@ -122,7 +129,17 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
   reset_->setEnabled(s.fault != FaultCode::none && at_rest);
   enable_->setEnabled(s.state == CoreState::disabled && s.fault == FaultCode::none);
   disable_->setEnabled(s.state == CoreState::enabled);
+  // Homing: shown only where the plant needs it (a simulated plant is homed from the start).
+  const bool needs_homing = !s.homed || s.homing != 0 || qt_text(s.plant_name()).contains("Comedi");
+  homing_->setVisible(needs_homing);
+  home_->setVisible(needs_homing);
+  homing_->setText(s.homing != 0 ? badge("HOMING", "#c86400")
+                                 : s.homed ? badge("HOMED", "#1e7a32") : badge("NOT HOMED", "#c86400"));
+  homing_->setToolTip(qt_text(s.homing_message()));
+  home_->setEnabled(s.state == CoreState::enabled && s.homing == 0);
 }
+
+QString StateBar::homing_text() const { return homing_->text(); }
 
 void StateBar::show_disconnected(const QString& why) {
   connection_->setText(badge("NO CORE", "#b00000") +
@@ -131,7 +148,7 @@ void StateBar::show_disconnected(const QString& why) {
   loop_->clear();
   state_->setText(badge("OFFLINE", "#b00000"));
   fault_->clear();
-  for (QPushButton* b : {reset_, enable_, disable_}) b->setEnabled(false);
+  for (QPushButton* b : {reset_, enable_, disable_, home_}) b->setEnabled(false);
 }
 
 void StateBar::show_message(const QString& text, bool alarm) {

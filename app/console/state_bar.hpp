@@ -1,7 +1,8 @@
 #pragma once
 // Always visible at the top: connection, real-time or not, loop overruns, telemetry lost,
 // machine state, the latched fault with its Reset, Enable / Disable, the last refusal, and
-// the E-STOP button (also on Esc and F1, application-wide).
+// the E-STOP button (also on Esc and F1, application-wide). On a plant with incremental
+// encoders, HOMED / NOT HOMED and the Home button.
 #include <QWidget>
 
 #include "archi/protocol/status.hpp"
@@ -26,6 +27,8 @@ class StateBar : public QWidget {
   QPushButton* enable_button() const { return enable_; }
   QPushButton* disable_button() const { return disable_; }
   QPushButton* reset_button() const { return reset_; }
+  QPushButton* home_button() const { return home_; }
+  QString homing_text() const;
   QString state_text() const;
   QString connection_text() const;
   QString message_text() const;
@@ -35,6 +38,7 @@ class StateBar : public QWidget {
   void enableRequested();
   void disableRequested();
   void resetRequested();
+  void homeRequested();
 
  private:
   QLabel* connection_ = nullptr;
@@ -43,9 +47,11 @@ class StateBar : public QWidget {
   QLabel* state_ = nullptr;
   QLabel* fault_ = nullptr;
   QLabel* message_ = nullptr;
+  QLabel* homing_ = nullptr;
   QPushButton* reset_ = nullptr;
   QPushButton* enable_ = nullptr;
   QPushButton* disable_ = nullptr;
+  QPushButton* home_ = nullptr;
   QPushButton* estop_ = nullptr;
 };
 

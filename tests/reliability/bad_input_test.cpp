@@ -174,7 +174,7 @@ TEST_F(BadInput, RecordsCutShortAreCorrupt) {
 }
 
 TEST_F(BadInput, UnknownKindsAndOutOfRangeEnumsAreRefused) {
-  for (int kind : {0, 18, 99, 255, 256, 65535}) {
+  for (int kind : {0, 19, 99, 255, 256, 65535}) {
     Command c = Command::make(CommandKind::ping);
     c.kind = static_cast<CommandKind>(static_cast<std::uint16_t>(kind));
     expect_refused(sealed(c), RejectReason::unknown_command, "kind " + std::to_string(kind));

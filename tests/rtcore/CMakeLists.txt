@@ -4,7 +4,7 @@ archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp LIBS archi_protoco
 archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)
-  archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core)
+  archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core archi_comedi_backend archi_sim_board)
 endif()
 archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp LIBS archi_core
                PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)

@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "archi/trajectory/path.hpp"
+#include "comedi_drives.hpp"
 #include "core_harness.hpp"
+#include "sim_board.hpp"
 
 extern "C" {
 void* __libc_malloc(std::size_t);
@@ -142,6 +144,27 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
   EXPECT_TRUE(all_answered);
   EXPECT_EQ(allocations, 0) << "allocations on the loop's thread";
   EXPECT_GT(h.core->ticks(), 4000u);
+}
+
+// The Comedi backend's per-tick calls, against the simulated board (its comedilib functions
+// and the plant behind them): reads, writes, enable and disable allocate nothing either.
+TEST(AllocationFree, ComediBackendTicksAllocateNothing) {
+  const MachineConfig config = load_machine_config(std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml");
+  attach_simulated_board(config, Pose(config.homing.safe_pose[0], config.homing.safe_pose[1], config.homing.safe_pose[2]));
+  ComediDrives drives(config.hardware, "simulated Comedi board");
+  g_allocations = 0;
+  double sum = 0.0;
+  {
+    Armed armed;
+    for (int tick = 0; tick < 4000; ++tick) {
+      if (tick % 1000 == 0) drives.set_enabled(tick % 2000 == 0);
+      const DriveReadout in = drives.read();
+      sum += in.position[0];
+      drives.write(DriveForces::Constant(tick % 2 ? 20.0 : -20.0));
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 }  // namespace
