@@ -17,6 +17,13 @@ archi_add_test(archi_console_tests
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
 add_dependencies(archi_console_tests archi-rtcore)
 
+archi_add_test(archi_console_homing_tests
+  SOURCES core_under_test.cpp console_homing_test.cpp
+  LIBS archi_console_ui Qt6::Test
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+target_compile_definitions(archi_console_homing_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
+add_dependencies(archi_console_homing_tests archi-rtcore archi-rtcore-comedi-sim)
+
 archi_add_test(archi_console_program_tests
   SOURCES console_program_test.cpp
   LIBS Qt6::Gui

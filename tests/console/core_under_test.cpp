@@ -10,12 +10,12 @@
 
 namespace archi::console::testing {
 
-CoreUnderTest::CoreUnderTest() {
+CoreUnderTest::CoreUnderTest(const QString& plant) {
   static std::atomic<int> count{0};
   name_ = QString("archi-console-test-%1-%2").arg(QCoreApplication::applicationPid()).arg(++count);
   process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
   process_.setStandardOutputFile(QProcess::nullDevice());
-  process_.start(ARCHI_RTCORE, {"--plant", "sim", "--shm-name", name_, "--config",
+  process_.start(ARCHI_RTCORE, {"--plant", plant, "--shm-name", name_, "--config",
                                 ARCHI_SOURCE_DIR "/resources/archi.toml"});
   if (!process_.waitForStarted(5000))
     ADD_FAILURE() << "cannot start " << ARCHI_RTCORE << ": "

@@ -15,7 +15,8 @@ namespace archi::console::testing {
 
 class CoreUnderTest {
  public:
-  CoreUnderTest();
+  /// archi-rtcore --plant `plant` ("sim", or "comedi-sim" for a core that needs homing).
+  explicit CoreUnderTest(const QString& plant = "sim");
   ~CoreUnderTest();
   const QString& shm_name() const { return name_; }
   qint64 pid() const { return process_.processId(); }

@@ -1,0 +1,56 @@
+// The state bar on a core that needs homing (archi-rtcore --plant comedi-sim): NOT HOMED, the
+// Home button, then HOMED; on the simulated plant neither is shown.
+#include <QPushButton>
+
+#include "core_under_test.hpp"
+#include "main_window.hpp"
+#include "machine_link.hpp"
+#include "qt_test_app.hpp"
+#include "state_bar.hpp"
+
+namespace archi::console::testing {
+namespace {
+
+struct Window {
+  explicit Window(const QString& plant) : core(plant), link(core.shm_name()) {
+    link.start(20);
+    window = std::make_unique<MainWindow>(config, link);
+    window->show();
+  }
+  MachineConfig config = load_machine_config(ARCHI_SOURCE_DIR "/resources/archi.toml");
+  CoreUnderTest core;
+  MachineLink link;
+  std::unique_ptr<MainWindow> window;
+};
+
+TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
+  qt_app();
+  Window w("comedi-sim");
+  StateBar* bar = w.window->state_bar();
+  ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
+  ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains("NOT HOMED"); }, 2000)) << bar->homing_text().toStdString();
+  EXPECT_TRUE(bar->connection_text().contains("simulated Comedi board"));
+  EXPECT_FALSE(bar->home_button()->isEnabled()) << "Home needs the drives on";
+  ASSERT_TRUE(wait_until([&] { return bar->enable_button()->isEnabled(); }, 2000));
+  bar->enable_button()->click();
+  ASSERT_TRUE(wait_until([&] { return bar->home_button()->isEnabled(); }, 3000));
+  bar->home_button()->click();
+  ASSERT_TRUE(wait_until([&] { return w.link.status().homing != 0; }, 3000)) << "homing never started";
+  // The search at 20 mm/s and the move to the safe pose: seconds; waited for generously.
+  ASSERT_TRUE(wait_until([&] { return w.link.status().homed && w.link.status().homing == 0; }, 60000))
+      << w.link.status().homing_message();
+  ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains(">HOMED<") || bar->homing_text().contains("HOMED"); }, 2000));
+  EXPECT_FALSE(bar->homing_text().contains("NOT HOMED")) << bar->homing_text().toStdString();
+}
+
+TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
+  qt_app();
+  Window w("sim");
+  StateBar* bar = w.window->state_bar();
+  ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
+  wait_until([] { return false; }, 200);
+  EXPECT_FALSE(bar->home_button()->isVisibleTo(w.window.get()));
+}
+
+}  // namespace
+}  // namespace archi::console::testing
