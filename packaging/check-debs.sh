@@ -23,6 +23,7 @@ lintian --fail-on error "$rtcore" "$console" >/dev/null 2>&1 || fail "lintian re
 say "contents"
 need() { dpkg-deb -c "$1" | awk '{print $6}' | grep -qx "./$2" || fail "$(basename "$1") lacks /$2"; }
 for f in usr/bin/archi-rtcore usr/bin/archi-ctl usr/bin/archi-sim etc/archi/archi.toml \
+         usr/libexec/archi/archi-rtcore-comedi-sim \
          usr/lib/systemd/system/archi-rtcore.service usr/lib/sysusers.d/archi.conf \
          usr/share/man/man1/archi-rtcore.1.gz; do need "$rtcore" "$f"; done
 for f in usr/bin/archi-console usr/share/applications/archi-console.desktop \
