@@ -28,4 +28,4 @@ add_executable(archi-rtcore-comedi-sim main.cpp options.cpp)
 target_compile_definitions(archi-rtcore-comedi-sim PRIVATE ARCHI_COMEDI_SIM=1 ARCHI_LIBEXEC_DIR="${ARCHI_LIBEXEC_DIR}")
 target_link_libraries(archi-rtcore-comedi-sim PRIVATE archi_core archi_comedi_backend archi_sim_board
                       Boost::program_options archi_warnings)
-install(TARGETS archi-rtcore-comedi-sim RUNTIME DESTINATION ${ARCHI_LIBEXEC_DIR} COMPONENT rtcore)
+install(TARGETS archi-rtcore-comedi-sim RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/archi COMPONENT rtcore)
