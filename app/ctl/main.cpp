@@ -200,12 +200,18 @@ int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
   po::options_description d("home");
   d.add_options()("timeout", po::value(&timeout), "s");
   parse(args, d);
+  const std::uint64_t sent_at = core.status().tick;
   if (const int rc = report(core.home(), "home"); rc != 0) return rc;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
   for (;;) {
     core.heartbeat();
     if (!core.core_alive()) throw CoreLost("core lost while homing");
     const archi::StatusSnapshot s = core.status();
+    // The reply can arrive before the status of its tick is published: judge only later ones.
+    if (s.tick <= sent_at + 2) {
+      std::this_thread::sleep_for(2ms);
+      continue;
+    }
     if (s.state == archi::CoreState::fault) {
       std::cerr << "archi-ctl: fault while homing: " << archi::fault_name(s.fault) << ": " << s.fault_message() << "\n";
       return kRefused;

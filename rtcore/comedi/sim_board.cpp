@@ -77,6 +77,7 @@ struct World {
   Injection injection;
   std::uint64_t board_tick = 0, applied_tick = 0, control_read_at = ~0ull;
   std::array<double, 4> force_peak{};  // |amplifier output| since the start (N)
+  int state_enable = -1, state_chain = -1;  // as last written to the state file
 };
 
 World& world() {
@@ -273,7 +274,12 @@ void step_plant() {
   for (int i = 0; i < 4; ++i)
     w.force_peak[static_cast<std::size_t>(i)] = std::max(w.force_peak[static_cast<std::size_t>(i)], std::abs(w.plant->drive_forces()[i]));
   ++w.board_tick;
-  if (w.board_tick % 10 == 0 || w.applied_tick + 1 == w.board_tick) write_state();
+  const int enable = amplifiers_on() ? 1 : 0, chain = chain_closed() ? 1 : 0;
+  if (w.board_tick % 10 == 0 || w.applied_tick + 1 == w.board_tick || enable != w.state_enable || chain != w.state_chain) {
+    w.state_enable = enable;
+    w.state_chain = chain;
+    write_state();
+  }
 }
 
 comedi_t* open_board(int b) {

@@ -24,8 +24,8 @@
 //   encoder_glitch=N:C    drive N's counter reads C counts off the truth (a jump); N=0: none
 //   fail_calls=1          every comedi_do_insnlist fails (EIO) while set
 //   charge_pump_stuck=1   the charge-pump output no longer follows what is written
-// $ARCHI_SIM_BOARD_STATE names a file the board rewrites every 10 read lists and whenever
-// the control changes: "board_tick=N applied_tick=M enable=E chain=C q=q1,q2,q3,q4
+// $ARCHI_SIM_BOARD_STATE names a file the board rewrites every 10 writes, when the control
+// changes and when the amplifiers' power or the chain changes: "board_tick=N applied_tick=M enable=E chain=C q=q1,q2,q3,q4
 // fpk=f1,f2,f3,f4" (true carriage positions, machine convention; the largest amplifier output
 // so far, N), for tests. board_tick counts the force device's write lists: core tick k makes
 // write k+2 (the core's constructor makes the first), and reads the control file at its start,

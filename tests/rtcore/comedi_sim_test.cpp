@@ -162,6 +162,33 @@ TEST(ComediSim, SimulatedPlantNeedsNoHomingAndSaysSo) {
   EXPECT_TRUE(r.accepted) << r.message();
 }
 
+TEST(ComediSim, StopSignalDuringAMoveStopsAlongThePathAndLeavesTheAmplifiersOff) {
+  SimBoard board;
+  const std::string shm = unique_shm_name();
+  auto core_process = start_comedi_sim(shm);
+  {
+    CoreClient core = connect_when_up(shm);
+    ASSERT_TRUE(core.enable().accepted);
+    ASSERT_TRUE(wait_status(core, 5s, holding));
+    core.detach(Detach::let_motion_finish);
+  }
+  ASSERT_EQ(ctl(shm, {"home"}).first, 0);
+  ASSERT_EQ(ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "3", "--no-wait"}).first, 0);
+  CoreClient watcher = connect_when_up(shm);
+  ASSERT_TRUE(wait_status(watcher, 5s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && test::speed(s) > 0.1; }));
+  EXPECT_EQ(board.state().enable, 1);
+  core_process->kill(SIGTERM);
+  const std::optional<int> rc = core_process->wait(20s);
+  ASSERT_TRUE(rc.has_value()) << "the core did not exit after SIGTERM";
+  EXPECT_EQ(*rc, 0) << core_process->output();
+  EXPECT_NE(core_process->output().find("controlled stop done: drives off"), std::string::npos) << core_process->output();
+  // The backend's last write (its destructor) left the amplifiers unpowered.
+  const BoardState b = board.state();
+  EXPECT_EQ(b.enable, 0);
+  std::cout << "[measured] SIGTERM mid-move on comedi-sim: exit " << *rc << ", board amplifiers "
+            << (b.enable ? "ON" : "off") << " at board tick " << b.board_tick << "\n";
+}
+
 // ---------------------------------------------------- force ratios vs sim ---
 
 /// Peak |commanded force| per drive over the paper's move (0.6 s) from `core`, which holds at
