@@ -180,11 +180,15 @@ lsampl_t input_bits(int board) {
     const Stroke& s = w.config.machine.limits.stroke[u];
     set(hw.amplifier_fault[u], w.injection.amplifier_fault == i + 1);
     set(hw.limit_switch[u], w.injection.limit_switch == i + 1 || q[i] < s.min || q[i] > s.max);
+    // The reference (homing.switch_position_m) is the switch's edge, or where an index is
+    // wired the first index mark after it: then the switch's edge lies 0.5 mm before, and
+    // the marks come every millimetre.
     const double from_home = q[i] - w.config.homing.switch_position[u];
-    set(hw.home_switch[u], from_home < 0.0);
-    // An index mark every millimetre, 50 µm wide, from the home switch's edge.
+    const bool index_wired = hw.index_pulse[u] >= 0;
+    set(hw.home_switch[u], from_home < (index_wired ? 5.0e-4 : 0.0));
     const double pitch = 0.001;
-    set(hw.index_pulse[u], from_home - pitch * std::floor(from_home / pitch) < 5.0e-5);
+    // A mark spans the 50 µm below each millimetre, so that moving −x it starts at the mark.
+    set(hw.index_pulse[u], from_home - pitch * std::floor(from_home / pitch) >= pitch - 5.0e-5);
   }
   if (hw.estop_chain >= 0 && chain_closed()) bits |= 1u << hw.estop_chain;
   return bits;

@@ -150,6 +150,38 @@ TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
   EXPECT_EQ(rc2, 0) << out2;
 }
 
+TEST(ComediSim, HomingWithIndexPulsesTakesTheFirstIndexAfterTheSwitch) {
+  SimBoard board;
+  const std::string file = "/tmp/archi-comedi-index-" + std::to_string(getpid()) + ".toml";
+  // Index wired: the board puts each switch's edge 0.5 mm before the reference, the index at it.
+  std::ofstream(file) << "[hardware.inputs]\nindex_pulse = [21, 22, 23, 24]\n";
+  const std::string shm = unique_shm_name();
+  test::Process core_process(test::binary("archi-rtcore"),
+                             {"--shm-name", shm, "--plant", "comedi-sim", "--config", file, "--start-pose", "0.955,-0.5,90"});
+  {
+    CoreClient core = connect_when_up(shm);
+    ASSERT_TRUE(core.enable().accepted);
+    ASSERT_TRUE(wait_status(core, 5s, holding));
+    core.detach(Detach::let_motion_finish);
+  }
+  const auto [rc, out] = ctl(shm, {"home"});
+  std::remove(file.c_str());
+  ASSERT_EQ(rc, 0) << out;
+  CoreClient watcher = connect_when_up(shm);
+  ASSERT_TRUE(wait_status(watcher, 5s, holding));
+  watcher.skip_telemetry();
+  const auto samples = collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
+  ASSERT_FALSE(samples.empty());
+  const TelemetrySample& last = samples.back();
+  ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
+  const BoardState b = board.state();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 4; ++i) worst = std::max(worst, std::abs(last.drive_position[i] - b.q[i]));
+  // The switch edge alone would leave every drive 0.5 mm off; at 20 mm/s a tick is 10 µm.
+  EXPECT_LT(worst, 2.5e-5);
+  std::cout << "[measured] homing on index pulses: drive positions within " << worst * 1e6 << " um of the carriages\n";
+}
+
 TEST(ComediSim, SimulatedPlantNeedsNoHomingAndSaysSo) {
   const std::string shm = unique_shm_name();
   auto core_process = test::start_core(shm);

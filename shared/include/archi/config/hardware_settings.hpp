@@ -64,8 +64,9 @@ struct HomingSettings {
   double speed = 0.02;  ///< m/s of every drive during the search (all four together, −x)
   /// The most the search may travel before it gives up (m): the switches must lie closer.
   double travel = 0.3;
-  /// Drive positions (m, machine convention) at the home switches' edges, drives 1..4, met
-  /// while the drives move in −x.
+  /// Drive positions (m, machine convention) at the homing references, drives 1..4, met
+  /// while the drives move in −x: the home switch's edge, or the first index pulse after it
+  /// where one is wired.
   std::array<double, 4> switch_position{0.2, 1.55, 0.12, 1.62};
   /// m, m, rad: where homing ends, and the park pose assumed at power-up (before homing).
   std::array<double, 3> safe_pose{0.95, -0.5, 1.5707963267948966};
