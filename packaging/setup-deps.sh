@@ -26,6 +26,7 @@ APT_PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   qt6-base-dev qt6-base-dev-tools qmake6 libgl-dev
   libeigen3-dev libboost-dev libboost-program-options-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcomedi-dev
   libgtest-dev libgmock-dev libbenchmark-dev libglpk-dev
   xvfb xauth x11-apps imagemagick rt-tests
   lintian dpkg-dev fakeroot help2man clang libclang-rt-14-dev clang-format clang-tidy

@@ -30,6 +30,8 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << "\n";
   out << "real-time   " << (s.realtime ? "yes" : "NO") << ": " << s.realtime_message() << "\n";
   out << "plant       " << s.plant_name() << "\n";
+  out << "homing      " << (s.homed ? "homed" : "NOT HOMED") << (s.homing != 0 ? " (homing in progress)" : "") << ": "
+      << s.homing_message() << "\n";
   out << std::setprecision(4) << "pose        x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta "
       << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
   out << std::setprecision(4) << "setpoint    x " << s.setpoint[0] << " m, y " << s.setpoint[1]
@@ -66,6 +68,9 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"realtime", s.realtime},
       {"realtime_text", s.realtime_message()},
       {"plant", s.plant_name()},
+      {"homed", s.homed},
+      {"homing", s.homing},
+      {"homing_text", s.homing_message()},
       {"pose", pose_json(s.pose)},
       {"velocity",
        {{"x_mps", s.velocity[0]}, {"y_mps", s.velocity[1]}, {"theta_degps", degrees(s.velocity[2])}}},

@@ -11,12 +11,12 @@ archi_add_test(archi_console_unit_tests
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 
 archi_add_test(archi_console_tests
-  SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp
+  SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp console_homing_test.cpp
   LIBS archi_console_ui Qt6::Test
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
-add_dependencies(archi_console_tests archi-rtcore)
+add_dependencies(archi_console_tests archi-rtcore archi-rtcore-comedi-sim)
 
 archi_add_test(archi_console_program_tests
   SOURCES console_program_test.cpp

@@ -6,10 +6,17 @@ archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strat
                LABEL threads)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)
-  archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core)
+  archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core archi_comedi_backend archi_sim_board)
 endif()
 archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp LIBS archi_core
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 find_package(nlohmann_json 3.10 REQUIRED)
 target_link_libraries(rtcore_process_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(rtcore_process_test archi-rtcore archi-ctl)
+
+# The Comedi backend: its conversions and configuration, then real cores on the simulated board.
+archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)
+target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/rtcore/comedi)
+archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
