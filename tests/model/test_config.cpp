@@ -44,6 +44,7 @@ void expect_same(const MachineConfig& a, const MachineConfig& b) {
   EXPECT_EQ(ca.strategy, cb.strategy);
   EXPECT_EQ(ca.preload, cb.preload);
   EXPECT_EQ(ca.continuity_slack, cb.continuity_slack);
+  EXPECT_EQ(ca.lambda_rate, cb.lambda_rate);
   EXPECT_EQ(ca.strategy_blend_time, cb.strategy_blend_time);
   EXPECT_EQ(ca.following_error, cb.following_error);
   EXPECT_EQ(ca.following_error_theta, cb.following_error_theta);
@@ -78,6 +79,7 @@ min_arm_angle_deg = 20.0
 [control]
 strategy = "two-arm"
 preload_N = 25.0
+lambda_rate_N_per_tick = 0.25
 following_error_mm = 2.0
 [plant]
 substeps = 20
@@ -90,6 +92,7 @@ gravity = true
   expected.machine.limits.stroke = {Stroke{0.1, 0.8}, Stroke{1.2, 2.0}, Stroke{0.0, 0.9}, Stroke{1.3, 2.1}};
   expected.control.strategy = Strategy::two_arm;
   expected.control.preload = 25.0;
+  expected.control.lambda_rate = 0.25;
   expected.plant.substeps = 20;
   expected.plant.gravity = true;
   // Converted from the units people type: equal up to the last bit or two.
@@ -139,6 +142,8 @@ TEST(MachineConfig, RefusesValuesOutOfRange) {
   expect_error("[geometry]\narm_length_m = [0.88, 0.88, 0.88, 50.0]\n", "geometry.arm_length_m", "outside");
   expect_error("[control]\npreload_N = 800.0\n", "control.preload_N", "outside");
   expect_error("[plant]\nsubsteps = 0\n", "plant.substeps", "outside");
+  expect_error("[control]\nlambda_rate_N_per_tick = -1.0\n", "control.lambda_rate_N_per_tick",
+               "is -1, outside [0, 1000] N per tick");
   const std::string crossed = error_of("[workspace]\nmin_arm_angle_deg = 80.0\n");
   EXPECT_EQ(crossed.rfind("machine.toml: ", 0), 0u) << crossed;
   EXPECT_NE(crossed.find("workspace.min_arm_angle_deg must be below workspace.max_arm_angle_deg"),

@@ -127,7 +127,8 @@ TEST(ForceDistribution, ReportsTheInternalForceAndThePeak) {
 }
 
 // wrench_infeasible exactly when even the linear program's optimum is above the limit; and
-// then the forces are those of the optimum, never worse for the continuity slack.
+// then the forces are within the continuity slack of the optimum (the limit is lost anyway,
+// the controller scales them down; continuity is kept, docs/model.md "Continuity").
 TEST(ForceDistribution, SaysWhenNoStrategyCanProduceTheWrench) {
   Machine m;
   m.limits.drive_force = 300.0;
@@ -150,7 +151,8 @@ TEST(ForceDistribution, SaysWhenNoStrategyCanProduceTheWrench) {
       if (s == Strategy::min_infinity) {
         // The slack may trade newtons for continuity, but never cross the limit for it.
         if (over) {
-          EXPECT_NEAR(d.peak, best->peak, 1e-9 * best->peak);
+          EXPECT_GE(d.peak, best->peak * (1.0 - 1e-9));
+          EXPECT_LE(d.peak, best->peak * (1.0 + 1e-9) + 5.0);
         } else {
           EXPECT_LE(d.peak, m.limits.drive_force * (1.0 + 1e-9));
         }

@@ -94,11 +94,11 @@ TEST(MinInfinityNorm, EqualsADenseScanAndTheLinearProgram) {
   RecordProperty("worst_relative_difference", worst.str());
 }
 
-// distribute() with its default continuity slack, called cycle after cycle so that its
-// previous λ moves about: never more than the slack above the optimum, never below it.
+// distribute() with its default continuity slack and no rate bound, called cycle after cycle
+// so that its previous λ moves about: never more than the slack above the optimum, never below.
 TEST(MinInfinityNorm, DistributeStaysWithinTheSlackOfTheOptimum) {
   const Machine m;
-  ForceDistribution distribution(m);
+  ForceDistribution distribution(m, ForceDistribution::kDefaultContinuitySlack, 0.0);
   const double slack = ForceDistribution::kDefaultContinuitySlack;
   test::GlpkChebyshev lp;
   test::RandomCases random(32);
@@ -114,6 +114,69 @@ TEST(MinInfinityNorm, DistributeStaysWithinTheSlackOfTheOptimum) {
     if (d.peak > best + 1e-6) ++used_slack;
   }
   EXPECT_GT(used_slack, 0) << "the slack was never used: this test cannot see it";
+}
+
+// With a rate bound, and a force limit that random wrenches often reach: where the optimum
+// is within the limit the forces are too, whatever the rate bound asks; λ moves by at most the
+// bound unless the limit forced it (then a drive is at the limit); where even the optimum is
+// above the limit, the slack alone bounds the peak.
+TEST(MinInfinityNorm, TheRateBoundNeverGivesUpTheLimit) {
+  Machine m;
+  m.limits.drive_force = 150.0;
+  const double slack = ForceDistribution::kDefaultContinuitySlack, rate = 2.0;
+  ForceDistribution distribution(m, slack, rate);
+  test::GlpkChebyshev lp;
+  test::RandomCases random(34);
+  int bounded = 0, forced = 0, infeasible = 0;
+  double previous = 0.0;
+  Pose x = random.pose();
+  for (int n = 0; n < 10000; ++n) {
+    // Small steps of pose and wrench most of the time, so that the rate bound holds λ back
+    // from an optimum that moves; now and then a jump.
+    if (n % 50 == 0) x = random.pose();
+    const Jacobian jm = *jacobian(m.geometry, x);
+    const Wrench w = random.wrench(n % 3 ? 250.0 : 120.0, n % 3 ? 150.0 : 20.0);
+    const double best = lp.solve(jm, w)->peak;
+    const Distribution d = distribution.distribute(Strategy::min_infinity, x, jm, w);
+    const double tol = 1e-9 * (1.0 + best);
+    if (best <= m.limits.drive_force) {
+      EXPECT_LE(d.peak, m.limits.drive_force + tol) << "at " << x.transpose() << ", wrench " << w.transpose();
+    } else {
+      ++infeasible;
+      EXPECT_LE(d.peak, best + slack + tol);
+    }
+    EXPECT_GE(d.peak, best - tol);
+    if (n > 0) {
+      const double moved = std::abs(d.internal - previous);
+      if (moved > rate + 1e-9) {
+        ++forced;  // only the limit may force that: a drive is at it
+        EXPECT_NEAR(d.peak, best <= m.limits.drive_force ? m.limits.drive_force : best + slack, 1e-6)
+            << "λ moved " << moved << " N at " << x.transpose() << ", wrench " << w.transpose();
+      } else if (d.peak > best + slack + 1e-6) {
+        ++bounded;  // held back by the rate bound, beyond the slack
+      }
+    }
+    previous = d.internal;
+  }
+  EXPECT_GT(bounded, 100) << "the rate bound was never used: this test cannot see it";
+  EXPECT_GT(forced, 10) << "the limit never overrode the rate bound: this test cannot see it";
+  EXPECT_GT(infeasible, 10);
+}
+
+// After reset() the first call takes the slack rule's λ nearest 0, without a rate bound.
+TEST(MinInfinityNorm, AfterAResetTheFirstLambdaIsNotRateBounded) {
+  const Machine m;
+  ForceDistribution bounded(m, 0.0, 1.0), exact(m, 0.0, 0.0);
+  test::RandomCases random(35);
+  for (int n = 0; n < 200; ++n) {
+    const Pose x = random.pose();
+    const Jacobian jm = *jacobian(m.geometry, x);
+    const Wrench w = random.wrench();
+    bounded.reset();
+    exact.reset();
+    EXPECT_NEAR(bounded.distribute(Strategy::min_infinity, x, jm, w).internal,
+                exact.distribute(Strategy::min_infinity, x, jm, w).internal, 1e-9);
+  }
 }
 
 // Among the λ within `slack` of the optimum, the one nearest the hint: the hint itself when
@@ -170,8 +233,9 @@ TEST(MinInfinityNorm, TakesTheLambdaNearestTheHintOnAFlatMinimum) {
   }
 
   // distribute() takes its own previous λ as the hint, whatever strategy set it: a two-arm
-  // cycle whose preload puts the internal force at λ_target, then a minimum infinity norm one.
-  ForceDistribution distribution(Machine{}, 0.0);
+  // cycle whose preload puts the internal force at λ_target, then a minimum infinity norm one
+  // (no rate bound: λ goes there in one call).
+  ForceDistribution distribution(Machine{}, 0.0, 0.0);
   auto internal_of = [&](double preload) {
     return null_vector(jm).dot(ForceDistribution::two_arm(g, x, w, preload));
   };

@@ -183,10 +183,12 @@ TEST(Continuity, TheSlackRemovesTheJumpOfTheExactOptimum) {
 
 // The largest drive force step of a closed-loop run of the paper's move under `from`, switched
 // to `to` at `switch_at` seconds.
-double largest_step_switching(Strategy from, Strategy to, double switch_at, double blend_time) {
+double largest_step_switching(Strategy from, Strategy to, double switch_at, double blend_time,
+                              double lambda_rate = ForceDistribution::kDefaultLambdaRate) {
   MachineConfig cfg;
   cfg.control.strategy = from;
   cfg.control.strategy_blend_time = blend_time;
+  cfg.control.lambda_rate = lambda_rate;
   MotionSimulation sim(cfg, std::span<const Segment>(&kPaperMove, 1), 0.1);
   while (!sim.done()) {
     if (std::abs(sim.time() - switch_at) < 1e-9) sim.controller().select_strategy(to, 0.0);
@@ -208,9 +210,12 @@ TEST(StrategySwitch, MidMoveWithoutAStep) {
           << strategy_name(from) << " → " << strategy_name(to) << " at " << at << " s";
     }
   }
-  // Without the blend the same switch at the force peak steps beyond the bound: the check
-  // above can fail.
-  EXPECT_GT(largest_step_switching(Strategy::min_euclidean, Strategy::min_infinity, 0.06, 0.0),
+  // Without the blend and without λ's rate bound the same switch at the force peak steps
+  // beyond the bound: the check above can fail. (With the rate bound, λ itself ramps from
+  // Euclid's 0 to the optimum, 2 N per tick, and even the unblended switch stays within it.)
+  EXPECT_GT(largest_step_switching(Strategy::min_euclidean, Strategy::min_infinity, 0.06, 0.0, 0.0),
+            bound);
+  EXPECT_LE(largest_step_switching(Strategy::min_euclidean, Strategy::min_infinity, 0.06, 0.0),
             bound);
 }
 

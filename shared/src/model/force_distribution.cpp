@@ -37,19 +37,28 @@ double min_infinity_norm(const DriveForces& fbar, const DriveVector& k) {
   return best;
 }
 
-// Of the λ with ‖F̄ + λk‖∞ ≤ level (the intersection over the drives of |F̄_i + λ k_i| ≤ level,
-// a little widened for rounding), the one nearest `near`.
-double nearest_within(const DriveForces& fbar, const DriveVector& k, double level, double near) {
-  level += 1e-12 * (1.0 + level);
+// The λ with ‖F̄ + λk‖∞ ≤ level: the intersection over the drives of |F̄_i + λ k_i| ≤ level,
+// a little widened for rounding. Not empty for level ≥ the optimum.
+struct LambdaInterval {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
+  double nearest(double near) const { return std::clamp(near, lo, std::max(lo, hi)); }
+};
+LambdaInterval within_level(const DriveForces& fbar, const DriveVector& k, double level) {
+  level += 1e-12 * (1.0 + level);
+  LambdaInterval out;
   for (int i = 0; i < kDrives; ++i) {
     if (k(i) == 0.0) continue;  // a flat line: below the level wherever the others are
     const double a = (-level - fbar(i)) / k(i), b = (level - fbar(i)) / k(i);
-    lo = std::max(lo, std::min(a, b));
-    hi = std::min(hi, std::max(a, b));
+    out.lo = std::max(out.lo, std::min(a, b));
+    out.hi = std::min(out.hi, std::max(a, b));
   }
-  return std::clamp(near, lo, std::max(lo, hi));
+  return out;
+}
+
+// Of the λ with ‖F̄ + λk‖∞ ≤ level, the one nearest `near`.
+double nearest_within(const DriveForces& fbar, const DriveVector& k, double level, double near) {
+  return within_level(fbar, k, level).nearest(near);
 }
 
 }  // namespace
@@ -62,10 +71,28 @@ std::optional<Strategy> parse_strategy(std::string_view name) {
   return std::nullopt;
 }
 
-ForceDistribution::ForceDistribution(const Machine& machine, double continuity_slack)
+ForceDistribution::ForceDistribution(const Machine& machine, double continuity_slack,
+                                     double lambda_rate)
     : geometry_(machine.geometry),
       force_limit_(machine.limits.drive_force),
-      continuity_slack_(continuity_slack) {}
+      continuity_slack_(continuity_slack),
+      lambda_rate_(lambda_rate) {}
+
+double ForceDistribution::continuous_lambda(const DriveForces& base, const DriveVector& k,
+                                            double best) const {
+  // Where the optimum is within the limit, the limit bounds every λ; where it is not (the
+  // controller will scale the forces down anyway) the slack is taken in full.
+  const bool feasible = best <= force_limit_;
+  const double hard = feasible ? force_limit_ : best + continuity_slack_;
+  const double target_level = std::min(best + continuity_slack_, hard);
+  const double near = have_lambda_ ? lambda_ : 0.0;
+  const double target = within_level(base, k, target_level).nearest(near);
+  if (!have_lambda_ || !(lambda_rate_ > 0.0)) return target;
+  // The rate bound gives up the slack's optimality for as long as it takes, never the limit:
+  // the step toward the target is at most lambda_rate, then kept where ‖F‖∞ ≤ hard.
+  const double step = std::clamp(target - near, -lambda_rate_, lambda_rate_);
+  return within_level(base, k, hard).nearest(near + step);
+}
 
 DriveForces ForceDistribution::min_euclidean(const Jacobian& jm, const Wrench& wrench) {
   // F_d = J_mᵀ⁺ F_nac = J_m (J_mᵀ J_m)⁻¹ F_nac; the 3×3 inverse is Eigen's closed form.
@@ -126,9 +153,7 @@ Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, con
   };
   if (singular || !base.allFinite() || !std::isfinite(preload)) return undefined();
   const double best = min_infinity_norm(base, k);
-  // The slack trades newtons for continuity, but never pushes a drive past its limit.
-  const double slack = std::clamp(force_limit_ - best, 0.0, continuity_slack_);
-  const double lambda_inf = nearest_within(base, k, best + slack, lambda_);
+  const double lambda_inf = continuous_lambda(base, k, best);
   switch (strategy) {
     case Strategy::two_arm:
       out.forces = two_arm(geometry_, x, wrench, preload) + friction;
@@ -146,6 +171,7 @@ Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, con
   out.exceeds_limit = out.peak > force_limit_;
   out.wrench_infeasible = best > force_limit_;
   lambda_ = out.internal;
+  have_lambda_ = true;
   return out;
 }
 

@@ -169,6 +169,7 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.strategy("control.strategy", ctl.strategy);
   r.number("control.preload_N", ctl.preload, -lim.drive_force, lim.drive_force, "N");
   r.number("control.continuity_slack_N", ctl.continuity_slack, 0.0, 100.0, "N");
+  r.number("control.lambda_rate_N_per_tick", ctl.lambda_rate, 0.0, 1000.0, "N per tick");
   r.number("control.strategy_blend_s", ctl.strategy_blend_time, 0.0, 5.0, "s");
   r.number("control.feed_ramp_s", ctl.feed_ramp_time, 0.01, 2.0, "s");
   r.scaled("control.following_error_mm", ctl.following_error, 1e3, 0.01, 1000.0, "mm");

@@ -27,8 +27,8 @@ bool CartesianController::Choice::operator==(const Choice& other) const {
 CartesianController::CartesianController(const Machine& machine, const ControlSettings& settings)
     : machine_(machine),
       settings_(settings),
-      active_(machine, settings.continuity_slack),
-      previous_(machine, settings.continuity_slack),
+      active_(machine, settings.continuity_slack, settings.lambda_rate),
+      previous_(machine, settings.continuity_slack, settings.lambda_rate),
       choice_{settings.strategy, settings.preload},
       previous_choice_(choice_),
       pending_choice_(choice_) {}

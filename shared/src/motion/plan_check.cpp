@@ -74,10 +74,12 @@ struct Prediction {
 
 class Predictor {
  public:
-  Predictor(const Machine& machine, const ControlSettings& control)
+  // `step`: the time between two samples; λ's rate bound is per control tick.
+  Predictor(const Machine& machine, const ControlSettings& control, double step)
       : machine_(machine),
         control_(control),
-        distribution_(machine, control.continuity_slack),
+        distribution_(machine, control.continuity_slack,
+                      control.lambda_rate * step / control.period),
         ramp_rate_(kMaxFeedOverride / control.feed_ramp_time) {}
 
   // In time order: the distribution keeps its continuity from one sample to the next.
@@ -201,7 +203,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        std::span<const Segment> motion, const PlanCheckOptions& options) {
   const double step = options.time_step > 0.0 ? std::min(options.time_step, 0.001) : 0.0005;
   const Limits& lim = machine.limits;
-  Predictor predict(machine, control);
+  Predictor predict(machine, control, step);
   PlanVerdict v;
   double t0 = 0.0;
   constexpr int kCancelEvery = 256;  // samples between two questions to options.cancelled

@@ -20,6 +20,9 @@ struct ControlSettings {
   Strategy strategy = Strategy::min_infinity;
   double preload = 0.0;  ///< N: P of the two-arm strategy
   double continuity_slack = ForceDistribution::kDefaultContinuitySlack;  ///< N
+  /// N per tick: the most λ of the minimum infinity norm changes from one tick to the next
+  /// while the force limit allows it (docs/model.md, "Continuity"); 0: no bound.
+  double lambda_rate = ForceDistribution::kDefaultLambdaRate;
   double strategy_blend_time = 0.05;  ///< s: a strategy change blends over this time
   /// s for the feed to ramp between 0 and kMaxFeedOverride: pause, resume, feed override
   /// changes, program stop and every controlled stop (e-stop, console lost, shutdown). The

@@ -43,8 +43,13 @@ class ForceDistribution {
   /// previous cycle's λ, so that its forces never step where the optimum is flat or turns
   /// quickly (docs/model.md); never so many that a drive goes past the force limit when the
   /// optimum is within it. 0 gives the exact optimum every cycle.
+  /// `lambda_rate`: the most λ of the minimum infinity norm may change from one call to the
+  /// next (N per call, one call per tick); it may hold λ further from the optimum than the
+  /// slack, but never where a drive would go past the force limit: when the two conflict the
+  /// limit wins and λ steps. 0: no rate bound.
   explicit ForceDistribution(const Machine& machine,
-                             double continuity_slack = kDefaultContinuitySlack);
+                             double continuity_slack = kDefaultContinuitySlack,
+                             double lambda_rate = kDefaultLambdaRate);
 
   /// The drive forces to command, F_d = F + friction with J_mᵀ F = `wrench`, at pose `x`
   /// with J_m = `jm` under `strategy`. `friction` is the drives' friction feed-forward: the
@@ -72,15 +77,26 @@ class ForceDistribution {
                                     double slack);
 
   static constexpr double kDefaultContinuitySlack = 0.5;  ///< N
+  static constexpr double kDefaultLambdaRate = 2.0;       ///< N per call (tick)
 
-  /// Forget the previous λ (after a stop, before a new move).
-  void reset() { lambda_ = 0.0; }
+  /// Forget the previous λ (after a stop, before a new move): the next call takes the λ
+  /// of the slack rule nearest 0, without a rate bound.
+  void reset() {
+    lambda_ = 0.0;
+    have_lambda_ = false;
+  }
 
  private:
+  // The continuity rule (docs/model.md, "Continuity"): λ of the minimum infinity norm of
+  // F = base + λk, whose optimum is `best`, next to the previous λ.
+  double continuous_lambda(const DriveForces& base, const DriveVector& k, double best) const;
+
   Geometry geometry_;
   double force_limit_;
   double continuity_slack_;
+  double lambda_rate_;
   double lambda_ = 0.0;
+  bool have_lambda_ = false;
 };
 
 }  // namespace archi
