@@ -4,11 +4,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "../model/glpk_chebyshev.hpp"
+#include "../model/glpk_chebyshev_n.hpp"
 #include "../model/random_cases.hpp"
 #include "archi/distribution/force_distribution.hpp"
+#include "archi/distribution/null_space_distribution.hpp"
 #include "archi/model/jacobian.hpp"
 #include "archi/model/kinematics.hpp"
 
@@ -134,6 +137,68 @@ void BM_GlpkMinInfinityNorm(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GlpkMinInfinityNorm);
+
+// A null space of R = M − 3 dimensions (M = 4, 5, 6 drives): 1024 random planar machines'
+// J_m (rows (±1, a, b) as in tests/model/test_null_space_distribution.cpp) and wrenches.
+template <int M>
+struct NullSpaceCases {
+  using Dist = NullSpaceDistribution<M, 3>;
+  std::vector<typename Dist::JacobianM> jacobians;
+  std::vector<typename Dist::WrenchM> wrenches;
+  NullSpaceCases() {
+    test::RandomCases random(2002 + M);
+    for (std::size_t n = 0; n < Cases::kCount; ++n) {
+      typename Dist::JacobianM jm;
+      for (int i = 0; i < M; ++i)
+        jm.row(i) << (random.uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0), random.uniform(-3.0, 3.0),
+            random.uniform(-0.2, 0.2);
+      jacobians.push_back(jm);
+      wrenches.push_back(random.wrench());
+    }
+  }
+};
+template <int M>
+const NullSpaceCases<M>& null_space_cases() {
+  static const NullSpaceCases<M> c;
+  return c;
+}
+
+// One solve from J_m and F_nac, as GLPK gets them: the null basis (QR), F̄, the exact
+// minimum and the continuity rule (NullSpaceDistribution::distribute).
+template <int M>
+void BM_NullSpaceMinInfinityNorm(benchmark::State& state) {
+  const auto& c = null_space_cases<M>();
+  NullSpaceDistribution<M, 3> distribution(750.0);
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const std::size_t i = Cases::next(n);
+    benchmark::DoNotOptimize(distribution.distribute(Strategy::min_infinity, c.jacobians[i], c.wrenches[i]));
+  }
+  state.SetLabel("R = " + std::to_string(M - 3));
+}
+BENCHMARK(BM_NullSpaceMinInfinityNorm<4>);
+BENCHMARK(BM_NullSpaceMinInfinityNorm<5>);
+BENCHMARK(BM_NullSpaceMinInfinityNorm<6>);
+
+// The peer on the identical problems.
+template <int M>
+void BM_GlpkNullSpaceMinInfinityNorm(benchmark::State& state) {
+  const auto& c = null_space_cases<M>();
+  test::GlpkChebyshevN lp(M, 3);
+  std::vector<Eigen::MatrixXd> jm(c.jacobians.begin(), c.jacobians.end());
+  std::vector<Eigen::VectorXd> w(c.wrenches.begin(), c.wrenches.end());
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const std::size_t i = Cases::next(n);
+    auto solution = lp.solve(jm[i], w[i]);
+    if (!solution) state.SkipWithError("GLPK found no optimum");
+    benchmark::DoNotOptimize(solution);
+  }
+  state.SetLabel("R = " + std::to_string(M - 3));
+}
+BENCHMARK(BM_GlpkNullSpaceMinInfinityNorm<4>);
+BENCHMARK(BM_GlpkNullSpaceMinInfinityNorm<5>);
+BENCHMARK(BM_GlpkNullSpaceMinInfinityNorm<6>);
 
 }  // namespace
 }  // namespace archi
