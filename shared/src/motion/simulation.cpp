@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "archi/model/jacobian.hpp"
 #include "archi/trajectory/sample.hpp"
 
 namespace archi {
@@ -70,6 +71,12 @@ const TickSample& MotionSimulation::tick() {
   s.distributed = step.distribution.forces - step.friction;
   s.command = step.forces;
   s.internal = step.distribution.internal;
+  s.internal_wrench.setZero();
+  if (step.pose_valid) {
+    const auto jm = jacobian(config_.machine.geometry, step.measured);
+    const auto jm_true = jacobian(plant.machine().geometry, s.actual);
+    if (jm && jm_true) s.internal_wrench = jm_true->transpose() * (s.internal * null_vector(*jm));
+  }
   s.strategy = controller_.strategy();
   s.saturated = step.saturated;
 
@@ -80,6 +87,8 @@ const TickSample& MotionSimulation::tick() {
     p.max_force_step =
         std::max(p.max_force_step, (s.command - last_command_).cwiseAbs().maxCoeff());
   last_command_ = s.command;
+  p.max_internal = std::max(p.max_internal, std::abs(s.internal));
+  p.max_internal_wrench = p.max_internal_wrench.cwiseMax(s.internal_wrench.cwiseAbs());
   if (s.pose_valid) p.max_error = p.max_error.cwiseMax(s.error.cwiseAbs());
   p.peak_drive_speed = std::max(p.peak_drive_speed, s.drive_velocities.cwiseAbs().maxCoeff());
   p.peak_nacelle_speed = std::max(p.peak_nacelle_speed, s.actual_velocity.head<2>().norm());

@@ -33,6 +33,10 @@ struct TickSample {
   DriveForces command = DriveForces::Zero();      ///< written to the drives
   DriveForces applied = DriveForces::Zero();      ///< what the amplifiers produce
   double internal = 0.0;  ///< λ: the null-space component of the distribution (N)
+  /// J_mᵀ λk on the plant's true geometry at its true pose, k the controller's null vector:
+  /// the part of the commanded internal force that reaches the nacelle because the
+  /// controller's k is not the robot's (zero on a perfect robot).
+  Wrench internal_wrench = Wrench::Zero();
   Strategy strategy = Strategy::min_infinity;
   bool saturated = false;
 };
@@ -42,6 +46,8 @@ struct SimulationPeaks {
   double max_drive_force = 0.0;            ///< N: max |F_i| written to the drives
   double max_distributed_force = 0.0;      ///< N: the same for the distribution alone
   double max_force_step = 0.0;             ///< N: max |F_i(k) − F_i(k−1)| written
+  double max_internal = 0.0;               ///< N: max |λ|
+  Wrench max_internal_wrench = Wrench::Zero();  ///< per axis max |TickSample::internal_wrench|
   Pose max_error = Pose::Zero();           ///< |x_d − x| per axis (m, m, rad), controller's view
   double peak_drive_speed = 0.0;           ///< m/s
   double peak_nacelle_speed = 0.0;         ///< m/s: |(ẋ, ẏ)| of C
