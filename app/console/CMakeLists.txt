@@ -25,6 +25,7 @@ add_library(archi_console_ui STATIC
   comparison_view.cpp
   main_window.cpp
   script.cpp
+  demo_script.cpp
   console_app.cpp
   console.qrc
 )

@@ -1,6 +1,7 @@
 #pragma once
 // archi-console as a program: its command line, where its machine configuration comes from,
-// starting a core when none runs, and the unattended modes (screenshot, demo, benchmarks).
+// starting a core when none runs, and the unattended modes (screenshot, demo). The display
+// benchmarks are archi-console-bench's (tests/bench), not the shipped console's.
 #include <QString>
 #include <QStringList>
 #include <optional>
@@ -24,8 +25,6 @@ struct ConsoleOptions {
   QString screenshot;             ///< --screenshot FILE: write a PNG of the window and exit
   bool demo = false;              ///< enable and run the paper's move first
   QString tab = "machine";        ///< --tab machine|comparison
-  bool benchmark_replot = false;  ///< print the replot rate of a full 60 s window and exit
-  double measure_cpu_s = 0.0;     ///< follow moves this long, print the console's CPU use, exit
 };
 
 /// Parses the arguments (after QApplication took its own). Nothing, with `error` set (or

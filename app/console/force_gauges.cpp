@@ -4,6 +4,7 @@
 
 #include <QGridLayout>
 #include <QLabel>
+#include <algorithm>
 #include <cmath>
 
 #include "palette.hpp"
@@ -39,7 +40,11 @@ ForceGauges::ForceGauges(double force_limit_N, QWidget* parent) : QWidget(parent
     t->setMinimumHeight(120);
     auto* value = new QLabel("0 N");
     value->setAlignment(Qt::AlignCenter);
-    value->setMinimumWidth(44);
+    // A fixed size: a new text 30 times a second must not lay out the window again (a
+    // label of changing width re-lays out every parent up to the main window, and repaints
+    // it whole).
+    value->setFixedSize(std::max(44, value->fontMetrics().horizontalAdvance("−0000 ") + 6),
+                        value->fontMetrics().height() + 4);
     grid->addWidget(name, 1, d);
     grid->addWidget(t, 2, d, Qt::AlignHCenter);
     grid->addWidget(value, 3, d);

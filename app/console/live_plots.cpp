@@ -68,7 +68,7 @@ LivePlots::LivePlots(double force_limit_N, double period_s, QWidget* parent)
   layout->addWidget(split, 1);
 
   timer_ = new QTimer(this);
-  timer_->setInterval(33);
+  timer_->setInterval(30);
   connect(timer_, &QTimer::timeout, this, [this] {
     if (dirty_ && !paused_ && isVisible()) redraw();
   });

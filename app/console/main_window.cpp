@@ -24,6 +24,7 @@
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
 #include "program_panel.hpp"
+#include "program_view.hpp"
 #include "qt_text.hpp"
 #include "state_bar.hpp"
 #include "strategy_panel.hpp"
@@ -133,10 +134,10 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
     link_.send(Command::move(plan.target, plan.duration_s, plan.profile));
   });
   connect(program_, &ProgramPanel::checked, this, &MainWindow::update_controls);
-  connect(program_, &ProgramPanel::previewChanged, this, [this](const std::vector<Pose>& path) {
-    program_preview_ = {path, std::nullopt, true};
-    show_preview();
-  });
+  connect(program_, &ProgramPanel::backplotChanged, mechanism_, &MechanismView::show_program);
+  // A line picked in the program is highlighted on the backplot, and the other way round.
+  connect(program_->view(), &ProgramView::lineSelected, mechanism_, &MechanismView::highlight_line);
+  connect(mechanism_, &MechanismView::lineClicked, program_->view(), &ProgramView::select_line);
   connect(control_tabs_, &QTabWidget::currentChanged, this, &MainWindow::show_preview);
   connect(program_, &ProgramPanel::startRequested, this, &MainWindow::start_program);
   connect(program_, &ProgramPanel::pauseRequested, this,
@@ -171,7 +172,7 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
           [this](const QString& m) { state_bar_->show_message(m, false); });
 
   display_timer_ = new QTimer(this);
-  display_timer_->setInterval(33);
+  display_timer_->setInterval(30);
   connect(display_timer_, &QTimer::timeout, this, &MainWindow::refresh_views);
   display_timer_->start();
   connect(&link_, &MachineLink::connectionChanged, this, &MainWindow::on_connection);
@@ -188,9 +189,8 @@ MainWindow::~MainWindow() { stop_recording(); }
 void MainWindow::show_preview() {
   const auto tab = static_cast<ControlTab>(control_tabs_->currentIndex());
   const Preview none;
-  const Preview& p = tab == ControlTab::move      ? move_preview_
-                     : tab == ControlTab::program ? program_preview_
-                                                  : none;
+  // The program's path is the backplot, always shown while a program is loaded.
+  const Preview& p = tab == ControlTab::move ? move_preview_ : none;
   mechanism_->show_path(p.path);
   mechanism_->show_target(p.target, p.allowed);
 }
@@ -331,6 +331,8 @@ void MainWindow::on_status() {
   planner_->set_strategy(s.strategy, s.preload);
   program_->set_strategy(s.strategy, s.preload);
   program_->show_progress(s.program_line, s.program);
+  mechanism_->show_program_progress(
+      s.program_line, s.program == ProgramState::running || s.program == ProgramState::paused);
   if (last_state_ != s.state) {
     if (jog_->jogging() && s.state != CoreState::jogging && s.state != CoreState::enabled)
       jog_->stop(QString("jog stopped: the machine is %1").arg(qt_text(state_name(s.state))));

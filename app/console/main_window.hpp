@@ -103,7 +103,6 @@ class MainWindow : public QMainWindow {
     bool allowed = true;
   };
   Preview move_preview_;
-  Preview program_preview_;
   QTimer* display_timer_ = nullptr;
   bool views_dirty_ = false;
   bool jog_at_boundary_ = false;

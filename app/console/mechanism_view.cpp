@@ -1,7 +1,11 @@
 #include "mechanism_view.hpp"
 
+#include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
+#include <QToolButton>
+#include <QWheelEvent>
+#include <algorithm>
 #include <cmath>
 
 #include "archi/model/kinematics.hpp"
@@ -17,6 +21,46 @@ constexpr double kDriveWidth = 0.07, kDriveHeight = 0.04;  // drawn size of a ca
 
 Pose paper_start() { return Pose(0.95, -0.5, kPi / 2.0); }
 
+constexpr double kMaxZoom = 60.0;
+constexpr double kPickRadius_px = 8.0;
+
+QColor rapid_color() { return QColor(90, 110, 150); }
+QColor feed_color() { return QColor(20, 60, 160); }
+QColor run_color() { return QColor(40, 160, 70); }
+QColor pick_color() { return QColor(255, 140, 0); }
+
+/// The points of a segment's x, y path: its two ends for a line, a point every 2° (at
+/// least 8) for an arc.
+void append_points(const Segment& s, std::vector<QPointF>& out) {
+  out.emplace_back(s.start.x(), s.start.y());
+  if (s.kind == SegmentKind::arc) {
+    const Eigen::Vector2d a = s.start.head<2>() - s.center;
+    const Eigen::Vector2d b = s.end.head<2>() - s.center;
+    const double r = a.norm();
+    const double a0 = std::atan2(a.y(), a.x());
+    double sweep = std::atan2(b.y(), b.x()) - a0;
+    if (s.direction > 0) {
+      while (sweep <= 1e-12) sweep += 2.0 * kPi;
+    } else {
+      while (sweep >= -1e-12) sweep -= 2.0 * kPi;
+    }
+    const int n = std::max(8, static_cast<int>(std::ceil(std::abs(sweep) / radians(2.0))));
+    for (int i = 1; i < n; ++i) {
+      const double t = a0 + sweep * i / n;
+      out.emplace_back(s.center.x() + r * std::cos(t), s.center.y() + r * std::sin(t));
+    }
+  }
+  out.emplace_back(s.end.x(), s.end.y());
+}
+
+double distance_to_segment(const QPointF& p, const QPointF& a, const QPointF& b) {
+  const QPointF ab = b - a;
+  const double len2 = QPointF::dotProduct(ab, ab);
+  const double t = len2 > 0 ? std::clamp(QPointF::dotProduct(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  const QPointF d = p - (a + t * ab);
+  return std::hypot(d.x(), d.y());
+}
+
 }  // namespace
 
 MechanismView::MechanismView(const Machine& machine, QWidget* parent)
@@ -26,9 +70,196 @@ MechanismView::MechanismView(const Machine& machine, QWidget* parent)
       measured_(paper_start()),
       desired_(paper_start()),
       q_(inverse_kinematics(machine.geometry, paper_start()).value_or(DrivePositions::Zero())) {
+  setObjectName("mechanismView");
   setAttribute(Qt::WA_OpaquePaintEvent);  // the backdrop covers every pixel
   setBackgroundRole(QPalette::Base);
+  center_ = Eigen::Vector2d((kLeft + kRight) / 2.0, (kBottom + kTop) / 2.0);
+  reset_ = new QToolButton(this);
+  reset_->setObjectName("resetView");
+  reset_->setText("⌂ whole machine");
+  reset_->setToolTip("Reset zoom and pan (or double-click the view)");
+  reset_->setAutoRaise(false);
+  reset_->hide();
+  connect(reset_, &QToolButton::clicked, this, &MechanismView::reset_view);
+  fit_ = new QToolButton(this);
+  fit_->setObjectName("fitProgram");
+  fit_->setText("Fit program");
+  fit_->setToolTip("Zoom onto the loaded program's path");
+  fit_->hide();
+  connect(fit_, &QToolButton::clicked, this, &MechanismView::fit_program);
+  setToolTip("Wheel: zoom; drag: pan; double-click: whole machine; click the program's "
+             "path: its line in the program");
 }
+
+void MechanismView::show_program(Backplot backplot) {
+  plot_ = std::move(backplot);
+  plot_.rapid.resize(plot_.segments.size(), false);
+  points_.clear();
+  first_point_.clear();
+  first_point_.reserve(plot_.segments.size() + 1);
+  for (const Segment& seg : plot_.segments) {
+    first_point_.push_back(points_.size());
+    append_points(seg, points_);
+  }
+  first_point_.push_back(points_.size());
+  done_ = 0;
+  last_line_ = -1;
+  highlighted_line_ = 0;
+  backplot_dirty_ = true;
+  fit_->setVisible(!plot_.segments.empty());
+  resizeEvent(nullptr);
+  update();
+}
+
+void MechanismView::fit_program() {
+  if (points_.empty()) return;
+  double x0 = points_.front().x(), x1 = x0, y0 = points_.front().y(), y1 = y0;
+  for (const QPointF& p : points_) {
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  const double w = std::max(x1 - x0, 0.01) * 1.3, h = std::max(y1 - y0, 0.01) * 1.3;
+  zoom_ = std::clamp(std::min((kRight - kLeft) / w, (kTop - kBottom) / h), 1.0, kMaxZoom);
+  center_ = Eigen::Vector2d((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+  view_changed();
+}
+
+void MechanismView::show_program_progress(int line, bool running) {
+  if (plot_.segments.empty()) return;
+  std::size_t done = done_;
+  if (running && line > 0) {
+    // Segments are in program order: those of earlier lines have run.
+    const auto it = std::lower_bound(
+        plot_.segments.begin(), plot_.segments.end(), line,
+        [](const Segment& s, int l) { return s.source_line < l; });
+    done = static_cast<std::size_t>(it - plot_.segments.begin());
+    last_line_ = line;
+  } else if (was_running_ && !running) {
+    // Ended: all of it ran if the last line was reached, else it stopped where it was.
+    if (last_line_ >= plot_.segments.back().source_line) done = plot_.segments.size();
+  } else if (running && !was_running_) {
+    done = 0;
+  }
+  if (running && !was_running_ && line <= 0) done = 0;
+  was_running_ = running;
+  if (done != done_) {
+    done_ = done;
+    update();
+  }
+}
+
+void MechanismView::highlight_line(int line) {
+  line = std::max(0, line);
+  if (line == highlighted_line_) return;
+  highlighted_line_ = line;
+  update();
+}
+
+void MechanismView::reset_view() {
+  zoom_ = 1.0;
+  center_ = Eigen::Vector2d((kLeft + kRight) / 2.0, (kBottom + kTop) / 2.0);
+  view_changed();
+}
+
+void MechanismView::view_changed() {
+  backdrop_dirty_ = true;
+  backplot_dirty_ = true;
+  const bool moved =
+      zoom_ != 1.0 ||
+      (center_ - Eigen::Vector2d((kLeft + kRight) / 2.0, (kBottom + kTop) / 2.0)).norm() > 1e-9;
+  reset_->setVisible(moved);
+  update();
+}
+
+void MechanismView::resizeEvent(QResizeEvent*) {
+  reset_->adjustSize();
+  reset_->move(width() - reset_->width() - 6, height() - reset_->height() - 6);
+  fit_->adjustSize();
+  fit_->move(reset_->x() - fit_->width() - 4, height() - fit_->height() - 6);
+  backplot_dirty_ = true;
+}
+
+QPointF MechanismView::to_widget(const Eigen::Vector2d& world) const {
+  return world_to_widget().map(QPointF(world.x(), world.y()));
+}
+
+int MechanismView::line_at(const QPointF& widget_point) const {
+  if (plot_.segments.empty()) return 0;
+  const QTransform w = world_to_widget();
+  const QPointF p = w.inverted().map(widget_point);
+  const double tolerance = kPickRadius_px / w.m11();
+  double best = tolerance;
+  int line = 0;
+  for (std::size_t k = 0; k < plot_.segments.size(); ++k) {
+    for (std::size_t i = first_point_[k]; i + 1 < first_point_[k + 1]; ++i) {
+      const QPointF& a = points_[i];
+      const QPointF& b = points_[i + 1];
+      // Cheap reject: the box of the piece grown by the tolerance.
+      if (p.x() < std::min(a.x(), b.x()) - best || p.x() > std::max(a.x(), b.x()) + best ||
+          p.y() < std::min(a.y(), b.y()) - best || p.y() > std::max(a.y(), b.y()) + best)
+        continue;
+      const double d = distance_to_segment(p, a, b);
+      if (d < best) {
+        best = d;
+        line = plot_.segments[k].source_line;
+      }
+    }
+  }
+  return line;
+}
+
+void MechanismView::wheelEvent(QWheelEvent* event) {
+  const double steps = event->angleDelta().y() / 120.0;
+  if (steps == 0.0) return;
+  const QTransform w = world_to_widget();
+  const QPointF at = w.inverted().map(event->position());
+  const double zoom = std::clamp(zoom_ * std::pow(1.25, steps), 1.0, kMaxZoom);
+  // The world point under the cursor stays under it.
+  const Eigen::Vector2d p(at.x(), at.y());
+  center_ = p + (center_ - p) * (zoom_ / zoom);
+  zoom_ = zoom;
+  if (zoom_ == 1.0) center_ = Eigen::Vector2d((kLeft + kRight) / 2.0, (kBottom + kTop) / 2.0);
+  view_changed();
+  event->accept();
+}
+
+void MechanismView::mousePressEvent(QMouseEvent* event) {
+  if (event->button() != Qt::LeftButton) return QWidget::mousePressEvent(event);
+  pressed_ = true;
+  dragging_ = false;
+  press_at_ = event->position().toPoint();
+  press_center_ = center_;
+}
+
+void MechanismView::mouseMoveEvent(QMouseEvent* event) {
+  if (!pressed_) return;
+  const QPoint d = event->position().toPoint() - press_at_;
+  if (!dragging_ && d.manhattanLength() < 4) return;
+  dragging_ = true;
+  setCursor(Qt::ClosedHandCursor);
+  const double s = world_to_widget().m11();
+  center_ = press_center_ - Eigen::Vector2d(d.x() / s, -d.y() / s);
+  view_changed();
+}
+
+void MechanismView::mouseReleaseEvent(QMouseEvent* event) {
+  if (event->button() != Qt::LeftButton || !pressed_) return QWidget::mouseReleaseEvent(event);
+  pressed_ = false;
+  if (dragging_) {
+    dragging_ = false;
+    unsetCursor();
+    return;
+  }
+  const int line = line_at(event->position());
+  if (line > 0) {
+    highlight_line(line);
+    emit lineClicked(line);
+  }
+}
+
+void MechanismView::mouseDoubleClickEvent(QMouseEvent*) { reset_view(); }
 
 void MechanismView::show_state(const Pose& measured, const DrivePositions& q, const Pose& desired) {
   measured_ = measured;
@@ -45,6 +276,7 @@ void MechanismView::show_no_state() {
 
 void MechanismView::show_path(std::vector<Pose> path) {
   path_ = std::move(path);
+  backplot_dirty_ = true;
   update();
 }
 
@@ -59,11 +291,11 @@ QTransform MechanismView::world_to_widget() const {
   const double header = 22.0, margin = 26.0;
   const double sx = (width() - 2 * margin) / (kRight - kLeft);
   const double sy = (height() - header - 2 * margin) / (kTop - kBottom);
-  const double s = std::min(sx, sy);  // same scale on both axes: true shapes
-  const double ox = (width() - s * (kRight - kLeft)) / 2.0;
-  const double oy = header + (height() - header - s * (kTop - kBottom)) / 2.0;
-  // x right, y up: widget y grows downwards.
-  return QTransform(s, 0, 0, -s, ox - s * kLeft, oy + s * kTop);
+  const double s = std::min(sx, sy) * zoom_;  // same scale on both axes: true shapes
+  // center_ is drawn at the middle of the area below the header; x right, y up.
+  const double cx = width() / 2.0;
+  const double cy = header + (height() - header) / 2.0;
+  return QTransform(s, 0, 0, -s, cx - s * center_.x(), cy + s * center_.y());
 }
 
 void MechanismView::draw_nacelle(QPainter& p, const QTransform& w, const Pose& x,
@@ -85,7 +317,8 @@ void MechanismView::draw_nacelle(QPainter& p, const QTransform& w, const Pose& x
 
 void MechanismView::refresh_backdrop(const QTransform& w) {
   constexpr qint64 kMinInterval_ms = 400;
-  bool changed = backdrop_.size() != size();
+  bool changed = backdrop_.size() != size() || backdrop_dirty_;
+  backdrop_dirty_ = false;
   if (!workspace_.valid() || !workspace_clock_.isValid() ||
       workspace_clock_.elapsed() >= kMinInterval_ms) {
     if (workspace_.update(measured_.z(), radians(0.5))) {
@@ -160,25 +393,105 @@ void MechanismView::refresh_backdrop(const QTransform& w) {
                  .arg(fixed(degrees(workspace_.theta()), 0)));
 }
 
-void MechanismView::paintEvent(QPaintEvent*) {
-  const QTransform w = world_to_widget();
-  refresh_backdrop(w);  // grid, workspace, rails: redrawn only when they change
-  QPainter p(this);
-  p.drawImage(0, 0, backdrop_);
-  p.setRenderHint(QPainter::Antialiasing);
-  QFont small = font();
-  small.setPointSize(8);
-  p.setFont(small);
-
-  // Planned path of the centre, and the target.
+void MechanismView::refresh_backplot(const QTransform& w) {
+  constexpr qint64 kMinInterval_ms = 250;
+  if (plot_.segments.empty() && path_.size() < 2) {
+    backplot_image_ = QImage();
+    return;
+  }
+  const bool progressed = done_ != backplot_done_ &&
+                          (!backplot_clock_.isValid() ||
+                           backplot_clock_.elapsed() >= kMinInterval_ms ||
+                           done_ == plot_.segments.size() || done_ == 0);
+  if (!backplot_dirty_ && backplot_image_.size() == size() && !progressed) return;
+  backplot_dirty_ = false;
+  backplot_done_ = done_;
+  backplot_clock_.start();
+  backplot_image_ = QImage(size(), QImage::Format_ARGB32_Premultiplied);
+  backplot_image_.fill(Qt::transparent);
+  QPainter p(&backplot_image_);
+  // A long program is many short pieces: antialiasing only while it is cheap.
+  p.setRenderHint(QPainter::Antialiasing, points_.size() < 200000);
+  p.setBrush(Qt::NoBrush);
+  // Four strokes: rapid and feed, not yet run and run; points closer than half a pixel to
+  // the last one kept are dropped (a long program at the whole machine's scale).
+  for (int pass = 0; pass < 4; ++pass) {
+    const bool rapid = pass % 2 == 0;
+    const bool run = pass >= 2;
+    QPainterPath path;
+    QPointF last(-1e9, -1e9);
+    const std::size_t from = run ? 0 : done_;
+    const std::size_t to = run ? done_ : plot_.segments.size();
+    for (std::size_t k = from; k < to; ++k) {
+      if (plot_.rapid[k] != rapid) continue;
+      const QPointF a = w.map(points_[first_point_[k]]);
+      if ((a - last).manhattanLength() > 0.5) path.moveTo(a);
+      last = a;
+      for (std::size_t i = first_point_[k] + 1; i < first_point_[k + 1]; ++i) {
+        const QPointF b = w.map(points_[i]);
+        if ((b - last).manhattanLength() < 0.5 && i + 1 < first_point_[k + 1]) continue;
+        path.lineTo(b);
+        last = b;
+      }
+    }
+    QPen pen(run ? run_color() : rapid ? rapid_color() : feed_color(), rapid ? 1.2 : 2.0,
+             rapid ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin);
+    p.setPen(pen);
+    p.drawPath(path);
+  }
+  // The planned move's path: dashed, which is slow to stroke, so drawn here and not per frame.
   if (path_.size() > 1) {
     QPainterPath path;
     path.moveTo(w.map(QPointF(path_.front().x(), path_.front().y())));
     for (const Pose& x : path_) path.lineTo(w.map(QPointF(x.x(), x.y())));
-    p.setBrush(Qt::NoBrush);
+    p.setRenderHint(QPainter::Antialiasing);
     p.setPen(QPen(QColor(20, 60, 160), 2, Qt::DashLine));
     p.drawPath(path);
   }
+  if (plot_.refused_segment >= 0 &&
+      static_cast<std::size_t>(plot_.refused_segment) < plot_.segments.size()) {
+    draw_line_path(p, w, plot_.segments[static_cast<std::size_t>(plot_.refused_segment)].source_line,
+                   QPen(limit_color(), 3.0));
+    const QPointF c = w.map(QPointF(plot_.refused_pose.x(), plot_.refused_pose.y()));
+    p.setPen(QPen(limit_color(), 2.5));
+    p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
+    p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
+  }
+}
+
+void MechanismView::draw_line_path(QPainter& p, const QTransform& w, int line,
+                                   const QPen& pen) const {
+  const auto first = std::lower_bound(
+      plot_.segments.begin(), plot_.segments.end(), line,
+      [](const Segment& s, int l) { return s.source_line < l; });
+  QPainterPath path;
+  for (auto it = first; it != plot_.segments.end() && it->source_line == line; ++it) {
+    const auto k = static_cast<std::size_t>(it - plot_.segments.begin());
+    path.moveTo(w.map(points_[first_point_[k]]));
+    for (std::size_t i = first_point_[k] + 1; i < first_point_[k + 1]; ++i)
+      path.lineTo(w.map(points_[i]));
+  }
+  p.setPen(pen);
+  p.setBrush(Qt::NoBrush);
+  p.drawPath(path);
+}
+
+void MechanismView::paintEvent(QPaintEvent*) {
+  const QTransform w = world_to_widget();
+  refresh_backdrop(w);  // grid, workspace, rails: redrawn only when they change
+  refresh_backplot(w);  // the program's path: likewise
+  QPainter p(this);
+  p.drawImage(0, 0, backdrop_);
+  if (!backplot_image_.isNull()) p.drawImage(0, 0, backplot_image_);
+  p.setRenderHint(QPainter::Antialiasing);
+  QFont small = font();
+  small.setPointSize(8);
+  p.setFont(small);
+  if (highlighted_line_ > 0 && !plot_.segments.empty())
+    draw_line_path(p, w, highlighted_line_,
+                   QPen(pick_color(), 5.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
+
+  // The target (the planned path is in the backplot layer).
   if (target_)
     draw_nacelle(p, w, *target_, target_allowed_ ? QColor(30, 140, 60) : limit_color(), false);
 

@@ -1,7 +1,10 @@
 #pragma once
 // The machine as an operator would see it from above: the rails and strokes, the four
-// drives, the arms, the nacelle at its live pose, the planned path and target, and the
-// region the nacelle's centre may reach at the current angle.
+// drives, the arms, the nacelle at its live pose, the planned path and target, the region
+// the nacelle's centre may reach at the current angle, and the backplot of the loaded
+// program (G0 dashed, feeds solid, arcs as arcs, the part already run in green, the line
+// picked in the program view in orange). Wheel zooms about the cursor, a drag pans, a
+// double click or the ⌂ button resets; a click on the path picks its program line.
 #include <QElapsedTimer>
 #include <QImage>
 #include <QWidget>
@@ -10,9 +13,22 @@
 
 #include "archi/model/machine.hpp"
 #include "archi/model/pose.hpp"
+#include "archi/trajectory/segment.hpp"
 #include "workspace_map.hpp"
 
+class QToolButton;
+
 namespace archi::console {
+
+/// A loaded program as the backplot draws it.
+struct Backplot {
+  std::vector<Segment> segments;
+  std::vector<bool> rapid;  ///< per segment: a G0 (drawn dashed)
+  /// The plan check refused the program here (−1: it did not): the segment is drawn red
+  /// with a cross at `refused_pose`.
+  int refused_segment = -1;
+  Pose refused_pose = Pose::Zero();
+};
 
 class MechanismView : public QWidget {
   Q_OBJECT
@@ -28,14 +44,51 @@ class MechanismView : public QWidget {
   /// The planner's target and whether it is allowed; nothing to clear.
   void show_target(std::optional<Pose> target, bool allowed);
 
+  /// The loaded program's path; an empty Backplot clears it.
+  void show_program(Backplot backplot);
+  /// From status: the program line running (−1 none) and whether a program runs; the
+  /// segments of the lines before it are drawn as run.
+  void show_program_progress(int line, bool running);
+  /// Highlights the segments of program line `line` (≤ 0: none).
+  void highlight_line(int line);
+  int highlighted_line() const { return highlighted_line_; }
+  /// Segments of the loaded program drawn as already run.
+  std::size_t segments_run() const { return done_; }
+  std::size_t program_segments() const { return plot_.segments.size(); }
+  /// The program line whose path passes nearest `widget_point` (within a few pixels), or 0.
+  int line_at(const QPointF& widget_point) const;
+  /// Where a world point (m) is drawn, in widget pixels.
+  QPointF to_widget(const Eigen::Vector2d& world) const;
+
+  /// Zoom factor (1: the whole machine) and reset of zoom and pan.
+  double zoom() const { return zoom_; }
+  void reset_view();
+  /// Zooms and pans onto the loaded program's path (nothing without one).
+  void fit_program();
+
   const WorkspaceMap& workspace() const { return workspace_; }
   QSize sizeHint() const override { return {760, 420}; }
   QSize minimumSizeHint() const override { return {400, 220}; }
 
  protected:
   void paintEvent(QPaintEvent*) override;
+  void wheelEvent(QWheelEvent* event) override;
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
+  void mouseDoubleClickEvent(QMouseEvent* event) override;
+  void resizeEvent(QResizeEvent* event) override;
+
+ signals:
+  /// The operator clicked the path of program line `line`.
+  void lineClicked(int line);
 
  private:
+  /// The backplot layer (the program's path), drawn again only when it changes: size, zoom,
+  /// pan, program, the part run (at most 4 times a second).
+  void refresh_backplot(const QTransform& w);
+  void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
+  void view_changed();
   QTransform world_to_widget() const;
   void draw_nacelle(QPainter& p, const QTransform& w, const Pose& x, const QColor& color,
                     bool solid) const;
@@ -54,6 +107,28 @@ class MechanismView : public QWidget {
   DrivePositions q_;
   bool live_ = false;
   std::vector<Pose> path_;
+  // The backplot: each segment as a polyline in world coordinates (m), flattened.
+  Backplot plot_;
+  std::vector<QPointF> points_;
+  std::vector<std::size_t> first_point_;  ///< per segment, and one past the end
+  std::size_t done_ = 0;                  ///< segments run
+  int last_line_ = -1;
+  bool was_running_ = false;
+  int highlighted_line_ = 0;
+  QImage backplot_image_;
+  bool backplot_dirty_ = true;
+  std::size_t backplot_done_ = 0;  ///< done_ when the layer was drawn
+  QElapsedTimer backplot_clock_;
+  // Zoom and pan: the world point at the centre of the drawing, and the scale over the fit.
+  double zoom_ = 1.0;
+  Eigen::Vector2d center_;
+  bool backdrop_dirty_ = true;
+  QPoint press_at_;
+  Eigen::Vector2d press_center_;
+  bool dragging_ = false;
+  bool pressed_ = false;
+  QToolButton* reset_ = nullptr;
+  QToolButton* fit_ = nullptr;
   std::optional<Pose> target_;
   bool target_allowed_ = true;
 };

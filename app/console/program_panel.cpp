@@ -6,8 +6,10 @@
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSlider>
+#include <QTimer>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
@@ -15,14 +17,55 @@
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "mechanism_view.hpp"
 #include "move_planner.hpp"
 #include "program_view.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
 
+namespace {
+
+/// Reads (when `path` is given) or takes `utf8`, indexes its lines and parses it, telling its
+/// progress in ‰ and giving up when `cancel` is set.
+LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::atomic<bool>& cancel,
+                             std::atomic<int>& permille) {
+  LoadedProgram r;
+  if (!path.isEmpty()) {
+    QFile file(path);
+    if (!file.open(QIODevice::ReadOnly)) {
+      r.error = ProgramError{0, 0,
+                             QString("cannot read %1: %2; check the path and its permissions")
+                                 .arg(path, file.errorString())
+                                 .toStdString()};
+      r.text = ProgramText::index({});
+      return r;
+    }
+    utf8 = file.readAll();
+  }
+  r.text = ProgramText::index(std::move(utf8));
+  const double lines = std::max(1, r.text->lines());
+  const std::string_view text(r.text->utf8.constData(),
+                              static_cast<std::size_t>(r.text->utf8.size()));
+  ParsedProgram parsed = parse_program(text, [&](int line) {
+    permille.store(static_cast<int>(1000.0 * line / lines), std::memory_order_relaxed);
+    return !cancel.load(std::memory_order_relaxed);
+  });
+  if (cancel.load()) {
+    r.cancelled = true;
+    return r;
+  }
+  if (parsed)
+    r.program = std::make_shared<const Program>(std::move(parsed).value());
+  else
+    r.error = parsed.error();
+  return r;
+}
+
+}  // namespace
+
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control) {
+                            const ControlSettings& control, std::function<bool()> cancelled) {
   ProgramCheck c;
   const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
   if (!planned) {
@@ -31,11 +74,22 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   }
   c.segments = planned->segments;
   c.duration_s = planned->duration();
-  for (const Segment& s : c.segments) {
-    const int n = std::clamp(static_cast<int>(s.duration / 0.01), 1, 200);
-    for (int i = 0; i <= n; ++i) c.path.push_back(sample(s, s.duration * i / n).pose);
+  // Which segments come from G0 lines (blocks are in line order).
+  c.rapid.resize(c.segments.size(), false);
+  for (std::size_t k = 0; k < c.segments.size(); ++k) {
+    const auto b = std::lower_bound(
+        program.blocks.begin(), program.blocks.end(), c.segments[k].source_line,
+        [](const Block& block, int line) { return block.line < line; });
+    c.rapid[k] = b != program.blocks.end() && b->line == c.segments[k].source_line &&
+                 b->motion == Motion::rapid;
   }
-  c.verdict = check_plan(machine, control, c.segments);
+  PlanCheckOptions options;
+  if (cancelled)
+    options.cancelled = [cancelled](std::string& why) {
+      why = "the check was cancelled: the program, its start or the strategy changed";
+      return cancelled();
+    };
+  c.verdict = check_plan(machine, control, c.segments, options);
   if (!c.verdict.ok) {
     const int line = c.verdict.segment >= 0
                          ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line
@@ -59,6 +113,21 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   layout->addLayout(top);
   view_ = new ProgramView();
   layout->addWidget(view_, 1);
+  auto* load_row = new QHBoxLayout();
+  load_progress_ = new QProgressBar();
+  load_progress_->setObjectName("loadProgress");
+  load_progress_->setRange(0, 1000);
+  load_progress_->setFormat("parsing %p %");
+  cancel_load_ = new QPushButton("Cancel");
+  cancel_load_->setObjectName("cancelLoad");
+  cancel_load_->setToolTip("Stop reading this program; nothing stays loaded");
+  load_row->addWidget(load_progress_, 1);
+  load_row->addWidget(cancel_load_);
+  layout->addLayout(load_row);
+  load_progress_->hide();
+  cancel_load_->hide();
+  load_timer_ = new QTimer(this);
+  load_timer_->setInterval(50);
   status_ = new QLabel();
   status_->setWordWrap(true);
   status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
@@ -98,43 +167,130 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     emit feedOverrideChanged(v / 100.0);
   });
   connect(&watcher_, &QFutureWatcher<ProgramCheck>::finished, this, &ProgramPanel::on_checked);
+  connect(load_timer_, &QTimer::timeout, this, &ProgramPanel::show_load_progress);
+  connect(cancel_load_, &QPushButton::clicked, this, &ProgramPanel::cancel_loading);
+  connect(&load_watcher_, &QFutureWatcher<LoadedProgram>::finished, this, [this] {
+    load_timer_->stop();
+    load_progress_->hide();
+    cancel_load_->hide();
+    LoadedProgram r = load_watcher_.result();
+    if (load_generation_ != program_generation_) return;  // another load began since
+    if (r.cancelled) return;
+    finish_load(std::move(r));
+  });
   update_buttons();
 }
 
-bool ProgramPanel::load_file(const QString& path) {
-  QFile file(path);
-  if (!file.open(QIODevice::ReadOnly | QIODevice::Text)) {
-    parsed_.reset();
-    view_->set_program_text(QString());
-    title_->setText(QFileInfo(path).fileName());
-    show_error(ProgramError{0, 0,
-                            QString("cannot read %1: %2; check the path and its permissions")
-                                .arg(path, file.errorString())
-                                .toStdString()});
-    return false;
-  }
-  return load_text(QString::fromUtf8(file.readAll()), QFileInfo(path).fileName());
+ProgramPanel::~ProgramPanel() {
+  if (load_cancel_) load_cancel_->store(true);
+  if (wanted_generation_) wanted_generation_->store(0);
+  load_watcher_.waitForFinished();
+  watcher_.waitForFinished();
 }
 
-bool ProgramPanel::load_text(const QString& text, const QString& name) {
+bool ProgramPanel::loading() const { return load_watcher_.isRunning() && load_cancel_ && !*load_cancel_; }
+
+void ProgramPanel::cancel_loading() {
+  if (!load_watcher_.isRunning() || !load_cancel_ || *load_cancel_) return;
+  load_cancel_->store(true);
+  load_timer_->stop();
+  load_progress_->hide();
+  cancel_load_->hide();
+  ++program_generation_;  // whatever comes back is dropped
+  view_->set_program(ProgramText::index({}));
+  show_error(ProgramError{0, 0, "loading cancelled: nothing is loaded; open the program again"});
+  emit loadFinished(false);
+}
+
+void ProgramPanel::show_load_progress() {
+  if (!load_permille_) return;
+  load_progress_->setValue(load_permille_->load());
+}
+
+void ProgramPanel::begin_load(const QString& name) {
+  if (load_cancel_) load_cancel_->store(true);  // a load under way is dropped
   parsed_.reset();
   checked_.reset();
   ++program_generation_;
   ++generation_;
+  if (wanted_generation_) wanted_generation_->store(generation_);
   checking_ = false;
   title_->setText(name);
-  view_->set_program_text(text);
-  const ParsedProgram parsed = parse_program(text.toStdString());
-  if (!parsed) {
-    show_error(parsed.error());
-    emit previewChanged({});
+  emit backplotChanged(Backplot{});
+}
+
+void ProgramPanel::start_background_load(
+    std::function<LoadedProgram(const std::atomic<bool>&, std::atomic<int>&)> job) {
+  load_cancel_ = std::make_shared<std::atomic<bool>>(false);
+  load_permille_ = std::make_shared<std::atomic<int>>(0);
+  load_generation_ = program_generation_;
+  view_->set_program(ProgramText::index({}));
+  view_->show_error(0, 0);
+  error_.clear();
+  status_->setText("Reading and parsing the program…");
+  load_progress_->setValue(0);
+  load_progress_->show();
+  cancel_load_->show();
+  load_timer_->start();
+  update_buttons();
+  load_watcher_.setFuture(
+      QtConcurrent::run([job = std::move(job), cancel = load_cancel_, permille = load_permille_] {
+        return job(*cancel, *permille);
+      }));
+}
+
+bool ProgramPanel::finish_load(LoadedProgram loaded) {
+  view_->set_program(loaded.text);
+  if (!loaded.program) {
+    show_error(loaded.error);
+    emit loadFinished(false);
     return false;
   }
-  parsed_ = parsed.value();
+  parsed_ = std::move(loaded.program);
   view_->show_error(0, 0);
   error_.clear();
   recheck();
+  emit loadFinished(true);
   return true;
+}
+
+bool ProgramPanel::load_file(const QString& path) {
+  QFile file(path);
+  begin_load(QFileInfo(path).fileName());
+  if (!file.open(QIODevice::ReadOnly)) {
+    view_->set_program(ProgramText::index({}));
+    show_error(ProgramError{0, 0,
+                            QString("cannot read %1: %2; check the path and its permissions")
+                                .arg(path, file.errorString())
+                                .toStdString()});
+    emit loadFinished(false);
+    return false;
+  }
+  if (file.size() > kBackgroundBytes) {
+    file.close();
+    start_background_load([path](const std::atomic<bool>& cancel, std::atomic<int>& permille) {
+      return read_and_parse(path, {}, cancel, permille);
+    });
+    return true;
+  }
+  std::atomic<bool> never(false);
+  std::atomic<int> permille(0);
+  return finish_load(read_and_parse({}, file.readAll(), never, permille));
+}
+
+bool ProgramPanel::load_text(const QString& text, const QString& name) {
+  begin_load(name);
+  QByteArray utf8 = text.toUtf8();
+  if (utf8.size() > kBackgroundBytes) {
+    start_background_load([utf8 = std::move(utf8)](const std::atomic<bool>& cancel,
+                                                   std::atomic<int>& permille) {
+      return read_and_parse({}, utf8, cancel, permille);
+    });
+    return true;
+  }
+  std::atomic<bool> never(false);
+  std::atomic<int> permille(0);
+  return finish_load(read_and_parse({}, std::move(utf8), never, permille));
 }
 
 void ProgramPanel::recheck() {
@@ -149,17 +305,29 @@ void ProgramPanel::recheck() {
   update_buttons();
   if (watcher_.isRunning()) {
     queued_ = true;
+    if (wanted_generation_) wanted_generation_->store(generation_);  // cancels the old one
     return;
   }
   running_generation_ = generation_;
   running_start_ = start_;
-  watcher_.setFuture(QtConcurrent::run(planning_job(start_)));
+  start_check();
+}
+
+void ProgramPanel::start_check() {
+  if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
+  wanted_generation_->store(generation_);
+  auto job = [program = parsed_, start = start_, machine = config_.machine,
+              control = config_.control, wanted = wanted_generation_, mine = generation_] {
+    return plan_and_check(*program, start, machine, control,
+                          [wanted, mine] { return wanted->load() != mine; });
+  };
+  watcher_.setFuture(QtConcurrent::run(std::move(job)));
 }
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
-  return [program = *parsed_, start, machine = config_.machine, control = config_.control] {
-    return plan_and_check(program, start, machine, control);
+  return [program = parsed_, start, machine = config_.machine, control = config_.control] {
+    return plan_and_check(*program, start, machine, control);
   };
 }
 
@@ -169,13 +337,24 @@ void ProgramPanel::on_checked() {
   const Pose from = running_start_;
   if (queued_) {
     queued_ = false;
-    running_generation_ = generation_;
-    running_start_ = start_;
-    watcher_.setFuture(QtConcurrent::run(planning_job(start_)));
+    if (parsed_) {
+      running_generation_ = generation_;
+      running_start_ = start_;
+      start_check();
+    }
   }
   if (done != generation_) return;  // the program, its start or the strategy changed since
   checking_ = false;
-  emit previewChanged(c.path);
+  {
+    Backplot plot;
+    plot.segments = c.segments;
+    plot.rapid = c.rapid;
+    if (!c.ok && c.verdict.segment >= 0) {
+      plot.refused_segment = c.verdict.segment;
+      plot.refused_pose = c.verdict.pose;
+    }
+    emit backplotChanged(plot);
+  }
   if (!c.ok) {
     show_error(c.error);
     emit checked();

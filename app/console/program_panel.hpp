@@ -1,13 +1,16 @@
 #pragma once
 // The Program tab: load a G-code file, see it with its errors at their line and column,
 // run it (start, pause, resume, stop) with a feed override, and follow the running line.
-// Planning and checking the whole motion runs in the background (a long program takes the
-// check over a second); its result is shown only if it still matches what is loaded, from
-// where, under which strategy.
-#include <QString>
+// A large program (over kBackgroundBytes) is read and parsed in the background with its
+// progress shown and a Cancel button; planning and checking the whole motion always runs in
+// the background. A result is shown only if it still matches what is loaded, from where,
+// under which strategy; an outdated check is cancelled.
 #include <QFutureWatcher>
+#include <QString>
 #include <QWidget>
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -19,38 +22,61 @@
 #include "archi/trajectory/segment.hpp"
 
 class QLabel;
+class QProgressBar;
 class QPushButton;
 class QSlider;
+class QTimer;
 
 namespace archi::console {
 
 class ProgramView;
+struct Backplot;
+struct ProgramText;
 
 /// A program planned from a start pose and checked as the core will check it.
 struct ProgramCheck {
   bool ok = false;
   ProgramError error;             ///< when not ok: where and why
   std::vector<Segment> segments;  ///< planned (also when the check refused them)
-  std::vector<Pose> path;         ///< C's poses along them, for the preview
+  std::vector<bool> rapid;        ///< per segment: from a G0 line
   double duration_s = 0.0;
   PlanVerdict verdict;
 };
 
-/// Plans and checks; pure, safe on any thread.
+/// Plans and checks; pure, safe on any thread. `cancelled` (may be empty) is asked during the
+/// check; true ends it (the result is then not ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control);
+                            const ControlSettings& control,
+                            std::function<bool()> cancelled = {});
+
+/// A program read and parsed (on any thread).
+struct LoadedProgram {
+  std::shared_ptr<const ProgramText> text;
+  std::shared_ptr<const Program> program;  ///< when it parsed (shared: 10⁶ blocks are not copied)
+  ProgramError error;              ///< when not
+  bool cancelled = false;
+};
 
 class ProgramPanel : public QWidget {
   Q_OBJECT
  public:
+  /// Programs larger than this are read and parsed in the background.
+  static constexpr qint64 kBackgroundBytes = 256 * 1024;
+
   ProgramPanel(const MachineConfig& config, QWidget* parent = nullptr);
+  ~ProgramPanel() override;
 
   /// Reads and parses a program file, then checks it in the background from where it would
   /// run. False when it cannot be read or parsed; the error is shown at its line and column
-  /// (a refusal by the check is shown when the check ends: checked()).
+  /// (a refusal by the check is shown when the check ends: checked()). A large file is read
+  /// and parsed in the background: true then means "loading" (loading(), loaded()).
   bool load_file(const QString& path);
   /// The same from text; `name` for the title.
   bool load_text(const QString& text, const QString& name);
+  /// A background load is running.
+  bool loading() const;
+  /// Ends a background load; nothing stays loaded.
+  void cancel_loading();
 
   /// The loaded program's segments as checked from `start` under the current strategy, or
   /// nothing when the check from there has not ended, or refused it.
@@ -72,7 +98,7 @@ class ProgramPanel : public QWidget {
   /// Grey out or enable the run controls (no core, machine not enabled).
   void set_commands_enabled(bool on);
 
-  bool loaded() const { return parsed_.has_value(); }
+  bool loaded() const { return parsed_ != nullptr; }
   QString error_text() const;
   ProgramView* view() const { return view_; }
   double feed_override() const;
@@ -87,10 +113,12 @@ class ProgramPanel : public QWidget {
   void resumeRequested();
   void stopRequested();
   void feedOverrideChanged(double ratio);
-  /// The planned path of C, for the mechanism view (empty when nothing is loaded).
-  void previewChanged(const std::vector<archi::Pose>& path);
+  /// The loaded program's planned path, for the backplot (empty when nothing is loaded).
+  void backplotChanged(const archi::console::Backplot& backplot);
   /// The background check of the loaded program has ended.
   void checked();
+  /// A load has ended: parsed (ok), or an error, or cancelled.
+  void loadFinished(bool ok);
 
  private:
   void show_error(const ProgramError& e);
@@ -98,11 +126,19 @@ class ProgramPanel : public QWidget {
   void update_buttons();
   /// Starts (or queues) the check of the loaded program from start_.
   void recheck();
+  /// Runs the check of generation_ from start_ (cancelled once generation_ moves on).
+  void start_check();
   void on_checked();
+  /// Forgets the loaded program and any load or check under way; a new one is coming.
+  void begin_load(const QString& name);
+  bool finish_load(LoadedProgram loaded);
+  void start_background_load(std::function<LoadedProgram(const std::atomic<bool>&,
+                                                         std::atomic<int>&)> job);
+  void show_load_progress();
 
   MachineConfig config_;
   Pose start_;
-  std::optional<Program> parsed_;
+  std::shared_ptr<const Program> parsed_;  ///< shared with the checks: never copied
   QString error_;
   bool commands_enabled_ = false;
   std::uint64_t program_generation_ = 0;
@@ -114,6 +150,15 @@ class ProgramPanel : public QWidget {
   std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok
   Pose checked_start_;
   QFutureWatcher<ProgramCheck> watcher_;
+  /// The generation the check should be of: a running check of another one is cancelled.
+  std::shared_ptr<std::atomic<std::uint64_t>> wanted_generation_;
+  QFutureWatcher<LoadedProgram> load_watcher_;
+  std::shared_ptr<std::atomic<bool>> load_cancel_;
+  std::shared_ptr<std::atomic<int>> load_permille_;
+  std::uint64_t load_generation_ = 0;
+  QTimer* load_timer_ = nullptr;
+  QProgressBar* load_progress_ = nullptr;
+  QPushButton* cancel_load_ = nullptr;
   ProgramState core_state_ = ProgramState::empty;
   QLabel* title_ = nullptr;
   ProgramView* view_ = nullptr;

@@ -1,19 +1,53 @@
 #include "program_view.hpp"
 
 #include <QPainter>
-#include <QTextBlock>
+#include <QStyledItemDelegate>
+#include <cstring>
 
 namespace archi::console {
 namespace {
 
-/// The gutter at the left, painted by the view.
-class LineNumbers : public QWidget {
+/// Paints a row: the line number in a grey gutter, then the text; the running line and an
+/// error's line on their own background, the offending character in red.
+class LineDelegate : public QStyledItemDelegate {
  public:
-  explicit LineNumbers(ProgramView* view) : QWidget(view), view_(view) {}
-  QSize sizeHint() const override { return {view_->line_number_width(), 0}; }
+  explicit LineDelegate(ProgramView* view) : QStyledItemDelegate(view), view_(view) {}
 
- protected:
-  void paintEvent(QPaintEvent* event) override { view_->paint_line_numbers(event); }
+  void paint(QPainter* p, const QStyleOptionViewItem& option,
+             const QModelIndex& index) const override {
+    const int line = index.row() + 1;
+    const QRect r = option.rect;
+    const int gutter = view_->line_number_width();
+    const bool selected = (option.state & QStyle::State_Selected) != 0;
+    QColor background = Qt::white;
+    if (line == view_->running_line()) background = QColor(200, 220, 255);
+    if (line == view_->error_line()) background = QColor(255, 215, 215);
+    if (selected) background = QColor(255, 225, 160);
+    p->fillRect(r, background);
+    p->fillRect(QRect(r.left(), r.top(), gutter, r.height()), QColor(240, 240, 240));
+    p->setFont(option.font);
+    p->setPen(line == view_->error_line()     ? QColor(190, 0, 0)
+              : line == view_->running_line() ? QColor(20, 60, 160)
+                                              : QColor(130, 130, 130));
+    p->drawText(QRect(r.left(), r.top(), gutter - 5, r.height()), Qt::AlignRight | Qt::AlignVCenter,
+                QString::number(line));
+    const QString text = index.data(Qt::DisplayRole).toString();
+    const int x0 = r.left() + gutter + 4;
+    const QFontMetrics fm(option.font);
+    if (line == view_->error_line() && view_->error_column() > 0) {
+      const int c = view_->error_column() - 1;
+      const int x = x0 + fm.horizontalAdvance(text.left(c));
+      const int w = c < text.size() ? fm.horizontalAdvance(text.at(c)) : fm.averageCharWidth();
+      p->fillRect(QRect(x, r.top(), w, r.height()), QColor(230, 80, 80));
+    }
+    p->setPen(QColor(20, 20, 20));
+    p->drawText(QRect(x0, r.top(), r.width() - (x0 - r.left()), r.height()),
+                Qt::AlignLeft | Qt::AlignVCenter, text);
+  }
+
+  QSize sizeHint(const QStyleOptionViewItem& option, const QModelIndex&) const override {
+    return {200, QFontMetrics(option.font).height() + 1};
+  }
 
  private:
   ProgramView* view_;
@@ -21,111 +55,121 @@ class LineNumbers : public QWidget {
 
 }  // namespace
 
-ProgramView::ProgramView(QWidget* parent) : QPlainTextEdit(parent) {
-  setReadOnly(true);
-  setLineWrapMode(QPlainTextEdit::NoWrap);
+std::shared_ptr<const ProgramText> ProgramText::index(QByteArray utf8) {
+  auto t = std::make_shared<ProgramText>();
+  t->utf8 = std::move(utf8);
+  const char* data = t->utf8.constData();
+  const qsizetype size = t->utf8.size();
+  t->line_start.reserve(static_cast<std::size_t>(size / 16 + 1));
+  qsizetype at = 0;
+  t->line_start.push_back(0);
+  while (at < size) {
+    const void* nl = std::memchr(data + at, '\n', static_cast<std::size_t>(size - at));
+    if (!nl) break;
+    at = static_cast<const char*>(nl) - data + 1;
+    if (at < size) t->line_start.push_back(at);
+  }
+  if (size == 0) t->line_start.clear();
+  return t;
+}
+
+QString ProgramText::line(int line) const {
+  if (line < 1 || line > lines()) return {};
+  const auto i = static_cast<std::size_t>(line - 1);
+  const qsizetype begin = line_start[i];
+  qsizetype end = i + 1 < line_start.size() ? line_start[i + 1] : utf8.size();
+  while (end > begin && (utf8[end - 1] == '\n' || utf8[end - 1] == '\r')) --end;
+  return QString::fromUtf8(utf8.constData() + begin, end - begin);
+}
+
+void ProgramLinesModel::set_text(std::shared_ptr<const ProgramText> text) {
+  beginResetModel();
+  text_ = std::move(text);
+  endResetModel();
+}
+
+int ProgramLinesModel::rowCount(const QModelIndex& parent) const {
+  return parent.isValid() || !text_ ? 0 : text_->lines();
+}
+
+QVariant ProgramLinesModel::data(const QModelIndex& index, int role) const {
+  if (!text_ || !index.isValid() || role != Qt::DisplayRole) return {};
+  return text_->line(index.row() + 1);
+}
+
+ProgramView::ProgramView(QWidget* parent) : QListView(parent) {
+  setObjectName("programView");
+  model_ = new ProgramLinesModel(this);
+  setModel(model_);
+  setItemDelegate(new LineDelegate(this));
+  setUniformItemSizes(true);  // rows are never measured one by one: 10⁶ lines stay fast
+  setSelectionMode(QAbstractItemView::SingleSelection);
+  setEditTriggers(QAbstractItemView::NoEditTriggers);
+  setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
   QFont mono("monospace");
   mono.setStyleHint(QFont::TypeWriter);
   mono.setPointSize(9);
   setFont(mono);
-  numbers_ = new LineNumbers(this);
-  connect(this, &QPlainTextEdit::blockCountChanged, this,
-          [this] { setViewportMargins(line_number_width(), 0, 0, 0); });
-  connect(this, &QPlainTextEdit::updateRequest, this, [this](const QRect& rect, int dy) {
-    if (dy)
-      numbers_->scroll(0, dy);
-    else
-      numbers_->update(0, rect.y(), numbers_->width(), rect.height());
-  });
-  setViewportMargins(line_number_width(), 0, 0, 0);
+  connect(selectionModel(), &QItemSelectionModel::currentChanged, this,
+          [this](const QModelIndex& current) { on_current_changed(current); });
 }
 
 int ProgramView::line_number_width() const {
   int digits = 1;
-  for (int n = std::max(1, blockCount()); n >= 10; n /= 10) ++digits;
+  for (int n = std::max(1, line_count()); n >= 10; n /= 10) ++digits;
   return 10 + fontMetrics().horizontalAdvance(QLatin1Char('9')) * std::max(3, digits);
 }
 
-void ProgramView::resizeEvent(QResizeEvent* event) {
-  QPlainTextEdit::resizeEvent(event);
-  const QRect cr = contentsRect();
-  numbers_->setGeometry(QRect(cr.left(), cr.top(), line_number_width(), cr.height()));
-}
+int ProgramView::line_count() const { return model_->rowCount(); }
 
-void ProgramView::paint_line_numbers(QPaintEvent* event) {
-  QPainter p(numbers_);
-  p.fillRect(event->rect(), QColor(240, 240, 240));
-  QTextBlock block = firstVisibleBlock();
-  int top = qRound(blockBoundingGeometry(block).translated(contentOffset()).top());
-  while (block.isValid() && top <= event->rect().bottom()) {
-    const int bottom = top + qRound(blockBoundingRect(block).height());
-    const int line = block.blockNumber() + 1;
-    if (block.isVisible() && bottom >= event->rect().top()) {
-      p.setPen(line == error_line_     ? QColor(190, 0, 0)
-               : line == running_line_ ? QColor(20, 60, 160)
-                                       : QColor(130, 130, 130));
-      p.drawText(0, top, numbers_->width() - 5, fontMetrics().height(), Qt::AlignRight,
-                 QString::number(line));
-    }
-    block = block.next();
-    top = bottom;
-  }
+void ProgramView::set_program(std::shared_ptr<const ProgramText> text) {
+  running_line_ = error_line_ = error_column_ = selected_line_ = 0;
+  model_->set_text(std::move(text));
+  // The model was reset: a new selection model is not made, but the old one is empty.
 }
 
 void ProgramView::set_program_text(const QString& text) {
-  running_line_ = error_line_ = error_column_ = 0;
-  setPlainText(text);
-  refresh_selections();
+  set_program(ProgramText::index(text.toUtf8()));
+}
+
+void ProgramView::scroll_to_line(int line) {
+  if (line < 1 || line > line_count()) return;
+  scrollTo(model_->index(line - 1), QAbstractItemView::PositionAtCenter);
 }
 
 void ProgramView::show_running_line(int line) {
   line = std::max(0, line);
   if (line == running_line_) return;
   running_line_ = line;
-  refresh_selections();
-  if (line > 0) {
-    QTextCursor c(document()->findBlockByNumber(line - 1));
-    setTextCursor(c);
-    centerCursor();
-  }
+  viewport()->update();
+  scroll_to_line(line);
 }
 
 void ProgramView::show_error(int line, int column) {
   error_line_ = std::max(0, line);
   error_column_ = std::max(0, column);
-  refresh_selections();
-  if (error_line_ > 0) {
-    QTextCursor c(document()->findBlockByNumber(error_line_ - 1));
-    c.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor, std::max(0, error_column_ - 1));
-    setTextCursor(c);
-    centerCursor();
-  }
+  viewport()->update();
+  scroll_to_line(error_line_);
 }
 
-void ProgramView::refresh_selections() {
-  QList<QTextEdit::ExtraSelection> selections;
-  auto line_selection = [&](int line, const QColor& color) {
-    QTextEdit::ExtraSelection s;
-    s.format.setBackground(color);
-    s.format.setProperty(QTextFormat::FullWidthSelection, true);
-    s.cursor = QTextCursor(document()->findBlockByNumber(line - 1));
-    selections.append(s);
-  };
-  if (running_line_ > 0) line_selection(running_line_, QColor(200, 220, 255));
-  if (error_line_ > 0) {
-    line_selection(error_line_, QColor(255, 215, 215));
-    if (error_column_ > 0) {  // the offending character itself
-      QTextEdit::ExtraSelection s;
-      s.format.setBackground(QColor(230, 80, 80));
-      s.format.setForeground(Qt::white);
-      s.cursor = QTextCursor(document()->findBlockByNumber(error_line_ - 1));
-      s.cursor.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor, error_column_ - 1);
-      s.cursor.movePosition(QTextCursor::Right, QTextCursor::KeepAnchor);
-      selections.append(s);
-    }
+void ProgramView::select_line(int line) {
+  selecting_ = true;
+  if (line < 1 || line > line_count()) {
+    clearSelection();
+    selectionModel()->setCurrentIndex(QModelIndex(), QItemSelectionModel::Clear);
+    selected_line_ = 0;
+  } else {
+    selectionModel()->setCurrentIndex(model_->index(line - 1),
+                                      QItemSelectionModel::ClearAndSelect);
+    selected_line_ = line;
+    scroll_to_line(line);
   }
-  setExtraSelections(selections);
-  numbers_->update();
+  selecting_ = false;
+}
+
+void ProgramView::on_current_changed(const QModelIndex& current) {
+  selected_line_ = current.isValid() ? current.row() + 1 : 0;
+  if (!selecting_) emit lineSelected(selected_line_);
 }
 
 }  // namespace archi::console

@@ -1,36 +1,80 @@
 #pragma once
-// A machining program's text with line numbers, its running line highlighted and an error
-// marked at its line and column.
-#include <QPlainTextEdit>
+// A machining program's text as a list of lines over a model (fast for 10⁶ lines: only the
+// visible rows are ever laid out), with line numbers, the running line highlighted, an error
+// marked at its line and column, and a line picked by the operator (shown on the backplot).
+#include <QAbstractListModel>
+#include <QByteArray>
+#include <QListView>
+#include <memory>
+#include <vector>
 
 namespace archi::console {
 
-class ProgramView : public QPlainTextEdit {
+/// A program's text and where each of its lines starts: built once (on any thread), shared
+/// read-only between the view and whoever loaded it.
+struct ProgramText {
+  QByteArray utf8;
+  std::vector<qsizetype> line_start;  ///< offset of each line in utf8; one entry per line
+
+  /// Indexes the lines of `utf8` (LF or CRLF).
+  static std::shared_ptr<const ProgramText> index(QByteArray utf8);
+  int lines() const { return static_cast<int>(line_start.size()); }
+  /// 1-based line `line`, without its line end.
+  QString line(int line) const;
+};
+
+/// The lines of a ProgramText as rows (row r is line r + 1).
+class ProgramLinesModel : public QAbstractListModel {
+  Q_OBJECT
+ public:
+  using QAbstractListModel::QAbstractListModel;
+  void set_text(std::shared_ptr<const ProgramText> text);
+  const ProgramText* text() const { return text_.get(); }
+  int rowCount(const QModelIndex& parent = {}) const override;
+  QVariant data(const QModelIndex& index, int role) const override;
+
+ private:
+  std::shared_ptr<const ProgramText> text_;
+};
+
+class ProgramView : public QListView {
   Q_OBJECT
  public:
   explicit ProgramView(QWidget* parent = nullptr);
 
-  void set_program_text(const QString& text);
+  void set_program(std::shared_ptr<const ProgramText> text);
+  void set_program_text(const QString& text);  ///< small texts; indexes on the calling thread
+  int line_count() const;
+
   /// Highlights 1-based `line` as the one running, scrolling to it; ≤ 0 clears.
   void show_running_line(int line);
   int running_line() const { return running_line_; }
-  /// Marks an error at 1-based `line` and `column` and puts the cursor there; ≤ 0 clears.
+  /// Marks an error at 1-based `line` and `column` and scrolls there; ≤ 0 clears.
   void show_error(int line, int column);
   int error_line() const { return error_line_; }
+  int error_column() const { return error_column_; }
+  /// Selects 1-based `line` (from the backplot) and scrolls to it, without emitting
+  /// lineSelected; ≤ 0 clears.
+  void select_line(int line);
+  /// The line the operator picked, 0 for none.
+  int selected_line() const { return selected_line_; }
 
   int line_number_width() const;
-  void paint_line_numbers(QPaintEvent* event);
 
- protected:
-  void resizeEvent(QResizeEvent* event) override;
+ signals:
+  /// The operator picked a line (click, keys).
+  void lineSelected(int line);
 
  private:
-  void refresh_selections();
+  void on_current_changed(const QModelIndex& current);
+  void scroll_to_line(int line);
 
-  QWidget* numbers_ = nullptr;
+  ProgramLinesModel* model_ = nullptr;
   int running_line_ = 0;
   int error_line_ = 0;
   int error_column_ = 0;
+  int selected_line_ = 0;
+  bool selecting_ = false;  ///< select_line() in progress: no lineSelected
 };
 
 }  // namespace archi::console

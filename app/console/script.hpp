@@ -1,6 +1,6 @@
 #pragma once
-// A scripted sequence of steps for the console's unattended modes (--demo, --screenshot,
-// --measure-cpu) and for tests: each step runs an action once, then waits (event loop
+// A scripted sequence of steps for the console's unattended modes (--demo, --screenshot),
+// its benchmark (archi-console-bench) and tests: each step runs an action once, then waits (event loop
 // running) until its condition holds or its time runs out.
 #include <QElapsedTimer>
 #include <QObject>

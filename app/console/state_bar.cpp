@@ -114,8 +114,8 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
                             "Reset.")
                         .arg(qt_text(fault_name(s.fault)).toHtmlEscaped(),
                              qt_text(s.fault_message()).toHtmlEscaped()));
-  } else {
-    fault_->clear();
+  } else if (!fault_->text().isEmpty()) {
+    fault_->clear();  // QLabel::clear() always relays out: only when there is text to clear
   }
   const bool at_rest = s.state == CoreState::disabled || s.state == CoreState::enabled ||
                        s.state == CoreState::fault;

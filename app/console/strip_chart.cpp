@@ -6,6 +6,8 @@
 #include <qwt_plot_grid.h>
 #include <qwt_plot_marker.h>
 #include <qwt_plot_zoomer.h>
+#include <qwt_scale_draw.h>
+#include <qwt_scale_widget.h>
 #include <qwt_text.h>
 
 #include <QPen>
@@ -44,6 +46,8 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
   canvas->setFrameStyle(QFrame::Box | QFrame::Plain);
   canvas->setLineWidth(1);
   canvas->setPaintAttribute(QwtPlotCanvas::ImmediatePaint, true);
+  // Every frame is a full replot: a backing store would only add a copy of the canvas.
+  canvas->setPaintAttribute(QwtPlotCanvas::BackingStore, false);
   setCanvas(canvas);
   setAxisTitle(QwtAxis::XBottom, small_title("core time (s)", 9));
   setAxisTitle(QwtAxis::YLeft, small_title(left_title, 9));
@@ -56,7 +60,8 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
   for (QwtAxisId a : {QwtAxis::XBottom, QwtAxis::YLeft, QwtAxis::YRight}) setAxisFont(a, axis_font);
 
   auto* grid = new QwtPlotGrid();
-  grid->setMajorPen(QColor(0, 0, 0, 40), 0.0, Qt::DotLine);
+  // Solid: a dotted pen goes through the stroker, many times slower to draw every frame.
+  grid->setMajorPen(QColor(0, 0, 0, 22), 0.0, Qt::SolidLine);
   grid->attach(this);
 
   for (CurveSpec& spec : curves) {
@@ -64,6 +69,9 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
     c.item->setPen(spec.color, 1.0);  // 1 px: the raster engine's fast line path
     c.item->setYAxis(spec.axis);
     c.item->setPaintAttribute(QwtPlotCurve::FilterPoints, false);  // decimated already
+    // The y axes always hold the data (autoscale) and the x range is the data's: clipping
+    // each polygon to the canvas every frame would find nothing to cut.
+    c.item->setPaintAttribute(QwtPlotCurve::ClipPolygons, false);
     c.item->attach(this);
     curves_.push_back(std::move(c));
   }
@@ -76,6 +84,11 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
   // Qwt's own minimum grows with the tick labels; a live plot may be short.
   setMinimumSize(240, 140);
   for (QwtAxisId a : {QwtAxis::YLeft, QwtAxis::YRight}) setAxisMaxMajor(a, 5);
+  // Fixed axis extents: a scrolling time axis or a new y label width must not lay the plot
+  // out again every frame.
+  for (QwtAxisId a : {QwtAxis::YLeft, QwtAxis::YRight})
+    axisScaleDraw(a)->setMinimumExtent(QFontMetrics(axis_font).horizontalAdvance("−0000.0") + 8);
+  axisWidget(QwtAxis::XBottom)->setMinBorderDist(24, 24);
 }
 
 void StripChart::add_limit_lines(double limit, const QString& unit) {

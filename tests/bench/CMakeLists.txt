@@ -15,3 +15,13 @@ endif()
 
 add_test(NAME archi-bench.smoke
          COMMAND archi-bench --benchmark_min_time=0.01 --benchmark_filter=MinInfinity)
+
+# archi-console-bench: the console's display cost (replot rate; the whole window following
+# moves, measured from outside by console_cpu.sh). Development tooling, not shipped.
+if(ARCHI_BUILD_CONSOLE AND TARGET archi_console_ui)
+  add_executable(archi-console-bench console_bench.cpp)
+  target_link_libraries(archi-console-bench PRIVATE archi_console_ui archi_warnings)
+  set_target_properties(archi-console-bench PROPERTIES BUILD_RPATH "${Qwt_LIBRARY_DIR}")
+  add_test(NAME archi-console-bench.smoke COMMAND archi-console-bench --replot)
+  set_tests_properties(archi-console-bench.smoke PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+endif()

@@ -12,6 +12,7 @@ archi_add_test(archi_console_unit_tests
 
 archi_add_test(archi_console_tests
   SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp
+          console_backplot_test.cpp
   LIBS archi_console_ui Qt6::Test
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")

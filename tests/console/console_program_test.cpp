@@ -141,8 +141,9 @@ TEST(ConsoleProgram, ABadOptionSaysWhatIsWrong) {
   QString output;
   EXPECT_EQ(run({"--tab", "nonsense"}, &output), 2);
   EXPECT_TRUE(output.contains("--tab 'nonsense'")) << output.toStdString();
-  EXPECT_EQ(run({"--measure-cpu", "-3"}, &output), 2);
-  EXPECT_TRUE(output.contains("--measure-cpu")) << output.toStdString();
+  // The display benchmarks left the shipped console for archi-console-bench (tests/bench).
+  EXPECT_EQ(run({"--measure-cpu", "10"}, &output), 2);
+  EXPECT_TRUE(output.contains("measure-cpu")) << output.toStdString();
 }
 
 }  // namespace

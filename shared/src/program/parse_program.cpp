@@ -263,7 +263,10 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
 
 }  // namespace
 
-ParsedProgram parse_program(std::string_view text) {
+ParsedProgram parse_program(std::string_view text) { return parse_program(text, {}); }
+
+ParsedProgram parse_program(std::string_view text, const std::function<bool(int line)>& progress) {
+  constexpr int kProgressLines = 4096;
   Program program;
   Modal modal;
   bool moves = false;
@@ -274,6 +277,8 @@ ParsedProgram parse_program(std::string_view text) {
     if (end == std::string_view::npos) end = text.size();
     const std::string_view content = text.substr(begin, end - begin);
     ++line;
+    if (progress && line % kProgressLines == 0 && !progress(line))
+      return ProgramError{line, 0, "parsing cancelled"};
     auto words = program_detail::read_words(content, line);
     if (!words) return words.error();
     if (!words->words.empty()) {

@@ -22,6 +22,7 @@
 // The motion mode is modal: a line with only X, Y or C continues the last G0..G3. Any value
 // beyond ±1e6 in its unit (mm, °, mm/min, s) is refused as absurd.
 #include <filesystem>
+#include <functional>
 #include <string_view>
 
 #include "archi/program/block.hpp"
@@ -36,6 +37,11 @@ inline constexpr double kProgramValueLimit = 1.0e6;
 
 /// Parses a program; the first error stops it and names its line and column.
 ParsedProgram parse_program(std::string_view text);
+
+/// The same, asking `progress` with the line reached every few thousand lines (a long
+/// program parsed in the background); false from it ends the parse with an error
+/// "parsing cancelled" at that line.
+ParsedProgram parse_program(std::string_view text, const std::function<bool(int line)>& progress);
 
 /// Reads and parses a program file (.ngc); an unreadable file is an error on line 0.
 ParsedProgram load_program(const std::filesystem::path& file);
