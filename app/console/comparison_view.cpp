@@ -163,7 +163,7 @@ bool ComparisonView::run(bool simulated, double preload_N) {
   }
   if (motion_->currentIndex() == 0) {
     std::vector<Segment> motion;
-    motion.push_back(line_segment(paper_move_start(), paper_move_end(), kPaperMoveDuration_s,
+    motion.push_back(line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration,
                                   Profile::sine_ramp));
     return begin(std::move(motion), simulated, preload_N);
   }

@@ -70,7 +70,7 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   by_speed_ = new QRadioButton("Peak speed");
   by_duration_->setChecked(true);
   duration_ = spin(0.05, 600.0, 3, 0.1, " s");
-  duration_->setValue(kPaperMoveDuration_s);
+  duration_->setValue(kPaperMoveDuration);
   speed_ = spin(1.0, 2500.0, 0, 50.0, " mm/s");
   speed_->setValue(500.0);
   turn_rate_ = spin(1.0, 1440.0, 0, 30.0, " °/s");
@@ -108,14 +108,14 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   layout->addWidget(hint);
   layout->addStretch(1);
 
-  set_target(paper_move_end());
+  set_target(kPaperMoveEnd);
   for (QDoubleSpinBox* s : {x_, y_, theta_, duration_, speed_, turn_rate_})
     connect(s, &QDoubleSpinBox::valueChanged, this, &MovePlanner::revalidate);
   connect(by_duration_, &QRadioButton::toggled, this, &MovePlanner::revalidate);
   connect(profile_, &QComboBox::currentIndexChanged, this, &MovePlanner::revalidate);
   connect(here, &QPushButton::clicked, this, [this] { set_target(start_); });
-  connect(paper_start, &QPushButton::clicked, this, [this] { set_target(paper_move_start()); });
-  connect(paper_end, &QPushButton::clicked, this, [this] { set_target(paper_move_end()); });
+  connect(paper_start, &QPushButton::clicked, this, [this] { set_target(kPaperMoveStart); });
+  connect(paper_end, &QPushButton::clicked, this, [this] { set_target(kPaperMoveEnd); });
   connect(go_, &QPushButton::clicked, this, [this] {
     if (plan_) emit goRequested(*plan_);
   });

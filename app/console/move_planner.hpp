@@ -13,6 +13,7 @@
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose.hpp"
 #include "archi/motion/plan_check.hpp"
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/segment.hpp"
 
 class QComboBox;
@@ -28,11 +29,6 @@ struct MovePlan {
   double duration_s = 0.0;
   Profile profile = Profile::sine_ramp;
 };
-
-/// The paper's move (IV): 400 ms, sine/ramp, from x_i to x_f.
-inline Pose paper_move_start() { return Pose(0.95, -0.5, kPi / 2.0); }
-inline Pose paper_move_end() { return Pose(1.35, -0.65, 0.0); }
-inline constexpr double kPaperMoveDuration_s = 0.4;
 
 class MovePlanner : public QWidget {
   Q_OBJECT
@@ -77,7 +73,7 @@ class MovePlanner : public QWidget {
   Pose target() const;
 
   MachineConfig config_;
-  Pose start_ = paper_move_start();
+  Pose start_ = kPaperMoveStart;
   std::optional<MovePlan> plan_;
   bool commands_enabled_ = false;
   std::uint64_t generation_ = 0;  ///< of what is typed; a check of an older one is stale

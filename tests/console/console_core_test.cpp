@@ -184,8 +184,8 @@ TEST_F(Console, ThePapersMoveFeedsEveryTickToThePlots) {
   });
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::sine_ramp);
-  planner->set_duration(kPaperMoveDuration_s);
-  planner->set_target(paper_move_end());
+  planner->set_duration(kPaperMoveDuration);
+  planner->set_target(kPaperMoveEnd);
   ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 5000))
       << planner->verdict().toStdString();  // checked in the background
   ASSERT_TRUE(planner->go_button()->isEnabled());
@@ -193,7 +193,7 @@ TEST_F(Console, ThePapersMoveFeedsEveryTickToThePlots) {
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
   ASSERT_TRUE(wait_at_rest(3000)) << state_name(status().state) << ": " << status().fault_message();
   pump(200);
-  EXPECT_LT((measured() - paper_move_end()).head<2>().norm(), 0.0005);
+  EXPECT_LT((measured() - kPaperMoveEnd).head<2>().norm(), 0.0005);
   EXPECT_EQ(link_->dropped(), 0u);
   ASSERT_GT(last_tick, first_tick + 1000);
   EXPECT_EQ(window_->plots()->samples_received() - received0, last_tick - first_tick + 1)
@@ -204,7 +204,7 @@ TEST_F(Console, EstopKeyStopsTheMachineAndLatches) {
   enable();
   window_->planner()->set_duration(3.0);
   window_->planner()->set_profile(Profile::quintic);
-  window_->planner()->set_target(paper_move_end());
+  window_->planner()->set_target(kPaperMoveEnd);
   ASSERT_TRUE(wait_until([&] { return window_->planner()->plan().has_value(); }, 5000));
   window_->planner()->go_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
@@ -215,7 +215,7 @@ TEST_F(Console, EstopKeyStopsTheMachineAndLatches) {
   EXPECT_EQ(status().fault, FaultCode::estop);
   EXPECT_FALSE(status().drives_enabled);
   pump(300);
-  EXPECT_LT(measured().x(), paper_move_end().x() - 0.05) << "stopped well before the target";
+  EXPECT_LT(measured().x(), kPaperMoveEnd.x() - 0.05) << "stopped well before the target";
   EXPECT_TRUE(wait_until([&] { return window_->state_bar()->reset_button()->isEnabled(); }, 2000));
   EXPECT_FALSE(window_->planner()->go_button()->isEnabled());
 }
@@ -232,7 +232,7 @@ TEST_F(Console, ARefusedTargetShowsItsReasonAndSendsNothing) {
   EXPECT_TRUE(planner->verdict().contains("flat")) << planner->verdict().toStdString();
   EXPECT_FALSE(planner->go_button()->isEnabled());
   planner->go_button()->click();
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   planner->set_duration(0.05);  // far too fast for the drives
   EXPECT_FALSE(planner->plan().has_value());
   EXPECT_FALSE(planner->go_button()->isEnabled()) << "no Go while it is checked";

@@ -147,7 +147,7 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileItPlanChecksA600sMove) {
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::quintic);
   planner->set_duration(600.0);  // the core's plan check of it: about 1.5 s
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 20000))
       << planner->verdict().toStdString();
   const auto accepted0 = status().commands_accepted;
@@ -166,7 +166,7 @@ TEST_F(Safety, EstopButtonReachesTheCoreWhileItPlanChecksA600sMove) {
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::quintic);
   planner->set_duration(600.0);
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 20000));
   StopSeen seen(*link_);
   OperatorPress press(*window_, OperatorPress::How::button, {});
@@ -198,7 +198,7 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileTheMovePlannerChecksA600sMove) {
   enable();
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::quintic);
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   bool still_checking = false;
   StopSeen seen(*link_);
   OperatorPress press(*window_, OperatorPress::How::escape,
@@ -245,7 +245,7 @@ TEST_F(Safety, ClosingDuringAMoveAsksAndStopAndCloseStopsAlongThePath) {
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::quintic);
   planner->set_duration(4.0);
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   click_go_when_checked();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 3000));
   pump(300);
@@ -257,7 +257,7 @@ TEST_F(Safety, ClosingDuringAMoveAsksAndStopAndCloseStopsAlongThePath) {
       << "closes once the machine is at rest";
   EXPECT_EQ(status().state, CoreState::enabled) << "stopped along the path and holding";
   EXPECT_EQ(status().fault, FaultCode::none) << status().fault_message();
-  EXPECT_GT((from_wire(status().setpoint) - paper_move_end()).head<2>().norm(), 0.05)
+  EXPECT_GT((from_wire(status().setpoint) - kPaperMoveEnd).head<2>().norm(), 0.05)
       << "stopped well before the target";
   const Pose held = from_wire(status().setpoint);
   pump(300);
@@ -269,7 +269,7 @@ TEST_F(Safety, ClosingDuringAMoveAndCancellingKeepsTheConsoleWatching) {
   MovePlanner* planner = window_->planner();
   planner->set_profile(Profile::quintic);
   planner->set_duration(2.0);
-  planner->set_target(paper_move_end());
+  planner->set_target(kPaperMoveEnd);
   click_go_when_checked();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 3000));
   QString asked;
@@ -279,7 +279,7 @@ TEST_F(Safety, ClosingDuringAMoveAndCancellingKeepsTheConsoleWatching) {
   EXPECT_TRUE(window_->isVisible());
   ASSERT_TRUE(wait_at_rest(5000));
   EXPECT_EQ(status().fault, FaultCode::none);
-  EXPECT_LT((from_wire(status().setpoint) - paper_move_end()).norm(), 1e-6) << "the move ran on";
+  EXPECT_LT((from_wire(status().setpoint) - kPaperMoveEnd).norm(), 1e-6) << "the move ran on";
 }
 
 TEST_F(Safety, ClosingDuringAJogStopsTheJogThenCloses) {
