@@ -331,8 +331,10 @@ void attach_simulated_board(const MachineConfig& config, const Pose& start) {
   }
   w.input_board = board_of(hw.input_device);
   w.output_board = board_of(hw.output_device);
-  if (const char* path = std::getenv("ARCHI_SIM_BOARD_CONTROL")) w.control_fd = ::open(path, O_RDONLY | O_CLOEXEC);
-  if (const char* path = std::getenv("ARCHI_SIM_BOARD_STATE"))
+  // Read once while the core starts, before any thread; nothing sets the environment.
+  if (const char* path = std::getenv("ARCHI_SIM_BOARD_CONTROL"))  // NOLINT(concurrency-mt-unsafe)
+    w.control_fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (const char* path = std::getenv("ARCHI_SIM_BOARD_STATE"))  // NOLINT(concurrency-mt-unsafe)
     w.state_fd = ::open(path, O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   w.attached = true;
   read_control();
@@ -364,7 +366,10 @@ int comedi_close(comedi_t* it) {
 
 int comedi_errno(void) { return world().err; }
 
-const char* comedi_strerror(int errnum) { return std::strerror(errnum); }
+const char* comedi_strerror(int errnum) {
+  const char* text = strerrordesc_np(errnum);  // static text, unlike std::strerror's buffer
+  return text != nullptr ? text : "unknown error";
+}
 
 int comedi_get_n_subdevices(comedi_t* it) {
   const int b = archi::board_index(it);

@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 #include <atomic>
 #include <cmath>
@@ -43,7 +44,7 @@ constexpr bool kSimulatedBoard = false;  // this build links libcomedi
   for (const auto& c : candidates) {
     if (::access(c.c_str(), X_OK) == 0) {
       ::execv(c.c_str(), argv);
-      throw std::runtime_error("--plant comedi-sim: cannot run " + c.string() + ": " + std::strerror(errno));
+      throw std::runtime_error("--plant comedi-sim: cannot run " + c.string() + ": " + std::generic_category().message(errno));
     }
   }
   throw std::runtime_error("--plant comedi-sim: archi-rtcore-comedi-sim is not installed beside " + self.string() +
