@@ -116,9 +116,10 @@ class Safety : public ConsoleOnCore {
     ASSERT_TRUE(wait_until([&] { return press.handled() && seen.at_ns() != 0; }, 10000))
         << "no e-stop seen in telemetry; state " << state_name(status().state);
     const double ms = static_cast<double>(seen.at_ns() - press.pressed_ns()) / 1e6;
-    std::printf("[measured] E-STOP %s: %.1f ms from the press to the first telemetry sample "
-                "showing the stop\n",
-                what, ms);
+    std::printf(
+        "[measured] E-STOP %s: %.1f ms from the press to the first telemetry sample "
+        "showing the stop\n",
+        what, ms);
     EXPECT_LE(ms, kEstopBudget_ms) << what;
     ASSERT_TRUE(wait_until([&] { return status().state == CoreState::fault; }, 3000));
     EXPECT_EQ(status().fault, FaultCode::estop);
@@ -179,7 +180,8 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileALongProgramIsCommittedRecordByRecord)
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
   ProgramPanel* program = window_->program_panel();
-  constexpr int kSegments = 4000;  // one command each: seconds of records
+  // The G0 to the start and these G1s fill the core (one command each: seconds of records).
+  constexpr int kSegments = static_cast<int>(kProgramCapacity) - 1;
   ASSERT_TRUE(program->load_text(long_program(kSegments, 600), "long.ngc"))
       << program->error_text().toStdString();
   ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 20000))
@@ -187,8 +189,8 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileALongProgramIsCommittedRecordByRecord)
   StopSeen seen(*link_);
   OperatorPress press(*window_, OperatorPress::How::escape, {});
   press.go();
-  program->start_button()->click();  // begin, 4000 segments, commit: one reply each
-  expect_estop_within_budget(press, seen, "(Esc) while a 4000-record program is committed");
+  program->start_button()->click();  // begin, 2048 segments, commit: one reply each
+  expect_estop_within_budget(press, seen, "(Esc) while a 2048-record program is committed");
   pump(200);
   EXPECT_NE(status().program, ProgramState::running) << "the program never starts";
   EXPECT_LT(status().program_segments, kSegments + 2) << "the load was abandoned";
