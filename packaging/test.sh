@@ -3,7 +3,7 @@
 # quick checks come first so that a broken build or a failing unit test ends the run within
 # minutes:
 #
-#   1. dependencies                       packaging/setup-deps.sh
+#   1. dependencies, layout               packaging/setup-deps.sh, clang-format
 #   2. build, warnings as errors          CMake preset ci
 #   3. unit tests, 2 at a time            ctest labels `unit` and `threads`; clang-tidy
 #   4. real processes, one at a time      label `process` (core, archi-ctl, fault matrix)
@@ -55,6 +55,7 @@ configure_and_build() {
 run_ctest() { ctest --preset ci --output-on-failure --no-tests=error "$@"; }
 
 step "dependencies (apt, Qwt)" bash packaging/setup-deps.sh
+step "layout (clang-format)" bash packaging/lint.sh format
 step "build (preset ci, warnings as errors)" configure_and_build
 step "unit tests (labels unit, threads)" run_ctest -L '^(unit|threads)$' -j2 "$@"
 step "clang-tidy (shared/src, rtcore)" bash packaging/lint.sh tidy build/ci

@@ -88,13 +88,12 @@ void ComparisonRunner::begin_strategy() {
                     .arg(kStrategies));
   phase_ = Phase::waiting;
   const std::uint64_t attempt = ++attempt_;
-  link_.send(
-      Command::select_strategy(strategy, strategy == Strategy::two_arm ? preload_ : 0.0), this,
-      [this, attempt](const CommandReply& chosen) {
-        if (attempt != attempt_ || phase_ != Phase::waiting) return;  // cancelled meanwhile
-        if (!chosen.accepted) return fail("strategy refused: " + qt_text(chosen.message()));
-        go_to_start();
-      });
+  link_.send(Command::select_strategy(strategy, strategy == Strategy::two_arm ? preload_ : 0.0),
+             this, [this, attempt](const CommandReply& chosen) {
+               if (attempt != attempt_ || phase_ != Phase::waiting) return;  // cancelled meanwhile
+               if (!chosen.accepted) return fail("strategy refused: " + qt_text(chosen.message()));
+               go_to_start();
+             });
 }
 
 void ComparisonRunner::go_to_start() {
@@ -115,8 +114,7 @@ void ComparisonRunner::go_to_start() {
   link_.send(Command::move(start, duration, Profile::quintic), this,
              [this, attempt](const CommandReply& moved) {
                if (attempt != attempt_ || !running()) return;
-               if (!moved.accepted)
-                 fail("move to the start refused: " + qt_text(moved.message()));
+               if (!moved.accepted) fail("move to the start refused: " + qt_text(moved.message()));
              });
 }
 

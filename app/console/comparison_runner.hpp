@@ -55,7 +55,7 @@ class ComparisonRunner : public QObject {
   void finished(bool ok, const QString& message);
 
  private:
-    /// waiting: for the strategy's reply; sending: for the motion's (samples already kept).
+  /// waiting: for the strategy's reply; sending: for the motion's (samples already kept).
   enum class Phase { idle, waiting, to_start, settle, sending, run, tail };
   void step();
   void begin_strategy();

@@ -163,8 +163,8 @@ bool ComparisonView::run(bool simulated, double preload_N) {
   }
   if (motion_->currentIndex() == 0) {
     std::vector<Segment> motion;
-    motion.push_back(line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration,
-                                  Profile::sine_ramp));
+    motion.push_back(
+        line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration, Profile::sine_ramp));
     return begin(std::move(motion), simulated, preload_N);
   }
   QString why;
@@ -184,7 +184,8 @@ void ComparisonView::on_program_checked() {
   const ProgramCheck c = check_.result();
   run_->setEnabled(true);
   if (motion_->currentIndex() != 1 || program_.generation() != pending_.generation) {
-    progress_->setText("Another program was loaded while it was checked: run the comparison again.");
+    progress_->setText(
+        "Another program was loaded while it was checked: run the comparison again.");
     return;
   }
   if (!c.ok) {

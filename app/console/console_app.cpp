@@ -11,13 +11,13 @@
 #include "archi/protocol/command.hpp"
 #include "comparison_runner.hpp"
 #include "core_launcher.hpp"
+#include "demo_script.hpp"
 #include "live_plots.hpp"
 #include "machine_link.hpp"
 #include "main_window.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
 #include "program_panel.hpp"
-#include "demo_script.hpp"
 #include "script.hpp"
 
 namespace archi::console {
@@ -85,8 +85,7 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
 
 QString find_config_file(const QString& given) {
   if (!given.isEmpty()) return given;
-  const auto found =
-      find_machine_config(QCoreApplication::applicationFilePath().toStdString());
+  const auto found = find_machine_config(QCoreApplication::applicationFilePath().toStdString());
   return found ? QString::fromStdString(found->string()) : QString();
 }
 
@@ -102,9 +101,10 @@ bool should_start_core(CoreStart mode, QString* why_not) {
   }
   const QString unit = installed_core_unit();
   if (unit.isEmpty()) return true;
-  *why_not = QString("waiting for the core service (systemctl status archi-rtcore); it is "
-                     "installed (%1), so the console starts no core of its own unless "
-                     "given --start-core")
+  *why_not = QString(
+                 "waiting for the core service (systemctl status archi-rtcore); it is "
+                 "installed (%1), so the console starts no core of its own unless "
+                 "given --start-core")
                  .arg(unit);
   return false;
 }
@@ -114,7 +114,8 @@ int run_console(int argc, char** argv) {
   // them before the GUI starts. QCommandLineParser prints and exits.
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
-    if (arg == "-h" || arg == "--help" || arg == "--help-all" || arg == "-v" || arg == "--version") {
+    if (arg == "-h" || arg == "--help" || arg == "--help-all" || arg == "-v" ||
+        arg == "--version") {
       QCoreApplication app(argc, argv);
       QCoreApplication::setApplicationName("archi-console");
       QCoreApplication::setApplicationVersion(ARCHI_VERSION);

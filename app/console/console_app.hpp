@@ -20,11 +20,11 @@ enum class CoreStart {
 struct ConsoleOptions {
   QString shm_name = "archi";
   CoreStart start_core = CoreStart::automatic;
-  QString config;                 ///< --config; empty: searched (find_config_file)
-  QString program;                ///< --program FILE: loaded at start
-  QString screenshot;             ///< --screenshot FILE: write a PNG of the window and exit
-  bool demo = false;              ///< enable and run the paper's move first
-  QString tab = "machine";        ///< --tab machine|comparison
+  QString config;           ///< --config; empty: searched (find_config_file)
+  QString program;          ///< --program FILE: loaded at start
+  QString screenshot;       ///< --screenshot FILE: write a PNG of the window and exit
+  bool demo = false;        ///< enable and run the paper's move first
+  QString tab = "machine";  ///< --tab machine|comparison
 };
 
 /// Parses the arguments (after QApplication took its own). Nothing, with `error` set (or

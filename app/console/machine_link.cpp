@@ -116,8 +116,8 @@ CommandReply MachineLink::refusal(const QString& why) {
 void MachineLink::deliver(const Request& r, const CommandReply& reply) {
   QMetaObject::invokeMethod(
       this,
-      [this, kind = r.kind, handler = r.on_reply, context = r.context,
-       has_context = r.has_context, reply] {
+      [this, kind = r.kind, handler = r.on_reply, context = r.context, has_context = r.has_context,
+       reply] {
         if (handler && (!has_context || context)) handler(reply);
         emit commandAnswered(kind, reply);
       },

@@ -92,14 +92,13 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   machine->setStretchFactor(1, 1);
   machine->setChildrenCollapsible(false);
 
-  comparison_view_ = new ComparisonView(
-      *comparison_runner_,
-      {[this](QString* why) -> std::function<ProgramCheck()> {
-         auto job = program_->planning_job(kPaperMoveStart);
-         if (!job) *why = "no program is loaded (Program tab)";
-         return job;
-       },
-       [this] { return program_->program_generation(); }});
+  comparison_view_ = new ComparisonView(*comparison_runner_,
+                                        {[this](QString* why) -> std::function<ProgramCheck()> {
+                                           auto job = program_->planning_job(kPaperMoveStart);
+                                           if (!job) *why = "no program is loaded (Program tab)";
+                                           return job;
+                                         },
+                                         [this] { return program_->program_generation(); }});
   main_tabs_ = new QTabWidget();
   main_tabs_->addTab(machine, "Machine");
   main_tabs_->addTab(comparison_view_, "Strategy comparison");

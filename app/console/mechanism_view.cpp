@@ -20,7 +20,6 @@ namespace {
 constexpr double kLeft = -0.12, kRight = 2.22, kBottom = -0.98, kTop = 0.16;
 constexpr double kDriveWidth = 0.07, kDriveHeight = 0.04;  // drawn size of a carriage (m)
 
-
 constexpr double kMaxZoom = 60.0;
 constexpr double kPickRadius_px = 8.0;
 
@@ -87,8 +86,9 @@ MechanismView::MechanismView(const Machine& machine, QWidget* parent)
   fit_->setToolTip("Zoom onto the loaded program's path");
   fit_->hide();
   connect(fit_, &QToolButton::clicked, this, &MechanismView::fit_program);
-  setToolTip("Wheel: zoom; drag: pan; double-click: whole machine; click the program's "
-             "path: its line in the program");
+  setToolTip(
+      "Wheel: zoom; drag: pan; double-click: whole machine; click the program's "
+      "path: its line in the program");
 }
 
 void MechanismView::show_program(Backplot backplot) {
@@ -131,9 +131,8 @@ void MechanismView::show_program_progress(int line, bool running) {
   std::size_t done = done_;
   if (running && line > 0) {
     // Segments are in program order: those of earlier lines have run.
-    const auto it = std::lower_bound(
-        plot_.segments.begin(), plot_.segments.end(), line,
-        [](const Segment& s, int l) { return s.source_line < l; });
+    const auto it = std::lower_bound(plot_.segments.begin(), plot_.segments.end(), line,
+                                     [](const Segment& s, int l) { return s.source_line < l; });
     done = static_cast<std::size_t>(it - plot_.segments.begin());
     last_line_ = line;
   } else if (was_running_ && !running) {
@@ -399,10 +398,10 @@ void MechanismView::refresh_backplot(const QTransform& w) {
     backplot_image_ = QImage();
     return;
   }
-  const bool progressed = done_ != backplot_done_ &&
-                          (!backplot_clock_.isValid() ||
-                           backplot_clock_.elapsed() >= kMinInterval_ms ||
-                           done_ == plot_.segments.size() || done_ == 0);
+  const bool progressed =
+      done_ != backplot_done_ &&
+      (!backplot_clock_.isValid() || backplot_clock_.elapsed() >= kMinInterval_ms ||
+       done_ == plot_.segments.size() || done_ == 0);
   if (!backplot_dirty_ && backplot_image_.size() == size() && !progressed) return;
   backplot_dirty_ = false;
   backplot_done_ = done_;
@@ -434,8 +433,10 @@ void MechanismView::refresh_backplot(const QTransform& w) {
         last = b;
       }
     }
-    QPen pen(run ? run_color() : rapid ? rapid_color() : feed_color(), rapid ? 1.2 : 2.0,
-             rapid ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin);
+    QPen pen(run     ? run_color()
+             : rapid ? rapid_color()
+                     : feed_color(),
+             rapid ? 1.2 : 2.0, rapid ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin);
     p.setPen(pen);
     p.drawPath(path);
   }
@@ -450,7 +451,8 @@ void MechanismView::refresh_backplot(const QTransform& w) {
   }
   if (plot_.refused_segment >= 0 &&
       static_cast<std::size_t>(plot_.refused_segment) < plot_.segments.size()) {
-    draw_line_path(p, w, plot_.segments[static_cast<std::size_t>(plot_.refused_segment)].source_line,
+    draw_line_path(p, w,
+                   plot_.segments[static_cast<std::size_t>(plot_.refused_segment)].source_line,
                    QPen(limit_color(), 3.0));
     const QPointF c = w.map(QPointF(plot_.refused_pose.x(), plot_.refused_pose.y()));
     p.setPen(QPen(limit_color(), 2.5));
@@ -461,9 +463,8 @@ void MechanismView::refresh_backplot(const QTransform& w) {
 
 void MechanismView::draw_line_path(QPainter& p, const QTransform& w, int line,
                                    const QPen& pen) const {
-  const auto first = std::lower_bound(
-      plot_.segments.begin(), plot_.segments.end(), line,
-      [](const Segment& s, int l) { return s.source_line < l; });
+  const auto first = std::lower_bound(plot_.segments.begin(), plot_.segments.end(), line,
+                                      [](const Segment& s, int l) { return s.source_line < l; });
   QPainterPath path;
   for (auto it = first; it != plot_.segments.end() && it->source_line == line; ++it) {
     const auto k = static_cast<std::size_t>(it - plot_.segments.begin());

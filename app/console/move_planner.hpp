@@ -78,8 +78,8 @@ class MovePlanner : public QWidget {
   bool commands_enabled_ = false;
   std::uint64_t generation_ = 0;  ///< of what is typed; a check of an older one is stale
   bool checking_ = false;
-  Check running_;                 ///< the check in the background
-  std::optional<Check> queued_;   ///< the newest one asked for while another ran
+  Check running_;                ///< the check in the background
+  std::optional<Check> queued_;  ///< the newest one asked for while another ran
   QFutureWatcher<PlanVerdict> watcher_;
   QDoubleSpinBox* x_ = nullptr;
   QDoubleSpinBox* y_ = nullptr;

@@ -77,9 +77,9 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   // Which segments come from G0 lines (blocks are in line order).
   c.rapid.resize(c.segments.size(), false);
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    const auto b = std::lower_bound(
-        program.blocks.begin(), program.blocks.end(), c.segments[k].source_line,
-        [](const Block& block, int line) { return block.line < line; });
+    const auto b =
+        std::lower_bound(program.blocks.begin(), program.blocks.end(), c.segments[k].source_line,
+                         [](const Block& block, int line) { return block.line < line; });
     c.rapid[k] = b != program.blocks.end() && b->line == c.segments[k].source_line &&
                  b->motion == Motion::rapid;
   }
@@ -188,7 +188,9 @@ ProgramPanel::~ProgramPanel() {
   watcher_.waitForFinished();
 }
 
-bool ProgramPanel::loading() const { return load_watcher_.isRunning() && load_cancel_ && !*load_cancel_; }
+bool ProgramPanel::loading() const {
+  return load_watcher_.isRunning() && load_cancel_ && !*load_cancel_;
+}
 
 void ProgramPanel::cancel_loading() {
   if (!load_watcher_.isRunning() || !load_cancel_ || *load_cancel_) return;
@@ -282,10 +284,10 @@ bool ProgramPanel::load_text(const QString& text, const QString& name) {
   begin_load(name);
   QByteArray utf8 = text.toUtf8();
   if (utf8.size() > kBackgroundBytes) {
-    start_background_load([utf8 = std::move(utf8)](const std::atomic<bool>& cancel,
-                                                   std::atomic<int>& permille) {
-      return read_and_parse({}, utf8, cancel, permille);
-    });
+    start_background_load(
+        [utf8 = std::move(utf8)](const std::atomic<bool>& cancel, std::atomic<int>& permille) {
+          return read_and_parse({}, utf8, cancel, permille);
+        });
     return true;
   }
   std::atomic<bool> never(false);

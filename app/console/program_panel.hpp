@@ -10,8 +10,8 @@
 #include <QWidget>
 #include <atomic>
 #include <cstdint>
-#include <memory>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -46,14 +46,13 @@ struct ProgramCheck {
 /// Plans and checks; pure, safe on any thread. `cancelled` (may be empty) is asked during the
 /// check; true ends it (the result is then not ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control,
-                            std::function<bool()> cancelled = {});
+                            const ControlSettings& control, std::function<bool()> cancelled = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
   std::shared_ptr<const ProgramText> text;
   std::shared_ptr<const Program> program;  ///< when it parsed (shared: 10⁶ blocks are not copied)
-  ProgramError error;              ///< when not
+  ProgramError error;                      ///< when not
   bool cancelled = false;
 };
 
@@ -132,8 +131,8 @@ class ProgramPanel : public QWidget {
   /// Forgets the loaded program and any load or check under way; a new one is coming.
   void begin_load(const QString& name);
   bool finish_load(LoadedProgram loaded);
-  void start_background_load(std::function<LoadedProgram(const std::atomic<bool>&,
-                                                         std::atomic<int>&)> job);
+  void start_background_load(
+      std::function<LoadedProgram(const std::atomic<bool>&, std::atomic<int>&)> job);
   void show_load_progress();
 
   MachineConfig config_;
@@ -146,7 +145,7 @@ class ProgramPanel : public QWidget {
   std::uint64_t running_generation_ = 0;
   Pose running_start_;
   bool checking_ = false;
-  bool queued_ = false;  ///< a newer check is wanted when the running one ends
+  bool queued_ = false;                  ///< a newer check is wanted when the running one ends
   std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok
   Pose checked_start_;
   QFutureWatcher<ProgramCheck> watcher_;

@@ -159,8 +159,7 @@ void ProgramView::select_line(int line) {
     selectionModel()->setCurrentIndex(QModelIndex(), QItemSelectionModel::Clear);
     selected_line_ = 0;
   } else {
-    selectionModel()->setCurrentIndex(model_->index(line - 1),
-                                      QItemSelectionModel::ClearAndSelect);
+    selectionModel()->setCurrentIndex(model_->index(line - 1), QItemSelectionModel::ClearAndSelect);
     selected_line_ = line;
     scroll_to_line(line);
   }

@@ -1,7 +1,7 @@
 #pragma once
 // A scripted sequence of steps for the console's unattended modes (--demo, --screenshot),
-// its benchmark (archi-console-bench) and tests: each step runs an action once, then waits (event loop
-// running) until its condition holds or its time runs out.
+// its benchmark (archi-console-bench) and tests: each step runs an action once, then waits (event
+// loop running) until its condition holds or its time runs out.
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>

@@ -77,7 +77,9 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   disable_ = new QPushButton("Disable");
   home_ = new QPushButton("Home");
   home_->setVisible(false);
-  home_->setToolTip("Run the homing sequence: all drives slowly toward -x to their home switches, then the safe pose");
+  home_->setToolTip(
+      "Run the homing sequence: all drives slowly toward -x to their home switches, then the safe "
+      "pose");
   for (QPushButton* b : {reset_, enable_, disable_, home_}) {
     b->setMinimumSize(88, 44);
     layout->addWidget(b);
@@ -134,7 +136,8 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
   homing_->setVisible(needs_homing);
   home_->setVisible(needs_homing);
   homing_->setText(s.homing != 0 ? badge("HOMING", "#c86400")
-                                 : s.homed ? badge("HOMED", "#1e7a32") : badge("NOT HOMED", "#c86400"));
+                   : s.homed     ? badge("HOMED", "#1e7a32")
+                                 : badge("NOT HOMED", "#c86400"));
   homing_->setToolTip(qt_text(s.homing_message()));
   home_->setEnabled(s.state == CoreState::enabled && s.homing == 0);
 }

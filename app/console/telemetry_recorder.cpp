@@ -34,8 +34,9 @@ bool TelemetryRecorder::append(std::span<const TelemetrySample> samples) {
   rows_ += samples.size();
   if (since_flush_.elapsed() >= kFlush_ms) flush();
   if (file_.error() != QFileDevice::NoError) {
-    error_ = QString("recording to %1 stopped after %2 rows: %3; free some space or record "
-                     "elsewhere")
+    error_ = QString(
+                 "recording to %1 stopped after %2 rows: %3; free some space or record "
+                 "elsewhere")
                  .arg(file_.fileName())
                  .arg(rows_)
                  .arg(file_.errorString());

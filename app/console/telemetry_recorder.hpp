@@ -1,7 +1,7 @@
 #pragma once
 // Recording telemetry to a CSV file, one row per control tick, for as long as the operator
-// wants, in the columns `archi-ctl record` writes (protocol/telemetry_csv.hpp). Rows stream to the file as
-// they come (memory stays bounded: a text buffer of a few kB) and reach the file at least
+// wants, in the columns `archi-ctl record` writes (protocol/telemetry_csv.hpp). Rows stream to the
+// file as they come (memory stays bounded: a text buffer of a few kB) and reach the file at least
 // every kFlush_ms, so whatever happens to the core or the console, the file keeps every
 // sample received up to then.
 #include <QElapsedTimer>

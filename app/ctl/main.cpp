@@ -35,7 +35,8 @@ constexpr const char* kUsageText =
     "commands:\n"
     "  status [--json]                         the core's state, pose, loop timing\n"
     "  enable | disable | estop | reset        drives on / off, e-stop, clear a latched fault\n"
-    "  home [--timeout s]                      homing: search the home switches, then the safe pose\n"
+    "  home [--timeout s]                      homing: search the home switches, then the safe "
+    "pose\n"
     "  strategy two-arm|euclidean|infinity [--preload N]\n"
     "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
     "                                          metres and degrees; waits until the move ends\n"
@@ -89,7 +90,8 @@ int report(const archi::CommandReply& r, const char* what) {
 }
 
 bool in_motion(archi::CoreState s) {
-  return s == archi::CoreState::moving || s == archi::CoreState::jogging || s == archi::CoreState::stopping;
+  return s == archi::CoreState::moving || s == archi::CoreState::jogging ||
+         s == archi::CoreState::stopping;
 }
 
 /// Until the machine is no longer moving, jogging or stopping; heartbeats meanwhile.
@@ -100,17 +102,19 @@ int wait_for_rest(archi::CoreClient& core, double timeout_s) {
     if (!core.core_alive()) throw CoreLost("core lost while waiting for the motion to end");
     const archi::StatusSnapshot s = core.status();
     if (s.state == archi::CoreState::fault) {
-      std::cerr << "archi-ctl: fault: " << archi::fault_name(s.fault) << ": " << s.fault_message() << "\n";
+      std::cerr << "archi-ctl: fault: " << archi::fault_name(s.fault) << ": " << s.fault_message()
+                << "\n";
       return kRefused;
     }
     if (!in_motion(s.state)) {
-      std::cout << std::fixed << std::setprecision(4) << "at rest in state " << archi::state_name(s.state)
-                << ": x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta " << std::setprecision(2)
-                << archi::degrees(s.pose[2]) << " deg\n";
+      std::cout << std::fixed << std::setprecision(4) << "at rest in state "
+                << archi::state_name(s.state) << ": x " << s.pose[0] << " m, y " << s.pose[1]
+                << " m, theta " << std::setprecision(2) << archi::degrees(s.pose[2]) << " deg\n";
       return 0;
     }
     if (std::chrono::steady_clock::now() > give_up) {
-      std::cerr << "archi-ctl: still " << archi::state_name(s.state) << " after " << timeout_s << " s\n";
+      std::cerr << "archi-ctl: still " << archi::state_name(s.state) << " after " << timeout_s
+                << " s\n";
       return kRefused;
     }
     std::this_thread::sleep_for(20ms);
@@ -122,8 +126,10 @@ int cmd_status(archi::CoreClient& core, const std::vector<std::string>& args) {
   d.add_options()("json", "print JSON");
   const auto vm = parse(args, d);
   const archi::StatusSnapshot s = core.status();
-  if (vm.count("json")) archi::print_status_json(std::cout, s);
-  else archi::print_status(std::cout, s);
+  if (vm.count("json"))
+    archi::print_status_json(std::cout, s);
+  else
+    archi::print_status(std::cout, s);
   return 0;
 }
 
@@ -146,13 +152,17 @@ int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
   double duration = 0.0;
   po::options_description d("move");
   d.add_options()("to", po::value(&to)->required(), "x,y,theta (m, m, deg)")(
-      "duration", po::value(&duration)->required(), "s")("profile", po::value(&profile), "sine-ramp or quintic")(
+      "duration", po::value(&duration)->required(), "s")("profile", po::value(&profile),
+                                                         "sine-ramp or quintic")(
       "no-wait", "return once the core accepted the move, handing the motion over to the core");
   const auto vm = parse(args, d);
   archi::Profile law;
-  if (profile == "sine-ramp") law = archi::Profile::sine_ramp;
-  else if (profile == "quintic") law = archi::Profile::quintic;
-  else throw Usage("unknown profile '" + profile + "': sine-ramp or quintic");
+  if (profile == "sine-ramp")
+    law = archi::Profile::sine_ramp;
+  else if (profile == "quintic")
+    law = archi::Profile::quintic;
+  else
+    throw Usage("unknown profile '" + profile + "': sine-ramp or quintic");
   const int rc = report(core.move_to(parse_pose_deg(to), duration, law), "move");
   if (rc != 0 || vm.count("no-wait")) return rc;
   return wait_for_rest(core, duration + 5.0);
@@ -167,11 +177,16 @@ int cmd_jog(archi::CoreClient& core, const std::vector<std::string>& args) {
       "seconds", po::value(&seconds)->required(), "how long");
   parse(args, d);
   archi::PoseRate v = archi::PoseRate::Zero();
-  if (axis == "x") v.x() = speed;
-  else if (axis == "y") v.y() = speed;
-  else if (axis == "theta") v.z() = archi::radians(speed);
-  else throw Usage("--axis must be x, y or theta, not '" + axis + "'");
-  if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw Usage("--seconds must be a non-negative number");
+  if (axis == "x")
+    v.x() = speed;
+  else if (axis == "y")
+    v.y() = speed;
+  else if (axis == "theta")
+    v.z() = archi::radians(speed);
+  else
+    throw Usage("--axis must be x, y or theta, not '" + axis + "'");
+  if (!(seconds >= 0.0) || !std::isfinite(seconds))
+    throw Usage("--seconds must be a non-negative number");
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   archi::CommandReply r = core.jog(v);
   if (const int rc = report(r, "jog"); rc != 0) return rc;
@@ -203,7 +218,8 @@ int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
       continue;
     }
     if (s.state == archi::CoreState::fault) {
-      std::cerr << "archi-ctl: fault while homing: " << archi::fault_name(s.fault) << ": " << s.fault_message() << "\n";
+      std::cerr << "archi-ctl: fault while homing: " << archi::fault_name(s.fault) << ": "
+                << s.fault_message() << "\n";
       return kRefused;
     }
     if (s.homing == 0 && !in_motion(s.state)) {
@@ -215,7 +231,8 @@ int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
       return 0;
     }
     if (std::chrono::steady_clock::now() > give_up) {
-      std::cerr << "archi-ctl: homing not finished after " << timeout << " s: " << s.homing_message() << "\n";
+      std::cerr << "archi-ctl: homing not finished after " << timeout
+                << " s: " << s.homing_message() << "\n";
       return kRefused;
     }
     std::this_thread::sleep_for(20ms);
@@ -236,9 +253,11 @@ int cmd_record(archi::CoreClient& core, const std::vector<std::string>& args) {
   double seconds = 0.0;
   std::string csv;
   po::options_description d("record");
-  d.add_options()("seconds", po::value(&seconds)->required(), "s")("csv", po::value(&csv)->required(), "file");
+  d.add_options()("seconds", po::value(&seconds)->required(), "s")(
+      "csv", po::value(&csv)->required(), "file");
   parse(args, d);
-  if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw Usage("--seconds must be a non-negative number");
+  if (!(seconds >= 0.0) || !std::isfinite(seconds))
+    throw Usage("--seconds must be a non-negative number");
   std::optional<archi::CsvRecorder> file;
   try {
     file.emplace(csv);
@@ -281,13 +300,18 @@ int cmd_ping(archi::CoreClient& core, const std::vector<std::string>& args) {
     std::this_thread::sleep_for(std::chrono::microseconds(1000 + (i * 137) % 500));  // off the grid
   }
   std::sort(us.begin(), us.end());
-  auto at = [&](double p) { return us[std::min(us.size() - 1, static_cast<std::size_t>(p * static_cast<double>(us.size())))]; };
-  std::cout << std::fixed << std::setprecision(1) << "ping: " << count << " round trips, p50 " << at(0.5)
-            << " p99 " << at(0.99) << " p99.9 " << at(0.999) << " max " << us.back() << " us\n";
+  auto at = [&](double p) {
+    return us[std::min(us.size() - 1,
+                       static_cast<std::size_t>(p * static_cast<double>(us.size())))];
+  };
+  std::cout << std::fixed << std::setprecision(1) << "ping: " << count << " round trips, p50 "
+            << at(0.5) << " p99 " << at(0.99) << " p99.9 " << at(0.999) << " max " << us.back()
+            << " us\n";
   return 0;
 }
 
-int dispatch(archi::CoreClient& core, const std::string& command, const std::vector<std::string>& args) {
+int dispatch(archi::CoreClient& core, const std::string& command,
+             const std::vector<std::string>& args) {
   auto no_options = [&](const char* name) {
     if (!args.empty()) throw Usage(std::string(name) + " takes no options");
   };
@@ -320,8 +344,11 @@ int main(int argc, char** argv) {
     po::positional_options_description positional;
     positional.add("command", 1).add("args", -1);
     po::variables_map vm;
-    po::parsed_options parsed =
-        po::command_line_parser(argc, argv).options(global).positional(positional).allow_unregistered().run();
+    po::parsed_options parsed = po::command_line_parser(argc, argv)
+                                    .options(global)
+                                    .positional(positional)
+                                    .allow_unregistered()
+                                    .run();
     po::store(parsed, vm);
     po::notify(vm);
     if (vm.count("help") || command.empty()) {

@@ -22,7 +22,8 @@ std::string why(int error) { return std::generic_category().message(error); }
 CsvRecorder::CsvRecorder(std::string path) : path_(std::move(path)), batch_(kTelemetryRingSize) {
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    throw RecordError("cannot create '" + path_ + "': " + why(errno) + "; give --csv a writable file");
+    throw RecordError("cannot create '" + path_ + "': " + why(errno) +
+                      "; give --csv a writable file");
   text_ = telemetry_csv_header() + '\n';
   write_text();
   sync();
@@ -63,7 +64,8 @@ void CsvRecorder::write_text() {
     if (n < 0 && errno == EINTR) continue;
     if (n < 0)
       throw RecordError("cannot write '" + path_ + "' after " + std::to_string(samples_) +
-                        " samples: " + why(errno) + " (they are in the file; free space or choose another --csv)");
+                        " samples: " + why(errno) +
+                        " (they are in the file; free space or choose another --csv)");
     done += static_cast<std::size_t>(n);
   }
   text_.clear();

@@ -15,9 +15,9 @@ struct RecordError : std::runtime_error {
 };
 
 /// Appends every telemetry sample a client reads to a CSV file (the columns of
-/// protocol/telemetry_csv.hpp, the console's too). Memory is fixed: one batch of the ring's size and the text of
-/// kLinesPerWrite lines. Each drain() writes what it read straight to the file (the kernel
-/// then has it: a crash of this process or of the core loses nothing already drained); the
+/// protocol/telemetry_csv.hpp, the console's too). Memory is fixed: one batch of the ring's size
+/// and the text of kLinesPerWrite lines. Each drain() writes what it read straight to the file (the
+/// kernel then has it: a crash of this process or of the core loses nothing already drained); the
 /// file is also synced to the disk at least every kSyncEveryNs.
 class CsvRecorder {
  public:

@@ -14,8 +14,11 @@ nlohmann::json pose_json(const Vec3& x) {
 }
 
 nlohmann::json latency_json(const LatencySummary& l) {
-  return {{"p50_us", l.p50_us}, {"p99_us", l.p99_us}, {"p999_us", l.p999_us},
-          {"max_us", l.max_us}, {"mean_us", l.mean_us}};
+  return {{"p50_us", l.p50_us},
+          {"p99_us", l.p99_us},
+          {"p999_us", l.p999_us},
+          {"max_us", l.max_us},
+          {"mean_us", l.mean_us}};
 }
 
 }  // namespace
@@ -24,34 +27,39 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << std::fixed;
   out << "core        pid " << s.core_pid << ", protocol " << s.protocol_version << ", up "
       << std::setprecision(1) << s.uptime << " s, tick " << s.tick << "\n";
-  out << "state       " << state_name(s.state) << (s.drives_enabled ? " (drives on)" : " (drives off)") << "\n";
+  out << "state       " << state_name(s.state)
+      << (s.drives_enabled ? " (drives on)" : " (drives off)") << "\n";
   out << "fault       " << fault_name(s.fault);
   if (s.fault != FaultCode::none) out << ": " << s.fault_message();
   out << "\n";
   out << "real-time   " << (s.realtime ? "yes" : "NO") << ": " << s.realtime_message() << "\n";
   out << "plant       " << s.plant_name() << "\n";
-  out << "homing      " << (s.homed ? "homed" : "NOT HOMED") << (s.homing != 0 ? " (homing in progress)" : "") << ": "
-      << s.homing_message() << "\n";
-  out << std::setprecision(4) << "pose        x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta "
-      << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
+  out << "homing      " << (s.homed ? "homed" : "NOT HOMED")
+      << (s.homing != 0 ? " (homing in progress)" : "") << ": " << s.homing_message() << "\n";
+  out << std::setprecision(4) << "pose        x " << s.pose[0] << " m, y " << s.pose[1]
+      << " m, theta " << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
   out << std::setprecision(4) << "setpoint    x " << s.setpoint[0] << " m, y " << s.setpoint[1]
       << " m, theta " << std::setprecision(2) << degrees(s.setpoint[2]) << " deg\n";
-  out << std::setprecision(1) << "forces      " << s.drive_force[0] << " " << s.drive_force[1] << " "
-      << s.drive_force[2] << " " << s.drive_force[3] << " N\n";
+  out << std::setprecision(1) << "forces      " << s.drive_force[0] << " " << s.drive_force[1]
+      << " " << s.drive_force[2] << " " << s.drive_force[3] << " N\n";
   out << "strategy    " << strategy_name(s.strategy) << ", preload " << s.preload << " N, feed "
       << std::setprecision(0) << s.feed_override * 100.0 << " %\n";
   out << std::setprecision(0) << "gains       kp " << s.kp[0] << " " << s.kp[1] << " " << s.kp[2]
       << ", kd " << s.kd[0] << " " << s.kd[1] << " " << s.kd[2] << "\n";
-  out << "program     " << program_state_name(s.program) << ", " << s.program_segments << " segments";
+  out << "program     " << program_state_name(s.program) << ", " << s.program_segments
+      << " segments";
   if (s.program_line >= 0) out << ", line " << s.program_line;
   out << "\n";
   out << std::setprecision(1) << "loop        " << s.loop.ticks << " ticks, " << s.loop.overruns
-      << " overruns; wake-up p50 " << s.loop.wake_latency.p50_us << " p99 " << s.loop.wake_latency.p99_us
-      << " p99.9 " << s.loop.wake_latency.p999_us << " max " << s.loop.wake_latency.max_us
-      << " us; compute p99 " << s.loop.compute.p99_us << " max " << s.loop.compute.max_us << " us\n";
-  out << "commands    " << s.commands_accepted << " accepted, " << s.commands_rejected << " rejected";
+      << " overruns; wake-up p50 " << s.loop.wake_latency.p50_us << " p99 "
+      << s.loop.wake_latency.p99_us << " p99.9 " << s.loop.wake_latency.p999_us << " max "
+      << s.loop.wake_latency.max_us << " us; compute p99 " << s.loop.compute.p99_us << " max "
+      << s.loop.compute.max_us << " us\n";
+  out << "commands    " << s.commands_accepted << " accepted, " << s.commands_rejected
+      << " rejected";
   if (s.client_pid != 0) out << "; channel held by pid " << s.client_pid;
-  if (s.rejected_client_version != 0) out << "; refused a client of protocol " << s.rejected_client_version;
+  if (s.rejected_client_version != 0)
+    out << "; refused a client of protocol " << s.rejected_client_version;
   out << "\n";
 }
 
@@ -73,7 +81,9 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"homing_text", s.homing_message()},
       {"pose", pose_json(s.pose)},
       {"velocity",
-       {{"x_mps", s.velocity[0]}, {"y_mps", s.velocity[1]}, {"theta_degps", degrees(s.velocity[2])}}},
+       {{"x_mps", s.velocity[0]},
+        {"y_mps", s.velocity[1]},
+        {"theta_degps", degrees(s.velocity[2])}}},
       {"setpoint", pose_json(s.setpoint)},
       {"drive_force_N", s.drive_force},
       {"strategy", strategy_name(s.strategy)},
@@ -101,6 +111,8 @@ nlohmann::json status_json(const StatusSnapshot& s) {
   };
 }
 
-void print_status_json(std::ostream& out, const StatusSnapshot& s) { out << status_json(s) << "\n"; }
+void print_status_json(std::ostream& out, const StatusSnapshot& s) {
+  out << status_json(s) << "\n";
+}
 
 }  // namespace archi

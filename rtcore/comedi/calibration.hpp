@@ -16,10 +16,10 @@ struct ForceScale {
   double newtons_per_volt = 75.0;  ///< the amplifier's force constant k
   int polarity = 1;                ///< +1 or −1
   double offset_volts = 0.0;
-  double limit_newtons = 750.0;    ///< clamp before converting
-  double volts_min = -10.0;        ///< the DAC range (from the board)
+  double limit_newtons = 750.0;  ///< clamp before converting
+  double volts_min = -10.0;      ///< the DAC range (from the board)
   double volts_max = 10.0;
-  std::uint32_t maxdata = 65535;   ///< the DAC's largest code (from the board)
+  std::uint32_t maxdata = 65535;  ///< the DAC's largest code (from the board)
 };
 
 /// Volts for a force, clamped first to ±limit, then to the DAC range. Real-time.
@@ -38,7 +38,8 @@ inline std::uint32_t dac_code(double volts, const ForceScale& s) noexcept {
 
 /// The inverse, as the amplifier sees it: code → volts. Real-time.
 inline double volts_of_code(std::uint32_t code, const ForceScale& s) noexcept {
-  return s.volts_min + (s.volts_max - s.volts_min) * static_cast<double>(code) / static_cast<double>(s.maxdata);
+  return s.volts_min +
+         (s.volts_max - s.volts_min) * static_cast<double>(code) / static_cast<double>(s.maxdata);
 }
 
 /// The force an amplifier with this force constant, polarity and zero makes of `volts`.
@@ -65,7 +66,8 @@ inline double position_of_count(std::uint32_t raw, const EncoderScale& s) noexce
 
 /// The counter reading of position q (the simulated board's encoder). Real-time.
 inline std::uint32_t count_of_position(double q, const EncoderScale& s) noexcept {
-  const auto c = static_cast<std::int64_t>(std::llround(s.polarity * (q - s.offset_metres) / s.metres_per_count));
+  const auto c = static_cast<std::int64_t>(
+      std::llround(s.polarity * (q - s.offset_metres) / s.metres_per_count));
   return static_cast<std::uint32_t>(static_cast<std::uint64_t>(c) & 0xffffffffu);
 }
 

@@ -16,18 +16,27 @@ std::string comedi_error_text() {
 
 const char* type_name(int type) {
   switch (type) {
-    case COMEDI_SUBD_UNUSED: return "an unused subdevice";
-    case COMEDI_SUBD_AI: return "an analog input subdevice";
-    case COMEDI_SUBD_AO: return "an analog output subdevice";
-    case COMEDI_SUBD_DI: return "a digital input subdevice";
-    case COMEDI_SUBD_DO: return "a digital output subdevice";
-    case COMEDI_SUBD_DIO: return "a digital I/O subdevice";
-    case COMEDI_SUBD_COUNTER: return "a counter subdevice";
-    default: return "a subdevice of another kind";
+    case COMEDI_SUBD_UNUSED:
+      return "an unused subdevice";
+    case COMEDI_SUBD_AI:
+      return "an analog input subdevice";
+    case COMEDI_SUBD_AO:
+      return "an analog output subdevice";
+    case COMEDI_SUBD_DI:
+      return "a digital input subdevice";
+    case COMEDI_SUBD_DO:
+      return "a digital output subdevice";
+    case COMEDI_SUBD_DIO:
+      return "a digital I/O subdevice";
+    case COMEDI_SUBD_COUNTER:
+      return "a counter subdevice";
+    default:
+      return "a subdevice of another kind";
   }
 }
 
-comedi_insn make_insn(unsigned kind, unsigned subdevice, unsigned channel, lsampl_t* data, unsigned n) {
+comedi_insn make_insn(unsigned kind, unsigned subdevice, unsigned channel, lsampl_t* data,
+                      unsigned n) {
   comedi_insn i;
   std::memset(&i, 0, sizeof i);
   i.insn = kind;
@@ -47,27 +56,31 @@ std::string key_of(const char* table, const char* field, int drive) {
 
 }  // namespace
 
-ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(hw), name_(std::move(name)) {
+ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name)
+    : hw_(hw), name_(std::move(name)) {
   try {
     // --- force outputs: an AO subdevice, four channels, one range the DAC has.
     Device& ao = device(hw.force_device, "hardware.force.device");
-    check_subdevice(ao, hw.force_subdevice, "hardware.force.subdevice", {COMEDI_SUBD_AO}, "an analog output");
+    check_subdevice(ao, hw.force_subdevice, "hardware.force.subdevice", {COMEDI_SUBD_AO},
+                    "an analog output");
     for (int i = 0; i < 4; ++i) {
       const auto u = static_cast<std::size_t>(i);
       const unsigned sub = static_cast<unsigned>(hw.force_subdevice);
       const unsigned ch = static_cast<unsigned>(hw.force_channel[u]);
-      check_channel(ao, hw.force_subdevice, hw.force_channel[u], key_of("force", "channel", i).c_str());
+      check_channel(ao, hw.force_subdevice, hw.force_channel[u],
+                    key_of("force", "channel", i).c_str());
       const int n_ranges = comedi_get_n_ranges(ao.handle, sub, ch);
       if (hw.force_range >= n_ranges) {
-        throw HardwareError("hardware.force.range = " + std::to_string(hw.force_range) + ": " + ao.path +
-                            " subdevice " + std::to_string(sub) + " channel " + std::to_string(ch) + " has " +
-                            std::to_string(n_ranges) + " range(s)");
+        throw HardwareError("hardware.force.range = " + std::to_string(hw.force_range) + ": " +
+                            ao.path + " subdevice " + std::to_string(sub) + " channel " +
+                            std::to_string(ch) + " has " + std::to_string(n_ranges) + " range(s)");
       }
-      const comedi_range* r = comedi_get_range(ao.handle, sub, ch, static_cast<unsigned>(hw.force_range));
+      const comedi_range* r =
+          comedi_get_range(ao.handle, sub, ch, static_cast<unsigned>(hw.force_range));
       const lsampl_t maxdata = comedi_get_maxdata(ao.handle, sub, ch);
       if (!r || maxdata == 0 || !(r->max > r->min)) {
-        throw HardwareError("hardware.force.range: " + ao.path + " gives no usable voltage range for channel " +
-                            std::to_string(ch));
+        throw HardwareError("hardware.force.range: " + ao.path +
+                            " gives no usable voltage range for channel " + std::to_string(ch));
       }
       ForceScale& f = force_[u];
       f.newtons_per_volt = hw.newtons_per_volt[u];
@@ -79,9 +92,10 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
       f.maxdata = maxdata;
       if (hw.force_limit_N / hw.newtons_per_volt[u] > std::max(-r->min, r->max) + 1e-9) {
         std::ostringstream m;
-        m << key_of("force", "newtons_per_volt", i) << " = " << hw.newtons_per_volt[u] << ": the force limit of "
-          << hw.force_limit_N << " N needs " << hw.force_limit_N / hw.newtons_per_volt[u]
-          << " V, beyond the DAC range [" << r->min << ", " << r->max << "] V of hardware.force.range";
+        m << key_of("force", "newtons_per_volt", i) << " = " << hw.newtons_per_volt[u]
+          << ": the force limit of " << hw.force_limit_N << " N needs "
+          << hw.force_limit_N / hw.newtons_per_volt[u] << " V, beyond the DAC range [" << r->min
+          << ", " << r->max << "] V of hardware.force.range";
         throw HardwareError(m.str());
       }
     }
@@ -92,12 +106,15 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
     for (int i = 0; i < 4; ++i) {
       const auto u = static_cast<std::size_t>(i);
       const std::string sub_key = key_of("encoder", "subdevice", i);
-      check_subdevice(enc, hw.encoder_subdevice[u], sub_key.c_str(), {COMEDI_SUBD_COUNTER}, "a counter");
-      check_channel(enc, hw.encoder_subdevice[u], hw.encoder_channel[u], key_of("encoder", "channel", i).c_str());
+      check_subdevice(enc, hw.encoder_subdevice[u], sub_key.c_str(), {COMEDI_SUBD_COUNTER},
+                      "a counter");
+      check_channel(enc, hw.encoder_subdevice[u], hw.encoder_channel[u],
+                    key_of("encoder", "channel", i).c_str());
       const unsigned sub = static_cast<unsigned>(hw.encoder_subdevice[u]);
       const unsigned ch = static_cast<unsigned>(hw.encoder_channel[u]);
-      lsampl_t mode[2] = {INSN_CONFIG_SET_COUNTER_MODE,
-                          NI_GPCT_COUNTING_MODE_QUADRATURE_X4_BITS | NI_GPCT_COUNTING_DIRECTION_HW_UP_DOWN_BITS};
+      lsampl_t mode[2] = {
+          INSN_CONFIG_SET_COUNTER_MODE,
+          NI_GPCT_COUNTING_MODE_QUADRATURE_X4_BITS | NI_GPCT_COUNTING_DIRECTION_HW_UP_DOWN_BITS};
       lsampl_t arm[2] = {INSN_CONFIG_ARM, NI_GPCT_ARM_IMMEDIATE};
       lsampl_t zero[1] = {0};
       comedi_insn set_mode = make_insn(INSN_CONFIG, sub, ch, mode, 2);
@@ -105,8 +122,9 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
       comedi_insn set_zero = make_insn(INSN_WRITE, sub, ch, zero, 1);
       if (comedi_do_insn(enc.handle, &set_mode) < 0 || comedi_do_insn(enc.handle, &set_zero) < 0 ||
           comedi_do_insn(enc.handle, &set_arm) < 0) {
-        throw HardwareError(sub_key + ": " + enc.path + " subdevice " + std::to_string(sub) +
-                            " refuses quadrature X4 counting, zeroing or arming: " + comedi_error_text());
+        throw HardwareError(
+            sub_key + ": " + enc.path + " subdevice " + std::to_string(sub) +
+            " refuses quadrature X4 counting, zeroing or arming: " + comedi_error_text());
       }
       lock(enc, hw.encoder_subdevice[u], sub_key.c_str());
       EncoderScale& e = encoder_[u];
@@ -117,16 +135,21 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
 
     // --- digital inputs and outputs: one (DIO, DI or DO) subdevice each, channels < 32.
     Device& in = device(hw.input_device, "hardware.inputs.device");
-    check_subdevice(in, hw.input_subdevice, "hardware.inputs.subdevice", {COMEDI_SUBD_DI, COMEDI_SUBD_DIO},
-                    "a digital input");
-    const bool in_dio = comedi_get_subdevice_type(in.handle, static_cast<unsigned>(hw.input_subdevice)) == COMEDI_SUBD_DIO;
+    check_subdevice(in, hw.input_subdevice, "hardware.inputs.subdevice",
+                    {COMEDI_SUBD_DI, COMEDI_SUBD_DIO}, "a digital input");
+    const bool in_dio =
+        comedi_get_subdevice_type(in.handle, static_cast<unsigned>(hw.input_subdevice)) ==
+        COMEDI_SUBD_DIO;
     auto input = [&](int channel, const std::string& key) {
       if (channel < 0) return;
       check_channel(in, hw.input_subdevice, channel, key.c_str());
-      if (channel >= 32) throw HardwareError(key + " = " + std::to_string(channel) + ": inputs must be on channels 0..31");
+      if (channel >= 32)
+        throw HardwareError(key + " = " + std::to_string(channel) +
+                            ": inputs must be on channels 0..31");
       if (in_dio && comedi_dio_config(in.handle, static_cast<unsigned>(hw.input_subdevice),
                                       static_cast<unsigned>(channel), COMEDI_INPUT) < 0) {
-        throw HardwareError(key + ": cannot make channel " + std::to_string(channel) + " an input: " + comedi_error_text());
+        throw HardwareError(key + ": cannot make channel " + std::to_string(channel) +
+                            " an input: " + comedi_error_text());
       }
     };
     for (int i = 0; i < 4; ++i) {
@@ -139,28 +162,34 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
     input(hw.estop_chain, "hardware.inputs.estop_chain");
 
     Device& out = device(hw.output_device, "hardware.outputs.device");
-    check_subdevice(out, hw.output_subdevice, "hardware.outputs.subdevice", {COMEDI_SUBD_DO, COMEDI_SUBD_DIO},
-                    "a digital output");
-    const bool out_dio = comedi_get_subdevice_type(out.handle, static_cast<unsigned>(hw.output_subdevice)) == COMEDI_SUBD_DIO;
+    check_subdevice(out, hw.output_subdevice, "hardware.outputs.subdevice",
+                    {COMEDI_SUBD_DO, COMEDI_SUBD_DIO}, "a digital output");
+    const bool out_dio =
+        comedi_get_subdevice_type(out.handle, static_cast<unsigned>(hw.output_subdevice)) ==
+        COMEDI_SUBD_DIO;
     auto output = [&](int channel, const char* key) {
       if (channel < 0) return;
       check_channel(out, hw.output_subdevice, channel, key);
-      if (channel >= 32) throw HardwareError(std::string(key) + " = " + std::to_string(channel) + ": outputs must be on channels 0..31");
+      if (channel >= 32)
+        throw HardwareError(std::string(key) + " = " + std::to_string(channel) +
+                            ": outputs must be on channels 0..31");
       if (&out == &in && hw.output_subdevice == hw.input_subdevice) {
         const lsampl_t bit = 1u << channel;
-        for (int c : {hw.amplifier_fault[0], hw.amplifier_fault[1], hw.amplifier_fault[2], hw.amplifier_fault[3],
-                      hw.limit_switch[0], hw.limit_switch[1], hw.limit_switch[2], hw.limit_switch[3],
-                      hw.home_switch[0], hw.home_switch[1], hw.home_switch[2], hw.home_switch[3],
-                      hw.index_pulse[0], hw.index_pulse[1], hw.index_pulse[2], hw.index_pulse[3], hw.estop_chain}) {
+        for (int c : {hw.amplifier_fault[0], hw.amplifier_fault[1], hw.amplifier_fault[2],
+                      hw.amplifier_fault[3], hw.limit_switch[0], hw.limit_switch[1],
+                      hw.limit_switch[2], hw.limit_switch[3], hw.home_switch[0], hw.home_switch[1],
+                      hw.home_switch[2], hw.home_switch[3], hw.index_pulse[0], hw.index_pulse[1],
+                      hw.index_pulse[2], hw.index_pulse[3], hw.estop_chain}) {
           if (c >= 0 && (1u << c) == bit) {
-            throw HardwareError(std::string(key) + " = " + std::to_string(channel) + ": that channel is also an input");
+            throw HardwareError(std::string(key) + " = " + std::to_string(channel) +
+                                ": that channel is also an input");
           }
         }
       }
       if (out_dio && comedi_dio_config(out.handle, static_cast<unsigned>(hw.output_subdevice),
                                        static_cast<unsigned>(channel), COMEDI_OUTPUT) < 0) {
-        throw HardwareError(std::string(key) + ": cannot make channel " + std::to_string(channel) + " an output: " +
-                            comedi_error_text());
+        throw HardwareError(std::string(key) + ": cannot make channel " + std::to_string(channel) +
+                            " an output: " + comedi_error_text());
       }
       output_mask_ |= 1u << channel;
     };
@@ -179,8 +208,10 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name) : hw_(h
                                     static_cast<unsigned>(hw.force_channel[u]), &codes_[u], 1));
       codes_[u] = dac_code(volts_for_force(0.0, force_[u]), force_[u]);
     }
-    in.reads.push_back(make_insn(INSN_BITS, static_cast<unsigned>(hw.input_subdevice), 0, inputs_.data(), 2));
-    out.writes.push_back(make_insn(INSN_BITS, static_cast<unsigned>(hw.output_subdevice), 0, outputs_.data(), 2));
+    in.reads.push_back(
+        make_insn(INSN_BITS, static_cast<unsigned>(hw.input_subdevice), 0, inputs_.data(), 2));
+    out.writes.push_back(
+        make_insn(INSN_BITS, static_cast<unsigned>(hw.output_subdevice), 0, outputs_.data(), 2));
     for (auto& d : devices_) {
       d->read_list = comedi_insnlist{static_cast<unsigned>(d->reads.size()), d->reads.data()};
       d->write_list = comedi_insnlist{static_cast<unsigned>(d->writes.size()), d->writes.data()};
@@ -211,8 +242,9 @@ ComediDrives::Device& ComediDrives::device(const std::string& path, const char* 
   d->path = path;
   d->handle = comedi_open(path.c_str());
   if (!d->handle) {
-    throw HardwareError(std::string(key) + " = \"" + path + "\": cannot open the device: " + comedi_error_text() +
-                        " (is the board's driver loaded and configured, and may this user open it?)");
+    throw HardwareError(
+        std::string(key) + " = \"" + path + "\": cannot open the device: " + comedi_error_text() +
+        " (is the board's driver loaded and configured, and may this user open it?)");
   }
   d->reads.reserve(8);
   d->writes.reserve(8);
@@ -220,27 +252,28 @@ ComediDrives::Device& ComediDrives::device(const std::string& path, const char* 
   return *devices_.back();
 }
 
-void ComediDrives::check_subdevice(Device& d, int subdevice, const char* key, std::initializer_list<int> types,
-                                   const char* what) {
+void ComediDrives::check_subdevice(Device& d, int subdevice, const char* key,
+                                   std::initializer_list<int> types, const char* what) {
   const int n = comedi_get_n_subdevices(d.handle);
   if (subdevice >= n) {
-    throw HardwareError(std::string(key) + " = " + std::to_string(subdevice) + ": " + d.path + " has " +
-                        std::to_string(n) + " subdevice(s)");
+    throw HardwareError(std::string(key) + " = " + std::to_string(subdevice) + ": " + d.path +
+                        " has " + std::to_string(n) + " subdevice(s)");
   }
   const int type = comedi_get_subdevice_type(d.handle, static_cast<unsigned>(subdevice));
   for (int t : types)
     if (t == type) return;
-  throw HardwareError(std::string(key) + " = " + std::to_string(subdevice) + ": on " + d.path + " (" +
-                      (comedi_get_board_name(d.handle) ? comedi_get_board_name(d.handle) : "?") + ") it is " +
-                      type_name(type) + ", not " + what + " subdevice");
+  throw HardwareError(std::string(key) + " = " + std::to_string(subdevice) + ": on " + d.path +
+                      " (" +
+                      (comedi_get_board_name(d.handle) ? comedi_get_board_name(d.handle) : "?") +
+                      ") it is " + type_name(type) + ", not " + what + " subdevice");
 }
 
 void ComediDrives::check_channel(Device& d, int subdevice, int channel, const char* key) {
   const int n = comedi_get_n_channels(d.handle, static_cast<unsigned>(subdevice));
   if (channel >= n) {
-    throw HardwareError(std::string(key) + " = " + std::to_string(channel) + ": " + d.path + " subdevice " +
-                        std::to_string(subdevice) + " has " + std::to_string(n) + " channel(s) (0.." +
-                        std::to_string(n - 1) + ")");
+    throw HardwareError(std::string(key) + " = " + std::to_string(channel) + ": " + d.path +
+                        " subdevice " + std::to_string(subdevice) + " has " + std::to_string(n) +
+                        " channel(s) (0.." + std::to_string(n - 1) + ")");
   }
 }
 
@@ -249,8 +282,9 @@ void ComediDrives::lock(Device& d, int subdevice, const char* key) {
   for (unsigned l : d.locked)
     if (l == s) return;
   if (comedi_lock(d.handle, s) < 0) {
-    throw HardwareError(std::string(key) + " = " + std::to_string(subdevice) + ": " + d.path +
-                        " subdevice is in use by another process (comedi_lock: " + comedi_error_text() + ")");
+    throw HardwareError(
+        std::string(key) + " = " + std::to_string(subdevice) + ": " + d.path +
+        " subdevice is in use by another process (comedi_lock: " + comedi_error_text() + ")");
   }
   d.locked.push_back(s);
 }
@@ -261,7 +295,8 @@ DriveReadout ComediDrives::read() {
   for (auto& d : devices_) {  // RT: fixed lists, no allocation
     if (d->read_list.n_insns == 0) continue;
     inputs_[0] = 0;  // INSN_BITS: write nothing, read all
-    if (comedi_do_insnlist(d->handle, &d->read_list) != static_cast<int>(d->read_list.n_insns)) io_ok = false;
+    if (comedi_do_insnlist(d->handle, &d->read_list) != static_cast<int>(d->read_list.n_insns))
+      io_ok = false;
   }
   std::uint32_t faults = 0;
   if (!io_ok) faults |= comedi_fault::read_failed;
@@ -274,7 +309,8 @@ DriveReadout ComediDrives::read() {
   for (int i = 0; i < 4; ++i) {
     const auto u = static_cast<std::size_t>(i);
     out.position[i] = position_of_count(counts_[u], encoder_[u]);
-    if (hw_.amplifier_fault[u] >= 0 && active(hw_.amplifier_fault[u])) faults |= comedi_fault::amplifier(i);
+    if (hw_.amplifier_fault[u] >= 0 && active(hw_.amplifier_fault[u]))
+      faults |= comedi_fault::amplifier(i);
     if (hw_.limit_switch[u] >= 0 && active(hw_.limit_switch[u])) faults |= comedi_fault::limit(i);
     const auto bit = static_cast<std::uint8_t>(1u << i);
     if (hw_.home_switch[u] >= 0) {
@@ -311,7 +347,8 @@ void ComediDrives::write(const DriveForces& forces) {
   bool ok = true;
   for (auto& d : devices_) {
     if (d->write_list.n_insns == 0) continue;
-    if (comedi_do_insnlist(d->handle, &d->write_list) != static_cast<int>(d->write_list.n_insns)) ok = false;
+    if (comedi_do_insnlist(d->handle, &d->write_list) != static_cast<int>(d->write_list.n_insns))
+      ok = false;
   }
   write_failed_ = !ok;
 }

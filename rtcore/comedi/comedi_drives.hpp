@@ -30,8 +30,8 @@ class HardwareError : public std::runtime_error {
 
 /// DriveReadout::faults bits of this backend.
 namespace comedi_fault {
-inline constexpr std::uint32_t amplifier(int drive) { return 1u << drive; }       ///< bits 0..3
-inline constexpr std::uint32_t limit(int drive) { return 1u << (4 + drive); }     ///< bits 4..7
+inline constexpr std::uint32_t amplifier(int drive) { return 1u << drive; }    ///< bits 0..3
+inline constexpr std::uint32_t limit(int drive) { return 1u << (4 + drive); }  ///< bits 4..7
 inline constexpr std::uint32_t estop_chain = 1u << 8;  ///< the chain is open
 inline constexpr std::uint32_t read_failed = 1u << 9;  ///< comedi_do_insnlist for the reads failed
 inline constexpr std::uint32_t write_failed = 1u << 10;  ///< the last write failed
@@ -60,7 +60,9 @@ class ComediDrives : public DriveIo {
 
   /// Calibration in use (tests).
   const ForceScale& force_scale(int drive) const { return force_[static_cast<std::size_t>(drive)]; }
-  const EncoderScale& encoder_scale(int drive) const { return encoder_[static_cast<std::size_t>(drive)]; }
+  const EncoderScale& encoder_scale(int drive) const {
+    return encoder_[static_cast<std::size_t>(drive)];
+  }
 
  private:
   struct Device {
@@ -72,7 +74,8 @@ class ComediDrives : public DriveIo {
     comedi_insnlist write_list{0, nullptr};
   };
   Device& device(const std::string& path, const char* key);
-  void check_subdevice(Device& d, int subdevice, const char* key, std::initializer_list<int> types, const char* what);
+  void check_subdevice(Device& d, int subdevice, const char* key, std::initializer_list<int> types,
+                       const char* what);
   void check_channel(Device& d, int subdevice, int channel, const char* key);
   void lock(Device& d, int subdevice, const char* key);
 
@@ -83,7 +86,7 @@ class ComediDrives : public DriveIo {
   std::array<EncoderScale, 4> encoder_{};
   // Instruction data, written by the board or for it (stable addresses: members).
   std::array<lsampl_t, 4> counts_{};
-  std::array<lsampl_t, 2> inputs_{};   // INSN_BITS: mask, bits
+  std::array<lsampl_t, 2> inputs_{};  // INSN_BITS: mask, bits
   std::array<lsampl_t, 4> codes_{};
   std::array<lsampl_t, 2> outputs_{};  // INSN_BITS: mask, bits
   lsampl_t output_mask_ = 0;

@@ -76,7 +76,7 @@ struct World {
   int control_fd = -1, state_fd = -1;
   Injection injection;
   std::uint64_t board_tick = 0, applied_tick = 0, control_read_at = ~0ull;
-  std::array<double, 4> force_peak{};  // |amplifier output| since the start (N)
+  std::array<double, 4> force_peak{};       // |amplifier output| since the start (N)
   int state_enable = -1, state_chain = -1;  // as last written to the state file
 };
 
@@ -100,7 +100,8 @@ bool amplifiers_on() {
   const World& w = world();
   const HardwareSettings& hw = w.config.hardware;
   if (w.output_board < 0 || hw.amplifier_enable < 0) return false;
-  return ((w.boards[static_cast<std::size_t>(w.output_board)].dio >> hw.amplifier_enable) & 1u) && chain_closed();
+  return ((w.boards[static_cast<std::size_t>(w.output_board)].dio >> hw.amplifier_enable) & 1u) &&
+         chain_closed();
 }
 
 double encoder_position(int i) {  // machine convention, not quantised
@@ -127,12 +128,19 @@ void read_control() {
     const std::size_t len = static_cast<std::size_t>(eq - p);
     char* end = nullptr;
     const long v = std::strtol(eq + 1, &end, 10);
-    auto is = [&](const char* key) { return std::strlen(key) == len && std::strncmp(p, key, len) == 0; };
-    if (is("amplifier_fault")) in.amplifier_fault = static_cast<int>(v);
-    else if (is("limit_switch")) in.limit_switch = static_cast<int>(v);
-    else if (is("estop_open")) in.estop_open = v != 0;
-    else if (is("fail_calls")) in.fail_calls = v != 0;
-    else if (is("charge_pump_stuck")) in.charge_pump_stuck = v != 0;
+    auto is = [&](const char* key) {
+      return std::strlen(key) == len && std::strncmp(p, key, len) == 0;
+    };
+    if (is("amplifier_fault"))
+      in.amplifier_fault = static_cast<int>(v);
+    else if (is("limit_switch"))
+      in.limit_switch = static_cast<int>(v);
+    else if (is("estop_open"))
+      in.estop_open = v != 0;
+    else if (is("fail_calls"))
+      in.fail_calls = v != 0;
+    else if (is("charge_pump_stuck"))
+      in.charge_pump_stuck = v != 0;
     else if (is("encoder_glitch")) {
       in.glitch_drive = static_cast<int>(v);
       if (end && *end == ':') in.glitch_counts = std::strtol(end + 1, &end, 10);
@@ -153,9 +161,11 @@ void write_state() {
   const DrivePositions q = w.plant->drive_positions();
   const auto& f = w.force_peak;
   int n = std::snprintf(buf, sizeof buf,
-                        "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%.7f,%.7f,%.7f,%.7f fpk=%.3f,%.3f,%.3f,%.3f",
-                        static_cast<unsigned long long>(w.board_tick), static_cast<unsigned long long>(w.applied_tick),
-                        amplifiers_on() ? 1 : 0, chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3]);
+                        "board_tick=%llu applied_tick=%llu enable=%d chain=%d "
+                        "q=%.7f,%.7f,%.7f,%.7f fpk=%.3f,%.3f,%.3f,%.3f",
+                        static_cast<unsigned long long>(w.board_tick),
+                        static_cast<unsigned long long>(w.applied_tick), amplifiers_on() ? 1 : 0,
+                        chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3]);
   if (n < 0 || n > 300) return;
   while (n < 300) buf[n++] = ' ';  // fixed length: no truncation needed
   buf[n++] = '\n';
@@ -209,10 +219,12 @@ int do_one(int board, comedi_insn& insn) {
         lsampl_t value = 0;
         for (int i = 0; i < 4; ++i) {
           const auto u = static_cast<std::size_t>(i);
-          if (w.encoder_board[u] == board && static_cast<unsigned>(w.config.hardware.encoder_subdevice[u]) == insn.subdev &&
+          if (w.encoder_board[u] == board &&
+              static_cast<unsigned>(w.config.hardware.encoder_subdevice[u]) == insn.subdev &&
               static_cast<unsigned>(w.config.hardware.encoder_channel[u]) == channel) {
             value = count_of_position(encoder_position(i), w.encoder[u]);
-            if (w.injection.glitch_drive == i + 1) value += static_cast<lsampl_t>(w.injection.glitch_counts);
+            if (w.injection.glitch_drive == i + 1)
+              value += static_cast<lsampl_t>(w.injection.glitch_counts);
           }
         }
         insn.data[0] = value;
@@ -227,7 +239,8 @@ int do_one(int board, comedi_insn& insn) {
       if (sd.type == COMEDI_SUBD_COUNTER) return 1;  // zeroing: counters count from the start pose
       break;
     case INSN_BITS:
-      if ((sd.type == COMEDI_SUBD_DIO || sd.type == COMEDI_SUBD_DI || sd.type == COMEDI_SUBD_DO) && insn.n >= 2) {
+      if ((sd.type == COMEDI_SUBD_DIO || sd.type == COMEDI_SUBD_DI || sd.type == COMEDI_SUBD_DO) &&
+          insn.n >= 2) {
         const lsampl_t mask = insn.data[0];
         lsampl_t written = (b.dio & ~mask) | (insn.data[1] & mask);
         const HardwareSettings& hw = w.config.hardware;
@@ -237,8 +250,10 @@ int do_one(int board, comedi_insn& insn) {
             level = w.pump_level;
             written = (written & ~(1u << hw.charge_pump)) | (level ? 1u << hw.charge_pump : 0u);
           }
-          if (w.pump_seen && level == w.pump_level) ++w.pump_unchanged;
-          else w.pump_unchanged = 0;
+          if (w.pump_seen && level == w.pump_level)
+            ++w.pump_unchanged;
+          else
+            w.pump_unchanged = 0;
           w.pump_seen = true;
           w.pump_level = level;
         }
@@ -253,7 +268,8 @@ int do_one(int board, comedi_insn& insn) {
         return static_cast<int>(insn.n);
       }
       break;
-    default: break;
+    default:
+      break;
   }
   w.err = EINVAL;
   return -1;
@@ -269,17 +285,21 @@ void step_plant() {
     const auto u = static_cast<std::size_t>(i);
     const Board& fb = w.boards[static_cast<std::size_t>(w.force_board[u])];
     const lsampl_t code = fb.ao[static_cast<std::size_t>(hw.force_channel[u]) % 4];
-    f[i] = w.injection.amplifier_fault == i + 1 ? 0.0 : force_for_volts(volts_of_code(code, w.force[u]), w.force[u]);
+    f[i] = w.injection.amplifier_fault == i + 1
+               ? 0.0
+               : force_for_volts(volts_of_code(code, w.force[u]), w.force[u]);
   }
   (void)b;
   w.plant->set_enabled(amplifiers_on());
   w.plant->command(f);
   w.plant->advance(w.config.control.period);
   for (int i = 0; i < 4; ++i)
-    w.force_peak[static_cast<std::size_t>(i)] = std::max(w.force_peak[static_cast<std::size_t>(i)], std::abs(w.plant->drive_forces()[i]));
+    w.force_peak[static_cast<std::size_t>(i)] =
+        std::max(w.force_peak[static_cast<std::size_t>(i)], std::abs(w.plant->drive_forces()[i]));
   ++w.board_tick;
   const int enable = amplifiers_on() ? 1 : 0, chain = chain_closed() ? 1 : 0;
-  if (w.board_tick % 10 == 0 || w.applied_tick + 1 == w.board_tick || enable != w.state_enable || chain != w.state_chain) {
+  if (w.board_tick % 10 == 0 || w.applied_tick + 1 == w.board_tick || enable != w.state_enable ||
+      chain != w.state_chain) {
     w.state_enable = enable;
     w.state_chain = chain;
     write_state();
@@ -294,7 +314,9 @@ comedi_t* open_board(int b) {
 }
 
 int board_index(comedi_t* it) {
-  if (!it || it->board < 0 || it->board > 1 || !world().boards[static_cast<std::size_t>(it->board)].open) return -1;
+  if (!it || it->board < 0 || it->board > 1 ||
+      !world().boards[static_cast<std::size_t>(it->board)].open)
+    return -1;
   return it->board;
 }
 
@@ -317,17 +339,24 @@ void attach_simulated_board(const MachineConfig& config, const Pose& start) {
   mio.subdevices[1] = {COMEDI_SUBD_AO, 4, 65535, 2, false};
   mio.subdevices[2] = {COMEDI_SUBD_DIO, 32, 1, 1, false};
   Board& tio = w.boards[1];
-  for (int s = 0; s < 8; ++s) tio.subdevices[static_cast<std::size_t>(s)] = {COMEDI_SUBD_COUNTER, 3, 0xffffffffu, 1, false};
+  for (int s = 0; s < 8; ++s)
+    tio.subdevices[static_cast<std::size_t>(s)] = {COMEDI_SUBD_COUNTER, 3, 0xffffffffu, 1, false};
   tio.subdevices[8] = {COMEDI_SUBD_DIO, 32, 1, 1, false};
   const HardwareSettings& hw = config.hardware;
   for (int i = 0; i < 4; ++i) {
     const auto u = static_cast<std::size_t>(i);
     w.force_board[u] = board_of(hw.force_device);
     w.encoder_board[u] = board_of(hw.encoder_device);
-    w.encoder[u] = EncoderScale{hw.metres_per_count[u], hw.encoder_polarity[u], encoder_position(i)};
+    w.encoder[u] =
+        EncoderScale{hw.metres_per_count[u], hw.encoder_polarity[u], encoder_position(i)};
     const comedi_range& r = hw.force_range == 1 ? w.volts5 : w.volts10;
-    w.force[u] = ForceScale{hw.newtons_per_volt[u], hw.force_polarity[u], hw.force_offset_V[u], hw.force_limit_N,
-                            r.min, r.max, 65535};
+    w.force[u] = ForceScale{hw.newtons_per_volt[u],
+                            hw.force_polarity[u],
+                            hw.force_offset_V[u],
+                            hw.force_limit_N,
+                            r.min,
+                            r.max,
+                            65535};
   }
   w.input_board = board_of(hw.input_device);
   w.output_board = board_of(hw.output_device);
@@ -401,9 +430,11 @@ int comedi_get_n_ranges(comedi_t* it, unsigned int subdevice, unsigned int chan)
   return s && chan < static_cast<unsigned>(s->channels) ? s->ranges : -1;
 }
 
-comedi_range* comedi_get_range(comedi_t* it, unsigned int subdevice, unsigned int chan, unsigned int range) {
+comedi_range* comedi_get_range(comedi_t* it, unsigned int subdevice, unsigned int chan,
+                               unsigned int range) {
   const archi::Subdevice* s = archi::subdevice(it, subdevice);
-  if (!s || s->type != COMEDI_SUBD_AO || chan >= static_cast<unsigned>(s->channels) || range >= static_cast<unsigned>(s->ranges)) {
+  if (!s || s->type != COMEDI_SUBD_AO || chan >= static_cast<unsigned>(s->channels) ||
+      range >= static_cast<unsigned>(s->ranges)) {
     world().err = EINVAL;
     return nullptr;
   }
@@ -455,8 +486,9 @@ int comedi_do_insnlist(comedi_t* it, comedi_insnlist* il) {  // RT: no allocatio
   if (!writes) archi::read_control();
   if (w.injection.fail_calls) {
     w.err = EIO;
-    if (writes && w.pump_seen) ++w.pump_unchanged;  // nothing reached the board: no charge-pump edge
-    if (force_writes) archi::step_plant();          // time goes on without the loop
+    if (writes && w.pump_seen)
+      ++w.pump_unchanged;                   // nothing reached the board: no charge-pump edge
+    if (force_writes) archi::step_plant();  // time goes on without the loop
     return -1;
   }
   int done = 0;

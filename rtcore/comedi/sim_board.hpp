@@ -25,17 +25,18 @@
 //   fail_calls=1          every comedi_do_insnlist fails (EIO) while set
 //   charge_pump_stuck=1   the charge-pump output no longer follows what is written
 // $ARCHI_SIM_BOARD_STATE names a file the board rewrites every 10 writes, when the control
-// changes and when the amplifiers' power or the chain changes: "board_tick=N applied_tick=M enable=E chain=C q=q1,q2,q3,q4
-// fpk=f1,f2,f3,f4" (true carriage positions, machine convention; the largest amplifier output
-// so far, N), for tests. board_tick counts the force device's write lists: core tick k makes
-// write k+2 (the core's constructor makes the first), and reads the control file at its start,
-// when board_tick is k+1.
+// changes and when the amplifiers' power or the chain changes: "board_tick=N applied_tick=M
+// enable=E chain=C q=q1,q2,q3,q4 fpk=f1,f2,f3,f4" (true carriage positions, machine convention; the
+// largest amplifier output so far, N), for tests. board_tick counts the force device's write lists:
+// core tick k makes write k+2 (the core's constructor makes the first), and reads the control file
+// at its start, when board_tick is k+1.
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose.hpp"
 
 namespace archi {
 
-inline constexpr int kChargePumpTicks = 3;  ///< writes without a charge-pump edge before the relay drops
+inline constexpr int kChargePumpTicks =
+    3;  ///< writes without a charge-pump edge before the relay drops
 
 /// Sets up the simulated boards for `config` with the plant at rest at `start`. Call before
 /// comedi_open. Throws std::invalid_argument if the plant cannot be there.

@@ -9,7 +9,9 @@ namespace archi {
 
 namespace {
 
-bool finite(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 
 bool known(Profile p) { return p == Profile::sine_ramp || p == Profile::quintic; }
 bool known(Strategy s) {
@@ -34,19 +36,22 @@ RejectReason bad(Text& why, RejectReason r, std::string_view what) {
 RejectReason check_segment(const WireSegment& s, const CoreSettings& settings, Text& why) {
   if (!finite(s.start) || !finite(s.end) || !std::isfinite(s.center[0]) ||
       !std::isfinite(s.center[1]) || !std::isfinite(s.duration)) {
-    return bad(why, RejectReason::not_finite, "segment has a NaN or infinite coordinate or duration");
+    return bad(why, RejectReason::not_finite,
+               "segment has a NaN or infinite coordinate or duration");
   }
   if (s.kind != SegmentKind::line && s.kind != SegmentKind::arc) {
     return bad(why, RejectReason::unknown_value, "segment kind is neither line (0) nor arc (1)");
   }
   if (!known(s.profile)) {
-    return bad(why, RejectReason::unknown_value, "segment profile is neither sine-ramp (0) nor quintic (1)");
+    return bad(why, RejectReason::unknown_value,
+               "segment profile is neither sine-ramp (0) nor quintic (1)");
   }
   if (s.kind == SegmentKind::arc && s.direction != 1 && s.direction != -1) {
     return bad(why, RejectReason::unknown_value, "arc direction must be +1 (G3) or -1 (G2)");
   }
   if (!(s.duration > 0.0) || s.duration > settings.max_duration) {
-    why << "segment duration " << "must be in (0, ";
+    why << "segment duration "
+        << "must be in (0, ";
     why.fixed(settings.max_duration, 0) << "] s";
     return RejectReason::out_of_range;
   }
@@ -57,10 +62,18 @@ RejectReason check_segment(const WireSegment& s, const CoreSettings& settings, T
 
 void describe_violation(const WorkspaceCheck& check, Text& why) {
   switch (check.first()) {
-    case WorkspaceViolation::none: why << "inside the workspace"; break;
-    case WorkspaceViolation::non_finite: why << "not a number"; break;
-    case WorkspaceViolation::unreachable: why << "out of the arms' reach"; break;
-    case WorkspaceViolation::stroke: why << "drive " << (check.drive + 1) << " beyond its stroke"; break;
+    case WorkspaceViolation::none:
+      why << "inside the workspace";
+      break;
+    case WorkspaceViolation::non_finite:
+      why << "not a number";
+      break;
+    case WorkspaceViolation::unreachable:
+      why << "out of the arms' reach";
+      break;
+    case WorkspaceViolation::stroke:
+      why << "drive " << (check.drive + 1) << " beyond its stroke";
+      break;
     case WorkspaceViolation::arms_flat:
       why << "arms of sub-robot " << (check.sub_robot == 0 ? "A" : "B") << " too flat (singular)";
       break;
@@ -68,7 +81,8 @@ void describe_violation(const WorkspaceCheck& check, Text& why) {
       why << "arms of sub-robot " << (check.sub_robot == 0 ? "A" : "B") << " too steep (singular)";
       break;
     case WorkspaceViolation::drives_too_close:
-      why << "drives of sub-robot " << (check.sub_robot == 0 ? "A" : "B") << " closer than their bodies";
+      why << "drives of sub-robot " << (check.sub_robot == 0 ? "A" : "B")
+          << " closer than their bodies";
       break;
   }
 }
@@ -86,7 +100,8 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
         return bad(why, RejectReason::not_finite, "move target or duration is NaN or infinite");
       }
       if (!known(c.profile)) {
-        return bad(why, RejectReason::unknown_value, "move profile is neither sine-ramp (0) nor quintic (1)");
+        return bad(why, RejectReason::unknown_value,
+                   "move profile is neither sine-ramp (0) nor quintic (1)");
       }
       if (c.duration < settings.min_move_duration || c.duration > settings.max_duration) {
         why << "move duration ";
@@ -117,16 +132,20 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
         const double limit = settings.jog.max_velocity[i];
         if (std::abs(c.velocity[static_cast<std::size_t>(i)]) > limit * (1.0 + 1e-9)) {
           why << "jog speed on " << axis[i] << " above the jog limit of ";
-          if (i < 2) why.fixed(limit, 3) << " m/s";
-          else why.fixed(degrees(limit), 1) << " deg/s";
+          if (i < 2)
+            why.fixed(limit, 3) << " m/s";
+          else
+            why.fixed(degrees(limit), 1) << " deg/s";
           return RejectReason::out_of_range;
         }
       }
       return RejectReason::none;
     }
-    case CommandKind::program_segment: return check_segment(c.segment, settings, why);
+    case CommandKind::program_segment:
+      return check_segment(c.segment, settings, why);
     case CommandKind::feed_override:
-      if (!std::isfinite(c.value)) return bad(why, RejectReason::not_finite, "feed override is NaN or infinite");
+      if (!std::isfinite(c.value))
+        return bad(why, RejectReason::not_finite, "feed override is NaN or infinite");
       if (c.value < 0.0 || c.value > kMaxFeedOverride) {
         why << "feed override must be in [0, ";
         why.fixed(kMaxFeedOverride, 2) << "]";
@@ -138,7 +157,8 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
         return bad(why, RejectReason::unknown_value,
                    "strategy must be two-arm (0), euclidean (1) or infinity (2)");
       }
-      if (!std::isfinite(c.value)) return bad(why, RejectReason::not_finite, "preload is NaN or infinite");
+      if (!std::isfinite(c.value))
+        return bad(why, RejectReason::not_finite, "preload is NaN or infinite");
       const double max_preload = 0.5 * machine.limits.drive_force;
       if (std::abs(c.value) > max_preload) {
         why << "preload must be within +-";
@@ -148,7 +168,8 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
       return RejectReason::none;
     }
     case CommandKind::set_gains:
-      if (!finite(c.kp) || !finite(c.kd)) return bad(why, RejectReason::not_finite, "a gain is NaN or infinite");
+      if (!finite(c.kp) || !finite(c.kd))
+        return bad(why, RejectReason::not_finite, "a gain is NaN or infinite");
       for (std::size_t i = 0; i < 3; ++i) {
         if (!(c.kp[i] > 0.0) || c.kp[i] > kMaxGainKp) {
           return bad(why, RejectReason::out_of_range, "kp must be in (0, 1e7] on every axis");
@@ -158,7 +179,8 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
         }
       }
       return RejectReason::none;
-    default: return RejectReason::none;
+    default:
+      return RejectReason::none;
   }
 }
 

@@ -15,7 +15,7 @@ namespace archi {
 
 namespace {
 
-constexpr int kStatusEvery = 20;  ///< ticks between status snapshots (100 Hz)
+constexpr int kStatusEvery = 20;          ///< ticks between status snapshots (100 Hz)
 constexpr double kRestFilterTime = 0.01;  ///< s: low-pass of the nacelle speed for "at rest"
 
 }  // namespace
@@ -45,7 +45,8 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
   homed_ = settings_.start_homed;
-  copy_text(homing_text_, homed_ ? "no homing needed" : "not homed: positions assumed at the park pose; run home");
+  copy_text(homing_text_, homed_ ? "no homing needed"
+                                 : "not homed: positions assumed at the park pose; run home");
 }
 
 void Core::set_realtime(const RealtimeSetup& setup) {
@@ -89,7 +90,8 @@ void Core::tick(const TickTiming& timing) {
   supervise(readout_, dt);
   written_ = DriveForces::Zero();
   if (drives_enabled_) {
-    const GuardedForces guarded = guard_drive_forces(step_.forces, config_.machine.limits.drive_force);
+    const GuardedForces guarded =
+        guard_drive_forces(step_.forces, config_.machine.limits.drive_force);
     if (!guarded.finite) {
       latch(FaultCode::command_guard,
             "the controller computed a non-finite drive force: zero written, drives cut");
@@ -116,7 +118,8 @@ void Core::watch_period(const TickTiming& timing) {
   Text t;
   t << "loop stalled: ";
   t.fixed(gap * 1e3, 1) << " ms between two ticks (limit ";
-  t.fixed(settings_.stall_limit * 1e3, 1) << " ms) with the drives on; controlled stop, then drives off";
+  t.fixed(settings_.stall_limit * 1e3, 1)
+      << " ms) with the drives on; controlled stop, then drives off";
   log(t.view());
   begin_stop(StopReason::loop_stalled, FaultCode::loop_stalled, t.view());
 }
@@ -155,9 +158,14 @@ void Core::watch_client() {
     shared_.command.commands.discard();
     shared_.core.header.holder_token.store(token, std::memory_order_release);
     Text t;
-    if (token == 0) t << "client pid " << previous << (handed_over ? " handed the motion over and detached" : " detached");
-    else if (pid == 0) t << "a client with no open connection (pid " << client.pid.load(std::memory_order_relaxed) << " by its own word) holds the command channel";
-    else t << "client pid " << pid << " holds the command channel";
+    if (token == 0)
+      t << "client pid " << previous
+        << (handed_over ? " handed the motion over and detached" : " detached");
+    else if (pid == 0)
+      t << "a client with no open connection (pid " << client.pid.load(std::memory_order_relaxed)
+        << " by its own word) holds the command channel";
+    else
+      t << "client pid " << pid << " holds the command channel";
     log(t.view());
     client_token_ = token;
     client_pid_ = pid;
@@ -186,8 +194,8 @@ void Core::watch_client() {
     if (version != kProtocolVersion) {
       rejected_client_version_ = version;
       Text t;
-      t << "client pid " << pid << " announced protocol version " << version << ", this core speaks "
-        << kProtocolVersion << ": its commands are rejected";
+      t << "client pid " << pid << " announced protocol version " << version
+        << ", this core speaks " << kProtocolVersion << ": its commands are rejected";
       log(t.view());
     }
     status_dirty_ = true;
@@ -214,7 +222,8 @@ void Core::watch_client() {
 }
 
 void Core::poll_estop() {
-  const std::uint64_t requests = shared_.command.client.estop_requests.load(std::memory_order_acquire);
+  const std::uint64_t requests =
+      shared_.command.client.estop_requests.load(std::memory_order_acquire);
   if (requests == estop_seen_) return;
   estop_seen_ = requests;
   log("e-stop requested");
@@ -230,9 +239,12 @@ Setpoint Core::advance(double dt) {
       const Pose here = step_.pose_valid ? step_.measured : setpoint_.pose;
       return Setpoint{here, PoseRate::Zero(), PoseRate::Zero()};
     }
-    case Source::hold: return Setpoint{hold_, PoseRate::Zero(), PoseRate::Zero()};
-    case Source::jog: return advance_jog(dt);
-    case Source::trajectory: return advance_trajectory(dt);
+    case Source::hold:
+      return Setpoint{hold_, PoseRate::Zero(), PoseRate::Zero()};
+    case Source::jog:
+      return advance_jog(dt);
+    case Source::trajectory:
+      return advance_trajectory(dt);
   }
   return setpoint_;
 }
@@ -313,7 +325,8 @@ void Core::advance_homing() {
   const HomingSettings& h = config_.homing;
   switch (homing_) {
     case Homing::idle:
-    case Homing::to_safe_pose: return;
+    case Homing::to_safe_pose:
+      return;
     case Homing::seeking: {
       jog_lease_end_ = now_ + 1.0;  // the core renews its own search
       for (int i = 0; i < kDrives; ++i) {
@@ -350,14 +363,18 @@ void Core::advance_homing() {
     case Homing::settling: {
       if (state_ != CoreState::enabled || !at_rest()) return;
       // The references were taken on the raw readings: the correction maps raw to true.
-      for (int i = 0; i < kDrives; ++i) home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
+      for (int i = 0; i < kDrives; ++i)
+        home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
       readout_.position = raw_position_ + home_correction_;
       const Pose safe(h.safe_pose[0], h.safe_pose[1], h.safe_pose[2]);
-      const std::optional<Pose> pose = forward_kinematics(config_.machine.geometry, readout_.position, safe);
+      const std::optional<Pose> pose =
+          forward_kinematics(config_.machine.geometry, readout_.position, safe);
       if (!pose || !check_workspace(config_.machine, *pose).ok()) {
         home_correction_ = DrivePositions::Zero();
         readout_.position = raw_position_;
-        end_homing("homing failed: the references give no pose inside the workspace (check homing.switch_position_m)");
+        end_homing(
+            "homing failed: the references give no pose inside the workspace (check "
+            "homing.switch_position_m)");
         return;
       }
       homed_ = true;
@@ -375,10 +392,12 @@ void Core::advance_homing() {
       r.profile = Profile::sine_ramp;
       r.from = to_wire(*pose);
       r.to = to_wire(safe);
-      r.duration = std::max(1.0, std::max(2.0 * distance / h.move_speed, 2.0 * std::abs(safe.z() - pose->z()) / 0.2));
+      r.duration = std::max(
+          1.0, std::max(2.0 * distance / h.move_speed, 2.0 * std::abs(safe.z() - pose->z()) / 0.2));
       Text t;
       t << "homed (corrections ";
-      for (int i = 0; i < kDrives; ++i) t.fixed(home_correction_[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
+      for (int i = 0; i < kDrives; ++i)
+        t.fixed(home_correction_[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
       if (submit_plan(r, controller_.strategy(), controller_.preload())) {
         plan_from_ = hold_;
         homing_ = Homing::to_safe_pose;
@@ -419,7 +438,8 @@ void Core::supervise(const DriveReadout& in, double dt) {
       t << "drive backend fault (bits " << in.faults << "): drives cut";
       latch(FaultCode::drive_fault, t.view());
     } else if (!step_.pose_valid) {
-      latch(FaultCode::pose_lost, "the forward model found no pose for the encoder readings: drives cut");
+      latch(FaultCode::pose_lost,
+            "the forward model found no pose for the encoder readings: drives cut");
     } else if (const WorkspaceCheck w = check_workspace(config_.machine, step_.measured);
                w.has(WorkspaceViolation::stroke) || w.has(WorkspaceViolation::unreachable)) {
       t << "the nacelle left the workspace (";
@@ -465,8 +485,10 @@ void Core::supervise(const DriveReadout& in, double dt) {
 }
 
 void Core::begin_stop(StopReason reason) {
-  if (reason == StopReason::estop) begin_stop(reason, FaultCode::estop, "requested by an operator; reset to clear");
-  else begin_stop(reason, FaultCode::none, {});
+  if (reason == StopReason::estop)
+    begin_stop(reason, FaultCode::estop, "requested by an operator; reset to clear");
+  else
+    begin_stop(reason, FaultCode::none, {});
 }
 
 void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text) {
@@ -476,7 +498,9 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
     copy_text(fault_text_, text);
   }
   cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
-  if (homing_ != Homing::idle) end_homing(homed_ ? "homed; the move to the safe pose was stopped" : "homing stopped: not homed");
+  if (homing_ != Homing::idle)
+    end_homing(homed_ ? "homed; the move to the safe pose was stopped"
+                      : "homing stopped: not homed");
   status_dirty_ = true;
   switch (state_) {
     case CoreState::disabled:
@@ -485,11 +509,17 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
       return;
     case CoreState::stopping:
       // A fault or a shutdown during a program stop still ends with the drives off.
-      if (reason != StopReason::program_stop && stop_reason_ == StopReason::program_stop) stop_reason_ = reason;
+      if (reason != StopReason::program_stop && stop_reason_ == StopReason::program_stop)
+        stop_reason_ = reason;
       return;
-    case CoreState::enabled: break;
-    case CoreState::jogging: jog_.stop(); break;
-    case CoreState::moving: trajectory_.feed_target = 0.0; break;
+    case CoreState::enabled:
+      break;
+    case CoreState::jogging:
+      jog_.stop();
+      break;
+    case CoreState::moving:
+      trajectory_.feed_target = 0.0;
+      break;
   }
   state_ = CoreState::stopping;
   stop_reason_ = reason;
@@ -516,15 +546,17 @@ void Core::finish_stop() {
 }
 
 void Core::latch(FaultCode fault, std::string_view text) {
-  if (fault_ == FaultCode::none || fault_ == FaultCode::estop || fault_ == FaultCode::console_lost ||
-      fault_ == FaultCode::loop_stalled) {
+  if (fault_ == FaultCode::none || fault_ == FaultCode::estop ||
+      fault_ == FaultCode::console_lost || fault_ == FaultCode::loop_stalled) {
     // A hard fault during a controlled stop replaces the stop's reason: it is what cut the drives.
     fault_ = fault;
     copy_text(fault_text_, text);
   }
   log(text);
   cancel_plan("cancelled: a fault cut the drives");
-  if (homing_ != Homing::idle) end_homing(homed_ ? "homed; a fault stopped the move to the safe pose" : "homing stopped by a fault: not homed");
+  if (homing_ != Homing::idle)
+    end_homing(homed_ ? "homed; a fault stopped the move to the safe pose"
+                      : "homing stopped by a fault: not homed");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::fault;
@@ -569,9 +601,12 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
                        ? trajectory_.segments[trajectory_.index].source_line
                        : -1;
-  s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.compute_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.period_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(
+      timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  s.compute_ns = static_cast<std::uint32_t>(
+      std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
+  s.period_ns = static_cast<std::uint32_t>(
+      std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
   shared_.core.telemetry.publish(s);
 
   if (status_dirty_ || tick_ % kStatusEvery == 0) publish_status();
@@ -604,7 +639,8 @@ void Core::publish_status() {
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
   st.program = program_state_;
   st.program_segments = program_count_;
-  const bool running = source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
+  const bool running =
+      source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
   st.program_segment = running ? trajectory_.index : -1;
   st.program_line = running ? trajectory_.segments[trajectory_.index].source_line : -1;
   st.loop = stats_.summary();

@@ -39,7 +39,7 @@ struct TickTiming {
   bool overrun = false;              ///< grid instants were missed before this one
 };
 
-inline constexpr int kCommandsPerTick = 8;     ///< commands read per tick at most
+inline constexpr int kCommandsPerTick = 8;  ///< commands read per tick at most
 
 class Core {
  public:
@@ -76,7 +76,14 @@ class Core {
  private:
   /// Why a controlled stop runs. All but program_stop end with the drives off; estop,
   /// console_lost and loop_stalled latch their fault.
-  enum class StopReason : std::uint8_t { none, estop, console_lost, loop_stalled, program_stop, shutdown };
+  enum class StopReason : std::uint8_t {
+    none,
+    estop,
+    console_lost,
+    loop_stalled,
+    program_stop,
+    shutdown
+  };
 
   /// What a plan check depends on besides the motion: a result starts motion, or changes the
   /// strategy of a running one, only if this is still what it was when the check was asked for.
@@ -96,8 +103,8 @@ class Core {
     const Segment* segments = nullptr;
     int count = 0;
     int index = 0;
-    double t = 0.0;            ///< s into segments[index] (trajectory time)
-    double feed = 1.0;         ///< current rate of trajectory time
+    double t = 0.0;     ///< s into segments[index] (trajectory time)
+    double feed = 1.0;  ///< current rate of trajectory time
     double feed_target = 1.0;
     bool program = false;
   };
@@ -121,8 +128,8 @@ class Core {
   void finish_strategy_change(const PlanResult& r);
   /// Selects the strategy now (blended over strategy_blend_s) and answers `sequence` of
   /// `holder`; `how` ends the reply ("at rest", "during the move; ..."). Real-time.
-  void change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy, double preload,
-                       std::string_view how);
+  void change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy,
+                       double preload, std::string_view how);
   /// Hands a move, a program or the rest of a motion to the planner thread, checked under
   /// `strategy` and `preload` (the current ones but for a strategy change) and the current
   /// context otherwise; rejects the command if the planner is busy. Real-time.
@@ -185,38 +192,38 @@ class Core {
   FaultCode fault_ = FaultCode::none;
   char fault_text_[kTextCapacity] = {};
   StopReason stop_reason_ = StopReason::none;
-  double stop_started_ = 0.0;        ///< s, core time
+  double stop_started_ = 0.0;  ///< s, core time
   bool drives_enabled_ = false;
   bool shutting_down_ = false;
-  DriveReadout readout_;             ///< this tick's
+  DriveReadout readout_;  ///< this tick's
   bool realtime_ = false;
   char realtime_text_[kTextCapacity] = {};
 
   // Time.
   std::uint64_t tick_ = 0;
   std::int64_t start_ns_ = 0;
-  double now_ = 0.0;                 ///< s since the first tick
+  double now_ = 0.0;  ///< s since the first tick
 
   // Setpoint sources.
   Source source_ = Source::measured;
-  std::int64_t now_ns_ = 0;          ///< this tick's wake-up, CLOCK_MONOTONIC
-  Setpoint setpoint_;                ///< the one used this tick
-  Pose hold_ = Pose::Zero();         ///< enabled: where the machine holds
-  double jog_lease_end_ = 0.0;       ///< s, core time
+  std::int64_t now_ns_ = 0;     ///< this tick's wake-up, CLOCK_MONOTONIC
+  Setpoint setpoint_;           ///< the one used this tick
+  Pose hold_ = Pose::Zero();    ///< enabled: where the machine holds
+  double jog_lease_end_ = 0.0;  ///< s, core time
   bool jog_at_boundary_ = false;
   Trajectory trajectory_;
-  std::uint64_t motion_ = 0;         ///< counts the moves and programs started: which one runs
+  std::uint64_t motion_ = 0;  ///< counts the moves and programs started: which one runs
   Segment move_segment_;
   std::array<Segment, kProgramCapacity> program_{};
   int program_count_ = 0;
   ProgramState program_state_ = ProgramState::empty;
-  double program_motion_ = 0.0;           ///< s: the loaded segments' durations, added up
-  MotionContext program_context_;         ///< what the committed program was checked in
+  double program_motion_ = 0.0;    ///< s: the loaded segments' durations, added up
+  MotionContext program_context_;  ///< what the committed program was checked in
   double feed_override_ = 1.0;
 
   // Outstanding plan check: pending until its result comes back, even when answered early.
   bool plan_pending_ = false;
-  bool plan_answered_ = false;            ///< cancelled: its command has had its reply
+  bool plan_answered_ = false;  ///< cancelled: its command has had its reply
   std::uint64_t plan_ticket_ = 0;
   std::uint32_t plan_sequence_ = 0;
   CommandKind plan_kind_ = CommandKind::move;
@@ -231,9 +238,9 @@ class Core {
   enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
   bool homed_ = true;
   Homing homing_ = Homing::idle;
-  DrivePositions raw_position_ = DrivePositions::Zero();   ///< this tick's, as the backend read it
+  DrivePositions raw_position_ = DrivePositions::Zero();  ///< this tick's, as the backend read it
   DrivePositions home_correction_ = DrivePositions::Zero();
-  DrivePositions home_edge_ = DrivePositions::Zero();      ///< raw positions at the references
+  DrivePositions home_edge_ = DrivePositions::Zero();  ///< raw positions at the references
   std::uint8_t home_switch_seen_ = 0;
   std::uint8_t home_seen_ = 0;
   double homing_start_x_ = 0.0;
@@ -245,16 +252,16 @@ class Core {
   std::array<DrivePositions, 5> q_history_{};  ///< encoder positions of the last 5 ticks
   std::array<double, 5> dt_history_{};         ///< and the periods that ended at them (s)
   int q_count_ = 0;
-  double rest_filter_speed_ = 0.0;     ///< low-passed nacelle speed (m/s)
-  double rest_filter_angular_ = 0.0;   ///< rad/s
+  double rest_filter_speed_ = 0.0;    ///< low-passed nacelle speed (m/s)
+  double rest_filter_angular_ = 0.0;  ///< rad/s
 
   // Client watch.
   std::uint64_t client_token_ = 0;  ///< the holder's connection token, 0 if none
   std::int32_t client_pid_ = 0;     ///< its pid as the kernel gave it to the core, 0 if unknown
   std::uint32_t client_version_ = kProtocolVersion;
   std::uint32_t rejected_client_version_ = 0;
-  std::uint64_t client_beat_ = 0;               ///< the holder's heartbeat counter, last seen
-  std::int64_t client_beat_changed_ns_ = 0;     ///< core clock when it last changed
+  std::uint64_t client_beat_ = 0;            ///< the holder's heartbeat counter, last seen
+  std::int64_t client_beat_changed_ns_ = 0;  ///< core clock when it last changed
   std::uint64_t estop_seen_ = 0;
   bool console_lost_reported_ = false;
 

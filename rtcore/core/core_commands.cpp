@@ -10,8 +10,8 @@ namespace archi {
 
 namespace {
 
-constexpr double kStartTolerance = 1.0e-4;        ///< m: a program must start where the machine holds
-constexpr double kStartToleranceTheta = 1.0e-3;   ///< rad
+constexpr double kStartTolerance = 1.0e-4;  ///< m: a program must start where the machine holds
+constexpr double kStartToleranceTheta = 1.0e-3;  ///< rad
 
 template <std::size_t N>
 void pose_text(FixedText<N>& t, const Pose& x) {
@@ -23,7 +23,8 @@ void pose_text(FixedText<N>& t, const Pose& x) {
 
 }  // namespace
 
-void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text) {
+void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
+                 std::string_view text) {
   reply_to(client_token_, sequence, accepted, reason, text);
 }
 
@@ -34,8 +35,10 @@ void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, 
   r.accepted = accepted;
   r.reason = accepted ? RejectReason::none : reason;
   copy_text(r.text, text);
-  if (accepted) ++accepted_;
-  else ++rejected_;
+  if (accepted)
+    ++accepted_;
+  else
+    ++rejected_;
   status_dirty_ = true;
   // Tagged with the token of the holder that sent the command: every client sees every reply,
   // only that holder takes it. A plan check's answer goes to the holder that asked for it,
@@ -67,38 +70,62 @@ void Core::handle(const Command& c) {
     reply(c.sequence, false, RejectReason::version_mismatch, why.view());
     return;
   }
-  if (const RejectReason r = check_fields(c, config_.machine, settings_, why); r != RejectReason::none) {
+  if (const RejectReason r = check_fields(c, config_.machine, settings_, why);
+      r != RejectReason::none) {
     reply(c.sequence, false, r, why.view());
     return;
   }
   if (shutting_down_ && c.kind != CommandKind::estop && c.kind != CommandKind::disable &&
       c.kind != CommandKind::ping) {
     reply(c.sequence, false, RejectReason::shutting_down,
-          "the core is stopping the machine to exit (stop signal or end of --duration); start it again");
+          "the core is stopping the machine to exit (stop signal or end of --duration); start it "
+          "again");
     return;
   }
   switch (c.kind) {
-    case CommandKind::enable: on_enable(c); return;
-    case CommandKind::disable: on_disable(c); return;
+    case CommandKind::enable:
+      on_enable(c);
+      return;
+    case CommandKind::disable:
+      on_disable(c);
+      return;
     case CommandKind::estop:
       begin_stop(StopReason::estop);
       reply(c.sequence, true, RejectReason::none, "e-stop: controlled stop, then drives off");
       return;
-    case CommandKind::reset: on_reset(c); return;
-    case CommandKind::jog: on_jog(c); return;
-    case CommandKind::move: on_move(c); return;
+    case CommandKind::reset:
+      on_reset(c);
+      return;
+    case CommandKind::jog:
+      on_jog(c);
+      return;
+    case CommandKind::move:
+      on_move(c);
+      return;
     case CommandKind::program_begin:
     case CommandKind::program_segment:
     case CommandKind::program_commit:
     case CommandKind::program_start:
     case CommandKind::program_pause:
     case CommandKind::program_resume:
-    case CommandKind::program_stop: on_program(c); return;
-    case CommandKind::feed_override: on_feed(c); return;
-    case CommandKind::select_strategy: on_strategy(c); return;
-    case CommandKind::set_gains: on_gains(c); return;
-    case CommandKind::ping: reply(c.sequence, true, RejectReason::none, "pong"); return;
-    case CommandKind::home: on_home(c); return;
+    case CommandKind::program_stop:
+      on_program(c);
+      return;
+    case CommandKind::feed_override:
+      on_feed(c);
+      return;
+    case CommandKind::select_strategy:
+      on_strategy(c);
+      return;
+    case CommandKind::set_gains:
+      on_gains(c);
+      return;
+    case CommandKind::ping:
+      reply(c.sequence, true, RejectReason::none, "pong");
+      return;
+    case CommandKind::home:
+      on_home(c);
+      return;
   }
 }
 
@@ -122,7 +149,8 @@ void Core::on_enable(const Command& c) {
   }
   Text t;
   if (!readout_.ok) {
-    t << "the drives report a fault (bits " << readout_.faults << "): clear it at the drives before enabling";
+    t << "the drives report a fault (bits " << readout_.faults
+      << "): clear it at the drives before enabling";
     reply(c.sequence, false, RejectReason::wrong_state, t.view());
     return;
   }
@@ -153,9 +181,13 @@ void Core::on_enable(const Command& c) {
 void Core::on_disable(const Command& c) {
   switch (state_) {
     case CoreState::disabled:
-    case CoreState::fault: reply(c.sequence, true, RejectReason::none, "drives already off"); return;
+    case CoreState::fault:
+      reply(c.sequence, true, RejectReason::none, "drives already off");
+      return;
     case CoreState::enabled:
-      if (homing_ != Homing::idle) end_homing(homed_ ? "homed; drives disabled before the safe pose" : "homing stopped: drives disabled; not homed");
+      if (homing_ != Homing::idle)
+        end_homing(homed_ ? "homed; drives disabled before the safe pose"
+                          : "homing stopped: drives disabled; not homed");
       drives_enabled_ = false;
       drives_.set_enabled(false);
       state_ = CoreState::disabled;
@@ -194,11 +226,13 @@ void Core::on_reset(const Command& c) {
 bool Core::reject_not_homed(const Command& c) {
   if (homed_ && homing_ == Homing::idle) return false;
   if (homing_ != Homing::idle) {
-    reply(c.sequence, false, RejectReason::wrong_state, "homing in progress: wait for it to end (or stop it)");
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "homing in progress: wait for it to end (or stop it)");
     return true;
   }
   reply(c.sequence, false, RejectReason::not_homed,
-        "not homed: only drive-space jogs (all drives together along x) and home are allowed; run home");
+        "not homed: only drive-space jogs (all drives together along x) and home are allowed; run "
+        "home");
   return true;
 }
 
@@ -209,7 +243,8 @@ void Core::on_home(const Command& c) {
     return;
   }
   if (readout_.home_wired == 0 && homed_) {
-    reply(c.sequence, true, RejectReason::none, "this plant needs no homing (its positions are absolute)");
+    reply(c.sequence, true, RejectReason::none,
+          "this plant needs no homing (its positions are absolute)");
     return;
   }
   if (state_ != CoreState::enabled || plan_pending_) {
@@ -262,7 +297,8 @@ void Core::on_jog(const Command& c) {
   if (reject_in_fault(c)) return;
   const PoseRate v = from_wire(c.velocity);
   if (homing_ != Homing::idle) {
-    reply(c.sequence, false, RejectReason::wrong_state, "homing in progress: wait for it to end (or stop it)");
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "homing in progress: wait for it to end (or stop it)");
     return;
   }
   if (!homed_ && (v.y() != 0.0 || v.z() != 0.0 || std::abs(v.x()) > config_.homing.jog_speed)) {
@@ -333,10 +369,14 @@ Core::MotionContext Core::context() const {
 
 void Core::describe_change(const MotionContext& then, Text& t) const {
   const MotionContext now = context();
-  if (now.holder != then.holder) t << "another client took the command channel";
-  else if (now.strategy != then.strategy || now.preload != then.preload) t << "the strategy or preload changed";
-  else if (now.kp != then.kp || now.kd != then.kd) t << "the gains changed";
-  else t << "nothing";
+  if (now.holder != then.holder)
+    t << "another client took the command channel";
+  else if (now.strategy != then.strategy || now.preload != then.preload)
+    t << "the strategy or preload changed";
+  else if (now.kp != then.kp || now.kd != then.kd)
+    t << "the gains changed";
+  else
+    t << "nothing";
 }
 
 bool Core::submit_plan(PlanRequest request, Strategy strategy, double preload) {
@@ -368,9 +408,10 @@ void Core::cancel_plan(std::string_view why) {
     program_motion_ = 0.0;
   }
   if (plan_kind_ == CommandKind::select_strategy) {
-    answer_plan(false, RejectReason::plan_cancelled,
-                "strategy change cancelled: a stop or a fault came before the rest of the motion was "
-                "checked; strategy unchanged");
+    answer_plan(
+        false, RejectReason::plan_cancelled,
+        "strategy change cancelled: a stop or a fault came before the rest of the motion was "
+        "checked; strategy unchanged");
     return;
   }
   answer_plan(false, RejectReason::plan_cancelled, why);
@@ -416,16 +457,18 @@ void Core::take_plan_results() {
     return;
   }
   if (!same_context) {
-    if (homing_ == Homing::to_safe_pose) end_homing("homed; the context changed before the move to the safe pose");
+    if (homing_ == Homing::to_safe_pose)
+      end_homing("homed; the context changed before the move to the safe pose");
     describe_change(plan_context_, t);
     t << " while the move was being checked: send it again";
     answer_plan(false, RejectReason::wrong_state, t.view());
     return;
   }
   if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != plan_from_) {
-    if (homing_ == Homing::to_safe_pose) end_homing("homed; the machine changed state before the move to the safe pose");
+    if (homing_ == Homing::to_safe_pose)
+      end_homing("homed; the machine changed state before the move to the safe pose");
     answer_plan(false, RejectReason::wrong_state,
-          "the machine changed state while the move was being checked; send it again");
+                "the machine changed state while the move was being checked; send it again");
     return;
   }
   move_segment_ = from_wire(r->segment);
@@ -439,11 +482,13 @@ void Core::take_plan_results() {
 
 void Core::on_program(const Command& c) {
   Text t;
-  const bool running = program_state_ == ProgramState::running || program_state_ == ProgramState::paused;
+  const bool running =
+      program_state_ == ProgramState::running || program_state_ == ProgramState::paused;
   switch (c.kind) {
     case CommandKind::program_begin:
       if (running || plan_pending_) {
-        reply(c.sequence, false, RejectReason::wrong_state, "a program is running or being checked");
+        reply(c.sequence, false, RejectReason::wrong_state,
+              "a program is running or being checked");
         return;
       }
       program_count_ = 0;
@@ -453,7 +498,8 @@ void Core::on_program(const Command& c) {
       return;
     case CommandKind::program_segment:
       if (program_state_ != ProgramState::loading || plan_pending_) {
-        reply(c.sequence, false, RejectReason::program_invalid, "no program being loaded: send program_begin first");
+        reply(c.sequence, false, RejectReason::program_invalid,
+              "no program being loaded: send program_begin first");
         return;
       }
       if (static_cast<std::size_t>(program_count_) >= kProgramCapacity) {
@@ -463,7 +509,8 @@ void Core::on_program(const Command& c) {
       }
       if (program_motion_ + c.segment.duration > settings_.max_program_motion) {
         t << "a program holds at most ";
-        t.fixed(settings_.max_program_motion, 0) << " s of motion (so that its check stays bounded): split it";
+        t.fixed(settings_.max_program_motion, 0)
+            << " s of motion (so that its check stays bounded): split it";
         reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;
       }
@@ -475,7 +522,8 @@ void Core::on_program(const Command& c) {
       return;
     case CommandKind::program_commit: {
       if (program_state_ != ProgramState::loading || plan_pending_) {
-        reply(c.sequence, false, RejectReason::program_invalid, "no program being loaded: send program_begin first");
+        reply(c.sequence, false, RejectReason::program_invalid,
+              "no program being loaded: send program_begin first");
         return;
       }
       PlanRequest r;
@@ -490,12 +538,14 @@ void Core::on_program(const Command& c) {
       if (reject_not_homed(c)) return;
       if (reject_in_fault(c)) return;
       if (program_state_ != ProgramState::ready) {
-        reply(c.sequence, false, RejectReason::program_invalid, "no checked program: load and commit one first");
+        reply(c.sequence, false, RejectReason::program_invalid,
+              "no checked program: load and commit one first");
         return;
       }
       if (plan_pending_) {
-        reply(c.sequence, false, RejectReason::wrong_state,
-              "a plan check (a move or a strategy change) is in progress: start once it is answered");
+        reply(
+            c.sequence, false, RejectReason::wrong_state,
+            "a plan check (a move or a strategy change) is in progress: start once it is answered");
         return;
       }
       if (state_ != CoreState::enabled) {
@@ -518,7 +568,8 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::wrong_state, t.view());
         return;
       }
-      trajectory_ = Trajectory{program_.data(), program_count_, 0, 0.0, feed_override_, feed_override_, true};
+      trajectory_ =
+          Trajectory{program_.data(), program_count_, 0, 0.0, feed_override_, feed_override_, true};
       ++motion_;
       state_ = CoreState::moving;
       source_ = Source::trajectory;
@@ -553,7 +604,8 @@ void Core::on_program(const Command& c) {
       begin_stop(StopReason::program_stop);
       reply(c.sequence, true, RejectReason::none, "stopping along the path, then holding");
       return;
-    default: return;
+    default:
+      return;
   }
 }
 
@@ -576,9 +628,10 @@ void Core::on_strategy(const Command& c) {
     return;
   }
   if (plan_pending_) {
-    reply(c.sequence, false, RejectReason::wrong_state,
-          "a plan check is in progress (a move, a program or a strategy change): change the strategy "
-          "once that command is answered");
+    reply(
+        c.sequence, false, RejectReason::wrong_state,
+        "a plan check is in progress (a move, a program or a strategy change): change the strategy "
+        "once that command is answered");
     return;
   }
   // The preload only means something to the two-arm strategy.
@@ -620,7 +673,8 @@ void Core::finish_strategy_change(const PlanResult& r) {
       answer_plan(false, r.reason, text_of(r.text));
       return;
     }
-    t << "during the " << (trajectory_.program ? "program" : "move") << ", blended; its rest checked: peak ";
+    t << "during the " << (trajectory_.program ? "program" : "move")
+      << ", blended; its rest checked: peak ";
     t.fixed(r.peak_drive_force, 0) << " N";
     change_strategy(plan_context_.holder, plan_sequence_, plan_strategy_, plan_preload_, t.view());
     return;
@@ -637,8 +691,8 @@ void Core::finish_strategy_change(const PlanResult& r) {
   answer_plan(false, RejectReason::wrong_state, t.view());
 }
 
-void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy, double preload,
-                           std::string_view how) {
+void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy,
+                           double preload, std::string_view how) {
   controller_.select_strategy(strategy, preload);
   status_dirty_ = true;
   Text t;
@@ -651,7 +705,8 @@ void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strateg
 
 void Core::on_gains(const Command& c) {
   if (state_ != CoreState::disabled && state_ != CoreState::enabled) {
-    reply(c.sequence, false, RejectReason::wrong_state, "change gains at rest (disabled or holding)");
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "change gains at rest (disabled or holding)");
     return;
   }
   if (plan_pending_) {

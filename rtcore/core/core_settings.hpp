@@ -13,19 +13,19 @@ namespace archi {
 struct CoreSettings {
   /// s without the commanding client's heartbeat while moving or jogging → controlled stop
   double console_timeout = std::chrono::duration<double>(kConsoleTimeout).count();
-  double stop_timeout = 1.0;       ///< s: a controlled stop not at rest by then cuts the drives
+  double stop_timeout = 1.0;  ///< s: a controlled stop not at rest by then cuts the drives
   /// s between two ticks beyond which, with the drives on, the loop counts as stalled: the
   /// amplifiers held the last force meanwhile. Latches "loop stalled", controlled stop.
   /// Five periods by default; infinity: off.
   double stall_limit = 0.0025;
-  double rest_speed = 0.005;       ///< m/s: nacelle speed below which it is at rest
+  double rest_speed = 0.005;         ///< m/s: nacelle speed below which it is at rest
   double rest_angular_speed = 0.05;  ///< rad/s
-  double max_duration = 600.0;     ///< s: longest move or segment accepted
+  double max_duration = 600.0;       ///< s: longest move or segment accepted
   /// s: the most motion one program may hold, so that its plan check stays bounded (with the
   /// planner's own time limit, kPlanCheckTimeLimit).
   double max_program_motion = 3600.0;
-  double min_move_duration = 0.01; ///< s: shortest move accepted
-  JogLimits jog;                   ///< jog velocity and acceleration limits
+  double min_move_duration = 0.01;  ///< s: shortest move accepted
+  JogLimits jog;                    ///< jog velocity and acceleration limits
   /// A jog stops this far (m, m, rad, along its velocity) short of the workspace boundary, so
   /// that the tracking error never takes the nacelle across it.
   Pose jog_margin{0.001, 0.001, 0.0017453292519943296};

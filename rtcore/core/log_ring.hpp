@@ -30,7 +30,9 @@ class LogRing {
   void drain(std::FILE* out, const char* prefix) {
     while (auto line = ring_.pop()) std::fprintf(out, "%s%s\n", prefix, line->text);
     const std::uint64_t lost = dropped_.exchange(0, std::memory_order_relaxed);
-    if (lost > 0) std::fprintf(out, "%s(%llu log lines dropped)\n", prefix, static_cast<unsigned long long>(lost));
+    if (lost > 0)
+      std::fprintf(out, "%s(%llu log lines dropped)\n", prefix,
+                   static_cast<unsigned long long>(lost));
     std::fflush(out);
   }
 

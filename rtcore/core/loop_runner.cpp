@@ -19,9 +19,8 @@ timespec to_timespec(std::int64_t ns) {
 
 bool run_loop(Core& core, std::int64_t period_ns, const StopSignals& signals, double duration_s) {
   std::int64_t next = (monotonic_ns() / period_ns + 2) * period_ns;  // on the grid, a little ahead
-  const std::int64_t end = duration_s > 0.0
-                               ? next + static_cast<std::int64_t>(duration_s * 1e9)
-                               : std::numeric_limits<std::int64_t>::max();
+  const std::int64_t end = duration_s > 0.0 ? next + static_cast<std::int64_t>(duration_s * 1e9)
+                                            : std::numeric_limits<std::int64_t>::max();
   std::int64_t previous_wake = 0;
   for (;;) {
     const timespec at = to_timespec(next);
@@ -47,7 +46,6 @@ bool run_loop(Core& core, std::int64_t period_ns, const StopSignals& signals, do
 }
 
 ServiceThread::ServiceThread(Planner& planner, LogRing& log) : planner_(planner), log_(log) {
-
   planner_thread_ = std::thread([this] {
     while (!stop_.load(std::memory_order_acquire)) {
       while (planner_.serve_once()) {

@@ -39,21 +39,24 @@ constexpr bool kSimulatedBoard = false;  // this build links libcomedi
 /// the package's libexec folder. exec keeps the pid, the arguments and the environment.
 [[noreturn]] void exec_simulated_board_build(char** argv) {
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe");
-  const std::vector<std::filesystem::path> candidates{self.parent_path() / "archi-rtcore-comedi-sim",
-                                                      std::filesystem::path(ARCHI_LIBEXEC_DIR) / "archi-rtcore-comedi-sim"};
+  const std::vector<std::filesystem::path> candidates{
+      self.parent_path() / "archi-rtcore-comedi-sim",
+      std::filesystem::path(ARCHI_LIBEXEC_DIR) / "archi-rtcore-comedi-sim"};
   for (const auto& c : candidates) {
     if (::access(c.c_str(), X_OK) == 0) {
       ::execv(c.c_str(), argv);
-      throw std::runtime_error("--plant comedi-sim: cannot run " + c.string() + ": " + std::generic_category().message(errno));
+      throw std::runtime_error("--plant comedi-sim: cannot run " + c.string() + ": " +
+                               std::generic_category().message(errno));
     }
   }
-  throw std::runtime_error("--plant comedi-sim: archi-rtcore-comedi-sim is not installed beside " + self.string() +
-                           " nor in " ARCHI_LIBEXEC_DIR);
+  throw std::runtime_error("--plant comedi-sim: archi-rtcore-comedi-sim is not installed beside " +
+                           self.string() + " nor in " ARCHI_LIBEXEC_DIR);
 }
 #endif
 
 /// The drive backend `options.plant` names, and the core settings that go with it.
-std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options, const archi::MachineConfig& config,
+std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options,
+                                            const archi::MachineConfig& config,
                                             archi::CoreSettings& settings) {
   using namespace archi;
   if (options.plant == "sim") {
@@ -69,9 +72,13 @@ std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options, c
   settings.pose_hint = Pose(h.safe_pose[0], h.safe_pose[1], h.safe_pose[2]);
   settings.start_homed = false;
   if (options.plant == "comedi") {
-    if (kSimulatedBoard) throw std::invalid_argument("--plant comedi: this is the simulated board's build; run archi-rtcore");
-    if (options.stall_limit) settings.stall_limit = *options.stall_limit;  // else the hardware default
-    return std::make_unique<ComediDrives>(config.hardware, "Comedi " + config.hardware.force_device);
+    if (kSimulatedBoard)
+      throw std::invalid_argument(
+          "--plant comedi: this is the simulated board's build; run archi-rtcore");
+    if (options.stall_limit)
+      settings.stall_limit = *options.stall_limit;  // else the hardware default
+    return std::make_unique<ComediDrives>(config.hardware,
+                                          "Comedi " + config.hardware.force_device);
   }
 #ifdef ARCHI_COMEDI_SIM
   // The simulated board's plant also advances one period per write: its clock is the tick count.
@@ -107,7 +114,8 @@ int run(const archi::CoreOptions& options) {
   try {
     backend = make_drives(options, config, settings);
   } catch (const HardwareError& e) {
-    throw std::runtime_error(std::string("drive backend: ") + e.what() + (file ? " (configuration " + file->string() + ")" : ""));
+    throw std::runtime_error(std::string("drive backend: ") + e.what() +
+                             (file ? " (configuration " + file->string() + ")" : ""));
   }
   DriveIo& drives = *backend;
   LogRing log;
@@ -128,21 +136,22 @@ int run(const archi::CoreOptions& options) {
     }
     core->set_realtime(setup);
     std::cerr << "archi-rtcore: pid " << getpid() << ", machine '" << options.shm_name
-              << "' (@archi-rtcore/" << options.shm_name << "), "
-              << drives.name() << ", period " << config.control.period * 1e6 << " us, "
-              << setup.description << "\n";
+              << "' (@archi-rtcore/" << options.shm_name << "), " << drives.name() << ", period "
+              << config.control.period * 1e6 << " us, " << setup.description << "\n";
     const auto period_ns = std::int64_t{std::llround(config.control.period * 1e9)};
     if (!run_loop(*core, period_ns, g_stop_signals, options.duration)) {
-      std::cerr << "archi-rtcore: a second stop signal during the controlled stop: drives cut at once\n";
+      std::cerr
+          << "archi-rtcore: a second stop signal during the controlled stop: drives cut at once\n";
     }
     core->shutdown();
   }
 
   const LoopSummary s = core->statistics().summary();
-  std::cerr << "archi-rtcore: " << s.ticks << " ticks, " << s.overruns << " overruns; wake-up latency p50 "
-            << s.wake_latency.p50_us << " p99 " << s.wake_latency.p99_us << " p99.9 "
-            << s.wake_latency.p999_us << " max " << s.wake_latency.max_us << " us; compute p99 "
-            << s.compute.p99_us << " max " << s.compute.max_us << " us\n";
+  std::cerr << "archi-rtcore: " << s.ticks << " ticks, " << s.overruns
+            << " overruns; wake-up latency p50 " << s.wake_latency.p50_us << " p99 "
+            << s.wake_latency.p99_us << " p99.9 " << s.wake_latency.p999_us << " max "
+            << s.wake_latency.max_us << " us; compute p99 " << s.compute.p99_us << " max "
+            << s.compute.max_us << " us\n";
   if (options.stats_json) {
     std::ofstream out(*options.stats_json);
     out << core->statistics().to_json(setup.realtime(), setup.description);

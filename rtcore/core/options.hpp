@@ -12,11 +12,12 @@
 namespace archi {
 
 struct CoreOptions {
-  std::optional<std::filesystem::path> config;  ///< --config; none: search (archi::find_machine_config)
+  std::optional<std::filesystem::path>
+      config;  ///< --config; none: search (archi::find_machine_config)
   std::string shm_name = "archi";
   RealtimeRequest realtime;
   std::string plant = "sim";
-  double duration = 0.0;        ///< s; 0 runs until SIGINT or SIGTERM
+  double duration = 0.0;  ///< s; 0 runs until SIGINT or SIGTERM
   std::optional<std::filesystem::path> stats_json;
   Pose start_pose = kPaperMoveStart;  ///< simulated plant: where it starts
   /// --stall-limit-ms: s between two ticks beyond which a loop with the drives on latches

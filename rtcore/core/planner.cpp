@@ -15,14 +15,21 @@ namespace {
 
 RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
   switch (refusal) {
-    case PlanRefusal::none: return RejectReason::none;
+    case PlanRefusal::none:
+      return RejectReason::none;
     case PlanRefusal::invalid_segment:
-      return kind == CommandKind::program_commit ? RejectReason::program_invalid : RejectReason::out_of_range;
-    case PlanRefusal::discontinuous: return RejectReason::program_invalid;
-    case PlanRefusal::workspace: return RejectReason::workspace;
-    case PlanRefusal::drive_speed: return RejectReason::drive_speed;
-    case PlanRefusal::drive_force: return RejectReason::drive_force;
-    case PlanRefusal::cancelled: return RejectReason::plan_cancelled;
+      return kind == CommandKind::program_commit ? RejectReason::program_invalid
+                                                 : RejectReason::out_of_range;
+    case PlanRefusal::discontinuous:
+      return RejectReason::program_invalid;
+    case PlanRefusal::workspace:
+      return RejectReason::workspace;
+    case PlanRefusal::drive_speed:
+      return RejectReason::drive_speed;
+    case PlanRefusal::drive_force:
+      return RejectReason::drive_force;
+    case PlanRefusal::cancelled:
+      return RejectReason::plan_cancelled;
   }
   return RejectReason::program_invalid;
 }
@@ -39,7 +46,8 @@ std::string strategy_refusal(const PlanRequest& r, const PlanVerdict& v, const M
                 "%s: drive %d would need %.1f N (limit %.0f N)%s, segment %d at %.3f s; strategy "
                 "unchanged",
                 strategy.c_str(), v.drive + 1, v.demand, machine.limits.drive_force,
-                v.under_feed_change ? " if the feed changed" : "", r.first_segment + v.segment + 1, into);
+                v.under_feed_change ? " if the feed changed" : "", r.first_segment + v.segment + 1,
+                into);
   return text;
 }
 
@@ -59,7 +67,8 @@ PlanResult Planner::check(const PlanRequest& r) const {
       why = "cancelled by a stop before the plan check ended; nothing moved";
       return true;
     }
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > max_check_time_) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >
+        max_check_time_) {
       char text[160];
       std::snprintf(text, sizeof text,
                     "the plan check ran past its limit of %.0f s: split the motion into shorter "
@@ -79,21 +88,25 @@ PlanResult Planner::check(const PlanRequest& r) const {
       summary = "move to " + describe_pose(segment.end);
     } else if (r.kind == CommandKind::select_strategy) {
       options.start_time = r.start_time;
-      verdict = check_plan(machine_, r.control,
-                           std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
-      summary = "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
+      verdict =
+          check_plan(machine_, r.control,
+                     std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
+      summary =
+          "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
       if (r.count <= 0) {
         out.reason = RejectReason::program_invalid;
         copy_text(out.text, "the program is empty: send its segments before program_commit");
         return out;
       }
-      verdict = check_plan(machine_, r.control,
-                           std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
+      verdict =
+          check_plan(machine_, r.control,
+                     std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
       summary = "program of " + std::to_string(r.count) + " segments checked";
     }
   } catch (const PathError& e) {
-    out.reason = r.kind == CommandKind::move ? RejectReason::out_of_range : RejectReason::program_invalid;
+    out.reason =
+        r.kind == CommandKind::move ? RejectReason::out_of_range : RejectReason::program_invalid;
     copy_text(out.text, e.what());
     return out;
   } catch (const std::exception& e) {
@@ -110,8 +123,9 @@ PlanResult Planner::check(const PlanRequest& r) const {
   out.peak_drive_force = verdict.peak_drive_force;
   if (!verdict.ok) {
     out.reason = reason_of(verdict.code, r.kind);
-    copy_text(out.text, r.kind == CommandKind::select_strategy ? strategy_refusal(r, verdict, machine_)
-                                                               : verdict.reason);
+    copy_text(out.text, r.kind == CommandKind::select_strategy
+                            ? strategy_refusal(r, verdict, machine_)
+                            : verdict.reason);
     return out;
   }
   out.ok = true;

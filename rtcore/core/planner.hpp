@@ -26,38 +26,40 @@ namespace archi {
 /// during a move or a program: the rest of the motion (chain from `start_time` into its first
 /// segment) under the new strategy and preload in `control`.
 struct PlanRequest {
-  std::uint32_t sequence = 0;  ///< the command being answered
+  std::uint32_t sequence = 0;            ///< the command being answered
   CommandKind kind = CommandKind::move;  ///< move, program_commit or select_strategy
   Profile profile = Profile::sine_ramp;  ///< move
-  Vec3 from{};                 ///< move: the current setpoint (m, m, rad)
-  Vec3 to{};                   ///< move: the target
-  double duration = 0.0;       ///< move: s
+  Vec3 from{};                           ///< move: the current setpoint (m, m, rad)
+  Vec3 to{};                             ///< move: the target
+  double duration = 0.0;                 ///< move: s
   /// program, select_strategy: the loop's segments (program array or the move's segment),
   /// untouched while the check is pending
   const Segment* chain = nullptr;
-  std::int32_t count = 0;          ///< program, select_strategy: segments
-  double start_time = 0.0;         ///< select_strategy: s into chain[0] where the rest begins
-  std::int32_t first_segment = 0;  ///< select_strategy: chain[0]'s index in the motion (for the text)
-  ControlSettings control;     ///< strategy, preload and slack the check predicts forces with
-  std::uint64_t ticket = 0;    ///< set by Planner::request
+  std::int32_t count = 0;   ///< program, select_strategy: segments
+  double start_time = 0.0;  ///< select_strategy: s into chain[0] where the rest begins
+  std::int32_t first_segment =
+      0;                     ///< select_strategy: chain[0]'s index in the motion (for the text)
+  ControlSettings control;   ///< strategy, preload and slack the check predicts forces with
+  std::uint64_t ticket = 0;  ///< set by Planner::request
 };
 
 struct PlanResult {
-  std::uint64_t ticket = 0;    ///< the request's
+  std::uint64_t ticket = 0;  ///< the request's
   std::uint32_t sequence = 0;
   CommandKind kind = CommandKind::move;
   bool ok = false;
   RejectReason reason = RejectReason::none;
-  WireSegment segment{};        ///< move: the segment to run
+  WireSegment segment{};          ///< move: the segment to run
   double peak_drive_speed = 0.0;  ///< m/s
   double peak_drive_force = 0.0;  ///< N
-  char text[kTextCapacity] = {};          ///< the refusal, or a short summary of the plan
+  char text[kTextCapacity] = {};  ///< the refusal, or a short summary of the plan
 };
 
 class Planner {
  public:
-  explicit Planner(const Machine& machine,
-                   double max_check_time = std::chrono::duration<double>(kPlanCheckTimeLimit).count())
+  explicit Planner(
+      const Machine& machine,
+      double max_check_time = std::chrono::duration<double>(kPlanCheckTimeLimit).count())
       : machine_(machine), max_check_time_(max_check_time) {}
 
   /// Loop side. The request's ticket (> 0), or 0 when a check is already queued. Real-time.
@@ -68,7 +70,9 @@ class Planner {
   }
   /// Loop side: the check with `ticket`, and any earlier one, stops at its next cancellation
   /// point. Real-time.
-  void cancel(std::uint64_t ticket) noexcept { cancelled_up_to_.store(ticket, std::memory_order_release); }
+  void cancel(std::uint64_t ticket) noexcept {
+    cancelled_up_to_.store(ticket, std::memory_order_release);
+  }
   /// Loop side. Real-time.
   std::optional<PlanResult> result() noexcept { return results_.pop(); }
 

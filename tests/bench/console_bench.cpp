@@ -41,9 +41,9 @@ class PaintCounter : public QObject {
                         e->type() == QEvent::Move;
     if (e->type() == QEvent::Paint || layout) {
       auto* w = qobject_cast<QWidget*>(o);
-      const QString key = QString("%1%2 %3")
-                              .arg(layout ? QString("[ev %1] ").arg(int(e->type())) : QString(),
-                                   o->metaObject()->className(), o->objectName());
+      const QString key =
+          QString("%1%2 %3").arg(layout ? QString("[ev %1] ").arg(int(e->type())) : QString(),
+                                 o->metaObject()->className(), o->objectName());
       auto& c = counts[key];
       ++c.first;
       if (w) c.second += static_cast<double>(w->width()) * w->height();
@@ -150,8 +150,8 @@ int follow_moves(const MachineConfig& config, const QString& config_file, double
             (!since_send->isValid() || since_send->elapsed() > 200)) {
           since_send->start();
           *forward = !*forward;
-          link.send(Command::move(*forward ? kPaperMoveStart : kPaperMoveEnd,
-                                  kPaperMoveDuration, Profile::sine_ramp));
+          link.send(Command::move(*forward ? kPaperMoveStart : kPaperMoveEnd, kPaperMoveDuration,
+                                  Profile::sine_ramp));
         }
         if (static_cast<double>(wall->elapsed()) < seconds * 1000.0) return false;
         const double elapsed = static_cast<double>(wall->elapsed()) / 1000.0;

@@ -94,7 +94,8 @@ void BM_TwoArm(benchmark::State& state) {
   std::size_t n = 0;
   for (auto _ : state) {
     const std::size_t i = Cases::next(n);
-    benchmark::DoNotOptimize(ForceDistribution::two_arm(c.geometry, c.poses[i], c.wrenches[i], c.preloads[i]));
+    benchmark::DoNotOptimize(
+        ForceDistribution::two_arm(c.geometry, c.poses[i], c.wrenches[i], c.preloads[i]));
   }
 }
 BENCHMARK(BM_TwoArm);
@@ -172,7 +173,8 @@ void BM_NullSpaceMinInfinityNorm(benchmark::State& state) {
   std::size_t n = 0;
   for (auto _ : state) {
     const std::size_t i = Cases::next(n);
-    benchmark::DoNotOptimize(distribution.distribute(Strategy::min_infinity, c.jacobians[i], c.wrenches[i]));
+    benchmark::DoNotOptimize(
+        distribution.distribute(Strategy::min_infinity, c.jacobians[i], c.wrenches[i]));
   }
   state.SetLabel("R = " + std::to_string(M - 3));
 }

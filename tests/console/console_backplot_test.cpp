@@ -149,10 +149,11 @@ TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
   const qint64 load_ms = clock.elapsed();
   pump(100);
   timer.stop();
-  std::printf("[measured] 10^6-line program: load_file returned in %lld ms, parsed in %lld ms; "
-              "%d timer ticks meanwhile, longest gap %lld ms\n",
-              static_cast<long long>(call_ms), static_cast<long long>(load_ms), ticks,
-              static_cast<long long>(longest_gap_ms));
+  std::printf(
+      "[measured] 10^6-line program: load_file returned in %lld ms, parsed in %lld ms; "
+      "%d timer ticks meanwhile, longest gap %lld ms\n",
+      static_cast<long long>(call_ms), static_cast<long long>(load_ms), ticks,
+      static_cast<long long>(longest_gap_ms));
   EXPECT_TRUE(panel->loaded()) << panel->error_text().toStdString();
   EXPECT_EQ(program_view()->line_count(), kLines);
   EXPECT_FALSE(progress->isVisible());

@@ -3,8 +3,8 @@
 #include <QPushButton>
 
 #include "core_under_test.hpp"
-#include "main_window.hpp"
 #include "machine_link.hpp"
+#include "main_window.hpp"
 #include "qt_test_app.hpp"
 #include "state_bar.hpp"
 
@@ -28,18 +28,25 @@ TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
   Window w("comedi-sim");
   StateBar* bar = w.window->state_bar();
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
-  ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains("NOT HOMED"); }, 2000)) << bar->homing_text().toStdString();
+  ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains("NOT HOMED"); }, 2000))
+      << bar->homing_text().toStdString();
   EXPECT_TRUE(bar->connection_text().contains("simulated Comedi board"));
   EXPECT_FALSE(bar->home_button()->isEnabled()) << "Home needs the drives on";
   ASSERT_TRUE(wait_until([&] { return bar->enable_button()->isEnabled(); }, 2000));
   bar->enable_button()->click();
   ASSERT_TRUE(wait_until([&] { return bar->home_button()->isEnabled(); }, 3000));
   bar->home_button()->click();
-  ASSERT_TRUE(wait_until([&] { return w.link.status().homing != 0; }, 3000)) << "homing never started";
+  ASSERT_TRUE(wait_until([&] { return w.link.status().homing != 0; }, 3000))
+      << "homing never started";
   // The search at 20 mm/s and the move to the safe pose: seconds; waited for generously.
-  ASSERT_TRUE(wait_until([&] { return w.link.status().homed && w.link.status().homing == 0; }, 60000))
+  ASSERT_TRUE(
+      wait_until([&] { return w.link.status().homed && w.link.status().homing == 0; }, 60000))
       << w.link.status().homing_message();
-  ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains(">HOMED<") || bar->homing_text().contains("HOMED"); }, 2000));
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return bar->homing_text().contains(">HOMED<") || bar->homing_text().contains("HOMED");
+      },
+      2000));
   EXPECT_FALSE(bar->homing_text().contains("NOT HOMED")) << bar->homing_text().toStdString();
 }
 

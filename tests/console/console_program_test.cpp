@@ -29,7 +29,9 @@ bool core_running(const QString& name) {
   std::ifstream unix_sockets("/proc/net/unix");
   const std::string bound = " @archi-rtcore/" + name.toStdString();
   for (std::string line; std::getline(unix_sockets, line);)
-    if (line.size() >= bound.size() && line.compare(line.size() - bound.size(), bound.size(), bound) == 0) return true;
+    if (line.size() >= bound.size() &&
+        line.compare(line.size() - bound.size(), bound.size(), bound) == 0)
+      return true;
   return false;
 }
 
@@ -118,9 +120,9 @@ TEST(ConsoleProgram, WithStartCoreItStartsOneEvenWhereTheServiceIsInstalled) {
   const UnitDirs installed(true);
   const QString name = unique_name("forced");
   QString output;
-  const int code = run({"--shm-name", name, "--start-core", "--screenshot",
-                        dir.filePath("forced.png")},
-                       &output, 60000, &installed);
+  const int code =
+      run({"--shm-name", name, "--start-core", "--screenshot", dir.filePath("forced.png")}, &output,
+          60000, &installed);
   EXPECT_EQ(code, 0) << output.toStdString();
   EXPECT_TRUE(output.contains("started")) << output.toStdString();
   EXPECT_FALSE(core_running(name));

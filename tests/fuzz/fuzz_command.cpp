@@ -13,7 +13,9 @@
 
 namespace {
 
-bool finite(const archi::Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finite(const archi::Vec3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 
 void require(bool ok) {
   if (!ok) __builtin_trap();
@@ -49,16 +51,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     case CommandKind::program_segment: {
       const Segment s = from_wire(c.segment);
-      require(std::isfinite(s.duration) && s.duration > 0.0 && s.start.allFinite() && s.end.allFinite());
+      require(std::isfinite(s.duration) && s.duration > 0.0 && s.start.allFinite() &&
+              s.end.allFinite());
       require(s.kind == SegmentKind::line || s.kind == SegmentKind::arc);
       break;
     }
-    case CommandKind::feed_override: require(c.value >= 0.0 && c.value <= 1.0); break;
+    case CommandKind::feed_override:
+      require(c.value >= 0.0 && c.value <= 1.0);
+      break;
     case CommandKind::select_strategy:
       require(std::isfinite(c.value) && std::abs(c.value) <= config.machine.limits.drive_force);
       break;
-    case CommandKind::set_gains: require(finite(c.kp) && finite(c.kd)); break;
-    default: break;
+    case CommandKind::set_gains:
+      require(finite(c.kp) && finite(c.kd));
+      break;
+    default:
+      break;
   }
   return 0;
 }

@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const archi::MachineConfig c = archi::parse_machine_config(text, "fuzz.toml");
     // What was accepted is usable: finite, positive where it must be.
     if (!(c.machine.limits.drive_force > 0.0) || !std::isfinite(c.machine.geometry.half_width) ||
-        !(c.control.period > 0.0) || !(c.machine.limits.min_arm_angle < c.machine.limits.max_arm_angle))
+        !(c.control.period > 0.0) ||
+        !(c.machine.limits.min_arm_angle < c.machine.limits.max_arm_angle))
       __builtin_trap();
   } catch (const archi::ConfigError&) {
   }

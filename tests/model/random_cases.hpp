@@ -16,7 +16,9 @@ class RandomCases {
   explicit RandomCases(std::uint64_t seed, const Machine& machine = Machine{})
       : engine_(seed), machine_(machine) {}
 
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(engine_);
+  }
 
   /// A pose check_workspace accepts: rejection sampling over a box that holds the workspace.
   Pose pose() {
@@ -33,7 +35,9 @@ class RandomCases {
   }
 
   /// A pose rate with |ẋ|, |ẏ| ≤ 1.5 m/s and |θ̇| ≤ 2 rev/s (the paper's move).
-  PoseRate pose_rate() { return PoseRate(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-4.0 * kPi, 4.0 * kPi)); }
+  PoseRate pose_rate() {
+    return PoseRate(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-4.0 * kPi, 4.0 * kPi));
+  }
 
  private:
   std::mt19937_64 engine_;

@@ -2,9 +2,9 @@
 // override them, and every kind of mistake is an error naming the file and the key.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <cstdlib>
 #include <string>
 
 #include "archi/config/machine_config.hpp"
@@ -12,7 +12,8 @@
 namespace archi {
 namespace {
 
-const std::filesystem::path kDefaultFile = std::filesystem::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml";
+const std::filesystem::path kDefaultFile =
+    std::filesystem::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml";
 
 // Every field, exactly: the file's decimal values must convert to the very doubles compiled in.
 void expect_same(const MachineConfig& a, const MachineConfig& b) {
@@ -84,12 +85,14 @@ following_error_mm = 2.0
 [plant]
 substeps = 20
 gravity = true
-)", "override.toml");
+)",
+                                               "override.toml");
   MachineConfig expected;
   expected.machine.geometry.arm_length = {0.87, 0.88, 0.89, 0.9};
   expected.machine.geometry.half_width = 0.06;
   expected.machine.inertia.drive_mass = 3.0;
-  expected.machine.limits.stroke = {Stroke{0.1, 0.8}, Stroke{1.2, 2.0}, Stroke{0.0, 0.9}, Stroke{1.3, 2.1}};
+  expected.machine.limits.stroke = {Stroke{0.1, 0.8}, Stroke{1.2, 2.0}, Stroke{0.0, 0.9},
+                                    Stroke{1.3, 2.1}};
   expected.control.strategy = Strategy::two_arm;
   expected.control.preload = 25.0;
   expected.control.lambda_rate = 0.25;
@@ -123,8 +126,10 @@ void expect_error(const std::string& text, const std::string& key, const std::st
 }
 
 TEST(MachineConfig, RefusesUnknownKeys) {
-  expect_error("[geometry]\narm_lenght_m = [0.88, 0.88, 0.88, 0.88]\n", "geometry.arm_lenght_m", "misspelt");
-  expect_error("[geometri]\narm_length_m = [0.88, 0.88, 0.88, 0.88]\n", "geometri.arm_length_m", "misspelt");
+  expect_error("[geometry]\narm_lenght_m = [0.88, 0.88, 0.88, 0.88]\n", "geometry.arm_lenght_m",
+               "misspelt");
+  expect_error("[geometri]\narm_length_m = [0.88, 0.88, 0.88, 0.88]\n", "geometri.arm_length_m",
+               "misspelt");
   expect_error("force_limit_N = 700.0\n", "force_limit_N", "is not a setting");
 }
 
@@ -132,14 +137,19 @@ TEST(MachineConfig, RefusesWrongTypes) {
   expect_error("[drives]\nmass_kg = \"heavy\"\n", "drives.mass_kg", "must be a number (kg)");
   expect_error("[control]\nfeedforward = 1\n", "control.feedforward", "must be true or false");
   expect_error("[plant]\nsubsteps = 2.5\n", "plant.substeps", "must be a whole number");
-  expect_error("[geometry]\narm_length_m = 0.88\n", "geometry.arm_length_m", "must be a list of 4 numbers");
-  expect_error("[geometry]\narm_length_m = [0.88, 0.88, 0.88]\n", "geometry.arm_length_m", "must be a list of 4 numbers");
-  expect_error("[geometry]\narm_length_m = [0.88, \"long\", 0.88, 0.88]\n", "geometry.arm_length_m", "element 2 is not a number");
+  expect_error("[geometry]\narm_length_m = 0.88\n", "geometry.arm_length_m",
+               "must be a list of 4 numbers");
+  expect_error("[geometry]\narm_length_m = [0.88, 0.88, 0.88]\n", "geometry.arm_length_m",
+               "must be a list of 4 numbers");
+  expect_error("[geometry]\narm_length_m = [0.88, \"long\", 0.88, 0.88]\n", "geometry.arm_length_m",
+               "element 2 is not a number");
 }
 
 TEST(MachineConfig, RefusesValuesOutOfRange) {
-  expect_error("[drives]\nforce_limit_N = -5.0\n", "drives.force_limit_N", "is -5, outside [1, 100000] N");
-  expect_error("[geometry]\narm_length_m = [0.88, 0.88, 0.88, 50.0]\n", "geometry.arm_length_m", "outside");
+  expect_error("[drives]\nforce_limit_N = -5.0\n", "drives.force_limit_N",
+               "is -5, outside [1, 100000] N");
+  expect_error("[geometry]\narm_length_m = [0.88, 0.88, 0.88, 50.0]\n", "geometry.arm_length_m",
+               "outside");
   expect_error("[control]\npreload_N = 800.0\n", "control.preload_N", "outside");
   expect_error("[plant]\nsubsteps = 0\n", "plant.substeps", "outside");
   expect_error("[control]\nlambda_rate_N_per_tick = -1.0\n", "control.lambda_rate_N_per_tick",
@@ -147,7 +157,8 @@ TEST(MachineConfig, RefusesValuesOutOfRange) {
   const std::string crossed = error_of("[workspace]\nmin_arm_angle_deg = 80.0\n");
   EXPECT_EQ(crossed.rfind("machine.toml: ", 0), 0u) << crossed;
   EXPECT_NE(crossed.find("workspace.min_arm_angle_deg must be below workspace.max_arm_angle_deg"),
-            std::string::npos) << crossed;
+            std::string::npos)
+      << crossed;
 }
 
 TEST(MachineConfig, RefusesMalformedTomlWithItsLine) {
@@ -163,15 +174,19 @@ TEST(MachineConfig, RefusesAnUnknownStrategy) {
 }
 
 TEST(MachineConfig, RefusesBadStrokePairs) {
-  expect_error("[drives]\nstroke_m = [[0.9, 0.0], [1.2, 2.1], [0.0, 0.9], [1.2, 2.1]]\n", "drives.stroke_m",
-               "drive 1 must be [min, max] with min < max");
-  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0], [1.2, 2.1]]\n", "drives.stroke_m", "drive 3");
-  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0, 0.9]]\n", "drives.stroke_m", "4 [min, max] pairs");
-  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0, 0.9], [1.2, inf]]\n", "drives.stroke_m", "drive 4");
+  expect_error("[drives]\nstroke_m = [[0.9, 0.0], [1.2, 2.1], [0.0, 0.9], [1.2, 2.1]]\n",
+               "drives.stroke_m", "drive 1 must be [min, max] with min < max");
+  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0], [1.2, 2.1]]\n",
+               "drives.stroke_m", "drive 3");
+  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0, 0.9]]\n", "drives.stroke_m",
+               "4 [min, max] pairs");
+  expect_error("[drives]\nstroke_m = [[0.0, 0.9], [1.2, 2.1], [0.0, 0.9], [1.2, inf]]\n",
+               "drives.stroke_m", "drive 4");
 }
 
 TEST(MachineConfig, NamesTheFileItCannotRead) {
-  const std::filesystem::path missing = std::filesystem::path(ARCHI_BINARY_DIR) / "no-such-dir" / "archi.toml";
+  const std::filesystem::path missing =
+      std::filesystem::path(ARCHI_BINARY_DIR) / "no-such-dir" / "archi.toml";
   try {
     load_machine_config(missing);
     FAIL() << "no error for a missing file";
@@ -182,13 +197,15 @@ TEST(MachineConfig, NamesTheFileItCannotRead) {
 }
 
 TEST(MachineConfig, NamesTheFileOfABadKey) {
-  const std::filesystem::path file = std::filesystem::path(ARCHI_BINARY_DIR) / "test_config_bad.toml";
+  const std::filesystem::path file =
+      std::filesystem::path(ARCHI_BINARY_DIR) / "test_config_bad.toml";
   std::ofstream(file) << "[drives]\nspeed_limit_mps = 99.0\n";
   try {
     load_machine_config(file);
     FAIL() << "no error for an out-of-range speed";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": key 'drives.speed_limit_mps'", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": key 'drives.speed_limit_mps'", 0), 0u)
+        << e.what();
   }
   std::filesystem::remove(file);
 }

@@ -17,7 +17,9 @@ namespace {
 
 constexpr Strategy kAll[] = {Strategy::two_arm, Strategy::min_euclidean, Strategy::min_infinity};
 
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 TEST(ForceDistribution, EveryStrategyProducesTheWrench) {
   const Machine m;

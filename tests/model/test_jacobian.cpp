@@ -98,7 +98,7 @@ TEST(NullVector, SpansTheKernelOfTheTransposedJacobian) {
     EXPECT_NEAR(k.sum(), 0.0, 1e-14);
     // The kernel from an SVD: the last right singular vector of J_mᵀ.
     const Eigen::JacobiSVD<Eigen::Matrix<double, kDof, kDrives>> svd(jm.transpose(),
-                                                                      Eigen::ComputeFullV);
+                                                                     Eigen::ComputeFullV);
     EXPECT_NEAR(std::abs(k.dot(svd.matrixV().col(kDrives - 1))), 1.0, 1e-12);
   }
 }

@@ -41,8 +41,8 @@ TEST(InverseKinematics, IsThePapersModel) {
 
 TEST(InverseKinematics, RefusesWhatNoArmReaches) {
   const Geometry g;
-  EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, -0.9, 0.0)));                    // below the arms
-  EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, -0.86, kPi / 2)));               // B12 only
+  EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, -0.9, 0.0)));       // below the arms
+  EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, -0.86, kPi / 2)));  // B12 only
   EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, std::nan(""), 0.0)));
   EXPECT_FALSE(inverse_kinematics(g, Pose(1.0, -0.5, INFINITY)));
   EXPECT_TRUE(inverse_kinematics(g, Pose(1.0, -0.86, 0.0)));
@@ -148,7 +148,8 @@ TEST(ForwardKinematics, ThreeOfFourDifferOnARobotWithAnArmLengthError) {
         if (skip == wrong) {
           EXPECT_LT(error, 1e-10) << "without the wrong arm the pose is exact";
         } else {
-          EXPECT_GT(error, 1e-4) << "arm " << wrong + 1 << ", without drive " << skip + 1 << " at " << x.transpose();
+          EXPECT_GT(error, 1e-4) << "arm " << wrong + 1 << ", without drive " << skip + 1 << " at "
+                                 << x.transpose();
           EXPECT_LT(error, 0.01);
         }
       }
@@ -219,8 +220,8 @@ TEST(ForwardKinematics, NearPicksTheAssemblyModeOfThreeDrives) {
 TEST(ForwardKinematics, RefusesDrivePositionsOfNoPose) {
   const Geometry g;
   const Pose near(1.15, -0.55, 0.0);
-  EXPECT_FALSE(forward_kinematics(g, DrivePositions(1.0, 0.9, 0.4, 1.8), near));   // q2 < q1
-  EXPECT_FALSE(forward_kinematics(g, DrivePositions(0.0, 1.9, 0.4, 1.8), near));   // 1.9 m apart
+  EXPECT_FALSE(forward_kinematics(g, DrivePositions(1.0, 0.9, 0.4, 1.8), near));  // q2 < q1
+  EXPECT_FALSE(forward_kinematics(g, DrivePositions(0.0, 1.9, 0.4, 1.8), near));  // 1.9 m apart
   EXPECT_FALSE(forward_kinematics(g, DrivePositions(0.4, 1.8, NAN, 1.8), near));
   EXPECT_FALSE(forward_kinematics(g, DrivePositions(0.4, 1.8, 0.4, 1.8), Pose(1.0, -0.5, NAN)));
   EXPECT_TRUE(forward_kinematics(g, DrivePositions(0.4, 1.8, 0.4, 1.8), near));

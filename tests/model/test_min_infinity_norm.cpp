@@ -51,7 +51,8 @@ ScanResult scan_minimum(const DriveForces& fbar, const DriveVector& k) {
 struct Interval {
   double lo, hi;
 };
-Interval level_interval(const DriveForces& fbar, const DriveVector& k, double level, double inside) {
+Interval level_interval(const DriveForces& fbar, const DriveVector& k, double level,
+                        double inside) {
   auto edge = [&](double direction) {
     double in = inside, out = inside + direction;
     while (norm_at(fbar, k, out) <= level) out = inside + 2.0 * (out - inside);
@@ -84,8 +85,10 @@ TEST(MinInfinityNorm, EqualsADenseScanAndTheLinearProgram) {
     ASSERT_LT((jm.transpose() * reference->forces - w).norm(), 1e-9 * w.norm());
     ASSERT_NEAR(reference->forces.cwiseAbs().maxCoeff(), reference->peak, 1e-9 * reference->peak);
 
-    EXPECT_NEAR(ours, scan.value, 1e-9 * scan.value) << "at " << x.transpose() << ", wrench " << w.transpose();
-    EXPECT_NEAR(ours, reference->peak, 1e-9 * reference->peak) << "at " << x.transpose() << ", wrench " << w.transpose();
+    EXPECT_NEAR(ours, scan.value, 1e-9 * scan.value)
+        << "at " << x.transpose() << ", wrench " << w.transpose();
+    EXPECT_NEAR(ours, reference->peak, 1e-9 * reference->peak)
+        << "at " << x.transpose() << ", wrench " << w.transpose();
     worst_scan = std::max(worst_scan, std::abs(ours - scan.value) / scan.value);
     worst_lp = std::max(worst_lp, std::abs(ours - reference->peak) / reference->peak);
   }
@@ -109,7 +112,8 @@ TEST(MinInfinityNorm, DistributeStaysWithinTheSlackOfTheOptimum) {
     const Wrench w = random.wrench(n % 2 ? 300.0 : 30.0, n % 2 ? 200.0 : 5.0);
     const double best = lp.solve(jm, w)->peak;
     const Distribution d = distribution.distribute(Strategy::min_infinity, x, jm, w);
-    EXPECT_LE(d.peak, best + slack + 1e-9 * best) << "at " << x.transpose() << ", wrench " << w.transpose();
+    EXPECT_LE(d.peak, best + slack + 1e-9 * best)
+        << "at " << x.transpose() << ", wrench " << w.transpose();
     EXPECT_GE(d.peak, best - 1e-9 * best);
     if (d.peak > best + 1e-6) ++used_slack;
   }
@@ -140,7 +144,8 @@ TEST(MinInfinityNorm, TheRateBoundNeverGivesUpTheLimit) {
     const Distribution d = distribution.distribute(Strategy::min_infinity, x, jm, w);
     const double tol = 1e-9 * (1.0 + best);
     if (best <= m.limits.drive_force) {
-      EXPECT_LE(d.peak, m.limits.drive_force + tol) << "at " << x.transpose() << ", wrench " << w.transpose();
+      EXPECT_LE(d.peak, m.limits.drive_force + tol)
+          << "at " << x.transpose() << ", wrench " << w.transpose();
     } else {
       ++infeasible;
       EXPECT_LE(d.peak, best + slack + tol);
@@ -150,7 +155,8 @@ TEST(MinInfinityNorm, TheRateBoundNeverGivesUpTheLimit) {
       const double moved = std::abs(d.internal - previous);
       if (moved > rate + 1e-9) {
         ++forced;  // only the limit may force that: a drive is at it
-        EXPECT_NEAR(d.peak, best <= m.limits.drive_force ? m.limits.drive_force : best + slack, 1e-6)
+        EXPECT_NEAR(d.peak, best <= m.limits.drive_force ? m.limits.drive_force : best + slack,
+                    1e-6)
             << "λ moved " << moved << " N at " << x.transpose() << ", wrench " << w.transpose();
       } else if (d.peak > best + slack + 1e-6) {
         ++bounded;  // held back by the rate bound, beyond the slack
@@ -228,7 +234,8 @@ TEST(MinInfinityNorm, TakesTheLambdaNearestTheHintOnAFlatMinimum) {
                       flat.hi - 1.0, flat.hi + 1e-3, flat.hi + 300.0}) {
     const double expected = std::clamp(hint, flat.lo, flat.hi);
     const double lambda = ForceDistribution::min_infinity_lambda(fbar, k, hint, 0.0);
-    EXPECT_NEAR(lambda, expected, 1e-6) << "hint " << hint << " in [" << flat.lo << ", " << flat.hi << "]";
+    EXPECT_NEAR(lambda, expected, 1e-6)
+        << "hint " << hint << " in [" << flat.lo << ", " << flat.hi << "]";
     EXPECT_NEAR(norm_at(fbar, k, lambda), best.value, 1e-9);
   }
 
@@ -242,7 +249,8 @@ TEST(MinInfinityNorm, TakesTheLambdaNearestTheHintOnAFlatMinimum) {
   const double per_newton = internal_of(1.0) - internal_of(0.0);
   for (double target : {flat.lo - 50.0, flat.lo + 0.7 * (flat.hi - flat.lo), flat.hi + 50.0}) {
     const double preload = (target - internal_of(0.0)) / per_newton;
-    ASSERT_NEAR(distribution.distribute(Strategy::two_arm, x, jm, w, preload).internal, target, 1e-6);
+    ASSERT_NEAR(distribution.distribute(Strategy::two_arm, x, jm, w, preload).internal, target,
+                1e-6);
     EXPECT_NEAR(distribution.distribute(Strategy::min_infinity, x, jm, w).internal,
                 std::clamp(target, flat.lo, flat.hi), 1e-6);
   }
@@ -266,7 +274,8 @@ TEST(MinInfinityNorm, MinimisesThePeakOfWhatIsCommandedFrictionIncluded) {
     for (int i = 0; i < kDrives; ++i) fric(i) = random.uniform(-15.0, 15.0);
     const Distribution d = exact.distribute(Strategy::min_infinity, x, jm, w, 0.0, fric);
     const double best = lp.solve(jm, w + jm.transpose() * fric)->peak;
-    ASSERT_NEAR(d.peak, best, 1e-9 * (1.0 + best)) << "at " << x.transpose() << ", wrench " << w.transpose();
+    ASSERT_NEAR(d.peak, best, 1e-9 * (1.0 + best))
+        << "at " << x.transpose() << ", wrench " << w.transpose();
     EXPECT_NEAR(d.peak, d.forces.cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((jm.transpose() * (d.forces - fric) - w).norm(), 1e-9 * (1.0 + w.norm()));
     EXPECT_NEAR(d.internal, null_vector(jm).dot(d.forces - fric), 1e-9 * (1.0 + best));
@@ -277,7 +286,10 @@ TEST(MinInfinityNorm, MinimisesThePeakOfWhatIsCommandedFrictionIncluded) {
     for (Strategy s : {Strategy::min_euclidean, Strategy::two_arm}) {
       ForceDistribution a(m, 0.0), b(m, 0.0);
       EXPECT_LT((a.distribute(s, x, jm, w, 20.0, fric).forces -
-                 (b.distribute(s, x, jm, w, 20.0).forces + fric)).cwiseAbs().maxCoeff(), 1e-9);
+                 (b.distribute(s, x, jm, w, 20.0).forces + fric))
+                    .cwiseAbs()
+                    .maxCoeff(),
+                1e-9);
     }
   }
   EXPECT_GT(worse_after, 500) << "friction after the optimum was rarely worse: the test is weak";
@@ -324,11 +336,10 @@ TEST(MinInfinityNorm, ANonFiniteInputNeverReachesTheHistory) {
       const Wrench nan_wrench(NAN, 0.0, 0.0);
       DriveForces nan_friction = DriveForces::Zero();
       nan_friction(1) = INFINITY;
-      const Distribution b =
-          bad == 0   ? d.distribute(s, x, jm, nan_wrench)
-          : bad == 1 ? d.distribute(s, x, jm, w, 0.0, nan_friction)
-          : bad == 2 ? d.distribute(s, x, rank2, w)
-                     : d.distribute(s, x, jm, w, NAN);
+      const Distribution b = bad == 0   ? d.distribute(s, x, jm, nan_wrench)
+                             : bad == 1 ? d.distribute(s, x, jm, w, 0.0, nan_friction)
+                             : bad == 2 ? d.distribute(s, x, rank2, w)
+                                        : d.distribute(s, x, jm, w, NAN);
       EXPECT_TRUE(b.singular) << bad;
       EXPECT_TRUE(b.wrench_infeasible) << bad;
       EXPECT_TRUE(b.forces.allFinite()) << bad;

@@ -129,7 +129,8 @@ TEST(NullSpaceDistribution, DegenerateProblemsStillReachTheOptimum) {
   int solved = 0;
   for (int c = 0; c < 3000; ++c) {
     Dist<6>::JacobianM jm;
-    for (int i = 0; i < 6; ++i) jm.row(i) << (small(engine) >= 0 ? 1.0 : -1.0), small(engine), small(engine);
+    for (int i = 0; i < 6; ++i)
+      jm.row(i) << (small(engine) >= 0 ? 1.0 : -1.0), small(engine), small(engine);
     if (c % 3 == 0) jm.row(5) = jm.row(4);  // two drives alike
     Dist<6>::WrenchM w(10.0 * small(engine), 10.0 * small(engine), 10.0 * small(engine));
     Dist<6>::NullBasis n;
@@ -139,7 +140,8 @@ TEST(NullSpaceDistribution, DegenerateProblemsStillReachTheOptimum) {
     ASSERT_TRUE(ours.ok) << jm;
     const auto reference = lp.solve(jm, w);
     ASSERT_TRUE(reference);
-    EXPECT_NEAR(ours.value, reference->peak, 1e-9 * (1.0 + reference->peak)) << jm << "\n" << w.transpose();
+    EXPECT_NEAR(ours.value, reference->peak, 1e-9 * (1.0 + reference->peak)) << jm << "\n"
+                                                                             << w.transpose();
     EXPECT_NEAR(ours.value, (brute_force<6, 3>(fbar, n)), 1e-9 * (1.0 + reference->peak));
     ++solved;
   }
@@ -156,7 +158,8 @@ TEST(NullSpaceDistribution, TheOptimumDoesNotDependOnTheBasis) {
     const Eigen::Matrix3d q = Eigen::Matrix3d::Random().householderQr().householderQ();
     const auto fbar = Dist<6>::min_euclidean(k.jm, k.wrench);
     const Eigen::Matrix<double, 6, 3> turned = n * q;
-    EXPECT_NEAR((min_infinity_norm<6, 3>(fbar, n).value), (min_infinity_norm<6, 3>(fbar, turned).value),
+    EXPECT_NEAR((min_infinity_norm<6, 3>(fbar, n).value),
+                (min_infinity_norm<6, 3>(fbar, turned).value),
                 1e-9 * (1.0 + fbar.cwiseAbs().maxCoeff()));
   }
 }
@@ -224,14 +227,19 @@ void keeps_the_limit_and_the_rate(std::uint64_t seed) {
       previous = d.internal;
     }
     if (bound > 0.0) {
-      EXPECT_GT(held, 50) << "R = " << R << ": the rate bound never held λ: this test cannot see it";
+      EXPECT_GT(held, 50) << "R = " << R
+                          << ": the rate bound never held λ: this test cannot see it";
       ::testing::Test::RecordProperty("forced_by_the_limit_R" + std::to_string(R), forced);
     }
   }
 }
 
-TEST(NullSpaceDistribution, TwoDimensionsKeepTheLimitAndTheRate) { keeps_the_limit_and_the_rate<5>(47); }
-TEST(NullSpaceDistribution, ThreeDimensionsKeepTheLimitAndTheRate) { keeps_the_limit_and_the_rate<6>(48); }
+TEST(NullSpaceDistribution, TwoDimensionsKeepTheLimitAndTheRate) {
+  keeps_the_limit_and_the_rate<5>(47);
+}
+TEST(NullSpaceDistribution, ThreeDimensionsKeepTheLimitAndTheRate) {
+  keeps_the_limit_and_the_rate<6>(48);
+}
 
 // The continuity rule in R dimensions: a λ within the slack stays where it is.
 TEST(NullSpaceDistribution, AnAdmissibleLambdaDoesNotMove) {
@@ -257,7 +265,8 @@ TEST(NullSpaceDistribution, ASingularJacobianGivesNoForces) {
   Dist<5>::JacobianM jm;
   jm << 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0;  // rank 1
   Dist<5> dist(750.0);
-  const DistributionOf<5> d = dist.distribute(Strategy::min_infinity, jm, Dist<5>::WrenchM(1, 2, 3));
+  const DistributionOf<5> d =
+      dist.distribute(Strategy::min_infinity, jm, Dist<5>::WrenchM(1, 2, 3));
   EXPECT_TRUE(d.singular);
   EXPECT_TRUE(d.forces.isZero());
   Dist<5>::JacobianM nan = Dist<5>::JacobianM::Ones();

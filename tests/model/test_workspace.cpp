@@ -31,8 +31,10 @@ const std::string kA = "sub-robot A (drives 1, 2)", kB = "sub-robot B (drives 3,
 
 TEST(Workspace, AcceptsThePapersMoveAndFullTurns) {
   const Machine m;
-  EXPECT_TRUE(check_workspace(m, Pose(0.95, -0.5, kPi / 2)).ok()) << check_workspace(m, Pose(0.95, -0.5, kPi / 2)).describe();
-  EXPECT_TRUE(check_workspace(m, Pose(1.35, -0.65, 0.0)).ok()) << check_workspace(m, Pose(1.35, -0.65, 0.0)).describe();
+  EXPECT_TRUE(check_workspace(m, Pose(0.95, -0.5, kPi / 2)).ok())
+      << check_workspace(m, Pose(0.95, -0.5, kPi / 2)).describe();
+  EXPECT_TRUE(check_workspace(m, Pose(1.35, -0.65, 0.0)).ok())
+      << check_workspace(m, Pose(1.35, -0.65, 0.0)).describe();
   for (double theta = -4.0 * kPi; theta <= 4.0 * kPi; theta += 0.01) {
     const WorkspaceCheck check = check_workspace(m, Pose(1.15, -0.55, theta));
     EXPECT_TRUE(check.ok()) << "θ = " << theta << ": " << check.describe();
@@ -44,8 +46,9 @@ TEST(Workspace, AcceptsThePapersMoveAndFullTurns) {
 
 TEST(Workspace, RefusesNonFinitePoses) {
   const Machine m;
-  for (const Pose& x : {Pose(NAN, -0.5, 0.0), Pose(1.0, NAN, 0.0), Pose(1.0, -0.5, NAN),
-                        Pose(INFINITY, -0.5, 0.0), Pose(1.0, -INFINITY, 0.0), Pose(1.0, -0.5, INFINITY)})
+  for (const Pose& x :
+       {Pose(NAN, -0.5, 0.0), Pose(1.0, NAN, 0.0), Pose(1.0, -0.5, NAN), Pose(INFINITY, -0.5, 0.0),
+        Pose(1.0, -INFINITY, 0.0), Pose(1.0, -0.5, INFINITY)})
     expect_refused(m, x, V::non_finite, -1, "not a finite number");
 }
 
@@ -57,14 +60,16 @@ TEST(Workspace, RefusesWhatTheArmsCannotReach) {
   EXPECT_EQ(both.first(), V::unreachable);
   EXPECT_EQ(both.sub_robot, 0);
   EXPECT_NE(both.describe().find("out of reach"), std::string::npos) << both.describe();
-  const WorkspaceCheck a = check_workspace(m, Pose(1.0, -0.84, kPi / 2));   // B12 at −0.895
+  const WorkspaceCheck a = check_workspace(m, Pose(1.0, -0.84, kPi / 2));  // B12 at −0.895
   EXPECT_TRUE(a.has(V::unreachable));
   EXPECT_EQ(a.sub_robot, 0);
-  EXPECT_NE(a.describe().find("out of reach: the arms of " + kA), std::string::npos) << a.describe();
+  EXPECT_NE(a.describe().find("out of reach: the arms of " + kA), std::string::npos)
+      << a.describe();
   const WorkspaceCheck b = check_workspace(m, Pose(1.0, -0.84, -kPi / 2));  // B34 at −0.895
   EXPECT_TRUE(b.has(V::unreachable));
   EXPECT_EQ(b.sub_robot, 1);
-  EXPECT_NE(b.describe().find("out of reach: the arms of " + kB), std::string::npos) << b.describe();
+  EXPECT_NE(b.describe().find("out of reach: the arms of " + kB), std::string::npos)
+      << b.describe();
 }
 
 // With θ = ±90° the two joints are 0.11 m apart in depth, so one sub-robot can be outside a
@@ -96,8 +101,10 @@ TEST(Workspace, RefusesFlatArms) {
 
 TEST(Workspace, RefusesVerticalArms) {
   const Machine m;  // above 75°: joints deeper than 0.88·sin 75° = 0.850 m
-  expect_refused(m, Pose(1.05, -0.81, kPi / 2), V::arms_vertical, 0, "arms of " + kA + " nearly vertical");
-  expect_refused(m, Pose(1.05, -0.81, -kPi / 2), V::arms_vertical, 1, "arms of " + kB + " nearly vertical");
+  expect_refused(m, Pose(1.05, -0.81, kPi / 2), V::arms_vertical, 0,
+                 "arms of " + kA + " nearly vertical");
+  expect_refused(m, Pose(1.05, -0.81, -kPi / 2), V::arms_vertical, 1,
+                 "arms of " + kB + " nearly vertical");
 }
 
 // With the default limits the arms turn vertical before two drives meet (2·0.88·cos 75° =

@@ -60,7 +60,8 @@ TEST(ArchiSim, ARefusedMoveExitsWithItsReason) {
   EXPECT_NE(outside.text.find("stroke"), std::string::npos) << outside.text;
   const Output bad = run("--from 0.95,-0.5 --to 1,1,1");
   EXPECT_EQ(bad.status, 2);
-  EXPECT_NE(bad.text.find("2 numbers instead of three; write x,y,theta"), std::string::npos) << bad.text;
+  EXPECT_NE(bad.text.find("2 numbers instead of three; write x,y,theta"), std::string::npos)
+      << bad.text;
 }
 
 TEST(ArchiSim, WritesEveryTickToTheCsv) {

@@ -34,7 +34,8 @@ std::vector<Move> moves() {
   const Pose centre(1.15, -0.55, 0.0);
   return {
       {"the paper's move", {line_segment(kPaperFrom, kPaperTo, 0.4, Profile::sine_ramp)}},
-      {"full turn at (1.15, -0.55), 0.8 s", {line_segment(centre, centre + Pose(0, 0, 2 * kPi), 0.8)}},
+      {"full turn at (1.15, -0.55), 0.8 s",
+       {line_segment(centre, centre + Pose(0, 0, 2 * kPi), 0.8)}},
       {"half a turn while crossing, 0.5 s",
        {line_segment(Pose(0.95, -0.5, 0), Pose(1.35, -0.65, kPi), 0.5)}},
       {"up and down the workspace, 0.35 s",
@@ -143,14 +144,18 @@ TEST(ImperfectRobot, TracksWithinTheKinematicBiasOfItsErrors) {
         // at most 1 on x and y and 20 rad/m on θ here.)
         const Pose bias = 1.2 * r.bias_bound + Pose(2.0, 2.0, 40.0) * resolution;
         for (int a = 0; a < 3; ++a) EXPECT_LE(r.max_bias(a), bias(a)) << what << ", axis " << a;
-        EXPECT_GT(r.max_bias.head<2>().maxCoeff(), 0.3 * delta) << what << ": the errors do not reach the loop";
+        EXPECT_GT(r.max_bias.head<2>().maxCoeff(), 0.3 * delta)
+            << what << ": the errors do not reach the loop";
         // The true tracking error: the perfect robot's, plus the bias the controller cannot see.
         for (int a = 0; a < 3; ++a)
-          EXPECT_LE(r.max_true_error(a), perfect.max_true_error(a) + bias(a)) << what << ", axis " << a;
+          EXPECT_LE(r.max_true_error(a), perfect.max_true_error(a) + bias(a))
+              << what << ", axis " << a;
         if (s == 2 && delta == 1e-3)
-          table << m.name << ": true error " << r.max_true_error.head<2>().maxCoeff() * 1e3 << " mm, "
-                << r.max_true_error.z() * 180 / kPi << "°, bias bound " << r.bias_bound.head<2>().maxCoeff() * 1e3 << " mm, "
-                << r.bias_bound.z() * 180 / kPi << "°, internal wrench " << r.result.peaks.max_internal_wrench.y() << " N, "
+          table << m.name << ": true error " << r.max_true_error.head<2>().maxCoeff() * 1e3
+                << " mm, " << r.max_true_error.z() * 180 / kPi << "°, bias bound "
+                << r.bias_bound.head<2>().maxCoeff() * 1e3 << " mm, "
+                << r.bias_bound.z() * 180 / kPi << "°, internal wrench "
+                << r.result.peaks.max_internal_wrench.y() << " N, "
                 << r.result.peaks.max_internal_wrench.z() << " N·m for |λ| ≤ "
                 << r.result.peaks.max_internal << " N\n";
       }

@@ -36,8 +36,9 @@ Along distribute_along(const Machine& m, double slack, double rate) {
     const DriveVector k = null_vector(jm);
     out.lambda.push_back(d.internal);
     out.peak.push_back(d.peak);
-    out.best.push_back(
-        (fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k).cwiseAbs().maxCoeff());
+    out.best.push_back((fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k)
+                           .cwiseAbs()
+                           .maxCoeff());
   }
   return out;
 }
@@ -67,10 +68,9 @@ TEST(LambdaContinuity, AtTheLimitTheFlatOptimumDoesNotMakeLambdaJump) {
           << below << " N below the optimum, rate " << rate;
       for (std::size_t k = 0; k < a.peak.size(); ++k) {
         // Within the limit where the optimum is (and within the slack without a rate bound).
-        const double bound =
-            a.best[k] > m.limits.drive_force ? a.best[k] + 0.5
-            : rate > 0.0                     ? m.limits.drive_force
-                                             : std::min(m.limits.drive_force, a.best[k] + 0.5);
+        const double bound = a.best[k] > m.limits.drive_force ? a.best[k] + 0.5
+                             : rate > 0.0                     ? m.limits.drive_force
+                                          : std::min(m.limits.drive_force, a.best[k] + 0.5);
         ASSERT_LE(a.peak[k], bound + 1e-9) << "tick " << k;
       }
     }

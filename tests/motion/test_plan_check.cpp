@@ -112,8 +112,10 @@ TEST(PlanCheck, RefusesTooMuchForceAndPrefersTheInfinityStrategy) {
   ASSERT_TRUE(e750.ok && i750.ok);
   const double needs_euclidean = std::max(e750.peak_drive_force, e750.peak_ramp_force);
   const double needs_infinity = std::max(i750.peak_drive_force, i750.peak_ramp_force);
-  std::printf("[measured] paper's move: Euclidean %.1f N (%.1f N under a feed change), infinity %.1f N (%.1f N)\n",
-              e750.peak_drive_force, e750.peak_ramp_force, i750.peak_drive_force, i750.peak_ramp_force);
+  std::printf(
+      "[measured] paper's move: Euclidean %.1f N (%.1f N under a feed change), infinity %.1f N "
+      "(%.1f N)\n",
+      e750.peak_drive_force, e750.peak_ramp_force, i750.peak_drive_force, i750.peak_ramp_force);
   ASSERT_LT(needs_infinity, 0.95 * needs_euclidean);
   m.limits.drive_force = 0.5 * (needs_infinity + needs_euclidean);
   const PlanVerdict euclidean = check_plan(m, with_strategy(Strategy::min_euclidean), move);

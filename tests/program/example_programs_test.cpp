@@ -15,7 +15,8 @@
 namespace archi {
 namespace {
 
-const std::filesystem::path kPrograms = std::filesystem::path(ARCHI_SOURCE_DIR) / "resources/programs";
+const std::filesystem::path kPrograms =
+    std::filesystem::path(ARCHI_SOURCE_DIR) / "resources/programs";
 const Pose kHome(1.15, -0.55, 0.0);  // docs/model.md: full turns around here stay inside
 constexpr int kSamples = 400;
 

@@ -107,7 +107,8 @@ TEST(ParseErrors, MissingOrMisplacedParameters) {
 
 TEST(ParseErrors, ProgramAsAWhole) {
   const Case cases[] = {
-      {"words after M2", "G0 X1\nM2\n\nG0 X2\n", 4, 1, "nothing may follow the program end (line 2)"},
+      {"words after M2", "G0 X1\nM2\n\nG0 X2\n", 4, 1,
+       "nothing may follow the program end (line 2)"},
       {"words after M30 on the same line as a comment", "G0 X1\nM30\n(ok) G4 P1\n", 3, 6,
        "nothing may follow"},
       {"empty program", "", 1, 1, "the program is empty"},

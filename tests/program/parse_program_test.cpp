@@ -13,8 +13,9 @@ Program parse_ok(std::string_view text) {
 }
 
 TEST(ParseProgram, ReadsEveryWordOfALine) {
-  const Program p = parse_ok("N10 G1 X1.5 Y-2 C+90 F600\nN20 G3 X3 Y4 I-1.25 J.5\n"
-                             "N30 G2 X0 Y0 R-7.\nN40 G4 P0.25\nN50 M2\n");
+  const Program p = parse_ok(
+      "N10 G1 X1.5 Y-2 C+90 F600\nN20 G3 X3 Y4 I-1.25 J.5\n"
+      "N30 G2 X0 Y0 R-7.\nN40 G4 P0.25\nN50 M2\n");
   ASSERT_EQ(p.blocks.size(), 5u);
   const Block& b = p.blocks[0];
   EXPECT_EQ(b.line, 1);
@@ -52,13 +53,14 @@ TEST(ParseProgram, ReadsEveryWordOfALine) {
 }
 
 TEST(ParseProgram, CaseSpacesCommentsAndDelimiters) {
-  const Program p = parse_ok("%\r\n"
-                             "(a comment line)\r\n"
-                             "\r\n"
-                             "  g 01  x 12.5 (inline) y -3 f 1200 ; the rest is a comment G0 Z\r\n"
-                             "; only a comment\r\n"
-                             "m30\r\n"
-                             "%\r\n");
+  const Program p = parse_ok(
+      "%\r\n"
+      "(a comment line)\r\n"
+      "\r\n"
+      "  g 01  x 12.5 (inline) y -3 f 1200 ; the rest is a comment G0 Z\r\n"
+      "; only a comment\r\n"
+      "m30\r\n"
+      "%\r\n");
   ASSERT_EQ(p.blocks.size(), 2u);
   const Block& b = p.blocks[0];
   EXPECT_EQ(b.line, 4);

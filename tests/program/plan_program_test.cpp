@@ -264,8 +264,8 @@ TEST(PlanProgram, SemicircleByRadius) {
 }
 
 TEST(PlanProgram, FullCircleWithCentreOffsets) {
-  for (const char* program : {"G3 X0 Y0 I10 J0 F600\nM2\n", "G91 G2 X0 Y0 I10 F600\nM2\n",
-                              "G2 X0 I10 C360 F600\nM2\n"}) {
+  for (const char* program :
+       {"G3 X0 Y0 I10 J0 F600\nM2\n", "G91 G2 X0 Y0 I10 F600\nM2\n", "G2 X0 I10 C360 F600\nM2\n"}) {
     SCOPED_TRACE(program);
     const PlannedMotion m = plan_ok(program);
     ASSERT_EQ(m.segments.size(), 1u);
@@ -336,7 +336,8 @@ TEST(PlanProgram, SegmentsChainExactlyFromTheStartPose) {
   expect_chained(m, start);
   expect_pose(m.end, mm_deg(1100, -520, 0));
   const int lines[] = {1, 2, 3, 4, 5, 6, 7};
-  for (std::size_t i = 0; i < m.segments.size(); ++i) EXPECT_EQ(m.segments[i].source_line, lines[i]);
+  for (std::size_t i = 0; i < m.segments.size(); ++i)
+    EXPECT_EQ(m.segments[i].source_line, lines[i]);
 }
 
 TEST(PlanProgram, IncrementalMovesBeyondTheLimitAreRefused) {

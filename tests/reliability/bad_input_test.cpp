@@ -27,22 +27,40 @@ struct DoubleField {
   CommandKind read_by;
 };
 
-#define ARCHI_FIELD(member, index, kind) \
-  DoubleField{#member "[" #index "]", offsetof(Command, member) + (index) * sizeof(double), CommandKind::kind}
-#define ARCHI_SCALAR(member, kind) DoubleField{#member, offsetof(Command, member), CommandKind::kind}
+#define ARCHI_FIELD(member, index, kind)                                          \
+  DoubleField {                                                                   \
+#member "[" #index "]", offsetof(Command, member) + (index) * sizeof(double), \
+        CommandKind::kind                                                         \
+  }
+#define ARCHI_SCALAR(member, kind) \
+  DoubleField { #member, offsetof(Command, member), CommandKind::kind }
 
 /// Every double in Command, in record order.
 std::vector<DoubleField> double_fields() {
   std::vector<DoubleField> f{
-      ARCHI_FIELD(pose, 0, move),      ARCHI_FIELD(pose, 1, move),      ARCHI_FIELD(pose, 2, move),
-      ARCHI_FIELD(velocity, 0, jog),   ARCHI_FIELD(velocity, 1, jog),   ARCHI_FIELD(velocity, 2, jog),
-      ARCHI_SCALAR(duration, move),    ARCHI_SCALAR(lease, jog),        ARCHI_SCALAR(value, feed_override),
-      ARCHI_FIELD(kp, 0, set_gains),   ARCHI_FIELD(kp, 1, set_gains),   ARCHI_FIELD(kp, 2, set_gains),
-      ARCHI_FIELD(kd, 0, set_gains),   ARCHI_FIELD(kd, 1, set_gains),   ARCHI_FIELD(kd, 2, set_gains),
-      ARCHI_FIELD(segment.start, 0, program_segment), ARCHI_FIELD(segment.start, 1, program_segment),
-      ARCHI_FIELD(segment.start, 2, program_segment), ARCHI_FIELD(segment.end, 0, program_segment),
-      ARCHI_FIELD(segment.end, 1, program_segment),   ARCHI_FIELD(segment.end, 2, program_segment),
-      ARCHI_FIELD(segment.center, 0, program_segment), ARCHI_FIELD(segment.center, 1, program_segment),
+      ARCHI_FIELD(pose, 0, move),
+      ARCHI_FIELD(pose, 1, move),
+      ARCHI_FIELD(pose, 2, move),
+      ARCHI_FIELD(velocity, 0, jog),
+      ARCHI_FIELD(velocity, 1, jog),
+      ARCHI_FIELD(velocity, 2, jog),
+      ARCHI_SCALAR(duration, move),
+      ARCHI_SCALAR(lease, jog),
+      ARCHI_SCALAR(value, feed_override),
+      ARCHI_FIELD(kp, 0, set_gains),
+      ARCHI_FIELD(kp, 1, set_gains),
+      ARCHI_FIELD(kp, 2, set_gains),
+      ARCHI_FIELD(kd, 0, set_gains),
+      ARCHI_FIELD(kd, 1, set_gains),
+      ARCHI_FIELD(kd, 2, set_gains),
+      ARCHI_FIELD(segment.start, 0, program_segment),
+      ARCHI_FIELD(segment.start, 1, program_segment),
+      ARCHI_FIELD(segment.start, 2, program_segment),
+      ARCHI_FIELD(segment.end, 0, program_segment),
+      ARCHI_FIELD(segment.end, 1, program_segment),
+      ARCHI_FIELD(segment.end, 2, program_segment),
+      ARCHI_FIELD(segment.center, 0, program_segment),
+      ARCHI_FIELD(segment.center, 1, program_segment),
       ARCHI_SCALAR(segment.duration, program_segment),
   };
   f.push_back(ARCHI_SCALAR(value, select_strategy));  // `value` is read by two kinds
@@ -51,18 +69,26 @@ std::vector<DoubleField> double_fields() {
 
 /// The record bytes are all accounted for: header (16) + the doubles above + the segment's
 /// 8 bytes of small fields. If Command grows a field this test must learn about it.
-static_assert(sizeof(Command) == 16 + 24 * sizeof(double) + 8 + 0, "Command changed: update double_fields()");
+static_assert(sizeof(Command) == 16 + 24 * sizeof(double) + 8 + 0,
+              "Command changed: update double_fields()");
 
 /// A valid command of each kind that reads doubles (accepted as is while enabled at kStart).
 Command valid(CommandKind kind) {
   switch (kind) {
-    case CommandKind::move: return Command::move(kEnd, 2.0, Profile::sine_ramp);
-    case CommandKind::jog: return Command::jog(PoseRate(0.05, 0.0, 0.0), 0.1);
-    case CommandKind::feed_override: return Command::feed_override(0.5);
-    case CommandKind::select_strategy: return Command::select_strategy(Strategy::two_arm, 10.0);
-    case CommandKind::set_gains: return Command::set_gains({2e5, 2e5, 1e3}, {2e3, 2e3, 8.0});
-    case CommandKind::program_segment: return Command::program_segment(line_segment(kStart, kEnd, 2.0));
-    default: return Command::make(kind);
+    case CommandKind::move:
+      return Command::move(kEnd, 2.0, Profile::sine_ramp);
+    case CommandKind::jog:
+      return Command::jog(PoseRate(0.05, 0.0, 0.0), 0.1);
+    case CommandKind::feed_override:
+      return Command::feed_override(0.5);
+    case CommandKind::select_strategy:
+      return Command::select_strategy(Strategy::two_arm, 10.0);
+    case CommandKind::set_gains:
+      return Command::set_gains({2e5, 2e5, 1e3}, {2e3, 2e3, 8.0});
+    case CommandKind::program_segment:
+      return Command::program_segment(line_segment(kStart, kEnd, 2.0));
+    default:
+      return Command::make(kind);
   }
 }
 
@@ -81,24 +107,29 @@ struct Observed {
   bool operator==(const Observed&) const = default;
 };
 Observed observe(const StatusSnapshot& s) {
-  return {s.state, s.fault, s.setpoint, s.strategy, s.preload, s.kp, s.kd,
-          s.feed_override, s.program, s.program_segments, s.drives_enabled};
+  return {s.state, s.fault,         s.setpoint, s.strategy,         s.preload,       s.kp,
+          s.kd,    s.feed_override, s.program,  s.program_segments, s.drives_enabled};
 }
 
 class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
     shm_ = test::unique_shm_name();
-    core_ = test::start_core(shm_, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+    core_ = test::start_core(shm_,
+                             {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
     watcher_.emplace(test::connect_when_up(shm_));
     channel_.emplace(shm_);
     const auto r = channel_->send(Command::make(CommandKind::enable));
     ASSERT_TRUE(r && r->accepted);
     // The watcher holds no channel; the raw channel's heartbeat is kept meanwhile.
-    ASSERT_TRUE(test::wait_until(2s, [&] {
-      const StatusSnapshot s = watcher_->status();
-      return test::holding(s) && s.commands_accepted >= 1;
-    }, [&] { channel_->beat(); })) << "not holding after enable";
+    ASSERT_TRUE(test::wait_until(
+        2s,
+        [&] {
+          const StatusSnapshot s = watcher_->status();
+          return test::holding(s) && s.commands_accepted >= 1;
+        },
+        [&] { channel_->beat(); }))
+        << "not holding after enable";
     before_ = watcher_->status();
   }
 
@@ -122,9 +153,11 @@ class BadInput : public ::testing::Test {
   void expect_unchanged() {
     // Every reply has come back: wait for the status to count them all, and for one more
     // publication after that.
-    EXPECT_TRUE(test::wait_until(2s, [&] {
-      return watcher_->status().commands_rejected >= before_.commands_rejected + sent_;
-    }, [&] { channel_->beat(); })) << "the status never counted the " << sent_ << " rejections";
+    EXPECT_TRUE(test::wait_until(
+        2s,
+        [&] { return watcher_->status().commands_rejected >= before_.commands_rejected + sent_; },
+        [&] { channel_->beat(); }))
+        << "the status never counted the " << sent_ << " rejections";
     EXPECT_TRUE(test::status_republished(*watcher_, watcher_->status().tick));
     const StatusSnapshot after = watcher_->status();
     EXPECT_EQ(observe(after), observe(before_));
@@ -151,7 +184,8 @@ TEST_F(BadInput, EveryByteFlippedAfterTheChecksumIsACorruptRecord) {
     bytes[i] ^= 0x5a;
     Command damaged;
     std::memcpy(&damaged, bytes, sizeof bytes);
-    expect_refused(damaged, RejectReason::corrupt_record, "byte " + std::to_string(i) + " flipped", damaged.sequence);
+    expect_refused(damaged, RejectReason::corrupt_record, "byte " + std::to_string(i) + " flipped",
+                   damaged.sequence);
   }
   expect_unchanged();
 }
@@ -164,7 +198,8 @@ TEST_F(BadInput, RecordsCutShortAreCorrupt) {
     std::memcpy(bytes, &base, keep);
     Command cut;
     std::memcpy(&cut, bytes, sizeof bytes);
-    expect_refused(cut, RejectReason::corrupt_record, "first " + std::to_string(keep) + " bytes only");
+    expect_refused(cut, RejectReason::corrupt_record,
+                   "first " + std::to_string(keep) + " bytes only");
   }
   // And the stale tail of another record.
   Command other = sealed(valid(CommandKind::move));
@@ -197,7 +232,8 @@ TEST_F(BadInput, UnknownKindsAndOutOfRangeEnumsAreRefused) {
   }
   for (int d : {0, 2, -2, 127, -128}) {
     Command c = valid(CommandKind::program_segment);
-    c.segment = to_wire(arc_segment(Pose(1.15, -0.5, 0.0), Pose(1.25, -0.5, 0.0), Eigen::Vector2d(1.2, -0.5), 1, 1.0));
+    c.segment = to_wire(arc_segment(Pose(1.15, -0.5, 0.0), Pose(1.25, -0.5, 0.0),
+                                    Eigen::Vector2d(1.2, -0.5), 1, 1.0));
     c.segment.direction = static_cast<std::int8_t>(d);
     expect_refused(sealed(c), RejectReason::unknown_value, "arc direction " + std::to_string(d));
   }
@@ -205,15 +241,17 @@ TEST_F(BadInput, UnknownKindsAndOutOfRangeEnumsAreRefused) {
 }
 
 TEST_F(BadInput, NanOrInfinityInEveryFieldOfEveryKindIsRefusedAsNotFinite) {
-  const double specials[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::signaling_NaN(),
-                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  const double specials[] = {
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::signaling_NaN(),
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   std::size_t cases = 0;
   for (const DoubleField& f : double_fields()) {
     for (double x : specials) {
       Command c = valid(f.read_by);
       std::memcpy(reinterpret_cast<unsigned char*>(&c) + f.offset, &x, sizeof x);
-      expect_refused(sealed(c), RejectReason::not_finite,
-                     std::string(command_name(f.read_by)) + " with " + f.name + " = " + std::to_string(x));
+      expect_refused(
+          sealed(c), RejectReason::not_finite,
+          std::string(command_name(f.read_by)) + " with " + f.name + " = " + std::to_string(x));
       ++cases;
     }
   }
@@ -241,7 +279,8 @@ TEST_F(BadInput, NanInFieldsAKindDoesNotReadIsIgnored) {
   // The move takes 2 s: until it has ended at its target (the channel's heartbeat kept).
   const auto arrived = [&] {
     const StatusSnapshot s = watcher_->status();
-    return s.state != CoreState::moving && std::hypot(s.pose[0] - kEnd.x(), s.pose[1] - kEnd.y()) < 1e-4;
+    return s.state != CoreState::moving &&
+           std::hypot(s.pose[0] - kEnd.x(), s.pose[1] - kEnd.y()) < 1e-4;
   };
   EXPECT_TRUE(test::wait_until(5s, arrived, [&] { channel_->beat(); }));
   const StatusSnapshot st = watcher_->status();

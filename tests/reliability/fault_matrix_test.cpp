@@ -24,14 +24,14 @@ using test::default_config;
 using test::first_rest;
 using test::ForkedClient;
 using test::holding;
+using test::idle;
 using test::kEnd;
 using test::kStart;
 using test::seconds_between;
 using test::speed;
 using test::start_core;
-using test::unique_shm_name;
-using test::idle;
 using test::status_republished;
+using test::unique_shm_name;
 using test::wait_status;
 
 Machine default_machine() { return load_machine_config(default_config()).machine; }
@@ -43,7 +43,8 @@ struct StopTimes {
 };
 
 /// Stop and rest instants after `fault_ns`, from telemetry collected by `watcher`.
-StopTimes measure_stop(CoreClient& watcher, std::int64_t fault_ns, CoreState motion, CoreState rest_state) {
+StopTimes measure_stop(CoreClient& watcher, std::int64_t fault_ns, CoreState motion,
+                       CoreState rest_state) {
   int rest_samples = 0;
   const auto samples = collect(watcher, 4000ms, [&](const TelemetrySample& s) {
     return s.state == rest_state && speed(s) < 0.005 && ++rest_samples > 50;
@@ -72,13 +73,17 @@ TEST(FaultMatrix, ConsoleKilledDuringAJogStopsTheMachineAndLatches) {
   // The child jogs +x at 0.1 m/s, renewing a 0.5 s lease every 10 ms, until it is killed.
   ForkedClient jogger(
       shm,
-      [](CoreClient& c) { return c.enable().accepted && c.jog(PoseRate(0.1, 0, 0), kMaxJogLease).accepted; },
+      [](CoreClient& c) {
+        return c.enable().accepted && c.jog(PoseRate(0.1, 0, 0), kMaxJogLease).accepted;
+      },
       [](CoreClient& c) { c.jog(PoseRate(0.1, 0, 0), kMaxJogLease); });
   ASSERT_TRUE(jogger.script_ok());
   // At the jog's speed (0.1 m/s), not just jogging.
-  ASSERT_TRUE(wait_status(watcher, 2s, [](const StatusSnapshot& s) {
-    return s.state == CoreState::jogging && s.velocity[0] > 0.095;
-  })) << "never jogged at 0.1 m/s: " << state_name(watcher.status().state);
+  ASSERT_TRUE(wait_status(watcher, 2s,
+                          [](const StatusSnapshot& s) {
+                            return s.state == CoreState::jogging && s.velocity[0] > 0.095;
+                          }))
+      << "never jogged at 0.1 m/s: " << state_name(watcher.status().state);
   watcher.skip_telemetry();
   const std::int64_t killed = jogger.kill();
   const StopTimes t = measure_stop(watcher, killed, CoreState::jogging, CoreState::fault);
@@ -104,16 +109,20 @@ TEST(FaultMatrix, ConsoleKilledDuringAProgramStopsAlongThePathAndLatches) {
       [&](CoreClient& c) {
         if (!c.enable().accepted || !wait_status(c, 2s, holding)) return false;
         const CommandReply r = c.send_program(program);
-        if (!r.accepted) std::fprintf(stderr, "program refused: %s\n", std::string(r.message()).c_str());
+        if (!r.accepted)
+          std::fprintf(stderr, "program refused: %s\n", std::string(r.message()).c_str());
         return r.accepted && c.start_program().accepted;
       },
       [](CoreClient& c) { c.heartbeat(); });
   ASSERT_TRUE(runner.script_ok());
   // Cruising in the first segment (0.21 m long, 1.5 s, peak 0.21 m/s), far enough from the
   // second that the stop (console timeout + feed ramp) ends on the first.
-  ASSERT_TRUE(wait_status(watcher, 3s, [](const StatusSnapshot& s) {
-    return s.program == ProgramState::running && s.program_segment == 0 && speed(s) > 0.15;
-  })) << "never cruising in the first segment: " << program_state_name(watcher.status().program);
+  ASSERT_TRUE(wait_status(watcher, 3s,
+                          [](const StatusSnapshot& s) {
+                            return s.program == ProgramState::running && s.program_segment == 0 &&
+                                   speed(s) > 0.15;
+                          }))
+      << "never cruising in the first segment: " << program_state_name(watcher.status().program);
   watcher.skip_telemetry();
   const std::int64_t killed = runner.kill();
   const StopTimes t = measure_stop(watcher, killed, CoreState::moving, CoreState::fault);
@@ -166,8 +175,8 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
   }
   const double seen_alive = seconds_between(resumed, monotonic_ns());
   std::cout << "[measured] core SIGSTOPped: client saw it lost after " << seen_lost * 1e3
-            << " ms (a command failed after " << send_failed * 1e3 << " ms); after SIGCONT alive again after "
-            << seen_alive * 1e3 << " ms\n";
+            << " ms (a command failed after " << send_failed * 1e3
+            << " ms); after SIGCONT alive again after " << seen_alive * 1e3 << " ms\n";
   EXPECT_LT(seen_lost, 0.2);
   EXPECT_TRUE(client.core_alive());
   // The loop has caught up and published its status since (the frozen period counted). The
@@ -180,8 +189,11 @@ TEST(FaultMatrix, CoreFrozenBySigstopIsSeenLostThenResumesHolding) {
   EXPECT_TRUE(ping.accepted) << ping.message();
   const StatusSnapshot after = client.status();
   std::cout << "[measured] after SIGCONT: state " << state_name(after.state) << ", fault "
-            << fault_name(after.fault) << ", overruns " << before.loop.overruns << " -> " << after.loop.overruns
-            << ", setpoint moved " << std::hypot(after.setpoint[0] - before.setpoint[0], after.setpoint[1] - before.setpoint[1]) * 1e3
+            << fault_name(after.fault) << ", overruns " << before.loop.overruns << " -> "
+            << after.loop.overruns << ", setpoint moved "
+            << std::hypot(after.setpoint[0] - before.setpoint[0],
+                          after.setpoint[1] - before.setpoint[1]) *
+                   1e3
             << " mm\n";
   EXPECT_EQ(after.state, CoreState::enabled) << after.fault_message();
   EXPECT_EQ(after.fault, FaultCode::none) << after.fault_message();
@@ -227,8 +239,9 @@ TEST(FaultMatrix, TelemetryUnreadForFiveSecondsCountsEveryDroppedSample) {
     std::this_thread::sleep_for(10ms);
   }
   const std::uint64_t produced = last - first + 1;
-  std::cout << "[measured] telemetry unread 5.5 s: produced " << produced << ", delivered " << delivered
-            << ", dropped " << dropped << " (client total " << client.telemetry_dropped_total() << ")\n";
+  std::cout << "[measured] telemetry unread 5.5 s: produced " << produced << ", delivered "
+            << delivered << ", dropped " << dropped << " (client total "
+            << client.telemetry_dropped_total() << ")\n";
   EXPECT_GT(dropped, 2000u);
   EXPECT_EQ(dropped, produced - delivered);
   EXPECT_EQ(client.telemetry_dropped_total(), dropped);
@@ -236,7 +249,8 @@ TEST(FaultMatrix, TelemetryUnreadForFiveSecondsCountsEveryDroppedSample) {
   const CommandReply ping = client.ping();
   EXPECT_TRUE(ping.accepted) << ping.message();
   // The status snapshot is republished every 10 ms: wait for it to show the ping.
-  wait_status(client, 2s, [&](const StatusSnapshot& s) { return s.commands_accepted >= commands_before + 1; });
+  wait_status(client, 2s,
+              [&](const StatusSnapshot& s) { return s.commands_accepted >= commands_before + 1; });
   const StatusSnapshot st = client.status();
   EXPECT_EQ(st.state, CoreState::enabled);
   EXPECT_EQ(st.fault, FaultCode::none);
@@ -256,8 +270,8 @@ TEST(FaultMatrix, SixtyNewtonDrivesRefuseAFastMoveAndNeverExceedTheirLimit) {
   const CommandReply fast = client.move_to(kEnd, 0.4, Profile::sine_ramp);
   EXPECT_FALSE(fast.accepted);
   EXPECT_EQ(fast.reason, RejectReason::drive_force) << fast.message();
-  std::cout << "[measured] 60 N drives, paper move in 0.4 s: " << reject_reason_name(fast.reason) << ": "
-            << fast.message() << "\n";
+  std::cout << "[measured] 60 N drives, paper move in 0.4 s: " << reject_reason_name(fast.reason)
+            << ": " << fast.message() << "\n";
   // The shortest whole-second duration the plan check accepts, then run it.
   double accepted_s = 0.0;
   client.skip_telemetry();
@@ -271,8 +285,9 @@ TEST(FaultMatrix, SixtyNewtonDrivesRefuseAFastMoveAndNeverExceedTheirLimit) {
   }
   ASSERT_GT(accepted_s, 0.0);
   int settled = 0;
-  auto samples = collect(client, std::chrono::milliseconds(static_cast<int>(accepted_s * 1000) + 2000),
-                         [&](const TelemetrySample& s) { return s.state == CoreState::enabled && ++settled > 200; });
+  auto samples = collect(
+      client, std::chrono::milliseconds(static_cast<int>(accepted_s * 1000) + 2000),
+      [&](const TelemetrySample& s) { return s.state == CoreState::enabled && ++settled > 200; });
   // Then jog at full speed, reversing, to ask for as much force as a jog can.
   const Vec3 jog_max = client.status().jog_max_velocity;
   for (int i = 0; i < 8; ++i) {
@@ -312,7 +327,8 @@ TEST(FaultMatrix, JogTowardEachLimitStopsShortWithoutAFault) {
   };
   for (const Direction& d : directions) {
     const std::string shm = unique_shm_name();
-    auto core_process = start_core(shm, {"--config", default_config(), "--start-pose", "1.15,-0.5,0"});
+    auto core_process =
+        start_core(shm, {"--config", default_config(), "--start-pose", "1.15,-0.5,0"});
     CoreClient client = connect_when_up(shm);
     ASSERT_TRUE(client.enable().accepted);
     const Vec3 jog_max = client.status().jog_max_velocity;
@@ -337,12 +353,15 @@ TEST(FaultMatrix, JogTowardEachLimitStopsShortWithoutAFault) {
     const auto rest = collect(client, 1500ms);
     ASSERT_FALSE(rest.empty());
     double peak = 0.0;
-    for (const auto& s : rest) for (double f : s.drive_force) peak = std::max(peak, std::abs(f));
+    for (const auto& s : rest)
+      for (double f : s.drive_force) peak = std::max(peak, std::abs(f));
     const StatusSnapshot st = client.status();
     const Pose held = from_wire(st.setpoint);
     // How far the boundary is: step along the jog direction until the check fails.
     double margin = 0.0;
-    while (margin < 0.1 && check_workspace(machine, held + Pose(d.unit.x() * margin, d.unit.y() * margin, 0.0)).ok())
+    while (
+        margin < 0.1 &&
+        check_workspace(machine, held + Pose(d.unit.x() * margin, d.unit.y() * margin, 0.0)).ok())
       margin += 1e-4;
     const auto rest_sample = first_rest(rest, boundary_ns, CoreState::enabled);
     std::cout << "[measured] jog toward " << d.limit << ": held " << margin * 1e3
@@ -360,7 +379,8 @@ TEST(FaultMatrix, JogTowardEachLimitStopsShortWithoutAFault) {
 
 TEST(FaultMatrix, MoveBeyondEachLimitIsRefusedWithTheReasonAndNothingMoves) {
   const std::string shm = unique_shm_name();
-  auto core_process = start_core(shm, {"--config", default_config(), "--start-pose", "1.15,-0.5,0"});
+  auto core_process =
+      start_core(shm, {"--config", default_config(), "--start-pose", "1.15,-0.5,0"});
   CoreClient client = connect_when_up(shm);
   ASSERT_TRUE(client.enable().accepted);
   ASSERT_TRUE(wait_status(client, 2s, holding)) << "not holding after enable";
@@ -377,8 +397,9 @@ TEST(FaultMatrix, MoveBeyondEachLimitIsRefusedWithTheReasonAndNothingMoves) {
   };
   for (const Case& c : cases) {
     const CommandReply r = client.move_to(c.target, 2.0);
-    std::cout << "[measured] move toward " << c.limit << ": " << (r.accepted ? "accepted" : "refused") << ", "
-              << reject_reason_name(r.reason) << ": " << r.message() << "\n";
+    std::cout << "[measured] move toward " << c.limit << ": "
+              << (r.accepted ? "accepted" : "refused") << ", " << reject_reason_name(r.reason)
+              << ": " << r.message() << "\n";
     EXPECT_FALSE(r.accepted) << c.limit;
     EXPECT_EQ(r.reason, RejectReason::workspace) << c.limit << ": " << r.message();
     EXPECT_NE(r.message().find(c.says), std::string_view::npos) << r.message();
@@ -402,7 +423,8 @@ bool enabled_at_start(CoreClient& c) {
   if (c.status().state == CoreState::fault && !c.reset().accepted) return false;
   if (!c.enable().accepted || !wait_status(c, 2s, holding)) return false;
   const Vec3 at = c.status().setpoint;
-  if (std::hypot(at[0] - kStart.x(), at[1] - kStart.y()) > 1e-3 || std::abs(at[2] - kStart.z()) > 1e-3) {
+  if (std::hypot(at[0] - kStart.x(), at[1] - kStart.y()) > 1e-3 ||
+      std::abs(at[2] - kStart.z()) > 1e-3) {
     const CommandReply back = c.move_to(kStart, 1.5);
     if (!back.accepted) {
       std::cerr << "move back to the start refused: " << back.message() << "\n";
@@ -410,12 +432,14 @@ bool enabled_at_start(CoreClient& c) {
     }
     // The status is published every 10 ms: wait for the arrival at rest, not just for "enabled".
     const auto arrived = [](const StatusSnapshot& s) {
-      return holding(s) && std::hypot(s.setpoint[0] - kStart.x(), s.setpoint[1] - kStart.y()) < 1e-6;
+      return holding(s) &&
+             std::hypot(s.setpoint[0] - kStart.x(), s.setpoint[1] - kStart.y()) < 1e-6;
     };
     if (!wait_status(c, 3s, arrived)) return false;
   }
   const StatusSnapshot st = c.status();
-  if (st.state != CoreState::enabled) std::cerr << "not enabled at the start: " << st.fault_message() << "\n";
+  if (st.state != CoreState::enabled)
+    std::cerr << "not enabled at the start: " << st.fault_message() << "\n";
   return st.state == CoreState::enabled;
 }
 
@@ -424,7 +448,9 @@ bool program_running(CoreClient& c) {
   const std::vector<Segment> program{line_segment(kStart, kEnd, 3.0)};
   if (!c.send_program(program).accepted || !c.start_program().accepted) return false;
   // Under way (the 3 s line peaks at 0.21 m/s).
-  return wait_status(c, 3s, [](const StatusSnapshot& s) { return s.program == ProgramState::running && speed(s) > 0.1; });
+  return wait_status(c, 3s, [](const StatusSnapshot& s) {
+    return s.program == ProgramState::running && speed(s) > 0.1;
+  });
 }
 
 TEST(FaultMatrix, EstopInEveryStateEndsInFaultAtRestWithDrivesOff) {
@@ -450,29 +476,36 @@ TEST(FaultMatrix, EstopInEveryStateEndsInFaultAtRestWithDrivesOff) {
        [](CoreClient& c) {
          if (!enabled_at_start(c) || !c.move_to(kEnd, 2.0).accepted) return false;
          // Under way (the 2 s move peaks at 0.32 m/s).
-         return wait_status(c, 3s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && speed(s) > 0.2; });
+         return wait_status(c, 3s, [](const StatusSnapshot& s) {
+           return s.state == CoreState::moving && speed(s) > 0.2;
+         });
        }},
       {"program running", program_running},
       {"program paused",
        [](CoreClient& c) {
          if (!program_running(c) || !c.pause_program().accepted) return false;
-         return wait_status(c, 2s, [](const StatusSnapshot& s) { return s.program == ProgramState::paused && speed(s) < 0.005; });
+         return wait_status(c, 2s, [](const StatusSnapshot& s) {
+           return s.program == ProgramState::paused && speed(s) < 0.005;
+         });
        }},
       {"fault (e-stop latched)",
        [](CoreClient& c) {
          if (!enabled_at_start(c)) return false;
          c.estop();
-         return wait_status(c, 2s, [](const StatusSnapshot& s) { return s.state == CoreState::fault; });
+         return wait_status(c, 2s,
+                            [](const StatusSnapshot& s) { return s.state == CoreState::fault; });
        }},
   };
   for (const EstopCase& e : cases) {
     if (client.status().state == CoreState::fault) {
-      ASSERT_TRUE(wait_status(client, 2s, [](const StatusSnapshot& s) { return s.state == CoreState::fault; }));
+      ASSERT_TRUE(wait_status(client, 2s,
+                              [](const StatusSnapshot& s) { return s.state == CoreState::fault; }));
       const CommandReply r = client.reset();
       ASSERT_TRUE(r.accepted) << e.state << ": " << r.message();
     }
-    ASSERT_TRUE(e.prepare(client)) << e.state << ": could not reach the state (" << state_name(client.status().state)
-                                   << ", " << client.status().fault_message() << ")";
+    ASSERT_TRUE(e.prepare(client))
+        << e.state << ": could not reach the state (" << state_name(client.status().state) << ", "
+        << client.status().fault_message() << ")";
     const CoreState was = client.status().state;
     client.skip_telemetry();
     const std::int64_t pressed = monotonic_ns();
@@ -480,19 +513,23 @@ TEST(FaultMatrix, EstopInEveryStateEndsInFaultAtRestWithDrivesOff) {
     EXPECT_TRUE(r.accepted) << e.state << ": " << r.message();
     int rest_samples = 0;
     const auto samples = collect(client, 3000ms, [&](const TelemetrySample& s) {
-      return s.state == CoreState::fault && (s.flags & kDrivesEnabled) == 0 && speed(s) < 0.005 && ++rest_samples > 20;
+      return s.state == CoreState::fault && (s.flags & kDrivesEnabled) == 0 && speed(s) < 0.005 &&
+             ++rest_samples > 20;
     });
     std::optional<TelemetrySample> off;
     double peak = 0.0;
     for (const auto& s : samples) {
       for (double f : s.drive_force) peak = std::max(peak, std::abs(f));
-      if (!off && s.state == CoreState::fault && (s.flags & kDrivesEnabled) == 0 && speed(s) < 0.005) off = s;
+      if (!off && s.state == CoreState::fault && (s.flags & kDrivesEnabled) == 0 &&
+          speed(s) < 0.005)
+        off = s;
     }
     ASSERT_TRUE(off) << e.state;
     const StatusSnapshot st = client.status();
-    std::cout << "[measured] e-stop while " << e.state << " (" << state_name(was) << "): "
-              << state_name(st.state) << ", fault " << fault_name(st.fault) << ", drives off and at rest after "
-              << seconds_between(pressed, off->time_ns) * 1e3 << " ms, peak force " << peak << " N\n";
+    std::cout << "[measured] e-stop while " << e.state << " (" << state_name(was)
+              << "): " << state_name(st.state) << ", fault " << fault_name(st.fault)
+              << ", drives off and at rest after " << seconds_between(pressed, off->time_ns) * 1e3
+              << " ms, peak force " << peak << " N\n";
     EXPECT_EQ(st.state, CoreState::fault) << e.state;
     EXPECT_EQ(st.fault, FaultCode::estop) << e.state;
     EXPECT_FALSE(st.drives_enabled) << e.state;

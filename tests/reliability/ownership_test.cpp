@@ -11,15 +11,15 @@
 #include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <dirent.h>
+#include <cstring>
 #include <functional>
 #include <random>
 #include <system_error>
@@ -72,7 +72,8 @@ RawAreas receive_areas(const std::string& shm) {
     r.error = "no hello";
     return r;
   }
-  if (cmsghdr* c = CMSG_FIRSTHDR(&msg); c && c->cmsg_type == SCM_RIGHTS && c->cmsg_len == CMSG_LEN(2 * sizeof(int))) {
+  if (cmsghdr* c = CMSG_FIRSTHDR(&msg);
+      c && c->cmsg_type == SCM_RIGHTS && c->cmsg_len == CMSG_LEN(2 * sizeof(int))) {
     int fds[2];
     std::memcpy(fds, CMSG_DATA(c), sizeof fds);
     r.core.reset(fds[0]);
@@ -84,7 +85,8 @@ RawAreas receive_areas(const std::string& shm) {
 /// Runs `body` in a forked child as root (`unprivileged` false), or as uid 65534 keeping only
 /// group `gid`, or (gid < 0) as uid/gid 65534 with no other group. The child's report comes
 /// back through a pipe; its exit status is 0 when `body` returned true.
-std::pair<bool, std::string> as_user(bool unprivileged, int gid, const std::function<bool(std::string&)>& body) {
+std::pair<bool, std::string> as_user(bool unprivileged, int gid,
+                                     const std::function<bool(std::string&)>& body) {
   int fds[2];
   if (pipe(fds) != 0) return {false, "pipe"};
   const pid_t child = fork();
@@ -110,7 +112,8 @@ std::pair<bool, std::string> as_user(bool unprivileged, int gid, const std::func
   close(fds[1]);
   std::string report;
   char buffer[512];
-  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;) report.append(buffer, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;)
+    report.append(buffer, static_cast<std::size_t>(n));
   close(fds[0]);
   int status = 0;
   waitpid(child, &status, 0);
@@ -123,7 +126,7 @@ std::string test_group_name(gid_t gid) {
 }
 
 gid_t core_gid(pid_t core) {
-  struct stat st{};
+  struct stat st {};
   stat(("/proc/" + std::to_string(core)).c_str(), &st);
   return st.st_gid;
 }
@@ -153,7 +156,8 @@ bool try_to_damage(const std::string& shm, std::string& report) {
   // The core area reopened read-write (its memfd is mode 0777): no writable mapping, no write.
   UniqueFd rw(open(("/proc/self/fd/" + std::to_string(a.core.get())).c_str(), O_RDWR | O_CLOEXEC));
   if (rw) {
-    void* p = mmap(nullptr, static_cast<std::size_t>(core_size), PROT_READ | PROT_WRITE, MAP_SHARED, rw.get(), 0);
+    void* p = mmap(nullptr, static_cast<std::size_t>(core_size), PROT_READ | PROT_WRITE, MAP_SHARED,
+                   rw.get(), 0);
     must_fail("mmap(core area, PROT_WRITE, MAP_SHARED)", p == MAP_FAILED);
     if (p != MAP_FAILED) munmap(p, static_cast<std::size_t>(core_size));
     const char junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
@@ -161,13 +165,16 @@ bool try_to_damage(const std::string& shm, std::string& report) {
     must_fail("fallocate(core area, punch hole)",
               fallocate(rw.get(), FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, 0, 4096) != 0);
   }
-  void* ro = mmap(nullptr, static_cast<std::size_t>(core_size), PROT_READ, MAP_SHARED, a.core.get(), 0);
+  void* ro =
+      mmap(nullptr, static_cast<std::size_t>(core_size), PROT_READ, MAP_SHARED, a.core.get(), 0);
   if (ro != MAP_FAILED) {
-    must_fail("mprotect(core area mapping, PROT_WRITE)", mprotect(ro, 4096, PROT_READ | PROT_WRITE) != 0);
+    must_fail("mprotect(core area mapping, PROT_WRITE)",
+              mprotect(ro, 4096, PROT_READ | PROT_WRITE) != 0);
     munmap(ro, static_cast<std::size_t>(core_size));
   }
-  must_fail("F_ADD_SEALS(command area, F_SEAL_WRITE)", fcntl(a.command.get(), F_ADD_SEALS, F_SEAL_WRITE) != 0);
-  struct stat st{};
+  must_fail("F_ADD_SEALS(command area, F_SEAL_WRITE)",
+            fcntl(a.command.get(), F_ADD_SEALS, F_SEAL_WRITE) != 0);
+  struct stat st {};
   fstat(a.command.get(), &st);
   if (st.st_size != command_size) {
     report += "command area resized; ";
@@ -211,7 +218,8 @@ std::uint64_t write_garbage(const std::string& shm, std::chrono::milliseconds du
     std::memcpy(ring + (random() & 1 ? 0 : 64), &v, sizeof v);
   });
   for_a_while([&] {
-    for (std::size_t i = 0; i < 64; ++i) bytes[random() % size] = static_cast<unsigned char>(random());
+    for (std::size_t i = 0; i < 64; ++i)
+      bytes[random() % size] = static_cast<unsigned char>(random());
   });
   for_a_while([&] {
     for (std::size_t i = 0; i + 8 <= size; i += 8) {
@@ -238,8 +246,9 @@ TEST(Ownership, SecondCoreIsRefusedEvenWithDevShmEmptiedAndAKilledCoresSuccessor
   const std::optional<int> rc = second->wait(5000ms);
   ASSERT_TRUE(rc) << "a second core must refuse to start";
   EXPECT_NE(*rc, 0);
-  EXPECT_NE(second->output().find("another archi-rtcore (pid " + std::to_string(first->pid()) + ")"),
-            std::string::npos)
+  EXPECT_NE(
+      second->output().find("another archi-rtcore (pid " + std::to_string(first->pid()) + ")"),
+      std::string::npos)
       << second->output();
   EXPECT_NE(second->output().find("stop it first"), std::string::npos) << second->output();
   EXPECT_TRUE(client.core_alive());
@@ -257,7 +266,8 @@ TEST(Ownership, SecondCoreIsRefusedEvenWithDevShmEmptiedAndAKilledCoresSuccessor
       return false;
     }
   })) << successor->output();
-  std::cout << "[measured] successor serving " << ms_since(killed) << " ms after kill -9 of the first core\n";
+  std::cout << "[measured] successor serving " << ms_since(killed)
+            << " ms after kill -9 of the first core\n";
   EXPECT_EQ(next->status().core_pid, successor->pid());
   EXPECT_TRUE(next->ping().accepted);
   EXPECT_FALSE(client.core_alive());
@@ -268,10 +278,12 @@ TEST(Ownership, NeitherRootNorAnOperatorCanResizeTheAreasOrWriteTheCoreArea) {
   auto core = start_core(shm);
   CoreClient watcher = connect_when_up(shm);
   const gid_t gid = core_gid(core->pid());
-  auto [root_ok, root_report] = as_user(false, -1, [&](std::string& r) { return try_to_damage(shm, r); });
+  auto [root_ok, root_report] =
+      as_user(false, -1, [&](std::string& r) { return try_to_damage(shm, r); });
   EXPECT_TRUE(root_ok) << "root: " << root_report;
   std::cout << "[measured] root: " << root_report << "\n";
-  auto [op_ok, op_report] = as_user(true, static_cast<int>(gid), [&](std::string& r) { return try_to_damage(shm, r); });
+  auto [op_ok, op_report] =
+      as_user(true, static_cast<int>(gid), [&](std::string& r) { return try_to_damage(shm, r); });
   EXPECT_TRUE(op_ok) << "uid 65534 in group " << gid << ": " << op_report;
   std::cout << "[measured] uid 65534 in the core's group: " << op_report << "\n";
   EXPECT_TRUE(watcher.core_alive());
@@ -280,7 +292,8 @@ TEST(Ownership, NeitherRootNorAnOperatorCanResizeTheAreasOrWriteTheCoreArea) {
 
 TEST(Ownership, GarbageOverTheCommandAreaWhileMovingLeavesTheLoopRunning) {
   const std::string shm = unique_shm_name();
-  auto core = start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+  auto core =
+      start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
   CoreClient watcher = connect_when_up(shm);
   const gid_t gid = core_gid(core->pid());
   for (const bool unprivileged : {false, true}) {
@@ -321,13 +334,15 @@ TEST(Ownership, GarbageOverTheCommandAreaWhileMovingLeavesTheLoopRunning) {
       EXPECT_FALSE(after.fault_message().empty());
     }
     std::cout << "[measured] " << report << " (" << (unprivileged ? "uid 65534 in group" : "root")
-              << "): core " << state_name(after.state) << ", fault '" << fault_name(after.fault) << "' "
-              << after.fault_message() << "; " << after.tick - tick_before << " ticks; compute p99 "
-              << after.loop.compute.p99_us << " us, max " << after.loop.compute.max_us << " us\n";
+              << "): core " << state_name(after.state) << ", fault '" << fault_name(after.fault)
+              << "' " << after.fault_message() << "; " << after.tick - tick_before
+              << " ticks; compute p99 " << after.loop.compute.p99_us << " us, max "
+              << after.loop.compute.max_us << " us\n";
     // The machine is still commandable: a new client resets, enables and pings.
     CoreClient next = CoreClient::connect(shm);
     ASSERT_TRUE(test::wait_status(next, 5s, [](const StatusSnapshot& s) {
-      return s.state != CoreState::moving && s.state != CoreState::stopping && s.state != CoreState::jogging;
+      return s.state != CoreState::moving && s.state != CoreState::stopping &&
+             s.state != CoreState::jogging;
     }));
     if (next.status().state == CoreState::fault) {
       const CommandReply r = next.reset();
@@ -353,12 +368,14 @@ TEST(Ownership, UserOutsideTheCoresGroupIsRefusedWithTheGroupToJoin) {
     }
   });
   EXPECT_TRUE(ok) << report;
-  EXPECT_NE(report.find("only members of group '" + test_group_name(core_gid(core->pid())) + "'"), std::string::npos)
+  EXPECT_NE(report.find("only members of group '" + test_group_name(core_gid(core->pid())) + "'"),
+            std::string::npos)
       << report;
   EXPECT_NE(report.find("usermod -aG"), std::string::npos) << report;
   std::cout << "[measured] uid 65534 without the group: " << report << "\n";
-  ASSERT_TRUE(wait_until(2s, [&] { return core->output().find("refused client pid") != std::string::npos; }))
-      << core->output();
+  ASSERT_TRUE(wait_until(2s, [&] {
+    return core->output().find("refused client pid") != std::string::npos;
+  })) << core->output();
 }
 
 TEST(Ownership, TwoClientsInOneProcessNeverBothHoldTheChannel) {
@@ -372,8 +389,9 @@ TEST(Ownership, TwoClientsInOneProcessNeverBothHoldTheChannel) {
     second.ping();
     ADD_FAILURE() << "the second client of this process took the channel the first holds";
   } catch (const ProtocolError& e) {
-    EXPECT_NE(std::string(e.what()).find("held by another client (pid " + std::to_string(getpid()) + ")"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("held by another client (pid " + std::to_string(getpid()) + ")"),
+        std::string::npos)
         << e.what();
   }
   EXPECT_FALSE(second.holds_channel());
@@ -385,7 +403,8 @@ TEST(Ownership, TwoClientsInOneProcessNeverBothHoldTheChannel) {
 
 TEST(Ownership, AReplyForAPreviousHolderIsNeverTakenByTheNext) {
   const std::string shm = unique_shm_name();
-  auto core = start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+  auto core =
+      start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
   CoreClient watcher = connect_when_up(shm);
   const std::uint32_t sequence = 4242;
   std::uint64_t old_token = 0;
@@ -421,7 +440,8 @@ TEST(Ownership, AReplyForAPreviousHolderIsNeverTakenByTheNext) {
       if (rec.reply.sequence == sequence && rec.reply.message() != "pong") old_answer = rec;
     return old_answer.has_value();
   }));
-  EXPECT_EQ(old_answer->token, old_token) << "the answer to the old holder's move: " << old_answer->reply.message();
+  EXPECT_EQ(old_answer->token, old_token)
+      << "the answer to the old holder's move: " << old_answer->reply.message();
   EXPECT_NE(old_answer->token, next_token);
   std::cout << "[measured] the old holder's move answered after the next holder took over: '"
             << old_answer->reply.message() << "', tagged for the old holder only\n";

@@ -106,7 +106,8 @@ class RawChannel {
     cursor_ = core().replies.published();
     // Served once the core has dropped what a previous holder queued.
     const auto end = std::chrono::steady_clock::now() + 1s;
-    while (core().header.holder_token.load() != connection_->token() && std::chrono::steady_clock::now() < end)
+    while (core().header.holder_token.load() != connection_->token() &&
+           std::chrono::steady_clock::now() < end)
       std::this_thread::sleep_for(100us);
   }
   ~RawChannel() { command_.client.token.store(0); }
@@ -145,13 +146,16 @@ class RawChannel {
 };
 
 /// The machine configuration in the source tree, the one the packages install.
-inline std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+inline std::string default_config() {
+  return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml";
+}
 
 /// A machine configuration file in /tmp, removed with the object.
 class TempConfig {
  public:
   explicit TempConfig(const std::string& toml)
-      : path_("/tmp/archi-reliability-" + std::to_string(getpid()) + "-" + std::to_string(++count()) + ".toml") {
+      : path_("/tmp/archi-reliability-" + std::to_string(getpid()) + "-" +
+              std::to_string(++count()) + ".toml") {
     std::ofstream(path_) << toml;
   }
   ~TempConfig() { std::remove(path_.c_str()); }

@@ -35,7 +35,9 @@ int leak() {
 
 int data_race() {
   int shared = 0;  // written by two threads without synchronisation
-  std::thread other([&] { for (int i = 0; i < 1000; ++i) ++shared; });
+  std::thread other([&] {
+    for (int i = 0; i < 1000; ++i) ++shared;
+  });
   for (int i = 0; i < 1000; ++i) ++shared;
   other.join();
   return shared == 0;
@@ -46,10 +48,14 @@ int data_race() {
 int main(int argc, char** argv) {
   const char* defect = argc > 1 ? argv[1] : "";
   int r = 0;
-  if (!std::strcmp(defect, "heap-overflow")) r = heap_overflow();
-  else if (!std::strcmp(defect, "signed-overflow")) r = signed_overflow();
-  else if (!std::strcmp(defect, "leak")) r = leak();
-  else if (!std::strcmp(defect, "data-race")) r = data_race();
+  if (!std::strcmp(defect, "heap-overflow"))
+    r = heap_overflow();
+  else if (!std::strcmp(defect, "signed-overflow"))
+    r = signed_overflow();
+  else if (!std::strcmp(defect, "leak"))
+    r = leak();
+  else if (!std::strcmp(defect, "data-race"))
+    r = data_race();
   else {
     std::fprintf(stderr, "usage: sanitizer_canary heap-overflow|signed-overflow|leak|data-race\n");
     return 2;

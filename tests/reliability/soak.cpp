@@ -25,13 +25,14 @@ namespace {
 using namespace std::chrono_literals;
 namespace po = boost::program_options;
 
-
 constexpr double kForceLimit_N = 750.0;
 
 /// Reads every telemetry sample (keeping the heartbeat) and keeps the figures of the run.
 class Monitor {
  public:
-  explicit Monitor(CoreClient& core) : core_(core), batch_(kTelemetryRingSize) { core_.skip_telemetry(); }
+  explicit Monitor(CoreClient& core) : core_(core), batch_(kTelemetryRingSize) {
+    core_.skip_telemetry();
+  }
 
   void poll() {
     core_.heartbeat();
@@ -49,7 +50,8 @@ class Monitor {
     }
   }
   /// Polls every 10 ms for `time`, or until `done` holds for the status.
-  bool run_for(std::chrono::milliseconds time, const std::function<bool(const StatusSnapshot&)>& done = {}) {
+  bool run_for(std::chrono::milliseconds time,
+               const std::function<bool(const StatusSnapshot&)>& done = {}) {
     const auto end = std::chrono::steady_clock::now() + time;
     while (std::chrono::steady_clock::now() < end) {
       poll();
@@ -76,7 +78,7 @@ class Monitor {
 
 struct Counts {
   int programs = 0, moves = 0, estops = 0, strategy_changes = 0;
-  std::map<std::string, int> refused;        ///< by reason
+  std::map<std::string, int> refused;          ///< by reason
   std::map<std::string, std::string> example;  ///< the first message of each reason
   void refuse(const CommandReply& r) {
     const std::string reason(reject_reason_name(r.reason));
@@ -90,7 +92,9 @@ bool at_rest_enabled(const StatusSnapshot& s) {
 
 /// From any state to enabled at rest: wait out a stop, reset a fault, enable.
 bool recover(CoreClient& core, Monitor& m) {
-  m.run_for(30s, [](const StatusSnapshot& s) { return s.state != CoreState::stopping && s.state != CoreState::moving; });
+  m.run_for(30s, [](const StatusSnapshot& s) {
+    return s.state != CoreState::stopping && s.state != CoreState::moving;
+  });
   // The status lags the core by up to 20 ms: decide from the replies, not from it.
   if (core.status().state == CoreState::fault) {
     for (int i = 0; i < 100 && !core.reset().accepted; ++i) m.run_for(20ms);
@@ -101,7 +105,8 @@ bool recover(CoreClient& core, Monitor& m) {
 }
 
 /// Watches a motion to its end, pressing e-stop at a random instant with probability `p_estop`.
-void watch_motion(CoreClient& core, Monitor& m, double seconds, std::mt19937& rng, double p_estop, Counts& n) {
+void watch_motion(CoreClient& core, Monitor& m, double seconds, std::mt19937& rng, double p_estop,
+                  Counts& n) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const bool estop = u(rng) < p_estop;
   const auto limit = std::chrono::milliseconds(static_cast<int>(seconds * 1000.0) + 3000);
@@ -113,7 +118,8 @@ void watch_motion(CoreClient& core, Monitor& m, double seconds, std::mt19937& rn
     ++n.estops;
   }
   m.run_for(limit, [](const StatusSnapshot& s) {
-    return s.state != CoreState::moving && s.state != CoreState::stopping && s.program != ProgramState::running;
+    return s.state != CoreState::moving && s.state != CoreState::stopping &&
+           s.program != ProgramState::running;
   });
 }
 
@@ -126,20 +132,23 @@ int soak(double seconds, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::filesystem::path> programs;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(ARCHI_SOURCE_DIR) + "/resources/programs"))
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(ARCHI_SOURCE_DIR) + "/resources/programs"))
     if (e.path().extension() == ".ngc") programs.push_back(e.path());
   std::sort(programs.begin(), programs.end());
   Counts n;
   int stuck = 0;
-  const std::array<Strategy, 3> strategies{Strategy::two_arm, Strategy::min_euclidean, Strategy::min_infinity};
+  const std::array<Strategy, 3> strategies{Strategy::two_arm, Strategy::min_euclidean,
+                                           Strategy::min_infinity};
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   const std::uint64_t ticks_before = core.status().loop.ticks;
   while (std::chrono::steady_clock::now() < end) {
     if (!recover(core, m)) {
       const StatusSnapshot st = core.status();
-      std::cerr << "archi-soak: cannot bring the core back to enabled at rest: " << state_name(st.state) << ", program "
-                << program_state_name(st.program) << ", speed " << std::hypot(st.velocity[0], st.velocity[1])
-                << " m/s " << st.fault_message() << "\n";
+      std::cerr << "archi-soak: cannot bring the core back to enabled at rest: "
+                << state_name(st.state) << ", program " << program_state_name(st.program)
+                << ", speed " << std::hypot(st.velocity[0], st.velocity[1]) << " m/s "
+                << st.fault_message() << "\n";
       ++stuck;
       break;
     }
@@ -159,7 +168,8 @@ int soak(double seconds, unsigned seed) {
       planning.feed_override = 0.5 + u(rng);
       const PlannedProgram plan = plan_program(load_program(file), here, planning);
       if (!plan) {
-        std::cerr << "archi-soak: " << file.filename().string() << ": " << to_string(plan.error()) << "\n";
+        std::cerr << "archi-soak: " << file.filename().string() << ": " << to_string(plan.error())
+                  << "\n";
         return 2;
       }
       CommandReply r = core.send_program(plan->segments);
@@ -171,9 +181,11 @@ int soak(double seconds, unsigned seed) {
       ++n.programs;
       watch_motion(core, m, plan->duration(), rng, 0.15, n);
     } else {
-      const Pose target(1.0 + 0.3 * u(rng), -0.75 + 0.35 * u(rng), radians(-180.0 + 360.0 * u(rng)));
+      const Pose target(1.0 + 0.3 * u(rng), -0.75 + 0.35 * u(rng),
+                        radians(-180.0 + 360.0 * u(rng)));
       const double duration = 0.4 + 1.6 * u(rng);
-      const CommandReply r = core.move_to(target, duration, u(rng) < 0.5 ? Profile::sine_ramp : Profile::quintic);
+      const CommandReply r =
+          core.move_to(target, duration, u(rng) < 0.5 ? Profile::sine_ramp : Profile::quintic);
       if (!r.accepted) {
         n.refuse(r);
         continue;
@@ -186,7 +198,8 @@ int soak(double seconds, unsigned seed) {
   const StatusSnapshot st = core.status();
   int unexpected = 0;
   std::cout << "archi-soak: " << seconds << " s, seed " << seed << "\n"
-            << "  ticks run        " << st.loop.ticks - ticks_before << " (" << st.tick << " since start)\n"
+            << "  ticks run        " << st.loop.ticks - ticks_before << " (" << st.tick
+            << " since start)\n"
             << "  overruns         " << st.loop.overruns << "\n"
             << "  samples          " << m.samples() << " read, " << m.lost() << " lost\n"
             << "  programs         " << n.programs << ", moves " << n.moves << ", strategy changes "
@@ -224,7 +237,8 @@ namespace po = boost::program_options;
 int main(int argc, char** argv) {
   double seconds = 120.0;
   unsigned seed = 1;
-  po::options_description options("archi-soak: programs, moves, strategy changes and e-stops against archi-rtcore");
+  po::options_description options(
+      "archi-soak: programs, moves, strategy changes and e-stops against archi-rtcore");
   options.add_options()("help,h", "this help")(
       "seconds", po::value(&seconds)->default_value(seconds), "how long to run")(
       "seed", po::value(&seed)->default_value(seed), "random seed of the script");

@@ -28,7 +28,6 @@ using test::start_core;
 using test::unique_shm_name;
 using test::wait_status;
 
-
 bool drives_on(const TelemetrySample& s) { return (s.flags & kDrivesEnabled) != 0; }
 
 /// Distance of the desired point from the line kStart → kEnd.
@@ -56,11 +55,14 @@ StopRecord analyse(const std::vector<TelemetrySample>& samples, std::int64_t fro
       previous = &s;
       continue;
     }
-    if (r.time_to_off < 0.0 && previous && drives_on(*previous) && r.speed_at_start == 0.0) r.speed_at_start = speed(*previous);
+    if (r.time_to_off < 0.0 && previous && drives_on(*previous) && r.speed_at_start == 0.0)
+      r.speed_at_start = speed(*previous);
     if (s.state == CoreState::stopping) r.left_motion = true;
     if (r.time_to_off < 0.0) {
       r.off_path = std::max(r.off_path, off_path(s));
-      if (previous) r.distance += std::hypot(s.measured[0] - previous->measured[0], s.measured[1] - previous->measured[1]);
+      if (previous)
+        r.distance += std::hypot(s.measured[0] - previous->measured[0],
+                                 s.measured[1] - previous->measured[1]);
       if (!drives_on(s)) {
         r.time_to_off = seconds_between(from_ns, s.time_ns);
         r.speed_at_off = previous ? speed(*previous) : 0.0;
@@ -77,11 +79,14 @@ void start_move(CoreClient& c, double duration, double speed) {
   ASSERT_TRUE(c.enable().accepted);
   const CommandReply r = c.move_to(kEnd, duration, Profile::sine_ramp);
   ASSERT_TRUE(r.accepted) << r.message();
-  ASSERT_TRUE(wait_status(c, 3s, [&](const StatusSnapshot& s) { return std::hypot(s.velocity[0], s.velocity[1]) > speed; }));
+  ASSERT_TRUE(wait_status(c, 3s, [&](const StatusSnapshot& s) {
+    return std::hypot(s.velocity[0], s.velocity[1]) > speed;
+  }));
 }
 
 /// Telemetry until the core process has exited (and everything it published is read).
-std::vector<TelemetrySample> collect_until_exit(CoreClient& c, test::Process& core, std::optional<int>& exit_code,
+std::vector<TelemetrySample> collect_until_exit(CoreClient& c, test::Process& core,
+                                                std::optional<int>& exit_code,
                                                 std::chrono::milliseconds limit) {
   std::vector<TelemetrySample> all;
   std::vector<TelemetrySample> batch(kTelemetryRingSize);
@@ -101,7 +106,8 @@ std::vector<TelemetrySample> collect_until_exit(CoreClient& c, test::Process& co
 void expect_controlled_stop(const StopRecord& r, const char* what, bool along_line = true) {
   std::cout << "[measured] " << what << ": from " << r.speed_at_start << " m/s, drives off after "
             << r.time_to_off * 1e3 << " ms and " << r.distance * 1e3 << " mm along the path, at "
-            << r.speed_at_off * 1e3 << " mm/s; setpoint off the path by at most " << r.off_path * 1e6 << " µm\n";
+            << r.speed_at_off * 1e3 << " mm/s; setpoint off the path by at most "
+            << r.off_path * 1e6 << " µm\n";
   EXPECT_GT(r.speed_at_start, 0.05) << "the machine was not moving when the stop was asked for";
   EXPECT_TRUE(r.left_motion) << "no controlled stop (the drives were cut at speed)";
   EXPECT_GE(r.time_to_off, 0.0) << "the drives never went off";
@@ -124,8 +130,8 @@ TEST(Stopping, SigtermDuringAMoveStopsAlongThePathThenDrivesOffThenExitsZero) {
   EXPECT_EQ(*rc, 0) << core->output();
   const StopRecord r = analyse(samples, signalled);
   expect_controlled_stop(r, "SIGTERM during a move");
-  std::cout << "[measured] SIGTERM: exit " << *rc << " after " << seconds_between(signalled, monotonic_ns()) * 1e3
-            << " ms at most\n";
+  std::cout << "[measured] SIGTERM: exit " << *rc << " after "
+            << seconds_between(signalled, monotonic_ns()) * 1e3 << " ms at most\n";
   EXPECT_LT(r.time_to_off, 1.0) << "within the stop timeout";
 }
 
@@ -174,7 +180,8 @@ TEST(Stopping, ASecondSignalDuringTheStopCutsTheDrivesAtOnce) {
   start_move(c, 3.0, 0.1);
   c.skip_telemetry();
   core->kill(SIGTERM);
-  ASSERT_TRUE(wait_status(c, 1s, [](const StatusSnapshot& s) { return s.state == CoreState::stopping; }));
+  ASSERT_TRUE(
+      wait_status(c, 1s, [](const StatusSnapshot& s) { return s.state == CoreState::stopping; }));
   const std::int64_t second = monotonic_ns();
   core->kill(SIGTERM);
   std::optional<int> rc;
@@ -185,8 +192,8 @@ TEST(Stopping, ASecondSignalDuringTheStopCutsTheDrivesAtOnce) {
   // The last samples: still moving, drives on until the end (the final status has them off).
   ASSERT_FALSE(samples.empty());
   const TelemetrySample& last = samples.back();
-  std::cout << "[measured] second SIGTERM: the loop ended after " << seconds_between(second, last.time_ns) * 1e3
-            << " ms at " << speed(last) << " m/s\n";
+  std::cout << "[measured] second SIGTERM: the loop ended after "
+            << seconds_between(second, last.time_ns) * 1e3 << " ms at " << speed(last) << " m/s\n";
   EXPECT_GT(speed(last), 0.05) << "the machine had already stopped: the second signal cut nothing";
   EXPECT_LT(seconds_between(second, last.time_ns), 0.05);
 }
@@ -212,7 +219,8 @@ TEST(Stopping, AClientThatLetsGoOfTheChannelMidMoveIsALostConsole) {
   expect_controlled_stop(r, "client detached mid-move");
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::console_lost) << st.fault_message();
-  EXPECT_NE(st.fault_message().find("without handing the motion over"), std::string_view::npos) << st.fault_message();
+  EXPECT_NE(st.fault_message().find("without handing the motion over"), std::string_view::npos)
+      << st.fault_message();
   EXPECT_LT(r.time_to_off, 0.5) << "seen at the detach, not only after the heartbeat timeout";
 }
 
@@ -221,12 +229,16 @@ TEST(Stopping, ArchiCtlMoveNoWaitHandsTheMoveOverAndItFinishes) {
   auto core = start_core(shm, {"--config", default_config()});
   CoreClient watcher = connect_when_up(shm);
   ASSERT_EQ(test::ctl(shm, {"enable"}).first, 0);
-  const auto [rc, out] = test::ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "1.0", "--no-wait"});
+  const auto [rc, out] =
+      test::ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "1.0", "--no-wait"});
   ASSERT_EQ(rc, 0) << out;
-  const bool done = wait_status(watcher, 3s, [](const StatusSnapshot& s) { return s.state == CoreState::enabled && s.client_pid == 0; });
+  const bool done = wait_status(watcher, 3s, [](const StatusSnapshot& s) {
+    return s.state == CoreState::enabled && s.client_pid == 0;
+  });
   const StatusSnapshot st = watcher.status();
-  ASSERT_TRUE(done) << state_name(st.state) << ", fault " << fault_name(st.fault) << ": " << st.fault_message()
-                    << ", client " << st.client_pid << "\n" << core->output();
+  ASSERT_TRUE(done) << state_name(st.state) << ", fault " << fault_name(st.fault) << ": "
+                    << st.fault_message() << ", client " << st.client_pid << "\n"
+                    << core->output();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
   EXPECT_NEAR(st.setpoint[0], 1.35, 1e-6);
   EXPECT_NEAR(st.setpoint[1], -0.65, 1e-6);
@@ -242,9 +254,11 @@ TEST(Stopping, AnEstopCancelsThePlanCheckOfALongMove) {
   ASSERT_TRUE(mover.enable().accepted);
   const Pose target(1.3, -0.6, radians(60.0));
   const std::int64_t sent = monotonic_ns();
-  auto reply = std::async(std::launch::async, [&] { return mover.move_to(target, 600.0, Profile::sine_ramp); });
+  auto reply = std::async(std::launch::async,
+                          [&] { return mover.move_to(target, 600.0, Profile::sine_ramp); });
   std::this_thread::sleep_for(100ms);  // the core is checking (600 s of motion take seconds)
-  ASSERT_EQ(reply.wait_for(0ms), std::future_status::timeout) << "the check was over before the e-stop";
+  ASSERT_EQ(reply.wait_for(0ms), std::future_status::timeout)
+      << "the check was over before the e-stop";
   const std::int64_t stopped = monotonic_ns();
   stopper.request_estop();
   const CommandReply r = reply.get();
@@ -272,12 +286,14 @@ TEST(Stopping, ALoopStallWithTheDrivesOnLatchesWithItsLength) {
   core->kill(SIGSTOP);
   std::this_thread::sleep_for(300ms);  // the stall being measured
   core->kill(SIGCONT);
-  ASSERT_TRUE(wait_status(c, 2s, [](const StatusSnapshot& s) { return s.fault == FaultCode::loop_stalled && !s.drives_enabled; }))
-      << c.status().fault_message();
+  ASSERT_TRUE(wait_status(c, 2s, [](const StatusSnapshot& s) {
+    return s.fault == FaultCode::loop_stalled && !s.drives_enabled;
+  })) << c.status().fault_message();
   const StatusSnapshot st = c.status();
- std::cout << "[measured] core SIGSTOPped 300 ms while holding: " << st.fault_message() << "\n";
+  std::cout << "[measured] core SIGSTOPped 300 ms while holding: " << st.fault_message() << "\n";
   EXPECT_EQ(st.state, CoreState::fault);
-  EXPECT_NE(st.fault_message().find("ms between two ticks"), std::string_view::npos) << st.fault_message();
+  EXPECT_NE(st.fault_message().find("ms between two ticks"), std::string_view::npos)
+      << st.fault_message();
 }
 
 }  // namespace

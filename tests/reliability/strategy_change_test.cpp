@@ -37,8 +37,10 @@ std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resource
 std::vector<TelemetrySample> motion_of(const std::vector<TelemetrySample>& all) {
   std::vector<TelemetrySample> out;
   for (const TelemetrySample& s : all) {
-    if (s.state == CoreState::moving) out.push_back(s);
-    else if (!out.empty()) break;
+    if (s.state == CoreState::moving)
+      out.push_back(s);
+    else if (!out.empty())
+      break;
   }
   return out;
 }
@@ -46,7 +48,8 @@ std::vector<TelemetrySample> motion_of(const std::vector<TelemetrySample>& all) 
 /// Telemetry from now until the machine holds again after a motion (at most `limit`), while
 /// `action` runs on another thread.
 template <typename Action>
-std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::milliseconds limit, Action action) {
+std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::milliseconds limit,
+                                           Action action) {
   watcher.skip_telemetry();
   bool moved = false;
   auto done = std::async(std::launch::async, action);
@@ -60,7 +63,8 @@ std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::mil
 
 double step_of(const TelemetrySample& a, const TelemetrySample& b) {
   double step = 0.0;
-  for (int i = 0; i < kDrives; ++i) step = std::max(step, std::abs(b.drive_force[i] - a.drive_force[i]));
+  for (int i = 0; i < kDrives; ++i)
+    step = std::max(step, std::abs(b.drive_force[i] - a.drive_force[i]));
   return step;
 }
 
@@ -68,7 +72,8 @@ double step_of(const TelemetrySample& a, const TelemetrySample& b) {
 /// strategy as the plan check sees it, for the compiled-in machine.
 double weak_limit(double duration) {
   const MachineConfig config;
-  const PlanVerdict need = check_plan(config.machine, config.control, line_segment(kStart, kEnd, duration));
+  const PlanVerdict need =
+      check_plan(config.machine, config.control, line_segment(kStart, kEnd, duration));
   EXPECT_TRUE(need.ok) << need.reason;
   return std::ceil(1.03 * std::max(need.peak_drive_force, need.peak_ramp_force));
 }
@@ -81,7 +86,8 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
   const std::vector<std::string> there{"move", "--to", "1.35,-0.65,0", "--duration", "1.0"};
   const std::vector<std::string> back{"move", "--to", "0.95,-0.5,90", "--duration", "1.0"};
   // The move without a change, then back, then the same move with a change during it.
-  const auto baseline = motion_of(record_motion(watcher, 4s, [&] { return test::ctl(shm, there); }));
+  const auto baseline =
+      motion_of(record_motion(watcher, 4s, [&] { return test::ctl(shm, there); }));
   ASSERT_EQ(test::ctl(shm, back).first, 0);
   ASSERT_TRUE(wait_status(watcher, 2s, holding));
   std::pair<int, std::string> moved, changed;
@@ -108,7 +114,8 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
     }
   EXPECT_EQ(switches, 1) << "the strategy shown in telemetry changes at one tick";
   ASSERT_GT(switched, 20u);
-  const int blend_ticks = static_cast<int>(std::lround(ControlSettings{}.strategy_blend_time / kPeriod));
+  const int blend_ticks =
+      static_cast<int>(std::lround(ControlSettings{}.strategy_blend_time / kPeriod));
   const std::size_t to = std::min(samples.size() - 1, switched + blend_ticks + 20);
   double with = 0.0, without = 0.0, apart = 0.0;
   for (std::size_t k = switched - 20; k <= to; ++k) {
@@ -116,12 +123,14 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
     without = std::max(without, step_of(baseline[k - 1], baseline[k]));
   }
   for (std::size_t k = switched + blend_ticks; k < samples.size(); ++k)
-    for (int i = 0; i < kDrives; ++i) apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
+    for (int i = 0; i < kDrives; ++i)
+      apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
   const double allowance = kPi / 2.0 / blend_ticks * apart;
-  std::cout << "[measured] archi-ctl strategy euclidean " << (static_cast<double>(switched) * kPeriod * 1e3)
-            << " ms into a 1 s move: largest tick-to-tick drive force step over the blend " << with << " N ("
-            << without << " N without the change); the strategies " << apart << " N apart, the blend may add "
-            << allowance << " N; reply: " << changed.second;
+  std::cout << "[measured] archi-ctl strategy euclidean "
+            << (static_cast<double>(switched) * kPeriod * 1e3)
+            << " ms into a 1 s move: largest tick-to-tick drive force step over the blend " << with
+            << " N (" << without << " N without the change); the strategies " << apart
+            << " N apart, the blend may add " << allowance << " N; reply: " << changed.second;
   EXPECT_LE(with, without + allowance + 0.2);
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
@@ -144,7 +153,8 @@ TEST(StrategyChange, OnWeakDrivesAChangeTheRestOfTheMoveCannotBearIsRefusedAndNo
   EXPECT_EQ(r.reason, RejectReason::drive_force) << r.message();
   EXPECT_NE(r.message().find("two-arm: drive "), std::string_view::npos) << r.message();
   EXPECT_NE(r.message().find(" N (limit "), std::string_view::npos) << r.message();
-  std::cout << "[measured] " << limit << " N drives, two-arm P = 50 N asked during the paper's move: "
+  std::cout << "[measured] " << limit
+            << " N drives, two-arm P = 50 N asked during the paper's move: "
             << reject_reason_name(r.reason) << ": " << r.message() << "\n";
   // Until the move has ended (the samples while the core checked the move come first and
   // are holding ones: under a sanitizer that check takes many ticks).
@@ -190,7 +200,8 @@ TEST(StrategyChange, InTheSecondSegmentOfAProgramOnlyWhatIsLeftIsChecked) {
   std::vector<TelemetrySample> samples = collect(client, 2s, [](const TelemetrySample& s) {
     return s.desired_velocity[0] < -0.05;  // well on the way back: segment 2
   });
-  ASSERT_TRUE(wait_status(client, 100ms, [](const StatusSnapshot& s) { return s.program_segment == 1; }));
+  ASSERT_TRUE(
+      wait_status(client, 100ms, [](const StatusSnapshot& s) { return s.program_segment == 1; }));
   const CommandReply late = client.select_strategy(Strategy::min_euclidean);
   EXPECT_TRUE(late.accepted) << late.message();
   EXPECT_NE(late.message().find("during the program"), std::string_view::npos) << late.message();

@@ -47,19 +47,22 @@ TEST(ComediCalibration, CountsToMetresWithScalePolarityOffsetAndWrap) {
   EncoderScale e{1.0e-6, 1, 0.2};
   EXPECT_DOUBLE_EQ(position_of_count(0, e), 0.2);
   EXPECT_NEAR(position_of_count(1000, e), 0.201, 1e-12);
-  EXPECT_NEAR(position_of_count(0xffffffffu, e), 0.2 - 1e-6, 1e-12) << "a 32-bit counter below zero";
+  EXPECT_NEAR(position_of_count(0xffffffffu, e), 0.2 - 1e-6, 1e-12)
+      << "a 32-bit counter below zero";
   e.polarity = -1;
   EXPECT_NEAR(position_of_count(1000, e), 0.199, 1e-12);
   e.metres_per_count = 5.0e-7;
   for (double q : {-0.3, 0.0, 0.2, 0.2000003, 1.7}) {
-    EXPECT_NEAR(position_of_count(count_of_position(q, e), e), q, 0.5 * e.metres_per_count + 1e-12) << q;
+    EXPECT_NEAR(position_of_count(count_of_position(q, e), e), q, 0.5 * e.metres_per_count + 1e-12)
+        << q;
   }
   EXPECT_EQ(count_of_position(0.2 + 1e-6, e), 0xfffffffeu) << "polarity −1, 0.5 µm counts";
 }
 
 TEST(ComediConfig, HardwareAndHomingTablesAreReadWithRanges) {
   const MachineConfig c = parse_machine_config(
-      "[hardware.force]\ndevice = \"/dev/comedi2\"\nsubdevice = 3\nchannel = [3, 2, 1, 0]\nnewtons_per_volt = [80, 80, 80, 80]\n"
+      "[hardware.force]\ndevice = \"/dev/comedi2\"\nsubdevice = 3\nchannel = [3, 2, 1, "
+      "0]\nnewtons_per_volt = [80, 80, 80, 80]\n"
       "polarity = [1, -1, 1, -1]\nlimit_N = 100\n"
       "[hardware.encoder]\ndevice = \"/dev/comedi3\"\nmetres_per_count = [5e-7, 5e-7, 5e-7, 5e-7]\n"
       "[hardware.inputs]\nindex_pulse = [21, 22, 23, 24]\nactive_low = true\n"
@@ -79,7 +82,8 @@ TEST(ComediConfig, HardwareAndHomingTablesAreReadWithRanges) {
   EXPECT_DOUBLE_EQ(c.homing.speed, 0.01);
   EXPECT_NEAR(c.homing.safe_pose[2], radians(45.0), 1e-12);
   // The force limit defaults to the drives' own.
-  EXPECT_DOUBLE_EQ(parse_machine_config("[drives]\nforce_limit_N = 500\n", "t").hardware.force_limit_N, 500.0);
+  EXPECT_DOUBLE_EQ(
+      parse_machine_config("[drives]\nforce_limit_N = 500\n", "t").hardware.force_limit_N, 500.0);
 }
 
 TEST(ComediConfig, ErrorsNameTheFileAndTheKey) {
@@ -91,12 +95,19 @@ TEST(ComediConfig, ErrorsNameTheFileAndTheKey) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(error_of("[hardware.force]\npolarity = [1, 0, 1, 1]\n").find("machine.toml: key 'hardware.force.polarity'"), std::string::npos);
-  EXPECT_NE(error_of("[hardware.force]\nlimit_N = 800\n").find("hardware.force.limit_N"), std::string::npos)
+  EXPECT_NE(error_of("[hardware.force]\npolarity = [1, 0, 1, 1]\n")
+                .find("machine.toml: key 'hardware.force.polarity'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[hardware.force]\nlimit_N = 800\n").find("hardware.force.limit_N"),
+            std::string::npos)
       << "above drives.force_limit_N";
-  EXPECT_NE(error_of("[hardware.encoder]\nchannel = [0, 0, 0]\n").find("hardware.encoder.channel"), std::string::npos);
-  EXPECT_NE(error_of("[hardware.inputs]\nestop = 3\n").find("hardware.inputs.estop"), std::string::npos) << "unknown key";
-  EXPECT_NE(error_of("[hardware.outputs]\ndevice = \"\"\n").find("hardware.outputs.device"), std::string::npos);
+  EXPECT_NE(error_of("[hardware.encoder]\nchannel = [0, 0, 0]\n").find("hardware.encoder.channel"),
+            std::string::npos);
+  EXPECT_NE(error_of("[hardware.inputs]\nestop = 3\n").find("hardware.inputs.estop"),
+            std::string::npos)
+      << "unknown key";
+  EXPECT_NE(error_of("[hardware.outputs]\ndevice = \"\"\n").find("hardware.outputs.device"),
+            std::string::npos);
   EXPECT_NE(error_of("[homing]\nspeed_mps = 1.0\n").find("homing.speed_mps"), std::string::npos);
 }
 

@@ -44,7 +44,8 @@ class SimBoard {
  public:
   SimBoard() {
     static int n = 0;
-    const std::string base = "/tmp/archi-simboard-" + std::to_string(getpid()) + "-" + std::to_string(++n);
+    const std::string base =
+        "/tmp/archi-simboard-" + std::to_string(getpid()) + "-" + std::to_string(++n);
     control_ = base + ".control";
     state_ = base + ".state";
     std::ofstream(control_).flush();
@@ -74,7 +75,9 @@ class SimBoard {
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     BoardState s;
     unsigned long long bt = 0, at = 0;
-    std::sscanf(text.c_str(), "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%lf,%lf,%lf,%lf fpk=%lf,%lf,%lf,%lf",
+    std::sscanf(text.c_str(),
+                "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%lf,%lf,%lf,%lf "
+                "fpk=%lf,%lf,%lf,%lf",
                 &bt, &at, &s.enable, &s.chain, &s.q[0], &s.q[1], &s.q[2], &s.q[3], &s.force_peak[0],
                 &s.force_peak[1], &s.force_peak[2], &s.force_peak[3]);
     s.board_tick = bt;
@@ -86,8 +89,10 @@ class SimBoard {
   std::string control_, state_;
 };
 
-std::unique_ptr<test::Process> start_comedi_sim(const std::string& shm, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args{"--shm-name", shm, "--plant", "comedi-sim", "--config", default_config()};
+std::unique_ptr<test::Process> start_comedi_sim(const std::string& shm,
+                                                std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--shm-name", shm,        "--plant",
+                                "comedi-sim", "--config", default_config()};
   args.insert(args.end(), extra.begin(), extra.end());
   return std::make_unique<test::Process>(test::binary("archi-rtcore"), args);
 }
@@ -115,7 +120,8 @@ TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
   r = core.jog(PoseRate(0.0, 0.01, 0.0));
   EXPECT_EQ(r.reason, RejectReason::not_homed) << "a Cartesian jog before homing: " << r.message();
   r = core.jog(PoseRate(0.05, 0.0, 0.0));
-  EXPECT_EQ(r.reason, RejectReason::not_homed) << "a drive-space jog faster than homing.jog_speed_mps";
+  EXPECT_EQ(r.reason, RejectReason::not_homed)
+      << "a drive-space jog faster than homing.jog_speed_mps";
   r = core.jog(PoseRate(0.01, 0.0, 0.0));
   EXPECT_TRUE(r.accepted) << "a slow drive-space jog: " << r.message();
   core.jog(PoseRate::Zero());
@@ -133,17 +139,20 @@ TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
   EXPECT_NEAR(st.pose[0], 0.95, 1e-4);
   EXPECT_NEAR(st.pose[1], -0.5, 1e-4);
   watcher.skip_telemetry();
-  const auto samples = collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
+  const auto samples =
+      collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
   ASSERT_FALSE(samples.empty());
   const TelemetrySample& last = samples.back();
   ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
   const BoardState b = board.state();
   double worst = 0.0;
-  for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(last.drive_position[static_cast<std::size_t>(i)] - b.q[static_cast<std::size_t>(i)]));
+  for (int i = 0; i < 4; ++i)
+    worst = std::max(worst, std::abs(last.drive_position[static_cast<std::size_t>(i)] -
+                                     b.q[static_cast<std::size_t>(i)]));
   // The switch edges are taken on the tick they are seen: at 20 mm/s one tick is 10 µm.
   EXPECT_LT(worst, 2.5e-5) << "the core's drive positions after homing vs the board's carriages";
-  std::cout << "[measured] homing from 10 mm off the park pose: drive positions within " << worst * 1e6
-            << " um of the carriages; " << out;
+  std::cout << "[measured] homing from 10 mm off the park pose: drive positions within "
+            << worst * 1e6 << " um of the carriages; " << out;
 
   // Homed: the paper's move is accepted now.
   const auto [rc2, out2] = ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "3"});
@@ -157,7 +166,8 @@ TEST(ComediSim, HomingWithIndexPulsesTakesTheFirstIndexAfterTheSwitch) {
   std::ofstream(file) << "[hardware.inputs]\nindex_pulse = [21, 22, 23, 24]\n";
   const std::string shm = unique_shm_name();
   test::Process core_process(test::binary("archi-rtcore"),
-                             {"--shm-name", shm, "--plant", "comedi-sim", "--config", file, "--start-pose", "0.955,-0.5,90"});
+                             {"--shm-name", shm, "--plant", "comedi-sim", "--config", file,
+                              "--start-pose", "0.955,-0.5,90"});
   {
     CoreClient core = connect_when_up(shm);
     ASSERT_TRUE(core.enable().accepted);
@@ -170,16 +180,19 @@ TEST(ComediSim, HomingWithIndexPulsesTakesTheFirstIndexAfterTheSwitch) {
   CoreClient watcher = connect_when_up(shm);
   ASSERT_TRUE(wait_status(watcher, 5s, holding));
   watcher.skip_telemetry();
-  const auto samples = collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
+  const auto samples =
+      collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
   ASSERT_FALSE(samples.empty());
   const TelemetrySample& last = samples.back();
   ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
   const BoardState b = board.state();
   double worst = 0.0;
-  for (std::size_t i = 0; i < 4; ++i) worst = std::max(worst, std::abs(last.drive_position[i] - b.q[i]));
+  for (std::size_t i = 0; i < 4; ++i)
+    worst = std::max(worst, std::abs(last.drive_position[i] - b.q[i]));
   // The switch edge alone would leave every drive 0.5 mm off; at 20 mm/s a tick is 10 µm.
   EXPECT_LT(worst, 2.5e-5);
-  std::cout << "[measured] homing on index pulses: drive positions within " << worst * 1e6 << " um of the carriages\n";
+  std::cout << "[measured] homing on index pulses: drive positions within " << worst * 1e6
+            << " um of the carriages\n";
 }
 
 TEST(ComediSim, SimulatedPlantNeedsNoHomingAndSaysSo) {
@@ -207,13 +220,16 @@ TEST(ComediSim, StopSignalDuringAMoveStopsAlongThePathAndLeavesTheAmplifiersOff)
   ASSERT_EQ(ctl(shm, {"home"}).first, 0);
   ASSERT_EQ(ctl(shm, {"move", "--to", "1.35,-0.65,0", "--duration", "3", "--no-wait"}).first, 0);
   CoreClient watcher = connect_when_up(shm);
-  ASSERT_TRUE(wait_status(watcher, 5s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && test::speed(s) > 0.1; }));
+  ASSERT_TRUE(wait_status(watcher, 5s, [](const StatusSnapshot& s) {
+    return s.state == CoreState::moving && test::speed(s) > 0.1;
+  }));
   EXPECT_EQ(board.state().enable, 1);
   core_process->kill(SIGTERM);
   const std::optional<int> rc = core_process->wait(20s);
   ASSERT_TRUE(rc.has_value()) << "the core did not exit after SIGTERM";
   EXPECT_EQ(*rc, 0) << core_process->output();
-  EXPECT_NE(core_process->output().find("controlled stop done: drives off"), std::string::npos) << core_process->output();
+  EXPECT_NE(core_process->output().find("controlled stop done: drives off"), std::string::npos)
+      << core_process->output();
   // The backend's last write (its destructor) left the amplifiers unpowered.
   const BoardState b = board.state();
   EXPECT_EQ(b.enable, 0);
@@ -274,25 +290,30 @@ TEST(ComediSim, PaperMoveGivesTheForceRatiosOfTheSimulatedPlant) {
     ASSERT_TRUE(wait_status(core, 5s, holding));
     before = board.state();
     board_cmd = paper_move_peaks(core);
-    ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > before.board_tick + 2000; }));
+    ASSERT_TRUE(
+        test::wait_until(2s, [&] { return board.state().board_tick > before.board_tick + 2000; }));
     after = board.state();
   }
-  std::cout << "[measured] paper move (0.6 s) peak |F| per drive, sim vs comedi-sim commanded vs comedi-sim amplifier output (N):";
+  std::cout << "[measured] paper move (0.6 s) peak |F| per drive, sim vs comedi-sim commanded vs "
+               "comedi-sim amplifier output (N):";
   for (std::size_t i = 0; i < 4; ++i) {
-    std::cout << " drive " << i + 1 << " " << sim[i] << " / " << board_cmd[i] << " / " << after.force_peak[i] << ";";
+    std::cout << " drive " << i + 1 << " " << sim[i] << " / " << board_cmd[i] << " / "
+              << after.force_peak[i] << ";";
     EXPECT_NEAR(board_cmd[i] / sim[i], 1.0, 0.03) << "commanded, drive " << i + 1;
     // What the amplifiers made of the volts (the board's plant, through force constant and DAC).
     EXPECT_NEAR(after.force_peak[i] / sim[i], 1.0, 0.03) << "amplifier output, drive " << i + 1;
   }
   std::cout << "\n";
   // The ratios between the drives, the distribution's signature.
-  for (std::size_t i = 1; i < 4; ++i) EXPECT_NEAR((board_cmd[i] / board_cmd[0]) / (sim[i] / sim[0]), 1.0, 0.03);
+  for (std::size_t i = 1; i < 4; ++i)
+    EXPECT_NEAR((board_cmd[i] / board_cmd[0]) / (sim[i] / sim[0]), 1.0, 0.03);
 }
 
 // ------------------------------------------------------------ fault matrix ---
 
 struct Reaction {
-  std::uint64_t ticks = 0;  ///< from the tick that read the fault to the first with drives off and a fault
+  std::uint64_t ticks =
+      0;  ///< from the tick that read the fault to the first with drives off and a fault
   FaultCode fault = FaultCode::none;
   std::string text;
 };
@@ -325,9 +346,10 @@ Reaction inject_while_holding(SimBoard& board, CoreClient& core, const std::stri
   r.ticks = hit.tick - read_tick;
   r.fault = hit.fault;
   r.text = std::string(core.status().fault_message());
-  std::cout << "[measured] " << control << ": " << fault_name(r.fault) << " latched, drives off, " << r.ticks
-            << " tick(s) after the board applied it; '" << r.text << "'; board amplifiers "
-            << (b.enable ? "ON" : "off") << ", e-stop chain " << (b.chain ? "closed" : "OPEN") << "\n";
+  std::cout << "[measured] " << control << ": " << fault_name(r.fault) << " latched, drives off, "
+            << r.ticks << " tick(s) after the board applied it; '" << r.text
+            << "'; board amplifiers " << (b.enable ? "ON" : "off") << ", e-stop chain "
+            << (b.chain ? "closed" : "OPEN") << "\n";
   EXPECT_EQ(b.enable, 0) << "the board's amplifiers are still powered";
   return r;
 }
@@ -355,11 +377,13 @@ TEST_F(ComediSimFault, AmplifierFaultLatchesDriveFaultInTheSameTickAndBlocksEnab
   EXPECT_EQ(r.ticks, 0u);
   EXPECT_NE(r.text.find("bits 2"), std::string::npos) << r.text;  // bit 1: drive 2's amplifier
   // The amplifier still reports its fault: reset clears the latch, enable stays refused.
-  ASSERT_TRUE(wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
+  ASSERT_TRUE(
+      wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
   EXPECT_TRUE(core_->reset().accepted);
   EXPECT_FALSE(core_->enable().accepted);
   board_.inject("");
-  ASSERT_TRUE(wait_status(*core_, 5s, [&](const StatusSnapshot&) { return core_->enable().accepted; }));
+  ASSERT_TRUE(
+      wait_status(*core_, 5s, [&](const StatusSnapshot&) { return core_->enable().accepted; }));
 }
 
 TEST_F(ComediSimFault, LimitSwitchLatchesDriveFaultInTheSameTick) {
@@ -374,7 +398,8 @@ TEST_F(ComediSimFault, EstopChainOpenedLatchesAnEstopInTheSameTick) {
   EXPECT_EQ(r.fault, FaultCode::estop);
   EXPECT_EQ(r.ticks, 0u);
   // While the chain is open a reset does not hold: the e-stop latches again.
-  ASSERT_TRUE(wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
+  ASSERT_TRUE(
+      wait_status(*core_, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.005; }));
   core_->reset();
   ASSERT_TRUE(test::status_republished(*core_, core_->status().tick));
   EXPECT_EQ(core_->status().fault, FaultCode::estop);
@@ -398,7 +423,8 @@ TEST_F(ComediSimFault, FailingComedilibCallLatchesDriveFaultAndTheChargePumpDrop
 TEST_F(ComediSimFault, StuckChargePumpOpensTheChainAndLatchesAnEstop) {
   const Reaction r = inject_while_holding(board_, *core_, "charge_pump_stuck=1");
   EXPECT_EQ(r.fault, FaultCode::estop);
-  EXPECT_LE(r.ticks, static_cast<std::uint64_t>(3 + 1));  // kChargePumpTicks writes, then the next read
+  EXPECT_LE(r.ticks,
+            static_cast<std::uint64_t>(3 + 1));  // kChargePumpTicks writes, then the next read
 }
 
 // ------------------------------------------------------- [hardware] errors ---
@@ -409,7 +435,8 @@ std::pair<int, std::string> start_with(const std::string& hardware) {
   const std::string file = "/tmp/archi-comedi-config-" + std::to_string(getpid()) + ".toml";
   std::ofstream(file) << hardware;
   const std::string shm = unique_shm_name();
-  test::Process p(test::binary("archi-rtcore"), {"--shm-name", shm, "--plant", "comedi-sim", "--config", file});
+  test::Process p(test::binary("archi-rtcore"),
+                  {"--shm-name", shm, "--plant", "comedi-sim", "--config", file});
   const std::optional<int> rc = p.wait(30s);
   std::remove(file.c_str());
   return {rc.value_or(-1), p.output()};
@@ -423,12 +450,15 @@ TEST(ComediSimConfig, WrongSubdeviceMissingChannelOrBadDeviceKeepTheCoreFromStar
   const Case cases[] = {
       {"[hardware.force]\nsubdevice = 2\n", "hardware.force.subdevice = 2"},
       {"[hardware.force]\nchannel = [0, 1, 2, 7]\n", "hardware.force.channel[4] = 7"},
-      {"[hardware.encoder]\ndevice = \"/dev/comedi9\"\n", "hardware.encoder.device = \"/dev/comedi9\""},
+      {"[hardware.encoder]\ndevice = \"/dev/comedi9\"\n",
+       "hardware.encoder.device = \"/dev/comedi9\""},
       {"[hardware.encoder]\nsubdevice = [0, 1, 8, 3]\n", "hardware.encoder.subdevice[3] = 8"},
-      {"[hardware.inputs]\nhome_switch = [16, 17, 18, 40]\n", "hardware.inputs.home_switch[4] = 40"},
+      {"[hardware.inputs]\nhome_switch = [16, 17, 18, 40]\n",
+       "hardware.inputs.home_switch[4] = 40"},
       {"[hardware.outputs]\nsubdevice = 1\n", "hardware.outputs.subdevice = 1"},
       {"[hardware.force]\nrange = 3\n", "hardware.force.range = 3"},
-      {"[hardware.force]\nnewtons_per_volt = [75, 75, 50, 75]\n", "hardware.force.newtons_per_volt[3]"},
+      {"[hardware.force]\nnewtons_per_volt = [75, 75, 50, 75]\n",
+       "hardware.force.newtons_per_volt[3]"},
       {"[hardware.force]\npolarity = [1, 0, 1, 1]\n", "hardware.force.polarity"},
       {"[hardware.force]\nbogus = 1\n", "hardware.force.bogus"},
   };
@@ -437,7 +467,10 @@ TEST(ComediSimConfig, WrongSubdeviceMissingChannelOrBadDeviceKeepTheCoreFromStar
     EXPECT_NE(rc, 0) << c.toml;
     EXPECT_NE(rc, -1) << "still running: " << c.toml;
     EXPECT_NE(out.find(c.key), std::string::npos) << "expected '" << c.key << "' in: " << out;
-    std::cout << "[measured] " << c.key << " -> exit " << rc << ": " << out.substr(out.rfind("archi-rtcore: ") == std::string::npos ? 0 : out.rfind("archi-rtcore: "));
+    std::cout << "[measured] " << c.key << " -> exit " << rc << ": "
+              << out.substr(out.rfind("archi-rtcore: ") == std::string::npos
+                                ? 0
+                                : out.rfind("archi-rtcore: "));
   }
 }
 

@@ -63,7 +63,8 @@ struct InProcessAreas {
 };
 
 struct CoreHarness {
-  explicit CoreHarness(const Pose& start = kPaperStart, const MachineConfig& machine = MachineConfig{},
+  explicit CoreHarness(const Pose& start = kPaperStart,
+                       const MachineConfig& machine = MachineConfig{},
                        const CoreSettings& settings = make_settings())
       : config(machine),
         drives(config, start),
@@ -110,7 +111,8 @@ struct CoreHarness {
     c.sequence = ++sequence;
     c.checksum = command_checksum(c);
     // As a client does: nothing is sent before the core serves this holder (one tick).
-    for (int i = 0; i < 2 && shared->core_area->header.holder_token.load() != shared->client.token.load(); ++i)
+    for (int i = 0;
+         i < 2 && shared->core_area->header.holder_token.load() != shared->client.token.load(); ++i)
       tick();
     if (!shared->commands.push(c)) return std::nullopt;
     // Moves and programs are answered once the planner thread has checked them: on a busy
@@ -161,7 +163,8 @@ inline constexpr std::uint64_t kHolder = test::InProcessAreas::kToken;
 inline constexpr std::uint64_t kOtherHolder = kHolder + 1;  ///< a token with no open connection
 
 /// Every reply to `sequence` the core addressed to `token`, oldest first.
-inline std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+inline std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t sequence,
+                                             std::uint64_t token = kHolder) {
   std::vector<CommandReply> out;
   std::uint64_t cursor = 0, lost = 0;
   ReplyRecord r;
@@ -171,15 +174,16 @@ inline std::vector<CommandReply> replies_for(CoreHarness& h, std::uint32_t seque
 }
 
 /// The reply to `sequence` if the core has sent it.
-inline std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder) {
+inline std::optional<CommandReply> reply_to(CoreHarness& h, std::uint32_t sequence,
+                                            std::uint64_t token = kHolder) {
   const std::vector<CommandReply> all = replies_for(h, sequence, token);
   if (all.empty()) return std::nullopt;
   return all.front();
 }
 
 /// Ticks (heartbeat on, planner not served) until the reply to `sequence` comes, at most `limit`.
-inline std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence, std::uint64_t token = kHolder,
-                                             int limit = 50) {
+inline std::optional<CommandReply> tick_until_reply(CoreHarness& h, std::uint32_t sequence,
+                                                    std::uint64_t token = kHolder, int limit = 50) {
   for (int i = 0; i < limit; ++i) {
     h.heartbeat();
     h.tick(false);

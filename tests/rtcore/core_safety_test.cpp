@@ -30,7 +30,9 @@ using test::replies_for;
 using test::reply_to;
 using test::tick_until_reply;
 
-double nacelle_speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
+double nacelle_speed(const TelemetrySample& s) {
+  return std::hypot(s.measured_velocity[0], s.measured_velocity[1]);
+}
 
 CoreSettings measured_period_settings() {
   CoreSettings s = CoreHarness::make_settings();
@@ -86,7 +88,8 @@ TEST(CoreSafety, ACheckedMoveDoesNotStartForANewHolderOfTheChannel) {
   const std::optional<CommandReply> r = tick_until_reply(h, move);
   ASSERT_TRUE(r);
   EXPECT_FALSE(r->accepted);
-  EXPECT_NE(r->message().find("another client took the command channel"), std::string_view::npos) << r->message();
+  EXPECT_NE(r->message().find("another client took the command channel"), std::string_view::npos)
+      << r->message();
   EXPECT_EQ(h.core->state(), CoreState::enabled);
 }
 
@@ -114,7 +117,8 @@ TEST(CoreSafety, EveryStopAlongAMoveTheCheckAcceptedStaysWithinTheForceLimit) {
   // at 40 instants along the move, each in a fresh core: the stop ramp never needs more than
   // the drives have (no tick saturated, no force beyond the limit).
   MachineConfig config;
-  const PlanVerdict need = check_plan(config.machine, config.control, line_segment(kPaperStart, kPaperEnd, 0.4));
+  const PlanVerdict need =
+      check_plan(config.machine, config.control, line_segment(kPaperStart, kPaperEnd, 0.4));
   ASSERT_TRUE(need.ok);
   config.machine.limits.drive_force = 1.03 * std::max(need.peak_drive_force, need.peak_ramp_force);
   double peak = 0.0;
@@ -134,8 +138,10 @@ TEST(CoreSafety, EveryStopAlongAMoveTheCheckAcceptedStaysWithinTheForceLimit) {
     }
     EXPECT_EQ(h.core->state(), CoreState::fault);
   }
-  std::printf("[measured] e-stops along the paper's move with %.1f N drives: peak %.1f N, %d saturated ticks\n",
-              config.machine.limits.drive_force, peak, saturated);
+  std::printf(
+      "[measured] e-stops along the paper's move with %.1f N drives: peak %.1f N, %d saturated "
+      "ticks\n",
+      config.machine.limits.drive_force, peak, saturated);
   EXPECT_EQ(saturated, 0);
   EXPECT_LE(peak, config.machine.limits.drive_force);
 }
@@ -195,7 +201,8 @@ TEST(CoreSafety, APlanCheckPastItsTimeLimitIsRefusedWithThatReason) {
   const std::optional<PlanResult> result = planner.result();
   ASSERT_TRUE(result);
   EXPECT_EQ(result->reason, RejectReason::plan_cancelled);
-  EXPECT_NE(std::string_view(result->text).find("limit"), std::string_view::npos) << text_of(result->text);
+  EXPECT_NE(std::string_view(result->text).find("limit"), std::string_view::npos)
+      << text_of(result->text);
 }
 
 // ----------------------------------------------------------------- stalls ---
@@ -286,7 +293,8 @@ TEST(CoreSafety, AShutdownDuringAMoveStopsAlongThePathThenTurnsTheDrivesOff) {
     previous_speed = nacelle_speed(h.core->last_sample());
     h.ticks(1);
     ++ticks;
-    if (speed_when_off < 0.0 && (h.core->last_sample().flags & kDrivesEnabled) == 0) speed_when_off = previous_speed;
+    if (speed_when_off < 0.0 && (h.core->last_sample().flags & kDrivesEnabled) == 0)
+      speed_when_off = previous_speed;
   }
   EXPECT_TRUE(h.core->shutdown_complete());
   EXPECT_EQ(h.core->state(), CoreState::disabled);
@@ -310,7 +318,8 @@ TEST(CoreSafety, TheDriveGuardWritesOnlyFiniteForcesWithinTheLimit) {
   GuardedForces g = guard_drive_forces(DriveForces(10.0, nan, 0.0, 0.0), 750.0);
   EXPECT_FALSE(g.finite);
   EXPECT_TRUE(g.forces.isZero(0.0));
-  g = guard_drive_forces(DriveForces(10.0, -900.0, std::numeric_limits<double>::infinity(), 0.0), 750.0);
+  g = guard_drive_forces(DriveForces(10.0, -900.0, std::numeric_limits<double>::infinity(), 0.0),
+                         750.0);
   EXPECT_FALSE(g.finite);
   g = guard_drive_forces(DriveForces(10.0, -900.0, 751.0, 0.0), 750.0);
   EXPECT_TRUE(g.finite);
@@ -344,7 +353,8 @@ class FaultyDrives : public DriveIo {
 TEST(CoreSafety, EnableIsRefusedWhileTheDrivesReportAFault) {
   CoreHarness h;
   FaultyDrives drives(h.drives);
-  h.core = std::make_unique<Core>(h.config, drives, h.shared->areas(), h.planner, h.log, CoreHarness::make_settings());
+  h.core = std::make_unique<Core>(h.config, drives, h.shared->areas(), h.planner, h.log,
+                                  CoreHarness::make_settings());
   h.ticks(5);
   const std::optional<CommandReply> r = h.send(Command::make(CommandKind::enable));
   ASSERT_TRUE(r);

@@ -94,25 +94,35 @@ TEST(Core, RefusesBadCommandsAndNothingMoves) {
   bad_segment_kind.segment.kind = static_cast<SegmentKind>(5);
   bad_segment_kind.segment.duration = 1.0;
   const Refusal refusals[] = {
-      {"NaN target", Command::move(Pose(nan, -0.6, 0.0), 0.4, Profile::sine_ramp), RejectReason::not_finite},
-      {"infinite duration", Command::move(kPaperEnd, inf, Profile::sine_ramp), RejectReason::not_finite},
+      {"NaN target", Command::move(Pose(nan, -0.6, 0.0), 0.4, Profile::sine_ramp),
+       RejectReason::not_finite},
+      {"infinite duration", Command::move(kPaperEnd, inf, Profile::sine_ramp),
+       RejectReason::not_finite},
       {"NaN jog", Command::jog(PoseRate(nan, 0, 0), 0.1), RejectReason::not_finite},
       {"infinite jog", Command::jog(PoseRate(0, inf, 0), 0.1), RejectReason::not_finite},
-      {"target beyond the strokes", Command::move(Pose(3.0, -0.5, 0.0), 1.0, Profile::sine_ramp), RejectReason::workspace},
-      {"target with flat arms", Command::move(Pose(1.15, -0.05, 0.0), 1.0, Profile::sine_ramp), RejectReason::workspace},
-      {"paper move too fast for the drives", Command::move(kPaperEnd, 0.38, Profile::sine_ramp), RejectReason::drive_speed},
-      {"absurd duration", Command::move(kPaperEnd, 1e6, Profile::sine_ramp), RejectReason::out_of_range},
-      {"zero duration", Command::move(kPaperEnd, 0.0, Profile::sine_ramp), RejectReason::out_of_range},
-      {"jog over its speed limit", Command::jog(PoseRate(3.0, 0, 0), 0.1), RejectReason::out_of_range},
+      {"target beyond the strokes", Command::move(Pose(3.0, -0.5, 0.0), 1.0, Profile::sine_ramp),
+       RejectReason::workspace},
+      {"target with flat arms", Command::move(Pose(1.15, -0.05, 0.0), 1.0, Profile::sine_ramp),
+       RejectReason::workspace},
+      {"paper move too fast for the drives", Command::move(kPaperEnd, 0.38, Profile::sine_ramp),
+       RejectReason::drive_speed},
+      {"absurd duration", Command::move(kPaperEnd, 1e6, Profile::sine_ramp),
+       RejectReason::out_of_range},
+      {"zero duration", Command::move(kPaperEnd, 0.0, Profile::sine_ramp),
+       RejectReason::out_of_range},
+      {"jog over its speed limit", Command::jog(PoseRate(3.0, 0, 0), 0.1),
+       RejectReason::out_of_range},
       {"jog lease too long", Command::jog(PoseRate(0.1, 0, 0), 5.0), RejectReason::out_of_range},
       {"unknown command", with_kind(99), RejectReason::unknown_command},
       {"unknown profile", bad_profile, RejectReason::unknown_value},
       {"unknown strategy", bad_strategy, RejectReason::unknown_value},
       {"unknown segment kind", bad_segment_kind, RejectReason::unknown_value},
-      {"negative gain", Command::set_gains({-1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}), RejectReason::out_of_range},
+      {"negative gain", Command::set_gains({-1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}),
+       RejectReason::out_of_range},
       {"NaN gain", Command::set_gains({1.0, 1.0, 1.0}, {nan, 1.0, 1.0}), RejectReason::not_finite},
       {"feed override above 1", Command::feed_override(1.5), RejectReason::out_of_range},
-      {"preload beyond half the force limit", Command::select_strategy(Strategy::two_arm, 500.0), RejectReason::out_of_range},
+      {"preload beyond half the force limit", Command::select_strategy(Strategy::two_arm, 500.0),
+       RejectReason::out_of_range},
   };
   for (const Refusal& f : refusals) {
     const auto r = h.send(f.command);
@@ -215,7 +225,8 @@ TEST(Core, LosingTheConsoleMidMoveStopsAlongThePathAndLatches) {
     const Eigen::Vector2d p(s.desired[0], s.desired[1]);
     const Eigen::Vector2d d = (b - a).normalized();
     off_path = std::max(off_path, std::abs(d.x() * (p - a).y() - d.y() * (p - a).x()));
-    if (ticks_to_rest < 0 && nacelle_speed(s) < 0.005 && h.core->state() != CoreState::moving) ticks_to_rest = i;
+    if (ticks_to_rest < 0 && nacelle_speed(s) < 0.005 && h.core->state() != CoreState::moving)
+      ticks_to_rest = i;
   }
   EXPECT_EQ(h.core->state(), CoreState::fault);
   EXPECT_EQ(h.core->fault(), FaultCode::console_lost);
@@ -242,7 +253,8 @@ TEST(Core, EstopDuringAMoveIsAControlledStopThenDrivesOff) {
   double peak_force = 0.0;
   while (h.core->state() == CoreState::stopping) {
     h.ticks(1);
-    for (double f : h.core->last_sample().drive_force) peak_force = std::max(peak_force, std::abs(f));
+    for (double f : h.core->last_sample().drive_force)
+      peak_force = std::max(peak_force, std::abs(f));
   }
   EXPECT_EQ(h.core->state(), CoreState::fault);
   EXPECT_EQ(h.core->fault(), FaultCode::estop);
@@ -370,7 +382,8 @@ TEST(Core, EveryProgramThePlannerPassesFitsTheCore) {
                                   << (r ? r->message() : "no reply");
   }
 
-  const PlannedProgram too_long = plan_program(parse_program(zigzag(kProgramCapacity + 1)), start, ProgramPlanning{});
+  const PlannedProgram too_long =
+      plan_program(parse_program(zigzag(kProgramCapacity + 1)), start, ProgramPlanning{});
   ASSERT_FALSE(too_long.ok());
   EXPECT_NE(too_long.error().message.find("more than 2048 segments"), std::string::npos)
       << too_long.error().message;

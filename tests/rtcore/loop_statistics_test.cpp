@@ -15,7 +15,8 @@ namespace {
 /// 1 µs bin (at most 1001 µs: the overflow bin) and never above the maximum.
 double reference(std::vector<std::int64_t> ns, double p) {
   std::sort(ns.begin(), ns.end());
-  const auto rank = std::max<std::size_t>(1, static_cast<std::size_t>(p * static_cast<double>(ns.size())));
+  const auto rank =
+      std::max<std::size_t>(1, static_cast<std::size_t>(p * static_cast<double>(ns.size())));
   const double bin_edge = std::min<double>(static_cast<double>(ns[rank - 1] / 1000 + 1), 1001.0);
   return std::min(bin_edge, static_cast<double>(ns.back()) / 1000.0);
 }

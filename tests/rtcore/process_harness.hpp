@@ -36,13 +36,16 @@ inline const Pose kStart = kPaperMoveStart;
 inline const Pose kEnd = kPaperMoveEnd;
 
 /// Nacelle speed in the plane (m/s).
-inline double speed(const TelemetrySample& s) { return std::hypot(s.measured_velocity[0], s.measured_velocity[1]); }
+inline double speed(const TelemetrySample& s) {
+  return std::hypot(s.measured_velocity[0], s.measured_velocity[1]);
+}
 inline double speed(const StatusSnapshot& s) { return std::hypot(s.velocity[0], s.velocity[1]); }
 
 /// Reads telemetry every 10 ms (keeping this client's heartbeat) until `done` holds for a
 /// sample (the last one returned) or `limit` has passed.
-inline std::vector<TelemetrySample> collect(CoreClient& core, std::chrono::milliseconds limit,
-                                            const std::function<bool(const TelemetrySample&)>& done = {}) {
+inline std::vector<TelemetrySample> collect(
+    CoreClient& core, std::chrono::milliseconds limit,
+    const std::function<bool(const TelemetrySample&)>& done = {}) {
   std::vector<TelemetrySample> all;
   std::vector<TelemetrySample> batch(kTelemetryRingSize);
   const auto end = std::chrono::steady_clock::now() + limit;
@@ -65,7 +68,8 @@ inline void idle(CoreClient& core, std::chrono::milliseconds time) {
   const auto end = std::chrono::steady_clock::now() + time;
   while (std::chrono::steady_clock::now() < end) {
     core.heartbeat();
-    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(10ms, end - std::chrono::steady_clock::now()));
+    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
+        10ms, end - std::chrono::steady_clock::now()));
   }
 }
 
@@ -86,22 +90,27 @@ inline bool wait_until(std::chrono::milliseconds limit, const std::function<bool
 /// true if it held.
 inline bool wait_status(CoreClient& core, std::chrono::milliseconds limit,
                         const std::function<bool(const StatusSnapshot&)>& pred) {
-  return wait_until(limit, [&] { return pred(core.status()); }, [&] { core.heartbeat(); });
+  return wait_until(
+      limit, [&] { return pred(core.status()); }, [&] { core.heartbeat(); });
 }
 
 /// Enabled, drives on, at rest (within the velocity estimate's noise), as the core's
 /// published status shows it (republished every 10 ms).
 inline bool holding(const StatusSnapshot& s) {
-  return s.state == CoreState::enabled && s.drives_enabled && speed(s) < 0.005 && std::abs(s.velocity[2]) < 0.05;
+  return s.state == CoreState::enabled && s.drives_enabled && speed(s) < 0.005 &&
+         std::abs(s.velocity[2]) < 0.05;
 }
 
 /// Waits until the core has published its status at least twice after tick `after` (its
 /// tick counter, every 10 ms): whatever a command did to it shows there by then.
-inline bool status_republished(CoreClient& core, std::uint64_t after, std::chrono::milliseconds limit = 2s) {
+inline bool status_republished(CoreClient& core, std::uint64_t after,
+                               std::chrono::milliseconds limit = 2s) {
   return wait_status(core, limit, [&](const StatusSnapshot& s) { return s.tick >= after + 40; });
 }
 
-inline std::string binary(const std::string& name) { return std::string(ARCHI_BINARY_DIR) + "/bin/" + name; }
+inline std::string binary(const std::string& name) {
+  return std::string(ARCHI_BINARY_DIR) + "/bin/" + name;
+}
 
 inline std::string unique_shm_name() {
   static int n = 0;
@@ -176,7 +185,8 @@ class Process {
 
 /// archi-rtcore with the simulated plant on `shm`. Real-time is tried; the core falls back
 /// (and says so) where it is refused.
-inline std::unique_ptr<Process> start_core(const std::string& shm, std::vector<std::string> extra = {}) {
+inline std::unique_ptr<Process> start_core(const std::string& shm,
+                                           std::vector<std::string> extra = {}) {
   std::vector<std::string> args{"--plant", "sim", "--shm-name", shm};
   args.insert(args.end(), extra.begin(), extra.end());
   return std::make_unique<Process>(binary("archi-rtcore"), args);
@@ -203,6 +213,8 @@ inline std::pair<int, std::string> ctl(const std::string& shm, std::vector<std::
   return {rc.value_or(-1), p.output()};
 }
 
-inline bool segment_exists(const std::string& shm) { return access(("/dev/shm/" + shm).c_str(), F_OK) == 0; }
+inline bool segment_exists(const std::string& shm) {
+  return access(("/dev/shm/" + shm).c_str(), F_OK) == 0;
+}
 
 }  // namespace archi::test

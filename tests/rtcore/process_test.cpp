@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "archi/protocol/core_connection.hpp"
-#include "fake_core.hpp"
 #include "archi/trajectory/path.hpp"
+#include "fake_core.hpp"
 #include "process_harness.hpp"
 
 namespace archi {
@@ -26,8 +26,8 @@ using test::kEnd;
 using test::speed;
 using test::start_core;
 using test::unique_shm_name;
-using test::wait_until;
 using test::wait_status;
+using test::wait_until;
 
 void expect_consecutive(const std::vector<TelemetrySample>& s) {
   ASSERT_FALSE(s.empty());
@@ -44,7 +44,8 @@ TEST(RtcoreProcess, PaperMoveEveryTickDeliveredWithinThePapersErrors) {
   const StatusSnapshot st = core.status();
   std::cout << "core: " << st.realtime_message() << "\n";
   ASSERT_TRUE(core.enable().accepted);
-  ASSERT_TRUE(wait_status(core, 2s, holding)) << "not holding after enable: " << core.status().fault_message();
+  ASSERT_TRUE(wait_status(core, 2s, holding))
+      << "not holding after enable: " << core.status().fault_message();
   core.skip_telemetry();
   const CommandReply r = core.move_to(kEnd, 0.4, Profile::sine_ramp);
   ASSERT_TRUE(r.accepted) << r.message();
@@ -88,7 +89,9 @@ TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
     std::this_thread::sleep_for(5ms);
   ASSERT_EQ(watcher.status().state, CoreState::moving) << mover.output();
   // Cruising (the 3 s move peaks at 0.21 m/s).
-  ASSERT_TRUE(wait_status(watcher, 3s, [](const StatusSnapshot& s) { return s.state == CoreState::moving && speed(s) > 0.1; }))
+  ASSERT_TRUE(wait_status(
+      watcher, 3s,
+      [](const StatusSnapshot& s) { return s.state == CoreState::moving && speed(s) > 0.1; }))
       << "never reached 0.1 m/s: " << state_name(watcher.status().state);
   watcher.skip_telemetry();
   mover.kill(SIGKILL);
@@ -110,8 +113,8 @@ TEST(RtcoreProcess, ClientKilledMidMoveStopsTheMachineAndLatches) {
   ASSERT_NE(rest_ns, 0);
   const double to_stop = static_cast<double>(stop_ns - killed_ns) * 1e-9;
   const double to_rest = static_cast<double>(rest_ns - killed_ns) * 1e-9;
-  std::cout << "client killed: stop began after " << to_stop * 1000.0 << " ms, nacelle at rest after "
-            << to_rest * 1000.0 << " ms\n";
+  std::cout << "client killed: stop began after " << to_stop * 1000.0
+            << " ms, nacelle at rest after " << to_rest * 1000.0 << " ms\n";
   // Stated bound: console timeout 200 ms + feed ramp 100 ms + settling; 600 ms with margin.
   EXPECT_LT(to_rest, 0.6);
   EXPECT_GT(to_stop, 0.15);  // not before the heartbeat timeout
@@ -151,7 +154,8 @@ TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSuccessorStartsAtOnce) {
   EXPECT_FALSE(client.core_alive());
   EXPECT_LT(lost_after, 200ms);
   std::cout << "[measured] core lost after "
-            << std::chrono::duration<double, std::milli>(lost_after).count() << " ms (its connection closed)\n";
+            << std::chrono::duration<double, std::milli>(lost_after).count()
+            << " ms (its connection closed)\n";
   EXPECT_THROW(client.ping(), ProtocolError);
   EXPECT_FALSE(name_taken(shm)) << "the kernel releases a killed core's name, zombie or not";
   ASSERT_TRUE(first->wait(2000ms));
@@ -165,8 +169,9 @@ TEST(RtcoreProcess, KilledCoreIsSeenLostAndItsSuccessorStartsAtOnce) {
   const std::optional<int> rc = third->wait(5000ms);
   ASSERT_TRUE(rc) << "a second core on a live machine must refuse to start";
   EXPECT_NE(*rc, 0);
-  EXPECT_NE(third->output().find("another archi-rtcore (pid " + std::to_string(second->pid()) + ")"),
-            std::string::npos)
+  EXPECT_NE(
+      third->output().find("another archi-rtcore (pid " + std::to_string(second->pid()) + ")"),
+      std::string::npos)
       << third->output();
   EXPECT_TRUE(again.core_alive()) << "the refused core must leave the live one alone";
 
@@ -184,21 +189,24 @@ TEST(RtcoreProcess, OtherProtocolVersionIsAClearErrorOnBothSides) {
     ADD_FAILURE() << "connect to a version " << kProtocolVersion + 98 << " core succeeded";
   } catch (const ProtocolError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion + 98)), std::string::npos) << what;
+    EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion + 98)), std::string::npos)
+        << what;
     EXPECT_NE(what.find("version " + std::to_string(kProtocolVersion)), std::string::npos) << what;
   }
   auto core = start_core(shm);
   const std::optional<int> rc = core->wait(5000ms);
   ASSERT_TRUE(rc);
   EXPECT_NE(*rc, 0);
-  EXPECT_NE(core->output().find("protocol version " + std::to_string(kProtocolVersion + 98)), std::string::npos)
+  EXPECT_NE(core->output().find("protocol version " + std::to_string(kProtocolVersion + 98)),
+            std::string::npos)
       << core->output();
 }
 
 TEST(RtcoreProcess, ForeignProcessOnTheNameIsNeitherUsedNorReplaced) {
   const std::string shm = unique_shm_name();
   {
-    test::FakeCore foreign(shm, {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '!', 0, 1, 2, 3, 4, 5, 6, 7});
+    test::FakeCore foreign(
+        shm, {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '!', 0, 1, 2, 3, 4, 5, 6, 7});
     try {
       CoreClient::connect(shm);
       ADD_FAILURE() << "connected to a foreign process";
@@ -210,7 +218,8 @@ TEST(RtcoreProcess, ForeignProcessOnTheNameIsNeitherUsedNorReplaced) {
     const std::optional<int> rc = core->wait(5000ms);
     ASSERT_TRUE(rc);
     EXPECT_NE(*rc, 0);
-    EXPECT_NE(core->output().find("pid " + std::to_string(getpid())), std::string::npos) << core->output();
+    EXPECT_NE(core->output().find("pid " + std::to_string(getpid())), std::string::npos)
+        << core->output();
     EXPECT_NE(core->output().find("not an ARCHI core"), std::string::npos) << core->output();
     EXPECT_TRUE(name_taken(shm));
   }
@@ -286,7 +295,8 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   command.client.token.store(connection->token());
   std::uint64_t cursor = core.replies.published();
   const auto served_by = std::chrono::steady_clock::now() + 2s;
-  while (core.header.holder_token.load() != connection->token() && std::chrono::steady_clock::now() < served_by)
+  while (core.header.holder_token.load() != connection->token() &&
+         std::chrono::steady_clock::now() < served_by)
     std::this_thread::sleep_for(100us);
   Command c = Command::make(CommandKind::enable);
   c.sequence = 77;
@@ -353,7 +363,8 @@ TEST(RtcoreProcess, BadCommandsAreRefusedWithAReasonAndNothingMoves) {
   auto core_process = start_core(shm);
   CoreClient core = connect_when_up(shm);
   ASSERT_TRUE(core.enable().accepted);
-  ASSERT_TRUE(wait_status(core, 2s, holding)) << "not holding after enable: " << core.status().fault_message();
+  ASSERT_TRUE(wait_status(core, 2s, holding))
+      << "not holding after enable: " << core.status().fault_message();
   const Vec3 hold = core.status().setpoint;
   Command unknown = Command::make(CommandKind::enable);
   unknown.kind = static_cast<CommandKind>(200);
@@ -362,9 +373,11 @@ TEST(RtcoreProcess, BadCommandsAreRefusedWithAReasonAndNothingMoves) {
     Command command;
     RejectReason reason;
   } cases[] = {
-      {"NaN", Command::move(Pose(std::nan(""), -0.6, 0), 0.5, Profile::sine_ramp), RejectReason::not_finite},
+      {"NaN", Command::move(Pose(std::nan(""), -0.6, 0), 0.5, Profile::sine_ramp),
+       RejectReason::not_finite},
       {"infinite", Command::jog(PoseRate(INFINITY, 0, 0), 0.1), RejectReason::not_finite},
-      {"out of the workspace", Command::move(Pose(1.15, -0.9, 0), 1.0, Profile::sine_ramp), RejectReason::workspace},
+      {"out of the workspace", Command::move(Pose(1.15, -0.9, 0), 1.0, Profile::sine_ramp),
+       RejectReason::workspace},
       {"over-speed", Command::move(kEnd, 0.38, Profile::sine_ramp), RejectReason::drive_speed},
       {"unknown", unknown, RejectReason::unknown_command},
   };

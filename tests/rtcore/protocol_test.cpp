@@ -117,7 +117,8 @@ TEST(Seqlock, ReaderNeverSeesATornSnapshot) {
   std::atomic<std::uint64_t> written{0};
   const auto give_up = std::chrono::steady_clock::now() + kLimit;
   std::thread writer([&] {
-    while (!reader_started.load() && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+    while (!reader_started.load() && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::yield();
     std::uint64_t i = 0;
     while (!reader_done.load(std::memory_order_relaxed)) {
       lock->store(Stamp::of(++i));
@@ -143,7 +144,8 @@ TEST(Seqlock, ReaderNeverSeesATornSnapshot) {
   EXPECT_EQ(torn, 0u) << "torn snapshots";
   EXPECT_EQ(backwards, 0u) << "versions read out of order";
   EXPECT_GE(reads, kReads) << "the reader ran out of time (" << kLimit.count() << " s)";
-  EXPECT_GE(versions, kVersions) << "the reader did not see the writer write (" << kLimit.count() << " s)";
+  EXPECT_GE(versions, kVersions) << "the reader did not see the writer write (" << kLimit.count()
+                                 << " s)";
 }
 
 TEST(Command, ChecksumCatchesAChangedField) {

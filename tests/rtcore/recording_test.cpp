@@ -36,7 +36,8 @@ class TempCsv {
  public:
   TempCsv() {
     static int n = 0;
-    path_ = "/tmp/archi-test-" + std::to_string(getpid()) + "-record-" + std::to_string(++n) + ".csv";
+    path_ =
+        "/tmp/archi-test-" + std::to_string(getpid()) + "-record-" + std::to_string(++n) + ".csv";
     std::remove(path_.c_str());
   }
   ~TempCsv() { std::remove(path_.c_str()); }
@@ -123,7 +124,8 @@ void core_lost_mid_recording(int signal, const char* how) {
   test::Process recorder(test::binary("archi-ctl"),
                          {"--shm-name", shm, "record", "--seconds", "60", "--csv", csv.path()});
   // A second of recording in the file before the loss.
-  const bool second_on_file = test::wait_until(10s, [&] { return read_csv(csv.path()).ticks.size() >= 2000; });
+  const bool second_on_file =
+      test::wait_until(10s, [&] { return read_csv(csv.path()).ticks.size() >= 2000; });
   const Csv before = read_csv(csv.path());
   ASSERT_TRUE(second_on_file) << "after 10 s the file has " << before.ticks.size()
                               << " samples: the recording is not written as it comes\n"
@@ -134,7 +136,8 @@ void core_lost_mid_recording(int signal, const char* how) {
   // What the core published last (the ring is still mapped here).
   std::vector<TelemetrySample> batch(kTelemetryRingSize);
   std::uint64_t last_published = 0;
-  for (TelemetryRead r; (r = watcher.read_telemetry(batch)).count > 0;) last_published = batch[r.count - 1].tick;
+  for (TelemetryRead r; (r = watcher.read_telemetry(batch)).count > 0;)
+    last_published = batch[r.count - 1].tick;
   ASSERT_GT(last_published, 0u);
 
   const std::optional<int> rc = recorder.wait(5000ms);
@@ -151,14 +154,19 @@ void core_lost_mid_recording(int signal, const char* how) {
   EXPECT_EQ(gaps(file.ticks), 0u) << "ticks " << file.ticks.front() << ".." << file.ticks.back();
   EXPECT_EQ(file.ticks.back(), last_published) << "the file stops before the core's last tick";
   EXPECT_EQ(file.ticks.back() - file.ticks.front() + 1, file.ticks.size());
-  EXPECT_NE(out.find("recorded " + std::to_string(file.ticks.size()) + " samples"), std::string::npos) << out;
+  EXPECT_NE(out.find("recorded " + std::to_string(file.ticks.size()) + " samples"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find(" 0 dropped"), std::string::npos) << out;
-  std::cout << "[measured] core " << how << " mid-recording: archi-ctl exit " << *rc << ", file kept "
-            << file.ticks.size() << " samples (ticks " << file.ticks.front() << ".." << file.ticks.back()
-            << ", the core's last " << last_published << "), " << gaps(file.ticks) << " gaps\n";
+  std::cout << "[measured] core " << how << " mid-recording: archi-ctl exit " << *rc
+            << ", file kept " << file.ticks.size() << " samples (ticks " << file.ticks.front()
+            << ".." << file.ticks.back() << ", the core's last " << last_published << "), "
+            << gaps(file.ticks) << " gaps\n";
 }
 
-TEST(Recording, CoreKilledMidRecordingLeavesEveryTickUpToTheLoss) { core_lost_mid_recording(SIGKILL, "killed (SIGKILL)"); }
+TEST(Recording, CoreKilledMidRecordingLeavesEveryTickUpToTheLoss) {
+  core_lost_mid_recording(SIGKILL, "killed (SIGKILL)");
+}
 
 TEST(Recording, CoreStoppedBySigtermMidRecordingLeavesEveryTickUpToTheLoss) {
   core_lost_mid_recording(SIGTERM, "stopped (SIGTERM)");
@@ -189,8 +197,9 @@ TEST(Recording, FileGrowsAtLeastOnceASecondWhileRecording) {
   const std::string out = recorder.output();
   ASSERT_EQ(*rc, 0) << out;
   const double longest_ms = std::chrono::duration<double, std::milli>(longest).count();
-  std::cout << "[measured] a 4 s recording grew " << growths << " times; longest time without growth "
-            << longest_ms << " ms (from archi-ctl's start)\n";
+  std::cout << "[measured] a 4 s recording grew " << growths
+            << " times; longest time without growth " << longest_ms
+            << " ms (from archi-ctl's start)\n";
   EXPECT_GE(growths, 4u) << out;
   EXPECT_LT(longest_ms, 1000.0) << "the file must grow at least once a second while recording";
   const Csv file = read_csv(csv.path());
@@ -218,7 +227,8 @@ Rss recording_rss(const std::string& shm, int seconds, std::size_t& samples) {
 
 TEST(Recording, MemoryDoesNotGrowWithTheLengthOfTheRecording) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-  GTEST_SKIP() << "a sanitizer's own allocator and shadow memory make resident memory say nothing here";
+  GTEST_SKIP()
+      << "a sanitizer's own allocator and shadow memory make resident memory say nothing here";
 #endif
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);
@@ -228,19 +238,24 @@ TEST(Recording, MemoryDoesNotGrowWithTheLengthOfTheRecording) {
   const Rss long_run = recording_rss(shm, 20, long_samples);
   const long short_private = short_run.peak_kb - short_run.shared_kb;
   const long long_private = long_run.peak_kb - long_run.shared_kb;
-  std::cout << "[measured] archi-ctl record peak RSS (VmHWM): 2 s (" << short_samples << " samples) "
-            << short_run.peak_kb << " kB, 20 s (" << long_samples << " samples) " << long_run.peak_kb
-            << " kB; of which the core's shared segment " << short_run.shared_kb << " kB and "
-            << long_run.shared_kb << " kB; own memory " << short_private << " kB and " << long_private << " kB\n";
+  std::cout << "[measured] archi-ctl record peak RSS (VmHWM): 2 s (" << short_samples
+            << " samples) " << short_run.peak_kb << " kB, 20 s (" << long_samples << " samples) "
+            << long_run.peak_kb << " kB; of which the core's shared segment " << short_run.shared_kb
+            << " kB and " << long_run.shared_kb << " kB; own memory " << short_private << " kB and "
+            << long_private << " kB\n";
   ASSERT_GT(short_run.peak_kb, 0);
-  EXPECT_GT(long_samples, 8 * short_samples) << "the long recording must hold about ten times the samples";
+  EXPECT_GT(long_samples, 8 * short_samples)
+      << "the long recording must hold about ten times the samples";
   // Holding the 18 s more of samples would take 36,000 x sizeof(TelemetrySample) more.
-  const long held_kb = static_cast<long>((long_samples - short_samples) * sizeof(TelemetrySample) / 1024);
+  const long held_kb =
+      static_cast<long>((long_samples - short_samples) * sizeof(TelemetrySample) / 1024);
   EXPECT_LT(long_private, short_private + 1024)
-      << "memory grows with the length of the recording (holding every sample: +" << held_kb << " kB)";
+      << "memory grows with the length of the recording (holding every sample: +" << held_kb
+      << " kB)";
   const long ring_kb = static_cast<long>(kTelemetryRingSize * sizeof(TelemetrySample) / 1024);
   EXPECT_LT(long_run.peak_kb, short_run.peak_kb + ring_kb + 1024)
-      << "beyond the telemetry ring (" << ring_kb << " kB) being mapped in, memory grows with the recording";
+      << "beyond the telemetry ring (" << ring_kb
+      << " kB) being mapped in, memory grows with the recording";
 }
 
 }  // namespace

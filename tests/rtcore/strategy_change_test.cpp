@@ -53,7 +53,8 @@ std::vector<TelemetrySample> run_to_rest(CoreHarness& h, int limit = 4000) {
 /// strategy as the plan check sees it (the Euclidean and two-arm strategies need more).
 MachineConfig weak_drives() {
   MachineConfig config;
-  const PlanVerdict need = check_plan(config.machine, config.control, line_segment(kPaperStart, kPaperEnd, kMove));
+  const PlanVerdict need =
+      check_plan(config.machine, config.control, line_segment(kPaperStart, kPaperEnd, kMove));
   EXPECT_TRUE(need.ok) << need.reason;
   config.machine.limits.drive_force = 1.03 * std::max(need.peak_drive_force, need.peak_ramp_force);
   return config;
@@ -95,9 +96,11 @@ TEST(StrategyChange, DuringAMoveTheRestIsCheckedThenTheStrategySwitchesAtOneTick
   const auto check_started = std::chrono::steady_clock::now();
   h.planner.serve_once();
   const double check_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - check_started).count();
-  std::printf("[measured] check of the rest of the paper's move (%.0f ms of it) under Euclidean: %.2f ms\n",
-              (kMove - (kChangeAt + 1) * 0.0005) * 1e3, check_ms);
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - check_started)
+          .count();
+  std::printf(
+      "[measured] check of the rest of the paper's move (%.0f ms of it) under Euclidean: %.2f ms\n",
+      (kMove - (kChangeAt + 1) * 0.0005) * 1e3, check_ms);
   h.ticks(1);
   samples.push_back(h.core->last_sample());
   const std::optional<CommandReply> r = reply_to(h, change);
@@ -112,7 +115,8 @@ TEST(StrategyChange, DuringAMoveTheRestIsCheckedThenTheStrategySwitchesAtOneTick
   const std::vector<TelemetrySample> rest = run_to_rest(h);
   samples.insert(samples.end(), rest.begin(), rest.end());
   int switches = 0;
-  for (std::size_t k = 1; k < samples.size(); ++k) switches += samples[k].strategy != samples[k - 1].strategy;
+  for (std::size_t k = 1; k < samples.size(); ++k)
+    switches += samples[k].strategy != samples[k - 1].strategy;
   EXPECT_EQ(switches, 1);
   ASSERT_EQ(samples.size(), baseline.size());
 
@@ -120,21 +124,30 @@ TEST(StrategyChange, DuringAMoveTheRestIsCheckedThenTheStrategySwitchesAtOneTick
   // same ticks without a change. The half-cosine blend adds at most π/2 · dt / blend ·
   // |F_euclidean − F_infinity| a tick; |F_euclidean − F_infinity| is what separates the two
   // runs once the blend is over.
-  const int blend_ticks = static_cast<int>(std::lround(h.config.control.strategy_blend_time / 0.0005));
-  const std::size_t from = switched - 20, to = std::min(samples.size() - 1, switched + blend_ticks + 20);
+  const int blend_ticks =
+      static_cast<int>(std::lround(h.config.control.strategy_blend_time / 0.0005));
+  const std::size_t from = switched - 20,
+                    to = std::min(samples.size() - 1, switched + blend_ticks + 20);
   double step_with = 0.0, step_without = 0.0, apart = 0.0;
   for (std::size_t k = from; k <= to; ++k)
     for (int i = 0; i < kDrives; ++i) {
-      step_with = std::max(step_with, std::abs(samples[k].drive_force[i] - samples[k - 1].drive_force[i]));
-      step_without = std::max(step_without, std::abs(baseline[k].drive_force[i] - baseline[k - 1].drive_force[i]));
+      step_with =
+          std::max(step_with, std::abs(samples[k].drive_force[i] - samples[k - 1].drive_force[i]));
+      step_without = std::max(
+          step_without, std::abs(baseline[k].drive_force[i] - baseline[k - 1].drive_force[i]));
     }
   for (std::size_t k = switched + blend_ticks; k < samples.size() && k < baseline.size(); ++k)
-    for (int i = 0; i < kDrives; ++i) apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
+    for (int i = 0; i < kDrives; ++i)
+      apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
   const double allowance = kPi / 2.0 / blend_ticks * apart;
-  std::printf("[measured] paper move, infinity → Euclidean 100 ms in: largest tick-to-tick force step over the "
-              "blend %.3f N (%.3f N without the change; the strategies %.1f N apart, the blend may add %.3f N); "
-              "whole move %.2f N (%.2f N)\n",
-              step_with, step_without, apart, allowance, largest_force_step(samples), largest_force_step(baseline));
+  std::printf(
+      "[measured] paper move, infinity → Euclidean 100 ms in: largest tick-to-tick force step over "
+      "the "
+      "blend %.3f N (%.3f N without the change; the strategies %.1f N apart, the blend may add "
+      "%.3f N); "
+      "whole move %.2f N (%.2f N)\n",
+      step_with, step_without, apart, allowance, largest_force_step(samples),
+      largest_force_step(baseline));
   EXPECT_GT(apart, 5.0) << "the two strategies barely differ here: the test says nothing";
   EXPECT_LE(step_with, step_without + allowance + 0.1);
   EXPECT_LE(largest_force_step(samples), largest_force_step(baseline) + allowance + 0.1);
@@ -146,7 +159,8 @@ TEST(StrategyChange, DuringAMoveTheRestIsCheckedThenTheStrategySwitchesAtOneTick
 TEST(StrategyChange, ARestOfTheMoveTooStrongForTheDrivesIsRefusedNamingTheDriveAndForce) {
   CoreHarness h(kPaperStart, weak_drives());
   ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
-  const std::optional<CommandReply> move = h.send(Command::move(kPaperEnd, kMove, Profile::sine_ramp));
+  const std::optional<CommandReply> move =
+      h.send(Command::move(kPaperEnd, kMove, Profile::sine_ramp));
   ASSERT_TRUE(move && move->accepted) << (move ? move->message() : "no reply");
   h.ticks(100);
   const std::optional<CommandReply> r = h.send(Command::select_strategy(Strategy::two_arm, 50.0));
@@ -156,7 +170,8 @@ TEST(StrategyChange, ARestOfTheMoveTooStrongForTheDrivesIsRefusedNamingTheDriveA
   EXPECT_NE(r->message().find("two-arm: drive "), std::string_view::npos) << r->message();
   EXPECT_NE(r->message().find(" N (limit "), std::string_view::npos) << r->message();
   EXPECT_NE(r->message().find("strategy unchanged"), std::string_view::npos) << r->message();
-  std::printf("[measured] two-arm P = 50 N refused mid-move: %s\n", std::string(r->message()).c_str());
+  std::printf("[measured] two-arm P = 50 N refused mid-move: %s\n",
+              std::string(r->message()).c_str());
   EXPECT_EQ(h.core->last_sample().strategy, Strategy::min_infinity);
   EXPECT_EQ(h.core->state(), CoreState::moving);
   for (const TelemetrySample& s : run_to_rest(h)) EXPECT_EQ(s.strategy, Strategy::min_infinity);
@@ -187,14 +202,16 @@ TEST(StrategyChange, InAProgramOnlyThePartAheadIsChecked) {
   ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_commit)));
   ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_start)));
   h.ticks(100);
-  const std::optional<CommandReply> early = h.send(Command::select_strategy(Strategy::min_euclidean, 0.0));
+  const std::optional<CommandReply> early =
+      h.send(Command::select_strategy(Strategy::min_euclidean, 0.0));
   ASSERT_TRUE(early);
   EXPECT_FALSE(early->accepted);
   EXPECT_NE(early->message().find("segment 1 at"), std::string_view::npos) << early->message();
   EXPECT_EQ(h.core->last_sample().strategy, Strategy::min_infinity);
   h.ticks(static_cast<int>(kMove / 0.0005) + 200);  // well into segment 2
   ASSERT_EQ(h.shared->status.load().program_segment, 1);
-  const std::optional<CommandReply> late = h.send(Command::select_strategy(Strategy::min_euclidean, 0.0));
+  const std::optional<CommandReply> late =
+      h.send(Command::select_strategy(Strategy::min_euclidean, 0.0));
   ASSERT_TRUE(late);
   EXPECT_TRUE(late->accepted) << late->message();
   EXPECT_NE(late->message().find("during the program"), std::string_view::npos) << late->message();
@@ -219,7 +236,8 @@ TEST(StrategyChange, WhileItsCheckIsPendingOtherPlanDependentCommandsWaitAndASto
   const std::optional<CommandReply> refused = tick_until_reply(h, again);
   ASSERT_TRUE(refused);
   EXPECT_FALSE(refused->accepted);
-  EXPECT_NE(refused->message().find("plan check is in progress"), std::string_view::npos) << refused->message();
+  EXPECT_NE(refused->message().find("plan check is in progress"), std::string_view::npos)
+      << refused->message();
   h.shared->client.estop_requests.fetch_add(1);
   h.tick(false);
   const std::optional<CommandReply> cancelled = reply_to(h, change);

@@ -14,7 +14,8 @@ std::optional<std::filesystem::path> find_machine_config(const std::filesystem::
     return fs::path(env);
   const fs::path exe = fs::weakly_canonical(executable, ec);
   const fs::path build_tree = fs::weakly_canonical(ARCHI_BINARY_DIR, ec);
-  const auto [end, unused] = std::mismatch(build_tree.begin(), build_tree.end(), exe.begin(), exe.end());
+  const auto [end, unused] =
+      std::mismatch(build_tree.begin(), build_tree.end(), exe.begin(), exe.end());
   const bool in_build_tree = end == build_tree.end();
   const fs::path candidates[] = {
       in_build_tree ? fs::path(ARCHI_SOURCE_DIR) / "resources" / "archi.toml" : fs::path(),

@@ -109,7 +109,8 @@ DriveForces ForceDistribution::two_arm(const Geometry& g, const Pose& x, const W
       0, 1, 0, 1,                    //
       d * s, -d * c, -d * s, d * c,  //  moment about C = Mz
       c, s, -c, -s;                  //  (f1 − f2)·u = P
-  const Eigen::Vector4d f = jf.inverse() * Eigen::Vector4d(wrench.x(), wrench.y(), wrench.z(), preload);
+  const Eigen::Vector4d f =
+      jf.inverse() * Eigen::Vector4d(wrench.x(), wrench.y(), wrench.z(), preload);
   // Per sub-robot, J_v ḃ = J_q q̇ with row i of J_v = (B − P_i)ᵀ, J_q = diag((B − P_i)_x),
   // P_i the drive's point on the rail, so B − P_i = (−σ_i s_i, y_b); statics
   // F_d = (J_v⁻¹ J_q)ᵀ f.
@@ -142,8 +143,8 @@ Distribution ForceDistribution::distribute(Strategy strategy, const Pose& x, con
   bool singular = false;
   const DriveVector k = null_vector(jm, &singular);
   // Every F_d with J_mᵀ (F_d − friction) = F_nac is F̄ + friction + λ·k.
-  const DriveForces base =
-      singular ? DriveForces(DriveForces::Zero()) : DriveForces(min_euclidean(jm, wrench) + friction);
+  const DriveForces base = singular ? DriveForces(DriveForces::Zero())
+                                    : DriveForces(min_euclidean(jm, wrench) + friction);
   auto undefined = [&] {
     Distribution none;  // zero forces; the history keeps its last finite λ
     none.internal = lambda_;

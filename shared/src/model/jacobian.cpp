@@ -45,8 +45,8 @@ std::optional<Jacobian> jacobian_derivative(const Geometry& g, const Pose& x, co
     const double s = std::sqrt(s2);
     const double r = bi.y() / s;
     const Eigen::Vector2d db = joint_rate_per_theta(g, x.z(), i);  // ∂B/∂θ
-    const double yb_rate = xd.y() + db.y() * theta_rate;          // ẏ_b
-    const double r_rate = l2 / (s2 * s) * yb_rate;                // d(y_b/s)/dt = L²/s³ ẏ_b
+    const double yb_rate = xd.y() + db.y() * theta_rate;           // ẏ_b
+    const double r_rate = l2 / (s2 * s) * yb_rate;                 // d(y_b/s)/dt = L²/s³ ẏ_b
     // d(∂B/∂θ)/dt = ∂²B/∂θ² θ̇, and ∂²B/∂θ² = −(B − C).
     const Eigen::Vector2d bc = bi - x.head<2>();
     const Eigen::Vector2d db_rate = -bc * theta_rate;

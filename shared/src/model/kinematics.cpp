@@ -125,8 +125,8 @@ std::optional<Pose> three_drive_seed(const Geometry& g, const DrivePositions& q,
 
 }  // namespace
 
-std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q,
-                                       const Pose& near, DriveSet set) {
+std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q, const Pose& near,
+                                       DriveSet set) {
   if (!near.allFinite() || !q.allFinite()) return std::nullopt;
   const int skipped = static_cast<int>(set) - 1;  // −1: all four drives
   // All four: the closed form. Three: from those three alone, in the mode nearest `near`, so

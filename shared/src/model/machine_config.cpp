@@ -1,10 +1,10 @@
 #include "archi/config/machine_config.hpp"
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace archi {
 namespace {
@@ -28,7 +28,8 @@ class Reader {
 
   /// A value the file gives as target × scale (mm for m, the width for the half width). A
   /// missing key leaves the target as it is, not rounded through the file's unit.
-  void scaled(const char* key, double& target, double scale, double min, double max, const char* unit) {
+  void scaled(const char* key, double& target, double scale, double min, double max,
+              const char* unit) {
     double value = 0.0;
     if (number(key, value, min, max, unit)) target = value / scale;
   }
@@ -52,10 +53,12 @@ class Reader {
     const toml::node* node = find(key);
     if (!node) return;
     const toml::array* arr = node->as_array();
-    if (!arr || arr->size() != N) fail(key, "must be a list of " + std::to_string(N) + " whole numbers");
+    if (!arr || arr->size() != N)
+      fail(key, "must be a list of " + std::to_string(N) + " whole numbers");
     for (std::size_t i = 0; i < N; ++i) {
       const auto value = (*arr)[i].value<int64_t>();
-      if (!(*arr)[i].is_integer() || !value) fail(key, "element " + std::to_string(i + 1) + " is not a whole number");
+      if (!(*arr)[i].is_integer() || !value)
+        fail(key, "element " + std::to_string(i + 1) + " is not a whole number");
       check_range(key, static_cast<double>(*value), min, max, "");
       target[i] = static_cast<int>(*value);
     }
@@ -93,7 +96,8 @@ class Reader {
       fail(key, "must be a list of " + std::to_string(N) + " numbers (" + unit + ")");
     for (std::size_t i = 0; i < N; ++i) {
       const auto value = (*arr)[i].value<double>();
-      if (!(*arr)[i].is_number() || !value) fail(key, "element " + std::to_string(i + 1) + " is not a number");
+      if (!(*arr)[i].is_number() || !value)
+        fail(key, "element " + std::to_string(i + 1) + " is not a number");
       check_range(key, *value, min, max, unit);
       target[i] = *value;
     }
@@ -134,13 +138,15 @@ class Reader {
 
   void walk(const toml::table& table, const std::string& prefix) const {
     for (const auto& [k, v] : table) {
-      const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      const std::string path =
+          prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       if (const toml::table* sub = v.as_table()) {
         walk(*sub, path);
       } else if (!known_.count(path)) {
         std::ostringstream known;
         for (const auto& name : known_) known << "\n  " << name;
-        fail(path.c_str(), "is not a setting of this program (misspelt?); the known keys are:" + known.str());
+        fail(path.c_str(),
+             "is not a setting of this program (misspelt?); the known keys are:" + known.str());
       }
     }
   }
@@ -148,8 +154,8 @@ class Reader {
   void check_range(const char* key, double value, double min, double max, const char* unit) const {
     if (!(value >= min && value <= max)) {
       std::ostringstream msg;
-      msg << "is " << value << ", outside [" << min << ", " << max << "]"
-          << (*unit ? " " : "") << unit;
+      msg << "is " << value << ", outside [" << min << ", " << max << "]" << (*unit ? " " : "")
+          << unit;
       fail(key, msg.str());
     }
   }
@@ -173,7 +179,8 @@ void read_hardware(Reader& r, HardwareSettings& hw, double drive_force, std::str
   r.polarities("hardware.force.polarity", hw.force_polarity);
   r.numbers("hardware.force.offset_V", hw.force_offset_V, -1.0, 1.0, "V");
   hw.force_limit_N = drive_force;
-  r.number("hardware.force.limit_N", hw.force_limit_N, 0.0, drive_force, "N (at most drives.force_limit_N)");
+  r.number("hardware.force.limit_N", hw.force_limit_N, 0.0, drive_force,
+           "N (at most drives.force_limit_N)");
 
   r.text("hardware.encoder.device", hw.encoder_device);
   r.integers("hardware.encoder.subdevice", hw.encoder_subdevice, 0, kMaxSub);

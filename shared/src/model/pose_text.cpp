@@ -24,7 +24,8 @@ Pose parse_pose_text(std::string_view text, std::string_view option) {
     const char* end = digits.data() + digits.size();
     const auto r = std::from_chars(digits.data(), end, v[count]);
     if (digits.empty() || r.ec != std::errc{} || r.ptr != end)
-      throw std::invalid_argument(where + ": '" + std::string(item) + "' is not a number" + expected);
+      throw std::invalid_argument(where + ": '" + std::string(item) + "' is not a number" +
+                                  expected);
     if (!std::isfinite(v[count]))
       throw std::invalid_argument(where + ": '" + std::string(item) + "' is not finite" + expected);
     ++count;

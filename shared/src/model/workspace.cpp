@@ -9,8 +9,8 @@ namespace archi {
 namespace {
 
 constexpr WorkspaceViolation kOrder[] = {
-    WorkspaceViolation::non_finite,    WorkspaceViolation::unreachable,
-    WorkspaceViolation::arms_flat,     WorkspaceViolation::arms_vertical,
+    WorkspaceViolation::non_finite,       WorkspaceViolation::unreachable,
+    WorkspaceViolation::arms_flat,        WorkspaceViolation::arms_vertical,
     WorkspaceViolation::drives_too_close, WorkspaceViolation::stroke,
 };
 
@@ -33,14 +33,15 @@ std::string WorkspaceCheck::describe() const {
   };
   const std::string sub = sub_robot >= 0 ? sub_robot_name(sub_robot) : "";
   say(WorkspaceViolation::non_finite, "pose is not a finite number (NaN or infinite)");
-  say(WorkspaceViolation::unreachable, "out of reach: the arms of sub-robot " + sub +
-                                           " are too short for this depth; move up (y closer to 0)");
-  say(WorkspaceViolation::arms_flat, "arms of sub-robot " + sub +
-                                         " nearly flat (singular, no force along y); move down");
-  say(WorkspaceViolation::arms_vertical, "arms of sub-robot " + sub +
-                                             " nearly vertical (singular); move up");
-  say(WorkspaceViolation::drives_too_close, "drives of sub-robot " + sub +
-                                                " closer than their body length; move up");
+  say(WorkspaceViolation::unreachable,
+      "out of reach: the arms of sub-robot " + sub +
+          " are too short for this depth; move up (y closer to 0)");
+  say(WorkspaceViolation::arms_flat,
+      "arms of sub-robot " + sub + " nearly flat (singular, no force along y); move down");
+  say(WorkspaceViolation::arms_vertical,
+      "arms of sub-robot " + sub + " nearly vertical (singular); move up");
+  say(WorkspaceViolation::drives_too_close,
+      "drives of sub-robot " + sub + " closer than their body length; move up");
   if (has(WorkspaceViolation::stroke)) {
     std::ostringstream s;
     s << "drive " << drive + 1 << " beyond its stroke (q" << drive + 1 << " = " << q(drive)

@@ -121,7 +121,8 @@ class Predictor {
     for (const double s : {0.0, f2})
       for (const double rate : {-ramp_rate_, ramp_rate_}) {
         const Wrench w = s * w1 + rate * w2 + g;
-        out.feed_change = std::max({out.feed_change, least_peak(*jm, w, DriveForces::Zero()), least_peak(*jm, w, full)});
+        out.feed_change = std::max(
+            {out.feed_change, least_peak(*jm, w, DriveForces::Zero()), least_peak(*jm, w, full)});
       }
     return out;
   }
@@ -131,7 +132,9 @@ class Predictor {
   static double least_peak(const Jacobian& jm, const Wrench& wrench, const DriveForces& fric) {
     const DriveForces base = ForceDistribution::min_euclidean(jm, wrench) + fric;
     const DriveVector k = null_vector(jm);
-    return (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k).cwiseAbs().maxCoeff();
+    return (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k)
+        .cwiseAbs()
+        .maxCoeff();
   }
 
   // The corners of f² ∈ {0, f_max²}, ḟ = ±rate, and each drive's friction at rest or at full
@@ -146,7 +149,8 @@ class Predictor {
   //   ‖F*(W, fric)‖∞ ≤ ‖F*(W, 0) + fric‖∞ ≤ ‖F*(W, 0)‖∞ + max_i |friction_i|, so
   //   max_i |F_i| ≤ ‖F*(W, 0)‖∞ + slack + max_i |friction_i|: still an upper bound of what
   //   is commanded (safe, not tight), and convex in W since ‖F*(W, 0)‖∞ is.
-  void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd, Prediction& p) {
+  void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd,
+                    Prediction& p) {
     const PoseRate zero = PoseRate::Zero();
     const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
     const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
@@ -171,16 +175,20 @@ class Predictor {
         int drive = 0;
         switch (control_.strategy) {
           case Strategy::min_infinity: {
-            const DriveForces optimum = fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k;
+            const DriveForces optimum =
+                fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k;
             (optimum + full).cwiseAbs().maxCoeff(&drive);  // the drive to name
-            consider(optimum.cwiseAbs().maxCoeff() + control_.continuity_slack + full.cwiseAbs().maxCoeff(), drive);
+            consider(optimum.cwiseAbs().maxCoeff() + control_.continuity_slack +
+                         full.cwiseAbs().maxCoeff(),
+                     drive);
             break;
           }
           case Strategy::min_euclidean:
           case Strategy::two_arm: {
-            const DriveForces base = control_.strategy == Strategy::min_euclidean
-                                         ? fbar
-                                         : ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload);
+            const DriveForces base =
+                control_.strategy == Strategy::min_euclidean
+                    ? fbar
+                    : ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload);
             for (const DriveForces& fric : {DriveForces(DriveForces::Zero()), full}) {
               const double peak = (base + fric).cwiseAbs().maxCoeff(&drive);
               consider(peak, drive);
@@ -236,7 +244,9 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       v.peak_drive_speed = std::max(v.peak_drive_speed, p.speed);
       v.peak_drive_force = std::max(v.peak_drive_force, p.force);
       v.peak_ramp_force = std::max(v.peak_ramp_force, p.ramp_force);
-      if (p.speed <= lim.drive_speed && p.force <= lim.drive_force && p.ramp_force <= lim.drive_force) continue;
+      if (p.speed <= lim.drive_speed && p.force <= lim.drive_force &&
+          p.ramp_force <= lim.drive_force)
+        continue;
 
       // Refused here. The rest of the segment says how much longer it must take: speeds
       // scale as 1/T along the same path, inertial forces as 1/T².
@@ -274,10 +284,13 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
             "feed override change or a controlled stop ramps it over %.3f s)",
             p.ramp_drive + 1.0, p.ramp_force, lim.drive_force, control.feed_ramp_time);
         if (peak_ramp_best > lim.drive_force)
-          why += format("; no strategy can stop this motion within its force limit (at least %.0f N)",
-                        peak_ramp_best);
+          why +=
+              format("; no strategy can stop this motion within its force limit (at least %.0f N)",
+                     peak_ramp_best);
         else if (control.strategy != Strategy::min_infinity)
-          why += format("; the infinity strategy would need at least %.0f N (its optimum, friction included)", peak_ramp_best);
+          why += format(
+              "; the infinity strategy would need at least %.0f N (its optimum, friction included)",
+              peak_ramp_best);
         why += format("; make this segment last about %.3f s",
                       round_up_ms(seg.duration * peak_ramp / lim.drive_force));
         return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
@@ -292,7 +305,8 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
             "force of any distribution is %.0f N)",
             peak_best);
       else if (control.strategy != Strategy::min_infinity)
-        why += format("; the infinity strategy would need %.0f N (its optimum, friction included)", peak_best);
+        why += format("; the infinity strategy would need %.0f N (its optimum, friction included)",
+                      peak_best);
       why += format("; make this segment last about %.3f s",
                     round_up_ms(seg.duration * std::max(std::sqrt(peak_force / lim.drive_force),
                                                         peak_ramp / lim.drive_force)));

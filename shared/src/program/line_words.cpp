@@ -113,8 +113,8 @@ ProgramResult<LineWords> read_words(std::string_view line, int line_number) {
       const std::string_view text = line.substr(start, pos - start);
       if (pos < line.size() && (line[pos] == '.' || line[pos] == ',')) {
         std::size_t bad_end = pos;
-        while (bad_end < line.size() && (is_digit(line[bad_end]) || line[bad_end] == '.' ||
-                                         line[bad_end] == ','))
+        while (bad_end < line.size() &&
+               (is_digit(line[bad_end]) || line[bad_end] == '.' || line[bad_end] == ','))
           ++bad_end;
         return error(letter_at, name + std::string(line.substr(start, bad_end - start)) +
                                     " is not a number: write one decimal point, for example " +
@@ -137,8 +137,9 @@ ProgramResult<LineWords> read_words(std::string_view line, int line_number) {
   }
   if (percent_at != std::string_view::npos) {
     if (!result.words.empty())
-      return error(percent_at, "'%' marks the start and the end of a program and must be alone "
-                               "on its line; put the words on another line");
+      return error(percent_at,
+                   "'%' marks the start and the end of a program and must be alone "
+                   "on its line; put the words on another line");
     result.percent = true;
   }
   return result;

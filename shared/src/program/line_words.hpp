@@ -8,7 +8,7 @@
 namespace archi::program_detail {
 
 struct RawWord {
-  char letter = 0;        ///< upper case
+  char letter = 0;  ///< upper case
   double value = 0.0;
   int column = 0;         ///< of the letter, 1-based, in characters
   std::string_view text;  ///< the number as written, for messages

@@ -29,10 +29,12 @@ ParsedProgram load_program(const std::filesystem::path& file) {
   const std::uintmax_t size = std::filesystem::file_size(file, ec);
   if (ec) return file_error(file, ec.message());
   if (size > kMaxProgramBytes)
-    return file_error(file, "it is larger than 16 MiB, too large to be a program for this "
-                            "machine; check that it is the right file");
+    return file_error(file,
+                      "it is larger than 16 MiB, too large to be a program for this "
+                      "machine; check that it is the right file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) return file_error(file, std::generic_category().message(errno) + "; check its permissions");
+  if (!in)
+    return file_error(file, std::generic_category().message(errno) + "; check its permissions");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return file_error(file, std::generic_category().message(errno));
   return parse_program(text);

@@ -49,12 +49,12 @@ std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
   const long code = std::lround(tenths);
   const std::string written = "G" + std::string(w.text);
   if (std::abs(tenths - static_cast<double>(code)) > 1e-6)
-    return error(w.column, "unknown G code " + written + "; ARCHI understands " +
-                               std::string(kGCodes));
+    return error(w.column,
+                 "unknown G code " + written + "; ARCHI understands " + std::string(kGCodes));
   auto once = [&](std::optional<RawWord>& slot, const char* what) -> std::optional<ProgramError> {
     if (slot)
-      return error(w.column, "G" + std::string(slot->text) + " and " + written + " on one line: " +
-                                 what + "; put them on separate lines");
+      return error(w.column, "G" + std::string(slot->text) + " and " + written +
+                                 " on one line: " + what + "; put them on separate lines");
     slot = w;
     return std::nullopt;
   };
@@ -72,23 +72,26 @@ std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
     case 940:  // feed per minute
       return std::nullopt;
     case 200:
-      return error(w.column, "G20 (inches) is not supported: write the program in millimetres "
-                             "and use G21");
+      return error(w.column,
+                   "G20 (inches) is not supported: write the program in millimetres "
+                   "and use G21");
     case 180:
     case 190:
-      return error(w.column, written + ": ARCHI moves in the XY plane only; use G17 or leave "
-                                       "the plane out");
+      return error(w.column, written +
+                                 ": ARCHI moves in the XY plane only; use G17 or leave "
+                                 "the plane out");
     case 930:
     case 950:
-      return error(w.column, written + ": only feed per minute (G94, F in mm/min) is "
-                                       "supported; use G94");
+      return error(w.column, written +
+                                 ": only feed per minute (G94, F in mm/min) is "
+                                 "supported; use G94");
     case 900:
     case 910:
       distance_code_ = code == 900 ? Distance::absolute : Distance::incremental;
       return once(distance_, "a line has one distance mode");
     default:
-      return error(w.column, "unknown G code " + written + "; ARCHI understands " +
-                                 std::string(kGCodes));
+      return error(w.column,
+                   "unknown G code " + written + "; ARCHI understands " + std::string(kGCodes));
   }
 }
 
@@ -102,10 +105,12 @@ std::optional<ProgramError> BlockReader::read_m(const RawWord& w) {
     return std::nullopt;
   }
   if (w.value == 3.0 || w.value == 4.0 || w.value == 5.0)
-    return error(w.column, written + ": ARCHI has no spindle; remove it (M2 or M30 end the "
-                                     "program)");
-  return error(w.column, "unknown M code " + written + "; ARCHI understands M2 and M30 (program "
-                                                       "end)");
+    return error(w.column, written +
+                               ": ARCHI has no spindle; remove it (M2 or M30 end the "
+                               "program)");
+  return error(w.column, "unknown M code " + written +
+                             "; ARCHI understands M2 and M30 (program "
+                             "end)");
 }
 
 ProgramResult<Block> BlockReader::read(const LineWords& words) {
@@ -135,21 +140,33 @@ ProgramResult<Block> BlockReader::read(const LineWords& words) {
         if (auto e = read_m(w)) return *e;
         continue;
       case 'F':
-        if (feed_)
-          return error(w.column, "F appears twice on this line; keep one");
+        if (feed_) return error(w.column, "F appears twice on this line; keep one");
         feed_ = w;
         continue;
       case 'P':
         if (p_) return error(w.column, "P appears twice on this line; keep one");
         p_ = w;
         continue;
-      case 'X': slot = &b.x_mm; break;
-      case 'Y': slot = &b.y_mm; break;
-      case 'C': slot = &b.c_deg; break;
-      case 'I': slot = &b.i_mm; break;
-      case 'J': slot = &b.j_mm; break;
-      case 'R': slot = &b.r_mm; break;
-      default: continue;  // read_words lets no other letter through
+      case 'X':
+        slot = &b.x_mm;
+        break;
+      case 'Y':
+        slot = &b.y_mm;
+        break;
+      case 'C':
+        slot = &b.c_deg;
+        break;
+      case 'I':
+        slot = &b.i_mm;
+        break;
+      case 'J':
+        slot = &b.j_mm;
+        break;
+      case 'R':
+        slot = &b.r_mm;
+        break;
+      default:
+        continue;  // read_words lets no other letter through
     }
     if (*slot)
       return error(w.column, std::string(1, w.letter) + " appears twice on this line; keep one");
@@ -212,8 +229,9 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
   const int motion_column = b.motion_column != 0 ? b.motion_column : b.column;
 
   if (has_axes && !b.motion)
-    return error(first_axis, "no motion mode yet: write G0 (rapid), G1 (feed), G2 or G3 (arc) "
-                             "before the first X, Y or C");
+    return error(first_axis,
+                 "no motion mode yet: write G0 (rapid), G1 (feed), G2 or G3 (arc) "
+                 "before the first X, Y or C");
 
   const bool arc = b.motion == Motion::arc_clockwise || b.motion == Motion::arc_counterclockwise;
   const bool has_centre = b.i_mm || b.j_mm;
@@ -232,19 +250,23 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
       return error(motion_column, g + " needs its end point: write X and/or Y (for a full "
                                       "circle, the start point itself)");
     if (has_centre && b.r_mm)
-      return error(b.r_mm->column, "an arc takes either its centre (I, J) or its radius (R), "
-                                   "not both; remove R or I and J");
+      return error(b.r_mm->column,
+                   "an arc takes either its centre (I, J) or its radius (R), "
+                   "not both; remove R or I and J");
     if ((b.x_mm || b.y_mm) && !has_centre && !b.r_mm)
-      return error(motion_column, g + " needs its centre as I and J (relative to the start "
-                                      "point) or its radius as R, for example " + g +
-                                      " X10 Y0 I5 J0");
-    if (has_centre && (b.i_mm ? b.i_mm->value : 0.0) == 0.0 && (b.j_mm ? b.j_mm->value : 0.0) == 0.0)
+      return error(motion_column, g +
+                                      " needs its centre as I and J (relative to the start "
+                                      "point) or its radius as R, for example " +
+                                      g + " X10 Y0 I5 J0");
+    if (has_centre && (b.i_mm ? b.i_mm->value : 0.0) == 0.0 &&
+        (b.j_mm ? b.j_mm->value : 0.0) == 0.0)
       return error(b.i_mm ? b.i_mm->column : b.j_mm->column,
                    "I0 J0 puts the arc's centre on its start point: the arc has no radius. I and "
                    "J are measured from the start point");
     if (b.r_mm && b.r_mm->value == 0.0)
-      return error(b.r_mm->column, "R0: an arc needs a radius; write R10 (up to 180°) or R-10 "
-                                   "(more than 180°)");
+      return error(b.r_mm->column,
+                   "R0: an arc needs a radius; write R10 (up to 180°) or R-10 "
+                   "(more than 180°)");
     if (b.c_deg && !(b.x_mm || b.y_mm))
       return error(b.c_deg->column, g + " with C alone: an arc needs X and/or Y; turn with G0 "
                                         "or G1 C...");
@@ -291,8 +313,9 @@ ParsedProgram parse_program(std::string_view text, const std::function<bool(int 
     begin = end + 1;
   }
   if (program.blocks.empty())
-    return ProgramError{1, 1, "the program is empty: write its moves (G0, G1, G2, G3) and end "
-                              "it with M2"};
+    return ProgramError{1, 1,
+                        "the program is empty: write its moves (G0, G1, G2, G3) and end "
+                        "it with M2"};
   const Block& last = program.blocks.back();
   if (!moves)
     return ProgramError{last.line, last.column,

@@ -124,10 +124,10 @@ std::optional<ProgramError> Planner::target(const Block& b, Pose& to) const {
 
 std::optional<ProgramError> Planner::push(const Block& b, Segment s) {
   if (motion_.segments.size() >= options_.max_segments)
-    return error(b, b.column, "the program needs more than " +
-                                  std::to_string(options_.max_segments) +
-                                  " segments, the most the core holds; split it into smaller "
-                                  "programs");
+    return error(b, b.column,
+                 "the program needs more than " + std::to_string(options_.max_segments) +
+                     " segments, the most the core holds; split it into smaller "
+                     "programs");
   s.profile = options_.profile;
   s.source_line = b.line;
   motion_.segments.push_back(s);
@@ -166,14 +166,18 @@ std::optional<ProgramError> Planner::arc(const Block& b, Pose to) {
     column = b.r_mm->column;
     const double r = b.r_mm->value / kMmPerMetre;
     if (full_circle)
-      return error(b, column, "R cannot describe a full circle (the end point is the start "
-                              "point): give the centre with I and J instead");
+      return error(b, column,
+                   "R cannot describe a full circle (the end point is the start "
+                   "point): give the centre with I and J instead");
     const Eigen::Vector2d chord = end - start;
     const double half = chord.norm() / 2.0;
     if (half > std::abs(r) + radius_tolerance(std::abs(r)))
-      return error(b, column, "R" + number(b.r_mm->value) + " is too small: the end point is " +
-                                  mm(2.0 * half) + " mm from the start, so the radius must be "
-                                  "at least " + mm(half) + " mm");
+      return error(b, column,
+                   "R" + number(b.r_mm->value) + " is too small: the end point is " +
+                       mm(2.0 * half) +
+                       " mm from the start, so the radius must be "
+                       "at least " +
+                       mm(half) + " mm");
     // LinuxCNC's rule: G2 with R > 0 or G3 with R < 0 has its centre right of the chord.
     const bool right = (direction < 0) == (r > 0.0);
     const Eigen::Vector2d across = right ? Eigen::Vector2d(chord.y(), -chord.x()) / chord.norm()
@@ -194,7 +198,8 @@ std::optional<ProgramError> Planner::arc(const Block& b, Pose to) {
                  "the arc's radius is " + mm(r_start) + " mm at its start and " + mm(r_end) +
                      " mm at its end (centre X" + mm(centre.x()) + " Y" + mm(centre.y()) +
                      "); they must agree within 0.01 mm and 0.1 %. I and J are measured from the "
-                     "start point (X" + mm(start.x()) + " Y" + mm(start.y()) +
+                     "start point (X" +
+                     mm(start.x()) + " Y" + mm(start.y()) +
                      "): check them, or give the radius with R");
   double sweep = 2.0 * kPi;
   if (!full_circle) {

@@ -70,8 +70,8 @@ CoreClient::~CoreClient() { detach(); }
 CoreClient CoreClient::connect(const std::string& shm_name) {
   CoreClient client(shm_name, CoreConnection::open(shm_name));
   if (!client.core_alive()) {
-    throw ProtocolError("core pid " + std::to_string(client.core_->header.core_pid) + " on '" + shm_name +
-                        "' is not running its loop (no heartbeat for " +
+    throw ProtocolError("core pid " + std::to_string(client.core_->header.core_pid) + " on '" +
+                        shm_name + "' is not running its loop (no heartbeat for " +
                         std::to_string(kCoreTimeout.count()) + " ms)");
   }
   return client;
@@ -143,9 +143,10 @@ bool CoreClient::take_channel() {
       return false;
     }
     if (monotonic_ns() > deadline) {
-      throw ProtocolError(std::string("the core on '") + name_ + "' did not take this client as holder within " +
-                          std::to_string(kReplyTimeout.count()) + " ms: " +
-                          (core_alive() ? "the core is stalled" : "core lost"));
+      throw ProtocolError(std::string("the core on '") + name_ +
+                          "' did not take this client as holder within " +
+                          std::to_string(kReplyTimeout.count()) +
+                          " ms: " + (core_alive() ? "the core is stalled" : "core lost"));
     }
     pause_us(20);
   }
@@ -154,7 +155,8 @@ bool CoreClient::take_channel() {
 
 void CoreClient::detach(Detach mode) {
   if (!command_ || !holds_channel_) return;
-  command_->client.handover.store(mode == Detach::let_motion_finish ? 1 : 0, std::memory_order_release);
+  command_->client.handover.store(mode == Detach::let_motion_finish ? 1 : 0,
+                                  std::memory_order_release);
   std::uint64_t me = token_;
   command_->client.token.compare_exchange_strong(me, 0, std::memory_order_acq_rel);
   holds_channel_ = false;
@@ -179,7 +181,8 @@ std::chrono::milliseconds plan_timeout(double motion_s) {
 
 /// A strategy change during a move or a program waits for the core's check of the rest of the
 /// motion, which the core bounds at kPlanCheckTimeLimit; at rest it is answered at the next tick.
-constexpr std::chrono::milliseconds kStrategyChangeTimeout = kPlanCheckTimeLimit + std::chrono::seconds(1);
+constexpr std::chrono::milliseconds kStrategyChangeTimeout =
+    kPlanCheckTimeLimit + std::chrono::seconds(1);
 
 }  // namespace
 
@@ -189,14 +192,15 @@ CommandReply CoreClient::send(Command command) {
                         std::to_string(holder_pid()) +
                         "); close it first (e-stop works regardless)");
   }
-  if (!core_alive()) throw ProtocolError("core lost: no heartbeat from the core on '" + name_ + "'");
+  if (!core_alive())
+    throw ProtocolError("core lost: no heartbeat from the core on '" + name_ + "'");
   if (command.kind == CommandKind::program_begin) program_motion_s_ = 0.0;
   if (command.kind == CommandKind::program_segment) program_motion_s_ += command.segment.duration;
   const std::chrono::milliseconds timeout =
-      command.kind == CommandKind::move             ? plan_timeout(command.duration)
-      : command.kind == CommandKind::program_commit ? plan_timeout(program_motion_s_)
+      command.kind == CommandKind::move              ? plan_timeout(command.duration)
+      : command.kind == CommandKind::program_commit  ? plan_timeout(program_motion_s_)
       : command.kind == CommandKind::select_strategy ? kStrategyChangeTimeout
-                                                    : kReplyTimeout;
+                                                     : kReplyTimeout;
   command.sequence = next_sequence();
   command.checksum = command_checksum(command);
   heartbeat();
@@ -220,13 +224,14 @@ CommandReply CoreClient::send(Command command) {
     std::uint64_t lost = 0;
     while (const std::size_t n = core_->replies.read(reply_cursor_, records, 16, lost)) {
       for (std::size_t i = 0; i < n; ++i)
-        if (records[i].token == token_ && records[i].reply.sequence == command.sequence) return records[i].reply;
+        if (records[i].token == token_ && records[i].reply.sequence == command.sequence)
+          return records[i].reply;
     }
     const std::int64_t now = monotonic_ns();
     if (now > deadline) {
       throw ProtocolError("no reply to '" + std::string(command_name(command.kind)) + "' within " +
-                          std::to_string(timeout.count()) + " ms: " +
-                          (core_alive() ? "the core is stalled" : "core lost"));
+                          std::to_string(timeout.count()) +
+                          " ms: " + (core_alive() ? "the core is stalled" : "core lost"));
     }
     if (now > next_alive_check) {
       if (!core_alive()) {
@@ -289,7 +294,8 @@ CommandReply CoreClient::jog(const PoseRate& velocity, double lease_s) {
   return send(Command::jog(velocity, lease_s));
 }
 
-CommandReply CoreClient::set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd) {
+CommandReply CoreClient::set_gains(const std::array<double, 3>& kp,
+                                   const std::array<double, 3>& kd) {
   return send(Command::set_gains(kp, kd));
 }
 

@@ -92,47 +92,82 @@ std::uint32_t command_checksum(const Command& c) {
 
 std::string_view command_name(CommandKind k) {
   switch (k) {
-    case CommandKind::enable: return "enable";
-    case CommandKind::disable: return "disable";
-    case CommandKind::estop: return "estop";
-    case CommandKind::reset: return "reset";
-    case CommandKind::jog: return "jog";
-    case CommandKind::move: return "move";
-    case CommandKind::program_begin: return "program_begin";
-    case CommandKind::program_segment: return "program_segment";
-    case CommandKind::program_commit: return "program_commit";
-    case CommandKind::program_start: return "program_start";
-    case CommandKind::program_pause: return "program_pause";
-    case CommandKind::program_resume: return "program_resume";
-    case CommandKind::program_stop: return "program_stop";
-    case CommandKind::feed_override: return "feed_override";
-    case CommandKind::select_strategy: return "select_strategy";
-    case CommandKind::set_gains: return "set_gains";
-    case CommandKind::ping: return "ping";
-    case CommandKind::home: return "home";
+    case CommandKind::enable:
+      return "enable";
+    case CommandKind::disable:
+      return "disable";
+    case CommandKind::estop:
+      return "estop";
+    case CommandKind::reset:
+      return "reset";
+    case CommandKind::jog:
+      return "jog";
+    case CommandKind::move:
+      return "move";
+    case CommandKind::program_begin:
+      return "program_begin";
+    case CommandKind::program_segment:
+      return "program_segment";
+    case CommandKind::program_commit:
+      return "program_commit";
+    case CommandKind::program_start:
+      return "program_start";
+    case CommandKind::program_pause:
+      return "program_pause";
+    case CommandKind::program_resume:
+      return "program_resume";
+    case CommandKind::program_stop:
+      return "program_stop";
+    case CommandKind::feed_override:
+      return "feed_override";
+    case CommandKind::select_strategy:
+      return "select_strategy";
+    case CommandKind::set_gains:
+      return "set_gains";
+    case CommandKind::ping:
+      return "ping";
+    case CommandKind::home:
+      return "home";
   }
   return "unknown";
 }
 
 std::string_view reject_reason_name(RejectReason r) {
   switch (r) {
-    case RejectReason::none: return "none";
-    case RejectReason::corrupt_record: return "corrupt record";
-    case RejectReason::unknown_command: return "unknown command";
-    case RejectReason::not_finite: return "not finite";
-    case RejectReason::unknown_value: return "unknown value";
-    case RejectReason::out_of_range: return "out of range";
-    case RejectReason::wrong_state: return "wrong state";
-    case RejectReason::fault_latched: return "fault latched";
-    case RejectReason::not_at_rest: return "not at rest";
-    case RejectReason::workspace: return "workspace";
-    case RejectReason::drive_speed: return "drive speed";
-    case RejectReason::drive_force: return "drive force";
-    case RejectReason::program_invalid: return "program invalid";
-    case RejectReason::version_mismatch: return "version mismatch";
-    case RejectReason::plan_cancelled: return "plan check cancelled";
-    case RejectReason::shutting_down: return "shutting down";
-    case RejectReason::not_homed: return "not homed";
+    case RejectReason::none:
+      return "none";
+    case RejectReason::corrupt_record:
+      return "corrupt record";
+    case RejectReason::unknown_command:
+      return "unknown command";
+    case RejectReason::not_finite:
+      return "not finite";
+    case RejectReason::unknown_value:
+      return "unknown value";
+    case RejectReason::out_of_range:
+      return "out of range";
+    case RejectReason::wrong_state:
+      return "wrong state";
+    case RejectReason::fault_latched:
+      return "fault latched";
+    case RejectReason::not_at_rest:
+      return "not at rest";
+    case RejectReason::workspace:
+      return "workspace";
+    case RejectReason::drive_speed:
+      return "drive speed";
+    case RejectReason::drive_force:
+      return "drive force";
+    case RejectReason::program_invalid:
+      return "program invalid";
+    case RejectReason::version_mismatch:
+      return "version mismatch";
+    case RejectReason::plan_cancelled:
+      return "plan check cancelled";
+    case RejectReason::shutting_down:
+      return "shutting down";
+    case RejectReason::not_homed:
+      return "not homed";
   }
   return "unknown";
 }

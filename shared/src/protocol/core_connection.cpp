@@ -9,8 +9,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <vector>
 #include <system_error>
+#include <vector>
 
 #include "archi/protocol/core_hello.hpp"
 #include "archi/protocol/sealed_area.hpp"
@@ -18,7 +18,9 @@
 
 namespace archi {
 
-std::string core_socket_name(const std::string& name) { return std::string(1, '\0') + "archi-rtcore/" + name; }
+std::string core_socket_name(const std::string& name) {
+  return std::string(1, '\0') + "archi-rtcore/" + name;
+}
 std::string core_socket_display_name(const std::string& name) { return "@archi-rtcore/" + name; }
 
 std::int64_t monotonic_ns() noexcept {
@@ -77,7 +79,7 @@ Received receive_hello(int fd, const std::string& foreign) {
 }
 
 std::size_t area_size(int fd) {
-  struct stat st{};
+  struct stat st {};
   return fstat(fd, &st) == 0 ? static_cast<std::size_t>(st.st_size) : 0;
 }
 
@@ -98,7 +100,9 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
   const std::string machine = "machine '" + name + "'";
   const std::string socket_name = core_socket_display_name(name);
   UniqueFd fd(socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0));
-  if (!fd) throw ProtocolError(std::string("cannot create a socket: ") + std::generic_category().message(errno));
+  if (!fd)
+    throw ProtocolError(std::string("cannot create a socket: ") +
+                        std::generic_category().message(errno));
   const timeval limit{2, 0};  // a full backlog must not hang a client
   setsockopt(fd.get(), SOL_SOCKET, SO_SNDTIMEO, &limit, sizeof limit);
   const SocketAddress address(core_socket_name(name));
@@ -108,7 +112,8 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
                           "; start archi-rtcore (with --shm-name " + name + ")");
     }
     if (errno == EPROTOTYPE) {
-      throw ProtocolError(socket_name + " is held by a process that is not an ARCHI core (a socket of "
+      throw ProtocolError(socket_name +
+                          " is held by a process that is not an ARCHI core (a socket of "
                           "another type): check --shm-name");
     }
     throw ProtocolError("cannot connect to the core on " + machine + " (" + socket_name +
@@ -117,8 +122,8 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
   ucred peer{};
   socklen_t length = sizeof peer;
   getsockopt(fd.get(), SOL_SOCKET, SO_PEERCRED, &peer, &length);
-  const std::string foreign = "not an ARCHI core: " + process_label(peer.pid) + " holds " + socket_name +
-                              " but";
+  const std::string foreign =
+      "not an ARCHI core: " + process_label(peer.pid) + " holds " + socket_name + " but";
   Received r = receive_hello(fd.get(), foreign);
   CoreHello hello{};
   if (r.bytes.size() < 16 || std::memcmp(r.bytes.data(), &kHelloMagic, sizeof kHelloMagic) != 0) {
@@ -127,23 +132,25 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
   }
   std::memcpy(&hello, r.bytes.data(), std::min(r.bytes.size(), sizeof hello));
   if (hello.protocol_version != kProtocolVersion) {
-    throw ProtocolError("protocol version mismatch on " + machine + ": the core (" + process_label(peer.pid) +
-                        ") speaks version " + std::to_string(hello.protocol_version) +
-                        ", this client version " + std::to_string(kProtocolVersion) +
-                        "; run a core and a console from the same build");
+    throw ProtocolError(
+        "protocol version mismatch on " + machine + ": the core (" + process_label(peer.pid) +
+        ") speaks version " + std::to_string(hello.protocol_version) + ", this client version " +
+        std::to_string(kProtocolVersion) + "; run a core and a console from the same build");
   }
   if (hello.hello_size != sizeof(CoreHello) || r.bytes.size() != sizeof(CoreHello)) {
     throw ProtocolError("layout size mismatch on " + machine + ": the core's hello is " +
                         std::to_string(r.bytes.size()) + " bytes, this client's " +
-                        std::to_string(sizeof(CoreHello)) + " (same version, different build); rebuild both "
+                        std::to_string(sizeof(CoreHello)) +
+                        " (same version, different build); rebuild both "
                         "from the same sources");
   }
   hello.text[sizeof hello.text - 1] = '\0';
   if (hello.refused) throw ProtocolError(std::string(hello.message()));
   if (hello.core_area_size != sizeof(CoreArea) || hello.command_area_size != sizeof(CommandArea)) {
     throw ProtocolError("layout size mismatch on " + machine + ": the core's areas are " +
-                        std::to_string(hello.core_area_size) + " and " + std::to_string(hello.command_area_size) +
-                        " bytes, this client's " + std::to_string(sizeof(CoreArea)) + " and " +
+                        std::to_string(hello.core_area_size) + " and " +
+                        std::to_string(hello.command_area_size) + " bytes, this client's " +
+                        std::to_string(sizeof(CoreArea)) + " and " +
                         std::to_string(sizeof(CommandArea)) +
                         " (same version, different build); rebuild both from the same sources");
   }
@@ -153,8 +160,9 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
                         " descriptors instead of the two areas");
   }
   auto connection = std::unique_ptr<CoreConnection>(new CoreConnection());
-  connection->mappings_ = std::make_unique<Mappings>(Mappings{AreaMapping::map(r.fds[0].get(), sizeof(CoreArea), false),
-                                                              AreaMapping::map(r.fds[1].get(), sizeof(CommandArea), true)});
+  connection->mappings_ = std::make_unique<Mappings>(
+      Mappings{AreaMapping::map(r.fds[0].get(), sizeof(CoreArea), false),
+               AreaMapping::map(r.fds[1].get(), sizeof(CommandArea), true)});
   connection->core_ = static_cast<const CoreArea*>(connection->mappings_->core.address());
   connection->command_ = static_cast<CommandArea*>(connection->mappings_->command.address());
   connection->token_ = hello.token;
@@ -167,7 +175,8 @@ std::unique_ptr<CoreConnection> CoreConnection::open(const std::string& name) {
   // A core that has just started publishes `ready` after its first tick.
   const std::int64_t give_up = monotonic_ns() + 2'000'000'000;
   while (header.ready.load(std::memory_order_acquire) == 0) {
-    if (!connection->open_now()) throw ProtocolError("the core on " + machine + " exited while starting");
+    if (!connection->open_now())
+      throw ProtocolError("the core on " + machine + " exited while starting");
     if (monotonic_ns() > give_up) {
       throw ProtocolError("the core on " + machine + " (" + process_label(hello.core_pid) +
                           ") has not started its loop within 2 s");

@@ -14,9 +14,9 @@
 #include <cstring>
 #include <fstream>
 #include <new>
+#include <system_error>
 #include <thread>
 #include <vector>
-#include <system_error>
 
 #include "archi/protocol/core_hello.hpp"
 #include "archi/protocol/sealed_area.hpp"
@@ -30,7 +30,8 @@ std::string group_name(gid_t gid) {
   std::vector<char> buffer(4096);
   group g{};
   group* found = nullptr;
-  if (getgrgid_r(gid, &g, buffer.data(), buffer.size(), &found) == 0 && found) return found->gr_name;
+  if (getgrgid_r(gid, &g, buffer.data(), buffer.size(), &found) == 0 && found)
+    return found->gr_name;
   return std::to_string(gid);
 }
 
@@ -119,15 +120,17 @@ void CoreEndpoint::State::admit(UniqueFd fd) {
   if (getsockopt(fd.get(), SOL_SOCKET, SO_PEERCRED, &peer, &length) != 0) return;
   if (!may_command(fd.get(), peer)) {
     const std::string group = group_name(getegid());
-    const std::string why = "user " + std::to_string(peer.uid) + " may not use the ARCHI core on machine '" +
-                            name + "': only members of group '" + group +
+    const std::string why = "user " + std::to_string(peer.uid) +
+                            " may not use the ARCHI core on machine '" + name +
+                            "': only members of group '" + group +
                             "' may; ask an administrator to add you (sudo usermod -aG " + group +
                             " USER), then log in again";
     hello.refused = 1;
     copy_text(hello.text, why);
     send_hello(fd.get(), hello, nullptr, 0);
-    log_line("refused client pid " + std::to_string(peer.pid) + " (uid " + std::to_string(peer.uid) +
-             "): not root, not uid " + std::to_string(geteuid()) + ", not in group '" + group + "'");
+    log_line("refused client pid " + std::to_string(peer.pid) + " (uid " +
+             std::to_string(peer.uid) + "): not root, not uid " + std::to_string(geteuid()) +
+             ", not in group '" + group + "'");
     return;
   }
   CoreArea& area = core();
@@ -181,7 +184,8 @@ void CoreEndpoint::State::serve() {
       const std::size_t c = i - 2;
       char discard[256];
       const ssize_t n = recv(connections[c].fd.get(), discard, sizeof discard, MSG_DONTWAIT);
-      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR) || (polled[i].revents & (POLLHUP | POLLERR)))
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR) ||
+          (polled[i].revents & (POLLHUP | POLLERR)))
         close_connection(c);
       // Anything a client sends is ignored: everything goes through the areas.
     }
@@ -233,14 +237,15 @@ std::string process_name(int pid) {
   if (archi) {
     who = "another archi-rtcore (pid " + std::to_string(pid) + ")";
     if (hello.protocol_version != kProtocolVersion)
-      who += " speaking protocol version " + std::to_string(hello.protocol_version) + " (this core speaks version " +
-             std::to_string(kProtocolVersion) + ")";
+      who += " speaking protocol version " + std::to_string(hello.protocol_version) +
+             " (this core speaks version " + std::to_string(kProtocolVersion) + ")";
   } else {
     const std::string comm = process_name(pid);
     who = "another process (pid " + std::to_string(pid) + (comm.empty() ? "" : ", '" + comm + "'") +
           "), not an ARCHI core,";
   }
-  throw ProtocolError(who + " owns " + where + ": stop it first (systemctl stop archi-rtcore, or kill " +
+  throw ProtocolError(who + " owns " + where +
+                      ": stop it first (systemctl stop archi-rtcore, or kill " +
                       std::to_string(pid) + "), or start this core with another --shm-name");
 }
 
@@ -251,14 +256,18 @@ CoreEndpoint::CoreEndpoint(std::string name, std::unique_ptr<State> state)
 
 std::unique_ptr<CoreEndpoint> CoreEndpoint::open(const std::string& name) {
   UniqueFd listener(socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
-  if (!listener) throw ProtocolError(std::string("cannot create the core's socket: ") + std::generic_category().message(errno));
+  if (!listener)
+    throw ProtocolError(std::string("cannot create the core's socket: ") +
+                        std::generic_category().message(errno));
   const SocketAddress address(core_socket_name(name));
   if (bind(listener.get(), address.get(), address.length()) != 0) {
     if (errno == EADDRINUSE) refuse_second_core(name);
-    throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " + std::generic_category().message(errno));
+    throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " +
+                        std::generic_category().message(errno));
   }
   if (listen(listener.get(), 64) != 0)
-    throw ProtocolError(std::string("cannot listen on the core's socket: ") + std::generic_category().message(errno));
+    throw ProtocolError(std::string("cannot listen on the core's socket: ") +
+                        std::generic_category().message(errno));
 
   SealedArea core_area = SealedArea::create("archi-core-area:" + name, sizeof(CoreArea));
   SealedArea command_area = SealedArea::create("archi-command-area:" + name, sizeof(CommandArea));
@@ -274,10 +283,19 @@ std::unique_ptr<CoreEndpoint> CoreEndpoint::open(const std::string& name) {
   command_area.freeze_seals();
   UniqueFd read_only = core_area.reopen_read_only();
   UniqueFd stop(eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
-  if (!stop) throw ProtocolError(std::string("cannot create an eventfd: ") + std::generic_category().message(errno));
+  if (!stop)
+    throw ProtocolError(std::string("cannot create an eventfd: ") +
+                        std::generic_category().message(errno));
 
-  auto state = std::unique_ptr<State>(new State{std::move(listener), std::move(stop), std::move(core_area),
-                                                std::move(command_area), std::move(read_only), name, {}, 1, {}});
+  auto state = std::unique_ptr<State>(new State{std::move(listener),
+                                                std::move(stop),
+                                                std::move(core_area),
+                                                std::move(command_area),
+                                                std::move(read_only),
+                                                name,
+                                                {},
+                                                1,
+                                                {}});
   State* s = state.get();
   s->acceptor = std::thread([s] { s->serve(); });
   return std::unique_ptr<CoreEndpoint>(new CoreEndpoint(name, std::move(state)));

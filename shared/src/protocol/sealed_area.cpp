@@ -58,12 +58,15 @@ AreaMapping AreaMapping::map(int fd, std::size_t size, bool writable) {
 
 SealedArea SealedArea::create(const std::string& name, std::size_t size) {
   UniqueFd fd(memfd_create(name.c_str(), MFD_CLOEXEC | MFD_ALLOW_SEALING));
-  if (!fd) throw ProtocolError("cannot create the shared-memory area " + name + ": memfd_create: " + errno_text());
+  if (!fd)
+    throw ProtocolError("cannot create the shared-memory area " + name +
+                        ": memfd_create: " + errno_text());
   if (ftruncate(fd.get(), static_cast<off_t>(size)) != 0) {
     throw ProtocolError("cannot size the shared-memory area " + name + ": " + errno_text());
   }
   if (fcntl(fd.get(), F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW) != 0) {
-    throw ProtocolError("cannot seal the size of the shared-memory area " + name + ": " + errno_text());
+    throw ProtocolError("cannot seal the size of the shared-memory area " + name + ": " +
+                        errno_text());
   }
   AreaMapping mapping = AreaMapping::map(fd.get(), size, true);
   return SealedArea(std::move(fd), std::move(mapping));
@@ -71,8 +74,10 @@ SealedArea SealedArea::create(const std::string& name, std::size_t size) {
 
 void SealedArea::forbid_other_writers() {
   if (fcntl(fd_.get(), F_ADD_SEALS, F_SEAL_FUTURE_WRITE) != 0) {
-    throw ProtocolError("cannot seal a shared-memory area against writers (F_SEAL_FUTURE_WRITE needs "
-                        "Linux 5.1 or later): " + errno_text());
+    throw ProtocolError(
+        "cannot seal a shared-memory area against writers (F_SEAL_FUTURE_WRITE needs "
+        "Linux 5.1 or later): " +
+        errno_text());
   }
 }
 

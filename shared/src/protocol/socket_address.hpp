@@ -15,7 +15,8 @@ class SocketAddress {
  public:
   explicit SocketAddress(const std::string& abstract_name) {
     if (abstract_name.size() > sizeof address_.sun_path)
-      throw ProtocolError("machine name too long for a socket name (" + std::to_string(abstract_name.size()) + " bytes)");
+      throw ProtocolError("machine name too long for a socket name (" +
+                          std::to_string(abstract_name.size()) + " bytes)");
     address_.sun_family = AF_UNIX;
     std::memcpy(address_.sun_path, abstract_name.data(), abstract_name.size());
     length_ = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + abstract_name.size());

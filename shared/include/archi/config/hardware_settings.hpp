@@ -25,11 +25,12 @@ struct HardwareSettings {
   std::string force_device = "/dev/comedi0";
   int force_subdevice = 1;
   std::array<int, 4> force_channel{0, 1, 2, 3};
-  int force_range = 0;                                     ///< Comedi range index
+  int force_range = 0;                                             ///< Comedi range index
   std::array<double, 4> newtons_per_volt{75.0, 75.0, 75.0, 75.0};  ///< amplifier force constant
-  std::array<int, 4> force_polarity{1, 1, 1, 1};           ///< +1 or −1
-  std::array<double, 4> force_offset_V{0.0, 0.0, 0.0, 0.0};  ///< added after scaling (amplifier zero)
-  double force_limit_N = 750.0;                            ///< clamp before the DAC, ≤ drive limit
+  std::array<int, 4> force_polarity{1, 1, 1, 1};                   ///< +1 or −1
+  std::array<double, 4> force_offset_V{0.0, 0.0, 0.0,
+                                       0.0};  ///< added after scaling (amplifier zero)
+  double force_limit_N = 750.0;               ///< clamp before the DAC, ≤ drive limit
 
   // Encoders: one counter per drive (a subdevice each on an NI 660x, channel 0 = the count).
   std::string encoder_device = "/dev/comedi1";
@@ -55,8 +56,9 @@ struct HardwareSettings {
   std::string output_device = "/dev/comedi0";
   int output_subdevice = 2;
   int amplifier_enable = 0;  ///< 1 = amplifiers enabled
-  int charge_pump = 1;       ///< toggled every tick: an external watchdog relay drops the amplifiers if it stops
-  int spindle = -1;          ///< spindle on (held off until the machining issue drives it)
+  int charge_pump =
+      1;  ///< toggled every tick: an external watchdog relay drops the amplifiers if it stops
+  int spindle = -1;  ///< spindle on (held off until the machining issue drives it)
 };
 
 /// How a machine with incremental encoders finds its zero. Nothing here assumes a board.
@@ -70,8 +72,8 @@ struct HomingSettings {
   std::array<double, 4> switch_position{0.2, 1.55, 0.12, 1.62};
   /// m, m, rad: where homing ends, and the park pose assumed at power-up (before homing).
   std::array<double, 3> safe_pose{0.95, -0.5, 1.5707963267948966};
-  double move_speed = 0.05;   ///< m/s of the nacelle on the way to the safe pose
-  double jog_speed = 0.02;    ///< m/s: the fastest drive-space jog accepted before homing
+  double move_speed = 0.05;  ///< m/s of the nacelle on the way to the safe pose
+  double jog_speed = 0.02;   ///< m/s: the fastest drive-space jog accepted before homing
 };
 
 }  // namespace archi

@@ -40,5 +40,4 @@ MachineConfig parse_machine_config(std::string_view text, std::string_view sourc
 /// Nothing: the compiled defaults apply.
 std::optional<std::filesystem::path> find_machine_config(const std::filesystem::path& executable);
 
-
 }  // namespace archi

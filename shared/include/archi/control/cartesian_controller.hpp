@@ -11,15 +11,15 @@ namespace archi {
 
 /// Everything one tick computed, for the drives and for telemetry.
 struct ControlStep {
-  bool pose_valid = false;     ///< false: the forward model found no pose (forces are zero)
-  Pose measured = Pose::Zero();              ///< from the forward model
+  bool pose_valid = false;       ///< false: the forward model found no pose (forces are zero)
+  Pose measured = Pose::Zero();  ///< from the forward model
   PoseRate measured_velocity = PoseRate::Zero();
-  Pose error = Pose::Zero();                 ///< x_d − x
-  Wrench wrench = Wrench::Zero();            ///< F_nac the PD and feed-forward ask for
+  Pose error = Pose::Zero();                   ///< x_d − x
+  Wrench wrench = Wrench::Zero();              ///< F_nac the PD and feed-forward ask for
   DriveForces friction = DriveForces::Zero();  ///< the friction feed-forward in it
-  Distribution distribution;                 ///< friction included, before the limit
-  DriveForces forces = DriveForces::Zero();  ///< what to write to the drives, within the limit
-  bool saturated = false;                    ///< forces were scaled down to the limit
+  Distribution distribution;                   ///< friction included, before the limit
+  DriveForces forces = DriveForces::Zero();    ///< what to write to the drives, within the limit
+  bool saturated = false;                      ///< forces were scaled down to the limit
 };
 
 class CartesianController {
@@ -62,7 +62,7 @@ class CartesianController {
   Machine machine_;
   ControlSettings settings_;
   // Forward model and velocity estimate.
-  Pose pose_ = Pose::Zero();           // last measured pose: the forward model's seed
+  Pose pose_ = Pose::Zero();  // last measured pose: the forward model's seed
   DrivePositions previous_q_ = DrivePositions::Zero();
   bool have_previous_q_ = false;
   PoseRate velocity_ = PoseRate::Zero();
@@ -72,7 +72,7 @@ class CartesianController {
   ForceDistribution previous_;
   Choice choice_;
   Choice previous_choice_;
-  double blend_ = 1.0;  // progress of the current blend, 0..1; 1: none
+  double blend_ = 1.0;    // progress of the current blend, 0..1; 1: none
   bool pending_ = false;  // a choice made during a blend, started when it ends
   Choice pending_choice_;
 };

@@ -28,7 +28,7 @@ struct ControlSettings {
   /// changes, program stop and every controlled stop (e-stop, console lost, shutdown). The
   /// plan check includes the forces of that ramp anywhere along a motion.
   double feed_ramp_time = 0.1;
-  double following_error = 0.005;     ///< m: |e_x| or |e_y| above this latches a fault
+  double following_error = 0.005;  ///< m: |e_x| or |e_y| above this latches a fault
   double following_error_theta = 0.03490658503988659;  ///< rad (2°)
 };
 

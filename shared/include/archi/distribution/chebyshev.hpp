@@ -145,7 +145,8 @@ ChebyshevSolution<R> min_infinity_norm(const Eigen::Matrix<double, M, 1>& f,
       for (int r = 0; r < kRows; ++r) {
         if (w(r) <= 1e-12) continue;
         const double q = std::max(x(r), 0.0) / w(r);
-        if (q < ratio - 1e-15 || (q <= ratio + 1e-15 && leaving >= 0 && basis[r] < basis[leaving])) {
+        if (q < ratio - 1e-15 ||
+            (q <= ratio + 1e-15 && leaving >= 0 && basis[r] < basis[leaving])) {
           ratio = q;
           leaving = r;
         }
@@ -178,15 +179,15 @@ ChebyshevSolution<R> min_infinity_norm(const Eigen::Matrix<double, M, 1>& f,
 template <int M, int R>
 NullCoordinates<R> toward_level(const Eigen::Matrix<double, M, 1>& f,
                                 const Eigen::Matrix<double, M, R>& n,
-                                const NullCoordinates<R>& from,
-                                const NullCoordinates<R>& optimum, double level) {
+                                const NullCoordinates<R>& from, const NullCoordinates<R>& optimum,
+                                double level) {
   level += 1e-12 * (1.0 + level);  // rounding: the optimum itself is always admitted
   const NullCoordinates<R> d = optimum - from;
   double s = 0.0;  // smallest s ∈ [0, 1] with |a_i + s b_i| ≤ level for every i
   for (int i = 0; i < M; ++i) {
     const double a = f(i) + n.row(i).dot(from), b = n.row(i).dot(d);
-    if (std::abs(a) <= level) continue;     // admitted at s = 0, so on all of [0, s] by convexity
-    if (b == 0.0) return optimum;           // rounding at the level's edge
+    if (std::abs(a) <= level) continue;  // admitted at s = 0, so on all of [0, s] by convexity
+    if (b == 0.0) return optimum;        // rounding at the level's edge
     const double lo = std::min((-level - a) / b, (level - a) / b);
     s = std::max(s, lo);
   }

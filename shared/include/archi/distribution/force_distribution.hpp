@@ -24,8 +24,8 @@ struct Distribution {
   DriveForces forces = DriveForces::Zero();  ///< F_d (N)
   /// λ: the null-space (internal) component, F_d = J_mᵀ⁺ F_nac + λ·k with k a unit vector.
   double internal = 0.0;
-  double peak = 0.0;              ///< ‖F_d‖∞ (N)
-  bool exceeds_limit = false;     ///< peak above the drive force limit
+  double peak = 0.0;           ///< ‖F_d‖∞ (N)
+  bool exceeds_limit = false;  ///< peak above the drive force limit
   /// Even the minimum infinity norm is above the limit: no strategy can produce this
   /// wrench, and the forces must be saturated.
   bool wrench_infeasible = false;

@@ -46,9 +46,9 @@ class NullSpaceDistribution {
 
   /// `force_limit` per drive (N); `continuity_slack` and `lambda_rate` (N per call, per tick;
   /// here the Euclidean length of the change of N λ) as in ForceDistribution.
-  explicit NullSpaceDistribution(double force_limit,
-                                 double continuity_slack = ForceDistribution::kDefaultContinuitySlack,
-                                 double lambda_rate = ForceDistribution::kDefaultLambdaRate)
+  explicit NullSpaceDistribution(
+      double force_limit, double continuity_slack = ForceDistribution::kDefaultContinuitySlack,
+      double lambda_rate = ForceDistribution::kDefaultLambdaRate)
       : force_limit_(force_limit), continuity_slack_(continuity_slack), lambda_rate_(lambda_rate) {}
 
   /// An orthonormal basis of Ker(J_mᵀ); false where J_m is not of rank Dof. Modified
@@ -72,7 +72,8 @@ class NullSpaceDistribution {
     }
     // The projector on Ker(J_mᵀ); of its columns, the R with the largest remainders.
     const Eigen::Matrix<double, M, M> projector =
-        Eigen::Matrix<double, M, M>::Identity() - q.template leftCols<Dof>() * q.template leftCols<Dof>().transpose();
+        Eigen::Matrix<double, M, M>::Identity() -
+        q.template leftCols<Dof>() * q.template leftCols<Dof>().transpose();
     for (int c = Dof; c < M; ++c) {
       Eigen::Matrix<double, M, 1> best = Eigen::Matrix<double, M, 1>::Zero();
       for (int i = 0; i < M; ++i) {
@@ -111,8 +112,9 @@ class NullSpaceDistribution {
     const bool usable = strategy != Strategy::two_arm && wrench.allFinite() &&
                         friction.allFinite() && null_basis(jm, &n);
     const Forces base = usable ? Forces(min_euclidean(jm, wrench) + friction) : Forces::Zero();
-    const ChebyshevSolution<kNull> best =
-        usable && base.allFinite() ? min_infinity_norm<M, kNull>(base, n) : ChebyshevSolution<kNull>{};
+    const ChebyshevSolution<kNull> best = usable && base.allFinite()
+                                              ? min_infinity_norm<M, kNull>(base, n)
+                                              : ChebyshevSolution<kNull>{};
     if (!best.ok) {
       out.singular = out.wrench_infeasible = true;
       out.internal = internal_;

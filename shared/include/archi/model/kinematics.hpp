@@ -42,8 +42,8 @@ enum class DriveSet { all, without_1, without_2, without_3, without_4 };
 /// reading plays no part) and solves them exactly. On a
 /// perfect robot every set gives the same pose. Nothing where the drive positions are
 /// not those of any pose. Real-time safe (fixed number of Gauss–Newton steps).
-std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q,
-                                       const Pose& near, DriveSet set = DriveSet::all);
+std::optional<Pose> forward_kinematics(const Geometry& g, const DrivePositions& q, const Pose& near,
+                                       DriveSet set = DriveSet::all);
 
 /// The paper's closed form from all four drives: B12 from (q1, q2), B34 from (q3, q4),
 /// C their midpoint, θ = atan2(B34 − B12) unwrapped next to `near_theta`. Exact on a

@@ -10,7 +10,7 @@ namespace archi {
 /// imperfect while the controller keeps the nominal one (paper II.2.1).
 struct Geometry {
   std::array<double, 4> arm_length{0.88, 0.88, 0.88, 0.88};  ///< L_i (m)
-  double half_width = 0.055;                                ///< d: half the nacelle width (m)
+  double half_width = 0.055;                                 ///< d: half the nacelle width (m)
   /// Encoder zero error o_i (m): drive i reads q_i = true position − o_i.
   std::array<double, 4> drive_offset{0.0, 0.0, 0.0, 0.0};
 };
@@ -35,11 +35,11 @@ struct Limits {
 
 /// Moving masses and friction (docs/model.md "Masses and friction": total moving mass ≈ 15 kg).
 struct Inertia {
-  double drive_mass = 3.15;        ///< kg, each drive carriage
-  double nacelle_mass = 2.4;       ///< kg, nacelle with its arms, centre of mass at C
-  double nacelle_inertia = 0.01;   ///< kg·m², about C
-  double coulomb_friction = 4.0;   ///< N, each drive
-  double viscous_friction = 3.0;   ///< N·s/m, each drive
+  double drive_mass = 3.15;       ///< kg, each drive carriage
+  double nacelle_mass = 2.4;      ///< kg, nacelle with its arms, centre of mass at C
+  double nacelle_inertia = 0.01;  ///< kg·m², about C
+  double coulomb_friction = 4.0;  ///< N, each drive
+  double viscous_friction = 3.0;  ///< N·s/m, each drive
 };
 
 struct Machine {

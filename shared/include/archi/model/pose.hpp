@@ -19,9 +19,9 @@ using Wrench = Eigen::Vector3d;
 
 /// One value per drive, drives 1..4 at indices 0..3.
 using DriveVector = Eigen::Matrix<double, kDrives, 1>;
-using DrivePositions = DriveVector;  ///< q (m), as the encoders read them
-using DriveVelocities = DriveVector; ///< q̇ (m/s)
-using DriveForces = DriveVector;     ///< F_d (N), positive along the base x axis
+using DrivePositions = DriveVector;   ///< q (m), as the encoders read them
+using DriveVelocities = DriveVector;  ///< q̇ (m/s)
+using DriveForces = DriveVector;      ///< F_d (N), positive along the base x axis
 
 /// q̇ = J_m ẋ (paper eq. 1).
 using Jacobian = Eigen::Matrix<double, kDrives, kDof>;

@@ -11,17 +11,17 @@ namespace archi {
 /// Every reason a pose can be refused; a check reports all that apply.
 enum class WorkspaceViolation : std::uint32_t {
   none = 0,
-  non_finite = 1u << 0,         ///< x, y or θ is NaN or infinite
-  unreachable = 1u << 1,        ///< an arm is shorter than the joint's depth
-  stroke = 1u << 2,             ///< a drive beyond its stroke (see `drive`)
-  arms_flat = 1u << 3,          ///< a sub-robot's arms below the minimum angle: no y force
-  arms_vertical = 1u << 4,      ///< a sub-robot's arms above the maximum angle
-  drives_too_close = 1u << 5,   ///< two drives of one sub-robot nearer than their body length
+  non_finite = 1u << 0,        ///< x, y or θ is NaN or infinite
+  unreachable = 1u << 1,       ///< an arm is shorter than the joint's depth
+  stroke = 1u << 2,            ///< a drive beyond its stroke (see `drive`)
+  arms_flat = 1u << 3,         ///< a sub-robot's arms below the minimum angle: no y force
+  arms_vertical = 1u << 4,     ///< a sub-robot's arms above the maximum angle
+  drives_too_close = 1u << 5,  ///< two drives of one sub-robot nearer than their body length
 };
 
 struct WorkspaceCheck {
   std::uint32_t violations = 0;  ///< OR of WorkspaceViolation bits
-  int drive = -1;      ///< first drive (0..3) beyond its stroke, −1 if none
+  int drive = -1;                ///< first drive (0..3) beyond its stroke, −1 if none
   int sub_robot = -1;  ///< first sub-robot (0 = A: drives 1, 2; 1 = B: drives 3, 4) at fault
   DrivePositions q = DrivePositions::Zero();  ///< inverse model, where reachable
 

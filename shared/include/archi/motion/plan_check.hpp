@@ -43,7 +43,7 @@ struct PlanVerdict {
   int drive = -1;
   double demand = 0.0;
   bool under_feed_change = false;  ///< drive_force: only if the feed changed there
-  std::string reason;        ///< what is wrong, where, and what to change
+  std::string reason;              ///< what is wrong, where, and what to change
   PlanRefusal code = PlanRefusal::none;
   /// Along the whole motion (all of it when ok): the largest predicted drive speed (m/s) and
   /// drive force (N).

@@ -43,10 +43,10 @@ struct TickSample {
 
 /// Largest values over a run (move and settle).
 struct SimulationPeaks {
-  double max_drive_force = 0.0;            ///< N: max |F_i| written to the drives
-  double max_distributed_force = 0.0;      ///< N: the same for the distribution alone
-  double max_force_step = 0.0;             ///< N: max |F_i(k) − F_i(k−1)| written
-  double max_internal = 0.0;               ///< N: max |λ|
+  double max_drive_force = 0.0;                 ///< N: max |F_i| written to the drives
+  double max_distributed_force = 0.0;           ///< N: the same for the distribution alone
+  double max_force_step = 0.0;                  ///< N: max |F_i(k) − F_i(k−1)| written
+  double max_internal = 0.0;                    ///< N: max |λ|
   Wrench max_internal_wrench = Wrench::Zero();  ///< per axis max |TickSample::internal_wrench|
   Pose max_error = Pose::Zero();           ///< |x_d − x| per axis (m, m, rad), controller's view
   double peak_drive_speed = 0.0;           ///< m/s

@@ -12,8 +12,8 @@ namespace archi {
 /// What the drives report at the start of a tick.
 struct DriveReadout {
   DrivePositions position = DrivePositions::Zero();  ///< encoder positions q (m)
-  bool ok = true;             ///< false: the backend lost the drives (cable, amplifier fault)
-  std::uint32_t faults = 0;   ///< backend-specific fault bits, 0 when ok
+  bool ok = true;            ///< false: the backend lost the drives (cable, amplifier fault)
+  std::uint32_t faults = 0;  ///< backend-specific fault bits, 0 when ok
   /// The external e-stop chain (or a drive's safe torque off) is open: power is removed by
   /// the safety circuit, whatever this program does. The core latches an e-stop at once.
   bool estop = false;

@@ -26,11 +26,11 @@ enum class Motion : std::uint8_t {
 enum class Distance : std::uint8_t { absolute = 0, incremental = 1 };
 
 struct Block {
-  int line = 0;    ///< 1-based line of the program text
-  int column = 0;  ///< column of the block's first word
-  std::optional<int> number;          ///< N word
-  std::optional<Motion> motion;       ///< in force on this line (here or on an earlier line)
-  int motion_column = 0;              ///< column of this line's G0..G3; 0 when inherited
+  int line = 0;                            ///< 1-based line of the program text
+  int column = 0;                          ///< column of the block's first word
+  std::optional<int> number;               ///< N word
+  std::optional<Motion> motion;            ///< in force on this line (here or on an earlier line)
+  int motion_column = 0;                   ///< column of this line's G0..G3; 0 when inherited
   Distance distance = Distance::absolute;  ///< in force on this line
   std::optional<Word> x_mm, y_mm, c_deg;   ///< target words present on this line
   std::optional<Word> i_mm, j_mm;          ///< arc centre, relative to the arc's start point

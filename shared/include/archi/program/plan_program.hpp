@@ -29,10 +29,10 @@
 namespace archi {
 
 struct ProgramPlanning {
-  double rapid_speed = 0.5;                 ///< m/s: peak speed of G0 in XY
-  double rapid_turn_rate = 2.0 * kPi;       ///< rad/s: peak rate of θ in G0 (1 turn/s)
-  Profile profile = Profile::sine_ramp;     ///< time law of every segment
-  double feed_override = 1.0;               ///< multiplies F (1.0 = 100 %), > 0
+  double rapid_speed = 0.5;                     ///< m/s: peak speed of G0 in XY
+  double rapid_turn_rate = 2.0 * kPi;           ///< rad/s: peak rate of θ in G0 (1 turn/s)
+  Profile profile = Profile::sine_ramp;         ///< time law of every segment
+  double feed_override = 1.0;                   ///< multiplies F (1.0 = 100 %), > 0
   std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
 };
 

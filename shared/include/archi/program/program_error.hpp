@@ -21,8 +21,8 @@ std::string to_string(const ProgramError& error);
 template <class T>
 class ProgramResult {
  public:
-  ProgramResult(T value) : v_(std::move(value)) {}               // NOLINT: implicit by design
-  ProgramResult(ProgramError error) : v_(std::move(error)) {}    // NOLINT: implicit by design
+  ProgramResult(T value) : v_(std::move(value)) {}             // NOLINT: implicit by design
+  ProgramResult(ProgramError error) : v_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(v_); }
   explicit operator bool() const { return ok(); }

@@ -34,7 +34,8 @@ class BroadcastRing {
 
   /// Reads from `cursor` up to `max` records into `out`, advancing `cursor` past what was
   /// read and what was lost; adds the lost ones to `dropped`. Returns the count read.
-  std::size_t read(std::uint64_t& cursor, T* out, std::size_t max, std::uint64_t& dropped) const noexcept {
+  std::size_t read(std::uint64_t& cursor, T* out, std::size_t max,
+                   std::uint64_t& dropped) const noexcept {
     std::size_t count = 0;
     while (count < max) {
       const std::uint64_t end = published();

@@ -11,11 +11,11 @@
 // Any number of clients may read status and telemetry; one at a time holds the command
 // channel (taken on the first send, released on destruction or `detach()`). The holder is
 // a connection (its token), not a process: two CoreClient objects in one process never both
-// hold it, and a reply is accepted only if it carries this connection's token and sequence. The holder must
-// call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops for
-// more than kConsoleTimeout while the machine moves or jogs, the core brings it to a
-// controlled stop and latches "console lost". Releasing the channel while the machine moves
-// or jogs is the same loss, unless the holder hands the motion over explicitly
+// hold it, and a reply is accepted only if it carries this connection's token and sequence. The
+// holder must call heartbeat() (or send something) at least every 100 ms: if its heartbeat stops
+// for more than kConsoleTimeout while the machine moves or jogs, the core brings it to a controlled
+// stop and latches "console lost". Releasing the channel while the machine moves or jogs is the
+// same loss, unless the holder hands the motion over explicitly
 // (`detach(Detach::let_motion_finish)`). E-stop needs no command channel: request_estop()
 // works from any client, any thread, at any time. One CoreClient is used from one thread at
 // a time (request_estop() excepted).
@@ -92,8 +92,7 @@ class CoreClient {
   CommandReply select_strategy(Strategy strategy, double preload_N = 0.0);
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
   /// core plan-checks it first (about 4 ms per second of motion): the reply waits for that.
-  CommandReply move_to(const Pose& target, double duration_s,
-                       Profile profile = Profile::sine_ramp);
+  CommandReply move_to(const Pose& target, double duration_s, Profile profile = Profile::sine_ramp);
   /// Loads a program: program_begin, one program_segment each, program_commit. Returns the
   /// first rejection, or the commit's reply.
   CommandReply send_program(std::span<const Segment> segments);
@@ -151,7 +150,7 @@ class CoreClient {
   std::uint64_t telemetry_cursor_ = 0;
   std::uint64_t reply_cursor_ = 0;
   std::uint64_t dropped_total_ = 0;
-  std::uint16_t sequence_counter_ = 0;  ///< sequences: (token mod 2^16) << 16 | counter
+  std::uint16_t sequence_counter_ = 0;             ///< sequences: (token mod 2^16) << 16 | counter
   mutable std::uint64_t core_tick_seen_ = 0;       ///< the core's tick counter, last seen
   mutable std::int64_t core_tick_changed_ns_ = 0;  ///< this client's clock when it changed
   double program_motion_s_ = 0.0;  ///< durations of the segments sent since program_begin

@@ -11,25 +11,25 @@
 namespace archi {
 
 enum class CommandKind : std::uint16_t {
-  enable = 1,           ///< drives on, hold the current pose (from disabled)
-  disable = 2,          ///< drives off (at rest, not in fault)
-  estop = 3,            ///< controlled stop from any state, then drives off; latches `estop`
-  reset = 4,            ///< clears a latched fault (only at rest); the core goes to disabled
-  jog = 5,              ///< `velocity` for `lease` seconds; renew before it runs out
-  move = 6,             ///< to `pose` in `duration` with `profile`, from the current setpoint
-  program_begin = 7,    ///< forget the loaded program and start loading a new one
-  program_segment = 8,  ///< append `segment`
-  program_commit = 9,   ///< check the whole chain (workspace, speed, force); ready to start
-  program_start = 10,   ///< run the committed program (enabled, at its first segment's start)
-  program_pause = 11,   ///< decelerate along the path to rest (feed to 0)
-  program_resume = 12,  ///< accelerate back to the feed override
-  program_stop = 13,    ///< decelerate along the path to rest, then hold; program stays ready
-  feed_override = 14,   ///< `value` in [0, 1]: the rate at which trajectories are followed
-  select_strategy = 15, ///< `strategy` and `value` = preload P (N, two-arm strategy only)
-  set_gains = 16,       ///< `kp`, `kd` (not while moving or jogging)
-  ping = 17,            ///< answered at once, changes nothing: the command round trip
-  home = 18,            ///< run the homing sequence (enabled, at rest): search the home
-                        ///< switches, set the positions, move to the safe pose
+  enable = 1,            ///< drives on, hold the current pose (from disabled)
+  disable = 2,           ///< drives off (at rest, not in fault)
+  estop = 3,             ///< controlled stop from any state, then drives off; latches `estop`
+  reset = 4,             ///< clears a latched fault (only at rest); the core goes to disabled
+  jog = 5,               ///< `velocity` for `lease` seconds; renew before it runs out
+  move = 6,              ///< to `pose` in `duration` with `profile`, from the current setpoint
+  program_begin = 7,     ///< forget the loaded program and start loading a new one
+  program_segment = 8,   ///< append `segment`
+  program_commit = 9,    ///< check the whole chain (workspace, speed, force); ready to start
+  program_start = 10,    ///< run the committed program (enabled, at its first segment's start)
+  program_pause = 11,    ///< decelerate along the path to rest (feed to 0)
+  program_resume = 12,   ///< accelerate back to the feed override
+  program_stop = 13,     ///< decelerate along the path to rest, then hold; program stays ready
+  feed_override = 14,    ///< `value` in [0, 1]: the rate at which trajectories are followed
+  select_strategy = 15,  ///< `strategy` and `value` = preload P (N, two-arm strategy only)
+  set_gains = 16,        ///< `kp`, `kd` (not while moving or jogging)
+  ping = 17,             ///< answered at once, changes nothing: the command round trip
+  home = 18,             ///< run the homing sequence (enabled, at rest): search the home
+                         ///< switches, set the positions, move to the safe pose
 };
 
 /// Segments one program holds in the core: a longer program is refused at planning, before
@@ -40,13 +40,13 @@ inline constexpr std::size_t kProgramCapacity = 2048;
 struct WireSegment {
   SegmentKind kind = SegmentKind::line;
   Profile profile = Profile::sine_ramp;
-  std::int8_t direction = 1;   ///< arc: +1 counter-clockwise, −1 clockwise
+  std::int8_t direction = 1;  ///< arc: +1 counter-clockwise, −1 clockwise
   std::uint8_t reserved = 0;
-  std::int32_t source_line = -1;  ///< program line it came from, −1 for none
-  Vec3 start{};                ///< m, m, rad
-  Vec3 end{};                  ///< m, m, rad
+  std::int32_t source_line = -1;   ///< program line it came from, −1 for none
+  Vec3 start{};                    ///< m, m, rad
+  Vec3 end{};                      ///< m, m, rad
   std::array<double, 2> center{};  ///< arc centre (m)
-  double duration = 0.0;       ///< s
+  double duration = 0.0;           ///< s
 };
 WireSegment to_wire(const Segment& s);
 Segment from_wire(const WireSegment& s);
@@ -59,13 +59,13 @@ struct Command {
   Profile profile = Profile::sine_ramp;  ///< move
   std::uint8_t reserved = 0;
   Strategy strategy = Strategy::min_infinity;  ///< select_strategy
-  Vec3 pose{};       ///< move: target (m, m, rad; θ unlimited, not wrapped)
-  Vec3 velocity{};   ///< jog: nacelle velocity (m/s, m/s, rad/s)
+  Vec3 pose{};            ///< move: target (m, m, rad; θ unlimited, not wrapped)
+  Vec3 velocity{};        ///< jog: nacelle velocity (m/s, m/s, rad/s)
   double duration = 0.0;  ///< move: s
   double lease = 0.0;     ///< jog: s the velocity holds unless renewed (≤ kMaxJogLease)
   double value = 0.0;     ///< select_strategy: preload P (N); feed_override: ratio in [0, 1]
-  Vec3 kp{};  ///< set_gains: N/m, N/m, N·m/rad
-  Vec3 kd{};  ///< set_gains: N·s/m, N·s/m, N·m·s/rad
+  Vec3 kp{};              ///< set_gains: N/m, N/m, N·m/rad
+  Vec3 kd{};              ///< set_gains: N·s/m, N·s/m, N·m·s/rad
   WireSegment segment{};  ///< program_segment
 
   static Command make(CommandKind kind);
@@ -88,33 +88,33 @@ std::string_view command_name(CommandKind k);  ///< "enable", "move", ...; "unkn
 /// Why a command was refused.
 enum class RejectReason : std::uint16_t {
   none = 0,
-  corrupt_record = 1,    ///< checksum does not match: the record was damaged
-  unknown_command = 2,   ///< `kind` is not a CommandKind
-  not_finite = 3,        ///< a NaN or infinite number in a field the command uses
-  unknown_value = 4,     ///< an enum field (profile, strategy, segment kind) out of range
-  out_of_range = 5,      ///< a duration, lease, gain, preload or ratio outside its bounds
-  wrong_state = 6,       ///< not allowed in the current state (e.g. move while disabled)
-  fault_latched = 7,     ///< a fault is latched: reset first
-  not_at_rest = 8,       ///< reset or disable while the machine still moves
-  workspace = 9,         ///< a target or a pose along the path outside the workspace
-  drive_speed = 10,      ///< the motion needs a drive faster than the speed limit
-  drive_force = 11,      ///< the motion needs a drive force above the force limit
-  program_invalid = 12,  ///< program chain broken, empty, too long, or not loading
-  version_mismatch = 13, ///< the client announced another protocol version
-  plan_cancelled = 14,   ///< the plan check was cancelled (a stop, or its time limit)
-  shutting_down = 15,    ///< the core is stopping the machine to exit (SIGTERM, --duration)
-  not_homed = 16,        ///< the positions are not referenced yet: home first (archi-ctl home)
+  corrupt_record = 1,     ///< checksum does not match: the record was damaged
+  unknown_command = 2,    ///< `kind` is not a CommandKind
+  not_finite = 3,         ///< a NaN or infinite number in a field the command uses
+  unknown_value = 4,      ///< an enum field (profile, strategy, segment kind) out of range
+  out_of_range = 5,       ///< a duration, lease, gain, preload or ratio outside its bounds
+  wrong_state = 6,        ///< not allowed in the current state (e.g. move while disabled)
+  fault_latched = 7,      ///< a fault is latched: reset first
+  not_at_rest = 8,        ///< reset or disable while the machine still moves
+  workspace = 9,          ///< a target or a pose along the path outside the workspace
+  drive_speed = 10,       ///< the motion needs a drive faster than the speed limit
+  drive_force = 11,       ///< the motion needs a drive force above the force limit
+  program_invalid = 12,   ///< program chain broken, empty, too long, or not loading
+  version_mismatch = 13,  ///< the client announced another protocol version
+  plan_cancelled = 14,    ///< the plan check was cancelled (a stop, or its time limit)
+  shutting_down = 15,     ///< the core is stopping the machine to exit (SIGTERM, --duration)
+  not_homed = 16,         ///< the positions are not referenced yet: home first (archi-ctl home)
 };
 
 std::string_view reject_reason_name(RejectReason r);  ///< "not finite", "workspace", ...
 
 /// The core's answer to one command.
 struct CommandReply {
-  std::uint32_t sequence = 0;   ///< the command's sequence number
+  std::uint32_t sequence = 0;  ///< the command's sequence number
   bool accepted = false;
   std::uint8_t reserved = 0;
   RejectReason reason = RejectReason::none;
-  char text[kTextCapacity] = {};          ///< what was wrong and what to do, NUL-terminated
+  char text[kTextCapacity] = {};  ///< what was wrong and what to do, NUL-terminated
 
   std::string_view message() const { return text_of(text); }
 };

@@ -37,11 +37,11 @@ enum class ProgramState : std::uint8_t {
   loading = 1,  ///< between program_begin and program_commit
   ready = 2,    ///< committed and checked, can start
   running = 3,
-  paused = 4,   ///< decelerated to rest along the path (feed 0), can resume
+  paused = 4,  ///< decelerated to rest along the path (feed 0), can resume
 };
 
-std::string_view state_name(CoreState s);           ///< "disabled", "enabled", ...
-std::string_view fault_name(FaultCode f);           ///< "none", "e-stop", "console lost", ...
+std::string_view state_name(CoreState s);  ///< "disabled", "enabled", ...
+std::string_view fault_name(FaultCode f);  ///< "none", "e-stop", "console lost", ...
 std::string_view program_state_name(ProgramState p);
 
 }  // namespace archi

@@ -58,7 +58,8 @@ struct ConnectionTable {
   std::int32_t pid_of(std::uint64_t t) const noexcept {
     if (t == 0) return 0;
     for (std::size_t i = 0; i < kMaxConnections; ++i)
-      if (token[i].load(std::memory_order_acquire) == t) return pid[i].load(std::memory_order_acquire);
+      if (token[i].load(std::memory_order_acquire) == t)
+        return pid[i].load(std::memory_order_acquire);
     return 0;
   }
   bool open(std::uint64_t t) const noexcept { return pid_of(t) != 0; }
@@ -86,8 +87,8 @@ struct ClientSlot {
   /// The command channel's holder: the token of its connection, 0 if none. Taken with a
   /// compare-and-swap from 0 or from a token whose connection is closed.
   std::atomic<std::uint64_t> token{0};
-  std::atomic<std::int32_t> pid{0};              ///< the holder's pid as it says (for messages)
-  std::atomic<std::uint32_t> hello_version{0};   ///< the holder's protocol version
+  std::atomic<std::int32_t> pid{0};             ///< the holder's pid as it says (for messages)
+  std::atomic<std::uint32_t> hello_version{0};  ///< the holder's protocol version
   /// Bumped by the holder. The core judges it on its own clock (when it last changed), never
   /// on a time the client writes.
   std::atomic<std::uint64_t> heartbeat{0};
@@ -111,7 +112,8 @@ struct SharedAreas {
 };
 
 static_assert(std::is_standard_layout_v<CoreArea> && std::is_standard_layout_v<CommandArea>);
-static_assert(std::is_trivially_destructible_v<CoreArea> && std::is_trivially_destructible_v<CommandArea>);
+static_assert(std::is_trivially_destructible_v<CoreArea> &&
+              std::is_trivially_destructible_v<CommandArea>);
 static_assert(std::is_trivially_copyable_v<Command>);
 static_assert(std::is_trivially_copyable_v<ReplyRecord>);
 static_assert(std::is_trivially_copyable_v<TelemetrySample>);

@@ -39,9 +39,7 @@ class Seqlock {
   }
 
   /// How many times it was written.
-  std::uint64_t version() const noexcept {
-    return sequence_.load(std::memory_order_acquire) / 2;
-  }
+  std::uint64_t version() const noexcept { return sequence_.load(std::memory_order_acquire) / 2; }
 
  private:
   std::atomic<std::uint64_t> sequence_{0};

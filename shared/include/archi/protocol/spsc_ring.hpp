@@ -44,7 +44,9 @@ class SpscRing {
   }
 
   /// Consumer only: drop everything queued (a new consumer taking over).
-  void discard() noexcept { tail_.store(head_.load(std::memory_order_acquire), std::memory_order_release); }
+  void discard() noexcept {
+    tail_.store(head_.load(std::memory_order_acquire), std::memory_order_release);
+  }
 
   std::size_t size() const noexcept {
     return static_cast<std::size_t>(head_.load(std::memory_order_acquire) -

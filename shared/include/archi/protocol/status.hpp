@@ -19,35 +19,35 @@ struct LatencySummary {
 };
 
 struct LoopSummary {
-  std::uint64_t ticks = 0;     ///< ticks measured
-  std::uint64_t overruns = 0;  ///< ticks that woke after their deadline (missed grid slots)
-  LatencySummary wake_latency; ///< wake-up time minus the grid instant
-  LatencySummary compute;      ///< wake-up to end of the tick's work
-  double period_mean_us = 0.0; ///< measured wake-to-wake period
+  std::uint64_t ticks = 0;      ///< ticks measured
+  std::uint64_t overruns = 0;   ///< ticks that woke after their deadline (missed grid slots)
+  LatencySummary wake_latency;  ///< wake-up time minus the grid instant
+  LatencySummary compute;       ///< wake-up to end of the tick's work
+  double period_mean_us = 0.0;  ///< measured wake-to-wake period
 };
 
 struct StatusSnapshot {
   std::uint32_t protocol_version = 0;
   std::int32_t core_pid = 0;
-  std::uint64_t tick = 0;       ///< last tick number
-  double uptime = 0.0;          ///< s since the core started
+  std::uint64_t tick = 0;  ///< last tick number
+  double uptime = 0.0;     ///< s since the core started
   CoreState state = CoreState::disabled;
   FaultCode fault = FaultCode::none;  ///< latched fault, none if clear
-  bool realtime = false;        ///< SCHED_FIFO and mlockall both in force
+  bool realtime = false;              ///< SCHED_FIFO and mlockall both in force
   bool drives_enabled = false;
-  char fault_text[kTextCapacity] = {};    ///< what happened, for the operator
-  char realtime_text[kTextCapacity] = {}; ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
-  char plant[48] = {};          ///< DriveIo::name(): "simulated plant", ...
-  Vec3 pose{};                  ///< measured x (m, m, rad)
-  Vec3 velocity{};              ///< measured ẋ (m/s, m/s, rad/s)
-  Vec3 setpoint{};              ///< x_d (m, m, rad)
-  Vec4 drive_force{};           ///< N
+  char fault_text[kTextCapacity] = {};     ///< what happened, for the operator
+  char realtime_text[kTextCapacity] = {};  ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
+  char plant[48] = {};                     ///< DriveIo::name(): "simulated plant", ...
+  Vec3 pose{};                             ///< measured x (m, m, rad)
+  Vec3 velocity{};                         ///< measured ẋ (m/s, m/s, rad/s)
+  Vec3 setpoint{};                         ///< x_d (m, m, rad)
+  Vec4 drive_force{};                      ///< N
   Strategy strategy = Strategy::min_infinity;
-  double preload = 0.0;         ///< N
-  Vec3 kp{};                    ///< N/m, N/m, N·m/rad
-  Vec3 kd{};                    ///< N·s/m, N·s/m, N·m·s/rad
-  double feed_override = 1.0;   ///< ratio
-  Vec3 jog_max_velocity{};      ///< fastest jog accepted per axis (m/s, m/s, rad/s)
+  double preload = 0.0;        ///< N
+  Vec3 kp{};                   ///< N/m, N/m, N·m/rad
+  Vec3 kd{};                   ///< N·s/m, N·s/m, N·m·s/rad
+  double feed_override = 1.0;  ///< ratio
+  Vec3 jog_max_velocity{};     ///< fastest jog accepted per axis (m/s, m/s, rad/s)
   ProgramState program = ProgramState::empty;
   std::uint8_t reserved[3] = {};
   std::int32_t program_segments = 0;  ///< segments loaded
@@ -57,15 +57,15 @@ struct StatusSnapshot {
   std::uint64_t telemetry_published = 0;  ///< samples written since start
   std::uint64_t commands_accepted = 0;
   std::uint64_t commands_rejected = 0;
-  std::int32_t client_pid = 0;          ///< holder of the command channel, 0 if none
+  std::int32_t client_pid = 0;                ///< holder of the command channel, 0 if none
   std::uint32_t rejected_client_version = 0;  ///< last hello with another version, 0 if none
-  double period = 0.0;          ///< s, the control period
+  double period = 0.0;                        ///< s, the control period
   /// The drive positions are referenced (homed, or a plant that needs no homing). Not homed,
   /// the core accepts only drive-space jogs and `home`.
   bool homed = true;
-  std::uint8_t homing = 0;      ///< 0 idle, 1 searching the switches, 2 settling, 3 to the safe pose
+  std::uint8_t homing = 0;  ///< 0 idle, 1 searching the switches, 2 settling, 3 to the safe pose
   std::uint8_t reserved2[6] = {};
-  char homing_text[kTextCapacity] = {};///< the last homing result or why it stopped
+  char homing_text[kTextCapacity] = {};  ///< the last homing result or why it stopped
 
   std::string_view homing_message() const { return text_of(homing_text); }
 

@@ -22,20 +22,20 @@ enum TelemetryFlag : std::uint32_t {
 };
 
 struct TelemetrySample {
-  std::uint64_t tick = 0;     ///< control tick number since the core started (1 per period)
-  std::int64_t time_ns = 0;   ///< CLOCK_MONOTONIC of the tick's wake-up (ns)
-  double time = 0.0;          ///< s since the core started
-  Vec3 desired{};             ///< x_d: setpoint pose (m, m, rad)
-  Vec3 desired_velocity{};    ///< ẋ_d (m/s, m/s, rad/s)
-  Vec3 measured{};            ///< x from the forward model (m, m, rad)
-  Vec3 measured_velocity{};   ///< ẋ estimate (m/s, m/s, rad/s)
-  Vec3 error{};               ///< tracking error x_d − x (m, m, rad)
-  Vec4 drive_position{};      ///< q, encoder positions (m)
-  Vec4 drive_force{};         ///< F_d written to the drives (N), within the force limit
-  Vec3 wrench{};              ///< F_nac asked of the distribution (N, N, N·m)
+  std::uint64_t tick = 0;       ///< control tick number since the core started (1 per period)
+  std::int64_t time_ns = 0;     ///< CLOCK_MONOTONIC of the tick's wake-up (ns)
+  double time = 0.0;            ///< s since the core started
+  Vec3 desired{};               ///< x_d: setpoint pose (m, m, rad)
+  Vec3 desired_velocity{};      ///< ẋ_d (m/s, m/s, rad/s)
+  Vec3 measured{};              ///< x from the forward model (m, m, rad)
+  Vec3 measured_velocity{};     ///< ẋ estimate (m/s, m/s, rad/s)
+  Vec3 error{};                 ///< tracking error x_d − x (m, m, rad)
+  Vec4 drive_position{};        ///< q, encoder positions (m)
+  Vec4 drive_force{};           ///< F_d written to the drives (N), within the force limit
+  Vec3 wrench{};                ///< F_nac asked of the distribution (N, N, N·m)
   double internal_force = 0.0;  ///< λ, the null-space component of F_d (N)
-  double feed = 0.0;          ///< current feed ratio along the trajectory (0 = stopped)
-  std::uint32_t flags = 0;    ///< TelemetryFlag bits
+  double feed = 0.0;            ///< current feed ratio along the trajectory (0 = stopped)
+  std::uint32_t flags = 0;      ///< TelemetryFlag bits
   CoreState state = CoreState::disabled;
   FaultCode fault = FaultCode::none;
   std::uint8_t reserved[2] = {};

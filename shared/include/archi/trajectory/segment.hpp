@@ -33,8 +33,8 @@ struct Segment {
   Pose start = Pose::Zero();
   Pose end = Pose::Zero();
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< arc only
-  std::int8_t direction = 1;  ///< arc only: +1 counter-clockwise, −1 clockwise
-  double duration = 0.0;      ///< s, > 0
+  std::int8_t direction = 1;      ///< arc only: +1 counter-clockwise, −1 clockwise
+  double duration = 0.0;          ///< s, > 0
   std::int32_t source_line = -1;  ///< program line it came from, −1 for none
 };
 
