@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "process_harness.hpp"
@@ -101,6 +102,29 @@ bool drives_on(const TelemetrySample& s) { return (s.flags & kDrivesEnabled) != 
 
 // ------------------------------------------------------------------ homing ---
 
+/// The largest gap between the core's drive positions and the simulated board's carriages, once
+/// the core holds: its latest telemetry sample against the board some ticks later. Infinite
+/// (with the failure added) when either does not answer.
+double position_gap_to_the_board(CoreClient& watcher, SimBoard& board) {
+  watcher.skip_telemetry();
+  const auto samples =
+      collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
+  if (samples.empty()) {
+    ADD_FAILURE() << "no telemetry from the core";
+    return std::numeric_limits<double>::infinity();
+  }
+  const TelemetrySample& last = samples.back();
+  if (!test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; })) {
+    ADD_FAILURE() << "the simulated board did not advance 20 ticks";
+    return std::numeric_limits<double>::infinity();
+  }
+  const BoardState b = board.state();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 4; ++i)
+    worst = std::max(worst, std::abs(last.drive_position[i] - b.q[i]));
+  return worst;
+}
+
 TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
   SimBoard board;
   const std::string shm = unique_shm_name();
@@ -138,17 +162,7 @@ TEST(ComediSim, StartsNotHomedRefusesMotionThenHomingFindsTheSwitches) {
   ASSERT_TRUE(wait_status(watcher, 5s, holding));
   EXPECT_NEAR(st.pose[0], 0.95, 1e-4);
   EXPECT_NEAR(st.pose[1], -0.5, 1e-4);
-  watcher.skip_telemetry();
-  const auto samples =
-      collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
-  ASSERT_FALSE(samples.empty());
-  const TelemetrySample& last = samples.back();
-  ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
-  const BoardState b = board.state();
-  double worst = 0.0;
-  for (int i = 0; i < 4; ++i)
-    worst = std::max(worst, std::abs(last.drive_position[static_cast<std::size_t>(i)] -
-                                     b.q[static_cast<std::size_t>(i)]));
+  const double worst = position_gap_to_the_board(watcher, board);
   // The switch edges are taken on the tick they are seen: at 20 mm/s one tick is 10 µm.
   EXPECT_LT(worst, 2.5e-5) << "the core's drive positions after homing vs the board's carriages";
   std::cout << "[measured] homing from 10 mm off the park pose: drive positions within "
@@ -179,16 +193,7 @@ TEST(ComediSim, HomingWithIndexPulsesTakesTheFirstIndexAfterTheSwitch) {
   ASSERT_EQ(rc, 0) << out;
   CoreClient watcher = connect_when_up(shm);
   ASSERT_TRUE(wait_status(watcher, 5s, holding));
-  watcher.skip_telemetry();
-  const auto samples =
-      collect(watcher, 2000ms, [n = 0](const TelemetrySample&) mutable { return ++n > 20; });
-  ASSERT_FALSE(samples.empty());
-  const TelemetrySample& last = samples.back();
-  ASSERT_TRUE(test::wait_until(2s, [&] { return board.state().board_tick > last.tick + 20; }));
-  const BoardState b = board.state();
-  double worst = 0.0;
-  for (std::size_t i = 0; i < 4; ++i)
-    worst = std::max(worst, std::abs(last.drive_position[i] - b.q[i]));
+  const double worst = position_gap_to_the_board(watcher, board);
   // The switch edge alone would leave every drive 0.5 mm off; at 20 mm/s a tick is 10 µm.
   EXPECT_LT(worst, 2.5e-5);
   std::cout << "[measured] homing on index pulses: drive positions within " << worst * 1e6
