@@ -1,7 +1,7 @@
 #pragma once
 // The minimum infinity norm for M drives and D degrees of freedom as a linear program solved
 // by GLPK: the reference of the multi-dimensional null-space tests and the peer of their
-// benchmark. Like GlpkChebyshev it knows nothing of the null space:
+// benchmark (GlpkChebyshev is its four-drive case). It knows nothing of the null space:
 //
 //   minimise t  over F ∈ R^M (free), t (free)
 //   subject to  J_mᵀ F = F_nac,   −t ≤ F_i ≤ t   (i = 1..M)
@@ -40,7 +40,9 @@ class GlpkChebyshevN {
     glp_init_smcp(&options_);
     options_.msg_lev = GLP_MSG_OFF;
     options_.presolve = GLP_ON;
-    options_.tol_bnd = 1e-10;  // as GlpkChebyshev: exact to ~1e-12
+    // GLPK's default tolerances (1e-7) once accepted, in 10,000 random cases, a vertex 1.1e-6
+    // above the optimum (an entry of J_m was 3e-7); these make it exact to ~1e-12 at no cost.
+    options_.tol_bnd = 1e-10;
     options_.tol_dj = 1e-10;
     index_.resize(static_cast<std::size_t>(m_) + 1);
     value_.resize(static_cast<std::size_t>(m_) + 1);
