@@ -101,8 +101,15 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
   ASSERT_EQ(moved.first, 0) << moved.second;
   ASSERT_EQ(changed.first, 0) << changed.second;
   EXPECT_NE(changed.second.find("during the move"), std::string::npos) << changed.second;
+  // The same move once more, all of it under the strategy changed to: after the blend the
+  // forces follow that strategy, whose own tick-to-tick steps may be larger than the first's.
+  ASSERT_EQ(test::ctl(shm, back).first, 0);
+  ASSERT_TRUE(wait_status(watcher, 2s, holding));
+  const auto euclidean =
+      motion_of(record_motion(watcher, 4s, [&] { return test::ctl(shm, there); }));
   ASSERT_GT(baseline.size(), 1900u);
   ASSERT_EQ(samples.size(), baseline.size()) << "the same move, tick for tick";
+  ASSERT_EQ(euclidean.size(), baseline.size()) << "the same move, tick for tick";
   EXPECT_EQ(samples.front().strategy, Strategy::min_infinity);
   EXPECT_EQ(samples.back().strategy, Strategy::min_euclidean);
   std::size_t switched = 0;
@@ -120,7 +127,8 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
   double with = 0.0, without = 0.0, apart = 0.0;
   for (std::size_t k = switched - 20; k <= to; ++k) {
     with = std::max(with, step_of(samples[k - 1], samples[k]));
-    without = std::max(without, step_of(baseline[k - 1], baseline[k]));
+    without = std::max(
+        {without, step_of(baseline[k - 1], baseline[k]), step_of(euclidean[k - 1], euclidean[k])});
   }
   for (std::size_t k = switched + blend_ticks; k < samples.size(); ++k)
     for (int i = 0; i < kDrives; ++i)
@@ -129,9 +137,13 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
   std::cout << "[measured] archi-ctl strategy euclidean "
             << (static_cast<double>(switched) * kPeriod * 1e3)
             << " ms into a 1 s move: largest tick-to-tick drive force step over the blend " << with
-            << " N (" << without << " N without the change); the strategies " << apart
-            << " N apart, the blend may add " << allowance << " N; reply: " << changed.second;
-  EXPECT_LE(with, without + allowance + 0.2);
+            << " N (" << without << " N in the same ticks under either strategy alone); the "
+            << "strategies " << apart << " N apart, the blend may add " << allowance
+            << " N; reply: " << changed.second;
+  // A switch without the blend steps by up to `apart` (about 5 N) in one tick. The tracking
+  // error differs a little between the runs (other forces, other ticks under a sanitizer):
+  // a tenth of `apart` for it, measured up to 0.3 N under ASan.
+  EXPECT_LE(with, without + allowance + 0.1 * apart);
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
   EXPECT_EQ(st.strategy, Strategy::min_euclidean);
