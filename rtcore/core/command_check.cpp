@@ -13,7 +13,9 @@ bool finite(const Vec3& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+/// The laws a move may ask for; a program segment may also have the path law.
 bool known(Profile p) { return p == Profile::sine_ramp || p == Profile::quintic; }
+bool known_in_program(Profile p) { return known(p) || p == Profile::path; }
 bool known(Strategy s) {
   return s == Strategy::two_arm || s == Strategy::min_euclidean || s == Strategy::min_infinity;
 }
@@ -42,9 +44,18 @@ RejectReason check_segment(const WireSegment& s, const CoreSettings& settings, T
   if (s.kind != SegmentKind::line && s.kind != SegmentKind::arc) {
     return bad(why, RejectReason::unknown_value, "segment kind is neither line (0) nor arc (1)");
   }
-  if (!known(s.profile)) {
+  if (!known_in_program(s.profile)) {
     return bad(why, RejectReason::unknown_value,
-               "segment profile is neither sine-ramp (0) nor quintic (1)");
+               "segment profile is neither sine-ramp (0), quintic (1) nor path (2)");
+  }
+  for (const double v : s.law) {
+    if (!std::isfinite(v))
+      return bad(why, RejectReason::not_finite, "segment path law has a NaN or infinite rate");
+    if (v != 0.0 && s.profile != Profile::path) {
+      return bad(why, RejectReason::unknown_value,
+                 "segment has path-law rates but not the path profile (2): set one or zero the "
+                 "other");
+    }
   }
   if (s.kind == SegmentKind::arc && s.direction != 1 && s.direction != -1) {
     return bad(why, RejectReason::unknown_value, "arc direction must be +1 (G3) or -1 (G2)");

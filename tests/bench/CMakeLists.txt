@@ -13,6 +13,13 @@ if(TARGET archi_motion AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/motion_bench.cpp)
   target_link_libraries(archi-bench PRIVATE archi_motion)
 endif()
 
+# The program planner's benchmarks (the contours of the continuous-path tests).
+if(TARGET archi_program)
+  target_sources(archi-bench PRIVATE program_bench.cpp)
+  target_link_libraries(archi-bench PRIVATE archi_program)
+  target_include_directories(archi-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
+endif()
+
 add_test(NAME archi-bench.smoke
          COMMAND archi-bench --benchmark_min_time=0.01 --benchmark_filter=MinInfinity)
 set_tests_properties(archi-bench.smoke PROPERTIES LABELS unit)

@@ -28,8 +28,8 @@ std::vector<std::filesystem::path> examples() {
   return files;
 }
 
-PlannedMotion plan_example(const std::string& name) {
-  const PlannedProgram planned = plan_program(load_program(kPrograms / name), kHome, {});
+PlannedMotion plan_example(const std::string& name, const ProgramPlanning& options = {}) {
+  const PlannedProgram planned = plan_program(load_program(kPrograms / name), kHome, options);
   EXPECT_TRUE(planned.ok()) << name << ": " << (planned.ok() ? "" : to_string(planned.error()));
   return planned.ok() ? planned.value() : PlannedMotion{};
 }
@@ -78,13 +78,19 @@ TEST(ExamplePrograms, PaperMoveIsThePapersMoveIn400ms) {
 }
 
 TEST(ExamplePrograms, ContourPocketStaysInItsBoxAndUsesEveryArcForm) {
-  const PlannedMotion m = plan_example("contour-pocket.ngc");
+  // The arcs as programmed: each one segment under exact stop.
+  ProgramPlanning exact_stop;
+  exact_stop.path.blend = false;
   int cw = 0, ccw = 0, full = 0;
-  for (const Segment& s : m.segments) {
+  for (const Segment& s : plan_example("contour-pocket.ngc", exact_stop).segments) {
     if (s.kind == SegmentKind::arc) {
       (s.direction > 0 ? ccw : cw) += 1;
       if (s.start.head<2>() == s.end.head<2>()) ++full;
     }
+  }
+  // As it runs, blended (the configured default).
+  const PlannedMotion m = plan_example("contour-pocket.ngc");
+  for (const Segment& s : m.segments) {
     for (const Pose& p : test::sample(s, kSamples)) {
       EXPECT_GE(p.x(), 1.0 - 1e-12);
       EXPECT_LE(p.x(), 1.3 + 1e-12);
@@ -96,11 +102,11 @@ TEST(ExamplePrograms, ContourPocketStaysInItsBoxAndUsesEveryArcForm) {
   EXPECT_EQ(cw, 4);
   EXPECT_EQ(ccw, 2);
   EXPECT_EQ(full, 1);
-  // The long arc by R-20: three quarters of a circle of 20 mm.
-  const auto long_arc = std::find_if(m.segments.begin(), m.segments.end(),
-                                     [](const Segment& s) { return s.source_line == 11; });
-  ASSERT_NE(long_arc, m.segments.end());
-  EXPECT_NEAR(test::sampled_length(*long_arc, 4000), 1.5 * kPi * 0.020, 1e-7);
+  // The long arc by R-20: three quarters of a circle of 20 mm (the feed cuts it in parts).
+  double long_arc = 0.0;
+  for (const Segment& s : m.segments)
+    if (s.source_line == 11) long_arc += test::sampled_length(s, 4000);
+  EXPECT_NEAR(long_arc, 1.5 * kPi * 0.020, 1e-7);
   EXPECT_LT((m.end - Pose(1.15, -0.55, 0.0)).norm(), 1e-12);
 }
 

@@ -98,7 +98,7 @@ TEST(ParseErrors, MissingOrMisplacedParameters) {
       {"negative F", "G1 X1 F-5\nM2\n", 1, 7, "above 0"},
       {"dwell without time", "G4\nG0 X1\nM2\n", 1, 1, "G4 P0.5"},
       {"negative dwell", "G4 P-1\nG0 X1\nM2\n", 1, 4, "cannot be negative"},
-      {"P without G4", "G0 X1 P2\nM2\n", 1, 7, "needs G4"},
+      {"P without G4", "G0 X1 P2\nM2\n", 1, 7, "needs one of them on its line"},
       {"dwell with a move", "G4 P1 X5\nM2\n", 1, 7, "G4 takes only P"},
       {"dwell with a motion code", "G1 G4 P1 F5\nM2\n", 1, 1, "put the dwell on its own line"},
   };

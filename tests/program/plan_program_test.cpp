@@ -19,15 +19,23 @@ Pose mm_deg(double x_mm, double y_mm, double c_deg) {
   return Pose(x_mm / 1000.0, y_mm / 1000.0, radians(c_deg));
 }
 
+/// The exact-stop planning (G61) these tests measure durations and peaks in; the continuous
+/// path (G64) has its own tests (continuous_path_test.cpp).
+ProgramPlanning exact_stop() {
+  ProgramPlanning o;
+  o.path.blend = false;
+  return o;
+}
+
 PlannedMotion plan_ok(std::string_view text, const Pose& start = Pose::Zero(),
-                      const ProgramPlanning& options = {}) {
+                      const ProgramPlanning& options = exact_stop()) {
   const PlannedProgram planned = plan_program(parse_program(text), start, options);
   EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error())) << "\n" << text;
   return planned.ok() ? planned.value() : PlannedMotion{};
 }
 
 ProgramError plan_error(std::string_view text, const Pose& start = Pose::Zero(),
-                        const ProgramPlanning& options = {}) {
+                        const ProgramPlanning& options = exact_stop()) {
   const ParsedProgram parsed = parse_program(text);
   EXPECT_TRUE(parsed.ok()) << (parsed.ok() ? "" : to_string(parsed.error()));
   if (!parsed) return parsed.error();
@@ -99,7 +107,7 @@ TEST(PlanProgram, RotationAloneReadsFeedAsDegreesPerMinute) {
 }
 
 TEST(PlanProgram, RapidsUseTheRapidSpeedAndTurnRate) {
-  ProgramPlanning options;
+  ProgramPlanning options = exact_stop();
   const PlannedMotion m = plan_ok("G0 X200\nG0 C360\nG0 X210 C720\nM2\n", Pose::Zero(), options);
   ASSERT_EQ(m.segments.size(), 3u);
   EXPECT_NEAR(m.segments[0].duration, 1.5 * 0.2 / 0.5, 1e-12);
@@ -162,7 +170,7 @@ TEST(PlanProgram, DwellIsAZeroLengthLine) {
 
 TEST(PlanProgram, FeedOverrideScalesFeedMovesOnly) {
   const char* program = "G0 X50\nG1 X100 F600\nG2 X120 I10 C90\nG4 P1\nG1 C0\nM2\n";
-  ProgramPlanning fast;
+  ProgramPlanning fast = exact_stop();
   fast.feed_override = 2.0;
   const PlannedMotion normal = plan_ok(program);
   const PlannedMotion doubled = plan_ok(program, Pose::Zero(), fast);
@@ -177,7 +185,7 @@ TEST(PlanProgram, FeedOverrideScalesFeedMovesOnly) {
 }
 
 TEST(PlanProgram, QuinticProfileHasItsOwnPeakRatio) {
-  ProgramPlanning quintic;
+  ProgramPlanning quintic = exact_stop();
   quintic.profile = Profile::quintic;
   const PlannedMotion m = plan_ok("G1 X100 F6000\nM2\n", Pose::Zero(), quintic);
   EXPECT_EQ(m.segments[0].profile, Profile::quintic);
@@ -348,7 +356,7 @@ TEST(PlanProgram, IncrementalMovesBeyondTheLimitAreRefused) {
 }
 
 TEST(PlanProgram, TooManySegments) {
-  ProgramPlanning options;
+  ProgramPlanning options = exact_stop();
   options.max_segments = 2;
   EXPECT_EQ(plan_ok("G0 X1\nG0 X2\nM2\n", Pose::Zero(), options).segments.size(), 2u);
   const ProgramError e = plan_error("G0 X1\nG0 X2\nN30 G0 X3\nM2\n", Pose::Zero(), options);

@@ -62,6 +62,10 @@ std::vector<DoubleField> double_fields() {
       ARCHI_FIELD(segment.center, 0, program_segment),
       ARCHI_FIELD(segment.center, 1, program_segment),
       ARCHI_SCALAR(segment.duration, program_segment),
+      ARCHI_FIELD(segment.law, 0, program_segment),
+      ARCHI_FIELD(segment.law, 1, program_segment),
+      ARCHI_FIELD(segment.law, 2, program_segment),
+      ARCHI_FIELD(segment.law, 3, program_segment),
   };
   f.push_back(ARCHI_SCALAR(value, select_strategy));  // `value` is read by two kinds
   return f;
@@ -69,7 +73,7 @@ std::vector<DoubleField> double_fields() {
 
 /// The record bytes are all accounted for: header (16) + the doubles above + the segment's
 /// 8 bytes of small fields. If Command grows a field this test must learn about it.
-static_assert(sizeof(Command) == 16 + 24 * sizeof(double) + 8 + 0,
+static_assert(sizeof(Command) == 16 + 28 * sizeof(double) + 8 + 0,
               "Command changed: update double_fields()");
 
 /// A valid command of each kind that reads doubles (accepted as is while enabled at kStart).
@@ -218,9 +222,12 @@ TEST_F(BadInput, UnknownKindsAndOutOfRangeEnumsAreRefused) {
     Command c = valid(CommandKind::move);
     c.profile = static_cast<Profile>(static_cast<std::uint8_t>(p));
     expect_refused(sealed(c), RejectReason::unknown_value, "move profile " + std::to_string(p));
-    c = valid(CommandKind::program_segment);
-    c.segment.profile = static_cast<Profile>(static_cast<std::uint8_t>(p));
-    expect_refused(sealed(c), RejectReason::unknown_value, "segment profile " + std::to_string(p));
+    if (p != static_cast<int>(Profile::path)) {  // a program segment may have the path law
+      c = valid(CommandKind::program_segment);
+      c.segment.profile = static_cast<Profile>(static_cast<std::uint8_t>(p));
+      expect_refused(sealed(c), RejectReason::unknown_value,
+                     "segment profile " + std::to_string(p));
+    }
     c = valid(CommandKind::program_segment);
     c.segment.kind = static_cast<SegmentKind>(static_cast<std::uint8_t>(p));
     expect_refused(sealed(c), RejectReason::unknown_value, "segment kind " + std::to_string(p));

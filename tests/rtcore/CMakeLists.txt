@@ -20,3 +20,8 @@ target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOUR
 archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
 add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
+
+archi_add_test(rtcore_continuous_path_test SOURCES continuous_path_run_test.cpp
+               LIBS archi_core archi_program LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+target_include_directories(rtcore_continuous_path_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
+add_dependencies(rtcore_continuous_path_test archi-rtcore)

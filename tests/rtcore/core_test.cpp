@@ -363,7 +363,7 @@ TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {
 // refused part-way while it loads (2049 to 4096 segments were, when the two limits differed).
 TEST(Core, EveryProgramThePlannerPassesFitsTheCore) {
   auto zigzag = [](std::size_t moves) {
-    std::string text = "G90 G21 F6000\n";  // from (1100, -550) mm, 1 mm there and back
+    std::string text = "G90 G21 G61 F6000\n";  // from (1100, -550) mm, 1 mm there and back
     for (std::size_t i = 0; i < moves; ++i) text += (i % 2 == 0) ? "G1 X1101\n" : "G1 X1100\n";
     return text + "M2\n";
   };
@@ -385,7 +385,9 @@ TEST(Core, EveryProgramThePlannerPassesFitsTheCore) {
   const PlannedProgram too_long =
       plan_program(parse_program(zigzag(kProgramCapacity + 1)), start, ProgramPlanning{});
   ASSERT_FALSE(too_long.ok());
-  EXPECT_NE(too_long.error().message.find("more than 2048 segments"), std::string::npos)
+  EXPECT_NE(
+      too_long.error().message.find("more than " + std::to_string(kProgramCapacity) + " segments"),
+      std::string::npos)
       << too_long.error().message;
 }
 

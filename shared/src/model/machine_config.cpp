@@ -266,6 +266,18 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.number("homing.move_speed_mps", h.move_speed, 0.001, 0.5, "m/s");
   r.number("homing.jog_speed_mps", h.jog_speed, 0.001, 0.2, "m/s");
 
+  PathSettings& path = c.path;
+  std::string mode = path.blend ? "blend" : "exact_stop";
+  r.text("motion.path_mode", mode);
+  if (mode != "blend" && mode != "exact_stop")
+    throw ConfigError(std::string(source) + ": motion.path_mode is \"" + mode +
+                      "\"; write \"blend\" (G64) or \"exact_stop\" (G61)");
+  path.blend = mode == "blend";
+  r.scaled("motion.path_tolerance_mm", path.blend_tolerance, 1e3, 0.0001, 10.0, "mm");
+  r.number("motion.path_acceleration_mps2", path.acceleration, 0.01, 100.0, "m/s²");
+  r.number("motion.smoothing_time_s", path.smoothing_time, 0.001, 0.5, "s");
+  r.number("motion.angular_acceleration_radps2", path.angular_acceleration, 0.01, 1000.0, "rad/s²");
+
   r.reject_unknown_keys();
   return c;
 }

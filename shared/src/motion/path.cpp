@@ -24,8 +24,8 @@ void check_common(const Pose& from, const Pose& to, double duration, Profile pro
     msg << "segment duration " << duration << " s: it must be a positive number of seconds";
     throw PathError(msg.str());
   }
-  if (profile != Profile::sine_ramp && profile != Profile::quintic)
-    throw PathError("unknown time law (expected sine-ramp or quintic)");
+  if (profile != Profile::sine_ramp && profile != Profile::quintic && profile != Profile::path)
+    throw PathError("unknown time law (expected sine-ramp, quintic or path)");
 }
 
 }  // namespace

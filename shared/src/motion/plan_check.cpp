@@ -16,6 +16,9 @@ namespace archi {
 namespace {
 
 constexpr double kJoinTolerance = 1e-6;  // m and rad: where one segment ends the next starts
+// m/s and rad/s: the velocity one segment ends with and the next starts with (a jump would be
+// an impulse of force); a motion starts and ends at rest within it.
+constexpr double kJoinSpeedTolerance = 1e-4;
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
   char buf[256];
@@ -37,6 +40,27 @@ std::string segment_problem(const Segment& s) {
   } catch (const PathError& e) {
     return e.what();
   }
+  return {};
+}
+
+/// What is wrong with the velocity at the start of motion[n] (and at the end of the last
+/// segment), empty when nothing: it must continue the previous segment's, and the motion
+/// starts (unless checked from `start_time` > 0) and ends at rest.
+std::string velocity_jump(std::span<const Segment> motion, int n, double start_time) {
+  const Segment& seg = motion[n];
+  const PoseRate in = sample(seg, 0.0).velocity;
+  const PoseRate before =
+      n > 0 ? sample(motion[n - 1], motion[n - 1].duration).velocity : PoseRate::Zero();
+  if ((n > 0 || start_time <= 0.0) && (in - before).cwiseAbs().maxCoeff() > kJoinSpeedTolerance) {
+    return n == 0 ? "does not start at rest; a motion starts from a standstill"
+                  : format(
+                        "starts at %.4f m/s where segment %.0f ends at %.4f m/s; a continuous "
+                        "path keeps its velocity at every join",
+                        in.head<2>().norm(), static_cast<double>(n), before.head<2>().norm());
+  }
+  if (n + 1 == static_cast<int>(motion.size()) &&
+      sample(seg, seg.duration).velocity.cwiseAbs().maxCoeff() > kJoinSpeedTolerance)
+    return "does not end at rest: the last segment of a motion ends at a standstill";
   return {};
 }
 
@@ -225,6 +249,8 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start,
                     "does not start where segment " + std::to_string(n) + " ends, " +
                         describe_pose(motion[n - 1].end) + "; join them");
+    if (const std::string jump = velocity_jump(motion, n, options.start_time); !jump.empty())
+      return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start, jump);
     // The first segment from options.start_time: what ran before it is not checked again.
     const double from = n == 0 ? std::clamp(options.start_time, 0.0, seg.duration) : 0.0;
     const int samples = static_cast<int>(std::ceil((seg.duration - from) / step - 1e-9));

@@ -37,7 +37,7 @@ PathPoint arc_point(const Segment& seg, double s) {
 Setpoint sample(const Segment& segment, double t) {
   const double duration = segment.duration;
   if (!(duration > 0.0)) return Setpoint{segment.end, PoseRate::Zero(), PoseRate::Zero()};
-  const ProfilePoint law = evaluate(segment.profile, t / duration);
+  const ProfilePoint law = evaluate(segment.profile, t / duration, segment.law);
   const double sd = law.ds / duration, sdd = law.dds / (duration * duration);
   const double s = law.s;
   const PathPoint path =

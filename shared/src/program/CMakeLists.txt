@@ -5,7 +5,8 @@ add_library(archi_program STATIC
   parse_program.cpp
   load_program.cpp
   plan_program.cpp
+  continuous_path.cpp
 )
 add_library(archi::program ALIAS archi_program)
-target_link_libraries(archi_program PUBLIC archi_model archi_protocol PRIVATE archi_warnings)
+target_link_libraries(archi_program PUBLIC archi_model archi_motion archi_protocol PRIVATE archi_warnings)
 set_target_properties(archi_program PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -11,7 +11,7 @@ namespace {
 using program_detail::LineWords;
 using program_detail::RawWord;
 
-constexpr std::string_view kGCodes = "G0, G1, G2, G3, G4, G17, G21, G90, G91 and G94";
+constexpr std::string_view kGCodes = "G0, G1, G2, G3, G4, G17, G21, G61, G64, G90, G91 and G94";
 
 std::string motion_name(Motion m) { return "G" + std::to_string(static_cast<int>(m)); }
 
@@ -20,6 +20,8 @@ struct Modal {
   std::optional<Motion> motion;
   Distance distance = Distance::absolute;
   std::optional<double> feed_mm_per_min;
+  PathControl path = PathControl::configured;
+  std::optional<double> blend_tolerance_mm;
   int end_line = 0;  ///< line of M2/M30, 0 before it
 };
 
@@ -39,7 +41,7 @@ class BlockReader {
 
   int line_;
   Modal& modal_;
-  std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_;
+  std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_, path_;
   std::optional<Motion> motion_code_;
   Distance distance_code_ = Distance::absolute;
 };
@@ -85,6 +87,9 @@ std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
       return error(w.column, written +
                                  ": only feed per minute (G94, F in mm/min) is "
                                  "supported; use G94");
+    case 610:
+    case 640:
+      return once(path_, "a line has one path control mode");
     case 900:
     case 910:
       distance_code_ = code == 900 ? Distance::absolute : Distance::incremental;
@@ -185,6 +190,9 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
   for (const auto* a : axes)
     if (*a && (first_axis == 0 || (*a)->column < first_axis)) first_axis = (*a)->column;
 
+  if (dwell_ && path_)
+    return error(path_->column, "G4 (dwell) and G" + std::string(path_->text) +
+                                    " on one line: both read P; put them on separate lines");
   if (dwell_) {
     if (motion_)
       return error(motion_->column, "G4 (dwell) and G" + std::string(motion_->text) +
@@ -204,10 +212,29 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
                                    ": a dwell cannot be negative; write the time in seconds, "
                                    "for example P0.5");
     b.dwell_s = Word{p_->value, p_->column};
-  } else if (p_) {
-    return error(p_->column, "P is the dwell time and needs G4 on its line: write G4 P" +
-                                 std::string(p_->text));
+  } else if (p_ && !(path_ && path_->value == 64.0)) {
+    return error(p_->column,
+                 "P is the dwell time (G4) or the blend tolerance (G64) and needs "
+                 "one of them on its line: write G4 P" +
+                     std::string(p_->text) + " or G64 P" + std::string(p_->text));
   }
+  if (path_) {
+    if (path_->value == 61.0) {
+      modal_.path = PathControl::exact_stop;
+    } else {
+      modal_.path = PathControl::blend;
+      modal_.blend_tolerance_mm.reset();
+      if (p_) {
+        if (!(p_->value > 0.0))
+          return error(p_->column, "P" + std::string(p_->text) +
+                                       ": the blend tolerance must be above 0 mm, for example "
+                                       "G64 P0.02 (G61 for exact stops)");
+        modal_.blend_tolerance_mm = p_->value;
+      }
+    }
+  }
+  b.path = modal_.path;
+  b.blend_tolerance_mm = modal_.blend_tolerance_mm;
 
   if (distance_) modal_.distance = distance_code_;
   b.distance = modal_.distance;

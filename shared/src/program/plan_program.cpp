@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 
+#include "archi/program/continuous_path.hpp"
+#include "archi/trajectory/path.hpp"
+
 namespace archi {
 namespace {
 
@@ -66,6 +69,8 @@ class Planner {
         at_(start) {}
 
   std::optional<ProgramError> run(const Block& b);
+  /// Plans the feed moves not yet planned (before anything else moves, and at the end).
+  std::optional<ProgramError> flush();
   PlannedMotion result() && {
     motion_.end = at_;
     return std::move(motion_);
@@ -79,6 +84,10 @@ class Planner {
   std::optional<ProgramError> straight(const Block& b, const Pose& to);
   std::optional<ProgramError> arc(const Block& b, Pose to);
   std::optional<ProgramError> push(const Block& b, Segment s);
+  std::optional<ProgramError> push(int line, int column, const Segment& s);
+  /// A feed move in XY: under G64 it joins the run of feed moves that flush() plans as one
+  /// path; under G61 it is a segment of its own.
+  std::optional<ProgramError> feed_move(const Block& b, const Segment& geometry);
   /// m/s along the path, or rad/s for a rotation alone (F read as degrees per minute).
   double feed_speed(const Block& b) const {
     return *b.feed_mm_per_min / kMmPerMetre / kSecondsPerMinute * options_.feed_override;
@@ -92,6 +101,8 @@ class Planner {
   Pose programmed_;  ///< where the program says the nacelle is (G91 adds to it)
   Pose at_;          ///< where the last segment ends (programmed_ within 1 nm)
   PlannedMotion motion_;
+  std::vector<PathMove> run_;         ///< feed moves in XY since the last other motion
+  const Block* run_block_ = nullptr;  ///< the first of them, for errors
 };
 
 std::optional<ProgramError> Planner::target(const Block& b, Pose& to) const {
@@ -123,15 +134,49 @@ std::optional<ProgramError> Planner::target(const Block& b, Pose& to) const {
 }
 
 std::optional<ProgramError> Planner::push(const Block& b, Segment s) {
-  if (motion_.segments.size() >= options_.max_segments)
-    return error(b, b.column,
-                 "the program needs more than " + std::to_string(options_.max_segments) +
-                     " segments, the most the core holds; split it into smaller "
-                     "programs");
   s.profile = options_.profile;
   s.source_line = b.line;
+  return push(b.line, b.column, s);
+}
+
+std::optional<ProgramError> Planner::push(int line, int column, const Segment& s) {
+  if (motion_.segments.size() >= options_.max_segments)
+    return ProgramError{line, column,
+                        "the program needs more than " + std::to_string(options_.max_segments) +
+                            " segments, the most the core holds; split it into smaller "
+                            "programs"};
   motion_.segments.push_back(s);
   at_ = s.end;
+  return std::nullopt;
+}
+
+std::optional<ProgramError> Planner::feed_move(const Block& b, const Segment& geometry) {
+  const bool blend =
+      b.path == PathControl::blend || (b.path == PathControl::configured && options_.path.blend);
+  if (!blend) {  // G61: on its own, at rest at both ends, F its peak speed
+    if (auto e = flush()) return e;
+    Segment s = geometry;
+    s.duration = k_ * path_length(geometry) / feed_speed(b);
+    return push(b, s);
+  }
+  if (run_.empty()) run_block_ = &b;
+  PathMove m;
+  m.geometry = geometry;
+  m.geometry.source_line = b.line;
+  m.feed = feed_speed(b);
+  m.blend_tolerance =
+      b.blend_tolerance_mm ? *b.blend_tolerance_mm / kMmPerMetre : options_.path.blend_tolerance;
+  run_.push_back(m);
+  at_ = geometry.end;
+  return std::nullopt;
+}
+
+std::optional<ProgramError> Planner::flush() {
+  if (run_.empty()) return std::nullopt;
+  const std::vector<Segment> path = plan_continuous_path(run_, options_.path);
+  run_.clear();
+  for (const Segment& s : path)
+    if (auto e = push(s.source_line, run_block_->column, s)) return e;
   return std::nullopt;
 }
 
@@ -139,13 +184,13 @@ std::optional<ProgramError> Planner::straight(const Block& b, const Pose& to) {
   const double length = (to.head<2>() - at_.head<2>()).norm();
   const double turn = std::abs(to.z() - at_.z());
   if (length <= kMinLength && turn <= kMinTurn) return std::nullopt;  // nothing to move
-  double duration = 0.0;
-  if (b.motion == Motion::rapid)
-    duration = k_ * std::max(length / options_.rapid_speed, turn / options_.rapid_turn_rate);
-  else if (length > kMinLength)
-    duration = k_ * length / feed_speed(b);
-  else
-    duration = k_ * turn / feed_turn_rate(b);
+  if (b.motion != Motion::rapid && length > kMinLength) {
+    return feed_move(b, line_segment(at_, to, 1.0));
+  }
+  if (auto e = flush()) return e;
+  const double duration = b.motion == Motion::rapid ? k_ * std::max(length / options_.rapid_speed,
+                                                                    turn / options_.rapid_turn_rate)
+                                                    : k_ * turn / feed_turn_rate(b);
   Segment s;
   s.kind = SegmentKind::line;
   s.start = at_;
@@ -201,26 +246,19 @@ std::optional<ProgramError> Planner::arc(const Block& b, Pose to) {
                      "start point (X" +
                      mm(start.x()) + " Y" + mm(start.y()) +
                      "): check them, or give the radius with R");
-  double sweep = 2.0 * kPi;
-  if (!full_circle) {
-    const Eigen::Vector2d a = start - centre, e = end - centre;
-    sweep = direction * (std::atan2(e.y(), e.x()) - std::atan2(a.y(), a.x()));
-    while (sweep <= 0.0) sweep += 2.0 * kPi;
-    while (sweep > 2.0 * kPi) sweep -= 2.0 * kPi;
-  }
-  const double length = sweep * (r_start + r_end) / 2.0;  // the radius blends along the arc
   Segment s;
   s.kind = SegmentKind::arc;
   s.start = at_;
   s.end = to;
   s.center = centre;
   s.direction = static_cast<std::int8_t>(direction);
-  s.duration = k_ * length / feed_speed(b);
-  return push(b, s);
+  s.duration = 1.0;
+  return feed_move(b, s);
 }
 
 std::optional<ProgramError> Planner::run(const Block& b) {
   if (b.dwell_s && b.dwell_s->value > 0.0) {
+    if (auto e = flush()) return e;
     Segment s;
     s.kind = SegmentKind::line;
     s.start = at_;
@@ -252,6 +290,8 @@ double peak_to_average_speed(Profile profile) {
       return 1.5;  // V = 1/(1 − a), a = 1/3 (docs/model.md)
     case Profile::quintic:
       return 1.875;  // ds/dτ of 10τ³ − 15τ⁴ + 6τ⁵ at τ = 1/2
+    case Profile::path:
+      break;  // the feed planner's own law, not one for a whole move
   }
   return 0.0;
 }
@@ -264,6 +304,7 @@ PlannedProgram plan_program(const Program& program, const Pose& start,
     if (auto e = planner.run(b)) return *e;
     if (b.program_end) break;
   }
+  if (auto e = planner.flush()) return *e;
   return std::move(planner).result();
 }
 

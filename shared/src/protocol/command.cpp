@@ -14,6 +14,7 @@ WireSegment to_wire(const Segment& s) {
   w.end = to_wire(s.end);
   w.center = {s.center.x(), s.center.y()};
   w.duration = s.duration;
+  w.law = {s.law.rate_in, s.law.acceleration_in, s.law.rate_out, s.law.acceleration_out};
   return w;
 }
 
@@ -27,6 +28,7 @@ Segment from_wire(const WireSegment& w) {
   s.end = from_wire(w.end);
   s.center = Eigen::Vector2d(w.center[0], w.center[1]);
   s.duration = w.duration;
+  s.law = {w.law[0], w.law[1], w.law[2], w.law[3]};
   return s;
 }
 

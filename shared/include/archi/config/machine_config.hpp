@@ -11,6 +11,7 @@
 #include "archi/control/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/plant/plant_settings.hpp"
+#include "archi/trajectory/path_settings.hpp"
 
 namespace archi {
 
@@ -20,6 +21,7 @@ struct MachineConfig {
   PlantSettings plant;
   HardwareSettings hardware;  ///< [hardware]: the Comedi wiring (--plant comedi, comedi-sim)
   HomingSettings homing;      ///< [homing]: for plants with incremental encoders
+  PathSettings path;          ///< [motion]: how programs join feed moves (G64 / G61)
 };
 
 /// A configuration that cannot be used: says which file, which key and what is wrong.

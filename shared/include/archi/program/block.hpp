@@ -25,6 +25,14 @@ enum class Motion : std::uint8_t {
 /// G90 / G91: how X, Y and C are read. I and J are always incremental (from the arc's start).
 enum class Distance : std::uint8_t { absolute = 0, incremental = 1 };
 
+/// G61 / G64 (RS-274/NGC group 13): whether a feed move stops at its end or blends into the
+/// next one. Modal; before either, the configured mode ([motion] in the configuration).
+enum class PathControl : std::uint8_t {
+  configured = 0,  ///< neither G61 nor G64 yet: ProgramPlanning::path decides
+  exact_stop = 1,  ///< G61: every feed move ends at rest
+  blend = 2,       ///< G64 [P]: corners blended within P mm of the programmed path
+};
+
 struct Block {
   int line = 0;                            ///< 1-based line of the program text
   int column = 0;                          ///< column of the block's first word
@@ -37,7 +45,9 @@ struct Block {
   std::optional<Word> r_mm;                ///< arc radius; negative: the arc longer than 180°
   std::optional<double> feed_mm_per_min;   ///< F in force (F is modal); none before the first F
   std::optional<Word> dwell_s;             ///< G4 P: dwell time
-  bool program_end = false;                ///< M2 or M30 (after this line's motion)
+  PathControl path = PathControl::configured;  ///< G61 / G64 in force on this line
+  std::optional<double> blend_tolerance_mm;    ///< G64 P in force (mm); none: the configured one
+  bool program_end = false;                    ///< M2 or M30 (after this line's motion)
 
   /// The line moves the machine (or would, if the target differs from where it is).
   bool moves() const { return motion && (x_mm || y_mm || c_deg); }

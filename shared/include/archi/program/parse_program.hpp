@@ -8,11 +8,16 @@
 //                 I J with end = start: a full circle
 //   G4 P<s>       dwell, seconds
 //   G17 G21 G94   accepted (XY plane, millimetres, feed per minute: the only modes)
+//   G61           exact stop: every feed move ends at rest (modal)
+//   G64 [P<mm>]   continuous path: feed moves blend into each other, corners within P mm of the
+//                 programmed path (modal); without P the configured [motion] blend tolerance.
+//                 Before either, the configured mode ([motion] path_mode, G64 by default)
 //   G20           refused: inches are not supported
 //   G90 / G91     absolute / incremental X, Y, C (modal)
 //   X Y           millimetres;   C  nacelle angle θ in degrees, unlimited (G90 C720: two turns)
-//   F             feed, modal: mm/min along the XY path, the *peak* tangential speed of the
-//                 move; on a pure rotation (no XY motion) degrees per minute of C, as LinuxCNC
+//   F             feed, modal: mm/min along the XY path, held wherever the limits allow (the
+//                 planner's continuous_path.hpp); on a pure rotation (no XY motion) degrees per
+//                 minute of C, the peak rate of the turn
 //   N             optional line number, first on its line
 //   M2 / M30      program end (required: a program without one is refused, so that a file cut
 //                 short is never run as if it were whole)

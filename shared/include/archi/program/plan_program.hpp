@@ -1,12 +1,15 @@
 #pragma once
 // From a parsed program to the chain of segments the real-time core runs (SI units: metres,
-// radians, seconds). Every segment starts where the previous one ended and at rest.
+// radians, seconds). Every segment starts where the previous one ended.
 //
-// Durations. F and the rapid speed are the *peak* tangential speed of a move. A profile
+// Feed moves with XY motion (G1, G2, G3) in a row under G64 (or the configured blend mode) are
+// one run: continuous_path.hpp blends them, with the feed F · override held along the path
+// wherever the acceleration and the blends allow. Everything else (G61 feed moves, rapids,
+// rotations, dwells) starts and ends at rest, with `profile`: F and the rapid speed are its
+// *peak* speed, the cruise of the sine-ramp law over the middle third of the move. A profile
 // whose peak speed is k times its average speed moves a length l at peak speed v in
 //   T = k · l / v,   k = 1.5 for the sine/ramp law (V = 1/(1 − a), a = 1/3), 1.875 for the
 //   quintic (peak of 30τ² − 60τ³ + 30τ⁴ at τ = 1/2).
-//   G1/G2/G3 with XY motion: l along the path, v = F · override (θ follows with the same law)
 //   G1 with rotation only:   l = |Δθ|, v = F · override read as degrees per minute
 //   G0:                      the slower of |Δxy| at rapid_speed and |Δθ| at rapid_turn_rate
 //   G4 P:                    a zero-length line (start = end) lasting P seconds; P0 adds nothing
@@ -24,6 +27,7 @@
 #include "archi/program/parse_program.hpp"
 #include "archi/program/program_error.hpp"
 #include "archi/protocol/command.hpp"
+#include "archi/trajectory/path_settings.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
@@ -34,6 +38,7 @@ struct ProgramPlanning {
   Profile profile = Profile::sine_ramp;         ///< time law of every segment
   double feed_override = 1.0;                   ///< multiplies F (1.0 = 100 %), > 0
   std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
+  PathSettings path;  ///< feed moves: blend or exact stop, tolerance, acceleration ([motion])
 };
 
 /// The motion of a program.

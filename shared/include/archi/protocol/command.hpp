@@ -34,7 +34,7 @@ enum class CommandKind : std::uint16_t {
 
 /// Segments one program holds in the core: a longer program is refused at planning, before
 /// anything is sent (the console's and archi-ctl's planner take this as their limit).
-inline constexpr std::size_t kProgramCapacity = 2048;
+inline constexpr std::size_t kProgramCapacity = 8192;
 
 /// A segment on the wire (trajectory/segment.hpp's Segment, without Eigen members).
 struct WireSegment {
@@ -46,7 +46,8 @@ struct WireSegment {
   Vec3 start{};                    ///< m, m, rad
   Vec3 end{};                      ///< m, m, rad
   std::array<double, 2> center{};  ///< arc centre (m)
-  double duration = 0.0;           ///< s
+  std::array<double, 4> law{};     ///< path law: rate, acceleration in; rate, acceleration out
+  double duration = 0.0;           ///< s (last: a record cut short loses it and is refused)
 };
 WireSegment to_wire(const Segment& s);
 Segment from_wire(const WireSegment& s);

@@ -13,10 +13,11 @@ struct ProfilePoint {
 
 /// The law at τ, clamped to [0, 1]. sine_ramp (docs/model.md, a = 1/3, V = 1/(1 − a)):
 ///   ds/dτ = V (1 − cos(πτ/a)) / 2 for τ < a, V in the middle, mirrored over the last third;
-/// quintic: s = 10τ³ − 15τ⁴ + 6τ⁵. Real-time.
-ProfilePoint evaluate(Profile profile, double tau);
+/// quintic: s = 10τ³ − 15τ⁴ + 6τ⁵; path: the quintic Hermite polynomial of `law`
+/// (segment.hpp), the quintic's when `law` is all zero. Real-time.
+ProfilePoint evaluate(Profile profile, double tau, const PathLaw& law = {});
 
-/// max over τ of ds/dτ: 1.5 for sine_ramp, 1.875 for quintic.
+/// max over τ of ds/dτ: 1.5 for sine_ramp, 1.875 for quintic (and path with a zero law).
 double peak_rate(Profile profile);
 
 /// max over τ of |d²s/dτ²|: V π / (2a) ≈ 7.07 for sine_ramp, 10/√3 ≈ 5.77 for quintic.

@@ -1,6 +1,9 @@
 #pragma once
-// A motion is a chain of segments, each starting and ending at rest (exact stop). A segment
-// is a plain value (no heap), so the real-time core can hold a program in a fixed array.
+// A motion is a chain of segments. With the sine-ramp and quintic laws each segment starts and
+// ends at rest (exact stop); with the path law a segment starts and ends at the speeds and
+// accelerations its `law` gives, so that a chain of them is a continuous path (G64, the
+// program planner's continuous_path.hpp). A segment is a plain value (no heap), so the
+// real-time core can hold a program in a fixed array.
 #include <cstdint>
 
 #include "archi/model/pose.hpp"
@@ -19,6 +22,17 @@ enum class Profile : std::uint8_t {
   sine_ramp = 0,  ///< the paper's: velocity ramp with sinusoidal blends over the first and
                   ///< last third (V = 1/(1 − a), a = 1/3), docs/model.md
   quintic = 1,    ///< fifth-order polynomial, zero velocity and acceleration at both ends
+  path = 2,       ///< fifth-order polynomial with the rates of `Segment::law` at both ends
+};
+
+/// The ends of the path law (Profile::path), in the segment's normalised time τ = t / T and
+/// normalised position s ∈ [0, 1]: ds/dτ and d²s/dτ² at τ = 0 and at τ = 1. s(τ) is the
+/// quintic Hermite polynomial through s(0) = 0 and s(1) = 1 with these derivatives; all zero
+/// is the quintic law. In physical units: speed along the path v = L · (ds/dτ) / T and
+/// acceleration a = L · (d²s/dτ²) / T², L the segment's length.
+struct PathLaw {
+  double rate_in = 0.0, acceleration_in = 0.0;    ///< ds/dτ, d²s/dτ² at τ = 0
+  double rate_out = 0.0, acceleration_out = 0.0;  ///< ds/dτ, d²s/dτ² at τ = 1
 };
 
 enum class SegmentKind : std::uint8_t {
@@ -36,6 +50,7 @@ struct Segment {
   std::int8_t direction = 1;      ///< arc only: +1 counter-clockwise, −1 clockwise
   double duration = 0.0;          ///< s, > 0
   std::int32_t source_line = -1;  ///< program line it came from, −1 for none
+  PathLaw law;                    ///< Profile::path only
 };
 
 }  // namespace archi

@@ -1,0 +1,46 @@
+#pragma once
+// A run of feed moves as one continuous path (G64), or each on its own (G61): the corners
+// blended within a tolerance and the feed held along the path wherever the limits allow
+// (docs/continuous-path.md). Not for the real-time path.
+//
+//   1. Corners. Where two lines meet at an angle φ, an arc of radius r tangent to both
+//      replaces the corner; its midpoint lies r (1/cos(φ/2) − 1) from the corner, at most the
+//      tolerance P, and it uses at most half of each line: r = min(P / (1/cos(φ/2) − 1),
+//      min(L₁, L₂) / (2 tan(φ/2))). Tangent joins (φ below kTangentAngle) need no blend; any
+//      other corner (a line and an arc, a reversal) is an exact stop.
+//   2. Speed limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration
+//      across the path); where θ turns, the angular acceleration and F's share of it.
+//   3. Feed. Along the arc length S, the fastest speed with |v̇| ≤ a that stays below each
+//      piece's limit (a backward and a forward pass over the pieces), starting and ending at
+//      rest; then that speed run through a moving average over the smoothing time T_f, which
+//      makes the acceleration continuous (jerk ≤ a / T_f). The average could lift the speed
+//      above a lower limit just ahead, so each piece's limit is first lowered to the lowest
+//      limit within F·T_f of it: then the averaged speed stays below every limit.
+//   4. Segments. The averaged motion S(t) is a cubic between the instants where the
+//      acceleration's ramps start or end; cut at those instants and at every piece's end,
+//      each part is a Profile::path segment whose quintic law (segment.hpp) reproduces S(t)
+//      exactly, so speed and acceleration are continuous at every join.
+#include <span>
+#include <vector>
+
+#include "archi/trajectory/path_settings.hpp"
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+/// rad: two moves whose directions at the join differ by less than this continue without a
+/// blend (the velocity's direction turns by less than a ten-thousandth of the feed).
+inline constexpr double kTangentAngle = 1.0e-4;
+
+/// One programmed feed move.
+struct PathMove {
+  Segment geometry;           ///< line or arc (kind, start, end, center, direction, source_line)
+  double feed = 0.0;          ///< m/s along the XY path, > 0
+  double blend_tolerance = 0; ///< m: how far the corner at its END may be cut; 0: stop there
+};
+
+/// The segments of `moves` (joined end to start), from rest to rest. Moves must move in XY.
+std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
+                                          const PathSettings& settings);
+
+}  // namespace archi

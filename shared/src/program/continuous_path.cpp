@@ -1,0 +1,410 @@
+#include "archi/program/continuous_path.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "archi/trajectory/path.hpp"
+
+namespace archi {
+namespace {
+
+constexpr double kMinLength = 1.0e-7;      ///< m: a piece shorter than this is dropped
+constexpr double kMaxBlendTurn = 0.9 * kPi;  ///< rad: a sharper corner stops (a near reversal)
+constexpr double kSameTurnRate = 1.0e-6;   ///< rad/m: θ turns at the same rate on both sides
+constexpr double kMinArcSweep = 1.0e-6;    ///< rad: a shorter sub-arc is cut as its chord
+constexpr double kTimeResolution = 1.0e-9; ///< s: instants closer than this are one cut
+/// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
+/// polynomial misses it by less than (a / T_f) · (1e-4 s)³, under a nanometre).
+constexpr double kCornerMerge = 1.0e-4;
+
+Eigen::Vector2d perpendicular(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
+
+/// Unit direction of travel at the start (or end) of a line or arc.
+Eigen::Vector2d direction_at(const Segment& s, bool at_end) {
+  if (s.kind == SegmentKind::line) return (s.end.head<2>() - s.start.head<2>()).normalized();
+  const Eigen::Vector2d radial = ((at_end ? s.end : s.start).head<2>() - s.center).normalized();
+  return s.direction * perpendicular(radial);
+}
+
+/// The pose at distance `d` along a line or arc of length `length` (θ proportional).
+Pose point_at(const Segment& s, double length, double d) {
+  const double u = length > 0.0 ? std::clamp(d / length, 0.0, 1.0) : 0.0;
+  Pose p;
+  p.z() = s.start.z() + u * (s.end.z() - s.start.z());
+  if (s.kind == SegmentKind::line) {
+    p.head<2>() = s.start.head<2>() + u * (s.end.head<2>() - s.start.head<2>());
+    return p;
+  }
+  const Eigen::Vector2d a = s.start.head<2>() - s.center;
+  const double r0 = a.norm(), r1 = (s.end.head<2>() - s.center).norm();
+  const double phi = std::atan2(a.y(), a.x()) + u * arc_sweep(s);
+  p.head<2>() = s.center + (r0 + u * (r1 - r0)) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  return p;
+}
+
+/// The part of `s` from distance d0 to d1 along it.
+Segment part_of(const Segment& s, double length, double d0, double d1) {
+  if (d0 <= 0.0 && d1 >= length) return s;
+  Segment out = s;
+  out.start = point_at(s, length, d0);
+  out.end = point_at(s, length, d1);
+  if (s.kind == SegmentKind::arc && std::abs(arc_sweep(s)) * (d1 - d0) / length < kMinArcSweep)
+    out.kind = SegmentKind::line;
+  return out;
+}
+
+/// One piece of the blended path: a (trimmed) programmed move or a corner's blend arc.
+struct Piece {
+  Segment geometry;
+  double length = 0.0;     ///< m
+  double limit = 0.0;      ///< m/s
+  bool stop_after = false; ///< the path comes to rest at its end
+};
+
+double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
+
+/// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them.
+std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings) {
+  const std::size_t n = moves.size();
+  std::vector<double> length(n), trim_start(n, 0.0), trim_end(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) length[i] = path_length(moves[i].geometry);
+  struct Join {
+    bool stop = true;
+    std::optional<Piece> blend;
+  };
+  std::vector<Join> joins(n);  // joins[i]: between move i and i + 1 (the last: the end)
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const Segment& a = moves[i].geometry;
+    const Segment& b = moves[i + 1].geometry;
+    if (!(moves[i].blend_tolerance > 0.0)) continue;
+    const Eigen::Vector2d out = direction_at(a, true), in = direction_at(b, false);
+    const double turn = std::atan2(out.x() * in.y() - out.y() * in.x(), out.dot(in));
+    const double rate_a = turn_rate(a, length[i]), rate_b = turn_rate(b, length[i + 1]);
+    if (std::abs(turn) < kTangentAngle) {
+      joins[i].stop = std::abs(rate_a - rate_b) > kSameTurnRate;
+      continue;
+    }
+    // A corner: blended only between two lines along which θ stays put.
+    if (a.kind != SegmentKind::line || b.kind != SegmentKind::line ||
+        std::abs(turn) > kMaxBlendTurn || rate_a != 0.0 || rate_b != 0.0)
+      continue;
+    const double phi = std::abs(turn), half_tan = std::tan(phi / 2.0);
+    const double radius_for_tolerance = moves[i].blend_tolerance / (1.0 / std::cos(phi / 2.0) - 1.0);
+    const double cut = std::min({radius_for_tolerance * half_tan, 0.5 * length[i],
+                                 0.5 * length[i + 1]});
+    const double radius = cut / half_tan;
+    Piece blend;
+    blend.geometry = a;
+    blend.geometry.kind = SegmentKind::arc;
+    blend.geometry.start = point_at(a, length[i], length[i] - cut);
+    blend.geometry.end = point_at(b, length[i + 1], cut);
+    const int side = turn > 0.0 ? 1 : -1;
+    blend.geometry.direction = static_cast<std::int8_t>(side);
+    blend.geometry.center = blend.geometry.start.head<2>() + side * radius * perpendicular(out);
+    blend.geometry.source_line = b.source_line;
+    blend.length = radius * phi;
+    blend.limit = std::min({moves[i].feed, moves[i + 1].feed,
+                            std::sqrt(settings.acceleration * radius)});
+    trim_end[i] = cut;
+    trim_start[i + 1] = cut;
+    joins[i].stop = false;
+    joins[i].blend = blend;
+  }
+  std::vector<Piece> pieces;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Segment& g = moves[i].geometry;
+    Piece p;
+    p.geometry = part_of(g, length[i], trim_start[i], length[i] - trim_end[i]);
+    p.length = length[i] - trim_start[i] - trim_end[i];
+    p.limit = moves[i].feed;
+    if (g.kind == SegmentKind::arc) {
+      const double r = std::min((g.start.head<2>() - g.center).norm(),
+                                (g.end.head<2>() - g.center).norm());
+      p.limit = std::min(p.limit, std::sqrt(settings.acceleration * r));
+    }
+    p.stop_after = joins[i].stop;
+    if (p.length > kMinLength) {
+      pieces.push_back(p);
+    } else if (!pieces.empty()) {
+      pieces.back().stop_after = pieces.back().stop_after || p.stop_after;
+    }
+    if (joins[i].blend) pieces.push_back(*joins[i].blend);
+  }
+  if (!pieces.empty()) pieces.back().stop_after = true;
+  return pieces;
+}
+
+/// A phase of the unsmoothed feed: constant acceleration from `start` for `duration`.
+struct Phase {
+  double start = 0.0, duration = 0.0;        ///< s
+  double distance = 0.0, speed = 0.0;        ///< m, m/s at its start
+  double acceleration = 0.0;                 ///< m/s²
+  double area = 0.0;                         ///< ∫ distance dt up to its start (m·s)
+};
+
+/// The feed of pieces that come to rest only at the end: fastest under |v̇| ≤ a and each
+/// piece's limit, from rest to rest, as phases of constant acceleration.
+std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
+  const std::size_t n = pieces.size();
+  std::vector<double> join(n + 1, 0.0);  // speed at the start of piece k
+  for (std::size_t k = 1; k < n; ++k) join[k] = std::min(pieces[k - 1].limit, pieces[k].limit);
+  for (std::size_t k = n; k-- > 1;)
+    join[k] = std::min(join[k], std::sqrt(join[k + 1] * join[k + 1] + 2.0 * a * pieces[k].length));
+  for (std::size_t k = 1; k < n; ++k)
+    join[k] =
+        std::min(join[k], std::sqrt(join[k - 1] * join[k - 1] + 2.0 * a * pieces[k - 1].length));
+  std::vector<Phase> phases;
+  double t = 0.0, s = 0.0;
+  auto add = [&](double v0, double v1, double length, double acceleration) {
+    if (length <= 0.0) return;
+    const double duration = acceleration != 0.0 ? (v1 - v0) / acceleration : length / v0;
+    if (!(duration > 0.0)) return;
+    if (!phases.empty() && phases.back().acceleration == acceleration) {
+      phases.back().duration += duration;
+    } else {
+      phases.push_back({t, duration, s, v0, acceleration, 0.0});
+    }
+    t += duration;
+    s += length;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u0 = join[k], u1 = join[k + 1], L = pieces[k].length;
+    const double peak = std::min(pieces[k].limit, std::sqrt((2.0 * a * L + u0 * u0 + u1 * u1) / 2.0));
+    const double up = std::max(0.0, (peak * peak - u0 * u0) / (2.0 * a));
+    const double down = std::max(0.0, (peak * peak - u1 * u1) / (2.0 * a));
+    add(u0, peak, up, a);
+    add(peak, peak, L - up - down, 0.0);
+    add(peak, u1, down, -a);
+  }
+  // Starts and areas, recomputed from the merged phases.
+  double area = 0.0, distance = 0.0, speed = 0.0, start = 0.0;
+  for (Phase& p : phases) {
+    p.start = start;
+    p.distance = distance;
+    p.speed = speed;
+    p.area = area;
+    const double T = p.duration;
+    area += distance * T + speed * T * T / 2.0 + p.acceleration * T * T * T / 6.0;
+    distance += speed * T + p.acceleration * T * T / 2.0;
+    speed += p.acceleration * T;
+    start += T;
+  }
+  return phases;
+}
+
+/// The unsmoothed feed at any instant (at rest before and after), and its moving average.
+class SmoothedFeed {
+ public:
+  SmoothedFeed(std::vector<Phase> phases, double smoothing)
+      : phases_(std::move(phases)), window_(smoothing) {
+    const Phase& last = phases_.back();
+    end_ = last.start + last.duration;
+    double speed = 0.0;
+    at(end_, total_, area_end_, speed);
+    area_end_set_ = true;
+  }
+
+  double duration() const { return end_ + window_; }
+
+  /// s(t), ṡ(t), s̈(t) of the averaged feed.
+  void smoothed(double t, double& s, double& v, double& a) const {
+    double d1 = 0, i1 = 0, v1 = 0, d0 = 0, i0 = 0, v0 = 0;
+    at(t, d1, i1, v1);
+    at(t - window_, d0, i0, v0);
+    s = (i1 - i0) / window_;
+    v = (d1 - d0) / window_;
+    a = (v1 - v0) / window_;
+  }
+
+  /// The instants where the averaged feed's acceleration changes slope.
+  std::vector<double> corners() const {
+    std::vector<double> out;
+    for (const Phase& p : phases_) {
+      out.push_back(p.start);
+      out.push_back(p.start + window_);
+    }
+    out.push_back(end_);
+    out.push_back(end_ + window_);
+    return out;
+  }
+
+ private:
+  /// Distance, its time integral and the speed of the unsmoothed feed at t.
+  void at(double t, double& distance, double& area, double& speed) const {
+    if (t <= 0.0) {
+      distance = area = speed = 0.0;
+      return;
+    }
+    if (t >= end_ && area_end_set_) {
+      distance = total_;
+      area = area_end_ + total_ * (t - end_);
+      speed = 0.0;
+      return;
+    }
+    auto it = std::upper_bound(phases_.begin(), phases_.end(), t,
+                               [](double x, const Phase& p) { return x < p.start; });
+    const Phase& p = *(it - 1);
+    const double u = std::min(t - p.start, p.duration);
+    distance = p.distance + p.speed * u + p.acceleration * u * u / 2.0;
+    area = p.area + p.distance * u + p.speed * u * u / 2.0 + p.acceleration * u * u * u / 6.0;
+    speed = p.speed + p.acceleration * u;
+  }
+
+  std::vector<Phase> phases_;
+  double window_ = 0.0, end_ = 0.0;
+  double total_ = 0.0, area_end_ = 0.0;
+  bool area_end_set_ = false;
+};
+
+/// Lowers the limits where the moving average over `window` (s) could lift the speed above
+/// one: piece j's limit v_j also holds within v_j · window of it. The smoothed position is the
+/// average of the unsmoothed positions over the window; crossing v_j · window at v_j or less
+/// takes the whole window, so while the smoothed position is on piece j every unsmoothed
+/// speed it averages is at most v_j. First the pieces are cut where that reach ends inside
+/// them, so that only the part within it is lowered.
+std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window) {
+  const std::size_t n = pieces.size();
+  std::vector<double> begin(n + 1, 0.0);
+  for (std::size_t k = 0; k < n; ++k) begin[k + 1] = begin[k] + pieces[k].length;
+  double fastest = 0.0;
+  for (const Piece& p : pieces) fastest = std::max(fastest, p.limit);
+  const double farthest = fastest * window;
+  // How far into each piece, from its start and from its end, a slower piece reaches.
+  std::vector<Piece> cut;
+  for (std::size_t k = 0; k < n; ++k) {
+    double head = 0.0, tail = 0.0;
+    for (std::size_t j = k; j-- > 0 && begin[k] - begin[j + 1] < farthest;)
+      if (pieces[j].limit < pieces[k].limit)
+        head = std::max(head, pieces[j].limit * window - (begin[k] - begin[j + 1]));
+    for (std::size_t j = k + 1; j < n && begin[j] - begin[k + 1] < farthest; ++j)
+      if (pieces[j].limit < pieces[k].limit)
+        tail = std::max(tail, pieces[j].limit * window - (begin[j] - begin[k + 1]));
+    const Piece& p = pieces[k];
+    std::vector<double> at{0.0};
+    if (head > kMinLength && head < p.length - kMinLength) at.push_back(head);
+    if (tail > kMinLength && p.length - tail > at.back() + kMinLength) at.push_back(p.length - tail);
+    at.push_back(p.length);
+    for (std::size_t c = 0; c + 1 < at.size(); ++c) {
+      Piece part = p;
+      part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
+      part.length = at[c + 1] - at[c];
+      part.stop_after = c + 2 == at.size() && p.stop_after;
+      cut.push_back(part);
+    }
+  }
+  std::vector<double> from(cut.size() + 1, 0.0), limit(cut.size());
+  for (std::size_t k = 0; k < cut.size(); ++k) {
+    from[k + 1] = from[k] + cut[k].length;
+    limit[k] = cut[k].limit;
+  }
+  for (std::size_t j = 0; j < cut.size(); ++j) {
+    // Less the length the cuts above are exact to: a piece that starts where the reach
+    // ends is not in it.
+    const double reach = limit[j] * window - kMinLength;
+    for (std::size_t k = j; k-- > 0 && from[k + 1] > from[j] - reach;)
+      cut[k].limit = std::min(cut[k].limit, limit[j]);
+    for (std::size_t k = j + 1; k < cut.size() && from[k] < from[j + 1] + reach; ++k)
+      cut[k].limit = std::min(cut[k].limit, limit[j]);
+  }
+  return cut;
+}
+
+/// Cuts the smoothed motion along `pieces` into path-law segments.
+std::vector<Segment> segments_of(std::span<const Piece> pieces, const SmoothedFeed& feed) {
+  double total = 0.0;
+  for (const Piece& p : pieces) total += p.length;
+  // The instant the smoothed feed reaches each piece's end (s(t) rises monotonically).
+  std::vector<double> ends;  // distances
+  std::vector<double> cuts;  // instants
+  double s_end = 0.0;
+  for (std::size_t k = 0; k + 1 < pieces.size(); ++k) {
+    s_end += pieces[k].length;
+    ends.push_back(s_end);
+    double lo = 0.0, hi = feed.duration();
+    for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      double s = 0, v = 0, a = 0;
+      feed.smoothed(mid, s, v, a);
+      (s < s_end ? lo : hi) = mid;
+    }
+    cuts.push_back(0.5 * (lo + hi));
+  }
+  const std::vector<double> piece_cuts = cuts;
+  std::vector<double> corners = feed.corners();
+  std::sort(corners.begin(), corners.end());
+  double last_corner = -1.0;
+  for (double c : corners) {
+    if (c <= kCornerMerge || c >= feed.duration() - kCornerMerge || c - last_corner < kCornerMerge)
+      continue;
+    const auto near = std::lower_bound(piece_cuts.begin(), piece_cuts.end(), c - kCornerMerge);
+    if (near != piece_cuts.end() && std::abs(*near - c) < kCornerMerge) continue;
+    cuts.push_back(c);
+    last_corner = c;
+  }
+  cuts.push_back(0.0);
+  cuts.push_back(feed.duration());
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                         [](double x, double y) { return y - x < kTimeResolution; }),
+             cuts.end());
+  std::vector<double> starts(pieces.size(), 0.0);
+  for (std::size_t k = 1; k < pieces.size(); ++k) starts[k] = starts[k - 1] + pieces[k - 1].length;
+
+  std::vector<Segment> out;
+  std::size_t piece = 0;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double ta = cuts[i], tb = cuts[i + 1];
+    double sa = 0, va = 0, aa = 0, sb = 0, vb = 0, ab = 0;
+    feed.smoothed(ta, sa, va, aa);
+    feed.smoothed(tb, sb, vb, ab);
+    if (i == 0) sa = va = aa = 0.0;
+    if (i + 2 == cuts.size()) {
+      sb = total;
+      vb = ab = 0.0;
+    }
+    while (piece + 1 < pieces.size() && (sa + sb) / 2.0 > starts[piece + 1]) ++piece;
+    // Land exactly on a piece's ends where the cut is one.
+    const double p0 = starts[piece], p1 = p0 + pieces[piece].length;
+    if (std::abs(sa - p0) < 1e-12) sa = p0;
+    if (std::abs(sb - p1) < 1e-12) sb = p1;
+    const double length = sb - sa;
+    if (!(length > 0.0)) continue;
+    Segment seg = part_of(pieces[piece].geometry, pieces[piece].length, sa - p0, sb - p0);
+    seg.profile = Profile::path;
+    seg.duration = tb - ta;
+    const double T = seg.duration;
+    seg.law = {va * T / length, aa * T * T / length, vb * T / length, ab * T * T / length};
+    if (!out.empty()) seg.start = out.back().end;  // joined exactly
+    out.push_back(seg);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
+                                          const PathSettings& settings) {
+  std::vector<Segment> out;
+  if (moves.empty()) return out;
+  std::vector<Piece> all = pieces_of(moves, settings);
+  double a = settings.acceleration;
+  for (const Piece& p : all) {
+    const double rate = std::abs(turn_rate(p.geometry, p.length));
+    if (rate > 0.0) a = std::min(a, settings.angular_acceleration / rate);
+  }
+  // Each stretch between two stops on its own, from rest to rest.
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (!all[k].stop_after) continue;
+    const std::vector<Piece> programmed(all.begin() + static_cast<std::ptrdiff_t>(first),
+                                        all.begin() + static_cast<std::ptrdiff_t>(k + 1));
+    first = k + 1;
+    const std::vector<Piece> stretch = lower_limits(programmed, settings.smoothing_time);
+    const SmoothedFeed feed(feed_of(stretch, a), settings.smoothing_time);
+    for (const Segment& s : segments_of(stretch, feed)) out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace archi

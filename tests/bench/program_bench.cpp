@@ -1,0 +1,59 @@
+// archi-bench, program part: the continuous-path planner's throughput on the densest contour
+// issue #13 names (chords of 0.05 mm), against the rate the core consumes them at 12 m/min
+// (0.2 m/s / 0.05 mm = 4000 chords per second), and the plan check of the blended result.
+// Run: archi-bench --benchmark_filter='Contour'.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/motion/plan_check.hpp"
+#include "archi/program/plan_program.hpp"
+#include "contour_program.hpp"
+
+namespace archi {
+namespace {
+
+constexpr double kChord_mm = 0.05;
+constexpr double kFeed_mm_per_min = 12000.0;
+constexpr double kConsumed = kFeed_mm_per_min / 60.0 / kChord_mm;  ///< chords per second
+
+const Program& dense_contour() {
+  static const Program program =
+      parse_program(test::program_of(test::contour(50.0, kChord_mm, false), kFeed_mm_per_min,
+                                     "G64 P0.02"))
+          .value();
+  return program;
+}
+
+// Chords planned per second (items_per_second), and that over the rate the core runs them.
+void BM_PlanDenseContour(benchmark::State& state) {
+  const Program& program = dense_contour();
+  const Pose start(1.15, -0.55, 0.0);
+  std::size_t segments = 0;
+  for (auto _ : state) {
+    const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+    segments = planned->segments.size();
+    benchmark::DoNotOptimize(segments);
+  }
+  const auto chords = static_cast<double>(program.blocks.size() - 3);  // less G17…, G0, G1 F
+  state.SetItemsProcessed(static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["x_consumption"] =
+      benchmark::Counter(chords / kConsumed, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PlanDenseContour)->Unit(benchmark::kMillisecond);
+
+// The core's plan check of the same blended contour (what program_commit waits for).
+void BM_PlanCheckDenseContour(benchmark::State& state) {
+  const MachineConfig config;
+  const PlannedProgram planned =
+      plan_program(dense_contour(), Pose(1.15, -0.55, 0.0), ProgramPlanning{});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(check_plan(config.machine, config.control, planned->segments).ok);
+  state.counters["motion_s"] = planned->duration();
+}
+BENCHMARK(BM_PlanCheckDenseContour)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace archi
