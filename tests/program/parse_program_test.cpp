@@ -113,6 +113,18 @@ TEST(ParseProgram, AcceptsThePreambleModes) {
   EXPECT_FALSE(p.blocks[0].motion);
 }
 
+TEST(ParseProgram, AcceptsACamPrologueOfCancelledModes) {
+  // G40 (cutter compensation off), G49 (tool length offset off), G80 (canned cycle off):
+  // ARCHI has none of those modes, so cancelling them changes nothing.
+  const Program p = parse_ok("G17 G21 G40 G49 G80 G90 G94\nG0 X0\nG40\nM2\n");
+  ASSERT_EQ(p.blocks.size(), 4u);
+  EXPECT_FALSE(p.blocks[0].moves());
+  EXPECT_FALSE(p.blocks[0].motion);
+  EXPECT_EQ(p.blocks[0].distance, Distance::absolute);
+  EXPECT_FALSE(p.blocks[2].moves());
+  EXPECT_EQ(p.blocks[2].motion, Motion::rapid) << "G40 leaves the motion mode alone";
+}
+
 TEST(ParseProgram, ModeOnlyLinesAndMotionWithoutAxes) {
   // G1 alone sets the mode (as LinuxCNC); F alone sets the feed.
   const Program p = parse_ok("F250\nG1\nX3\nM2\n");

@@ -11,7 +11,8 @@ namespace {
 using program_detail::LineWords;
 using program_detail::RawWord;
 
-constexpr std::string_view kGCodes = "G0, G1, G2, G3, G4, G17, G21, G90, G91 and G94";
+constexpr std::string_view kGCodes =
+    "G0, G1, G2, G3, G4, G17, G21, G40, G49, G80, G90, G91 and G94";
 
 std::string motion_name(Motion m) { return "G" + std::to_string(static_cast<int>(m)); }
 
@@ -70,6 +71,9 @@ std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
     case 170:  // XY plane
     case 210:  // millimetres
     case 940:  // feed per minute
+    case 400:  // cutter compensation off: ARCHI has none
+    case 490:  // tool length offset off: ARCHI has none
+    case 800:  // cancel canned cycle: ARCHI has none
       return std::nullopt;
     case 200:
       return error(w.column,

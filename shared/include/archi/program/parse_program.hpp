@@ -8,6 +8,8 @@
 //                 I J with end = start: a full circle
 //   G4 P<s>       dwell, seconds
 //   G17 G21 G94   accepted (XY plane, millimetres, feed per minute: the only modes)
+//   G40 G49 G80   accepted, doing nothing: they cancel modes ARCHI does not have (cutter
+//                 compensation, tool length offset, canned cycle), as a CAM prologue writes
 //   G20           refused: inches are not supported
 //   G90 / G91     absolute / incremental X, Y, C (modal)
 //   X Y           millimetres;   C  nacelle angle θ in degrees, unlimited (G90 C720: two turns)
