@@ -5,6 +5,7 @@ add_library(archi_program STATIC
   parse_program.cpp
   load_program.cpp
   plan_program.cpp
+  run_from_line.cpp
 )
 add_library(archi::program ALIAS archi_program)
 target_link_libraries(archi_program PUBLIC archi_model archi_protocol PRIVATE archi_warnings)

@@ -1,0 +1,26 @@
+#pragma once
+// Running a program from a chosen line: the program that starts at that line, as the whole
+// program would reach it, preceded by a rapid approach from where the nacelle is.
+//
+// Every block already carries the modal state in force on its line (motion mode, distance
+// mode, feed: block.hpp), so what the earlier lines leave behind is only the position they
+// reach: the earlier lines are planned from `start` (their incremental moves add to it) and
+// their end becomes an absolute G0 X Y C block in front of the chosen line. Incremental (G91)
+// lines and arcs (I J from the arc's start) from the chosen line on then plan exactly as in
+// the whole program. The approach is a segment like any other: the core's plan check of the
+// chain covers it.
+#include "archi/model/pose.hpp"
+#include "archi/program/block.hpp"
+#include "archi/program/program_error.hpp"
+
+namespace archi {
+
+/// The program from `line` (1-based, as the text numbers it) on, preceded by a G0 from
+/// `start` to the pose the earlier lines reach from `start`. The approach block carries the
+/// chosen line's number, so its segment is reported on that line. Refused, with the line
+/// that could be chosen instead where there is one: a line outside the program, a line
+/// without a block (comment, blank), the line of M2/M30 or any line after it, and earlier
+/// lines that do not plan (their error, on its line).
+ProgramResult<Program> program_from_line(const Program& program, int line, const Pose& start);
+
+}  // namespace archi

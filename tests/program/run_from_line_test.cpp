@@ -1,0 +1,172 @@
+// Running a program from a chosen line: the planned segments from that line on are those of
+// the whole program from that line on (the whole program's plan is the reference), after one
+// rapid approach; lines that cannot be chosen are refused with the line to choose instead.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "archi/program/plan_program.hpp"
+#include "archi/program/run_from_line.hpp"
+
+namespace archi {
+namespace {
+
+const Pose kHome(1.15, -0.55, 0.0);
+
+// Incremental moves before and after the chosen lines, a feed set early and inherited, a
+// rotation, arcs by centre and by radius, a dwell and comments.
+constexpr const char* kProgram =
+    "%\n"                           // 1
+    "(run-from-line test)\n"        // 2
+    "G17 G21 G90\n"                 // 3
+    "N10 G91 G0 X-20 Y10\n"         // 4: incremental from wherever it starts
+    "N20 G1 X5 F3000\n"             // 5
+    "N30 G90 G1 X1140 Y-540 C30\n"  // 6
+    "N40 G91 Y-5\n"                 // 7: G1 and F3000 inherited, incremental
+    "\n"                            // 8
+    "(the arcs)\n"                  // 9
+    "N50 G2 X10 Y0 I5 J0 F1200\n"   // 10: incremental end, centre from the start
+    "N60 G90 G3 X1160 Y-545 R10\n"  // 11
+    "N70 G4 P0.2\n"                 // 12
+    "N80 G91 G1 X-10 Y-10 C-30\n"   // 13
+    "N90 G3 X0 Y0 I0 J5\n"          // 14: a full circle from where line 13 ends
+    "N100 G90 G0 X1150 Y-550\n"     // 15
+    "N110 M2\n"                     // 16
+    "(after the end)\n";            // 17
+
+Program parse_ok(std::string_view text) {
+  const ParsedProgram parsed = parse_program(text);
+  EXPECT_TRUE(parsed.ok()) << (parsed.ok() ? "" : to_string(parsed.error()));
+  return parsed.ok() ? parsed.value() : Program{};
+}
+
+PlannedMotion plan_ok(const Program& program, const Pose& start) {
+  const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+  EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error()));
+  return planned.ok() ? planned.value() : PlannedMotion{};
+}
+
+void expect_same_segment(const Segment& got, const Segment& want) {
+  SCOPED_TRACE("line " + std::to_string(want.source_line));
+  EXPECT_EQ(got.kind, want.kind);
+  EXPECT_EQ(got.source_line, want.source_line);
+  EXPECT_EQ(got.direction, want.direction);
+  EXPECT_LT((got.start - want.start).norm(), 1e-12);
+  EXPECT_LT((got.end - want.end).norm(), 1e-12);
+  EXPECT_NEAR(got.duration, want.duration, 1e-12);
+  if (want.kind == SegmentKind::arc) {
+    EXPECT_LT((got.center - want.center).norm(), 1e-12);
+  }
+}
+
+/// From every line that moves or dwells, from two start poses: the approach, then exactly
+/// the whole program's segments of that line and the later ones.
+TEST(RunFromLine, PlansAsTheWholeProgramFromThatLineOn) {
+  const Program whole = parse_ok(kProgram);
+  for (const Pose& start : {kHome, Pose(1.10, -0.60, 0.5)}) {
+    const PlannedMotion reference = plan_ok(whole, start);
+    for (const int line : {4, 5, 6, 7, 10, 11, 12, 13, 14, 15}) {
+      SCOPED_TRACE("from line " + std::to_string(line));
+      const ProgramResult<Program> from = program_from_line(whole, line, start);
+      ASSERT_TRUE(from.ok()) << to_string(from.error());
+      const PlannedMotion planned = plan_ok(*from, start);
+      const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
+                                      [&](const Segment& s) { return s.source_line >= line; });
+      ASSERT_NE(first, reference.segments.end());
+      const std::vector<Segment> rest(first, reference.segments.end());
+      // Line 4 is the first that moves: the machine is already where it starts.
+      const std::size_t approaches = (rest.front().start - start).norm() > 1e-9 ? 1 : 0;
+      EXPECT_EQ(approaches, line == 4 ? 0u : 1u);
+      ASSERT_EQ(planned.segments.size(), rest.size() + approaches);
+      if (approaches == 1) {
+        const Segment& approach = planned.segments.front();
+        EXPECT_EQ(approach.kind, SegmentKind::line);
+        EXPECT_EQ(approach.source_line, line) << "the approach is reported on the chosen line";
+        EXPECT_LT((approach.start - start).norm(), 1e-12);
+        EXPECT_LT((approach.end - rest.front().start).norm(), 1e-9);
+      }
+      for (std::size_t k = 0; k < rest.size(); ++k)
+        expect_same_segment(planned.segments[k + approaches], rest[k]);
+      EXPECT_LT((planned.end - reference.end).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(RunFromLine, TheApproachIsARapid) {
+  const Program whole = parse_ok(kProgram);
+  const ProgramResult<Program> from = program_from_line(whole, 10, kHome);
+  ASSERT_TRUE(from.ok()) << to_string(from.error());
+  const Block& approach = from->blocks.front();
+  EXPECT_EQ(approach.motion, Motion::rapid);
+  EXPECT_EQ(approach.distance, Distance::absolute);
+  // Line 10 starts where line 7 ended: X1140 Y-545, θ 30°.
+  EXPECT_NEAR(approach.x_mm->value, 1140.0, 1e-9);
+  EXPECT_NEAR(approach.y_mm->value, -545.0, 1e-9);
+  EXPECT_NEAR(approach.c_deg->value, 30.0, 1e-9);
+  const PlannedMotion planned = plan_ok(*from, kHome);
+  const Segment& s = planned.segments.front();
+  const ProgramPlanning rapid;
+  const double xy = (s.end.head<2>() - s.start.head<2>()).norm() / rapid.rapid_speed;
+  const double turn = std::abs(s.end.z() - s.start.z()) / rapid.rapid_turn_rate;
+  EXPECT_NEAR(s.duration, 1.5 * std::max(xy, turn), 1e-12);
+  EXPECT_EQ(from->blocks[1].line, 10);
+  EXPECT_EQ(from->blocks[1].feed_mm_per_min, 1200.0);
+}
+
+TEST(RunFromLine, NoApproachWhenTheMachineIsAtTheLinesStart) {
+  const Program whole = parse_ok(kProgram);
+  const Pose at_line_10(1.140, -0.545, radians(30.0));
+  const ProgramResult<Program> from = program_from_line(whole, 10, at_line_10);
+  ASSERT_TRUE(from.ok()) << to_string(from.error());
+  const PlannedMotion planned = plan_ok(*from, at_line_10);
+  ASSERT_FALSE(planned.segments.empty());
+  EXPECT_EQ(planned.segments.front().kind, SegmentKind::arc);
+}
+
+std::string refusal(const Program& program, int line) {
+  const ProgramResult<Program> from = program_from_line(program, line, kHome);
+  EXPECT_FALSE(from.ok()) << "line " << line << " accepted";
+  if (from.ok()) return {};
+  EXPECT_EQ(from.error().line, line);
+  return from.error().message;
+}
+
+TEST(RunFromLine, RefusesLinesThatCannotBeChosen) {
+  const Program whole = parse_ok(kProgram);
+  EXPECT_NE(refusal(whole, 0).find("numbered from 1"), std::string::npos) << refusal(whole, 0);
+  EXPECT_NE(refusal(whole, -3).find("first block is on line 3"), std::string::npos);
+  // A comment, a blank line: the refusal names the next line that moves.
+  EXPECT_NE(refusal(whole, 9).find("next line that moves is line 10"), std::string::npos)
+      << refusal(whole, 9);
+  EXPECT_NE(refusal(whole, 8).find("next line that moves is line 10"), std::string::npos);
+  EXPECT_NE(refusal(whole, 2).find("next line that moves is line 4"), std::string::npos);
+  EXPECT_NE(refusal(whole, 16).find("program's end"), std::string::npos) << refusal(whole, 16);
+  EXPECT_NE(refusal(whole, 17).find("after the program's end (M2/M30 on line 16)"),
+            std::string::npos)
+      << refusal(whole, 17);
+  EXPECT_NE(refusal(whole, 500).find("after the program's end"), std::string::npos);
+  EXPECT_NE(refusal(whole, 16).find("cannot run from line 16"), std::string::npos);
+}
+
+TEST(RunFromLine, AnEarlierLineThatDoesNotPlanIsReportedOnItsLine) {
+  // Line 2's arc has radii 5 and 8 mm: the whole program does not plan, nor any part after it.
+  const Program p = parse_ok("G0 X1150 Y-550\nG2 X1160 Y-547 I5 J0 F600\nG1 X1140\nM2\n");
+  const ProgramResult<Program> from = program_from_line(p, 3, kHome);
+  ASSERT_FALSE(from.ok());
+  EXPECT_EQ(from.error().line, 2);
+  EXPECT_NE(from.error().message.find("radius"), std::string::npos) << from.error().message;
+}
+
+TEST(RunFromLine, AModeOnlyLineIsAStart) {
+  const Program whole = parse_ok(kProgram);
+  const ProgramResult<Program> from = program_from_line(whole, 3, kHome);  // G17 G21 G90
+  ASSERT_TRUE(from.ok()) << to_string(from.error());
+  const PlannedMotion planned = plan_ok(*from, kHome);
+  const PlannedMotion reference = plan_ok(whole, kHome);
+  EXPECT_EQ(planned.segments.size(), reference.segments.size()) << "no approach: at the start";
+}
+
+}  // namespace
+}  // namespace archi
