@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,31 @@ TEST(ExamplePrograms, ContourPocketStaysInItsBoxAndUsesEveryArcForm) {
   ASSERT_NE(long_arc, m.segments.end());
   EXPECT_NEAR(test::sampled_length(*long_arc, 4000), 1.5 * kPi * 0.020, 1e-7);
   EXPECT_LT((m.end - Pose(1.15, -0.55, 0.0)).norm(), 1e-12);
+}
+
+TEST(ExamplePrograms, CamContourIsDenseClosedAndFitsTheCore) {
+  const PlannedMotion m = plan_example("cam-contour.ngc");
+  ASSERT_GT(m.segments.size(), 1000u);
+  EXPECT_LE(m.segments.size(), kProgramCapacity);
+  // The G0 to the contour, its chords, the G0 back to the centre.
+  const Segment& first_chord = m.segments[1];
+  double shortest = 1.0, longest = 0.0;
+  for (std::size_t k = 1; k + 1 < m.segments.size(); ++k) {
+    const Segment& s = m.segments[k];
+    EXPECT_EQ(s.kind, SegmentKind::line);
+    const double chord = (s.end.head<2>() - s.start.head<2>()).norm();
+    shortest = std::min(shortest, chord);
+    longest = std::max(longest, chord);
+    EXPECT_NEAR(s.end.z(), 0.0, 1e-12);
+  }
+  EXPECT_GE(shortest, 0.05e-3);
+  EXPECT_LE(longest, 0.2e-3 + 1e-9);
+  EXPECT_LT((m.segments[m.segments.size() - 2].end - first_chord.start).norm(), 1e-12)
+      << "the contour is closed";
+  EXPECT_LT((m.end - kHome).norm(), 1e-12);
+  std::cout << "[measured] cam-contour.ngc: " << m.segments.size() << " segments, chords "
+            << shortest * 1e3 << " to " << longest * 1e3 << " mm, " << m.duration()
+            << " s planned from the home pose\n";
 }
 
 TEST(ExamplePrograms, FullTurnTurnsAtAFixedPoint) {
