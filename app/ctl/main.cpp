@@ -3,7 +3,7 @@
 //   archi-ctl [--shm-name NAME] COMMAND [options]
 //
 // Exit status: 0 done; 1 refused by the core, fault or timeout; 2 bad usage; 3 no core or
-// core lost.
+// core lost; 130 a program run interrupted by Ctrl-C (stopped along its path, at rest).
 #include <algorithm>
 #include <boost/program_options.hpp>
 #include <chrono>
@@ -18,17 +18,22 @@
 
 #include "archi/model/pose_text.hpp"
 #include "archi/protocol/client.hpp"
+#include "ctl_errors.hpp"
+#include "motion_wait.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
+#include "run_program.hpp"
 
 namespace po = boost::program_options;
 using namespace std::chrono_literals;
 
 namespace {
 
-constexpr int kRefused = 1;
-constexpr int kUsage = 2;
-constexpr int kCoreLost = 3;
+using archi::ctl::CoreLost;
+using archi::ctl::kCoreLost;
+using archi::ctl::kRefused;
+using archi::ctl::kUsage;
+using archi::ctl::Usage;
 
 constexpr const char* kUsageText =
     "usage: archi-ctl [--shm-name NAME] COMMAND [options]\n\n"
@@ -40,20 +45,16 @@ constexpr const char* kUsageText =
     "  strategy two-arm|euclidean|infinity [--preload N]\n"
     "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
     "                                          metres and degrees; waits until the move ends\n"
+    "  run FILE [--feed-override PERCENT] [--from-line N] [--no-wait]\n"
+    "                                          load, check and run a G-code program to its end;\n"
+    "                                          Ctrl-C stops it along its path (exit 130)\n"
     "  stop                                    stop a move or program along its path\n"
     "  jog --axis x|y|theta --speed v --seconds t   m/s or deg/s, renewing the lease\n"
     "  wait [--timeout s]                      until the motion ends or faults\n"
     "  record --seconds t --csv FILE           telemetry of every tick, written as it comes\n"
-    "  ping [--count N]                        command round trip through the core (us)\n";
-
-struct Usage : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
-/// The core went away: reported as such, exit 3.
-struct CoreLost : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+    "  ping [--count N]                        command round trip through the core (us)\n\n"
+    "exit status: 0 done; 1 refused, fault or timeout (a program: with its line); 2 bad usage;\n"
+    "3 no core or core lost; 130 run interrupted by Ctrl-C (stopped along the path, at rest)\n";
 
 po::variables_map parse(const std::vector<std::string>& args, const po::options_description& d,
                         const po::positional_options_description* positional = nullptr) {
@@ -87,38 +88,6 @@ int report(const archi::CommandReply& r, const char* what) {
   std::cerr << "archi-ctl: " << what << " refused (" << archi::reject_reason_name(r.reason)
             << "): " << r.message() << "\n";
   return kRefused;
-}
-
-bool in_motion(archi::CoreState s) {
-  return s == archi::CoreState::moving || s == archi::CoreState::jogging ||
-         s == archi::CoreState::stopping;
-}
-
-/// Until the machine is no longer moving, jogging or stopping; heartbeats meanwhile.
-int wait_for_rest(archi::CoreClient& core, double timeout_s) {
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  for (;;) {
-    core.heartbeat();
-    if (!core.core_alive()) throw CoreLost("core lost while waiting for the motion to end");
-    const archi::StatusSnapshot s = core.status();
-    if (s.state == archi::CoreState::fault) {
-      std::cerr << "archi-ctl: fault: " << archi::fault_name(s.fault) << ": " << s.fault_message()
-                << "\n";
-      return kRefused;
-    }
-    if (!in_motion(s.state)) {
-      std::cout << std::fixed << std::setprecision(4) << "at rest in state "
-                << archi::state_name(s.state) << ": x " << s.pose[0] << " m, y " << s.pose[1]
-                << " m, theta " << std::setprecision(2) << archi::degrees(s.pose[2]) << " deg\n";
-      return 0;
-    }
-    if (std::chrono::steady_clock::now() > give_up) {
-      std::cerr << "archi-ctl: still " << archi::state_name(s.state) << " after " << timeout_s
-                << " s\n";
-      return kRefused;
-    }
-    std::this_thread::sleep_for(20ms);
-  }
 }
 
 int cmd_status(archi::CoreClient& core, const std::vector<std::string>& args) {
@@ -165,7 +134,29 @@ int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
     throw Usage("unknown profile '" + profile + "': sine-ramp or quintic");
   const int rc = report(core.move_to(parse_pose_deg(to), duration, law), "move");
   if (rc != 0 || vm.count("no-wait")) return rc;
-  return wait_for_rest(core, duration + 5.0);
+  return archi::ctl::wait_for_rest(core, duration + 5.0);
+}
+
+int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
+  std::string file;
+  double percent = 100.0;
+  int from_line = 0;
+  po::options_description d("run");
+  d.add_options()("file", po::value(&file)->required(), "G-code program (.ngc)")(
+      "feed-override", po::value(&percent), "percent, 0 to 100")(
+      "from-line", po::value(&from_line), "start at this program line, approached by a G0")(
+      "no-wait", "return once the program started, handing it over to the core");
+  po::positional_options_description p;
+  p.add("file", 1);
+  const auto vm = parse(args, d, &p);
+  if (!(percent >= 0.0 && percent <= 100.0))
+    throw Usage("--feed-override must be a percentage from 0 to 100 (the most the core runs)");
+  archi::ctl::RunRequest request;
+  request.file = file;
+  request.feed_override = percent / 100.0;
+  if (vm.count("from-line")) request.from_line = from_line;
+  request.wait = vm.count("no-wait") == 0;
+  return archi::ctl::run_program(core, request);
 }
 
 int cmd_jog(archi::CoreClient& core, const std::vector<std::string>& args) {
@@ -196,7 +187,7 @@ int cmd_jog(archi::CoreClient& core, const std::vector<std::string>& args) {
     if (!r.accepted) return report(r, "jog");
   }
   report(core.jog(archi::PoseRate::Zero()), "jog");
-  return wait_for_rest(core, 5.0);
+  return archi::ctl::wait_for_rest(core, 5.0);
 }
 
 /// Starts homing and follows it to its end (the safe pose reached, or why not).
@@ -222,7 +213,7 @@ int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
                 << s.fault_message() << "\n";
       return kRefused;
     }
-    if (s.homing == 0 && !in_motion(s.state)) {
+    if (s.homing == 0 && !archi::ctl::in_motion(s.state)) {
       if (!s.homed) {
         std::cerr << "archi-ctl: " << s.homing_message() << "\n";
         return kRefused;
@@ -244,7 +235,7 @@ int cmd_wait(archi::CoreClient& core, const std::vector<std::string>& args) {
   po::options_description d("wait");
   d.add_options()("timeout", po::value(&timeout), "s");
   parse(args, d);
-  return wait_for_rest(core, timeout);
+  return archi::ctl::wait_for_rest(core, timeout);
 }
 
 /// Streams every tick of telemetry to the CSV file as it comes (see CsvRecorder): a core
@@ -323,6 +314,7 @@ int dispatch(archi::CoreClient& core, const std::string& command,
   if (command == "stop") return no_options("stop"), report(core.stop_program(), "stop");
   if (command == "strategy") return cmd_strategy(core, args);
   if (command == "move") return cmd_move(core, args);
+  if (command == "run") return cmd_run(core, args);
   if (command == "jog") return cmd_jog(core, args);
   if (command == "wait") return cmd_wait(core, args);
   if (command == "home") return cmd_home(core, args);

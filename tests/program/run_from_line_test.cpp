@@ -147,7 +147,7 @@ TEST(RunFromLine, RefusesLinesThatCannotBeChosen) {
             std::string::npos)
       << refusal(whole, 17);
   EXPECT_NE(refusal(whole, 500).find("after the program's end"), std::string::npos);
-  EXPECT_NE(refusal(whole, 16).find("cannot run from line 16"), std::string::npos);
+  EXPECT_NE(refusal(whole, 16).find("cannot run the program from this line"), std::string::npos);
 }
 
 TEST(RunFromLine, AnEarlierLineThatDoesNotPlanIsReportedOnItsLine) {

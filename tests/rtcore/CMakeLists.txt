@@ -20,3 +20,8 @@ target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOUR
 archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
 add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
+
+# archi-ctl run: programs loaded, followed, refused and interrupted from a shell.
+archi_add_test(rtcore_run_test SOURCES run_program_test.cpp LIBS archi_protocol
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+add_dependencies(rtcore_run_test archi-rtcore archi-ctl)

@@ -12,8 +12,9 @@ namespace {
 
 constexpr double kMmPerMetre = 1000.0;
 
+/// A refused line, as a whole (column 1).
 ProgramError refusal(int line, const std::string& message) {
-  return ProgramError{line, 0, "cannot run from line " + std::to_string(line) + ": " + message};
+  return ProgramError{line, 1, "cannot run the program from this line: " + message};
 }
 
 /// The first block after index `from` that moves the machine, or none.
