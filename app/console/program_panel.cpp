@@ -6,6 +6,7 @@
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QMenu>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSlider>
@@ -16,6 +17,7 @@
 
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"
+#include "archi/program/run_from_line.hpp"
 #include "archi/trajectory/sample.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
@@ -60,6 +62,21 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
   else
     r.error = parsed.error();
   return r;
+}
+
+/// The program as it will run, checked: whole (`line` 0), or from `line` after its approach
+/// from `start`.
+ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
+                             const Machine& machine, const ControlSettings& control,
+                             std::function<bool()> cancelled = {}) {
+  if (line <= 0) return plan_and_check(program, start, machine, control, std::move(cancelled));
+  const ProgramResult<Program> from = program_from_line(program, line, start);
+  if (!from) {
+    ProgramCheck c;
+    c.error = from.error();
+    return c;
+  }
+  return plan_and_check(*from, start, machine, control, std::move(cancelled));
 }
 
 }  // namespace
@@ -142,6 +159,11 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   run->addWidget(pause_, 0, 1);
   run->addWidget(resume_, 0, 2);
   run->addWidget(stop_, 0, 3);
+  run_from_ = new QPushButton("Run from line");
+  run_from_->setToolTip(
+      "Load the program from the selected line: a rapid approach to where that line starts, "
+      "checked like any move, then the rest of the program; Start runs it");
+  run->addWidget(run_from_, 0, 4);
   run->addWidget(new QLabel("Feed"), 1, 0);
   feed_ = new QSlider(Qt::Horizontal);
   feed_->setRange(0, 100);
@@ -159,6 +181,26 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     if (!file.isEmpty()) load_file(file);
   });
   connect(run_start_, &QPushButton::clicked, this, &ProgramPanel::startRequested);
+  connect(run_from_, &QPushButton::clicked, this, [this] {
+    if (view_->selected_line() > 0)
+      set_from_line(view_->selected_line());
+    else
+      status_->setText("Select the line to run from (a click in the program), then Run from line.");
+  });
+  view_->setContextMenuPolicy(Qt::CustomContextMenu);
+  connect(view_, &QWidget::customContextMenuRequested, this, [this](const QPoint& at) {
+    const QModelIndex index = view_->indexAt(at);
+    QMenu menu(this);
+    if (index.isValid()) {
+      const int line = index.row() + 1;
+      menu.addAction(QString("Run from line %1").arg(line), this,
+                     [this, line] { set_from_line(line); })
+          ->setEnabled(parsed_ != nullptr);
+    }
+    menu.addAction("Run the whole program", this, [this] { set_from_line(0); })
+        ->setEnabled(from_line_ > 0);
+    menu.exec(view_->viewport()->mapToGlobal(at));
+  });
   connect(pause_, &QPushButton::clicked, this, &ProgramPanel::pauseRequested);
   connect(resume_, &QPushButton::clicked, this, &ProgramPanel::resumeRequested);
   connect(stop_, &QPushButton::clicked, this, &ProgramPanel::stopRequested);
@@ -213,6 +255,7 @@ void ProgramPanel::begin_load(const QString& name) {
   if (load_cancel_) load_cancel_->store(true);  // a load under way is dropped
   parsed_.reset();
   checked_.reset();
+  from_line_ = 0;
   ++program_generation_;
   ++generation_;
   if (wanted_generation_) wanted_generation_->store(generation_);
@@ -300,9 +343,9 @@ void ProgramPanel::recheck() {
   if (!parsed_) return;
   ++generation_;
   checking_ = true;
-  status_->setText(QString("Checking the program from %1 against the workspace, drive speeds "
+  status_->setText(QString("Checking the program%1 from %2 against the workspace, drive speeds "
                            "and forces…")
-                       .arg(qt_text(describe_pose(start_)))
+                       .arg(from_line_text(), qt_text(describe_pose(start_)))
                        .toHtmlEscaped());
   update_buttons();
   if (watcher_.isRunning()) {
@@ -318,18 +361,19 @@ void ProgramPanel::recheck() {
 void ProgramPanel::start_check() {
   if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   wanted_generation_->store(generation_);
-  auto job = [program = parsed_, start = start_, machine = config_.machine,
+  auto job = [program = parsed_, line = from_line_, start = start_, machine = config_.machine,
               control = config_.control, wanted = wanted_generation_, mine = generation_] {
-    return plan_and_check(*program, start, machine, control,
-                          [wanted, mine] { return wanted->load() != mine; });
+    return check_from_line(*program, line, start, machine, control,
+                           [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
 }
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
-  return [program = parsed_, start, machine = config_.machine, control = config_.control] {
-    return plan_and_check(*program, start, machine, control);
+  return [program = parsed_, line = from_line_, start, machine = config_.machine,
+          control = config_.control] {
+    return check_from_line(*program, line, start, machine, control);
   };
 }
 
@@ -364,8 +408,9 @@ void ProgramPanel::on_checked() {
   }
   view_->show_error(0, 0);
   error_.clear();
-  show_ok(QString("Ready: %1 segments, %2 s from %3; peak drive speed %4 m/s, force %5 N "
+  show_ok(QString("Ready%1: %2 segments, %3 s from %4; peak drive speed %5 m/s, force %6 N "
                   "(predicted).")
+              .arg(from_line_text())
               .arg(c.segments.size())
               .arg(c.duration_s, 0, 'f', 2)
               .arg(qt_text(describe_pose(from)))
@@ -387,6 +432,16 @@ void ProgramPanel::set_start(const Pose& setpoint) {
   if ((setpoint - start_).cwiseAbs().maxCoeff() < 1e-7) return;
   start_ = setpoint;
   if (parsed_) recheck();
+}
+
+void ProgramPanel::set_from_line(int line) {
+  if (!parsed_ || line < 0 || line == from_line_) return;
+  from_line_ = line;
+  recheck();
+}
+
+QString ProgramPanel::from_line_text() const {
+  return from_line_ > 0 ? QString(" from line %1").arg(from_line_) : QString();
 }
 
 void ProgramPanel::set_strategy(Strategy strategy, double preload_N) {
@@ -431,6 +486,7 @@ void ProgramPanel::update_buttons() {
   pause_->setEnabled(commands_enabled_ && running);
   resume_->setEnabled(commands_enabled_ && paused);
   stop_->setEnabled(commands_enabled_ && (running || paused));
+  run_from_->setEnabled(parsed_ && !running && !paused);
   feed_->setEnabled(commands_enabled_);
 }
 

@@ -92,6 +92,11 @@ class ProgramPanel : public QWidget {
   /// program is checked again from there.
   void set_start(const Pose& setpoint);
   void set_strategy(Strategy strategy, double preload_N);
+  /// Loads the program from 1-based `line` on (run_from_line.hpp: a rapid approach from the
+  /// start, then that line and the rest), checked in the background like the whole program;
+  /// Start then runs that. 0: the whole program again. A new program starts whole.
+  void set_from_line(int line);
+  int from_line() const { return from_line_; }
   /// From telemetry: the program line running (−1 none) and the core's program state.
   void show_progress(int line, ProgramState state);
   /// Grey out or enable the run controls (no core, machine not enabled).
@@ -105,6 +110,7 @@ class ProgramPanel : public QWidget {
   QPushButton* pause_button() const { return pause_; }
   QPushButton* resume_button() const { return resume_; }
   QPushButton* stop_button() const { return stop_; }
+  QPushButton* run_from_button() const { return run_from_; }
 
  signals:
   void startRequested();
@@ -134,10 +140,12 @@ class ProgramPanel : public QWidget {
   void start_background_load(
       std::function<LoadedProgram(const std::atomic<bool>&, std::atomic<int>&)> job);
   void show_load_progress();
+  QString from_line_text() const;  ///< " from line N", or "" for the whole program
 
   MachineConfig config_;
   Pose start_;
   std::shared_ptr<const Program> parsed_;  ///< shared with the checks: never copied
+  int from_line_ = 0;                      ///< the line it runs from, 0 for all of it
   QString error_;
   bool commands_enabled_ = false;
   std::uint64_t program_generation_ = 0;
@@ -167,6 +175,7 @@ class ProgramPanel : public QWidget {
   QPushButton* pause_ = nullptr;
   QPushButton* resume_ = nullptr;
   QPushButton* stop_ = nullptr;
+  QPushButton* run_from_ = nullptr;
   QSlider* feed_ = nullptr;
   QLabel* feed_text_ = nullptr;
 };

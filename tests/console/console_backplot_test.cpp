@@ -1,6 +1,7 @@
 // The backplot and the program view against a real core: the program's segments on the
 // mechanism view, a line picked on one highlighted on the other, zoom and pan, and a program
-// of 10⁶ lines loaded in the background (the event loop keeps running; it can be cancelled).
+// of 10⁶ lines loaded in the background (the event loop keeps running; it can be cancelled),
+// a program run from a line picked in the view.
 // Widgets are reached by their object names.
 #include <QElapsedTimer>
 #include <QFile>
@@ -117,6 +118,35 @@ TEST_F(Backplot, AProgramRunShowsItsPathRun) {
       },
       20000))
       << most_run << " segments drawn as run";
+}
+
+TEST_F(Backplot, RunFromLineLoadsTheProgramFromTheSelectedLine) {
+  enable();
+  window_->show_control_tab(MainWindow::ControlTab::program);
+  ProgramPanel* panel = window_->program_panel();
+  ASSERT_TRUE(panel->load_text(kProgram, "backplot.ngc"));
+  ASSERT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, 10000))
+      << panel->error_text().toStdString();
+  // Line 4, the half circle: a rapid to where line 3 ends (1100, −500 mm), the arc, the rapid.
+  const QRect row = program_view()->visualRect(program_view()->model()->index(3, 0));
+  QTest::mouseClick(program_view()->viewport(), Qt::LeftButton, {}, row.center());
+  ASSERT_EQ(program_view()->selected_line(), 4);
+  panel->run_from_button()->click();
+  EXPECT_EQ(panel->from_line(), 4);
+  ASSERT_TRUE(wait_until(
+      [&] { return panel->start_button()->isEnabled() && mechanism()->program_segments() == 3; },
+      10000))
+      << mechanism()->program_segments() << " segments; " << panel->error_text().toStdString();
+  panel->start_button()->click();
+  ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
+  ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::ready; }, 20000));
+  const StatusSnapshot s = status();
+  EXPECT_EQ(s.fault, FaultCode::none);
+  EXPECT_NEAR(s.setpoint[0], 1.000, 1e-9);
+  EXPECT_NEAR(s.setpoint[1], -0.550, 1e-9);
+  // A new program runs whole again.
+  ASSERT_TRUE(panel->load_text(kProgram, "backplot.ngc"));
+  EXPECT_EQ(panel->from_line(), 0);
 }
 
 TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
