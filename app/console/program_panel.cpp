@@ -76,7 +76,18 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
     c.error = from.error();
     return c;
   }
-  return plan_and_check(*from, start, machine, control, std::move(cancelled));
+  ProgramCheck c = plan_and_check(*from, start, machine, control, std::move(cancelled));
+  // The approach carries the chosen line's number: that line's own segments are rapids only
+  // if it is a G0. The approach, when there is one, starts away from where it leads.
+  const Block& approach = from->blocks[0];
+  const Pose line_start(approach.x_mm->value / 1000.0, approach.y_mm->value / 1000.0,
+                        radians(approach.c_deg->value));
+  const bool approached =
+      !c.segments.empty() && (c.segments.front().start - line_start).norm() > 1e-9;
+  const bool line_rapid = from->blocks[1].motion == Motion::rapid;
+  for (std::size_t k = 0; k < c.segments.size() && c.segments[k].source_line == line; ++k)
+    c.rapid[k] = (k == 0 && approached) || line_rapid;
+  return c;
 }
 
 }  // namespace
