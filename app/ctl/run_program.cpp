@@ -67,9 +67,9 @@ int named_segment(std::string_view text) {
   return segment;
 }
 
-/// "line 30 [N30 G1 X1187.998 ...]", or "" for no line.
+/// "line 30 [N30 G1 X1187.998 ...]", or "its start" before any line was seen running.
 std::string line_named(const RunProgress& progress, int line) {
-  if (line < 1) return {};
+  if (line < 1) return "its start";
   return "line " + std::to_string(line) + " [" + progress.line_text(line) + "]";
 }
 

@@ -2,13 +2,15 @@
 // pose (exit 0, a line at the start and one at the end when the output is not a terminal);
 // from a chosen line it ends where the whole program ends; a program too fast for weak drives
 // is refused naming its line (exit 1) and nothing moves; Ctrl-C stops along the path, at rest
-// and without a fault (exit 130); the CAM contour example runs. Each core starts at the safe
+// and without a fault (exit 130); at 50 % feed it takes twice as long; a core lost mid-run is
+// exit 3; the CAM contour example runs. Each core starts at the safe
 // pose (0.95 m, -0.5 m, 90°).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -153,6 +155,51 @@ TEST(CtlRun, CtrlCStopsAlongThePathAtRestWithoutAFault) {
   EXPECT_NEAR(s.setpoint[2], before.setpoint[2], 1e-9) << "on the path";
   std::cout << "[measured] Ctrl-C during archi-ctl run: at rest at x " << s.setpoint[0]
             << " m, exit " << *rc << "\n";
+}
+
+/// The number after `before` in `text`, or NaN.
+double number_after(const std::string& text, const std::string& before) {
+  const auto at = text.find(before);
+  return at == std::string::npos ? std::nan("") : std::atof(text.c_str() + at + before.size());
+}
+
+TEST(CtlRun, AtHalfFeedTheProgramTakesTwiceItsTime) {
+  const std::string shm = unique_shm_name();
+  auto core = start_core(shm);
+  CoreClient watcher = connect_when_up(shm);
+  ASSERT_EQ(ctl(shm, {"enable"}).first, 0);
+  const TempFile program(kShortProgram, ".ngc");
+  const auto [rc, out] = ctl(shm, {"run", program.path(), "--feed-override", "50"});
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("feed override 50.0 %"), std::string::npos) << out;
+  EXPECT_DOUBLE_EQ(watcher.status().feed_override, 0.5);
+  const double planned = number_after(out, "4 segments, ");
+  const double took = number_after(out, "program done in ");
+  EXPECT_GT(took, 1.9 * planned) << out;
+  EXPECT_LT(took, 2.0 * planned + 0.5) << out;
+  EXPECT_LT(pose_error(watcher.status(), kShortProgramEnd), 1e-9);
+  // Above what the core runs: a usage error, nothing sent.
+  EXPECT_EQ(ctl(shm, {"run", program.path(), "--feed-override", "150"}).first, 2);
+  std::cout << "[measured] archi-ctl run at 50 %: " << took << " s for " << planned
+            << " s planned\n";
+}
+
+TEST(CtlRun, LosingTheCoreMidRunExits3) {
+  const std::string shm = unique_shm_name();
+  auto core = start_core(shm);
+  CoreClient watcher = connect_when_up(shm);
+  ASSERT_EQ(ctl(shm, {"enable"}).first, 0);
+  const TempFile program("G17 G21 G90\nG1 X1250 F1200\nM2\n", ".ngc");
+  test::Process run(test::binary("archi-ctl"), {"--shm-name", shm, "run", program.path()});
+  ASSERT_TRUE(wait_status(watcher, 5s, [](const StatusSnapshot& s) {
+    return s.state == CoreState::moving && s.setpoint[0] > 0.955;
+  })) << run.output();
+  core->kill(SIGKILL);
+  const std::optional<int> rc = run.wait(5s);
+  ASSERT_TRUE(rc) << "archi-ctl still running 5 s after the core was killed\n" << run.output();
+  EXPECT_EQ(*rc, 3) << run.output();
+  EXPECT_NE(run.output().find("core lost while running the program at line 2"), std::string::npos)
+      << run.output();
 }
 
 TEST(CtlRun, TheCamContourExampleRuns) {
