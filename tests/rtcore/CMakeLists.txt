@@ -25,3 +25,8 @@ archi_add_test(rtcore_continuous_path_test SOURCES continuous_path_run_test.cpp
                LIBS archi_core archi_program LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(rtcore_continuous_path_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
 add_dependencies(rtcore_continuous_path_test archi-rtcore)
+
+# archi-ctl run: programs loaded, followed, refused and interrupted from a shell.
+archi_add_test(rtcore_run_test SOURCES run_program_test.cpp LIBS archi_protocol
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
+add_dependencies(rtcore_run_test archi-rtcore archi-ctl)

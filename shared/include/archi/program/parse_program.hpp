@@ -8,6 +8,8 @@
 //                 I J with end = start: a full circle
 //   G4 P<s>       dwell, seconds
 //   G17 G21 G94   accepted (XY plane, millimetres, feed per minute: the only modes)
+//   G40 G49 G80   accepted, doing nothing: they cancel modes ARCHI does not have (cutter
+//                 compensation, tool length offset, canned cycle), as a CAM prologue writes
 //   G61           exact stop: every feed move ends at rest (modal)
 //   G64 [P<mm>]   continuous path: feed moves blend into each other, corners within P mm of the
 //                 programmed path (modal); without P the configured [motion] blend tolerance.
