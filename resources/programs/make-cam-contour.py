@@ -15,7 +15,7 @@ A, B, L = 35.0, 25.0, 3.0  # mm: semi-axes and lobe depth
 TOLERANCE = 0.0005  # mm: largest chord sagitta
 # mm; the coordinates are written to 1 um, which can lengthen a chord by up to 1.5 um
 MIN_CHORD, MAX_CHORD = 0.05, 0.2 - 0.0015
-FEED = 1500  # mm/min, peak speed along the path
+FEED = 1500  # mm/min along the path
 STEPS = 200000  # samples of t for the arc length and curvature
 
 
@@ -64,7 +64,7 @@ def main():
     print(f"(Lobed ellipse about X{CX:.0f} Y{CY:.0f}: semi-axes {A:g} x {B:g} mm, six {L:g} mm lobes)")
     print(f"({len(lengths)} G1 chords of {min(lengths):.3f} to {max(lengths):.3f} mm, "
           f"tolerance {TOLERANCE * 1000:g} um, {sum(lengths):.1f} mm around)")
-    print("(Feeds are the peak speed along the path, mm/min.)")
+    print("(F is the feed along the path, mm/min; the corners blend within the configured tolerance.)")
     n = 10
     print(f"N{n} G17 G21 G40 G49 G80 G90 G94")
     n += 10

@@ -112,28 +112,37 @@ TEST(ExamplePrograms, ContourPocketStaysInItsBoxAndUsesEveryArcForm) {
 }
 
 TEST(ExamplePrograms, CamContourIsDenseClosedAndFitsTheCore) {
-  const PlannedMotion m = plan_example("cam-contour.ngc");
-  ASSERT_GT(m.segments.size(), 1000u);
-  EXPECT_LE(m.segments.size(), kProgramCapacity);
-  // The G0 to the contour, its chords, the G0 back to the centre.
-  const Segment& first_chord = m.segments[1];
+  // The chords as written: every G1 of the program, from the G0's end.
+  const ParsedProgram parsed = load_program(kPrograms / "cam-contour.ngc");
+  ASSERT_TRUE(parsed.ok());
+  std::vector<Eigen::Vector2d> chords;
+  for (const Block& b : parsed->blocks) {
+    if (!b.moves() || !b.x_mm || !b.y_mm) continue;
+    if (b.motion == Motion::linear && chords.empty()) ADD_FAILURE() << "no G0 before the chords";
+    if (b.motion == Motion::rapid && !chords.empty()) break;
+    chords.emplace_back(b.x_mm->value / 1e3, b.y_mm->value / 1e3);
+  }
+  ASSERT_GT(chords.size(), 1000u);
   double shortest = 1.0, longest = 0.0;
-  for (std::size_t k = 1; k + 1 < m.segments.size(); ++k) {
-    const Segment& s = m.segments[k];
-    EXPECT_EQ(s.kind, SegmentKind::line);
-    const double chord = (s.end.head<2>() - s.start.head<2>()).norm();
-    shortest = std::min(shortest, chord);
-    longest = std::max(longest, chord);
-    EXPECT_NEAR(s.end.z(), 0.0, 1e-12);
+  for (std::size_t k = 1; k < chords.size(); ++k) {
+    shortest = std::min(shortest, (chords[k] - chords[k - 1]).norm());
+    longest = std::max(longest, (chords[k] - chords[k - 1]).norm());
   }
   EXPECT_GE(shortest, 0.05e-3);
   EXPECT_LE(longest, 0.2e-3 + 1e-9);
-  EXPECT_LT((m.segments[m.segments.size() - 2].end - first_chord.start).norm(), 1e-12)
-      << "the contour is closed";
+  EXPECT_LT((chords.back() - chords.front()).norm(), 1e-12) << "the contour is closed";
+  // As it runs (blended, the configured default) and with exact stops.
+  const PlannedMotion m = plan_example("cam-contour.ngc");
+  EXPECT_LE(m.segments.size(), kProgramCapacity);
   EXPECT_LT((m.end - kHome).norm(), 1e-12);
-  std::cout << "[measured] cam-contour.ngc: " << m.segments.size() << " segments, chords "
-            << shortest * 1e3 << " to " << longest * 1e3 << " mm, " << m.duration()
-            << " s planned from the home pose\n";
+  ProgramPlanning exact_stop;
+  exact_stop.path.blend = false;
+  const PlannedMotion stopped = plan_example("cam-contour.ngc", exact_stop);
+  EXPECT_LT(m.duration(), stopped.duration());
+  std::cout << "[measured] cam-contour.ngc: " << chords.size() - 1 << " chords of "
+            << shortest * 1e3 << " to " << longest * 1e3 << " mm; " << m.segments.size()
+            << " segments, " << m.duration() << " s blended (G64), " << stopped.duration()
+            << " s with exact stops (G61), from the home pose\n";
 }
 
 TEST(ExamplePrograms, FullTurnTurnsAtAFixedPoint) {

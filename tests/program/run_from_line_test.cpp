@@ -42,8 +42,13 @@ Program parse_ok(std::string_view text) {
   return parsed.ok() ? parsed.value() : Program{};
 }
 
+/// Planned with exact stops (G61), so that the rest of a program compares segment for segment
+/// with the whole program's: blended (G64), the first move after the approach starts from rest
+/// where in the whole program it continued the previous one.
 PlannedMotion plan_ok(const Program& program, const Pose& start) {
-  const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+  ProgramPlanning exact_stop;
+  exact_stop.path.blend = false;
+  const PlannedProgram planned = plan_program(program, start, exact_stop);
   EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error()));
   return planned.ok() ? planned.value() : PlannedMotion{};
 }
