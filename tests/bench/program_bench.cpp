@@ -20,8 +20,8 @@ constexpr double kConsumed = kFeed_mm_per_min / 60.0 / kChord_mm;  ///< chords p
 
 const Program& dense_contour() {
   static const Program program =
-      parse_program(test::program_of(test::contour(50.0, kChord_mm, false), kFeed_mm_per_min,
-                                     "G64 P0.02"))
+      parse_program(
+          test::program_of(test::contour(50.0, kChord_mm, false), kFeed_mm_per_min, "G64 P0.02"))
           .value();
   return program;
 }
@@ -37,7 +37,8 @@ void BM_PlanDenseContour(benchmark::State& state) {
     benchmark::DoNotOptimize(segments);
   }
   const auto chords = static_cast<double>(program.blocks.size() - 3);  // less G17…, G0, G1 F
-  state.SetItemsProcessed(static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
   state.counters["segments"] = static_cast<double>(segments);
   state.counters["x_consumption"] =
       benchmark::Counter(chords / kConsumed, benchmark::Counter::kIsIterationInvariantRate);

@@ -32,9 +32,9 @@ class Backplot : public ConsoleOnCore {
 };
 
 // From the simulated plant's start (950 mm, −500 mm, 90°): a rapid, a feed, a clockwise
-// half circle about (1150, −500) of radius 50 mm, a rapid back.
+// half circle about (1150, −500) of radius 50 mm, a rapid back; exact stops, one segment each.
 constexpr const char* kProgram =
-    "G21 G90\n"
+    "G21 G90 G61\n"  // exact stop: one segment per move
     "G0 X1000 Y-500\n"
     "G1 X1100 Y-500 F3000\n"
     "G2 X1200 Y-500 I50 J0\n"

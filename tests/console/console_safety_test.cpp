@@ -128,7 +128,7 @@ class Safety : public ConsoleOnCore {
 
   /// A program of `segments` lines of 1 mm at `feed_mm_min`, back and forth.
   static QString long_program(int segments, int feed_mm_min) {
-    QString text = "G21 G90\nG0 X1150 Y-550 C0\n";
+    QString text = "G21 G90 G61\nG0 X1150 Y-550 C0\n";  // G61: one segment per line
     for (int i = 0; i < segments; ++i)
       text += QString("G1 X%1 F%2\n").arg(i % 2 == 0 ? 1151 : 1150).arg(feed_mm_min);
     return text + "M2\n";

@@ -37,7 +37,7 @@ inline std::vector<Eigen::Vector2d> contour(double radius_mm, double chord_mm, b
 
 /// The contour as a program: a rapid to its first point, then one G1 per chord at `feed`.
 inline std::string program_of(const std::vector<Eigen::Vector2d>& points, double feed_mm_per_min,
-                       const std::string& mode) {
+                              const std::string& mode) {
   std::ostringstream p;
   p.precision(10);
   p << "G17 G21 G90 " << mode << "\nG0 X" << points[0].x() * 1e3 << " Y" << points[0].y() * 1e3
@@ -48,7 +48,8 @@ inline std::string program_of(const std::vector<Eigen::Vector2d>& points, double
   return p.str();
 }
 
-inline double distance_to_polyline(const Eigen::Vector2d& q, const std::vector<Eigen::Vector2d>& line) {
+inline double distance_to_polyline(const Eigen::Vector2d& q,
+                                   const std::vector<Eigen::Vector2d>& line) {
   double best = 1e9;
   for (std::size_t k = 0; k + 1 < line.size(); ++k) {
     const Eigen::Vector2d d = line[k + 1] - line[k];

@@ -80,8 +80,8 @@ TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFee
   std::cout << "[measured] circle R50 mm of " << points.size() - 1 << " chords of 0.1 mm, F"
             << feed_mm_per_min << " G64 P" << tolerance_mm << ", " << planned->segments.size()
             << " segments through the core: setpoint within " << deviation * 1e3
-            << " mm of the polyline, tracking error up to " << tracking * 1e3
-            << " mm, feed " << mean / feed * 100.0 << " % of F on average and " << slowest / feed * 100.0
+            << " mm of the polyline, tracking error up to " << tracking * 1e3 << " mm, feed "
+            << mean / feed * 100.0 << " % of F on average and " << slowest / feed * 100.0
             << " % at its lowest, peak drive force " << peak_force << " N (limit "
             << config.machine.limits.drive_force << " N), " << saturated << " saturated ticks\n";
   EXPECT_LE(deviation, tolerance_mm * 1e-3 + 1e-9);

@@ -9,11 +9,11 @@
 namespace archi {
 namespace {
 
-constexpr double kMinLength = 1.0e-7;      ///< m: a piece shorter than this is dropped
+constexpr double kMinLength = 1.0e-7;        ///< m: a piece shorter than this is dropped
 constexpr double kMaxBlendTurn = 0.9 * kPi;  ///< rad: a sharper corner stops (a near reversal)
-constexpr double kSameTurnRate = 1.0e-6;   ///< rad/m: θ turns at the same rate on both sides
-constexpr double kMinArcSweep = 1.0e-6;    ///< rad: a shorter sub-arc is cut as its chord
-constexpr double kTimeResolution = 1.0e-9; ///< s: instants closer than this are one cut
+constexpr double kSameTurnRate = 1.0e-6;     ///< rad/m: θ turns at the same rate on both sides
+constexpr double kMinArcSweep = 1.0e-6;      ///< rad: a shorter sub-arc is cut as its chord
+constexpr double kTimeResolution = 1.0e-9;   ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
 /// polynomial misses it by less than (a / T_f) · (1e-4 s)³, under a nanometre).
 constexpr double kCornerMerge = 1.0e-4;
@@ -57,9 +57,9 @@ Segment part_of(const Segment& s, double length, double d0, double d1) {
 /// One piece of the blended path: a (trimmed) programmed move or a corner's blend arc.
 struct Piece {
   Segment geometry;
-  double length = 0.0;     ///< m
-  double limit = 0.0;      ///< m/s
-  bool stop_after = false; ///< the path comes to rest at its end
+  double length = 0.0;      ///< m
+  double limit = 0.0;       ///< m/s
+  bool stop_after = false;  ///< the path comes to rest at its end
 };
 
 double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
@@ -90,9 +90,10 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
         std::abs(turn) > kMaxBlendTurn || rate_a != 0.0 || rate_b != 0.0)
       continue;
     const double phi = std::abs(turn), half_tan = std::tan(phi / 2.0);
-    const double radius_for_tolerance = moves[i].blend_tolerance / (1.0 / std::cos(phi / 2.0) - 1.0);
-    const double cut = std::min({radius_for_tolerance * half_tan, 0.5 * length[i],
-                                 0.5 * length[i + 1]});
+    const double radius_for_tolerance =
+        moves[i].blend_tolerance / (1.0 / std::cos(phi / 2.0) - 1.0);
+    const double cut =
+        std::min({radius_for_tolerance * half_tan, 0.5 * length[i], 0.5 * length[i + 1]});
     const double radius = cut / half_tan;
     Piece blend;
     blend.geometry = a;
@@ -104,8 +105,8 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     blend.geometry.center = blend.geometry.start.head<2>() + side * radius * perpendicular(out);
     blend.geometry.source_line = b.source_line;
     blend.length = radius * phi;
-    blend.limit = std::min({moves[i].feed, moves[i + 1].feed,
-                            std::sqrt(settings.acceleration * radius)});
+    blend.limit =
+        std::min({moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * radius)});
     trim_end[i] = cut;
     trim_start[i + 1] = cut;
     joins[i].stop = false;
@@ -119,8 +120,8 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     p.length = length[i] - trim_start[i] - trim_end[i];
     p.limit = moves[i].feed;
     if (g.kind == SegmentKind::arc) {
-      const double r = std::min((g.start.head<2>() - g.center).norm(),
-                                (g.end.head<2>() - g.center).norm());
+      const double r =
+          std::min((g.start.head<2>() - g.center).norm(), (g.end.head<2>() - g.center).norm());
       p.limit = std::min(p.limit, std::sqrt(settings.acceleration * r));
     }
     p.stop_after = joins[i].stop;
@@ -137,10 +138,10 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
 
 /// A phase of the unsmoothed feed: constant acceleration from `start` for `duration`.
 struct Phase {
-  double start = 0.0, duration = 0.0;        ///< s
-  double distance = 0.0, speed = 0.0;        ///< m, m/s at its start
-  double acceleration = 0.0;                 ///< m/s²
-  double area = 0.0;                         ///< ∫ distance dt up to its start (m·s)
+  double start = 0.0, duration = 0.0;  ///< s
+  double distance = 0.0, speed = 0.0;  ///< m, m/s at its start
+  double acceleration = 0.0;           ///< m/s²
+  double area = 0.0;                   ///< ∫ distance dt up to its start (m·s)
 };
 
 /// The feed of pieces that come to rest only at the end: fastest under |v̇| ≤ a and each
@@ -170,7 +171,8 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
   };
   for (std::size_t k = 0; k < n; ++k) {
     const double u0 = join[k], u1 = join[k + 1], L = pieces[k].length;
-    const double peak = std::min(pieces[k].limit, std::sqrt((2.0 * a * L + u0 * u0 + u1 * u1) / 2.0));
+    const double peak =
+        std::min(pieces[k].limit, std::sqrt((2.0 * a * L + u0 * u0 + u1 * u1) / 2.0));
     const double up = std::max(0.0, (peak * peak - u0 * u0) / (2.0 * a));
     const double down = std::max(0.0, (peak * peak - u1 * u1) / (2.0 * a));
     add(u0, peak, up, a);
@@ -283,7 +285,8 @@ std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window)
     const Piece& p = pieces[k];
     std::vector<double> at{0.0};
     if (head > kMinLength && head < p.length - kMinLength) at.push_back(head);
-    if (tail > kMinLength && p.length - tail > at.back() + kMinLength) at.push_back(p.length - tail);
+    if (tail > kMinLength && p.length - tail > at.back() + kMinLength)
+      at.push_back(p.length - tail);
     at.push_back(p.length);
     for (std::size_t c = 0; c + 1 < at.size(); ++c) {
       Piece part = p;

@@ -34,9 +34,9 @@ inline constexpr double kTangentAngle = 1.0e-4;
 
 /// One programmed feed move.
 struct PathMove {
-  Segment geometry;           ///< line or arc (kind, start, end, center, direction, source_line)
-  double feed = 0.0;          ///< m/s along the XY path, > 0
-  double blend_tolerance = 0; ///< m: how far the corner at its END may be cut; 0: stop there
+  Segment geometry;            ///< line or arc (kind, start, end, center, direction, source_line)
+  double feed = 0.0;           ///< m/s along the XY path, > 0
+  double blend_tolerance = 0;  ///< m: how far the corner at its END may be cut; 0: stop there
 };
 
 /// The segments of `moves` (joined end to start), from rest to rest. Moves must move in XY.
