@@ -67,16 +67,15 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
 /// The program as it will run, checked: whole (`line` 0), or from `line` after its approach
 /// from `start`.
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
-                             const Machine& machine, const ControlSettings& control,
-                             std::function<bool()> cancelled = {}) {
-  if (line <= 0) return plan_and_check(program, start, machine, control, std::move(cancelled));
+                             const MachineConfig& config, std::function<bool()> cancelled = {}) {
+  if (line <= 0) return plan_and_check(program, start, config, std::move(cancelled));
   const ProgramResult<Program> from = program_from_line(program, line, start);
   if (!from) {
     ProgramCheck c;
     c.error = from.error();
     return c;
   }
-  ProgramCheck c = plan_and_check(*from, start, machine, control, std::move(cancelled));
+  ProgramCheck c = plan_and_check(*from, start, config, std::move(cancelled));
   // The approach carries the chosen line's number: that line's own segments are rapids only
   // if it is a G0. The approach, when there is one, starts away from where it leads.
   const Block& approach = from->blocks[0];
@@ -92,10 +91,12 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
 
 }  // namespace
 
-ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control, std::function<bool()> cancelled) {
+ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
+                            std::function<bool()> cancelled) {
   ProgramCheck c;
-  const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+  ProgramPlanning planning;
+  planning.path = config.path;
+  const PlannedProgram planned = plan_program(program, start, planning);
   if (!planned) {
     c.error = planned.error();
     return c;
@@ -117,7 +118,7 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
       why = "the check was cancelled: the program, its start or the strategy changed";
       return cancelled();
     };
-  c.verdict = check_plan(machine, control, c.segments, options);
+  c.verdict = check_plan(config.machine, config.control, c.segments, options);
   if (!c.verdict.ok) {
     const int line = c.verdict.segment >= 0
                          ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line
@@ -372,9 +373,9 @@ void ProgramPanel::recheck() {
 void ProgramPanel::start_check() {
   if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   wanted_generation_->store(generation_);
-  auto job = [program = parsed_, line = from_line_, start = start_, machine = config_.machine,
-              control = config_.control, wanted = wanted_generation_, mine = generation_] {
-    return check_from_line(*program, line, start, machine, control,
+  auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
+              wanted = wanted_generation_, mine = generation_] {
+    return check_from_line(*program, line, start, config,
                            [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
@@ -382,9 +383,8 @@ void ProgramPanel::start_check() {
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
-  return [program = parsed_, line = from_line_, start, machine = config_.machine,
-          control = config_.control] {
-    return check_from_line(*program, line, start, machine, control);
+  return [program = parsed_, line = from_line_, start, config = config_] {
+    return check_from_line(*program, line, start, config);
   };
 }
 

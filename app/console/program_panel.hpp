@@ -43,10 +43,11 @@ struct ProgramCheck {
   PlanVerdict verdict;
 };
 
-/// Plans and checks; pure, safe on any thread. `cancelled` (may be empty) is asked during the
+/// Plans (with the configuration's [motion] path settings) and checks (its machine, strategy
+/// and preload); pure, safe on any thread. `cancelled` (may be empty) is asked during the
 /// check; true ends it (the result is then not ok).
-ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control, std::function<bool()> cancelled = {});
+ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
+                            std::function<bool()> cancelled = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {

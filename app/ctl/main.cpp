@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "archi/config/machine_config.hpp"
 #include "archi/model/pose_text.hpp"
 #include "archi/protocol/client.hpp"
 #include "ctl_errors.hpp"
@@ -45,7 +46,7 @@ constexpr const char* kUsageText =
     "  strategy two-arm|euclidean|infinity [--preload N]\n"
     "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
     "                                          metres and degrees; waits until the move ends\n"
-    "  run FILE [--feed-override PERCENT] [--from-line N] [--no-wait]\n"
+    "  run FILE [--feed-override PERCENT] [--from-line N] [--no-wait] [--config FILE]\n"
     "                                          load, check and run a G-code program to its end;\n"
     "                                          Ctrl-C stops it along its path (exit 130)\n"
     "  stop                                    stop a move or program along its path\n"
@@ -138,11 +139,12 @@ int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
 }
 
 int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
-  std::string file;
+  std::string file, config;
   double percent = 100.0;
   int from_line = 0;
   po::options_description d("run");
   d.add_options()("file", po::value(&file)->required(), "G-code program (.ngc)")(
+      "config", po::value(&config), "machine configuration ([motion]: blend tolerance, ...)")(
       "feed-override", po::value(&percent), "percent, 0 to 100")(
       "from-line", po::value(&from_line), "start at this program line, approached by a G0")(
       "no-wait", "return once the program started, handing it over to the core");
@@ -153,6 +155,11 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
     throw Usage("--feed-override must be a percentage from 0 to 100 (the most the core runs)");
   archi::ctl::RunRequest request;
   request.file = file;
+  // The [motion] settings the console plans with: the same file the core found, unless told.
+  const std::optional<std::filesystem::path> found =
+      config.empty() ? archi::find_machine_config(std::filesystem::read_symlink("/proc/self/exe"))
+                     : std::optional<std::filesystem::path>(config);
+  if (found) request.path = archi::load_machine_config(*found).path;
   request.feed_override = percent / 100.0;
   if (vm.count("from-line")) request.from_line = from_line;
   request.wait = vm.count("no-wait") == 0;
@@ -367,6 +374,9 @@ int main(int argc, char** argv) {
   } catch (const archi::RecordError& e) {
     std::cerr << "archi-ctl: " << e.what() << "\n";
     return kRefused;
+  } catch (const archi::ConfigError& e) {
+    std::cerr << "archi-ctl: " << e.what() << "\n";
+    return kUsage;
   } catch (const CoreLost& e) {
     std::cerr << "archi-ctl: " << e.what() << "\n";
     return kCoreLost;

@@ -194,7 +194,9 @@ int run_program(CoreClient& core, const RunRequest& request) {
   const ProgramResult<Program> program =
       request.from_line ? program_from_line(*parsed, *request.from_line, start) : *parsed;
   if (!program) return refused(request.file, program.error());
-  const PlannedProgram planned = plan_program(*program, start, ProgramPlanning{});
+  ProgramPlanning planning;
+  planning.path = request.path;
+  const PlannedProgram planned = plan_program(*program, start, planning);
   if (!planned) return refused(request.file, planned.error());
   const PlannedMotion& motion = *planned;
   RunProgress progress(motion, read_lines(request.file));

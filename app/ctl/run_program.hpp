@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "archi/protocol/client.hpp"
+#include "archi/trajectory/path_settings.hpp"
 
 namespace archi::ctl {
 
@@ -18,7 +19,8 @@ struct RunRequest {
   std::filesystem::path file;
   double feed_override = 1.0;  ///< ratio, within what the core accepts ([0, 1])
   std::optional<int> from_line;
-  bool wait = true;  ///< false: return once started, the core runs the program to its end
+  bool wait = true;   ///< false: return once started, the core runs the program to its end
+  PathSettings path;  ///< how feed moves are joined ([motion] of the configuration)
 };
 
 /// Exit status: 0 at the program's end (or started, without waiting), kRefused with the
