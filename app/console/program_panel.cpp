@@ -17,6 +17,7 @@
 
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"
+#include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/trajectory/sample.hpp"
 #include "mechanism_view.hpp"
@@ -96,13 +97,21 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   ProgramCheck c;
   ProgramPlanning planning;
   planning.path = config.path;
-  const PlannedProgram planned = plan_program(program, start, planning);
-  if (!planned) {
-    c.error = planned.error();
+  PlanCheckOptions options;
+  if (cancelled)
+    options.cancelled = [cancelled](std::string& why) {
+      why = "the check was cancelled: the program, its start or the strategy changed";
+      return cancelled();
+    };
+  const LimitedPlan limited =
+      plan_within_limits(program, start, planning, config.machine, config.control, options);
+  if (!limited.planned) {
+    c.error = limited.planned.error();
     return c;
   }
-  c.segments = planned->segments;
-  c.duration_s = planned->duration();
+  c.segments = limited.planned->segments;
+  c.duration_s = limited.planned->duration();
+  c.verdict = limited.verdict;
   // Which segments come from G0 lines (blocks are in line order).
   c.rapid.resize(c.segments.size(), false);
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
@@ -112,13 +121,6 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
     c.rapid[k] = b != program.blocks.end() && b->line == c.segments[k].source_line &&
                  b->motion == Motion::rapid;
   }
-  PlanCheckOptions options;
-  if (cancelled)
-    options.cancelled = [cancelled](std::string& why) {
-      why = "the check was cancelled: the program, its start or the strategy changed";
-      return cancelled();
-    };
-  c.verdict = check_plan(config.machine, config.control, c.segments, options);
   if (!c.verdict.ok) {
     const int line = c.verdict.segment >= 0
                          ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line

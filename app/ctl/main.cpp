@@ -144,7 +144,7 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
   int from_line = 0;
   po::options_description d("run");
   d.add_options()("file", po::value(&file)->required(), "G-code program (.ngc)")(
-      "config", po::value(&config), "machine configuration ([motion]: blend tolerance, ...)")(
+      "config", po::value(&config), "machine configuration ([motion], the drives' limits)")(
       "feed-override", po::value(&percent), "percent, 0 to 100")(
       "from-line", po::value(&from_line), "start at this program line, approached by a G0")(
       "no-wait", "return once the program started, handing it over to the core");
@@ -159,7 +159,7 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
   const std::optional<std::filesystem::path> found =
       config.empty() ? archi::find_machine_config(std::filesystem::read_symlink("/proc/self/exe"))
                      : std::optional<std::filesystem::path>(config);
-  if (found) request.path = archi::load_machine_config(*found).path;
+  if (found) request.config = archi::load_machine_config(*found);
   request.feed_override = percent / 100.0;
   if (vm.count("from-line")) request.from_line = from_line;
   request.wait = vm.count("no-wait") == 0;

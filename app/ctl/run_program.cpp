@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "archi/program/plan_program.hpp"
+#include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/protocol/layout.hpp"
 #include "ctl_errors.hpp"
@@ -195,8 +196,15 @@ int run_program(CoreClient& core, const RunRequest& request) {
       request.from_line ? program_from_line(*parsed, *request.from_line, start) : *parsed;
   if (!program) return refused(request.file, program.error());
   ProgramPlanning planning;
-  planning.path = request.path;
-  const PlannedProgram planned = plan_program(*program, start, planning);
+  planning.path = request.config.path;
+  // Planned within the drives' limits as the core will check them: its strategy and preload.
+  const StatusSnapshot status = core.status();
+  ControlSettings control = request.config.control;
+  control.strategy = status.strategy;
+  control.preload = status.preload;
+  const LimitedPlan limited =
+      plan_within_limits(*program, start, planning, request.config.machine, control);
+  const PlannedProgram& planned = limited.planned;
   if (!planned) return refused(request.file, planned.error());
   const PlannedMotion& motion = *planned;
   RunProgress progress(motion, read_lines(request.file));

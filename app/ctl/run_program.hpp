@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <optional>
 
+#include "archi/config/machine_config.hpp"
 #include "archi/protocol/client.hpp"
-#include "archi/trajectory/path_settings.hpp"
 
 namespace archi::ctl {
 
@@ -19,8 +19,10 @@ struct RunRequest {
   std::filesystem::path file;
   double feed_override = 1.0;  ///< ratio, within what the core accepts ([0, 1])
   std::optional<int> from_line;
-  bool wait = true;   ///< false: return once started, the core runs the program to its end
-  PathSettings path;  ///< how feed moves are joined ([motion] of the configuration)
+  bool wait = true;  ///< false: return once started, the core runs the program to its end
+  /// The machine configuration: [motion] for how feed moves are joined, the machine's limits
+  /// the blended feed is planned within (plan_within_limits.hpp).
+  MachineConfig config;
 };
 
 /// Exit status: 0 at the program's end (or started, without waiting), kRefused with the

@@ -15,6 +15,7 @@
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/continuous_path.hpp"
 #include "archi/program/plan_program.hpp"
+#include "archi/program/plan_within_limits.hpp"
 #include "archi/trajectory/profile.hpp"
 #include "archi/trajectory/sample.hpp"
 #include "contour_program.hpp"
@@ -30,36 +31,39 @@ constexpr double kStep = 1.0e-4;  ///< s between the samples of a planned motion
 
 struct Measured {
   double deviation = 0.0;        ///< m: largest distance of the setpoint from the polyline
-  double slowest_inside = 1e9;   ///< m/s: lowest speed between the first and last 5 %
+  double slowest_inside = 1e9;   ///< m/s: lowest speed past the ramps at both ends
   double mean_speed = 0.0;       ///< m/s over that middle part
   double peak_acceleration = 0;  ///< m/s², |ẍ| in XY
   double peak_jump = 0.0;        ///< m/s: largest velocity difference across a join
   double duration = 0.0;         ///< s
 };
 
-/// Samples the feed moves of `m` (those after the rapid) against `points`.
-Measured measure(const PlannedMotion& m, const std::vector<Eigen::Vector2d>& points) {
+/// Samples the feed moves of `m` (those after the rapid) against `points`; the middle part
+/// leaves out the ramps at both ends (up to `feed` at the path acceleration, and the smoothing).
+Measured measure(const PlannedMotion& m, const std::vector<Eigen::Vector2d>& points, double feed) {
+  const PathSettings settings;
+  const double ramp = feed / settings.acceleration + 2.0 * settings.smoothing_time;
   Measured out;
-  std::vector<Segment> feed;
+  std::vector<Segment> path;
   for (const Segment& s : m.segments)
-    if (s.profile == Profile::path) feed.push_back(s);
-  EXPECT_FALSE(feed.empty());
-  for (std::size_t k = 1; k < feed.size(); ++k) {
-    const PoseRate end = sample(feed[k - 1], feed[k - 1].duration).velocity;
-    const PoseRate start = sample(feed[k], 0.0).velocity;
+    if (s.profile == Profile::path) path.push_back(s);
+  EXPECT_FALSE(path.empty());
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const PoseRate end = sample(path[k - 1], path[k - 1].duration).velocity;
+    const PoseRate start = sample(path[k], 0.0).velocity;
     out.peak_jump = std::max(out.peak_jump, (end - start).head<2>().norm());
   }
   double total = 0.0;
-  for (const Segment& s : feed) total += s.duration;
+  for (const Segment& s : path) total += s.duration;
   out.duration = total;
   double t0 = 0.0, inside_time = 0.0, inside_distance = 0.0;
-  for (const Segment& s : feed) {
+  for (const Segment& s : path) {
     for (double t = 0.0; t < s.duration; t += kStep) {
       const Setpoint sp = sample(s, t);
       out.deviation = std::max(out.deviation, distance_to_polyline(sp.pose.head<2>(), points));
       out.peak_acceleration = std::max(out.peak_acceleration, sp.acceleration.head<2>().norm());
       const double at = t0 + t;
-      if (at > 0.05 * total && at < 0.95 * total) {
+      if (at > ramp && at < total - ramp) {
         const double v = sp.velocity.head<2>().norm();
         out.slowest_inside = std::min(out.slowest_inside, v);
         inside_distance += v * kStep;
@@ -107,7 +111,7 @@ TEST(ContinuousPath, DenseCircleOfChordsHoldsTheFeedWithinTheTolerance) {
   const double feed = 6000.0;  // mm/min: 0.1 m/s
   const auto points = contour(50.0, 0.1, false);
   const PlannedMotion m = plan(program_of(points, feed, "G64 P0.02"));
-  const Measured r = measure(m, points);
+  const Measured r = measure(m, points, feed / 60000.0);
   std::cout << "[measured] circle R50 mm of " << points.size() - 1 << " chords of 0.1 mm at F"
             << feed << ", G64 P0.02: " << m.segments.size() << " segments, largest deviation "
             << r.deviation * 1e3 << " mm, mean feed " << r.mean_speed / (feed / 60000.0) * 100
@@ -128,7 +132,7 @@ TEST(ContinuousPath, SquareCornersAreBlendedWithinPAndSlowOnlyThere) {
     std::ostringstream mode;
     mode << "G64 P" << p_mm;
     const PlannedMotion m = plan(program_of(points, feed, mode.str()));
-    const Measured r = measure(m, points);
+    const Measured r = measure(m, points, feed / 60000.0);
     std::cout << "[measured] square 80 mm of 0.2 mm chords at F" << feed << ", " << mode.str()
               << ": largest deviation " << r.deviation * 1e3 << " mm, mean feed "
               << r.mean_speed / (feed / 60000.0) * 100 << " % of F, slowest at a corner "
@@ -164,6 +168,45 @@ TEST(ContinuousPath, TheModelAcceptsTheBlendedPath) {
               << (v.ok ? "ok" : v.reason) << ", peak drive force " << v.peak_drive_force
               << " N, peak drive speed " << v.peak_drive_speed << " m/s\n";
   }
+}
+
+TEST(ContinuousPath, WhereTheDrivesCannotFollowTheFeedIsLoweredThereOnly) {
+  // Drives limited to just under what the circle at F12000 needs at its fastest point.
+  MachineConfig config;
+  const auto points = contour(50.0, 0.1, false);
+  const Program program = parse_program(program_of(points, 12000.0, "G64")).value();
+  ProgramPlanning planning;
+  const Pose start(1.15, -0.55, 0.0);
+  const PlanVerdict full =
+      check_plan(config.machine, config.control, plan_program(program, start, planning)->segments);
+  ASSERT_TRUE(full.ok) << full.reason;
+  // The rapid to the contour is the fastest motion: slow it so that the contour matters.
+  planning.rapid_speed = 0.05;
+  const PlanVerdict contour_only =
+      check_plan(config.machine, config.control, plan_program(program, start, planning)->segments);
+  config.machine.limits.drive_speed = 0.9 * contour_only.peak_drive_speed;
+  const PlanVerdict refused =
+      check_plan(config.machine, config.control, plan_program(program, start, planning)->segments);
+  ASSERT_FALSE(refused.ok);
+  ASSERT_EQ(refused.code, PlanRefusal::drive_speed) << refused.reason;
+
+  const LimitedPlan limited =
+      plan_within_limits(program, start, planning, config.machine, config.control);
+  ASSERT_TRUE(limited.planned.ok());
+  EXPECT_TRUE(limited.verdict.ok) << limited.verdict.reason;
+  EXPECT_LE(limited.verdict.peak_drive_speed, config.machine.limits.drive_speed);
+  const auto slowed = limited.planning.line_feed_scale.size();
+  EXPECT_GT(slowed, 0u);
+  EXPECT_LT(slowed, points.size() - 1) << "only the lines where the drives are too slow";
+  EXPECT_GE(limited.verdict.peak_drive_speed, 0.9 * config.machine.limits.drive_speed)
+      << "slowed no more than the drives need";
+  const Measured r = measure(*limited.planned, points, 0.2);
+  std::cout << "[measured] circle R50 mm at F12000 on drives limited to "
+            << config.machine.limits.drive_speed << " m/s: " << limited.replans << " replans, "
+            << slowed << " of " << points.size() - 1 << " lines slowed, peak drive speed "
+            << limited.verdict.peak_drive_speed << " m/s, mean feed " << r.mean_speed / 0.2 * 100
+            << " % of F, slowest " << r.slowest_inside / 0.2 * 100 << " %\n";
+  EXPECT_LE(r.deviation, 0.02e-3 + 1e-9);
 }
 
 TEST(ContinuousPath, TheCoreRefusesAVelocityJumpAtAJoin) {

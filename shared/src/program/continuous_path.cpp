@@ -104,7 +104,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     blend.geometry.direction = static_cast<std::int8_t>(side);
     blend.geometry.center = blend.geometry.start.head<2>() + side * radius * perpendicular(out);
     blend.geometry.source_line = b.source_line;
-    blend.length = radius * phi;
+    blend.length = path_length(blend.geometry);  // radius · φ, as the sampler measures it
     blend.limit =
         std::min({moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * radius)});
     trim_end[i] = cut;
@@ -117,7 +117,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Segment& g = moves[i].geometry;
     Piece p;
     p.geometry = part_of(g, length[i], trim_start[i], length[i] - trim_end[i]);
-    p.length = length[i] - trim_start[i] - trim_end[i];
+    p.length = path_length(p.geometry);
     p.limit = moves[i].feed;
     if (g.kind == SegmentKind::arc) {
       const double r =
@@ -291,7 +291,7 @@ std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window)
     for (std::size_t c = 0; c + 1 < at.size(); ++c) {
       Piece part = p;
       part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
-      part.length = at[c + 1] - at[c];
+      part.length = path_length(part.geometry);
       part.stop_after = c + 2 == at.size() && p.stop_after;
       cut.push_back(part);
     }
@@ -374,11 +374,13 @@ std::vector<Segment> segments_of(std::span<const Piece> pieces, const SmoothedFe
     const double length = sb - sa;
     if (!(length > 0.0)) continue;
     Segment seg = part_of(pieces[piece].geometry, pieces[piece].length, sa - p0, sb - p0);
+    if (!out.empty()) seg.start = out.back().end;  // joined exactly
     seg.profile = Profile::path;
     seg.duration = tb - ta;
-    const double T = seg.duration;
-    seg.law = {va * T / length, aa * T * T / length, vb * T / length, ab * T * T / length};
-    if (!out.empty()) seg.start = out.back().end;  // joined exactly
+    // Normalised by the length the sampler will see, so that the speeds at the ends are the
+    // feed's whatever the rounding of the part's end points.
+    const double T = seg.duration, L = path_length(seg);
+    seg.law = {va * T / L, aa * T * T / L, vb * T / L, ab * T * T / L};
     out.push_back(seg);
   }
   return out;

@@ -90,7 +90,9 @@ class Planner {
   std::optional<ProgramError> feed_move(const Block& b, const Segment& geometry);
   /// m/s along the path, or rad/s for a rotation alone (F read as degrees per minute).
   double feed_speed(const Block& b) const {
-    return *b.feed_mm_per_min / kMmPerMetre / kSecondsPerMinute * options_.feed_override;
+    const auto scale = options_.line_feed_scale.find(b.line);
+    return *b.feed_mm_per_min / kMmPerMetre / kSecondsPerMinute * options_.feed_override *
+           (scale != options_.line_feed_scale.end() ? scale->second : 1.0);
   }
   double feed_turn_rate(const Block& b) const {
     return radians(*b.feed_mm_per_min) / kSecondsPerMinute * options_.feed_override;

@@ -21,6 +21,7 @@
 // (as LinuxCNC and archi_motion's sample() do) to end exactly at `end`. A full circle has
 // end = start in XY exactly: its sweep is a whole turn.
 #include <cstddef>
+#include <map>
 #include <vector>
 
 #include "archi/model/pose.hpp"
@@ -39,6 +40,8 @@ struct ProgramPlanning {
   double feed_override = 1.0;                   ///< multiplies F (1.0 = 100 %), > 0
   std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
   PathSettings path;  ///< feed moves: blend or exact stop, tolerance, acceleration ([motion])
+  /// Program line → factor (0, 1] on its F: where plan_within_limits slowed a line down.
+  std::map<int, double> line_feed_scale;
 };
 
 /// The motion of a program.
