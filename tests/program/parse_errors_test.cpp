@@ -31,7 +31,7 @@ void expect_error(const Case& c) {
 
 TEST(ParseErrors, Lexical) {
   const Case cases[] = {
-      {"unknown letter Z", "G0 X1\nG0 Z5\nM2\n", 2, 4, "no Z axis"},
+      {"unknown letter Z", "G0 X1\nG0 Z5\nM2\n", 2, 4, "parallel part has no Z"},
       {"rotary axis named A", "G0 A90\nM2\n", 1, 4, "write C instead of A"},
       {"unknown letter Q", "G0 X1 Q3\nM2\n", 1, 7, "unknown word 'Q'"},
       {"exponent", "G0 X1e3\nM2\n", 1, 6, "write 1000, not 1e3"},
@@ -53,7 +53,7 @@ TEST(ParseErrors, Lexical) {
       {"unclosed comment", "G0 X1 (to the left\nM2\n", 1, 7, "comment not closed"},
       {"closing parenthesis alone", "G0 X1 )\nM2\n", 1, 7, "')' without '('"},
       {"percent with words", "% G0 X1\nM2\n", 1, 1, "must be alone on its line"},
-      {"columns count characters, not bytes", "(θ = 90°) G0 Z1\nM2\n", 1, 14, "no Z axis"},
+      {"columns count characters, not bytes", "(θ = 90°) G0 Z1\nM2\n", 1, 14, "has no Z"},
       {"stray character", "G0 X1 @\nM2\n", 1, 7, "unexpected character '@'"},
       {"stray non-ASCII character", "G0 X1 µ\nM2\n", 1, 7, "unexpected character 'µ'"},
   };
@@ -67,7 +67,7 @@ TEST(ParseErrors, Codes) {
       {"inches", "G20\nG0 X1\nM2\n", 1, 1, "write the program in millimetres"},
       {"other planes", "G18\nG0 X1\nM2\n", 1, 1, "XY plane only"},
       {"inverse time feed", "G93 G1 X1 F2\nM2\n", 1, 1, "G94"},
-      {"unknown M code", "G0 X1\nM7\nM2\n", 2, 1, "unknown M code M7"},
+      {"unknown M code", "G0 X1\nM48\nM2\n", 2, 1, "unknown M code M48"},
       {"spindle M code", "M3\nG0 X1\nM2\n", 1, 1, "no spindle"},
       {"two motion codes", "G0 G1 X1 F5\nM2\n", 1, 4, "G0 and G1 on one line"},
       {"two distance modes", "G90 G0 G91 X1\nM2\n", 1, 8, "one distance mode"},

@@ -10,8 +10,8 @@
 namespace archi::program_detail {
 namespace {
 
-constexpr std::string_view kLetters = "GMNXYCIJRFP";
-constexpr std::string_view kLetterList = "the words are G, M, N, X, Y, C, I, J, R, F and P";
+constexpr std::string_view kLetters = "GMNXYCIJRFPT";
+constexpr std::string_view kLetterList = "the words are G, M, N, X, Y, C, I, J, R, F, P and T";
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -22,7 +22,8 @@ std::string unknown_letter_message(char letter) {
   const std::string l(1, letter);
   switch (letter) {
     case 'Z':
-      return "Z: ARCHI moves in the XY plane and has no Z axis; remove the Z word";
+      return "Z: ARCHI's parallel part has no Z; remove the Z words or post-process the program "
+             "for a 2D machine";
     case 'A':
     case 'B':
       return l + ": the nacelle's rotary axis is C (degrees); write C instead of " + l;
@@ -31,8 +32,10 @@ std::string unknown_letter_message(char letter) {
     case 'E':
       return "E: unknown word; if it is an exponent, G-code has none: write 1000, not 1e3";
     case 'S':
-    case 'T':
-      return l + ": ARCHI has no spindle and no tool changer; remove the " + l + " word";
+      return "S: ARCHI runs no spindle; remove the S word (and M3, M4, M5)";
+    case 'L':
+      return "L: G10 L2 / L20 (setting work offsets from a program) is not supported; set them "
+             "with archi-ctl offset or the console's Touch off, and select them with G54 to G59";
     case 'O':
       return "O: subroutines and loops (O-codes) are not supported; write the moves out";
     default:

@@ -11,7 +11,8 @@ namespace {
 using program_detail::LineWords;
 using program_detail::RawWord;
 
-constexpr std::string_view kGCodes = "G0, G1, G2, G3, G4, G17, G21, G90, G91 and G94";
+constexpr std::string_view kGCodes =
+    "G0, G1, G2, G3, G4, G17, G21, G54 to G59, G90, G91, G92, G92.1 and G94";
 
 std::string motion_name(Motion m) { return "G" + std::to_string(static_cast<int>(m)); }
 
@@ -20,7 +21,8 @@ struct Modal {
   std::optional<Motion> motion;
   Distance distance = Distance::absolute;
   std::optional<double> feed_mm_per_min;
-  int end_line = 0;  ///< line of M2/M30, 0 before it
+  int end_line = 0;    ///< line of M2/M30, 0 before it
+  bool moved = false;  ///< a line before this one moves the machine
 };
 
 class BlockReader {
@@ -36,12 +38,19 @@ class BlockReader {
   std::optional<ProgramError> read_g(const RawWord& w);
   std::optional<ProgramError> read_m(const RawWord& w);
   std::optional<ProgramError> check(Block& b);
+  /// The words of a tool change (T, M6): accepted only before the first move.
+  std::optional<ProgramError> check_tool_change() const;
+  /// A G92 or G92.1 line: its words, then the block. nullopt when it is valid.
+  std::optional<ProgramError> check_shift(Block& b, int first_axis);
 
   int line_;
   Modal& modal_;
-  std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_;
+  std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_, work_, shift_, tool_,
+      tool_change_;
   std::optional<Motion> motion_code_;
   Distance distance_code_ = Distance::absolute;
+  int work_code_ = 1;
+  WorkShift shift_code_ = WorkShift::none;
 };
 
 std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
@@ -89,6 +98,23 @@ std::optional<ProgramError> BlockReader::read_g(const RawWord& w) {
     case 910:
       distance_code_ = code == 900 ? Distance::absolute : Distance::incremental;
       return once(distance_, "a line has one distance mode");
+    case 540:
+    case 550:
+    case 560:
+    case 570:
+    case 580:
+    case 590:
+      work_code_ = static_cast<int>(code - 530) / 10;
+      return once(work_, "a line selects one work coordinate system");
+    case 920:
+    case 921:
+      shift_code_ = code == 920 ? WorkShift::set : WorkShift::cancel;
+      return once(shift_, "a line has one G92");
+    case 100:
+      return error(w.column,
+                   written +
+                       ": work offsets are not set from programs; set them with archi-ctl offset "
+                       "or the console's Touch off, and select them here with G54 to G59");
     default:
       return error(w.column,
                    "unknown G code " + written + "; ARCHI understands " + std::string(kGCodes));
@@ -104,13 +130,22 @@ std::optional<ProgramError> BlockReader::read_m(const RawWord& w) {
     end_ = w;
     return std::nullopt;
   }
+  if (w.value == 6.0) {
+    if (tool_change_) return error(w.column, "M6 appears twice on this line; keep one");
+    tool_change_ = w;
+    return std::nullopt;
+  }
+  if (w.value == 7.0 || w.value == 8.0 || w.value == 9.0)
+    return error(w.column, written +
+                               ": ARCHI has no coolant output; remove the M7, M8 and M9 words "
+                               "(or post-process the program without coolant)");
   if (w.value == 3.0 || w.value == 4.0 || w.value == 5.0)
     return error(w.column, written +
                                ": ARCHI has no spindle; remove it (M2 or M30 end the "
                                "program)");
   return error(w.column, "unknown M code " + written +
-                             "; ARCHI understands M2 and M30 (program "
-                             "end)");
+                             "; ARCHI understands M2 and M30 (program end) and M6 (the tool "
+                             "fitted, before the first move)");
 }
 
 ProgramResult<Block> BlockReader::read(const LineWords& words) {
@@ -147,6 +182,13 @@ ProgramResult<Block> BlockReader::read(const LineWords& words) {
         if (p_) return error(w.column, "P appears twice on this line; keep one");
         p_ = w;
         continue;
+      case 'T':
+        if (tool_) return error(w.column, "T appears twice on this line; keep one");
+        if (w.value < 0.0 || w.value != std::floor(w.value))
+          return error(w.column, "T" + std::string(w.text) +
+                                     ": a tool number is a whole number, for example T1");
+        tool_ = w;
+        continue;
       case 'X':
         slot = &b.x_mm;
         break;
@@ -176,7 +218,42 @@ ProgramResult<Block> BlockReader::read(const LineWords& words) {
   return b;
 }
 
+std::optional<ProgramError> BlockReader::check_tool_change() const {
+  if (!modal_.moved || !(tool_ || tool_change_)) return std::nullopt;
+  const RawWord& w = tool_ ? *tool_ : *tool_change_;
+  return error(w.column, std::string(1, w.letter) + std::string(w.text) +
+                             " after the first move: ARCHI has no tool changer; split the "
+                             "program at the tool change (one program per tool) and fit each "
+                             "tool by hand before its program");
+}
+
+std::optional<ProgramError> BlockReader::check_shift(Block& b, int first_axis) {
+  const std::string written = "G" + std::string(shift_->text);
+  if (motion_)
+    return error(motion_->column, written + " and G" + std::string(motion_->text) +
+                                      " on one line: " + written +
+                                      " moves nothing; put the move on its own line");
+  const std::optional<Word>* arc_words[] = {&b.i_mm, &b.j_mm, &b.r_mm};
+  const char* arc_names = "IJR";
+  for (int k = 0; k < 3; ++k)
+    if (*arc_words[k])
+      return error((*arc_words[k])->column, std::string(1, arc_names[k]) + " on a " + written +
+                                                " line: it takes only X, Y and C");
+  if (shift_code_ == WorkShift::set && first_axis == 0)
+    return error(shift_->column,
+                 "G92 needs the coordinates the current point gets: write for example G92 X0 "
+                 "Y0 (and C0)");
+  if (shift_code_ == WorkShift::cancel && first_axis != 0)
+    return error(first_axis,
+                 "G92.1 cancels the shift and takes no X, Y or C; to set one, write G92 X.. Y..");
+  b.shift = shift_code_;
+  return std::nullopt;
+}
+
 std::optional<ProgramError> BlockReader::check(Block& b) {
+  if (shift_ && dwell_)
+    return error(dwell_->column, "G" + std::string(shift_->text) +
+                                     " and G4 on one line: put the dwell on its own line");
   const std::optional<Word>* axes[] = {&b.x_mm, &b.y_mm, &b.c_deg};
   const std::optional<Word>* arc_words[] = {&b.i_mm, &b.j_mm, &b.r_mm};
   const char* axis_names = "XYC";
@@ -219,6 +296,17 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
     modal_.feed_mm_per_min = feed_->value;
   }
   b.feed_mm_per_min = modal_.feed_mm_per_min;
+
+  if (auto e = check_tool_change()) return e;
+  if (work_) b.work_system = work_code_;
+  if (shift_) {
+    if (auto e = check_shift(b, first_axis)) return e;
+    if (end_) {
+      b.program_end = true;
+      modal_.end_line = line_;
+    }
+    return std::nullopt;
+  }
 
   if (motion_) {
     modal_.motion = motion_code_;
@@ -280,6 +368,7 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
     b.program_end = true;
     modal_.end_line = line_;
   }
+  modal_.moved = modal_.moved || b.moves();
   return std::nullopt;
 }
 

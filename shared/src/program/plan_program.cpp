@@ -51,6 +51,11 @@ std::optional<ProgramError> check_options(const Pose& start, const ProgramPlanni
     return option_error("the feed override must be above 0 (1.0 is 100 %), not " +
                         number(o.feed_override));
   if (o.max_segments == 0) return option_error("the segment limit must be at least 1");
+  if (!valid_work_system(o.work_offsets.active))
+    return option_error("the active work system must be 1..6 (G54..G59), not " +
+                        std::to_string(o.work_offsets.active));
+  if (!o.work_offsets.shift().allFinite())
+    return option_error("a work offset is not finite (NaN or infinite)");
   if (peak_to_average_speed(o.profile) == 0.0)
     return option_error("unknown profile " + std::to_string(static_cast<int>(o.profile)) +
                         "; use sine_ramp or quintic");
@@ -62,7 +67,8 @@ class Planner {
   Planner(const Pose& start, const ProgramPlanning& options)
       : options_(options),
         k_(peak_to_average_speed(options.profile)),
-        programmed_(start),
+        offsets_(options.work_offsets),
+        programmed_(start - offsets_.shift()),
         at_(start) {}
 
   std::optional<ProgramError> run(const Block& b);
@@ -79,6 +85,8 @@ class Planner {
   std::optional<ProgramError> straight(const Block& b, const Pose& to);
   std::optional<ProgramError> arc(const Block& b, Pose to);
   std::optional<ProgramError> push(const Block& b, Segment s);
+  /// G54..G59 and G92 / G92.1 of `b`: the program point stays the same machine point.
+  void change_work_coordinates(const Block& b);
   /// m/s along the path, or rad/s for a rotation alone (F read as degrees per minute).
   double feed_speed(const Block& b) const {
     return *b.feed_mm_per_min / kMmPerMetre / kSecondsPerMinute * options_.feed_override;
@@ -88,9 +96,10 @@ class Planner {
   }
 
   const ProgramPlanning& options_;
-  double k_;         ///< peak over average speed of the profile
-  Pose programmed_;  ///< where the program says the nacelle is (G91 adds to it)
-  Pose at_;          ///< where the last segment ends (programmed_ within 1 nm)
+  double k_;             ///< peak over average speed of the profile
+  WorkOffsets offsets_;  ///< the table, with the program's system and G92 shift in force
+  Pose programmed_;      ///< where the program says the nacelle is (G91 adds to it)
+  Pose at_;              ///< where the last segment ends (programmed_ within 1 nm)
   PlannedMotion motion_;
 };
 
@@ -219,7 +228,24 @@ std::optional<ProgramError> Planner::arc(const Block& b, Pose to) {
   return push(b, s);
 }
 
+void Planner::change_work_coordinates(const Block& b) {
+  const Pose machine = programmed_ + offsets_.shift();
+  if (b.work_system) offsets_.active = *b.work_system;
+  if (b.shift == WorkShift::cancel) offsets_.g92 = Vec3{};
+  if (b.shift == WorkShift::set) {
+    const Pose system = from_wire(offsets_.system[static_cast<std::size_t>(offsets_.active - 1)]);
+    const std::optional<Word>* words[] = {&b.x_mm, &b.y_mm, &b.c_deg};
+    const double scale[] = {1.0 / kMmPerMetre, 1.0 / kMmPerMetre, radians(1.0)};
+    for (std::size_t k = 0; k < 3; ++k)
+      if (*words[k])
+        offsets_.g92[k] = machine(static_cast<Eigen::Index>(k)) -
+                          system(static_cast<Eigen::Index>(k)) - (*words[k])->value * scale[k];
+  }
+  programmed_ = machine - offsets_.shift();
+}
+
 std::optional<ProgramError> Planner::run(const Block& b) {
+  change_work_coordinates(b);
   if (b.dwell_s && b.dwell_s->value > 0.0) {
     Segment s;
     s.kind = SegmentKind::line;
@@ -234,7 +260,8 @@ std::optional<ProgramError> Planner::run(const Block& b) {
   if (b.motion != Motion::rapid && !(b.feed_mm_per_min && *b.feed_mm_per_min > 0.0))
     return error(b, b.column, "this move needs a feed: write F in mm/min, for example F600");
   const bool is_arc = b.motion == Motion::arc_clockwise || b.motion == Motion::arc_counterclockwise;
-  if (auto e = is_arc ? arc(b, to) : straight(b, to)) return e;
+  const Pose machine = to + offsets_.shift();
+  if (auto e = is_arc ? arc(b, machine) : straight(b, machine)) return e;
   programmed_ = to;
   return std::nullopt;
 }

@@ -25,6 +25,13 @@ enum class Motion : std::uint8_t {
 /// G90 / G91: how X, Y and C are read. I and J are always incremental (from the arc's start).
 enum class Distance : std::uint8_t { absolute = 0, incremental = 1 };
 
+/// G92 / G92.1 on a line: the shift of the work coordinates (protocol/work_offsets.hpp).
+enum class WorkShift : std::uint8_t {
+  none = 0,
+  set = 1,     ///< G92 X Y C: the current point gets the coordinates X, Y, C (always absolute)
+  cancel = 2,  ///< G92.1: the shift back to zero
+};
+
 struct Block {
   int line = 0;                            ///< 1-based line of the program text
   int column = 0;                          ///< column of the block's first word
@@ -38,9 +45,11 @@ struct Block {
   std::optional<double> feed_mm_per_min;   ///< F in force (F is modal); none before the first F
   std::optional<Word> dwell_s;             ///< G4 P: dwell time
   bool program_end = false;                ///< M2 or M30 (after this line's motion)
+  std::optional<int> work_system;          ///< G54..G59 on this line (1..6); modal in the plan
+  WorkShift shift = WorkShift::none;       ///< G92 (X, Y, C are its coordinates) or G92.1
 
   /// The line moves the machine (or would, if the target differs from where it is).
-  bool moves() const { return motion && (x_mm || y_mm || c_deg); }
+  bool moves() const { return motion && shift == WorkShift::none && (x_mm || y_mm || c_deg); }
 };
 
 /// A program that parsed: every block checked on its own and against the modal state. What

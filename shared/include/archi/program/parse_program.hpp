@@ -10,10 +10,20 @@
 //   G17 G21 G94   accepted (XY plane, millimetres, feed per minute: the only modes)
 //   G20           refused: inches are not supported
 //   G90 / G91     absolute / incremental X, Y, C (modal)
+//   G54 .. G59    work coordinate system for the following lines (modal; the core's table,
+//                 protocol/work_offsets.hpp); before the first one, the system active in the core
+//   G92 X Y C     shift the work coordinates so that the current point is X, Y, C (absolute
+//                 whatever G90/G91; axes not named keep theirs), as LinuxCNC; G92.1 cancels it.
+//                 Both last to the end of the program; the core's own G92 is where it starts
+//   G10           refused: offsets are set with archi-ctl offset or the console's Touch off
 //   X Y           millimetres;   C  nacelle angle θ in degrees, unlimited (G90 C720: two turns)
 //   F             feed, modal: mm/min along the XY path, the *peak* tangential speed of the
 //                 move; on a pure rotation (no XY motion) degrees per minute of C, as LinuxCNC
 //   N             optional line number, first on its line
+//   T<n> M6       accepted before the first move (the tool the operator fitted; changes
+//                 nothing); after it refused: ARCHI has no tool changer, one program per tool
+//   M3 M4 M5 S    refused: ARCHI runs no spindle;  M7 M8 M9 refused: no coolant output
+//   Z             refused: the parallel part has no Z (post-process for a 2D machine)
 //   M2 / M30      program end (required: a program without one is refused, so that a file cut
 //                 short is never run as if it were whole)
 //   ( ... ) ;     comments; '%' lines; blank lines; letters in either case; spaces between a

@@ -17,6 +17,10 @@
 // the start by up to the tolerance below, and the path blends the radius from one to the other
 // (as LinuxCNC and archi_motion's sample() do) to end exactly at `end`. A full circle has
 // end = start in XY exactly: its sweep is a whole turn.
+//
+// Work offsets. Program coordinates are those of the work system in force (`work_offsets`:
+// the core's table and active system until the program's G54..G59), shifted by G92; every
+// segment is in machine coordinates: machine = program + system + G92 (work_offsets.hpp).
 #include <cstddef>
 #include <vector>
 
@@ -24,6 +28,7 @@
 #include "archi/program/parse_program.hpp"
 #include "archi/program/program_error.hpp"
 #include "archi/protocol/command.hpp"
+#include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
@@ -34,6 +39,7 @@ struct ProgramPlanning {
   Profile profile = Profile::sine_ramp;         ///< time law of every segment
   double feed_override = 1.0;                   ///< multiplies F (1.0 = 100 %), > 0
   std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
+  WorkOffsets work_offsets{};                   ///< the core's table and active system (its status)
 };
 
 /// The motion of a program.
