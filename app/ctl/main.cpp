@@ -6,6 +6,7 @@
 // core lost.
 #include <algorithm>
 #include <boost/program_options.hpp>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -44,7 +45,13 @@ constexpr const char* kUsageText =
     "  jog --axis x|y|theta --speed v --seconds t   m/s or deg/s, renewing the lease\n"
     "  wait [--timeout s]                      until the motion ends or faults\n"
     "  record --seconds t --csv FILE           telemetry of every tick, written as it comes\n"
-    "  ping [--count N]                        command round trip through the core (us)\n";
+    "  ping [--count N]                        command round trip through the core (us)\n"
+    "  offset                                  the work offsets (G54..G59, G92) and the active "
+    "one\n"
+    "  offset G54..G59|G92 --set x,y,theta     set that work zero (machine coordinates, metres "
+    "and degrees)\n"
+    "  offset G54..G59|G92 --here              touch off: the current pose becomes its zero\n"
+    "  offset --select G54..G59                make it the active work system\n";
 
 struct Usage : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
@@ -283,6 +290,56 @@ int cmd_record(archi::CoreClient& core, const std::vector<std::string>& args) {
   return 0;
 }
 
+/// 1..6 for "G54".."G59", kG92Shift for "G92" (either case); Usage otherwise.
+int parse_work_system(const std::string& text, bool g92_allowed) {
+  std::string upper = text;
+  std::transform(upper.begin(), upper.end(), upper.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  for (int s = 1; s <= archi::kWorkSystems; ++s)
+    if (upper == archi::work_system_name(s)) return s;
+  if (g92_allowed && upper == "G92") return archi::kG92Shift;
+  throw Usage("'" + text + "' is not a work system: write G54 to G59" +
+              (g92_allowed ? std::string(" or G92") : std::string()));
+}
+
+int cmd_offset(archi::CoreClient& core, const std::vector<std::string>& args) {
+  std::string system, set, select;
+  po::options_description d("offset");
+  d.add_options()("system", po::value(&system), "G54..G59 or G92")(
+      "set", po::value(&set), "x,y,theta: metres, metres, degrees")(
+      "here", "the current pose becomes the zero")("select", po::value(&select), "G54..G59");
+  po::positional_options_description positional;
+  positional.add("system", 1);
+  const auto vm = parse(args, d, &positional);
+  const bool here = vm.count("here") > 0;
+  const int actions = (set.empty() ? 0 : 1) + (here ? 1 : 0) + (select.empty() ? 0 : 1);
+  if (actions > 1) throw Usage("offset: give one of --set, --here and --select");
+  if (!select.empty()) {
+    if (!system.empty()) throw Usage("offset --select G5x takes no other system");
+    const int s = parse_work_system(select, false);
+    return report(core.select_work_offset(s), "offset");
+  }
+  if (actions == 0) {
+    if (!system.empty()) throw Usage("offset " + system + ": add --set x,y,theta or --here");
+    archi::print_work_offsets(std::cout, core.status());
+    return 0;
+  }
+  if (system.empty()) throw Usage("offset: name the work system, for example offset G55 --here");
+  const int s = parse_work_system(system, true);
+  archi::Pose value;
+  if (here) {
+    const archi::StatusSnapshot status = core.status();
+    value = archi::touch_off(status.work_offsets, s, archi::from_wire(status.pose));
+  } else {
+    try {
+      value = archi::parse_pose_text(set, "--set");
+    } catch (const std::invalid_argument& e) {
+      throw Usage(e.what());
+    }
+  }
+  return report(core.set_work_offset(s, value), "offset");
+}
+
 int cmd_ping(archi::CoreClient& core, const std::vector<std::string>& args) {
   int count = 1000;
   po::options_description d("ping");
@@ -328,6 +385,7 @@ int dispatch(archi::CoreClient& core, const std::string& command,
   if (command == "home") return cmd_home(core, args);
   if (command == "record") return cmd_record(core, args);
   if (command == "ping") return cmd_ping(core, args);
+  if (command == "offset") return cmd_offset(core, args);
   throw Usage("unknown command '" + command + "'");
 }
 

@@ -21,7 +21,38 @@ nlohmann::json latency_json(const LatencySummary& l) {
           {"mean_us", l.mean_us}};
 }
 
+nlohmann::json work_offsets_json(const StatusSnapshot& s) {
+  const WorkOffsets& w = s.work_offsets;
+  nlohmann::json j = {{"active", work_system_name(w.active)},
+                      {"shift", pose_json(to_wire(w.shift()))},
+                      {"text", s.work_offsets_message()}};
+  for (int k = 1; k <= kWorkSystems; ++k)
+    j[work_system_name(k)] = pose_json(w.system[static_cast<std::size_t>(k - 1)]);
+  j[work_system_name(kG92Shift)] = pose_json(w.g92);
+  return j;
+}
+
+void print_offset(std::ostream& out, const Vec3& v) {
+  out << std::setprecision(6) << std::setw(12) << v[0] << " " << std::setw(12) << v[1] << " "
+      << std::setprecision(4) << std::setw(12) << degrees(v[2]);
+}
+
 }  // namespace
+
+void print_work_offsets(std::ostream& out, const StatusSnapshot& s) {
+  const WorkOffsets& w = s.work_offsets;
+  out << std::fixed << "work offsets: the machine coordinates of each work zero ("
+      << s.work_offsets_message() << ")\n";
+  out << "            x (m)        y (m)  theta (deg)\n";
+  for (int k = 1; k <= kWorkSystems; ++k) {
+    out << work_system_name(k) << (k == w.active ? " * " : "   ");
+    print_offset(out, w.system[static_cast<std::size_t>(k - 1)]);
+    out << (k == w.active ? "   active" : "") << "\n";
+  }
+  out << "G92   ";
+  print_offset(out, w.g92);
+  out << "   added to the active system\n";
+}
 
 void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << std::fixed;
@@ -46,6 +77,11 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
       << std::setprecision(0) << s.feed_override * 100.0 << " %\n";
   out << std::setprecision(0) << "gains       kp " << s.kp[0] << " " << s.kp[1] << " " << s.kp[2]
       << ", kd " << s.kd[0] << " " << s.kd[1] << " " << s.kd[2] << "\n";
+  const Pose shift = s.work_offsets.shift();
+  out << std::setprecision(4) << "work        " << work_system_name(s.work_offsets.active)
+      << " active: program zero at x " << shift.x() << " m, y " << shift.y() << " m, theta "
+      << std::setprecision(2) << degrees(shift.z()) << " deg (with G92); "
+      << s.work_offsets_message() << "\n";
   out << "program     " << program_state_name(s.program) << ", " << s.program_segments
       << " segments";
   if (s.program_line >= 0) out << ", line " << s.program_line;
@@ -108,6 +144,7 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"client_pid", s.client_pid},
       {"rejected_client_version", s.rejected_client_version},
       {"period_s", s.period},
+      {"work_offsets", work_offsets_json(s)},
   };
 }
 

@@ -9,5 +9,7 @@ namespace archi {
 
 void print_status(std::ostream& out, const StatusSnapshot& s);
 void print_status_json(std::ostream& out, const StatusSnapshot& s);
+/// The work offset table: each system's zero in machine coordinates, the active one marked.
+void print_work_offsets(std::ostream& out, const StatusSnapshot& s);
 
 }  // namespace archi

@@ -1,4 +1,6 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
 # The loop and its state machine, as a library so that the tests drive it tick by tick.
 add_library(archi_core STATIC
@@ -9,9 +11,11 @@ add_library(archi_core STATIC
   loop_statistics.cpp
   planner.cpp
   realtime.cpp
+  work_offset_store.cpp
 )
 target_include_directories(archi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Threads PRIVATE archi_warnings)
+target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Threads
+                      PRIVATE PkgConfig::TOMLPP archi_warnings)
 
 # Where archi-rtcore finds archi-rtcore-comedi-sim when installed (else: beside itself).
 set(ARCHI_LIBEXEC_DIR ${CMAKE_INSTALL_FULL_LIBEXECDIR}/archi)

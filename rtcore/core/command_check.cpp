@@ -20,7 +20,7 @@ bool known(Strategy s) {
 bool known(CommandKind k) {
   const auto v = static_cast<std::uint16_t>(k);
   return v >= static_cast<std::uint16_t>(CommandKind::enable) &&
-         v <= static_cast<std::uint16_t>(CommandKind::home);
+         v <= static_cast<std::uint16_t>(CommandKind::select_work_offset);
 }
 
 constexpr double kMaxGainKp = 1.0e7;  ///< N/m (or N·m/rad): far above any stable tuning
@@ -167,6 +167,25 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
       }
       return RejectReason::none;
     }
+    case CommandKind::set_work_offset:
+      if (!valid_work_system(c.work_system) && c.work_system != kG92Shift)
+        return bad(why, RejectReason::unknown_value,
+                   "work system must be 1..6 (G54..G59) or 0 (the G92 shift)");
+      if (!finite(c.work_offset))
+        return bad(why, RejectReason::not_finite, "work offset is NaN or infinite");
+      if (std::abs(c.work_offset[0]) > kWorkOffsetLimit_m ||
+          std::abs(c.work_offset[1]) > kWorkOffsetLimit_m ||
+          std::abs(c.work_offset[2]) > kWorkOffsetLimit_rad) {
+        return bad(why, RejectReason::out_of_range,
+                   "work offset beyond +-1000 m on x or y or +-1e6 deg on theta (what a program "
+                   "may name)");
+      }
+      return RejectReason::none;
+    case CommandKind::select_work_offset:
+      if (!valid_work_system(c.work_system))
+        return bad(why, RejectReason::unknown_value,
+                   "work system to select must be 1..6 (G54..G59); G92 adds to the active one");
+      return RejectReason::none;
     case CommandKind::set_gains:
       if (!finite(c.kp) || !finite(c.kd))
         return bad(why, RejectReason::not_finite, "a gain is NaN or infinite");

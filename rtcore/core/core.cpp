@@ -44,6 +44,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   hold_ = pose;
   estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
+  copy_text(work_offsets_text_, "not kept: this core has no state file");
   homed_ = settings_.start_homed;
   copy_text(homing_text_, homed_ ? "no homing needed"
                                  : "not homed: positions assumed at the park pose; run home");
@@ -52,6 +53,14 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
 void Core::set_realtime(const RealtimeSetup& setup) {
   realtime_ = setup.realtime();
   copy_text(realtime_text_, setup.description);
+  status_dirty_ = true;
+}
+
+void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
+                             std::string_view note) {
+  work_offsets_ = table;
+  offset_store_ = store;
+  copy_text(work_offsets_text_, note);
   status_dirty_ = true;
 }
 
@@ -653,6 +662,13 @@ void Core::publish_status() {
   st.homed = homed_;
   st.homing = static_cast<std::uint8_t>(homing_);
   std::memcpy(st.homing_text, homing_text_, sizeof st.homing_text);
+  st.work_offsets = work_offsets_;
+  if (offset_store_ && offset_store_->failures() > 0)
+    copy_text(st.work_offsets_text,
+              "NOT SAVED: the state file could not be written (see the core's log); the offsets "
+              "are lost when the core stops");
+  else
+    std::memcpy(st.work_offsets_text, work_offsets_text_, sizeof st.work_offsets_text);
   shared_.core.status.store(st);
   status_dirty_ = false;
 }

@@ -28,6 +28,7 @@
 #include "loop_statistics.hpp"
 #include "planner.hpp"
 #include "realtime.hpp"
+#include "work_offset_store.hpp"
 
 namespace archi {
 
@@ -49,6 +50,11 @@ class Core {
 
   /// Records what the real-time set-up achieved, for the status. Not real-time.
   void set_realtime(const RealtimeSetup& setup);
+
+  /// The work offsets to start with, where changes are kept (none: held until exit) and the
+  /// status line about them. Before the first tick. Not real-time.
+  void keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store, std::string_view note);
+  const WorkOffsets& work_offsets() const { return work_offsets_; }
 
   /// One control tick. Real-time: no allocation, no lock, no blocking call.
   void tick(const TickTiming& timing);
@@ -151,6 +157,9 @@ class Core {
   void on_gains(const Command& c);
   void on_feed(const Command& c);
   void on_home(const Command& c);
+  /// set_work_offset, select_work_offset: at rest only; unloads a program planned with the old
+  /// table. Real-time.
+  void on_work_offset(const Command& c);
   /// Refuses `c` with not_homed if the positions are not referenced. Real-time.
   bool reject_not_homed(const Command& c);
 
@@ -264,6 +273,11 @@ class Core {
   std::int64_t client_beat_changed_ns_ = 0;  ///< core clock when it last changed
   std::uint64_t estop_seen_ = 0;
   bool console_lost_reported_ = false;
+
+  // Work coordinates: the table, where it is kept, what the status says about it.
+  WorkOffsets work_offsets_{};
+  WorkOffsetStore* offset_store_ = nullptr;
+  char work_offsets_text_[kTextCapacity] = {};
 
   // Counters and published records.
   std::uint64_t accepted_ = 0;

@@ -21,6 +21,15 @@ void pose_text(FixedText<N>& t, const Pose& x) {
   t.fixed(degrees(x.z()), 2) << " deg)";
 }
 
+/// "G54".."G59", "G92" (work_system_name without allocating).
+template <std::size_t N>
+void work_system_text(FixedText<N>& t, int system) {
+  if (system == kG92Shift)
+    t << "G92";
+  else
+    t << "G5" << (3 + system);
+}
+
 }  // namespace
 
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
@@ -125,6 +134,10 @@ void Core::handle(const Command& c) {
       return;
     case CommandKind::home:
       on_home(c);
+      return;
+    case CommandKind::set_work_offset:
+    case CommandKind::select_work_offset:
+      on_work_offset(c);
       return;
   }
 }
@@ -234,6 +247,46 @@ bool Core::reject_not_homed(const Command& c) {
         "not homed: only drive-space jogs (all drives together along x) and home are allowed; run "
         "home");
   return true;
+}
+
+void Core::on_work_offset(const Command& c) {
+  Text t;
+  const bool program_running =
+      program_state_ == ProgramState::running || program_state_ == ProgramState::paused;
+  if (state_ == CoreState::moving || state_ == CoreState::stopping ||
+      state_ == CoreState::jogging || program_running || homing_ != Homing::idle) {
+    t << "the machine is " << state_name(state_) << (program_running ? " (a program runs)" : "")
+      << ": change work offsets at rest";
+    reply(c.sequence, false, RejectReason::wrong_state, t.view());
+    return;
+  }
+  if (plan_pending_) {
+    reply(c.sequence, false, RejectReason::wrong_state,
+          "a plan check is in progress: change work offsets once it is answered");
+    return;
+  }
+  work_system_text(t, c.work_system);
+  if (c.kind == CommandKind::set_work_offset) {
+    if (c.work_system == kG92Shift)
+      work_offsets_.g92 = c.work_offset;
+    else
+      work_offsets_.system[static_cast<std::size_t>(c.work_system - 1)] = c.work_offset;
+    t << " set to ";
+    pose_text(t, from_wire(c.work_offset));
+  } else {
+    work_offsets_.active = c.work_system;
+    t << " active";
+  }
+  if (program_state_ == ProgramState::loading || program_state_ == ProgramState::ready) {
+    program_state_ = ProgramState::empty;
+    program_count_ = 0;
+    program_motion_ = 0.0;
+    t << "; program unloaded (planned with the old offsets): load it again";
+  }
+  if (offset_store_) offset_store_->publish(work_offsets_);
+  status_dirty_ = true;
+  log(t.view());
+  reply(c.sequence, true, RejectReason::none, t.view());
 }
 
 void Core::on_home(const Command& c) {

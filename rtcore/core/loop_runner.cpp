@@ -45,7 +45,8 @@ bool run_loop(Core& core, std::int64_t period_ns, const StopSignals& signals, do
   }
 }
 
-ServiceThread::ServiceThread(Planner& planner, LogRing& log) : planner_(planner), log_(log) {
+ServiceThread::ServiceThread(Planner& planner, LogRing& log, WorkOffsetStore* offsets)
+    : planner_(planner), log_(log), offsets_(offsets) {
   planner_thread_ = std::thread([this] {
     while (!stop_.load(std::memory_order_acquire)) {
       while (planner_.serve_once()) {
@@ -54,11 +55,14 @@ ServiceThread::ServiceThread(Planner& planner, LogRing& log) : planner_(planner)
     }
   });
   log_thread_ = std::thread([this] {
+    constexpr const char* kPrefix = "archi-rtcore: ";
     while (!stop_.load(std::memory_order_acquire)) {
-      log_.drain(stderr, "archi-rtcore: ");
+      log_.drain(stderr, kPrefix);
+      if (offsets_) offsets_->save_pending(stderr, kPrefix);
       nanosleep(&kServicePause, nullptr);
     }
-    log_.drain(stderr, "archi-rtcore: ");
+    log_.drain(stderr, kPrefix);
+    if (offsets_) offsets_->save_pending(stderr, kPrefix);
   });
 }
 

@@ -8,6 +8,7 @@
 #include "core.hpp"
 #include "log_ring.hpp"
 #include "planner.hpp"
+#include "work_offset_store.hpp"
 
 namespace archi {
 
@@ -26,18 +27,20 @@ static_assert(StopSignals::is_always_lock_free);
 bool run_loop(Core& core, std::int64_t period_ns, const StopSignals& signals, double duration_s);
 
 /// Serves plan checks and writes the loop's log lines to stderr, each on its own thread at
-/// normal priority (so that a long plan check never holds the log back), every 200 µs. Started
+/// normal priority (so that a long plan check never holds the log back), every 200 µs; the log
+/// thread also writes changed work offsets to `offsets`' state file (none: not kept). Started
 /// before the loop thread turns real-time, so both keep SCHED_OTHER.
 class ServiceThread {
  public:
-  ServiceThread(Planner& planner, LogRing& log);
-  ~ServiceThread();  ///< stops and joins; drains the log one last time
+  ServiceThread(Planner& planner, LogRing& log, WorkOffsetStore* offsets = nullptr);
+  ~ServiceThread();  ///< stops and joins; drains the log and saves the offsets one last time
   ServiceThread(const ServiceThread&) = delete;
   ServiceThread& operator=(const ServiceThread&) = delete;
 
  private:
   Planner& planner_;
   LogRing& log_;
+  WorkOffsetStore* offsets_;
   std::atomic<bool> stop_{false};
   std::thread planner_thread_;
   std::thread log_thread_;

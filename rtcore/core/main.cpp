@@ -91,6 +91,23 @@ std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options,
 #endif
 }
 
+/// The work offsets the core starts with, from the state file in `dir`, and the status line
+/// about them; a refused file is said loudly on stderr.
+std::string start_work_offsets(const std::filesystem::path& dir, archi::WorkOffsets& table) {
+  using namespace archi;
+  const std::filesystem::path file = dir / kWorkOffsetFileName;
+  const WorkOffsetFile read = read_work_offsets(file);
+  table = read.table;
+  if (!read.problem.empty()) {
+    std::cerr << "archi-rtcore: WARNING: *** WORK OFFSETS RESET TO ZERO *** " << read.problem
+              << "\n";
+    return "RESET TO ZERO: the state file was refused (see the core's log); set them again";
+  }
+  std::cerr << "archi-rtcore: work offsets " << (read.found ? "from " : "(none yet: zero) kept in ")
+            << file.string() << ", " << work_system_name(table.active) << " active\n";
+  return "kept in " + file.string();
+}
+
 extern "C" void on_signal(int) { g_stop_signals.fetch_add(1, std::memory_order_relaxed); }
 
 int run(const archi::CoreOptions& options) {
@@ -121,13 +138,17 @@ int run(const archi::CoreOptions& options) {
   LogRing log;
   Planner planner(config.machine);
   auto core = std::make_unique<Core>(config, drives, endpoint->areas(), planner, log, settings);
+  WorkOffsetStore offset_store(options.state_dir / kWorkOffsetFileName);
+  WorkOffsets offsets;
+  const std::string offsets_note = start_work_offsets(options.state_dir, offsets);
+  core->keep_work_offsets(offsets, &offset_store, offsets_note);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);  // a closed log pipe must not kill the machine's controller
   RealtimeSetup setup;
   {
-    ServiceThread service(planner, log);  // before the loop thread turns real-time
+    ServiceThread service(planner, log, &offset_store);  // before the loop turns real-time
     setup = enter_realtime(options.realtime);
     if (!setup.realtime()) {
       std::cerr << "archi-rtcore: WARNING: *** NOT REAL-TIME *** " << setup.description

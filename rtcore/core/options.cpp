@@ -3,6 +3,7 @@
 #include "archi/model/pose_text.hpp"
 
 #include <boost/program_options.hpp>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -12,12 +13,22 @@ namespace po = boost::program_options;
 
 namespace archi {
 
-namespace {}  // namespace
+std::filesystem::path default_state_dir() {
+  std::filesystem::path system = "/var/lib/archi";
+  std::error_code ec;
+  if (std::filesystem::is_directory(system, ec)) return system;
+  // Read once at start-up, before any thread.
+  const char* xdg = std::getenv("XDG_STATE_HOME");  // NOLINT(concurrency-mt-unsafe)
+  if (xdg && *xdg) return std::filesystem::path(xdg) / "archi";
+  const char* home = std::getenv("HOME");  // NOLINT(concurrency-mt-unsafe)
+  if (home && *home) return std::filesystem::path(home) / ".local/state/archi";
+  return system;
+}
 
 std::optional<CoreOptions> parse_options(int argc, char** argv) {
   CoreOptions o;
   std::string start_pose;
-  std::string config, stats_json;
+  std::string config, stats_json, state_dir;
   po::options_description d(
       "archi-rtcore: the real-time core of ARCHI (2 kHz control loop, shared-memory protocol)\n\n"
       "Options");
@@ -43,7 +54,10 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
       "paper's start, 0.95,-0.5,90")(
       "stall-limit-ms", po::value<double>(),
       "latch 'loop stalled' when two ticks are further apart than this with the drives on "
-      "(default: off on the simulated plant, which waits for the loop; 2.5 ms on drives)");
+      "(default: off on the simulated plant, which waits for the loop; 2.5 ms on drives)")(
+      "state-dir", po::value(&state_dir),
+      "where the work offsets are kept across restarts (work-offsets.toml); default: "
+      "/var/lib/archi where it exists, else $XDG_STATE_HOME/archi or ~/.local/state/archi");
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(argc, argv).options(d).run(), vm);
@@ -77,6 +91,7 @@ std::optional<CoreOptions> parse_options(int argc, char** argv) {
   }
   if (!config.empty()) o.config = config;
   if (!stats_json.empty()) o.stats_json = stats_json;
+  o.state_dir = state_dir.empty() ? default_state_dir() : std::filesystem::path(state_dir);
   if (!start_pose.empty()) o.start_pose = parse_pose_text(start_pose, "--start-pose");
   return o;
 }

@@ -25,7 +25,14 @@ struct CoreOptions {
   /// time is the tick count), so a stall cannot let it run away: there the supervision is off
   /// unless asked for. Drives keep CoreSettings' default.
   std::optional<double> stall_limit;
+  /// --state-dir: where the work offsets are kept (work_offset_store.hpp). Default:
+  /// /var/lib/archi where it exists (the package makes it), else $XDG_STATE_HOME/archi
+  /// (~/.local/state/archi) for a core run from a build tree.
+  std::filesystem::path state_dir;
 };
+
+/// The state directory when --state-dir is not given (see CoreOptions::state_dir).
+std::filesystem::path default_state_dir();
 
 /// Parses argv. Returns nothing after printing --help. Throws std::invalid_argument with a
 /// message for the operator on a bad option.

@@ -65,6 +65,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case CommandKind::set_gains:
       require(finite(c.kp) && finite(c.kd));
       break;
+    case CommandKind::set_work_offset:
+      require(finite(c.work_offset) && (valid_work_system(c.work_system) || c.work_system == 0));
+      break;
+    case CommandKind::select_work_offset:
+      require(valid_work_system(c.work_system));
+      break;
     default:
       break;
   }

@@ -62,14 +62,18 @@ std::vector<DoubleField> double_fields() {
       ARCHI_FIELD(segment.center, 0, program_segment),
       ARCHI_FIELD(segment.center, 1, program_segment),
       ARCHI_SCALAR(segment.duration, program_segment),
+      ARCHI_FIELD(work_offset, 0, set_work_offset),
+      ARCHI_FIELD(work_offset, 1, set_work_offset),
+      ARCHI_FIELD(work_offset, 2, set_work_offset),
   };
   f.push_back(ARCHI_SCALAR(value, select_strategy));  // `value` is read by two kinds
   return f;
 }
 
 /// The record bytes are all accounted for: header (16) + the doubles above + the segment's
-/// 8 bytes of small fields. If Command grows a field this test must learn about it.
-static_assert(sizeof(Command) == 16 + 24 * sizeof(double) + 8 + 0,
+/// 8 bytes of small fields + the work system and its padding word. If Command grows a field
+/// this test must learn about it.
+static_assert(sizeof(Command) == 16 + 27 * sizeof(double) + 8 + 8,
               "Command changed: update double_fields()");
 
 /// A valid command of each kind that reads doubles (accepted as is while enabled at kStart).
@@ -87,6 +91,8 @@ Command valid(CommandKind kind) {
       return Command::set_gains({2e5, 2e5, 1e3}, {2e3, 2e3, 8.0});
     case CommandKind::program_segment:
       return Command::program_segment(line_segment(kStart, kEnd, 2.0));
+    case CommandKind::set_work_offset:
+      return Command::set_work_offset(2, Pose(0.01, -0.02, 0.1));
     default:
       return Command::make(kind);
   }
@@ -104,11 +110,13 @@ struct Observed {
   ProgramState program;
   std::int32_t segments;
   bool drives;
+  WorkOffsets work_offsets;
   bool operator==(const Observed&) const = default;
 };
 Observed observe(const StatusSnapshot& s) {
-  return {s.state, s.fault,         s.setpoint, s.strategy,         s.preload,       s.kp,
-          s.kd,    s.feed_override, s.program,  s.program_segments, s.drives_enabled};
+  return {
+      s.state, s.fault,         s.setpoint, s.strategy,         s.preload,        s.kp,
+      s.kd,    s.feed_override, s.program,  s.program_segments, s.drives_enabled, s.work_offsets};
 }
 
 class BadInput : public ::testing::Test {
@@ -193,7 +201,10 @@ TEST_F(BadInput, EveryByteFlippedAfterTheChecksumIsACorruptRecord) {
 TEST_F(BadInput, RecordsCutShortAreCorrupt) {
   // A writer that died mid-record: the tail of the slot still zero (or stale).
   const Command base = sealed(valid(CommandKind::program_segment));
-  for (std::size_t keep : {8ul, 12ul, 16ul, 64ul, 136ul, 200ul, sizeof(Command) - 8}) {
+  // The segment's duration is its last byte that is not zero (the work offset fields after it
+  // are zero in a program_segment).
+  const std::size_t last = offsetof(Command, work_offset) - 8;
+  for (std::size_t keep : {8ul, 12ul, 16ul, 64ul, 136ul, 200ul, last}) {
     unsigned char bytes[sizeof(Command)] = {};
     std::memcpy(bytes, &base, keep);
     Command cut;
@@ -209,7 +220,9 @@ TEST_F(BadInput, RecordsCutShortAreCorrupt) {
 }
 
 TEST_F(BadInput, UnknownKindsAndOutOfRangeEnumsAreRefused) {
-  for (int kind : {0, 19, 99, 255, 256, 65535}) {
+  int first_unknown = 1;  // the first number after the kinds this build knows
+  while (command_name(static_cast<CommandKind>(first_unknown)) != "unknown") ++first_unknown;
+  for (int kind : {0, first_unknown, 99, 255, 256, 65535}) {
     Command c = Command::make(CommandKind::ping);
     c.kind = static_cast<CommandKind>(static_cast<std::uint16_t>(kind));
     expect_refused(sealed(c), RejectReason::unknown_command, "kind " + std::to_string(kind));

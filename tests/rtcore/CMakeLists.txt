@@ -2,8 +2,9 @@
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
 archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test.cpp LIBS archi_protocol
                LABEL threads)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp LIBS archi_core archi_program
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp LIBS archi_core archi_program
                LABEL threads)
+archi_add_test(rtcore_work_offset_store_test SOURCES work_offset_store_test.cpp LIBS archi_core)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)
   archi_add_test(rtcore_alloc_test SOURCES alloc_free_test.cpp LIBS archi_core archi_comedi_backend archi_sim_board)
@@ -13,6 +14,10 @@ archi_add_test(rtcore_process_test SOURCES process_test.cpp recording_test.cpp L
 find_package(nlohmann_json 3.10 REQUIRED)
 target_link_libraries(rtcore_process_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(rtcore_process_test archi-rtcore archi-ctl)
+archi_add_test(rtcore_work_offsets_process_test SOURCES work_offsets_process_test.cpp LIBS archi_protocol
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+target_link_libraries(rtcore_work_offsets_process_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(rtcore_work_offsets_process_test archi-rtcore archi-ctl)
 
 # The Comedi backend: its conversions and configuration, then real cores on the simulated board.
 archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)

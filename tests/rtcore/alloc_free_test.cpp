@@ -96,6 +96,8 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
   });
   const Segment a = line_segment(kPaperEnd, Pose(1.15, -0.55, 0.5), 0.3);
   const Segment b = line_segment(Pose(1.15, -0.55, 0.5), kPaperEnd, 0.3);
+  WorkOffsetStore offsets("/nonexistent/work-offsets.toml");  // published to, never written here
+  h.core->keep_work_offsets(WorkOffsets{}, &offsets, "kept nowhere");
   h.ticks(20);  // first ticks outside the count: nothing lazy is left for the loop
 
   bool all_answered = true;
@@ -136,6 +138,9 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
     all_answered &= h.accepted(Command::make(CommandKind::enable));
     h.ticks(100, false);  // and the console goes quiet while holding
     all_answered &= h.accepted(Command::make(CommandKind::disable));
+    all_answered &= h.accepted(Command::set_work_offset(2, kPaperStart));
+    all_answered &= h.accepted(Command::select_work_offset(2));
+    all_answered &= !h.accepted(Command::set_work_offset(9, kPaperStart));
     h.ticks(100);
     allocations = g_allocations.load();
   }

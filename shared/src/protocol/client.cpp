@@ -256,6 +256,12 @@ CommandReply CoreClient::resume_program() { return call(CommandKind::program_res
 CommandReply CoreClient::stop_program() { return call(CommandKind::program_stop); }
 CommandReply CoreClient::ping() { return call(CommandKind::ping); }
 CommandReply CoreClient::home() { return call(CommandKind::home); }
+CommandReply CoreClient::set_work_offset(int system, const Pose& offset) {
+  return send(Command::set_work_offset(system, offset));
+}
+CommandReply CoreClient::select_work_offset(int system) {
+  return send(Command::select_work_offset(system));
+}
 
 void CoreClient::request_estop() noexcept {
   command_->client.estop_requests.fetch_add(1, std::memory_order_acq_rel);

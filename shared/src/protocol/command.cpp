@@ -77,6 +77,19 @@ Command Command::set_gains(const std::array<double, 3>& kp, const std::array<dou
   return c;
 }
 
+Command Command::set_work_offset(int system, const Pose& offset) {
+  Command c = make(CommandKind::set_work_offset);
+  c.work_system = system;
+  c.work_offset = to_wire(offset);
+  return c;
+}
+
+Command Command::select_work_offset(int system) {
+  Command c = make(CommandKind::select_work_offset);
+  c.work_system = system;
+  return c;
+}
+
 std::uint32_t command_checksum(const Command& c) {
   Command copy = c;
   copy.checksum = 0;
@@ -128,6 +141,10 @@ std::string_view command_name(CommandKind k) {
       return "ping";
     case CommandKind::home:
       return "home";
+    case CommandKind::set_work_offset:
+      return "set_work_offset";
+    case CommandKind::select_work_offset:
+      return "select_work_offset";
   }
   return "unknown";
 }

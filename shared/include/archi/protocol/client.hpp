@@ -110,6 +110,11 @@ class CoreClient {
   CommandReply ping();
   /// Starts the homing sequence (answered at once; follow it in status().homing / homed).
   CommandReply home();
+  /// Sets work system `system` (1..6: G54..G59; kG92Shift: the G92 shift) to `offset`
+  /// (m, m, rad), at rest; the core keeps it across restarts (status().work_offsets).
+  CommandReply set_work_offset(int system, const Pose& offset);
+  /// Makes `system` (1..6) the active work system, at rest.
+  CommandReply select_work_offset(int system);
 
   /// Telemetry samples published since the previous call (since connect for the first),
   /// at most out.size() of them. Samples the core overwrote before they were read are

@@ -6,30 +6,33 @@
 
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/protocol/wire.hpp"
+#include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
 
 enum class CommandKind : std::uint16_t {
-  enable = 1,            ///< drives on, hold the current pose (from disabled)
-  disable = 2,           ///< drives off (at rest, not in fault)
-  estop = 3,             ///< controlled stop from any state, then drives off; latches `estop`
-  reset = 4,             ///< clears a latched fault (only at rest); the core goes to disabled
-  jog = 5,               ///< `velocity` for `lease` seconds; renew before it runs out
-  move = 6,              ///< to `pose` in `duration` with `profile`, from the current setpoint
-  program_begin = 7,     ///< forget the loaded program and start loading a new one
-  program_segment = 8,   ///< append `segment`
-  program_commit = 9,    ///< check the whole chain (workspace, speed, force); ready to start
-  program_start = 10,    ///< run the committed program (enabled, at its first segment's start)
-  program_pause = 11,    ///< decelerate along the path to rest (feed to 0)
-  program_resume = 12,   ///< accelerate back to the feed override
-  program_stop = 13,     ///< decelerate along the path to rest, then hold; program stays ready
-  feed_override = 14,    ///< `value` in [0, 1]: the rate at which trajectories are followed
-  select_strategy = 15,  ///< `strategy` and `value` = preload P (N, two-arm strategy only)
-  set_gains = 16,        ///< `kp`, `kd` (not while moving or jogging)
-  ping = 17,             ///< answered at once, changes nothing: the command round trip
-  home = 18,             ///< run the homing sequence (enabled, at rest): search the home
-                         ///< switches, set the positions, move to the safe pose
+  enable = 1,               ///< drives on, hold the current pose (from disabled)
+  disable = 2,              ///< drives off (at rest, not in fault)
+  estop = 3,                ///< controlled stop from any state, then drives off; latches `estop`
+  reset = 4,                ///< clears a latched fault (only at rest); the core goes to disabled
+  jog = 5,                  ///< `velocity` for `lease` seconds; renew before it runs out
+  move = 6,                 ///< to `pose` in `duration` with `profile`, from the current setpoint
+  program_begin = 7,        ///< forget the loaded program and start loading a new one
+  program_segment = 8,      ///< append `segment`
+  program_commit = 9,       ///< check the whole chain (workspace, speed, force); ready to start
+  program_start = 10,       ///< run the committed program (enabled, at its first segment's start)
+  program_pause = 11,       ///< decelerate along the path to rest (feed to 0)
+  program_resume = 12,      ///< accelerate back to the feed override
+  program_stop = 13,        ///< decelerate along the path to rest, then hold; program stays ready
+  feed_override = 14,       ///< `value` in [0, 1]: the rate at which trajectories are followed
+  select_strategy = 15,     ///< `strategy` and `value` = preload P (N, two-arm strategy only)
+  set_gains = 16,           ///< `kp`, `kd` (not while moving or jogging)
+  ping = 17,                ///< answered at once, changes nothing: the command round trip
+  home = 18,                ///< run the homing sequence (enabled, at rest): search the home
+                            ///< switches, set the positions, move to the safe pose
+  set_work_offset = 19,     ///< `work_system` (1..6: G54..G59, 0: G92) := `work_offset`; at rest
+  select_work_offset = 20,  ///< `work_system` (1..6) becomes the active one; at rest
 };
 
 /// Segments one program holds in the core: a longer program is refused at planning, before
@@ -67,6 +70,9 @@ struct Command {
   Vec3 kp{};              ///< set_gains: N/m, N/m, N·m/rad
   Vec3 kd{};              ///< set_gains: N·s/m, N·s/m, N·m·s/rad
   WireSegment segment{};  ///< program_segment
+  Vec3 work_offset{};     ///< set_work_offset: m, m, rad (machine coordinates of the work zero)
+  std::int32_t work_system = 0;  ///< set_work_offset, select_work_offset (work_offsets.hpp)
+  std::uint32_t reserved2 = 0;
 
   static Command make(CommandKind kind);
   static Command jog(const PoseRate& velocity, double lease_s);
@@ -75,6 +81,8 @@ struct Command {
   static Command feed_override(double ratio);
   static Command select_strategy(Strategy strategy, double preload_N);
   static Command set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd);
+  static Command set_work_offset(int system, const Pose& offset);
+  static Command select_work_offset(int system);
 };
 
 inline constexpr double kDefaultJogLease = 0.15;  ///< s

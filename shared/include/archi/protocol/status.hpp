@@ -5,6 +5,7 @@
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/protocol/core_state.hpp"
 #include "archi/protocol/wire.hpp"
+#include "archi/protocol/work_offsets.hpp"
 
 namespace archi {
 
@@ -66,12 +67,17 @@ struct StatusSnapshot {
   std::uint8_t homing = 0;  ///< 0 idle, 1 searching the switches, 2 settling, 3 to the safe pose
   std::uint8_t reserved2[6] = {};
   char homing_text[kTextCapacity] = {};  ///< the last homing result or why it stopped
+  WorkOffsets work_offsets;              ///< the table and the active system
+  /// Whether the table is kept across restarts, and where ("kept in /var/lib/archi/..."), or
+  /// what went wrong with the state file and what to do.
+  char work_offsets_text[kTextCapacity] = {};
 
   std::string_view homing_message() const { return text_of(homing_text); }
 
   std::string_view fault_message() const { return text_of(fault_text); }
   std::string_view realtime_message() const { return text_of(realtime_text); }
   std::string_view plant_name() const { return text_of(plant); }
+  std::string_view work_offsets_message() const { return text_of(work_offsets_text); }
 };
 
 }  // namespace archi
