@@ -28,6 +28,7 @@
 #include "qt_text.hpp"
 #include "state_bar.hpp"
 #include "strategy_panel.hpp"
+#include "work_offset_bar.hpp"
 
 namespace archi::console {
 
@@ -74,10 +75,16 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   plots_->add_control(record_);
   plots_->add_control(record_text_);
 
+  work_offsets_ = new WorkOffsetBar();
+  auto* view = new QWidget();
+  auto* view_layout = new QVBoxLayout(view);
+  view_layout->setContentsMargins(0, 0, 0, 0);
+  view_layout->addWidget(mechanism_, 1);
+  view_layout->addWidget(work_offsets_);
   auto* top = new QWidget();
   auto* top_layout = new QHBoxLayout(top);
   top_layout->setContentsMargins(0, 0, 0, 0);
-  top_layout->addWidget(mechanism_, 1);
+  top_layout->addWidget(view, 1);
   top_layout->addWidget(gauges_);
   auto* right = new QSplitter(Qt::Vertical);
   right->addWidget(top);
@@ -125,6 +132,10 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
           [this] { link_.send(Command::make(CommandKind::disable)); });
   connect(state_bar_, &StateBar::resetRequested, this,
           [this] { link_.send(Command::make(CommandKind::reset)); });
+  connect(work_offsets_, &WorkOffsetBar::touchOffRequested, this,
+          [this](int system, const Pose& offset) {
+            link_.send(Command::set_work_offset(system, offset));
+          });
 
   connect(planner_, &MovePlanner::previewChanged, this,
           [this](const std::vector<Pose>& path, const Pose& target, bool allowed) {
@@ -289,6 +300,7 @@ void MainWindow::on_connection(bool up) {
                                       ? link_.down_reason()
                                       : offline_hint_ + " — " + link_.down_reason());
     mechanism_->show_no_state();
+    work_offsets_->show_disconnected();
     last_state_.reset();
   }
   update_controls();
@@ -331,6 +343,8 @@ void MainWindow::on_status() {
   strategy_->show_active(s.strategy, s.preload);
   planner_->set_strategy(s.strategy, s.preload);
   program_->set_strategy(s.strategy, s.preload);
+  program_->set_work_offsets(s.work_offsets);
+  work_offsets_->show_status(s);
   program_->show_progress(s.program_line, s.program);
   mechanism_->show_program_progress(
       s.program_line, s.program == ProgramState::running || s.program == ProgramState::paused);

@@ -32,6 +32,7 @@ class MovePlanner;
 class ProgramPanel;
 class StateBar;
 class StrategyPanel;
+class WorkOffsetBar;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -62,6 +63,7 @@ class MainWindow : public QMainWindow {
   void stop_recording();
 
   StateBar* state_bar() const { return state_bar_; }
+  WorkOffsetBar* work_offset_bar() const { return work_offsets_; }
   JogController& jog() { return *jog_; }
   JogPanel* jog_panel() const { return jog_panel_; }
   MovePlanner* planner() const { return planner_; }
@@ -114,6 +116,7 @@ class MainWindow : public QMainWindow {
   QElapsedTimer close_clock_;
 
   StateBar* state_bar_ = nullptr;
+  WorkOffsetBar* work_offsets_ = nullptr;
   QTabWidget* main_tabs_ = nullptr;
   QTabWidget* control_tabs_ = nullptr;
   JogPanel* jog_panel_ = nullptr;

@@ -65,9 +65,12 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
 }  // namespace
 
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control, std::function<bool()> cancelled) {
+                            const ControlSettings& control, const WorkOffsets& offsets,
+                            std::function<bool()> cancelled) {
   ProgramCheck c;
-  const PlannedProgram planned = plan_program(program, start, ProgramPlanning{});
+  ProgramPlanning planning;
+  planning.work_offsets = offsets;
+  const PlannedProgram planned = plan_program(program, start, planning);
   if (!planned) {
     c.error = planned.error();
     return c;
@@ -319,8 +322,9 @@ void ProgramPanel::start_check() {
   if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   wanted_generation_->store(generation_);
   auto job = [program = parsed_, start = start_, machine = config_.machine,
-              control = config_.control, wanted = wanted_generation_, mine = generation_] {
-    return plan_and_check(*program, start, machine, control,
+              control = config_.control, offsets = offsets_, wanted = wanted_generation_,
+              mine = generation_] {
+    return plan_and_check(*program, start, machine, control, offsets,
                           [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
@@ -328,9 +332,9 @@ void ProgramPanel::start_check() {
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
-  return [program = parsed_, start, machine = config_.machine, control = config_.control] {
-    return plan_and_check(*program, start, machine, control);
-  };
+  return
+      [program = parsed_, start, machine = config_.machine, control = config_.control,
+       offsets = offsets_] { return plan_and_check(*program, start, machine, control, offsets); };
 }
 
 void ProgramPanel::on_checked() {
@@ -393,6 +397,12 @@ void ProgramPanel::set_strategy(Strategy strategy, double preload_N) {
   if (strategy == config_.control.strategy && preload_N == config_.control.preload) return;
   config_.control.strategy = strategy;
   config_.control.preload = preload_N;
+  if (parsed_) recheck();
+}
+
+void ProgramPanel::set_work_offsets(const WorkOffsets& offsets) {
+  if (offsets == offsets_) return;
+  offsets_ = offsets;
   if (parsed_) recheck();
 }
 

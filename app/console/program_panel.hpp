@@ -19,6 +19,7 @@
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/protocol/core_state.hpp"
+#include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 
 class QLabel;
@@ -43,10 +44,12 @@ struct ProgramCheck {
   PlanVerdict verdict;
 };
 
-/// Plans and checks; pure, safe on any thread. `cancelled` (may be empty) is asked during the
-/// check; true ends it (the result is then not ok).
+/// Plans (in the work coordinates of `offsets`) and checks; pure, safe on any thread.
+/// `cancelled` (may be empty) is asked during the check; true ends it (the result is then not
+/// ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const Machine& machine,
-                            const ControlSettings& control, std::function<bool()> cancelled = {});
+                            const ControlSettings& control, const WorkOffsets& offsets = {},
+                            std::function<bool()> cancelled = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
@@ -92,6 +95,8 @@ class ProgramPanel : public QWidget {
   /// program is checked again from there.
   void set_start(const Pose& setpoint);
   void set_strategy(Strategy strategy, double preload_N);
+  /// The core's work offsets (its status); a loaded program is checked again when they change.
+  void set_work_offsets(const WorkOffsets& offsets);
   /// From telemetry: the program line running (−1 none) and the core's program state.
   void show_progress(int line, ProgramState state);
   /// Grey out or enable the run controls (no core, machine not enabled).
@@ -136,6 +141,7 @@ class ProgramPanel : public QWidget {
   void show_load_progress();
 
   MachineConfig config_;
+  WorkOffsets offsets_;
   Pose start_;
   std::shared_ptr<const Program> parsed_;  ///< shared with the checks: never copied
   QString error_;

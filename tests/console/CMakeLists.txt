@@ -12,7 +12,7 @@ archi_add_test(archi_console_unit_tests
 
 archi_add_test(archi_console_tests
   SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp console_homing_test.cpp
-          console_backplot_test.cpp
+          console_backplot_test.cpp console_work_offsets_test.cpp
   LIBS archi_console_ui Qt6::Test
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)

@@ -15,8 +15,9 @@ CoreUnderTest::CoreUnderTest(const QString& plant) {
   name_ = QString("archi-console-test-%1-%2").arg(QCoreApplication::applicationPid()).arg(++count);
   process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
   process_.setStandardOutputFile(QProcess::nullDevice());
-  process_.start(ARCHI_RTCORE, {"--plant", plant, "--shm-name", name_, "--config",
-                                ARCHI_SOURCE_DIR "/resources/archi.toml"});
+  process_.start(ARCHI_RTCORE,
+                 {"--plant", plant, "--shm-name", name_, "--config",
+                  ARCHI_SOURCE_DIR "/resources/archi.toml", "--state-dir", state_dir_.path()});
   if (!process_.waitForStarted(5000))
     ADD_FAILURE() << "cannot start " << ARCHI_RTCORE << ": "
                   << process_.errorString().toStdString();

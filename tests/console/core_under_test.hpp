@@ -5,6 +5,7 @@
 
 #include <QProcess>
 #include <QString>
+#include <QTemporaryDir>
 #include <memory>
 
 #include "archi/config/machine_config.hpp"
@@ -25,6 +26,7 @@ class CoreUnderTest {
 
  private:
   QString name_;
+  QTemporaryDir state_dir_;  ///< its work offsets, never the user's
   QProcess process_;
 };
 
