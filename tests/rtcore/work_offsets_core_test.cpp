@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "archi/trajectory/path.hpp"
@@ -57,6 +58,22 @@ TEST(WorkOffsetCore, SetAndSelectReachTheStatusAndTheStateFile) {
   EXPECT_TRUE(read.problem.empty()) << read.problem;
   EXPECT_EQ(read.table, s.work_offsets) << "the latest table, bit for bit";
   std::filesystem::remove_all(file.parent_path());
+}
+
+TEST(WorkOffsetCore, AStateFileThatCannotBeWrittenShowsInTheStatus) {
+  CoreHarness h;
+  const std::filesystem::path dir = temporary_state_file().parent_path();
+  std::ofstream(dir / "a-file") << "not a directory\n";
+  WorkOffsetStore store(dir / "a-file" / kWorkOffsetFileName);
+  h.core->keep_work_offsets(WorkOffsets{}, &store, "kept in a file");
+  ASSERT_TRUE(h.accepted(Command::set_work_offset(1, Pose(0.1, 0.0, 0.0))));
+  store.save_pending(stderr, "test: ");
+  h.ticks(25);
+  const StatusSnapshot s = h.shared->status.load();
+  EXPECT_NE(s.work_offsets_message().find("NOT SAVED"), std::string::npos)
+      << s.work_offsets_message();
+  EXPECT_EQ(s.work_offsets.system[0][0], 0.1) << "the offset holds while the core runs";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(WorkOffsetCore, RefusedWhileTheMachineMovesAndUnchecked) {
