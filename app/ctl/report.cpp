@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include <cmath>
 #include <iomanip>
 #include <string>
 
@@ -82,6 +83,9 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
       << " active: program zero at x " << shift.x() << " m, y " << shift.y() << " m, theta "
       << std::setprecision(2) << degrees(shift.z()) << " deg (with G92); "
       << s.work_offsets_message() << "\n";
+  out << std::setprecision(0) << "spindle     "
+      << (s.spindle_on ? "on (M3 S" + std::to_string(std::lround(s.spindle_rpm)) + ")" : "off")
+      << "\n";
   out << "program     " << program_state_name(s.program) << ", " << s.program_segments
       << " segments";
   if (s.program_line >= 0) out << ", line " << s.program_line;
@@ -145,6 +149,7 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"rejected_client_version", s.rejected_client_version},
       {"period_s", s.period},
       {"work_offsets", work_offsets_json(s)},
+      {"spindle", {{"on", s.spindle_on}, {"rpm", s.spindle_rpm}}},
   };
 }
 

@@ -342,6 +342,7 @@ void ComediDrives::write(const DriveForces& forces) {
   lsampl_t bits = 0;
   if (enabled_ && hw_.amplifier_enable >= 0) bits |= 1u << hw_.amplifier_enable;
   if (pump_ && hw_.charge_pump >= 0) bits |= 1u << hw_.charge_pump;
+  if (spindle_ && enabled_ && hw_.spindle >= 0) bits |= 1u << hw_.spindle;
   outputs_[0] = output_mask_;
   outputs_[1] = bits;
   bool ok = true;

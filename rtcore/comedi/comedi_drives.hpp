@@ -56,6 +56,8 @@ class ComediDrives : public DriveIo {
   void write(const DriveForces& forces) override;
   /// Takes effect with the next write(). Real-time.
   void set_enabled(bool enabled) override { enabled_ = enabled; }
+  /// hardware.outputs.spindle, where wired; on only while the amplifiers are. Real-time.
+  void set_spindle(bool on) override { spindle_ = on; }
   const char* name() const override { return name_.c_str(); }
 
   /// Calibration in use (tests).
@@ -92,6 +94,7 @@ class ComediDrives : public DriveIo {
   lsampl_t output_mask_ = 0;
   bool enabled_ = false;
   bool pump_ = false;
+  bool spindle_ = false;
   bool write_failed_ = false;
 };
 

@@ -96,6 +96,14 @@ bool chain_closed() {
   return !w.injection.estop_open && w.pump_unchanged < kChargePumpTicks;
 }
 
+/// The spindle output line (hardware.outputs.spindle) is high.
+bool spindle_on() {
+  const World& w = world();
+  const HardwareSettings& hw = w.config.hardware;
+  if (w.output_board < 0 || hw.spindle < 0) return false;
+  return ((w.boards[static_cast<std::size_t>(w.output_board)].dio >> hw.spindle) & 1u) != 0;
+}
+
 bool amplifiers_on() {
   const World& w = world();
   const HardwareSettings& hw = w.config.hardware;
@@ -162,10 +170,11 @@ void write_state() {
   const auto& f = w.force_peak;
   int n = std::snprintf(buf, sizeof buf,
                         "board_tick=%llu applied_tick=%llu enable=%d chain=%d "
-                        "q=%.7f,%.7f,%.7f,%.7f fpk=%.3f,%.3f,%.3f,%.3f",
+                        "q=%.7f,%.7f,%.7f,%.7f fpk=%.3f,%.3f,%.3f,%.3f spindle=%d",
                         static_cast<unsigned long long>(w.board_tick),
                         static_cast<unsigned long long>(w.applied_tick), amplifiers_on() ? 1 : 0,
-                        chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3]);
+                        chain_closed() ? 1 : 0, q[0], q[1], q[2], q[3], f[0], f[1], f[2], f[3],
+                        spindle_on() ? 1 : 0);
   if (n < 0 || n > 300) return;
   while (n < 300) buf[n++] = ' ';  // fixed length: no truncation needed
   buf[n++] = '\n';

@@ -46,6 +46,15 @@ RejectReason check_segment(const WireSegment& s, const CoreSettings& settings, T
     return bad(why, RejectReason::unknown_value,
                "segment profile is neither sine-ramp (0) nor quintic (1)");
   }
+  if (s.spindle != Spindle::off && s.spindle != Spindle::clockwise) {
+    return bad(why, RejectReason::unknown_value, "segment spindle is neither off (0) nor M3 (1)");
+  }
+  if (!std::isfinite(s.spindle_rpm)) {
+    return bad(why, RejectReason::not_finite, "segment spindle speed is NaN or infinite");
+  }
+  if (s.spindle_rpm < 0.0 || s.spindle_rpm > 1.0e6) {
+    return bad(why, RejectReason::out_of_range, "segment spindle speed must be in [0, 1e6] rpm");
+  }
   if (s.kind == SegmentKind::arc && s.direction != 1 && s.direction != -1) {
     return bad(why, RejectReason::unknown_value, "arc direction must be +1 (G3) or -1 (G2)");
   }

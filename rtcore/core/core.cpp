@@ -108,6 +108,7 @@ void Core::tick(const TickTiming& timing) {
       written_ = guarded.forces;
     }
   }
+  update_spindle();
   drives_.write(written_);
 
   const std::int64_t compute_ns = monotonic_ns() - timing.wake_ns;
@@ -145,6 +146,7 @@ void Core::begin_shutdown(std::string_view why) {
 void Core::shutdown() {
   drives_enabled_ = false;
   drives_.set_enabled(false);
+  update_spindle();
   drives_.write(DriveForces::Zero());
   if (state_ != CoreState::fault) state_ = CoreState::disabled;
   source_ = Source::measured;
@@ -309,6 +311,28 @@ Setpoint Core::advance_trajectory(double dt) {
   s.acceleration = s.acceleration * (tr.feed * tr.feed) + s.velocity * feed_rate;
   s.velocity *= tr.feed;
   return s;
+}
+
+void Core::update_spindle() {
+  const Trajectory& tr = trajectory_;
+  const bool running = state_ == CoreState::moving && source_ == Source::trajectory && tr.program &&
+                       tr.index < tr.count && drives_enabled_;
+  const Segment* segment = running ? &tr.segments[tr.index] : nullptr;
+  const bool on = segment && segment->spindle == Spindle::clockwise;
+  const double rpm = on ? segment->spindle_rpm : 0.0;
+  if (on == spindle_on_ && rpm == spindle_rpm_) return;
+  spindle_on_ = on;
+  spindle_rpm_ = rpm;
+  drives_.set_spindle(on);
+  status_dirty_ = true;
+  Text t;
+  if (on) {
+    t << "spindle on (M3 S";
+    t.fixed(rpm, 0) << ")";
+  } else {
+    t << "spindle off";
+  }
+  log(t.view());
 }
 
 void Core::hold_at(const Pose& pose) {
@@ -603,6 +627,7 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   if (timing.overrun) flags |= kOverrun;
   if (realtime_) flags |= kRealtime;
   if (client_token_ != 0) flags |= kClientAttached;
+  if (spindle_on_) flags |= kSpindleOn;
   s.flags = flags;
   s.state = state_;
   s.fault = fault_;
@@ -663,6 +688,8 @@ void Core::publish_status() {
   st.homing = static_cast<std::uint8_t>(homing_);
   std::memcpy(st.homing_text, homing_text_, sizeof st.homing_text);
   st.work_offsets = work_offsets_;
+  st.spindle_on = spindle_on_;
+  st.spindle_rpm = spindle_rpm_;
   if (offset_store_ && offset_store_->failures() > 0)
     copy_text(st.work_offsets_text,
               "NOT SAVED: the state file could not be written (see the core's log); the offsets "

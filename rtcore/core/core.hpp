@@ -183,6 +183,10 @@ class Core {
   void finish_stop();
   void latch(FaultCode fault, std::string_view text);
   void hold_at(const Pose& pose);
+  /// The spindle of the running program's segment (off unless a program runs with the drives
+  /// on; a stop, a fault or the program's end turn it off), to the drives and the status.
+  /// Real-time.
+  void update_spindle();
   bool at_rest() const;
   void log(std::string_view text);
   void publish(const TickTiming& timing, std::int64_t compute_ns);
@@ -273,6 +277,9 @@ class Core {
   std::int64_t client_beat_changed_ns_ = 0;  ///< core clock when it last changed
   std::uint64_t estop_seen_ = 0;
   bool console_lost_reported_ = false;
+
+  bool spindle_on_ = false;
+  double spindle_rpm_ = 0.0;
 
   // Work coordinates: the table, where it is kept, what the status says about it.
   WorkOffsets work_offsets_{};

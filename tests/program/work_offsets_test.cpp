@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "archi/program/plan_program.hpp"
 
@@ -108,12 +109,40 @@ TEST(MachiningWords, ToolChangeAfterAMoveIsRefused) {
   expect_refused("T1 T2\nG0 X1\nM2\n", 1, 4, "T appears twice");
 }
 
-TEST(MachiningWords, SpindleCoolantAndZAreRefused) {
-  expect_refused("G0 X1\nM3 S1000\nM2\n", 2, 4, "no spindle");  // S is read first
-  expect_refused("G0 X1\nM3\nM2\n", 2, 1, "no spindle");
-  expect_refused("G0 X1\nM4\nM2\n", 2, 1, "no spindle");
-  expect_refused("G0 X1\nM5\nM2\n", 2, 1, "no spindle");
-  expect_refused("G0 X1\nS1000\nM2\n", 2, 1, "no spindle");
+TEST(MachiningWords, M3WithSTurnsTheSpindleOnForTheFollowingSegmentsAndM5Off) {
+  const Program p = parse_ok("G0 X1\nS12000\nM3\nG1 X2 F600\nG4 P1\nM5 G1 X3\nM3 S8000 X4\nM2\n");
+  EXPECT_EQ(p.blocks[0].spindle, Spindle::off);
+  EXPECT_EQ(p.blocks[1].spindle, Spindle::off) << "S alone sets the speed, not the spindle";
+  EXPECT_EQ(p.blocks[2].spindle, Spindle::clockwise);
+  EXPECT_EQ(p.blocks[2].spindle_rpm, 12000.0);
+  EXPECT_EQ(p.blocks[3].spindle, Spindle::clockwise) << "modal";
+  EXPECT_EQ(p.blocks[5].spindle, Spindle::off);
+  EXPECT_EQ(p.blocks[6].spindle_rpm, 8000.0);
+
+  ProgramPlanning options;
+  const PlannedProgram planned = plan_program(p, Pose::Zero(), options);
+  ASSERT_TRUE(planned.ok()) << to_string(planned.error());
+  const std::vector<Segment>& s = planned.value().segments;
+  ASSERT_EQ(s.size(), 5u);  // G0, G1, the dwell, G1, G1
+  const Spindle expected[] = {Spindle::off, Spindle::clockwise, Spindle::clockwise, Spindle::off,
+                              Spindle::clockwise};
+  const double rpm[] = {0.0, 12000.0, 12000.0, 12000.0, 8000.0};
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    SCOPED_TRACE("segment " + std::to_string(k) + ", line " + std::to_string(s[k].source_line));
+    EXPECT_EQ(s[k].spindle, expected[k]);
+    EXPECT_EQ(s[k].spindle_rpm, rpm[k]);
+  }
+}
+
+TEST(MachiningWords, SpindleWordsRefusedWithWhatToDo) {
+  expect_refused("G0 X1\nM3\nM2\n", 2, 1, "M3 needs a spindle speed");
+  expect_refused("G0 X1\nM4 S1000\nM2\n", 2, 1, "turns one way only");
+  expect_refused("G0 X1\nM3 M5 S1\nM2\n", 2, 4, "M3 and M5 on one line");
+  expect_refused("G0 X1\nS-5\nM2\n", 2, 1, "cannot be negative");
+  expect_refused("G0 X1\nS1 S2\nM2\n", 2, 4, "S appears twice");
+}
+
+TEST(MachiningWords, CoolantAndZAreRefused) {
   expect_refused("G0 X1\nM7\nM2\n", 2, 1, "no coolant output");
   expect_refused("G0 X1\nM8\nM2\n", 2, 1, "no coolant output");
   expect_refused("G0 X1\nG0 X2 M9\nM2\n", 2, 7, "no coolant output");

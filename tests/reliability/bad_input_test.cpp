@@ -62,6 +62,7 @@ std::vector<DoubleField> double_fields() {
       ARCHI_FIELD(segment.center, 0, program_segment),
       ARCHI_FIELD(segment.center, 1, program_segment),
       ARCHI_SCALAR(segment.duration, program_segment),
+      ARCHI_SCALAR(segment.spindle_rpm, program_segment),
       ARCHI_FIELD(work_offset, 0, set_work_offset),
       ARCHI_FIELD(work_offset, 1, set_work_offset),
       ARCHI_FIELD(work_offset, 2, set_work_offset),
@@ -73,7 +74,7 @@ std::vector<DoubleField> double_fields() {
 /// The record bytes are all accounted for: header (16) + the doubles above + the segment's
 /// 8 bytes of small fields + the work system and its padding word. If Command grows a field
 /// this test must learn about it.
-static_assert(sizeof(Command) == 16 + 27 * sizeof(double) + 8 + 8,
+static_assert(sizeof(Command) == 16 + 28 * sizeof(double) + 8 + 8,
               "Command changed: update double_fields()");
 
 /// A valid command of each kind that reads doubles (accepted as is while enabled at kStart).
@@ -201,9 +202,9 @@ TEST_F(BadInput, EveryByteFlippedAfterTheChecksumIsACorruptRecord) {
 TEST_F(BadInput, RecordsCutShortAreCorrupt) {
   // A writer that died mid-record: the tail of the slot still zero (or stale).
   const Command base = sealed(valid(CommandKind::program_segment));
-  // The segment's duration is its last byte that is not zero (the work offset fields after it
-  // are zero in a program_segment).
-  const std::size_t last = offsetof(Command, work_offset) - 8;
+  // Up to the segment's duration, its last field that is not zero (the spindle speed and the
+  // work offset fields after it are zero in this program_segment).
+  const std::size_t last = offsetof(Command, segment) + offsetof(WireSegment, duration);
   for (std::size_t keep : {8ul, 12ul, 16ul, 64ul, 136ul, 200ul, last}) {
     unsigned char bytes[sizeof(Command)] = {};
     std::memcpy(bytes, &base, keep);

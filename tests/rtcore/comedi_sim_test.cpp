@@ -37,6 +37,7 @@ struct BoardState {
   std::uint64_t board_tick = 0, applied_tick = 0;
   int enable = -1, chain = -1;
   std::array<double, 4> q{}, force_peak{};
+  int spindle = -1;  ///< the spindle output line
 };
 
 /// A simulated board's control and state files, named to it through the environment of the
@@ -78,9 +79,9 @@ class SimBoard {
     unsigned long long bt = 0, at = 0;
     std::sscanf(text.c_str(),
                 "board_tick=%llu applied_tick=%llu enable=%d chain=%d q=%lf,%lf,%lf,%lf "
-                "fpk=%lf,%lf,%lf,%lf",
+                "fpk=%lf,%lf,%lf,%lf spindle=%d",
                 &bt, &at, &s.enable, &s.chain, &s.q[0], &s.q[1], &s.q[2], &s.q[3], &s.force_peak[0],
-                &s.force_peak[1], &s.force_peak[2], &s.force_peak[3]);
+                &s.force_peak[1], &s.force_peak[2], &s.force_peak[3], &s.spindle);
     s.board_tick = bt;
     s.applied_tick = at;
     return s;
@@ -240,6 +241,60 @@ TEST(ComediSim, StopSignalDuringAMoveStopsAlongThePathAndLeavesTheAmplifiersOff)
   EXPECT_EQ(b.enable, 0);
   std::cout << "[measured] SIGTERM mid-move on comedi-sim: exit " << *rc << ", board amplifiers "
             << (b.enable ? "ON" : "off") << " at board tick " << b.board_tick << "\n";
+}
+
+// ----------------------------------------------------------------- spindle ---
+
+TEST(ComediSim, AnM3ProgramTurnsTheSpindleOutputOnWhileItRunsAndOffAtItsEnd) {
+  SimBoard board;
+  const std::string file = "/tmp/archi-comedi-spindle-" + std::to_string(getpid()) + ".toml";
+  std::ofstream(file) << "[hardware.outputs]\nspindle = 2\n";
+  const std::string shm = unique_shm_name();
+  test::Process core_process(test::binary("archi-rtcore"),
+                             {"--shm-name", shm, "--plant", "comedi-sim", "--config", file});
+  {
+    CoreClient core = connect_when_up(shm);
+    ASSERT_TRUE(core.enable().accepted);
+    ASSERT_TRUE(wait_status(core, 5s, holding));
+    core.detach(Detach::let_motion_finish);
+  }
+  ASSERT_EQ(ctl(shm, {"home"}).first, 0);
+  std::remove(file.c_str());
+  CoreClient core = connect_when_up(shm);
+  ASSERT_TRUE(wait_status(core, 10s, holding));
+  EXPECT_EQ(board.state().spindle, 0) << "off at rest";
+  // What the planner makes of "M3 S12000 / G1 X+20 / G1 X-20 / M2": two segments with M3.
+  const Pose here = from_wire(core.status().setpoint);
+  Segment out, back;
+  out.start = here;
+  out.end = here + Pose(0.02, 0.0, 0.0);
+  out.duration = 1.0;
+  out.spindle = Spindle::clockwise;
+  out.spindle_rpm = 12000.0;
+  out.source_line = 2;
+  back = out;
+  back.start = out.end;
+  back.end = here;
+  back.source_line = 3;
+  const Segment program[] = {out, back};
+  const CommandReply loaded = core.send_program(program);
+  ASSERT_TRUE(loaded.accepted) << loaded.message();
+  const CommandReply started = core.start_program();
+  ASSERT_TRUE(started.accepted) << started.message();
+  ASSERT_TRUE(wait_status(core, 2s, [](const StatusSnapshot& s) { return s.spindle_on; }));
+  EXPECT_EQ(core.status().spindle_rpm, 12000.0);
+  EXPECT_TRUE(test::wait_until(
+      1s, [&] { return board.state().spindle == 1; }, [&] { core.heartbeat(); }))
+      << "the board's spindle line is on while the program runs";
+  EXPECT_EQ(core.status().state, CoreState::moving);
+  ASSERT_TRUE(wait_status(core, 5s, [](const StatusSnapshot& s) {
+    return s.state == CoreState::enabled && s.program == ProgramState::ready;
+  }));
+  EXPECT_FALSE(core.status().spindle_on);
+  EXPECT_TRUE(test::wait_until(
+      1s, [&] { return board.state().spindle == 0; }, [&] { core.heartbeat(); }))
+      << "and off once it has ended";
+  EXPECT_EQ(board.state().enable, 1) << "the drives still hold";
 }
 
 // ---------------------------------------------------- force ratios vs sim ---

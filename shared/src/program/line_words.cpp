@@ -10,8 +10,8 @@
 namespace archi::program_detail {
 namespace {
 
-constexpr std::string_view kLetters = "GMNXYCIJRFPT";
-constexpr std::string_view kLetterList = "the words are G, M, N, X, Y, C, I, J, R, F, P and T";
+constexpr std::string_view kLetters = "GMNXYCIJRFPTS";
+constexpr std::string_view kLetterList = "the words are G, M, N, X, Y, C, I, J, R, F, P, S and T";
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -31,8 +31,6 @@ std::string unknown_letter_message(char letter) {
       return "K: arcs are in the XY plane; give their centre with I and J only";
     case 'E':
       return "E: unknown word; if it is an exponent, G-code has none: write 1000, not 1e3";
-    case 'S':
-      return "S: ARCHI runs no spindle; remove the S word (and M3, M4, M5)";
     case 'L':
       return "L: G10 L2 / L20 (setting work offsets from a program) is not supported; set them "
              "with archi-ctl offset or the console's Touch off, and select them with G54 to G59";

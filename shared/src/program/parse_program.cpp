@@ -23,6 +23,8 @@ struct Modal {
   std::optional<double> feed_mm_per_min;
   int end_line = 0;    ///< line of M2/M30, 0 before it
   bool moved = false;  ///< a line before this one moves the machine
+  Spindle spindle = Spindle::off;
+  std::optional<double> spindle_rpm;  ///< S in force; none before the first S
 };
 
 class BlockReader {
@@ -46,7 +48,10 @@ class BlockReader {
   int line_;
   Modal& modal_;
   std::optional<RawWord> motion_, dwell_, distance_, end_, feed_, p_, work_, shift_, tool_,
-      tool_change_;
+      tool_change_, spindle_, speed_;
+  Spindle spindle_code_ = Spindle::off;
+  /// M3 / M5 and S: the spindle in force from this line on.
+  std::optional<ProgramError> check_spindle(Block& b);
   std::optional<Motion> motion_code_;
   Distance distance_code_ = Distance::absolute;
   int work_code_ = 1;
@@ -139,10 +144,18 @@ std::optional<ProgramError> BlockReader::read_m(const RawWord& w) {
     return error(w.column, written +
                                ": ARCHI has no coolant output; remove the M7, M8 and M9 words "
                                "(or post-process the program without coolant)");
-  if (w.value == 3.0 || w.value == 4.0 || w.value == 5.0)
-    return error(w.column, written +
-                               ": ARCHI has no spindle; remove it (M2 or M30 end the "
-                               "program)");
+  if (w.value == 3.0 || w.value == 5.0) {
+    if (spindle_)
+      return error(w.column, "M" + std::string(spindle_->text) + " and " + written +
+                                 " on one line: keep one");
+    spindle_ = w;
+    spindle_code_ = w.value == 3.0 ? Spindle::clockwise : Spindle::off;
+    return std::nullopt;
+  }
+  if (w.value == 4.0)
+    return error(w.column,
+                 "M4: ARCHI's spindle output turns one way only (an on/off line); use M3, or "
+                 "post-process for a spindle that turns clockwise");
   return error(w.column, "unknown M code " + written +
                              "; ARCHI understands M2 and M30 (program end) and M6 (the tool "
                              "fitted, before the first move)");
@@ -181,6 +194,14 @@ ProgramResult<Block> BlockReader::read(const LineWords& words) {
       case 'P':
         if (p_) return error(w.column, "P appears twice on this line; keep one");
         p_ = w;
+        continue;
+      case 'S':
+        if (speed_) return error(w.column, "S appears twice on this line; keep one");
+        if (w.value < 0.0)
+          return error(w.column, "S" + std::string(w.text) +
+                                     ": a spindle speed cannot be negative; write rpm, for "
+                                     "example S12000");
+        speed_ = w;
         continue;
       case 'T':
         if (tool_) return error(w.column, "T appears twice on this line; keep one");
@@ -225,6 +246,20 @@ std::optional<ProgramError> BlockReader::check_tool_change() const {
                              " after the first move: ARCHI has no tool changer; split the "
                              "program at the tool change (one program per tool) and fit each "
                              "tool by hand before its program");
+}
+
+std::optional<ProgramError> BlockReader::check_spindle(Block& b) {
+  if (speed_) modal_.spindle_rpm = speed_->value;
+  if (spindle_) {
+    if (spindle_code_ == Spindle::clockwise && !modal_.spindle_rpm)
+      return error(spindle_->column,
+                   "M3 needs a spindle speed: write S in rpm on this line or an earlier one, for "
+                   "example M3 S12000");
+    modal_.spindle = spindle_code_;
+  }
+  b.spindle = modal_.spindle;
+  b.spindle_rpm = modal_.spindle_rpm.value_or(0.0);
+  return std::nullopt;
 }
 
 std::optional<ProgramError> BlockReader::check_shift(Block& b, int first_axis) {
@@ -298,6 +333,7 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
   b.feed_mm_per_min = modal_.feed_mm_per_min;
 
   if (auto e = check_tool_change()) return e;
+  if (auto e = check_spindle(b)) return e;
   if (work_) b.work_system = work_code_;
   if (shift_) {
     if (auto e = check_shift(b, first_axis)) return e;

@@ -139,6 +139,8 @@ std::optional<ProgramError> Planner::push(const Block& b, Segment s) {
                      "programs");
   s.profile = options_.profile;
   s.source_line = b.line;
+  s.spindle = b.spindle;
+  s.spindle_rpm = b.spindle_rpm;
   motion_.segments.push_back(s);
   at_ = s.end;
   return std::nullopt;

@@ -14,6 +14,8 @@ WireSegment to_wire(const Segment& s) {
   w.end = to_wire(s.end);
   w.center = {s.center.x(), s.center.y()};
   w.duration = s.duration;
+  w.spindle = s.spindle;
+  w.spindle_rpm = s.spindle_rpm;
   return w;
 }
 
@@ -27,6 +29,8 @@ Segment from_wire(const WireSegment& w) {
   s.end = from_wire(w.end);
   s.center = Eigen::Vector2d(w.center[0], w.center[1]);
   s.duration = w.duration;
+  s.spindle = w.spindle;
+  s.spindle_rpm = w.spindle_rpm;
   return s;
 }
 

@@ -58,7 +58,7 @@ struct HardwareSettings {
   int amplifier_enable = 0;  ///< 1 = amplifiers enabled
   int charge_pump =
       1;  ///< toggled every tick: an external watchdog relay drops the amplifiers if it stops
-  int spindle = -1;  ///< spindle on (held off until the machining issue drives it)
+  int spindle = -1;  ///< spindle on: a program's M3 (Core::update_spindle); −1 not wired
 };
 
 /// How a machine with incremental encoders finds its zero. Nothing here assumes a board.

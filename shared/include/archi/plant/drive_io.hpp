@@ -36,6 +36,9 @@ class DriveIo {
   virtual void write(const DriveForces& forces) = 0;
   /// Power stage on or off; off, the drives produce no force whatever is written. Real-time.
   virtual void set_enabled(bool enabled) = 0;
+  /// The spindle output (M3 / M5), applied at the next write. A backend without one ignores
+  /// it; the core records the spindle in its status and telemetry either way. Real-time.
+  virtual void set_spindle(bool /*on*/) {}
   /// For status lines: "simulated plant", "comedi /dev/comedi0", ...
   virtual const char* name() const = 0;
 };

@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include "archi/trajectory/segment.hpp"
+
 namespace archi {
 
 /// A number an operator wrote after a letter, and the column of its letter.
@@ -47,6 +49,8 @@ struct Block {
   bool program_end = false;                ///< M2 or M30 (after this line's motion)
   std::optional<int> work_system;          ///< G54..G59 on this line (1..6); modal in the plan
   WorkShift shift = WorkShift::none;       ///< G92 (X, Y, C are its coordinates) or G92.1
+  Spindle spindle = Spindle::off;          ///< in force on this line (M3 / M5 are modal)
+  double spindle_rpm = 0.0;                ///< S in force (modal), rpm
 
   /// The line moves the machine (or would, if the target differs from where it is).
   bool moves() const { return motion && shift == WorkShift::none && (x_mm || y_mm || c_deg); }

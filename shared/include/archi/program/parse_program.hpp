@@ -22,7 +22,10 @@
 //   N             optional line number, first on its line
 //   T<n> M6       accepted before the first move (the tool the operator fitted; changes
 //                 nothing); after it refused: ARCHI has no tool changer, one program per tool
-//   M3 M4 M5 S    refused: ARCHI runs no spindle;  M7 M8 M9 refused: no coolant output
+//   M3 S<rpm>     spindle on (modal) for the following moves; S is modal, M3 needs one; M5 off.
+//                 The core switches the spindle output with the segments (off at the program's
+//                 end, at a stop and in a fault). M4 refused: the output turns one way only
+//   M7 M8 M9      refused: no coolant output
 //   Z             refused: the parallel part has no Z (post-process for a 2D machine)
 //   M2 / M30      program end (required: a program without one is refused, so that a file cut
 //                 short is never run as if it were whole)

@@ -43,13 +43,14 @@ inline constexpr std::size_t kProgramCapacity = 2048;
 struct WireSegment {
   SegmentKind kind = SegmentKind::line;
   Profile profile = Profile::sine_ramp;
-  std::int8_t direction = 1;  ///< arc: +1 counter-clockwise, −1 clockwise
-  std::uint8_t reserved = 0;
+  std::int8_t direction = 1;       ///< arc: +1 counter-clockwise, −1 clockwise
+  Spindle spindle = Spindle::off;  ///< over this segment (M3 / M5)
   std::int32_t source_line = -1;   ///< program line it came from, −1 for none
   Vec3 start{};                    ///< m, m, rad
   Vec3 end{};                      ///< m, m, rad
   std::array<double, 2> center{};  ///< arc centre (m)
   double duration = 0.0;           ///< s
+  double spindle_rpm = 0.0;        ///< S in force (rpm)
 };
 WireSegment to_wire(const Segment& s);
 Segment from_wire(const WireSegment& s);

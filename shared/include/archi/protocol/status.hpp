@@ -71,6 +71,9 @@ struct StatusSnapshot {
   /// Whether the table is kept across restarts, and where ("kept in /var/lib/archi/..."), or
   /// what went wrong with the state file and what to do.
   char work_offsets_text[kTextCapacity] = {};
+  bool spindle_on = false;  ///< M3 in force in the running program (the output, where wired)
+  std::uint8_t reserved4[7] = {};
+  double spindle_rpm = 0.0;  ///< its S, 0 when off
 
   std::string_view homing_message() const { return text_of(homing_text); }
 

@@ -19,6 +19,7 @@ enum TelemetryFlag : std::uint32_t {
   kOverrun = 1u << 5,           ///< this tick woke up after its deadline had passed
   kRealtime = 1u << 6,          ///< the loop runs SCHED_FIFO with locked memory
   kClientAttached = 1u << 7,    ///< a client holds the command channel
+  kSpindleOn = 1u << 8,         ///< the program's M3 is in force (the output, where wired)
 };
 
 struct TelemetrySample {

@@ -26,6 +26,13 @@ enum class SegmentKind : std::uint8_t {
   arc = 1,   ///< circular arc in x, y about `center` (G2 clockwise, G3 counter-clockwise)
 };
 
+/// The spindle as a program commands it (M3 S…, M5). ARCHI's spindle output is one on/off line
+/// (MachineConfig hardware.outputs.spindle), so it turns one way only.
+enum class Spindle : std::uint8_t {
+  off = 0,        ///< M5, or no M3 yet
+  clockwise = 1,  ///< M3
+};
+
 /// One segment: x, y along a line or arc, θ blended from start to end with the same law.
 struct Segment {
   SegmentKind kind = SegmentKind::line;
@@ -33,9 +40,11 @@ struct Segment {
   Pose start = Pose::Zero();
   Pose end = Pose::Zero();
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< arc only
-  std::int8_t direction = 1;      ///< arc only: +1 counter-clockwise, −1 clockwise
-  double duration = 0.0;          ///< s, > 0
-  std::int32_t source_line = -1;  ///< program line it came from, −1 for none
+  std::int8_t direction = 1;       ///< arc only: +1 counter-clockwise, −1 clockwise
+  double duration = 0.0;           ///< s, > 0
+  std::int32_t source_line = -1;   ///< program line it came from, −1 for none
+  Spindle spindle = Spindle::off;  ///< in force over the segment: the core sets it at its start
+  double spindle_rpm = 0.0;        ///< S in force (rpm), recorded (the output is on or off)
 };
 
 }  // namespace archi
