@@ -68,15 +68,16 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
 /// The program as it will run, checked: whole (`line` 0), or from `line` after its approach
 /// from `start`.
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
-                             const MachineConfig& config, std::function<bool()> cancelled = {}) {
-  if (line <= 0) return plan_and_check(program, start, config, std::move(cancelled));
+                             const MachineConfig& config, const WorkOffsets& offsets,
+                             std::function<bool()> cancelled = {}) {
+  if (line <= 0) return plan_and_check(program, start, config, offsets, std::move(cancelled));
   const ProgramResult<Program> from = program_from_line(program, line, start);
   if (!from) {
     ProgramCheck c;
     c.error = from.error();
     return c;
   }
-  ProgramCheck c = plan_and_check(*from, start, config, std::move(cancelled));
+  ProgramCheck c = plan_and_check(*from, start, config, offsets, std::move(cancelled));
   // The approach carries the chosen line's number: that line's own segments are rapids only
   // if it is a G0. The approach, when there is one, starts away from where it leads.
   const Block& approach = from->blocks[0];
@@ -93,10 +94,11 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
 }  // namespace
 
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            std::function<bool()> cancelled) {
+                            const WorkOffsets& offsets, std::function<bool()> cancelled) {
   ProgramCheck c;
   ProgramPlanning planning;
   planning.path = config.path;
+  planning.work_offsets = offsets;
   PlanCheckOptions options;
   if (cancelled)
     options.cancelled = [cancelled](std::string& why) {
@@ -376,8 +378,8 @@ void ProgramPanel::start_check() {
   if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   wanted_generation_->store(generation_);
   auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
-              wanted = wanted_generation_, mine = generation_] {
-    return check_from_line(*program, line, start, config,
+              offsets = offsets_, wanted = wanted_generation_, mine = generation_] {
+    return check_from_line(*program, line, start, config, offsets,
                            [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
@@ -385,8 +387,8 @@ void ProgramPanel::start_check() {
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
-  return [program = parsed_, line = from_line_, start, config = config_] {
-    return check_from_line(*program, line, start, config);
+  return [program = parsed_, line = from_line_, start, config = config_, offsets = offsets_] {
+    return check_from_line(*program, line, start, config, offsets);
   };
 }
 
@@ -461,6 +463,12 @@ void ProgramPanel::set_strategy(Strategy strategy, double preload_N) {
   if (strategy == config_.control.strategy && preload_N == config_.control.preload) return;
   config_.control.strategy = strategy;
   config_.control.preload = preload_N;
+  if (parsed_) recheck();
+}
+
+void ProgramPanel::set_work_offsets(const WorkOffsets& offsets) {
+  if (offsets == offsets_) return;
+  offsets_ = offsets;
   if (parsed_) recheck();
 }
 

@@ -19,6 +19,7 @@
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/protocol/core_state.hpp"
+#include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 
 class QLabel;
@@ -43,11 +44,12 @@ struct ProgramCheck {
   PlanVerdict verdict;
 };
 
-/// Plans (with the configuration's [motion] path settings) and checks (its machine, strategy
-/// and preload); pure, safe on any thread. `cancelled` (may be empty) is asked during the
-/// check; true ends it (the result is then not ok).
+/// Plans (with the configuration's [motion] path settings, in the work coordinates of
+/// `offsets`) and checks (its machine, strategy and preload); pure, safe on any thread.
+/// `cancelled` (may be empty) is asked during the check; true ends it (the result is then not
+/// ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            std::function<bool()> cancelled = {});
+                            const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
@@ -98,6 +100,8 @@ class ProgramPanel : public QWidget {
   /// Start then runs that. 0: the whole program again. A new program starts whole.
   void set_from_line(int line);
   int from_line() const { return from_line_; }
+  /// The core's work offsets (its status); a loaded program is checked again when they change.
+  void set_work_offsets(const WorkOffsets& offsets);
   /// From telemetry: the program line running (−1 none) and the core's program state.
   void show_progress(int line, ProgramState state);
   /// Grey out or enable the run controls (no core, machine not enabled).
@@ -144,6 +148,7 @@ class ProgramPanel : public QWidget {
   QString from_line_text() const;  ///< " from line N", or "" for the whole program
 
   MachineConfig config_;
+  WorkOffsets offsets_;
   Pose start_;
   std::shared_ptr<const Program> parsed_;  ///< shared with the checks: never copied
   int from_line_ = 0;                      ///< the line it runs from, 0 for all of it

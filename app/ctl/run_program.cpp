@@ -195,10 +195,12 @@ int run_program(CoreClient& core, const RunRequest& request) {
   const ProgramResult<Program> program =
       request.from_line ? program_from_line(*parsed, *request.from_line, start) : *parsed;
   if (!program) return refused(request.file, program.error());
+  // In the core's work coordinates, within the drives' limits as the core will check them (its
+  // strategy and preload).
+  const StatusSnapshot status = core.status();
   ProgramPlanning planning;
   planning.path = request.config.path;
-  // Planned within the drives' limits as the core will check them: its strategy and preload.
-  const StatusSnapshot status = core.status();
+  planning.work_offsets = status.work_offsets;
   ControlSettings control = request.config.control;
   control.strategy = status.strategy;
   control.preload = status.preload;

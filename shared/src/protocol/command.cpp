@@ -15,6 +15,8 @@ WireSegment to_wire(const Segment& s) {
   w.center = {s.center.x(), s.center.y()};
   w.duration = s.duration;
   w.law = {s.law.rate_in, s.law.acceleration_in, s.law.rate_out, s.law.acceleration_out};
+  w.spindle = s.spindle;
+  w.spindle_rpm = s.spindle_rpm;
   return w;
 }
 
@@ -29,6 +31,8 @@ Segment from_wire(const WireSegment& w) {
   s.center = Eigen::Vector2d(w.center[0], w.center[1]);
   s.duration = w.duration;
   s.law = {w.law[0], w.law[1], w.law[2], w.law[3]};
+  s.spindle = w.spindle;
+  s.spindle_rpm = w.spindle_rpm;
   return s;
 }
 
@@ -76,6 +80,19 @@ Command Command::set_gains(const std::array<double, 3>& kp, const std::array<dou
   Command c = make(CommandKind::set_gains);
   c.kp = kp;
   c.kd = kd;
+  return c;
+}
+
+Command Command::set_work_offset(int system, const Pose& offset) {
+  Command c = make(CommandKind::set_work_offset);
+  c.work_system = system;
+  c.work_offset = to_wire(offset);
+  return c;
+}
+
+Command Command::select_work_offset(int system) {
+  Command c = make(CommandKind::select_work_offset);
+  c.work_system = system;
   return c;
 }
 
@@ -130,6 +147,10 @@ std::string_view command_name(CommandKind k) {
       return "ping";
     case CommandKind::home:
       return "home";
+    case CommandKind::set_work_offset:
+      return "set_work_offset";
+    case CommandKind::select_work_offset:
+      return "select_work_offset";
   }
   return "unknown";
 }

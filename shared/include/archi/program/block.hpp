@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include "archi/trajectory/segment.hpp"
+
 namespace archi {
 
 /// A number an operator wrote after a letter, and the column of its letter.
@@ -33,6 +35,13 @@ enum class PathControl : std::uint8_t {
   blend = 2,       ///< G64 [P]: corners blended within P mm of the programmed path
 };
 
+/// G92 / G92.1 on a line: the shift of the work coordinates (protocol/work_offsets.hpp).
+enum class WorkShift : std::uint8_t {
+  none = 0,
+  set = 1,     ///< G92 X Y C: the current point gets the coordinates X, Y, C (always absolute)
+  cancel = 2,  ///< G92.1: the shift back to zero
+};
+
 struct Block {
   int line = 0;                            ///< 1-based line of the program text
   int column = 0;                          ///< column of the block's first word
@@ -48,9 +57,13 @@ struct Block {
   PathControl path = PathControl::configured;  ///< G61 / G64 in force on this line
   std::optional<double> blend_tolerance_mm;    ///< G64 P in force (mm); none: the configured one
   bool program_end = false;                    ///< M2 or M30 (after this line's motion)
+  std::optional<int> work_system;              ///< G54..G59 on this line (1..6); modal in the plan
+  WorkShift shift = WorkShift::none;           ///< G92 (X, Y, C are its coordinates) or G92.1
+  Spindle spindle = Spindle::off;              ///< in force on this line (M3 / M5 are modal)
+  double spindle_rpm = 0.0;                    ///< S in force (modal), rpm
 
   /// The line moves the machine (or would, if the target differs from where it is).
-  bool moves() const { return motion && (x_mm || y_mm || c_deg); }
+  bool moves() const { return motion && shift == WorkShift::none && (x_mm || y_mm || c_deg); }
 };
 
 /// A program that parsed: every block checked on its own and against the modal state. What

@@ -20,6 +20,10 @@
 // the start by up to the tolerance below, and the path blends the radius from one to the other
 // (as LinuxCNC and archi_motion's sample() do) to end exactly at `end`. A full circle has
 // end = start in XY exactly: its sweep is a whole turn.
+//
+// Work offsets. Program coordinates are those of the work system in force (`work_offsets`:
+// the core's table and active system until the program's G54..G59), shifted by G92; every
+// segment is in machine coordinates: machine = program + system + G92 (work_offsets.hpp).
 #include <cstddef>
 #include <map>
 #include <vector>
@@ -28,6 +32,7 @@
 #include "archi/program/parse_program.hpp"
 #include "archi/program/program_error.hpp"
 #include "archi/protocol/command.hpp"
+#include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/path_settings.hpp"
 #include "archi/trajectory/segment.hpp"
 
@@ -42,6 +47,7 @@ struct ProgramPlanning {
   PathSettings path;  ///< feed moves: blend or exact stop, tolerance, acceleration ([motion])
   /// Program line → factor (0, 1] on its F: where plan_within_limits slowed a line down.
   std::map<int, double> line_feed_scale;
+  WorkOffsets work_offsets{};  ///< the core's table and active system (its status)
 };
 
 /// The motion of a program.

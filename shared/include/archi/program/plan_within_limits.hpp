@@ -15,10 +15,10 @@
 namespace archi {
 
 struct LimitedPlan {
-  PlannedProgram planned;     ///< the last plan (an error if the program itself has one)
-  PlanVerdict verdict;        ///< the plan check of it (ok = the core will accept it)
-  ProgramPlanning planning;   ///< with the feed scales it needed
-  int replans = 0;            ///< plans after the first
+  PlannedProgram planned;    ///< the last plan (an error if the program itself has one)
+  PlanVerdict verdict;       ///< the plan check of it (ok = the core will accept it)
+  ProgramPlanning planning;  ///< with the feed scales it needed
+  int replans = 0;           ///< plans after the first
 };
 
 /// Plans `program` from `start` and checks it for `machine` under `control`, slowing the lines
@@ -26,6 +26,7 @@ struct LimitedPlan {
 /// passed to every check.
 LimitedPlan plan_within_limits(const Program& program, const Pose& start,
                                const ProgramPlanning& planning, const Machine& machine,
-                               const ControlSettings& control, const PlanCheckOptions& options = {});
+                               const ControlSettings& control,
+                               const PlanCheckOptions& options = {});
 
 }  // namespace archi
