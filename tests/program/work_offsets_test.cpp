@@ -29,8 +29,11 @@ void expect_refused(std::string_view text, int line, int column, std::string_vie
   EXPECT_NE(parsed.error().message.find(says), std::string::npos) << parsed.error().message;
 }
 
+/// Planned with exact stops (G61): one segment per move, so that the segments compare one by
+/// one (the offsets move the path; how it is blended is continuous_path_test.cpp's matter).
 PlannedMotion plan_ok(std::string_view text, const Pose& start, const WorkOffsets& offsets) {
   ProgramPlanning options;
+  options.path.blend = false;
   options.work_offsets = offsets;
   const PlannedProgram planned = plan_program(parse_program(text), start, options);
   EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error())) << "\n" << text;
@@ -120,6 +123,7 @@ TEST(MachiningWords, M3WithSTurnsTheSpindleOnForTheFollowingSegmentsAndM5Off) {
   EXPECT_EQ(p.blocks[6].spindle_rpm, 8000.0);
 
   ProgramPlanning options;
+  options.path.blend = false;  // one segment per move
   const PlannedProgram planned = plan_program(p, Pose::Zero(), options);
   ASSERT_TRUE(planned.ok()) << to_string(planned.error());
   const std::vector<Segment>& s = planned.value().segments;
@@ -220,7 +224,9 @@ TEST(WorkOffsetPlan, AnActiveSystemAtZeroPlansExactlyAsWithoutOffsets) {
   for (int k = 1; k < kWorkSystems; ++k) table.system[static_cast<std::size_t>(k)] = kOffset;
   const Pose start(0.15, -0.25, radians(10.0));
   const PlannedMotion a = plan_ok(kProgramShifted, start, table);
-  const PlannedProgram b = plan_program(parse_program(kProgramShifted), start, ProgramPlanning{});
+  ProgramPlanning exact_stop;
+  exact_stop.path.blend = false;
+  const PlannedProgram b = plan_program(parse_program(kProgramShifted), start, exact_stop);
   ASSERT_TRUE(b.ok());
   ASSERT_EQ(a.segments.size(), b.value().segments.size());
   for (std::size_t i = 0; i < a.segments.size(); ++i) {
