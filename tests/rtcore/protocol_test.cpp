@@ -123,6 +123,11 @@ TEST(Seqlock, ReaderNeverSeesATornSnapshot) {
     while (!reader_done.load(std::memory_order_relaxed)) {
       lock->store(Stamp::of(++i));
       if (i % 1024 == 0 && std::chrono::steady_clock::now() > give_up) break;
+      // A pause after each write (the core writes once a tick): writing back to back, the
+      // writer starved the reader under ThreadSanitizer (116,000 reads in 30 s). The pause is
+      // a few copies long, so reads still fall on writes often (they retry, or would tear).
+      for (int k = 0; k < 256 && !reader_done.load(std::memory_order_relaxed); ++k) {
+      }
     }
     written = i;
   });
