@@ -32,7 +32,17 @@ PathPoint arc_point(const Segment& seg, double s) {
           2.0 * dr * sweep * e_perp - r * sweep * sweep * e};
 }
 
+PathPoint path_point(const Segment& seg, double s) {
+  return seg.kind == SegmentKind::arc ? arc_point(seg, s) : line_point(seg, s);
+}
+
 }  // namespace
+
+Pose pose_along(const Segment& segment, double s) {
+  Pose p;
+  p << path_point(segment, s).p, segment.start.z() + s * (segment.end.z() - segment.start.z());
+  return p;
+}
 
 Setpoint sample(const Segment& segment, double t) {
   const double duration = segment.duration;
@@ -40,8 +50,7 @@ Setpoint sample(const Segment& segment, double t) {
   const ProfilePoint law = evaluate(segment.profile, t / duration, segment.law);
   const double sd = law.ds / duration, sdd = law.dds / (duration * duration);
   const double s = law.s;
-  const PathPoint path =
-      segment.kind == SegmentKind::arc ? arc_point(segment, s) : line_point(segment, s);
+  const PathPoint path = path_point(segment, s);
   const double dtheta = segment.end.z() - segment.start.z();
   Setpoint out;
   out.pose << path.p, segment.start.z() + s * dtheta;

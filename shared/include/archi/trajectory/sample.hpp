@@ -10,4 +10,8 @@ namespace archi {
 /// same law; θ is blended from start to end. Real-time.
 Setpoint sample(const Segment& segment, double t);
 
+/// The pose at the fraction `s` ∈ [0, 1] of `segment`'s path (its time law aside): the point
+/// sample() puts C at where the law reaches s, θ blended likewise. Real-time.
+Pose pose_along(const Segment& segment, double s);
+
 }  // namespace archi
