@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
 
 namespace archi {
 namespace {
@@ -27,20 +28,9 @@ Eigen::Vector2d direction_at(const Segment& s, bool at_end) {
   return s.direction * perpendicular(radial);
 }
 
-/// The pose at distance `d` along a line or arc of length `length` (θ proportional).
+/// The pose at distance `d` along a line or arc of length `length`.
 Pose point_at(const Segment& s, double length, double d) {
-  const double u = length > 0.0 ? std::clamp(d / length, 0.0, 1.0) : 0.0;
-  Pose p;
-  p.z() = s.start.z() + u * (s.end.z() - s.start.z());
-  if (s.kind == SegmentKind::line) {
-    p.head<2>() = s.start.head<2>() + u * (s.end.head<2>() - s.start.head<2>());
-    return p;
-  }
-  const Eigen::Vector2d a = s.start.head<2>() - s.center;
-  const double r0 = a.norm(), r1 = (s.end.head<2>() - s.center).norm();
-  const double phi = std::atan2(a.y(), a.x()) + u * arc_sweep(s);
-  p.head<2>() = s.center + (r0 + u * (r1 - r0)) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
-  return p;
+  return pose_along(s, length > 0.0 ? std::clamp(d / length, 0.0, 1.0) : 0.0);
 }
 
 /// The part of `s` from distance d0 to d1 along it.
@@ -144,6 +134,18 @@ struct Phase {
   double area = 0.0;                   ///< ∫ distance dt up to its start (m·s)
 };
 
+/// The unsmoothed feed at one instant: distance, its time integral, speed.
+struct FeedState {
+  double distance = 0.0, area = 0.0, speed = 0.0;
+};
+
+/// The feed `u` seconds into phase `p` (constant acceleration).
+FeedState within(const Phase& p, double u) {
+  return {p.distance + p.speed * u + p.acceleration * u * u / 2.0,
+          p.area + p.distance * u + p.speed * u * u / 2.0 + p.acceleration * u * u * u / 6.0,
+          p.speed + p.acceleration * u};
+}
+
 /// The feed of pieces that come to rest only at the end: fastest under |v̇| ≤ a and each
 /// piece's limit, from rest to rest, as phases of constant acceleration.
 std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
@@ -155,8 +157,7 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
   for (std::size_t k = 1; k < n; ++k)
     join[k] =
         std::min(join[k], std::sqrt(join[k - 1] * join[k - 1] + 2.0 * a * pieces[k - 1].length));
-  std::vector<Phase> phases;
-  double t = 0.0, s = 0.0;
+  std::vector<Phase> phases;  // durations and accelerations; the rest is filled in below
   auto add = [&](double v0, double v1, double length, double acceleration) {
     if (length <= 0.0) return;
     const double duration = acceleration != 0.0 ? (v1 - v0) / acceleration : length / v0;
@@ -164,10 +165,11 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
     if (!phases.empty() && phases.back().acceleration == acceleration) {
       phases.back().duration += duration;
     } else {
-      phases.push_back({t, duration, s, v0, acceleration, 0.0});
+      Phase p;
+      p.duration = duration;
+      p.acceleration = acceleration;
+      phases.push_back(p);
     }
-    t += duration;
-    s += length;
   };
   for (std::size_t k = 0; k < n; ++k) {
     const double u0 = join[k], u1 = join[k + 1], L = pieces[k].length;
@@ -179,18 +181,16 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
     add(peak, peak, L - up - down, 0.0);
     add(peak, u1, down, -a);
   }
-  // Starts and areas, recomputed from the merged phases.
-  double area = 0.0, distance = 0.0, speed = 0.0, start = 0.0;
+  // Where each merged phase starts.
+  FeedState state;
+  double start = 0.0;
   for (Phase& p : phases) {
     p.start = start;
-    p.distance = distance;
-    p.speed = speed;
-    p.area = area;
-    const double T = p.duration;
-    area += distance * T + speed * T * T / 2.0 + p.acceleration * T * T * T / 6.0;
-    distance += speed * T + p.acceleration * T * T / 2.0;
-    speed += p.acceleration * T;
-    start += T;
+    p.distance = state.distance;
+    p.area = state.area;
+    p.speed = state.speed;
+    state = within(p, p.duration);
+    start += p.duration;
   }
   return phases;
 }
@@ -199,24 +199,19 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
 class SmoothedFeed {
  public:
   SmoothedFeed(std::vector<Phase> phases, double smoothing)
-      : phases_(std::move(phases)), window_(smoothing) {
-    const Phase& last = phases_.back();
-    end_ = last.start + last.duration;
-    double speed = 0.0;
-    at(end_, total_, area_end_, speed);
-    area_end_set_ = true;
-  }
+      : phases_(std::move(phases)),
+        window_(smoothing),
+        end_(phases_.back().start + phases_.back().duration),
+        last_(within(phases_.back(), phases_.back().duration)) {}
 
   double duration() const { return end_ + window_; }
 
   /// s(t), ṡ(t), s̈(t) of the averaged feed.
   void smoothed(double t, double& s, double& v, double& a) const {
-    double d1 = 0, i1 = 0, v1 = 0, d0 = 0, i0 = 0, v0 = 0;
-    at(t, d1, i1, v1);
-    at(t - window_, d0, i0, v0);
-    s = (i1 - i0) / window_;
-    v = (d1 - d0) / window_;
-    a = (v1 - v0) / window_;
+    const FeedState now = at(t), before = at(t - window_);
+    s = (now.area - before.area) / window_;
+    v = (now.distance - before.distance) / window_;
+    a = (now.speed - before.speed) / window_;
   }
 
   /// The instants where the averaged feed's acceleration changes slope.
@@ -232,31 +227,19 @@ class SmoothedFeed {
   }
 
  private:
-  /// Distance, its time integral and the speed of the unsmoothed feed at t.
-  void at(double t, double& distance, double& area, double& speed) const {
-    if (t <= 0.0) {
-      distance = area = speed = 0.0;
-      return;
-    }
-    if (t >= end_ && area_end_set_) {
-      distance = total_;
-      area = area_end_ + total_ * (t - end_);
-      speed = 0.0;
-      return;
-    }
+  /// The unsmoothed feed at t: at rest before the start and after the end.
+  FeedState at(double t) const {
+    if (t <= 0.0) return {};
+    if (t >= end_) return {last_.distance, last_.area + last_.distance * (t - end_), 0.0};
     auto it = std::upper_bound(phases_.begin(), phases_.end(), t,
                                [](double x, const Phase& p) { return x < p.start; });
     const Phase& p = *(it - 1);
-    const double u = std::min(t - p.start, p.duration);
-    distance = p.distance + p.speed * u + p.acceleration * u * u / 2.0;
-    area = p.area + p.distance * u + p.speed * u * u / 2.0 + p.acceleration * u * u * u / 6.0;
-    speed = p.speed + p.acceleration * u;
+    return within(p, std::min(t - p.start, p.duration));
   }
 
   std::vector<Phase> phases_;
   double window_ = 0.0, end_ = 0.0;
-  double total_ = 0.0, area_end_ = 0.0;
-  bool area_end_set_ = false;
+  FeedState last_;  ///< at the end of the last phase
 };
 
 /// Lowers the limits where the moving average over `window` (s) could lift the speed above
@@ -318,12 +301,10 @@ std::vector<Segment> segments_of(std::span<const Piece> pieces, const SmoothedFe
   double total = 0.0;
   for (const Piece& p : pieces) total += p.length;
   // The instant the smoothed feed reaches each piece's end (s(t) rises monotonically).
-  std::vector<double> ends;  // distances
-  std::vector<double> cuts;  // instants
+  std::vector<double> cuts;
   double s_end = 0.0;
   for (std::size_t k = 0; k + 1 < pieces.size(); ++k) {
     s_end += pieces[k].length;
-    ends.push_back(s_end);
     double lo = 0.0, hi = feed.duration();
     for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
       const double mid = 0.5 * (lo + hi);
