@@ -117,11 +117,8 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   // Which segments come from G0 lines (blocks are in line order).
   c.rapid.resize(c.segments.size(), false);
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    const auto b =
-        std::lower_bound(program.blocks.begin(), program.blocks.end(), c.segments[k].source_line,
-                         [](const Block& block, int line) { return block.line < line; });
-    c.rapid[k] = b != program.blocks.end() && b->line == c.segments[k].source_line &&
-                 b->motion == Motion::rapid;
+    const Block* b = program.block_at(c.segments[k].source_line);
+    c.rapid[k] = b && b->motion == Motion::rapid;
   }
   if (!c.verdict.ok) {
     const int line = c.verdict.segment >= 0

@@ -35,10 +35,8 @@ void slow_for_drive_speed(const Program& program, const std::vector<Segment>& se
     const std::optional<Jacobian> jm = jacobian(machine.geometry, mid.pose);
     if (!(speed > 1e-9) || !jm) continue;  // the plan check says what is wrong there
     const double per_path_speed = (*jm * mid.velocity).cwiseAbs().maxCoeff() / speed;
-    const auto block = std::lower_bound(program.blocks.begin(), program.blocks.end(), s.source_line,
-                                        [](const Block& b, int line) { return b.line < line; });
-    if (block == program.blocks.end() || block->line != s.source_line || !block->feed_mm_per_min)
-      continue;
+    const Block* block = program.block_at(s.source_line);
+    if (!block || !block->feed_mm_per_min) continue;
     const double feed = *block->feed_mm_per_min / 60000.0 * planning.feed_override;
     const double allowed = kMargin * machine.limits.drive_speed / per_path_speed;
     if (allowed >= feed) continue;

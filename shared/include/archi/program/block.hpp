@@ -2,6 +2,7 @@
 // A parsed machining program: one block per program line that holds words, with the modal
 // state (motion mode, distance mode, feed) already resolved, in the units the operator wrote
 // (millimetres, degrees, mm/min, seconds). plan_program turns blocks into SI segments.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -69,7 +70,14 @@ struct Block {
 /// A program that parsed: every block checked on its own and against the modal state. What
 /// depends on the start pose (arc geometry, incremental totals) is checked by plan_program.
 struct Program {
-  std::vector<Block> blocks;
+  std::vector<Block> blocks;  ///< in line order
+
+  /// The block of program line `line`, or nullptr where that line holds none.
+  const Block* block_at(int line) const {
+    const auto b = std::lower_bound(blocks.begin(), blocks.end(), line,
+                                    [](const Block& block, int l) { return block.line < l; });
+    return b != blocks.end() && b->line == line ? &*b : nullptr;
+  }
 };
 
 }  // namespace archi
