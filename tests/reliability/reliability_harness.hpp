@@ -151,22 +151,9 @@ inline std::string default_config() {
 }
 
 /// A machine configuration file in /tmp, removed with the object.
-class TempConfig {
+class TempConfig : public TempFile {
  public:
-  explicit TempConfig(const std::string& toml)
-      : path_("/tmp/archi-reliability-" + std::to_string(getpid()) + "-" +
-              std::to_string(++count()) + ".toml") {
-    std::ofstream(path_) << toml;
-  }
-  ~TempConfig() { std::remove(path_.c_str()); }
-  const std::string& path() const { return path_; }
-
- private:
-  static int& count() {
-    static int n = 0;
-    return n;
-  }
-  std::string path_;
+  explicit TempConfig(const std::string& toml) : TempFile(toml, ".toml") {}
 };
 
 }  // namespace archi::test

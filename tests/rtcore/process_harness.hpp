@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <optional>
@@ -181,6 +182,24 @@ class Process {
   pid_t pid_ = -1;
   std::string log_;
   std::optional<int> status_;
+};
+
+/// A file in /tmp with `text`, removed with the object (a program, a configuration).
+class TempFile {
+ public:
+  TempFile(const std::string& text, const std::string& extension)
+      : path_("/tmp/archi-test-" + std::to_string(getpid()) + "-" + std::to_string(++count_) +
+              extension) {
+    std::ofstream(path_) << text;
+  }
+  ~TempFile() { std::remove(path_.c_str()); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  static inline int count_ = 0;
+  std::string path_;
 };
 
 /// archi-rtcore with the simulated plant on `shm`. Real-time is tried; the core falls back

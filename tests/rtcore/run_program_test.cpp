@@ -24,26 +24,9 @@ using namespace std::chrono_literals;
 using test::connect_when_up;
 using test::ctl;
 using test::start_core;
+using test::TempFile;
 using test::unique_shm_name;
 using test::wait_status;
-
-/// A file in /tmp with `text`, removed with the object.
-class TempFile {
- public:
-  TempFile(const std::string& text, const std::string& extension)
-      : path_("/tmp/archi-run-test-" + std::to_string(getpid()) + "-" + std::to_string(++count_) +
-              extension) {
-    std::ofstream(path_) << text;
-  }
-  ~TempFile() { std::remove(path_.c_str()); }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  static inline int count_ = 0;
-  std::string path_;
-};
 
 // From the safe pose; the last line is incremental, so the end depends on every line before.
 constexpr const char* kShortProgram =
