@@ -10,7 +10,8 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(ARCHI_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(ARCHI_BUILD_CONSOLE "Build the Qt6/Qwt operator console" ON)
-option(ARCHI_BUILD_TESTS "Build the tests and the benchmarks" ON)
+option(ARCHI_BUILD_TESTS "Build the tests" ON)
+option(ARCHI_BUILD_BENCHMARKS "Build the benchmarks with the tests (archi-bench, archi-console-bench)" ON)
 option(ARCHI_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 set(ARCHI_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address,undefined or thread")
 

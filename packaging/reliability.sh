@@ -24,7 +24,7 @@ sanitizers() {
   step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
   cmake --preset asan
   cmake --build --preset asan
-  ctest --preset asan --output-on-failure --no-tests=error "$@"
+  ctest --preset asan --output-on-failure --no-tests=error -j2 "$@"   # process tests: RUN_SERIAL
   step "tsan: configure, build, test (ThreadSanitizer, the tests labelled threads and process)"
   cmake --preset tsan
   cmake --build --preset tsan --target archi_tests_threads archi_tests_process

@@ -10,9 +10,10 @@
 #   5. the console against a real core    label `console`
 #   6. Debian packages                    cpack, lintian, install and start
 #   7. fuzzers, soak                      libFuzzer 20 s per parser, archi-soak 60 s
-#   8. sanitizers                         ASan + UBSan on the suite without the GUI,
-#                                         TSan on the tests with threads or processes
-#                                         (labels `threads` and `process`)
+#   8. sanitizers                         ASan + UBSan on the suite without the GUI
+#                                         (UBSan on the product; the test sources at -O1
+#                                         with ASan only), TSan on the tests with threads
+#                                         or processes (labels `threads` and `process`)
 #
 # Each step prints how long it took, and a summary closes the run, failed or not.
 #

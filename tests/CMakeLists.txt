@@ -23,6 +23,15 @@ function(archi_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main archi_warnings)
   target_compile_definitions(${name} PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              ARCHI_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # In a sanitizer build the product (the libraries, the core, archi-ctl) is built as the
+  # preset says and UBSan instruments it; the test sources, which hold no loop that must keep
+  # time, at -O1 and without UBSan: together a third of their compile time.
+  if(ARCHI_SANITIZE)
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
+  if(ARCHI_SANITIZE MATCHES "undefined")
+    target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL} ${ARG_PROPERTIES})
   archi_label_target(${name} ${ARG_LABEL})
 endfunction()
@@ -33,7 +42,11 @@ function(archi_label_target target label)
   set_property(GLOBAL APPEND PROPERTY ARCHI_TESTS_${label} ${target})
 endfunction()
 
-foreach(area model motion program rtcore console bench reliability)
+set(areas model motion program rtcore console reliability)
+if(ARCHI_BUILD_BENCHMARKS)
+  list(APPEND areas bench)
+endif()
+foreach(area IN LISTS areas)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
