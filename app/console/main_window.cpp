@@ -346,6 +346,7 @@ void MainWindow::on_status() {
   program_->set_work_offsets(s.work_offsets);
   work_offsets_->show_status(s);
   program_->show_progress(s.program_line, s.program);
+  program_->show_feed_limit(s.feed_limit);
   mechanism_->show_program_progress(
       s.program_line, s.program == ProgramState::running || s.program == ProgramState::paused);
   if (last_state_ != s.state) {

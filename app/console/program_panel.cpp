@@ -14,6 +14,7 @@
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
+#include <cmath>
 
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"
@@ -179,9 +180,12 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   run->addWidget(run_from_, 0, 4);
   run->addWidget(new QLabel("Feed"), 1, 0);
   feed_ = new QSlider(Qt::Horizontal);
-  feed_->setRange(0, 100);
+  feed_->setRange(0, static_cast<int>(std::lround(100.0 * kMaxFeedOverride)));
   feed_->setValue(100);
   feed_->setPageStep(10);
+  feed_->setToolTip(
+      "Feed override, 0 to 150 %. Above 100 % the core runs at most what the motion's plan "
+      "check covered within the drive limits; the label shows it when that is less.");
   run->addWidget(feed_, 1, 1, 1, 2);
   feed_text_ = new QLabel("100 %");
   run->addWidget(feed_text_, 1, 3);
@@ -218,7 +222,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   connect(resume_, &QPushButton::clicked, this, &ProgramPanel::resumeRequested);
   connect(stop_, &QPushButton::clicked, this, &ProgramPanel::stopRequested);
   connect(feed_, &QSlider::valueChanged, this, [this](int v) {
-    feed_text_->setText(QString("%1 %").arg(v));
+    show_feed();
     emit feedOverrideChanged(v / 100.0);
   });
   connect(&watcher_, &QFutureWatcher<ProgramCheck>::finished, this, &ProgramPanel::on_checked);
@@ -481,6 +485,20 @@ void ProgramPanel::show_ok(const QString& text) { status_->setText(text.toHtmlEs
 QString ProgramPanel::error_text() const { return error_; }
 
 double ProgramPanel::feed_override() const { return feed_->value() / 100.0; }
+
+void ProgramPanel::show_feed_limit(double limit) {
+  if (limit == feed_limit_) return;
+  feed_limit_ = limit;
+  show_feed();
+}
+
+void ProgramPanel::show_feed() {
+  const int asked = feed_->value();
+  const int granted = static_cast<int>(std::lround(100.0 * feed_limit_));
+  feed_text_->setText(asked > granted
+                          ? QString("%1 % (runs %2 %: drive limits)").arg(asked).arg(granted)
+                          : QString("%1 %").arg(asked));
+}
 
 void ProgramPanel::show_progress(int line, ProgramState state) {
   view_->show_running_line(state == ProgramState::running || state == ProgramState::paused ? line

@@ -104,6 +104,8 @@ class ProgramPanel : public QWidget {
   void set_work_offsets(const WorkOffsets& offsets);
   /// From telemetry: the program line running (−1 none) and the core's program state.
   void show_progress(int line, ProgramState state);
+  /// The highest feed the core grants the running or ready motion (StatusSnapshot::feed_limit).
+  void show_feed_limit(double limit);
   /// Grey out or enable the run controls (no core, machine not enabled).
   void set_commands_enabled(bool on);
 
@@ -146,6 +148,8 @@ class ProgramPanel : public QWidget {
       std::function<LoadedProgram(const std::atomic<bool>&, std::atomic<int>&)> job);
   void show_load_progress();
   QString from_line_text() const;  ///< " from line N", or "" for the whole program
+  /// The feed label: what the slider asks, and what the core grants when that is less.
+  void show_feed();
 
   MachineConfig config_;
   WorkOffsets offsets_;
@@ -154,6 +158,7 @@ class ProgramPanel : public QWidget {
   int from_line_ = 0;                      ///< the line it runs from, 0 for all of it
   QString error_;
   bool commands_enabled_ = false;
+  double feed_limit_ = 1.0;  ///< StatusSnapshot::feed_limit
   std::uint64_t program_generation_ = 0;
   std::uint64_t generation_ = 0;  ///< of program, start and strategy; older checks are stale
   std::uint64_t running_generation_ = 0;

@@ -152,14 +152,16 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
   po::options_description d("run");
   d.add_options()("file", po::value(&file)->required(), "G-code program (.ngc)")(
       "config", po::value(&config), "machine configuration ([motion], the drives' limits)")(
-      "feed-override", po::value(&percent), "percent, 0 to 100")(
+      "feed-override", po::value(&percent), "percent, 0 to 150")(
       "from-line", po::value(&from_line), "start at this program line, approached by a G0")(
       "no-wait", "return once the program started, handing it over to the core");
   po::positional_options_description p;
   p.add("file", 1);
   const auto vm = parse(args, d, &p);
-  if (!(percent >= 0.0 && percent <= 100.0))
-    throw Usage("--feed-override must be a percentage from 0 to 100 (the most the core runs)");
+  if (!(percent >= 0.0 && percent <= 100.0 * archi::kMaxFeedOverride))
+    throw Usage(
+        "--feed-override must be a percentage from 0 to 150 (above 100, the core runs what the "
+        "program's plan check covered)");
   archi::ctl::RunRequest request;
   request.file = file;
   // The [motion] settings the console plans with: the same file the core found, unless told.

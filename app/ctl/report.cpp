@@ -75,7 +75,10 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << std::setprecision(1) << "forces      " << s.drive_force[0] << " " << s.drive_force[1]
       << " " << s.drive_force[2] << " " << s.drive_force[3] << " N\n";
   out << "strategy    " << strategy_name(s.strategy) << ", preload " << s.preload << " N, feed "
-      << std::setprecision(0) << s.feed_override * 100.0 << " %\n";
+      << std::setprecision(0) << s.feed_override * 100.0 << " %";
+  if (s.feed_limit < s.feed_override)
+    out << " (this motion runs at most " << s.feed_limit * 100.0 << " %)";
+  out << "\n";
   out << std::setprecision(0) << "gains       kp " << s.kp[0] << " " << s.kp[1] << " " << s.kp[2]
       << ", kd " << s.kd[0] << " " << s.kd[1] << " " << s.kd[2] << "\n";
   const Pose shift = s.work_offsets.shift();
@@ -131,6 +134,7 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"kp", s.kp},
       {"kd", s.kd},
       {"feed_override", s.feed_override},
+      {"feed_limit", s.feed_limit},
       {"program",
        {{"state", program_state_name(s.program)},
         {"segments", s.program_segments},

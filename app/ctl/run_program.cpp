@@ -25,6 +25,17 @@
 namespace archi::ctl {
 namespace {
 
+/// The highest feed the core grants the program it accepted (StatusSnapshot::feed_limit), from
+/// the first status that shows it checked (published about every 10 ms).
+double granted_feed_limit(const CoreClient& core) {
+  for (int i = 0; i < 50; ++i) {
+    const StatusSnapshot s = core.status();
+    if (s.program != ProgramState::empty && s.program != ProgramState::loading) return s.feed_limit;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return core.status().feed_limit;
+}
+
 using namespace std::chrono_literals;
 
 volatile std::sig_atomic_t g_interrupted = 0;
@@ -227,7 +238,10 @@ int run_program(CoreClient& core, const RunRequest& request) {
   std::cout << std::fixed << std::setprecision(1) << "running " << request.file.string()
             << (request.from_line ? " from line " + std::to_string(*request.from_line) : "") << ": "
             << motion.segments.size() << " segments, " << motion.duration()
-            << " s at 100 % feed, feed override " << 100.0 * request.feed_override << " %\n";
+            << " s at 100 % feed, feed override " << 100.0 * request.feed_override << " %";
+  if (const double limit = granted_feed_limit(core); limit < request.feed_override)
+    std::cout << ", run at " << 100.0 * limit << " % (the most its plan check covered)";
+  std::cout << "\n";
   if (!request.wait) {
     std::cout << "started: the core runs it to its end (--no-wait)\n";
     return 0;

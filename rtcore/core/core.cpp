@@ -282,10 +282,16 @@ Setpoint Core::advance_jog(double dt) {
   return s;
 }
 
+void Core::start_trajectory(const Segment* segments, int count, bool program, double feed_limit) {
+  trajectory_ = Trajectory{
+      .segments = segments, .count = count, .program = program, .feed_limit = feed_limit};
+  trajectory_.feed = trajectory_.feed_target = granted_feed();
+}
+
 Setpoint Core::advance_trajectory(double dt) {
   Trajectory& tr = trajectory_;
   const double f0 = tr.feed;
-  const double ramp = dt * kMaxFeedOverride / config_.control.feed_ramp_time;
+  const double ramp = dt * config_.control.feed_ramp_rate();
   tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
   const double feed_rate = (tr.feed - f0) / dt;
   tr.t += 0.5 * (f0 + tr.feed) * dt;
@@ -670,6 +676,9 @@ void Core::publish_status() {
   st.kp = controller_.settings().kp;
   st.kd = controller_.settings().kd;
   st.feed_override = feed_override_;
+  st.feed_limit = state_ == CoreState::moving && source_ == Source::trajectory
+                      ? trajectory_.feed_limit
+                      : (program_state_ == ProgramState::ready ? program_feed_limit_ : 1.0);
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
   st.program = program_state_;
   st.program_segments = program_count_;

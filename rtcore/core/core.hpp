@@ -113,7 +113,12 @@ class Core {
     double feed = 1.0;  ///< current rate of trajectory time
     double feed_target = 1.0;
     bool program = false;
+    double feed_limit = 1.0;  ///< the highest feed its plan check covered (PlanResult)
   };
+  /// The feed the operator asked for, within what the running motion's check covered.
+  [[nodiscard]] double granted_feed() const {
+    return std::min(feed_override_, trajectory_.feed_limit);
+  }
 
   using Text = MessageText;
 
@@ -172,6 +177,8 @@ class Core {
   void poll_estop();
   void watch_period(const TickTiming& timing);
   Setpoint advance(double dt);
+  /// Follows `count` checked segments from their start, at the granted feed. Real-time.
+  void start_trajectory(const Segment* segments, int count, bool program, double feed_limit);
   Setpoint advance_trajectory(double dt);
   Setpoint advance_jog(double dt);
   void supervise(const DriveReadout& in, double dt);
@@ -233,6 +240,7 @@ class Core {
   double program_motion_ = 0.0;    ///< s: the loaded segments' durations, added up
   MotionContext program_context_;  ///< what the committed program was checked in
   double feed_override_ = 1.0;
+  double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
 
   // Outstanding plan check: pending until its result comes back, even when answered early.
   bool plan_pending_ = false;

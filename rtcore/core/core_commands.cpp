@@ -485,6 +485,8 @@ void Core::take_plan_results() {
     if (r->ok && same_context) {
       program_state_ = ProgramState::ready;
       program_context_ = plan_context_;
+      program_feed_limit_ = r->feed_limit;
+      status_dirty_ = true;
       answer_plan(true, RejectReason::none, text_of(r->text));
       return;
     }
@@ -525,7 +527,7 @@ void Core::take_plan_results() {
     return;
   }
   move_segment_ = from_wire(r->segment);
-  trajectory_ = Trajectory{&move_segment_, 1, 0, 0.0, feed_override_, feed_override_, false};
+  start_trajectory(&move_segment_, 1, false, r->feed_limit);
   ++motion_;
   state_ = CoreState::moving;
   source_ = Source::trajectory;
@@ -621,8 +623,7 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::wrong_state, t.view());
         return;
       }
-      trajectory_ =
-          Trajectory{program_.data(), program_count_, 0, 0.0, feed_override_, feed_override_, true};
+      start_trajectory(program_.data(), program_count_, true, program_feed_limit_);
       ++motion_;
       state_ = CoreState::moving;
       source_ = Source::trajectory;
@@ -645,7 +646,7 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::wrong_state, "no program paused");
         return;
       }
-      trajectory_.feed_target = feed_override_;
+      trajectory_.feed_target = granted_feed();
       program_state_ = ProgramState::running;
       reply(c.sequence, true, RejectReason::none, "resuming");
       return;
@@ -664,13 +665,16 @@ void Core::on_program(const Command& c) {
 
 void Core::on_feed(const Command& c) {
   feed_override_ = c.value;
-  if (state_ == CoreState::moving && program_state_ != ProgramState::paused) {
-    trajectory_.feed_target = feed_override_;
-  }
+  const bool following = state_ == CoreState::moving && program_state_ != ProgramState::paused;
+  if (following) trajectory_.feed_target = granted_feed();
   status_dirty_ = true;
   Text t;
   t << "feed override ";
   t.fixed(c.value * 100.0, 0) << " %";
+  if (following && granted_feed() < feed_override_) {
+    t << ", this motion runs at most ";
+    t.fixed(trajectory_.feed_limit * 100.0, 0) << " % (its plan check: drive limits)";
+  }
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
@@ -706,6 +710,7 @@ void Core::on_strategy(const Command& c) {
   r.count = trajectory_.count - trajectory_.index;
   r.start_time = trajectory_.t;
   r.first_segment = trajectory_.index;
+  r.feed_limit = trajectory_.feed_limit;
   if (!submit_plan(r, c.strategy, c.value)) return;
   plan_motion_ = motion_;
   plan_strategy_ = c.strategy;

@@ -38,7 +38,9 @@ struct PlanRequest {
   std::int32_t count = 0;   ///< program, select_strategy: segments
   double start_time = 0.0;  ///< select_strategy: s into chain[0] where the rest begins
   std::int32_t first_segment =
-      0;                     ///< select_strategy: chain[0]'s index in the motion (for the text)
+      0;  ///< select_strategy: chain[0]'s index in the motion (for the text)
+  /// select_strategy: the feed the running motion was granted, which the rest must keep
+  double feed_limit = 1.0;
   ControlSettings control;   ///< strategy, preload and slack the check predicts forces with
   std::uint64_t ticket = 0;  ///< set by Planner::request
 };
@@ -52,6 +54,8 @@ struct PlanResult {
   WireSegment segment{};          ///< move: the segment to run
   double peak_drive_speed = 0.0;  ///< m/s
   double peak_drive_force = 0.0;  ///< N
+  /// ok: the highest feed override the check covered (1 to kMaxFeedOverride)
+  double feed_limit = 1.0;
   char text[kTextCapacity] = {};  ///< the refusal, or a short summary of the plan
 };
 

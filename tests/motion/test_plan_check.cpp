@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,44 @@ TEST(PlanCheck, RefusesAMoveTooFastForTheDrivesAndSaysHowLongItMustTake) {
   const double suggested = std::stod(v.reason.substr(at + 9));
   EXPECT_TRUE(check_plan(m, c, line_segment(kPaperFrom, kPaperTo, suggested)).ok);
   EXPECT_FALSE(check_plan(m, c, line_segment(kPaperFrom, kPaperTo, suggested - 0.005)).ok);
+}
+
+TEST(PlanCheck, TheHighestCheckedFeedPassesAndTheNextStepDoesNot) {
+  const Machine m;
+  for (int s = 0; s < kStrategies; ++s) {
+    const ControlSettings c = with_strategy(static_cast<Strategy>(s));
+    std::vector<double> granted;
+    for (const double duration : {0.4, 0.45, 0.5, 0.55, 0.6, 0.8, 1.2}) {
+      const Segment move = line_segment(kPaperFrom, kPaperTo, duration);
+      const std::span<const Segment> motion(&move, 1);
+      const PlanVerdict at_one = check_plan(m, c, motion);
+      ASSERT_TRUE(at_one.ok) << at_one.reason;
+      const double f = highest_checked_feed(m, c, motion);
+      granted.push_back(f);
+      ASSERT_GE(f, 1.0);
+      ASSERT_LE(f, kMaxFeedOverride);
+      PlanCheckOptions at;
+      at.feed_limit = f;
+      EXPECT_TRUE(check_plan(m, c, motion, at).ok) << duration << " s at " << f;
+      if (f < kMaxFeedOverride) {
+        at.feed_limit = f + 0.125;
+        EXPECT_FALSE(check_plan(m, c, motion, at).ok) << duration << " s at " << f + 0.125;
+      }
+      // Speeds scale with the feed: no more than the drive speed limit allows.
+      EXPECT_LE(f * at_one.peak_drive_speed, m.limits.drive_speed * (1 + 1e-9));
+      // Running at f steadily is the same path in duration / f, which the check at 100 %
+      // must accept.
+      const PlanVerdict faster = check_plan(m, c, line_segment(kPaperFrom, kPaperTo, duration / f));
+      EXPECT_TRUE(faster.ok) << duration << " s at " << f << ": " << faster.reason;
+    }
+    // From at the limit to well within it, and more time never grants less.
+    EXPECT_EQ(granted.front(), 1.0);
+    EXPECT_EQ(granted.back(), kMaxFeedOverride);
+    EXPECT_TRUE(std::is_sorted(granted.begin(), granted.end()));
+    EXPECT_GT(std::count_if(granted.begin(), granted.end(),
+                            [](double f) { return f > 1.0 && f < kMaxFeedOverride; }),
+              0);
+  }
 }
 
 TEST(PlanCheck, RefusesTooMuchForceAndPrefersTheInfinityStrategy) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "archi/model/workspace.hpp"
 #include "archi/program/parse_program.hpp"
@@ -120,7 +121,7 @@ TEST(Core, RefusesBadCommandsAndNothingMoves) {
       {"negative gain", Command::set_gains({-1.0, 1.0, 1.0}, {1.0, 1.0, 1.0}),
        RejectReason::out_of_range},
       {"NaN gain", Command::set_gains({1.0, 1.0, 1.0}, {nan, 1.0, 1.0}), RejectReason::not_finite},
-      {"feed override above 1", Command::feed_override(1.5), RejectReason::out_of_range},
+      {"feed override above 150 %", Command::feed_override(1.51), RejectReason::out_of_range},
       {"preload beyond half the force limit", Command::select_strategy(Strategy::two_arm, 500.0),
        RejectReason::out_of_range},
   };
@@ -343,6 +344,62 @@ TEST(Core, PauseAndResumeAProgram) {
   run_while(h, CoreState::moving, 10000);
   EXPECT_EQ(h.core->state(), CoreState::enabled);
   EXPECT_EQ(h.desired(), kPaperEnd);
+}
+
+/// Runs the move to `to` in `duration` s at a feed override of 150 %: the ticks it took, the
+/// feed limit the core published while it ran, and its largest drive speed and force.
+struct FastMove {
+  int ticks = 0;
+  double feed_limit = 0.0;
+  double peak_speed = 0.0;  ///< m/s, from the drive positions tick to tick
+  double peak_force = 0.0;  ///< N, written
+  double peak_feed = 0.0;
+};
+FastMove move_at_150_percent(CoreHarness& h, const Pose& to, double duration) {
+  FastMove m;
+  EXPECT_TRUE(h.accepted(Command::feed_override(1.5)));
+  const auto r = h.send(Command::move(to, duration, Profile::sine_ramp));
+  EXPECT_TRUE(r && r->accepted) << (r ? r->message() : "no reply");
+  Vec4 q = h.core->last_sample().drive_position;
+  while (h.core->state() == CoreState::moving && m.ticks < 20000) {
+    h.ticks(1);
+    ++m.ticks;
+    const TelemetrySample& s = h.core->last_sample();
+    for (int i = 0; i < 4; ++i) {
+      m.peak_speed = std::max(m.peak_speed, std::abs(s.drive_position[i] - q[i]) / 0.0005);
+      m.peak_force = std::max(m.peak_force, std::abs(s.drive_force[i]));
+    }
+    q = s.drive_position;
+    m.peak_feed = std::max(m.peak_feed, s.feed);
+    if (m.ticks == 100) m.feed_limit = h.shared->status.load().feed_limit;
+  }
+  return m;
+}
+
+TEST(Core, FeedOverrideAbove100IsGrantedOnlyAsFarAsThePlanCheckCovered) {
+  CoreHarness h;
+  const Limits& limits = h.config.machine.limits;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  // The paper's move in 0.4 s is near the drive speed limit (0.38 s is refused): 150 % would
+  // pass it, so the core runs it at what its check covered.
+  const FastMove near = move_at_150_percent(h, kPaperEnd, 0.4);
+  EXPECT_LT(near.feed_limit, 1.5);
+  EXPECT_GE(near.feed_limit, 1.0);
+  EXPECT_NEAR(near.peak_feed, near.feed_limit, 1e-12);
+  EXPECT_NEAR(near.ticks, 800 / near.feed_limit, 20);
+  EXPECT_LE(near.peak_speed, limits.drive_speed * 1.02);
+  EXPECT_LE(near.peak_force, limits.drive_force);
+  h.ticks(200);
+  // Back in 1.2 s: far from every limit, 150 % is granted and it takes 0.8 s.
+  const FastMove slow = move_at_150_percent(h, kPaperStart, 1.2);
+  EXPECT_DOUBLE_EQ(slow.feed_limit, 1.5);
+  EXPECT_NEAR(slow.peak_feed, 1.5, 1e-12);
+  EXPECT_NEAR(slow.ticks, 1600, 20);
+  EXPECT_LE(slow.peak_force, limits.drive_force);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  std::cout << "[measured] 150 % asked: the 0.4 s paper move granted " << 100 * near.feed_limit
+            << " % (" << near.ticks << " ticks, peak drive speed " << near.peak_speed << " m/s of "
+            << limits.drive_speed << "); the 1.2 s one 150 % (" << slow.ticks << " ticks)\n";
 }
 
 TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {

@@ -146,7 +146,7 @@ double number_after(const std::string& text, const std::string& before) {
   return at == std::string::npos ? std::nan("") : std::atof(text.c_str() + at + before.size());
 }
 
-TEST(CtlRun, AtHalfFeedTheProgramTakesTwiceItsTime) {
+TEST(CtlRun, AtHalfFeedTheProgramTakesTwiceItsTimeAt150PercentTwoThirds) {
   const std::string shm = unique_shm_name();
   auto core = start_core(shm);
   CoreClient watcher = connect_when_up(shm);
@@ -161,10 +161,20 @@ TEST(CtlRun, AtHalfFeedTheProgramTakesTwiceItsTime) {
   EXPECT_GT(took, 1.9 * planned) << out;
   EXPECT_LT(took, 2.0 * planned + 0.5) << out;
   EXPECT_LT(pose_error(watcher.status(), kShortProgramEnd), 1e-9);
+  // At 150 %, granted (the program is far from the drive limits): two thirds of its time.
+  // (Its G0 now starts from the end of the last run: a plan of its own.)
+  const auto [rc_fast, out_fast] = ctl(shm, {"run", program.path(), "--feed-override", "150"});
+  EXPECT_EQ(rc_fast, 0) << out_fast;
+  EXPECT_EQ(out_fast.find("run at "), std::string::npos) << out_fast;
+  EXPECT_DOUBLE_EQ(watcher.status().feed_limit, 1.5);
+  const double planned_fast = number_after(out_fast, " segments, ");
+  const double took_fast = number_after(out_fast, "program done in ");
+  EXPECT_LT(took_fast, planned_fast / 1.5 + 0.3) << out_fast;
+  EXPECT_GT(took_fast, planned_fast / 1.5 - 0.1) << out_fast;
   // Above what the core runs: a usage error, nothing sent.
-  EXPECT_EQ(ctl(shm, {"run", program.path(), "--feed-override", "150"}).first, 2);
-  std::cout << "[measured] archi-ctl run at 50 %: " << took << " s for " << planned
-            << " s planned\n";
+  EXPECT_EQ(ctl(shm, {"run", program.path(), "--feed-override", "151"}).first, 2);
+  std::cout << "[measured] archi-ctl run at 50 %: " << took << " s, at 150 %: " << took_fast
+            << " s, for " << planned << " and " << planned_fast << " s planned\n";
 }
 
 TEST(CtlRun, LosingTheCoreMidRunExits3) {

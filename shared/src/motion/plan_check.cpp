@@ -99,12 +99,13 @@ struct Prediction {
 class Predictor {
  public:
   // `step`: the time between two samples; λ's rate bound is per control tick.
-  Predictor(const Machine& machine, const ControlSettings& control, double step)
+  Predictor(const Machine& machine, const ControlSettings& control, double step, double feed_limit)
       : machine_(machine),
         control_(control),
         distribution_(machine, control.continuity_slack,
                       control.lambda_rate * step / control.period),
-        ramp_rate_(kMaxFeedOverride / control.feed_ramp_time) {}
+        feed_limit_(feed_limit),
+        ramp_rate_(control.feed_ramp_rate()) {}
 
   // In time order: the distribution keeps its continuity from one sample to the next.
   Prediction operator()(const Setpoint& sp) {
@@ -113,7 +114,7 @@ class Predictor {
     if (!p.workspace.ok()) return p;
     const Jacobian jm = *jacobian(machine_.geometry, sp.pose);  // reachable: checked above
     const DriveVelocities qd = jm * sp.velocity;
-    p.speed = kMaxFeedOverride * qd.cwiseAbs().maxCoeff(&p.speed_drive);
+    p.speed = feed_limit_ * qd.cwiseAbs().maxCoeff(&p.speed_drive);
     const Wrench wrench = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration);
     const DriveForces fric = friction(machine_.inertia, qd);
     // The controller's distribution: friction in, the minimum infinity norm over the sum.
@@ -139,9 +140,9 @@ class Predictor {
     const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
     const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
     const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
-    const DriveForces full = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    const DriveForces full = friction(machine_.inertia, DriveVelocities(feed_limit_ * qd));
     out.programmed = least_peak(*jm, w1 + g, friction(machine_.inertia, qd));
-    const double f2 = kMaxFeedOverride * kMaxFeedOverride;
+    const double f2 = feed_limit_ * feed_limit_;
     for (const double s : {0.0, f2})
       for (const double rate : {-ramp_rate_, ramp_rate_}) {
         const Wrench w = s * w1 + rate * w2 + g;
@@ -179,9 +180,9 @@ class Predictor {
     const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
     const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
     const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
-    const DriveForces full = friction(machine_.inertia, DriveVelocities(kMaxFeedOverride * qd));
+    const DriveForces full = friction(machine_.inertia, DriveVelocities(feed_limit_ * qd));
     const DriveVector k = null_vector(jm);
-    const double f2 = kMaxFeedOverride * kMaxFeedOverride;
+    const double f2 = feed_limit_ * feed_limit_;
     // F̄ is linear in the wrench: three minimum-norm solutions serve every corner.
     const DriveForces fbar1 = ForceDistribution::min_euclidean(jm, w1);
     const DriveForces fbar2 = ForceDistribution::min_euclidean(jm, w2);
@@ -226,7 +227,8 @@ class Predictor {
   const Machine& machine_;
   const ControlSettings& control_;
   ForceDistribution distribution_;
-  double ramp_rate_;  // |ḟ| at the feed ramp (1/s)
+  double feed_limit_;  // f_max
+  double ramp_rate_;   // |ḟ| at the feed ramp (1/s)
 };
 
 }  // namespace
@@ -235,7 +237,8 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        std::span<const Segment> motion, const PlanCheckOptions& options) {
   const double step = options.time_step > 0.0 ? std::min(options.time_step, 0.001) : 0.0005;
   const Limits& lim = machine.limits;
-  Predictor predict(machine, control, step);
+  const double feed_limit = std::clamp(options.feed_limit, 1.0, kMaxFeedOverride);
+  Predictor predict(machine, control, step, feed_limit);
   PlanVerdict v;
   double t0 = 0.0;
   constexpr int kCancelEvery = 256;  // samples between two questions to options.cancelled
@@ -346,6 +349,26 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
 PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        const Segment& segment, const PlanCheckOptions& options) {
   return check_plan(machine, control, std::span<const Segment>(&segment, 1), options);
+}
+
+double highest_checked_feed(const Machine& machine, const ControlSettings& control,
+                            std::span<const Segment> motion, const PlanCheckOptions& options) {
+  // Bisection on [1, kMaxFeedOverride]: the top first (most motions pass there or fail far
+  // below it), then two halvings.
+  PlanCheckOptions at = options;
+  double passed = 1.0, failed = kMaxFeedOverride;
+  for (int n = 0; n < 3; ++n) {
+    at.feed_limit = n == 0 ? kMaxFeedOverride : 0.5 * (passed + failed);
+    const PlanVerdict v = check_plan(machine, control, motion, at);
+    if (v.code == PlanRefusal::cancelled) break;
+    if (v.ok) {
+      passed = at.feed_limit;
+      if (n == 0) break;
+    } else {
+      failed = at.feed_limit;
+    }
+  }
+  return passed;
 }
 
 }  // namespace archi

@@ -7,8 +7,10 @@
 
 namespace archi {
 
-/// The fastest a trajectory is followed: feed override ratios run from 0 to this.
-inline constexpr double kMaxFeedOverride = 1.0;
+/// The fastest a trajectory is followed: an operator's feed override runs from 0 to this
+/// ratio (150 %). The core grants above 1 only what a motion's plan check covered
+/// (PlanCheckOptions::feed_limit, highest_checked_feed).
+inline constexpr double kMaxFeedOverride = 1.5;
 
 struct ControlSettings {
   double period = 0.0005;  ///< s: the 2 kHz control tick
@@ -24,10 +26,13 @@ struct ControlSettings {
   /// while the force limit allows it (docs/model.md, "Continuity"); 0: no bound.
   double lambda_rate = ForceDistribution::kDefaultLambdaRate;
   double strategy_blend_time = 0.05;  ///< s: a strategy change blends over this time
-  /// s for the feed to ramp between 0 and kMaxFeedOverride: pause, resume, feed override
-  /// changes, program stop and every controlled stop (e-stop, console lost, shutdown). The
-  /// plan check includes the forces of that ramp anywhere along a motion.
+  /// s for the feed to ramp between 0 and 1 (100 %): pause, resume, feed override changes,
+  /// program stop and every controlled stop (e-stop, console lost, shutdown); from 150 % a
+  /// stop takes 1.5 times this. The plan check includes the forces of that ramp anywhere
+  /// along a motion.
   double feed_ramp_time = 0.1;
+  /// |ḟ| of that ramp (1/s).
+  [[nodiscard]] double feed_ramp_rate() const { return 1.0 / feed_ramp_time; }
   double following_error = 0.005;  ///< m: |e_x| or |e_y| above this latches a fault
   double following_error_theta = 0.03490658503988659;  ///< rad (2°)
 };

@@ -4,8 +4,8 @@
 // predicts (inverse dynamics → distribution under the chosen strategy and preload → friction).
 //
 // The core follows a trajectory x(τ) at a feed f = dτ/dt that an operator or a stop may
-// change at any instant: ẋ = f·x', ẍ = f²·x'' + ḟ·x', with f in [0, kMaxFeedOverride] and
-// |ḟ| ≤ kMaxFeedOverride / feed_ramp_time (pause, resume, feed override, e-stop ramp). So the
+// change at any instant: ẋ = f·x', ẍ = f²·x'' + ḟ·x', with f in [0, f_max] and
+// |ḟ| ≤ 1 / feed_ramp_time (pause, resume, feed override, e-stop ramp). So the
 // force check holds for every such f and ḟ, not only for the programmed f = 1: the wrench is
 // affine in (f², ḟ), each drive's friction lies between none and its full-feed value, and a
 // bound on every strategy's peak force is convex in those, so the worst case is at the
@@ -58,6 +58,9 @@ struct PlanCheckOptions {
   /// s into the first segment where the check begins: the part before it has already run
   /// (a strategy change mid-motion checks only the rest). Clamped to the segment.
   double start_time = 0.0;
+  /// f_max: the highest feed ratio covered, 1 (the programmed feed) to kMaxFeedOverride. Drive
+  /// speeds, friction and feed changes are checked for every feed up to it.
+  double feed_limit = 1.0;
   /// Asked every few hundred samples; true ends the check with PlanRefusal::cancelled and the
   /// reason it returns in `cancel_reason`. Empty: never cancelled.
   std::function<bool(std::string& cancel_reason)> cancelled;
@@ -71,6 +74,13 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
 
 PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        const Segment& segment, const PlanCheckOptions& options = {});
+
+/// The highest feed ratio, 1 to kMaxFeedOverride in steps of 0.125, at which `motion` passes
+/// the check: a bisection, each step one more check of the whole motion (at most three). 1 if
+/// it passes no higher; if a check is cancelled, what passed before it. Call it on a motion
+/// that passed at 1.
+double highest_checked_feed(const Machine& machine, const ControlSettings& control,
+                            std::span<const Segment> motion, const PlanCheckOptions& options = {});
 
 /// "(950.0 mm, −500.0 mm, 90.00°)": a pose for an operator.
 std::string describe_pose(const Pose& x);

@@ -47,8 +47,11 @@ struct StatusSnapshot {
   double preload = 0.0;        ///< N
   Vec3 kp{};                   ///< N/m, N/m, N·m/rad
   Vec3 kd{};                   ///< N·s/m, N·s/m, N·m·s/rad
-  double feed_override = 1.0;  ///< ratio
-  Vec3 jog_max_velocity{};     ///< fastest jog accepted per axis (m/s, m/s, rad/s)
+  double feed_override = 1.0;  ///< ratio, what the operator asked for (0–1.5)
+  /// The highest feed ratio the running (or the ready) motion's plan check covered: the
+  /// core runs min(feed_override, feed_limit). 1 when there is no motion.
+  double feed_limit = 1.0;
+  Vec3 jog_max_velocity{};  ///< fastest jog accepted per axis (m/s, m/s, rad/s)
   ProgramState program = ProgramState::empty;
   std::uint8_t reserved[3] = {};
   std::int32_t program_segments = 0;  ///< segments loaded
