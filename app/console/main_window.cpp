@@ -158,6 +158,8 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
           [this] { link_.send(Command::make(CommandKind::program_resume)); });
   connect(program_, &ProgramPanel::stopRequested, this,
           [this] { link_.send(Command::make(CommandKind::program_stop)); });
+  connect(program_, &ProgramPanel::singleBlockChanged, this,
+          [this](bool on) { link_.send(Command::single_block(on)); });
   connect(program_, &ProgramPanel::feedOverrideChanged, this,
           [this](double r) { link_.send(Command::feed_override(r)); });
   connect(strategy_, &StrategyPanel::applyRequested, this,
@@ -347,6 +349,7 @@ void MainWindow::on_status() {
   work_offsets_->show_status(s);
   program_->show_progress(s.program_line, s.program);
   program_->show_feed_limit(s.feed_limit);
+  program_->show_single_block(s.single_block);
   mechanism_->show_program_progress(
       s.program_line, s.program == ProgramState::running || s.program == ProgramState::paused);
   if (last_state_ != s.state) {

@@ -1,5 +1,6 @@
 #include "program_panel.hpp"
 
+#include <QCheckBox>
 #include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -189,6 +190,12 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   run->addWidget(feed_, 1, 1, 1, 2);
   feed_text_ = new QLabel("100 %");
   run->addWidget(feed_text_, 1, 3);
+  single_block_ = new QCheckBox("Single block");
+  single_block_->setObjectName("singleBlock");
+  single_block_->setToolTip(
+      "The program pauses at rest where each block (line) ends, along its path; Resume runs the "
+      "next block. Takes effect at once, also while a program runs.");
+  run->addWidget(single_block_, 1, 4);
   layout->addLayout(run);
 
   connect(open_, &QPushButton::clicked, this, [this] {
@@ -219,6 +226,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     menu.exec(view_->viewport()->mapToGlobal(at));
   });
   connect(pause_, &QPushButton::clicked, this, &ProgramPanel::pauseRequested);
+  connect(single_block_, &QCheckBox::clicked, this, &ProgramPanel::singleBlockChanged);
   connect(resume_, &QPushButton::clicked, this, &ProgramPanel::resumeRequested);
   connect(stop_, &QPushButton::clicked, this, &ProgramPanel::stopRequested);
   connect(feed_, &QSlider::valueChanged, this, [this](int v) {
@@ -486,6 +494,10 @@ QString ProgramPanel::error_text() const { return error_; }
 
 double ProgramPanel::feed_override() const { return feed_->value() / 100.0; }
 
+void ProgramPanel::show_single_block(bool on) {
+  if (single_block_->isChecked() != on) single_block_->setChecked(on);
+}
+
 void ProgramPanel::show_feed_limit(double limit) {
   if (limit == feed_limit_) return;
   feed_limit_ = limit;
@@ -524,6 +536,7 @@ void ProgramPanel::update_buttons() {
   stop_->setEnabled(commands_enabled_ && (running || paused));
   run_from_->setEnabled(parsed_ && !running && !paused);
   feed_->setEnabled(commands_enabled_);
+  single_block_->setEnabled(commands_enabled_);
 }
 
 }  // namespace archi::console

@@ -22,6 +22,7 @@
 #include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 
+class QCheckBox;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -106,6 +107,8 @@ class ProgramPanel : public QWidget {
   void show_progress(int line, ProgramState state);
   /// The highest feed the core grants the running or ready motion (StatusSnapshot::feed_limit).
   void show_feed_limit(double limit);
+  /// The core's single block mode (StatusSnapshot::single_block): the box follows it.
+  void show_single_block(bool on);
   /// Grey out or enable the run controls (no core, machine not enabled).
   void set_commands_enabled(bool on);
 
@@ -125,6 +128,8 @@ class ProgramPanel : public QWidget {
   void resumeRequested();
   void stopRequested();
   void feedOverrideChanged(double ratio);
+  /// The operator ticked or cleared Single block (the core owns the mode).
+  void singleBlockChanged(bool on);
   /// The loaded program's planned path, for the backplot (empty when nothing is loaded).
   void backplotChanged(const archi::console::Backplot& backplot);
   /// The background check of the loaded program has ended.
@@ -188,6 +193,7 @@ class ProgramPanel : public QWidget {
   QPushButton* stop_ = nullptr;
   QPushButton* run_from_ = nullptr;
   QSlider* feed_ = nullptr;
+  QCheckBox* single_block_ = nullptr;
   QLabel* feed_text_ = nullptr;
 };
 

@@ -22,7 +22,7 @@ bool known(Strategy s) {
 bool known(CommandKind k) {
   const auto v = static_cast<std::uint16_t>(k);
   return v >= static_cast<std::uint16_t>(CommandKind::enable) &&
-         v <= static_cast<std::uint16_t>(CommandKind::select_work_offset);
+         v <= static_cast<std::uint16_t>(CommandKind::single_block);
 }
 
 constexpr double kMaxGainKp = 1.0e7;  ///< N/m (or N·m/rad): far above any stable tuning
@@ -200,6 +200,10 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
                    "work offset beyond +-1000 m on x or y or +-1e6 deg on theta (what a program "
                    "may name)");
       }
+      return RejectReason::none;
+    case CommandKind::single_block:
+      if (c.value != 0.0 && c.value != 1.0)
+        return bad(why, RejectReason::out_of_range, "single block is 1 (on) or 0 (off)");
       return RejectReason::none;
     case CommandKind::select_work_offset:
       if (!valid_work_system(c.work_system))

@@ -286,18 +286,54 @@ void Core::start_trajectory(const Segment* segments, int count, bool program, do
   trajectory_ = Trajectory{
       .segments = segments, .count = count, .program = program, .feed_limit = feed_limit};
   trajectory_.feed = trajectory_.feed_target = granted_feed();
+  trajectory_.find_block();
+}
+
+void Core::Trajectory::find_block() {
+  if (index >= count) return;
+  const int line = segments[index].source_line;
+  block_end = index + 1;
+  block_rest = 0.0;
+  while (block_end < count && segments[block_end].source_line == line)
+    block_rest += segments[block_end++].duration;
+}
+
+// Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
+// so the ramp starts once the block's rest R is within f²/(2·rate) (and one tick), at
+// r = f²/(2R) ≤ rate, the rate the plan check covered; r is recomputed every tick. The last
+// block ends at rest anyway.
+double Core::feed_ramp_rate(double dt) {
+  Trajectory& tr = trajectory_;
+  const double rate = config_.control.feed_ramp_rate();
+  const double f = tr.feed;
+  if (!tr.block_stop) {
+    if (!single_block_ || !tr.program || state_ != CoreState::moving ||
+        program_state_ != ProgramState::running || tr.block_end >= tr.count ||
+        tr.block_end == tr.released_block_end || tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
+      return rate;
+    tr.block_stop = true;
+    tr.stop_at = tr.block_end;
+    tr.feed_target = 0.0;
+    program_state_ = ProgramState::paused;
+    status_dirty_ = true;
+    log("single block: pausing at the end of its block");
+  }
+  // Past it by a fraction of a tick's travel once the feed is nearly 0: the rest at full rate.
+  const double rest = tr.index < tr.stop_at ? tr.to_block_end() : 0.0;
+  return rest > 0.0 ? std::min(rate, f * f / (2.0 * rest)) : rate;
 }
 
 Setpoint Core::advance_trajectory(double dt) {
   Trajectory& tr = trajectory_;
   const double f0 = tr.feed;
-  const double ramp = dt * config_.control.feed_ramp_rate();
+  const double ramp = dt * feed_ramp_rate(dt);
   tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
   const double feed_rate = (tr.feed - f0) / dt;
   tr.t += 0.5 * (f0 + tr.feed) * dt;
   while (tr.index < tr.count && tr.t >= tr.segments[tr.index].duration) {
     tr.t -= tr.segments[tr.index].duration;
     ++tr.index;
+    tr.find_block();
   }
   if (tr.index >= tr.count) {  // done: at rest at the last segment's end
     const Segment& last = tr.segments[tr.count - 1];
@@ -558,6 +594,7 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
       break;
     case CoreState::moving:
       trajectory_.feed_target = 0.0;
+      trajectory_.block_stop = false;  // a stop ramps at the full rate
       break;
   }
   state_ = CoreState::stopping;
@@ -639,7 +676,7 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.fault = fault_;
   s.strategy = controller_.strategy();
   s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
-                       ? trajectory_.segments[trajectory_.index].source_line
+                       ? trajectory_.segments[trajectory_.running_segment()].source_line
                        : -1;
   s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(
       timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
@@ -676,6 +713,7 @@ void Core::publish_status() {
   st.kp = controller_.settings().kp;
   st.kd = controller_.settings().kd;
   st.feed_override = feed_override_;
+  st.single_block = single_block_;
   st.feed_limit = state_ == CoreState::moving && source_ == Source::trajectory
                       ? trajectory_.feed_limit
                       : (program_state_ == ProgramState::ready ? program_feed_limit_ : 1.0);
@@ -684,8 +722,8 @@ void Core::publish_status() {
   st.program_segments = program_count_;
   const bool running =
       source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
-  st.program_segment = running ? trajectory_.index : -1;
-  st.program_line = running ? trajectory_.segments[trajectory_.index].source_line : -1;
+  st.program_segment = running ? trajectory_.running_segment() : -1;
+  st.program_line = running ? trajectory_.segments[trajectory_.running_segment()].source_line : -1;
   st.loop = stats_.summary();
   st.telemetry_published = shared_.core.telemetry.published();
   st.commands_accepted = accepted_;

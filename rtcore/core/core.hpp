@@ -114,6 +114,22 @@ class Core {
     double feed_target = 1.0;
     bool program = false;
     double feed_limit = 1.0;  ///< the highest feed its plan check covered (PlanResult)
+    // The block (source line) segments[index] belongs to: the first segment after it, and the
+    // duration of its segments after segments[index].
+    int block_end = 0;
+    double block_rest = 0.0;
+    bool block_stop = false;      ///< single block: ramping to rest at stop_at, or there
+    int stop_at = -1;             ///< single block: the block end it stops at
+    int released_block_end = -1;  ///< single block: resumed at this block end, run past it
+    /// After index changed: block_end and block_rest. Real-time (the segments of one block).
+    void find_block();
+    /// The segment an operator sees running: a single block stop that came to rest exactly
+    /// where its block ends (index already past it) is still after that block.
+    [[nodiscard]] int running_segment() const {
+      return block_stop && index >= stop_at && stop_at > 0 ? stop_at - 1 : index;
+    }
+    /// Trajectory time to the end of the block (s).
+    [[nodiscard]] double to_block_end() const { return segments[index].duration - t + block_rest; }
   };
   /// The feed the operator asked for, within what the running motion's check covered.
   [[nodiscard]] double granted_feed() const {
@@ -179,6 +195,9 @@ class Core {
   Setpoint advance(double dt);
   /// Follows `count` checked segments from their start, at the granted feed. Real-time.
   void start_trajectory(const Segment* segments, int count, bool program, double feed_limit);
+  /// The feed's ramp rate this tick (1/s): the checked one, or lower so that a single block
+  /// stop ends where its block ends. Starts that stop when it is due. Real-time.
+  double feed_ramp_rate(double dt);
   Setpoint advance_trajectory(double dt);
   Setpoint advance_jog(double dt);
   void supervise(const DriveReadout& in, double dt);
@@ -240,6 +259,7 @@ class Core {
   double program_motion_ = 0.0;    ///< s: the loaded segments' durations, added up
   MotionContext program_context_;  ///< what the committed program was checked in
   double feed_override_ = 1.0;
+  bool single_block_ = false;
   double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
 
   // Outstanding plan check: pending until its result comes back, even when answered early.

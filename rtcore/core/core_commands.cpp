@@ -123,6 +123,14 @@ void Core::handle(const Command& c) {
     case CommandKind::feed_override:
       on_feed(c);
       return;
+    case CommandKind::single_block:
+      single_block_ = c.value == 1.0;
+      status_dirty_ = true;
+      reply(c.sequence, true, RejectReason::none,
+            single_block_ ? "single block: a program pauses at the end of each block (Resume runs "
+                            "the next)"
+                          : "single block off");
+      return;
     case CommandKind::select_strategy:
       on_strategy(c);
       return;
@@ -648,6 +656,10 @@ void Core::on_program(const Command& c) {
       }
       trajectory_.feed_target = granted_feed();
       program_state_ = ProgramState::running;
+      if (trajectory_.block_stop) {  // single block: run the next block
+        trajectory_.block_stop = false;
+        trajectory_.released_block_end = trajectory_.stop_at;
+      }
       reply(c.sequence, true, RejectReason::none, "resuming");
       return;
     case CommandKind::program_stop:

@@ -1,5 +1,6 @@
 // The console against a real archi-rtcore with the simulated plant: every action goes
 // through the protocol, and what the tests see is what the core did.
+#include <QCheckBox>
 #include <QDir>
 #include <QFile>
 #include <QKeyEvent>
@@ -307,6 +308,42 @@ TEST_F(Console, AProgramPausesAndResumesAlongItsPath) {
   program->resume_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
   ASSERT_TRUE(wait_until([&] { return status().program != ProgramState::running; }, 30000));
+  EXPECT_EQ(status().state, CoreState::enabled) << status().fault_message();
+  EXPECT_NEAR(setpoint().z(), 0.0, 1e-6) << "full-turn.ngc ends at C0";
+}
+
+TEST_F(Console, SingleBlockPausesTheProgramAtEachBlockEndUntilResumed) {
+  enable();
+  window_->show_control_tab(MainWindow::ControlTab::program);
+  ProgramPanel* program = window_->program_panel();
+  auto* single_block = program->findChild<QCheckBox*>("singleBlock");
+  ASSERT_NE(single_block, nullptr);
+  ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"))
+      << program->error_text().toStdString();
+  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));
+  single_block->click();
+  ASSERT_TRUE(wait_until([&] { return status().single_block; }, 1000)) << "the core owns it";
+  program->start_button()->click();
+  std::vector<int> paused_after;  // the line running when each pause came to rest
+  for (int pause = 0; pause < 2; ++pause) {
+    ASSERT_TRUE(wait_until(
+        [&] { return status().program == ProgramState::paused && link_->latest()->feed == 0.0; },
+        10000))
+        << "pause " << pause << ": " << program_state_name(status().program);
+    paused_after.push_back(status().program_line);
+    const Pose held = setpoint();
+    pump(200);
+    EXPECT_LT((setpoint() - held).norm(), 1e-9) << "at rest where the block ends";
+    ASSERT_TRUE(wait_until([&] { return program->resume_button()->isEnabled(); }, 1000));
+    program->resume_button()->click();
+    ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
+  }
+  EXPECT_EQ(paused_after, (std::vector<int>{6, 7})) << "after the G0 and after the first turn";
+  // Off again: the rest runs through.
+  single_block->click();
+  ASSERT_TRUE(wait_until([&] { return !status().single_block; }, 1000));
+  ASSERT_TRUE(wait_until([&] { return status().program != ProgramState::running; }, 30000))
+      << program_state_name(status().program);
   EXPECT_EQ(status().state, CoreState::enabled) << status().fault_message();
   EXPECT_NEAR(setpoint().z(), 0.0, 1e-6) << "full-turn.ngc ends at C0";
 }

@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     }
     case CommandKind::feed_override:
-      require(c.value >= 0.0 && c.value <= 1.0);
+      require(c.value >= 0.0 && c.value <= kMaxFeedOverride);
       break;
     case CommandKind::select_strategy:
       require(std::isfinite(c.value) && std::abs(c.value) <= config.machine.limits.drive_force);
@@ -70,6 +70,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     case CommandKind::select_work_offset:
       require(valid_work_system(c.work_system));
+      break;
+    case CommandKind::single_block:
+      require(c.value == 0.0 || c.value == 1.0);
       break;
     default:
       break;

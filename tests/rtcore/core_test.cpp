@@ -402,6 +402,62 @@ TEST(Core, FeedOverrideAbove100IsGrantedOnlyAsFarAsThePlanCheckCovered) {
             << limits.drive_speed << "); the 1.2 s one 150 % (" << slow.ticks << " ticks)\n";
 }
 
+TEST(Core, SingleBlockPausesAtRestWhereEachBlockOfABlendedProgramEnds) {
+  // Three blended lines (G64): the path runs through their joins at speed.
+  const ParsedProgram parsed =
+      parse_program("G90 G21 G64 P0.05 F3000\nG1 X1000\nG1 X1000 Y-530\nG1 X1040 Y-530\nM2\n");
+  ASSERT_TRUE(parsed.ok());
+  const PlannedProgram planned = plan_program(parsed, kPaperStart, ProgramPlanning{});
+  ASSERT_TRUE(planned.ok()) << planned.error().message;
+  auto block_end = [&](int line) {  // where the segments of `line` end
+    Pose end = Pose::Zero();
+    for (const Segment& seg : planned->segments)
+      if (seg.source_line == line) end = seg.end;
+    return end;
+  };
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::single_block(true)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
+  for (const Segment& seg : planned->segments)
+    ASSERT_TRUE(h.accepted(Command::program_segment(seg)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_commit)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_start)));
+  const double rate = h.config.control.feed_ramp_rate();
+  double feed = 1.0, steepest = 0.0;
+  int pauses = 0;
+  for (const int line : {2, 3}) {
+    // Runs at full feed to near the block's end, then ramps down to rest there.
+    int n = 0;
+    while (!(h.core->last_sample().feed == 0.0 && h.core->state() == CoreState::moving) &&
+           n < 20000) {
+      h.ticks(1);
+      ++n;
+      const double f = h.core->last_sample().feed;
+      steepest = std::max(steepest, (feed - f) / 0.0005);
+      feed = f;
+    }
+    ASSERT_EQ(h.core->last_sample().feed, 0.0) << "line " << line;
+    ++pauses;
+    EXPECT_EQ(h.shared->status.load().program, ProgramState::paused);
+    EXPECT_LT((h.desired() - block_end(line)).head<2>().norm(), 2e-6) << "line " << line;
+    h.ticks(200);  // it stays there
+    EXPECT_LT((h.desired() - block_end(line)).head<2>().norm(), 2e-6) << "line " << line;
+    EXPECT_EQ(h.core->state(), CoreState::moving);
+    ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_resume)));
+    feed = 1.0;
+    h.ticks(400);  // back at speed, into the next block
+  }
+  // The last block ends at rest: the program ends, no pause.
+  run_while(h, CoreState::moving, 20000);
+  EXPECT_EQ(h.core->state(), CoreState::enabled);
+  EXPECT_EQ(pauses, 2);
+  EXPECT_LT((h.desired() - block_end(4)).head<2>().norm(), 1e-9);
+  // Never steeper than the feed change the plan check covered.
+  EXPECT_LE(steepest, rate * (1.0 + 1e-9));
+  EXPECT_GT(steepest, 0.5 * rate);
+}
+
 TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {
   CoreHarness h;
   h.attach(kProtocolVersion + 6);

@@ -292,6 +292,8 @@ CommandReply CoreClient::send_program(std::span<const Segment> segments) {
   return send(Command::make(CommandKind::program_commit));
 }
 
+CommandReply CoreClient::set_single_block(bool on) { return send(Command::single_block(on)); }
+
 CommandReply CoreClient::set_feed_override(double ratio) {
   return send(Command::feed_override(ratio));
 }

@@ -69,6 +69,12 @@ Command Command::feed_override(double ratio) {
   return c;
 }
 
+Command Command::single_block(bool on) {
+  Command c = make(CommandKind::single_block);
+  c.value = on ? 1.0 : 0.0;
+  return c;
+}
+
 Command Command::select_strategy(Strategy strategy, double preload_N) {
   Command c = make(CommandKind::select_strategy);
   c.strategy = strategy;
@@ -151,6 +157,8 @@ std::string_view command_name(CommandKind k) {
       return "set_work_offset";
     case CommandKind::select_work_offset:
       return "select_work_offset";
+    case CommandKind::single_block:
+      return "single_block";
   }
   return "unknown";
 }

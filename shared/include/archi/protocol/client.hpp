@@ -102,6 +102,8 @@ class CoreClient {
   /// Stops a move or a program along its path, then holds (no fault).
   CommandReply stop_program();
   CommandReply set_feed_override(double ratio);
+  /// On: a running program pauses at the end of each block; resume_program() runs the next.
+  CommandReply set_single_block(bool on);
   /// Jog at `velocity` (m/s, m/s, rad/s) for `lease_s`; call again before the lease ends to
   /// keep going, with zero velocity (or stop renewing) to stop.
   CommandReply jog(const PoseRate& velocity, double lease_s = kDefaultJogLease);

@@ -25,7 +25,7 @@ enum class CommandKind : std::uint16_t {
   program_pause = 11,       ///< decelerate along the path to rest (feed to 0)
   program_resume = 12,      ///< accelerate back to the feed override
   program_stop = 13,        ///< decelerate along the path to rest, then hold; program stays ready
-  feed_override = 14,       ///< `value` in [0, 1]: the rate at which trajectories are followed
+  feed_override = 14,       ///< `value` in [0, 1.5]: the rate at which trajectories are followed
   select_strategy = 15,     ///< `strategy` and `value` = preload P (N, two-arm strategy only)
   set_gains = 16,           ///< `kp`, `kd` (not while moving or jogging)
   ping = 17,                ///< answered at once, changes nothing: the command round trip
@@ -33,6 +33,7 @@ enum class CommandKind : std::uint16_t {
                             ///< switches, set the positions, move to the safe pose
   set_work_offset = 19,     ///< `work_system` (1..6: G54..G59, 0: G92) := `work_offset`; at rest
   select_work_offset = 20,  ///< `work_system` (1..6) becomes the active one; at rest
+  single_block = 21,        ///< `value` 1: a program pauses at the end of each block; 0: runs on
 };
 
 /// Segments one program holds in the core: a longer program is refused at planning, before
@@ -68,7 +69,7 @@ struct Command {
   Vec3 velocity{};        ///< jog: nacelle velocity (m/s, m/s, rad/s)
   double duration = 0.0;  ///< move: s
   double lease = 0.0;     ///< jog: s the velocity holds unless renewed (≤ kMaxJogLease)
-  double value = 0.0;     ///< select_strategy: preload P (N); feed_override: ratio in [0, 1]
+  double value = 0.0;     ///< select_strategy: preload P (N); feed_override: ratio in [0, 1.5]
   Vec3 kp{};              ///< set_gains: N/m, N/m, N·m/rad
   Vec3 kd{};              ///< set_gains: N·s/m, N·s/m, N·m·s/rad
   WireSegment segment{};  ///< program_segment
@@ -81,6 +82,7 @@ struct Command {
   static Command move(const Pose& target, double duration_s, Profile profile);
   static Command program_segment(const Segment& segment);
   static Command feed_override(double ratio);
+  static Command single_block(bool on);
   static Command select_strategy(Strategy strategy, double preload_N);
   static Command set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd);
   static Command set_work_offset(int system, const Pose& offset);

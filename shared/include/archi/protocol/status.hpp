@@ -53,7 +53,8 @@ struct StatusSnapshot {
   double feed_limit = 1.0;
   Vec3 jog_max_velocity{};  ///< fastest jog accepted per axis (m/s, m/s, rad/s)
   ProgramState program = ProgramState::empty;
-  std::uint8_t reserved[3] = {};
+  bool single_block = false;  ///< a running program pauses at the end of each block
+  std::uint8_t reserved[2] = {};
   std::int32_t program_segments = 0;  ///< segments loaded
   std::int32_t program_segment = -1;  ///< index of the running segment, −1 for none
   std::int32_t program_line = -1;     ///< its source line
