@@ -11,3 +11,6 @@ if(TARGET archi-sim)
   target_compile_definitions(archi_sim_tests PRIVATE ARCHI_SIM="$<TARGET_FILE:archi-sim>")
   add_dependencies(archi_sim_tests archi-sim)
 endif()
+
+# The time-optimal feed planner against brute force, a closed form and the plant.
+archi_add_test(archi_feed_tests SOURCES test_time_optimal_feed.cpp LIBS archi_motion)

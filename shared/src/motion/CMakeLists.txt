@@ -9,6 +9,8 @@ add_library(archi_motion STATIC
   cartesian_controller.cpp
   plan_check.cpp
   simulation.cpp
+  feed_constraints.cpp
+  time_optimal_feed.cpp
 )
 add_library(archi::motion ALIAS archi_motion)
 target_link_libraries(archi_motion PUBLIC archi_model PRIVATE archi_warnings)

@@ -38,10 +38,16 @@ PathPoint path_point(const Segment& seg, double s) {
 
 }  // namespace
 
-Pose pose_along(const Segment& segment, double s) {
-  Pose p;
-  p << path_point(segment, s).p, segment.start.z() + s * (segment.end.z() - segment.start.z());
-  return p;
+Pose pose_along(const Segment& segment, double s) { return derivatives_along(segment, s).pose; }
+
+PathDerivatives derivatives_along(const Segment& segment, double s) {
+  const PathPoint path = path_point(segment, s);
+  const double dtheta = segment.end.z() - segment.start.z();
+  PathDerivatives out;
+  out.pose << path.p, segment.start.z() + s * dtheta;
+  out.first << path.dp, dtheta;
+  out.second << path.ddp, 0.0;
+  return out;
 }
 
 Setpoint sample(const Segment& segment, double t) {

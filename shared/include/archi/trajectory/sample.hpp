@@ -14,4 +14,13 @@ Setpoint sample(const Segment& segment, double t);
 /// sample() puts C at where the law reaches s, θ blended likewise. Real-time.
 Pose pose_along(const Segment& segment, double s);
 
+/// The pose at the fraction `s` of `segment`'s path and its derivatives with respect to s:
+/// ẋ = x′ ṡ and ẍ = x′ s̈ + x″ ṡ² along the path, whatever the time law. Real-time.
+struct PathDerivatives {
+  Pose pose = Pose::Zero();
+  PoseRate first = PoseRate::Zero();   ///< x′ = dx/ds
+  PoseRate second = PoseRate::Zero();  ///< x″ = d²x/ds²
+};
+PathDerivatives derivatives_along(const Segment& segment, double s);
+
 }  // namespace archi

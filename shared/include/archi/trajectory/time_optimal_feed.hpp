@@ -1,0 +1,71 @@
+#pragma once
+// The fastest feed along a segment's path that every drive's speed and force limit allow
+// under a force distribution strategy: TOPP-RA (Pham & Pham, IEEE T-RO 34(3) 2018) on a grid
+// of path points, each point's constraints those of feed_constraints.hpp. Under the minimum
+// infinity norm λ is free at every point, so the same path is planned faster within the same
+// force limit (docs/time-optimal-feed.md). Not real-time: the planner runs before a motion.
+#include <stdexcept>
+#include <vector>
+
+#include "archi/distribution/force_distribution.hpp"
+#include "archi/model/machine.hpp"
+#include "archi/trajectory/feed_constraints.hpp"
+#include "archi/trajectory/segment.hpp"
+
+namespace archi {
+
+/// A path the planner cannot parameterise: says where and why.
+class FeedPlanError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct FeedPlanOptions {
+  Strategy strategy = Strategy::min_infinity;
+  double preload = 0.0;     ///< N: P of the two-arm strategy
+  int intervals = 200;      ///< N: grid s_0 = 0 … s_N = 1, evenly spaced
+  double force_limit = 0;   ///< N per drive; 0: the machine's
+  double speed_limit = 0;   ///< m/s per drive; 0: the machine's
+};
+
+/// The feed at one grid point.
+struct FeedSample {
+  double s = 0.0;             ///< fraction of the path
+  double rate = 0.0;          ///< ṡ (1/s)
+  double acceleration = 0.0;  ///< s̈ on [s_i, s_{i+1}] (1/s²); the last point repeats the one before
+  double time = 0.0;          ///< s from the start
+  FeedLimit limit = FeedLimit::none;  ///< the tightest constraint at (s̈, ṡ²) here
+  int drive = -1, other = -1;         ///< its drives (0-based; −1 for none)
+};
+
+struct FeedPlan {
+  std::vector<FeedSample> points;  ///< N + 1, from rest to rest
+  double duration = 0.0;           ///< s
+};
+
+/// TOPP-RA: the controllable sets K_N = {0}, K_i = {x : some admissible u leads into K_{i+1}}
+/// backwards (two 2-variable LPs per point), then forwards from x_0 = 0 the largest admissible
+/// u that stays controllable, x_{i+1} = x_i + 2 Δ u_i. Throws FeedPlanError where the path
+/// leaves the reach, the grid is too coarse or no feed can keep the limits (even at rest).
+FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
+                                const FeedPlanOptions& options = {});
+
+/// The plan at time t: s, ṡ and s̈ of its interval's parabola (constant s̈ on each grid
+/// interval, TOPP-RA's parameterisation); at rest before and after it.
+struct FeedState {
+  double s = 0.0, rate = 0.0, acceleration = 0.0;
+  double time = 0.0;  ///< s
+};
+FeedState feed_state(const FeedPlan& plan, double t);
+
+/// The plan as the core runs motions, smoothed so that it can be tracked: s(t) through a moving
+/// average over `smoothing_time` τ (s_f(t) = (1/τ) ∫ s over [t − τ, t]), which keeps s̈ within
+/// the plan's range and bounds the jerk by (s̈_max − s̈_min)/τ, at the price of τ more time
+/// (docs/time-optimal-feed.md, "Smoothness"). Cut into Profile::path segments of about
+/// `knot_time` along `path`, each the quintic Hermite polynomial through s_f's ṡ and s̈ at its
+/// ends: velocity and acceleration continuous at every join, from rest to rest. The plan check
+/// (motion/plan_check.hpp) checks it like any motion.
+std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan,
+                                   double smoothing_time, double knot_time = 0.002);
+
+}  // namespace archi

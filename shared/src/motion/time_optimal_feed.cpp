@@ -1,0 +1,198 @@
+#include "archi/trajectory/time_optimal_feed.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+
+namespace archi {
+namespace {
+
+std::string at(double s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "at %.1f %% of the path", 100.0 * s);
+  return buf;
+}
+
+}  // namespace
+
+FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
+                                const FeedPlanOptions& options) {
+  const int n = options.intervals;
+  if (n < 2) throw FeedPlanError("feed plan: at least 2 grid intervals, not " + std::to_string(n));
+  const double force_limit =
+      options.force_limit > 0.0 ? options.force_limit : machine.limits.drive_force;
+  const double speed_limit =
+      options.speed_limit > 0.0 ? options.speed_limit : machine.limits.drive_speed;
+  if (force_limit > machine.limits.drive_force || speed_limit > machine.limits.drive_speed)
+    throw FeedPlanError("feed plan: the force and speed limits may not exceed the machine's");
+  const double step = 1.0 / n;  // Δ
+  const auto size = static_cast<std::size_t>(n) + 1;
+
+  // Each point's constraints in (u, x), λ eliminated.
+  std::vector<FeedConstraints> rows(size);
+  for (std::size_t i = 0; i < size; ++i) {
+    const double s = static_cast<double>(i) * step;
+    FeedConstraints raw;
+    if (!feed_constraints(machine, options.strategy, options.preload, path, s, force_limit,
+                          speed_limit, &raw))
+      throw FeedPlanError("feed plan: " + at(s) +
+                          " an arm cannot reach the path, J_m is singular or the drives do not "
+                          "move; plan a path inside the workspace that moves");
+    rows[i] = eliminate_internal_force(raw);
+  }
+
+  // Backward pass (TOPP-RA Algorithm 1): K_N = [0, 0] (the motion ends at rest).
+  std::vector<FeedInterval> controllable(size);
+  controllable[size - 1] = {0.0, 0.0};
+  for (std::size_t i = size - 1; i-- > 0;) {
+    Eigen::Vector2d hi, lo;
+    const FeedInterval& next = controllable[i + 1];
+    if (!solve_feed_lp(rows[i], step, next, Eigen::Vector2d(0.0, 1.0), &hi) ||
+        !solve_feed_lp(rows[i], step, next, Eigen::Vector2d(0.0, -1.0), &lo))
+      throw FeedPlanError("feed plan: " + at(static_cast<double>(i) * step) +
+                          " no feed can stop in time within the limits (even at rest the drives "
+                          "would exceed their force limit, or the grid is too coarse); raise the "
+                          "force limit or refine the grid");
+    controllable[i] = {std::max(0.0, lo.y()), hi.y()};
+  }
+  if (controllable[0].lo > 0.0)
+    throw FeedPlanError("feed plan: the path cannot start from rest within the limits");
+
+  // Forward pass (TOPP-RA Algorithm 2): the greedy largest u that stays controllable.
+  FeedPlan plan;
+  plan.points.resize(size);
+  double x = 0.0, t = 0.0;
+  for (std::size_t i = 0; i < size; ++i) {
+    FeedSample& p = plan.points[i];
+    p.s = static_cast<double>(i) * step;
+    p.rate = std::sqrt(x);
+    p.time = t;
+    if (i + 1 == size) {
+      p.acceleration = plan.points[i - 1].acceleration;
+      break;
+    }
+    const FeedInterval& next = controllable[i + 1];
+    const FeedInterval range = acceleration_range(rows[i], x);
+    const double reach_hi = (next.hi - x) / (2.0 * step), reach_lo = (next.lo - x) / (2.0 * step);
+    // Rounding may leave the state a hair outside K_i: the nearest u then.
+    const double u = std::max(std::min(range.hi, reach_hi), std::min(range.lo, reach_lo));
+    p.acceleration = u;
+    const double x_next = std::max(0.0, x + 2.0 * step * u);
+    const double root_sum = std::sqrt(x) + std::sqrt(x_next);
+    if (!(root_sum > 0.0))
+      throw FeedPlanError("feed plan: " + at(p.s) + " the feed stays at rest; refine the grid");
+    t += 2.0 * step / root_sum;  // constant u: Δt = 2Δ / (ṡ_i + ṡ_{i+1})
+    x = x_next;
+  }
+  plan.duration = t;
+
+  // The tightest row at each point's (u, x), for a display of what binds.
+  for (std::size_t i = 0; i < size; ++i) {
+    FeedSample& p = plan.points[i];
+    const double xs = p.rate * p.rate;
+    double least = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < rows[i].count; ++r) {
+      const FeedRow& row = rows[i].rows[static_cast<std::size_t>(r)];
+      if (row.limit == FeedLimit::none) continue;
+      const double slack = row.bound - row.u * p.acceleration - row.x * xs;
+      if (slack < least) {
+        least = slack;
+        p.limit = row.limit;
+        p.drive = row.drive;
+        p.other = row.other;
+      }
+    }
+  }
+  return plan;
+}
+
+FeedState feed_state(const FeedPlan& plan, double t) {
+  const std::vector<FeedSample>& pts = plan.points;
+  if (pts.empty() || t <= 0.0) return {};
+  if (t >= plan.duration) return {1.0, 0.0, 0.0, plan.duration};
+  // The interval holding t: its parabola s_i + ṡ_i d + u_i d² / 2, d = t − t_i.
+  const auto after = std::upper_bound(pts.begin(), pts.end(), t,
+                                      [](double time, const FeedSample& p) { return time < p.time; });
+  const FeedSample& p = *(after - 1);
+  const double d = t - p.time;
+  return {p.s + p.rate * d + 0.5 * p.acceleration * d * d, p.rate + p.acceleration * d,
+          p.acceleration, 0.0};
+}
+
+namespace {
+
+// ∫₀ᵗ s dt of the plan (s = 0 before it, 1 after it), from the integrals up to each grid time.
+class FeedIntegral {
+ public:
+  explicit FeedIntegral(const FeedPlan& plan) : plan_(plan), upto_(plan.points.size(), 0.0) {
+    for (std::size_t i = 1; i < upto_.size(); ++i)
+      upto_[i] = upto_[i - 1] + within(plan.points[i - 1], plan.points[i].time);
+  }
+  double operator()(double t) const {
+    if (t <= 0.0) return 0.0;
+    if (t >= plan_.duration) return upto_.back() + (t - plan_.duration);
+    const auto after = std::upper_bound(
+        plan_.points.begin(), plan_.points.end(), t,
+        [](double time, const FeedSample& p) { return time < p.time; });
+    const auto i = static_cast<std::size_t>(after - plan_.points.begin()) - 1;
+    return upto_[i] + within(plan_.points[i], t);
+  }
+
+ private:
+  // ∫ from p.time to t of p's parabola.
+  static double within(const FeedSample& p, double t) {
+    const double d = t - p.time;
+    return p.s * d + p.rate * d * d / 2.0 + p.acceleration * d * d * d / 6.0;
+  }
+  const FeedPlan& plan_;
+  std::vector<double> upto_;
+};
+
+}  // namespace
+
+std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, double smoothing_time,
+                                   double knot_time) {
+  if (plan.points.size() < 2 || !(plan.duration > 0.0))
+    throw FeedPlanError("feed segments: a plan of at least one interval");
+  if (!(smoothing_time > 0.0) || !(knot_time > 0.0))
+    throw FeedPlanError("feed segments: the smoothing time and the knot time must be positive");
+  const double tau = smoothing_time, total = plan.duration + tau;
+  const FeedIntegral integral(plan);
+  // The moving average over [t − τ, t]: s_f = (S(t) − S(t − τ))/τ, ṡ_f = (s(t) − s(t − τ))/τ,
+  // s̈_f = (ṡ(t) − ṡ(t − τ))/τ.
+  auto smoothed = [&](double t) {
+    const FeedState now = feed_state(plan, t), before = feed_state(plan, t - tau);
+    return FeedState{(integral(t) - integral(t - tau)) / tau, (now.s - before.s) / tau,
+                     (now.rate - before.rate) / tau, t};
+  };
+  const auto knots = static_cast<std::size_t>(std::ceil(total / knot_time));
+  const double step = total / static_cast<double>(knots);
+  std::vector<Segment> out;
+  out.reserve(knots);
+  FeedState a = smoothed(0.0);
+  for (std::size_t k = 0; k < knots; ++k) {
+    const FeedState b = k + 1 == knots ? FeedState{1.0, 0.0, 0.0, total}
+                                       : smoothed(static_cast<double>(k + 1) * step);
+    const double length = b.s - a.s;
+    const Pose from = k == 0 ? path.start : out.back().end;
+    const Pose to = k + 1 == knots ? path.end : pose_along(path, b.s);
+    Segment seg = path.kind == SegmentKind::arc
+                      ? arc_segment(from, to, path.center, path.direction, step, Profile::path)
+                      : line_segment(from, to, step, Profile::path);
+    // σ = (s − s_a)/(s_b − s_a), τ = t/T: dσ/dτ = ṡ T / (s_b − s_a), d²σ/dτ² = s̈ T² / (s_b − s_a).
+    seg.law = {a.rate * step / length, a.acceleration * step * step / length,
+               b.rate * step / length, b.acceleration * step * step / length};
+    seg.source_line = path.source_line;
+    seg.spindle = path.spindle;
+    seg.spindle_rpm = path.spindle_rpm;
+    out.push_back(seg);
+    a = b;
+  }
+  return out;
+}
+
+}  // namespace archi
