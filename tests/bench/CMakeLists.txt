@@ -9,7 +9,7 @@ target_link_libraries(archi-bench PRIVATE archi_model GLPK::glpk benchmark::benc
                                           benchmark::benchmark_main archi_warnings)
 # The motion library's benchmarks join the same executable once they exist (no main of their own).
 if(TARGET archi_motion AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/motion_bench.cpp)
-  target_sources(archi-bench PRIVATE motion_bench.cpp)
+  target_sources(archi-bench PRIVATE motion_bench.cpp feed_bench.cpp)
   target_link_libraries(archi-bench PRIVATE archi_motion)
 endif()
 
