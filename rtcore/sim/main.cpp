@@ -18,6 +18,7 @@
 #include "archi/motion/simulation.hpp"
 #include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
+#include "archi/trajectory/time_optimal_feed.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -44,6 +45,8 @@ Pose parse_pose(const std::string& text, const char* option) {
 struct Run {
   Strategy strategy;
   SimulationResult result;
+  double cycle_time =
+      0.0;  ///< s: the motion's duration (planned under this strategy when time-optimal)
 };
 
 std::string pose_deg(const Pose& x) {
@@ -64,11 +67,15 @@ std::optional<double> ratio_to_euclidean(const std::vector<Run>& runs, const Run
   return r.result.peaks.max_drive_force / e->result.peaks.max_drive_force;
 }
 
-void print_table(const std::vector<Run>& runs, const Segment& move, bool paper,
+void print_table(const std::vector<Run>& runs, const Segment& move, bool paper, bool time_optimal,
                  const std::string& config_name, const MachineConfig& cfg) {
-  std::printf("ARCHI simulated plant: %.0f ms %s move %s -> %s, config %s\n", move.duration * 1e3,
-              move.profile == Profile::quintic ? "quintic" : "sine-ramp",
-              pose_deg(move.start).c_str(), pose_deg(move.end).c_str(), config_name.c_str());
+  if (time_optimal)
+    std::printf("ARCHI simulated plant: time-optimal move %s -> %s, config %s\n",
+                pose_deg(move.start).c_str(), pose_deg(move.end).c_str(), config_name.c_str());
+  else
+    std::printf("ARCHI simulated plant: %.0f ms %s move %s -> %s, config %s\n", move.duration * 1e3,
+                move.profile == Profile::quintic ? "quintic" : "sine-ramp",
+                pose_deg(move.start).c_str(), pose_deg(move.end).c_str(), config_name.c_str());
   std::printf("control %.0f µs, feed-forward %s, kp = [%g, %g, %g], kd = [%g, %g, %g]\n\n",
               cfg.control.period * 1e6, cfg.control.feedforward ? "on" : "off", cfg.control.kp[0],
               cfg.control.kp[1], cfg.control.kp[2], cfg.control.kd[0], cfg.control.kd[1],
@@ -106,6 +113,9 @@ void print_table(const std::vector<Run>& runs, const Segment& move, bool paper,
   for (const Run& r : runs)
     std::printf(" %s %.1f N", std::string(strategy_name(r.strategy)).c_str(),
                 r.result.peaks.max_distributed_force);
+  std::printf("\ncycle time:");
+  for (const Run& r : runs)
+    std::printf(" %s %.4f s", std::string(strategy_name(r.strategy)).c_str(), r.cycle_time);
   std::printf("\n");
   for (const Run& r : runs) {
     if (r.result.peaks.saturated_ticks > 0)
@@ -119,7 +129,8 @@ void print_table(const std::vector<Run>& runs, const Segment& move, bool paper,
   }
 }
 
-void print_json(const std::vector<Run>& runs, const Segment& move, const std::string& config_name) {
+void print_json(const std::vector<Run>& runs, const Segment& move, bool time_optimal,
+                const std::string& config_name) {
   std::ostringstream o;
   o.precision(9);
   auto pose = [&](const Pose& x) {
@@ -130,7 +141,8 @@ void print_json(const std::vector<Run>& runs, const Segment& move, const std::st
   o << ", \"to\": ";
   pose(move.end);
   o << ", \"duration_s\": " << move.duration << ", \"profile\": \""
-    << (move.profile == Profile::quintic ? "quintic" : "sine-ramp") << "\"}, \"config\": \"";
+    << (move.profile == Profile::quintic ? "quintic" : "sine-ramp") << "\", \"feed\": \""
+    << (time_optimal ? "time-optimal" : "programmed") << "\"}, \"config\": \"";
   for (char c : config_name) o << (c == '"' || c == '\\' ? "\\" : "") << c;
   o << "\", \"strategies\": {";
   const char* sep = "";
@@ -138,7 +150,8 @@ void print_json(const std::vector<Run>& runs, const Segment& move, const std::st
     const SimulationPeaks& p = r.result.peaks;
     const auto ratio = ratio_to_euclidean(runs, r);
     o << sep << "\"" << strategy_name(r.strategy) << "\": {"
-      << "\"max_drive_force_N\": " << p.max_drive_force << ", \"ratio_to_euclidean\": ";
+      << "\"cycle_time_s\": " << r.cycle_time << ", \"max_drive_force_N\": " << p.max_drive_force
+      << ", \"ratio_to_euclidean\": ";
     if (ratio)
       o << *ratio;
     else
@@ -194,8 +207,11 @@ int run(int argc, char** argv) {
       "to", po::value<std::string>(), "end pose x,y,θ (m, m, degrees)")(
       "duration", po::value<double>(), "move duration (s); default 0.4")(
       "profile", po::value<std::string>()->default_value("sine-ramp"), "sine-ramp or quintic")(
-      "strategy", po::value<std::string>()->default_value("all"),
-      "two-arm, euclidean, infinity or all")(
+      "feed", po::value<std::string>(),
+      "programmed (the duration) or time-optimal (as fast as the drives allow under each "
+      "strategy); default [motion] feed_planning")("strategy",
+                                                   po::value<std::string>()->default_value("all"),
+                                                   "two-arm, euclidean, infinity or all")(
       "preload", po::value<double>(), "two-arm preload P (N); default from the configuration")(
       "settle", po::value<double>()->default_value(0.1, "0.1"), "time held at the end (s)")(
       "no-feedforward", "PD only: no model feed-forward")(
@@ -268,6 +284,14 @@ int run(int argc, char** argv) {
     throw UsageError("--strategy '" + which + "': expected two-arm, euclidean, infinity or all");
   }
 
+  bool time_optimal = cfg.path.feed_planning == FeedPlanning::time_optimal;
+  if (vm.count("feed")) {
+    const std::string feed = vm["feed"].as<std::string>();
+    if (feed != "programmed" && feed != "time-optimal")
+      throw UsageError("--feed '" + feed + "': expected programmed or time-optimal");
+    time_optimal = feed == "time-optimal";
+  }
+
   SimulationOptions options;
   options.settle_time = settle;
   options.record = vm.count("csv") > 0;
@@ -275,7 +299,13 @@ int run(int argc, char** argv) {
   for (Strategy s : strategies) {
     MachineConfig c = cfg;
     c.control.strategy = s;
-    Run r{s, simulate(c, move, options)};
+    // Time-optimal: the move's path as fast as the drives allow under this strategy.
+    const std::vector<Segment> motion =
+        time_optimal ? time_optimal_motion(c.machine, c.control, move, c.path.smoothing_time)
+                     : std::vector<Segment>{move};
+    double cycle_time = 0.0;
+    for (const Segment& seg : motion) cycle_time += seg.duration;
+    Run r{s, simulate(c, motion, options), cycle_time};
     if (!r.result.ran()) {
       std::cerr << "archi-sim: move refused under the " << strategy_name(s)
                 << " strategy: " << r.result.plan.reason << "\n";
@@ -285,9 +315,9 @@ int run(int argc, char** argv) {
   }
   if (vm.count("csv")) write_csv(runs, vm["csv"].as<std::string>());
   if (vm.count("json"))
-    print_json(runs, move, config_name);
+    print_json(runs, move, time_optimal, config_name);
   else
-    print_table(runs, move, paper, config_name, cfg);
+    print_table(runs, move, paper && !time_optimal, time_optimal, config_name, cfg);
   return 0;
 }
 

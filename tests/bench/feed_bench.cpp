@@ -21,18 +21,19 @@ const Segment& paper_path() {
   return path;
 }
 
-constexpr double kStep = 1.0 / 200.0;         // Δ of the default grid
-constexpr FeedInterval kNext{0.0, 20.0};      // a K_{i+1} of the paper's path (1/s²)
+constexpr double kStep = 1.0 / 200.0;     // Δ of the default grid
+constexpr FeedInterval kNext{0.0, 20.0};  // a K_{i+1} of the paper's path (1/s²)
 
 // The whole plan: 201 points, a backward and a forward pass. range(0): the strategy.
 void BM_FeedPlan(benchmark::State& state) {
   const Machine machine;
   FeedPlanOptions options;
   options.strategy = static_cast<Strategy>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(plan_time_optimal_feed(machine, paper_path(), options));
-  state.counters["per_point"] = benchmark::Counter(
-      options.intervals + 1.0, benchmark::Counter::kIsIterationInvariantRate |
-                                   benchmark::Counter::kInvert);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(plan_time_optimal_feed(machine, paper_path(), options));
+  state.counters["per_point"] =
+      benchmark::Counter(options.intervals + 1.0, benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_FeedPlan)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 

@@ -173,6 +173,18 @@ TEST(MachineConfig, RefusesAnUnknownStrategy) {
   expect_error("[control]\nstrategy = 2\n", "control.strategy", "must be one of");
 }
 
+TEST(MachineConfig, ReadsTheFeedPlanningAndRefusesAnUnknownOne) {
+  EXPECT_EQ(MachineConfig{}.path.feed_planning, FeedPlanning::programmed);
+  EXPECT_EQ(parse_machine_config("[motion]\nfeed_planning = \"time-optimal\"\n", "m.toml")
+                .path.feed_planning,
+            FeedPlanning::time_optimal);
+  EXPECT_EQ(parse_machine_config("[motion]\nfeed_planning = \"programmed\"\n", "m.toml")
+                .path.feed_planning,
+            FeedPlanning::programmed);
+  expect_error("[motion]\nfeed_planning = \"fastest\"\n", "motion.feed_planning",
+               "\"programmed\" (the written duration or feed) or \"time-optimal\"");
+}
+
 TEST(MachineConfig, RefusesBadStrokePairs) {
   expect_error("[drives]\nstroke_m = [[0.9, 0.0], [1.2, 2.1], [0.0, 0.9], [1.2, 2.1]]\n",
                "drives.stroke_m", "drive 1 must be [min, max] with min < max");

@@ -50,6 +50,29 @@ TEST(ArchiSim, PrintsThePapersComparisonAsJson) {
   }
 }
 
+// --feed time-optimal: the paper's path as fast as the drives allow under each strategy, through
+// the plan check and the plant; the minimum infinity norm is the fastest.
+TEST(ArchiSim, PlansThePapersPathTimeOptimallyPerStrategy) {
+  const Output o = run("--move paper --strategy all --feed time-optimal --json");
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("\"feed\": \"time-optimal\""), std::string::npos) << o.text;
+  const double inf = figure(o.text, "infinity", "cycle_time_s");
+  EXPECT_GT(inf, 0.1);
+  EXPECT_LT(inf, 0.4);  // faster than the paper's 400 ms
+  EXPECT_LT(inf, figure(o.text, "euclidean", "cycle_time_s"));
+  EXPECT_LT(inf, figure(o.text, "two-arm", "cycle_time_s"));
+  for (const char* s : {"two-arm", "euclidean", "infinity"}) {
+    EXPECT_EQ(figure(o.text, s, "saturated_ticks"), 0.0) << s;
+    EXPECT_LE(figure(o.text, s, "max_drive_force_N"), 750.0) << s;
+  }
+  EXPECT_NEAR(
+      figure(run("--move paper --strategy infinity --json").text, "infinity", "cycle_time_s"), 0.4,
+      1e-9);
+  const Output bad = run("--feed fastest");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.text.find("programmed or time-optimal"), std::string::npos) << bad.text;
+}
+
 TEST(ArchiSim, ARefusedMoveExitsWithItsReason) {
   const Output fast = run("--duration 0.3");
   EXPECT_EQ(fast.status, 1);

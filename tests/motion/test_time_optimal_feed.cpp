@@ -33,8 +33,8 @@ const Segment& paper_path() {
 // The drive forces at (s, ṡ² = x, s̈ = u) the way the controller computes them: the setpoint,
 // inverse dynamics, friction of the drive speeds, then the strategy (the minimum infinity norm
 // at its exact optimum). Knows nothing of the planner's rows.
-DriveForces forces_at(const Machine& m, Strategy strategy, const Segment& path, double s,
-                      double x, double u, DriveVelocities* speeds) {
+DriveForces forces_at(const Machine& m, Strategy strategy, const Segment& path, double s, double x,
+                      double u, DriveVelocities* speeds) {
   const PathDerivatives d = derivatives_along(path, s);
   const PoseRate velocity = d.first * std::sqrt(x);
   const PoseRate acceleration = d.first * u + d.second * x;
@@ -185,10 +185,11 @@ struct Replay {
   MachineConfig config;
 };
 
-// What the planner leaves to the controller (docs/time-optimal-feed.md, "Headroom"): 7 % of the
-// force for the PD's correction of the amplifiers' lag, 3 % of the speed for the samples between
-// grid points, and a 10 ms moving average for a force rise the amplifiers follow.
-constexpr double kForceBudget = 0.93, kSpeedBudget = 0.97, kSmoothing = 0.01;
+// What the planner leaves to the controller (docs/time-optimal-feed.md, "Headroom"): the
+// library's force and speed headroom, and a 10 ms moving average for a force rise the amplifiers
+// follow.
+const double kForceBudget = FeedHeadroom{}.force, kSpeedBudget = FeedHeadroom{}.speed;
+constexpr double kSmoothing = 0.01;
 
 Replay replay(Strategy strategy) {
   Replay r;
@@ -232,12 +233,12 @@ TEST(TimeOptimalFeed, PlannedMotionKeepsEveryLimitOnThePlantAndUsesTheForceLimit
     EXPECT_EQ(r.run.plant_faults, 0U);
     EXPECT_LT(r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff(),
               0.1 * r.config.control.following_error);
-    std::printf("%-9s planned %.4f s (+ %.3f s smoothing), plan check peak %.1f N, plant peak "
-                "%.1f N, %.2f m/s, error %.3f mm\n",
-                std::string(strategy_name(st)).c_str(), r.plan.duration, kSmoothing,
-                r.verdict.peak_drive_force, r.run.peaks.max_drive_force,
-                r.run.peaks.peak_drive_speed,
-                1e3 * r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff());
+    std::printf(
+        "%-9s planned %.4f s (+ %.3f s smoothing), plan check peak %.1f N, plant peak "
+        "%.1f N, %.2f m/s, error %.3f mm\n",
+        std::string(strategy_name(st)).c_str(), r.plan.duration, kSmoothing,
+        r.verdict.peak_drive_force, r.run.peaks.max_drive_force, r.run.peaks.peak_drive_speed,
+        1e3 * r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff());
   }
 }
 
@@ -272,7 +273,8 @@ TEST(TimeOptimalFeed, SegmentsAreTheSmoothedPlanJoinedContinuously) {
   EXPECT_EQ(motion.back().end, paper_path().end);
   double t = 0.0, peak = 0.0, plan_peak = 0.0;
   for (const FeedSample& p : plan.points)
-    plan_peak = std::max(plan_peak, derivatives_along(paper_path(), p.s).first.head<2>().norm() * p.rate);
+    plan_peak =
+        std::max(plan_peak, derivatives_along(paper_path(), p.s).first.head<2>().norm() * p.rate);
   for (std::size_t i = 0; i + 1 < motion.size(); ++i) {
     t += motion[i].duration;
     const Setpoint end = sample(motion[i], motion[i].duration);

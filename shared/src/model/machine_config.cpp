@@ -277,6 +277,15 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.number("motion.path_acceleration_mps2", path.acceleration, 0.01, 100.0, "m/s²");
   r.number("motion.smoothing_time_s", path.smoothing_time, 0.001, 0.5, "s");
   r.number("motion.angular_acceleration_radps2", path.angular_acceleration, 0.01, 1000.0, "rad/s²");
+  std::string feed =
+      path.feed_planning == FeedPlanning::time_optimal ? "time-optimal" : "programmed";
+  r.text("motion.feed_planning", feed);
+  if (feed != "programmed" && feed != "time-optimal")
+    throw ConfigError(std::string(source) + ": key 'motion.feed_planning' is \"" + feed +
+                      "\"; write \"programmed\" (the written duration or feed) or "
+                      "\"time-optimal\" (as fast as the drives allow)");
+  path.feed_planning =
+      feed == "time-optimal" ? FeedPlanning::time_optimal : FeedPlanning::programmed;
 
   r.reject_unknown_keys();
   return c;

@@ -29,8 +29,9 @@ bool admits(const FeedRow& r, double u, double x) {
 
 }  // namespace
 
-bool feed_constraints(const Machine& machine, Strategy strategy, double preload, const Segment& path,
-                      double s, double force_limit, double speed_limit, FeedConstraints* out) {
+bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
+                      const Segment& path, double s, double force_limit, double speed_limit,
+                      FeedConstraints* out) {
   *out = FeedConstraints{};
   const PathDerivatives d = derivatives_along(path, s);
   const std::optional<Jacobian> jm = jacobian(machine.geometry, d.pose);
@@ -140,7 +141,8 @@ bool solve_feed_lp(const FeedConstraints& rows, double step, const FeedInterval&
       const double v = objective.x() * u + objective.y() * x;
       if (v <= value) continue;
       bool inside = true;
-      for (int r = 0; r < count && inside; ++r) inside = admits(all[static_cast<std::size_t>(r)], u, x);
+      for (int r = 0; r < count && inside; ++r)
+        inside = admits(all[static_cast<std::size_t>(r)], u, x);
       if (!inside) continue;
       value = v;
       *best = Eigen::Vector2d(u, x);

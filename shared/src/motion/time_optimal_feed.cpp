@@ -115,8 +115,8 @@ FeedState feed_state(const FeedPlan& plan, double t) {
   if (pts.empty() || t <= 0.0) return {};
   if (t >= plan.duration) return {1.0, 0.0, 0.0, plan.duration};
   // The interval holding t: its parabola s_i + ṡ_i d + u_i d² / 2, d = t − t_i.
-  const auto after = std::upper_bound(pts.begin(), pts.end(), t,
-                                      [](double time, const FeedSample& p) { return time < p.time; });
+  const auto after = std::upper_bound(
+      pts.begin(), pts.end(), t, [](double time, const FeedSample& p) { return time < p.time; });
   const FeedSample& p = *(after - 1);
   const double d = t - p.time;
   return {p.s + p.rate * d + 0.5 * p.acceleration * d * d, p.rate + p.acceleration * d,
@@ -135,9 +135,9 @@ class FeedIntegral {
   double operator()(double t) const {
     if (t <= 0.0) return 0.0;
     if (t >= plan_.duration) return upto_.back() + (t - plan_.duration);
-    const auto after = std::upper_bound(
-        plan_.points.begin(), plan_.points.end(), t,
-        [](double time, const FeedSample& p) { return time < p.time; });
+    const auto after =
+        std::upper_bound(plan_.points.begin(), plan_.points.end(), t,
+                         [](double time, const FeedSample& p) { return time < p.time; });
     const auto i = static_cast<std::size_t>(after - plan_.points.begin()) - 1;
     return upto_[i] + within(plan_.points[i], t);
   }
@@ -193,6 +193,17 @@ std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, do
     a = b;
   }
   return out;
+}
+
+std::vector<Segment> time_optimal_motion(const Machine& machine, const ControlSettings& control,
+                                         const Segment& path, double smoothing_time,
+                                         const FeedHeadroom& headroom) {
+  FeedPlanOptions options;
+  options.strategy = control.strategy;
+  options.preload = control.preload;
+  options.force_limit = headroom.force * machine.limits.drive_force;
+  options.speed_limit = headroom.speed * machine.limits.drive_speed;
+  return feed_segments(path, plan_time_optimal_feed(machine, path, options), smoothing_time);
 }
 
 }  // namespace archi

@@ -53,8 +53,9 @@ struct FeedConstraints {
 /// speed limit and x ≥ 0, |u| below a bound far above any real acceleration (so that the
 /// polytope is bounded). `force_limit` and `speed_limit` (N, m/s) are the planner's, at most
 /// the machine's. Returns false where an arm cannot reach the path or J_m is singular.
-bool feed_constraints(const Machine& machine, Strategy strategy, double preload, const Segment& path,
-                      double s, double force_limit, double speed_limit, FeedConstraints* out);
+bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
+                      const Segment& path, double s, double force_limit, double speed_limit,
+                      FeedConstraints* out);
 
 /// Fourier–Motzkin elimination of λ: for every pair of rows whose λ coefficients have opposite
 /// signs (g_p λ ≤ …, g_n λ ≤ … with g_p > 0 > g_n), −g_n·(row p) + g_p·(row n) has no λ; rows

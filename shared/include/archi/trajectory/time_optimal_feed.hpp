@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "archi/control/control_settings.hpp"
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/trajectory/feed_constraints.hpp"
@@ -22,10 +23,10 @@ class FeedPlanError : public std::invalid_argument {
 
 struct FeedPlanOptions {
   Strategy strategy = Strategy::min_infinity;
-  double preload = 0.0;     ///< N: P of the two-arm strategy
-  int intervals = 200;      ///< N: grid s_0 = 0 … s_N = 1, evenly spaced
-  double force_limit = 0;   ///< N per drive; 0: the machine's
-  double speed_limit = 0;   ///< m/s per drive; 0: the machine's
+  double preload = 0.0;    ///< N: P of the two-arm strategy
+  int intervals = 200;     ///< N: grid s_0 = 0 … s_N = 1, evenly spaced
+  double force_limit = 0;  ///< N per drive; 0: the machine's
+  double speed_limit = 0;  ///< m/s per drive; 0: the machine's
 };
 
 /// The feed at one grid point.
@@ -65,7 +66,22 @@ FeedState feed_state(const FeedPlan& plan, double t);
 /// `knot_time` along `path`, each the quintic Hermite polynomial through s_f's ṡ and s̈ at its
 /// ends: velocity and acceleration continuous at every join, from rest to rest. The plan check
 /// (motion/plan_check.hpp) checks it like any motion.
-std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan,
-                                   double smoothing_time, double knot_time = 0.002);
+std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, double smoothing_time,
+                                   double knot_time = 0.002);
+
+/// What a plan leaves to the controller, as fractions of the machine's limits
+/// (docs/time-optimal-feed.md, "Headroom"): force for the PD's correction of the amplifiers' lag,
+/// speed for the instants between grid points.
+struct FeedHeadroom {
+  double force = 0.93;
+  double speed = 0.97;
+};
+
+/// The fastest motion along `path` (its duration and law ignored) under `control`'s strategy
+/// and preload within `headroom`, smoothed over `smoothing_time` (s): plan_time_optimal_feed()
+/// then feed_segments(). Throws FeedPlanError.
+std::vector<Segment> time_optimal_motion(const Machine& machine, const ControlSettings& control,
+                                         const Segment& path, double smoothing_time,
+                                         const FeedHeadroom& headroom = {});
 
 }  // namespace archi
