@@ -54,7 +54,16 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   QFont big = state_->font();
   big.setPointSize(big.pointSize() + 5);
   state_->setFont(big);
-  state_->setMinimumWidth(130);
+  // Fixed to the widest state: a new state (several a second while moving) must not lay out
+  // the window again.
+  QSize widest(130, 0);
+  for (int k = 0; k < kCoreStates; ++k) {
+    const auto st = static_cast<CoreState>(k);
+    state_->setText(badge(qt_text(state_name(st)).toUpper(), state_color(st)));
+    widest = widest.expandedTo(state_->sizeHint());
+  }
+  state_->setText(badge("OFFLINE", "#b00000"));
+  state_->setFixedSize(widest.expandedTo(state_->sizeHint()));
   fault_ = new QLabel();
   fault_->setWordWrap(true);
   message_ = new QLabel();

@@ -1,10 +1,10 @@
 #include "work_offset_bar.hpp"
 
 #include <QHBoxLayout>
-#include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
 
+#include "live_text.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
@@ -29,11 +29,10 @@ bool at_rest(const StatusSnapshot& s) {
 WorkOffsetBar::WorkOffsetBar(QWidget* parent) : QWidget(parent) {
   auto* layout = new QHBoxLayout(this);
   layout->setContentsMargins(4, 0, 4, 0);
-  text_ = new QLabel();
+  // Two lines (the system and its zero; where the nacelle is in it and where the offsets are
+  // kept): one did not fit a 1600 px window. A long state-file path is elided, not wrapped.
+  text_ = new LiveText(2);
   text_->setObjectName("workOffsetText");
-  text_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  // A long state-file path must not widen the window: the line is cut, the tooltip has it all.
-  text_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   touch_off_ = new QPushButton("Touch off…");
   touch_off_->setObjectName("touchOff");
   touch_off_->setToolTip(
@@ -51,21 +50,20 @@ void WorkOffsetBar::show_status(const StatusSnapshot& s) {
   status_ = s;
   const WorkOffsets& w = s.work_offsets;
   const Pose here = from_wire(s.pose) - w.shift();
-  text_->setText(QString("%1 active — work zero at %2%3 · nacelle at X %4 Y %5 C %6 · %7")
-                     .arg(qt_text(work_system_name(w.active)), pose_mm_deg(w.shift()),
-                          from_wire(w.g92).isZero() ? QString() : QString(" (with G92)"),
-                          fixed(here.x() * 1000.0, 3), fixed(here.y() * 1000.0, 3),
-                          fixed(degrees(here.z()), 3), qt_text(s.work_offsets_message())));
-  text_->setToolTip(text_->text() +
-                    "\n\nThe mechanism view, its pose readout and the program's backplot stay in "
-                    "machine coordinates.");
+  text_->set_text(QString("%1 active — work zero at %2%3\nnacelle at X %4 Y %5 C %6 · %7")
+                      .arg(qt_text(work_system_name(w.active)), pose_mm_deg(w.shift()),
+                           from_wire(w.g92).isZero() ? QString() : QString(" (with G92)"),
+                           fixed(here.x() * 1000.0, 3), fixed(here.y() * 1000.0, 3),
+                           fixed(degrees(here.z()), 3), qt_text(s.work_offsets_message())),
+                  "The mechanism view, its pose readout and the program's backplot stay in "
+                  "machine coordinates.");
   touch_off_->setText(QString("Touch off %1…").arg(qt_text(work_system_name(w.active))));
   touch_off_->setEnabled(at_rest(s));
 }
 
 void WorkOffsetBar::show_disconnected() {
   status_.reset();
-  text_->setText("work offsets: no core");
+  text_->set_text("work offsets: no core");
   touch_off_->setText("Touch off…");
   touch_off_->setEnabled(false);
 }

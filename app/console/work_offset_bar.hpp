@@ -8,10 +8,11 @@
 
 #include "archi/protocol/status.hpp"
 
-class QLabel;
 class QPushButton;
 
 namespace archi::console {
+
+class LiveText;
 
 class WorkOffsetBar : public QWidget {
   Q_OBJECT
@@ -33,7 +34,7 @@ class WorkOffsetBar : public QWidget {
  private:
   void confirm_touch_off();
 
-  QLabel* text_ = nullptr;
+  LiveText* text_ = nullptr;
   QPushButton* touch_off_ = nullptr;
   std::optional<StatusSnapshot> status_;
 };
