@@ -120,10 +120,12 @@ void LivePlots::redraw_chart(StripChart* chart) {
   if (chart->zoomed()) {
     const QwtInterval x = chart->axisInterval(QwtAxis::XBottom);
     chart->show_range(ring, x.minValue(), x.maxValue());
-    return;
+  } else if (held_) {
+    const double t1 = std::max(ring.newest_time(), window());
+    chart->show_range(ring, t1 - window(), t1);
+  } else {
+    chart->follow(ring, window());
   }
-  const double t1 = std::max(ring.newest_time(), window());
-  chart->show_range(ring, t1 - window(), t1);
 }
 
 std::pair<double, double> LivePlots::shown_time() const {

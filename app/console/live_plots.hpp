@@ -1,7 +1,8 @@
 #pragma once
 // The live plots: drive forces with their limits, tracking errors, internal force. Fed one
 // sample per control tick through append(); redrawn at most ~30 times a second over a time
-// window of 2–60 s. Pause holds the view (the history keeps filling) and allows zooming.
+// window of 2–60 s that pages (each frame draws only the new samples). Pause holds the view
+// (the history keeps filling, the view ends at the last sample) and allows zooming.
 #include <QWidget>
 #include <cstdint>
 #include <memory>

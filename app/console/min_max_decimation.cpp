@@ -13,22 +13,9 @@ struct Point {
   double v;
 };
 
-}  // namespace
-
-void decimate_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
-                      DecimatedCurve& out) {
-  out.t.clear();
-  out.v.clear();
-  out.min = std::numeric_limits<double>::infinity();
-  out.max = -std::numeric_limits<double>::infinity();
-  if (ring.size() == 0 || !(t1 > t0) || columns < 1) return;
-
-  std::size_t begin = ring.lower_bound(t0);
-  std::size_t end = ring.lower_bound(t1);
-  while (end < ring.size() && ring.time(end) <= t1) ++end;  // samples exactly at t1
-  if (begin > 0) --begin;
-  if (end < ring.size()) ++end;
-
+/// Decimates ring samples [begin, end) onto the columns of [t0, t1], appending to `out`.
+void decimate_into(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
+                   std::size_t begin, std::size_t end, DecimatedCurve& out) {
   const double* times = ring.time_data();
   const double* values = ring.value_data(channel);
   const std::size_t capacity = ring.capacity();
@@ -66,7 +53,37 @@ void decimate_min_max(const SampleRing& ring, Channel channel, double t0, double
     last = p;
   }
   if (open) flush();
+}
+
+}  // namespace
+
+void decimate_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
+                      DecimatedCurve& out) {
+  out.t.clear();
+  out.v.clear();
+  out.min = std::numeric_limits<double>::infinity();
+  out.max = -std::numeric_limits<double>::infinity();
+  if (ring.size() == 0 || !(t1 > t0) || columns < 1) return;
+
+  std::size_t begin = ring.lower_bound(t0);
+  std::size_t end = ring.lower_bound(t1);
+  while (end < ring.size() && ring.time(end) <= t1) ++end;  // samples exactly at t1
+  if (begin > 0) --begin;
+  if (end < ring.size()) ++end;
+  decimate_into(ring, channel, t0, t1, columns, begin, end, out);
   if (out.min > out.max) out.min = out.max = 0.0;  // only neighbours outside the window
+}
+
+void append_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
+                    DecimatedCurve& out) {
+  if (out.empty()) {
+    out.min = std::numeric_limits<double>::infinity();
+    out.max = -std::numeric_limits<double>::infinity();
+  }
+  if (ring.size() == 0 || !(t1 > t0) || columns < 1) return;
+  std::size_t begin = ring.lower_bound(out.empty() ? t0 : out.t.back());
+  if (out.empty() && begin > 0) --begin;
+  decimate_into(ring, channel, t0, t1, columns, begin, ring.size(), out);
 }
 
 }  // namespace archi::console

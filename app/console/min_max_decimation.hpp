@@ -23,4 +23,12 @@ struct DecimatedCurve {
 void decimate_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
                       DecimatedCurve& out);
 
+/// Extends `out` (decimated over the same t0, t1, columns) with the samples from its last
+/// point's time to the ring's newest: a live plot decimates only what came since its last
+/// frame. The last point is decimated again with the new ones, so the line stays joined; a
+/// column split between two calls keeps the extremes of both parts. An empty `out` starts
+/// from t0 (with the neighbour before it).
+void append_min_max(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
+                    DecimatedCurve& out);
+
 }  // namespace archi::console

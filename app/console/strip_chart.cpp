@@ -7,10 +7,13 @@
 #include <qwt_plot_marker.h>
 #include <qwt_plot_zoomer.h>
 #include <qwt_scale_draw.h>
+#include <qwt_scale_map.h>
 #include <qwt_scale_widget.h>
 #include <qwt_text.h>
 
+#include <QPainter>
 #include <QPen>
+#include <QPixmap>
 #include <algorithm>
 #include <cmath>
 
@@ -46,8 +49,8 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
   canvas->setFrameStyle(QFrame::Box | QFrame::Plain);
   canvas->setLineWidth(1);
   canvas->setPaintAttribute(QwtPlotCanvas::ImmediatePaint, true);
-  // Every frame is a full replot: a backing store would only add a copy of the canvas.
-  canvas->setPaintAttribute(QwtPlotCanvas::BackingStore, false);
+  // The backing store holds the page drawn so far; follow() adds each frame's new samples.
+  canvas->setPaintAttribute(QwtPlotCanvas::BackingStore, true);
   setCanvas(canvas);
   setAxisTitle(QwtAxis::XBottom, small_title("core time (s)", 9));
   setAxisTitle(QwtAxis::YLeft, small_title(left_title, 9));
@@ -101,35 +104,114 @@ void StripChart::add_limit_lines(double limit, const QString& unit) {
     m->setLabel(
         small_title(QString("%1%2 %3 limit").arg(sign > 0 ? "+" : "−").arg(limit).arg(unit), 8));
     m->setLabelAlignment(Qt::AlignLeft | (sign > 0 ? Qt::AlignTop : Qt::AlignBottom));
+    m->setZ(15.0);  // above the grid (10), under the curves (20), which are drawn by frame
     m->attach(this);
   }
 }
 
+int StripChart::columns() const { return std::max(100, canvas()->width()); }
+
 void StripChart::show_range(const SampleRing& ring, double t0, double t1) {
-  const int columns = std::max(100, canvas()->width());
+  page_.live = false;
+  draw_whole(ring, t0, t1);
+}
+
+void StripChart::follow(const SampleRing& ring, double window) {
+  if (page_continues(ring, window)) {
+    draw_new_samples(ring);
+    return;
+  }
+  page_ = {true, 0.0, std::max(ring.newest_time() + (1.0 - kHistoryKept) * window, window),
+           columns()};
+  page_.t0 = page_.t1 - window;
+  draw_whole(ring, page_.t0, page_.t1);
+}
+
+bool StripChart::page_continues(const SampleRing& ring, double window) const {
+  if (!page_.live || zoomed() || page_.columns != columns() || ring.size() == 0 ||
+      ring.newest_time() > page_.t1 || std::abs((page_.t1 - page_.t0) - window) > 1e-9)
+    return false;
+  for (const Curve& c : curves_) {
+    if (c.data.empty()) continue;
+    // The last point drawn is still a sample of the ring (not cleared by a new core).
+    const double last = c.data.t.back();
+    const std::size_t i = ring.lower_bound(last);
+    if (i == ring.size() || ring.time(i) != last) return false;
+  }
+  return true;
+}
+
+void StripChart::draw_whole(const SampleRing& ring, double t0, double t1) {
+  const int n = columns();
   for (Curve& c : curves_) {
-    decimate_min_max(ring, c.spec.channel, t0, t1, columns, c.data);
+    c.data.t.reserve(4 * static_cast<std::size_t>(n) + 8);
+    c.data.v.reserve(4 * static_cast<std::size_t>(n) + 8);
+    decimate_min_max(ring, c.spec.channel, t0, t1, n, c.data);
     c.item->setRawSamples(c.data.t.data(), c.data.v.data(), static_cast<int>(c.data.t.size()));
   }
   if (!zoomed()) {
     setAxisScale(QwtAxis::XBottom, t0, t1);
-    autoscale(QwtAxis::YLeft, min_half_span_[0], half_span_[0]);
+    autoscale(QwtAxis::YLeft, true);
   }
-  if (isAxisVisible(QwtAxis::YRight)) autoscale(QwtAxis::YRight, min_half_span_[1], half_span_[1]);
+  if (isAxisVisible(QwtAxis::YRight)) autoscale(QwtAxis::YRight, true);
+  ++full_draws_;
   replot();
 }
 
-void StripChart::autoscale(QwtAxisId axis, double half_span_floor, double& current) {
+void StripChart::draw_new_samples(const SampleRing& ring) {
+  std::vector<int> from(curves_.size());
+  double t_from = page_.t1;
+  for (std::size_t i = 0; i < curves_.size(); ++i) {
+    Curve& c = curves_[i];
+    from[i] = std::max(0, static_cast<int>(c.data.t.size()) - 1);
+    if (!c.data.empty()) t_from = std::min(t_from, c.data.t.back());
+    append_min_max(ring, c.spec.channel, page_.t0, page_.t1, page_.columns, c.data);
+    c.item->setRawSamples(c.data.t.data(), c.data.v.data(), static_cast<int>(c.data.t.size()));
+  }
+  bool grown = autoscale(QwtAxis::YLeft, false);
+  if (isAxisVisible(QwtAxis::YRight)) grown = autoscale(QwtAxis::YRight, false) || grown;
+  auto* plot_canvas = qobject_cast<QwtPlotCanvas*>(canvas());
+  const QPixmap* store = plot_canvas ? plot_canvas->backingStore() : nullptr;
+  if (grown || !store || store->isNull() ||
+      store->size() != canvas()->size() * store->devicePixelRatio()) {
+    ++full_draws_;
+    replot();
+    return;
+  }
+  // The columns from the oldest curve end to the newest sample, a pixel either side.
+  const QwtScaleMap x = canvasMap(QwtAxis::XBottom);
+  const int x0 = static_cast<int>(std::floor(x.transform(std::max(t_from, page_.t0)))) - 2;
+  const int x1 = static_cast<int>(std::ceil(x.transform(ring.newest_time()))) + 2;
+  const QRect stripe = QRect(x0, 0, x1 - x0 + 1, canvas()->height()) & canvas()->contentsRect();
+  if (stripe.isEmpty()) return;
+  QPainter painter(const_cast<QPixmap*>(store));
+  painter.setClipRect(stripe);
+  for (std::size_t i = 0; i < curves_.size(); ++i) {
+    const Curve& c = curves_[i];
+    const int to = static_cast<int>(c.data.t.size()) - 1;
+    if (to > from[i])
+      c.item->drawSeries(&painter, x, canvasMap(c.item->yAxis()), canvas()->contentsRect(), from[i],
+                         to);
+  }
+  painter.end();
+  canvas()->update(stripe);
+}
+
+bool StripChart::autoscale(QwtAxisId axis, bool may_shrink) {
+  const std::size_t side = axis == QwtAxis::YLeft ? 0 : 1;
   double peak = 0.0;
   for (const Curve& c : curves_)
-    if (c.spec.axis == axis && !c.data.empty())
+    if (c.spec.axis == axis && !c.data.empty() && c.data.min <= c.data.max)
       peak = std::max({peak, std::abs(c.data.min), std::abs(c.data.max)});
-  double want = nice_ceiling(std::max(half_span_floor, 1.1 * peak));
+  double want = nice_ceiling(std::max(min_half_span_[side], 1.1 * peak));
   if (axis == QwtAxis::YLeft && limit_ > 0.0 && want > 0.75 * limit_)
     want = std::max(want, 1.1 * limit_);  // near the limit: show it
   // Grow at once, shrink only when the data uses less than a third: a steady axis.
-  if (want > current || want < current / 3.0) current = want;
-  setAxisScale(axis, -current, current);
+  double& current = half_span_[side];
+  const bool changed = want > current || (may_shrink && want < current / 3.0);
+  if (changed) current = want;
+  if (changed || may_shrink) setAxisScale(axis, -current, current);
+  return changed;
 }
 
 void StripChart::set_zoom_enabled(bool on) {
