@@ -315,7 +315,9 @@ void MechanismView::draw_nacelle(QPainter& p, const QTransform& w, const Pose& x
 }
 
 void MechanismView::refresh_backdrop(const QTransform& w) {
-  constexpr qint64 kMinInterval_ms = 400;
+  // The map at most every 1.2 s while θ sweeps: every 0.4 s it took ~10 % of the console's
+  // CPU following moves (perf), for a shaded area that moves little in 0.4 s.
+  constexpr qint64 kMinInterval_ms = 1200;
   bool changed = backdrop_.size() != size() || backdrop_dirty_;
   backdrop_dirty_ = false;
   if (!workspace_.valid() || !workspace_clock_.isValid() ||
