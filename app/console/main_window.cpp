@@ -1,5 +1,7 @@
 #include "main_window.hpp"
 
+#include <cmath>
+
 #include <QCloseEvent>
 #include <QDateTime>
 #include <QFileDialog>
@@ -335,6 +337,8 @@ void MainWindow::refresh_views() {
   const TelemetrySample& s = *link_.latest();
   gauges_->show_forces(s.drive_force);
   mechanism_->show_state(from_wire(s.measured), from_wire(s.drive_position), from_wire(s.desired));
+  program_->show_motion(s.feed, std::hypot(s.desired_velocity[0], s.desired_velocity[1]),
+                        link_.status().spindle_on, link_.status().spindle_rpm);
 }
 
 void MainWindow::on_status() {

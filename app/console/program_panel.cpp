@@ -20,6 +20,7 @@
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "live_text.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
 #include "program_view.hpp"
@@ -185,6 +186,9 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   run->addWidget(feed_, 1, 1, 1, 2);
   feed_text_ = new QLabel("100 %");
   run->addWidget(feed_text_, 1, 3);
+  motion_ = new LiveText(1);
+  motion_->setObjectName("motionText");
+  run->addWidget(motion_, 2, 0, 1, 5);
   layout->addLayout(run);
 
   connect(open_, &QPushButton::clicked, this, [this] {
@@ -481,6 +485,19 @@ void ProgramPanel::show_ok(const QString& text) { status_->setText(text.toHtmlEs
 QString ProgramPanel::error_text() const { return error_; }
 
 double ProgramPanel::feed_override() const { return feed_->value() / 100.0; }
+
+void ProgramPanel::show_motion(double achieved_feed, double path_speed_m_s, bool spindle_on,
+                               double spindle_rpm) {
+  motion_->set_text(
+      QString("achieved %1 % · %2 mm/min · spindle %3")
+          .arg(fixed(100.0 * achieved_feed, 0), fixed(path_speed_m_s * 60000.0, 0),
+               spindle_on ? QString("on, %1 rpm").arg(fixed(spindle_rpm, 0)) : QString("off")),
+      "The rate at which the trajectory is followed (the feed override, ramped by the core) "
+      "and the nacelle's speed along the path; the spindle as the running program commands "
+      "it (M3/M5, S).");
+}
+
+QString ProgramPanel::motion_text() const { return motion_->text(); }
 
 void ProgramPanel::show_progress(int line, ProgramState state) {
   view_->show_running_line(state == ProgramState::running || state == ProgramState::paused ? line

@@ -30,6 +30,7 @@ class QTimer;
 
 namespace archi::console {
 
+class LiveText;
 class ProgramView;
 struct Backplot;
 struct ProgramText;
@@ -111,6 +112,11 @@ class ProgramPanel : public QWidget {
   QString error_text() const;
   ProgramView* view() const { return view_; }
   double feed_override() const;
+  /// At the display rate, beside the feed slider: the feed achieved (the trajectory's rate,
+  /// 0..1, and the path speed, m/s) and the spindle as the program commands it.
+  void show_motion(double achieved_feed, double path_speed_m_s, bool spindle_on,
+                   double spindle_rpm);
+  QString motion_text() const;
   QPushButton* start_button() const { return run_start_; }
   QPushButton* pause_button() const { return pause_; }
   QPushButton* resume_button() const { return resume_; }
@@ -184,6 +190,7 @@ class ProgramPanel : public QWidget {
   QPushButton* run_from_ = nullptr;
   QSlider* feed_ = nullptr;
   QLabel* feed_text_ = nullptr;
+  LiveText* motion_ = nullptr;
 };
 
 }  // namespace archi::console

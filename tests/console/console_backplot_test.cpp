@@ -108,6 +108,11 @@ TEST_F(Backplot, AProgramRunShowsItsPathRun) {
   EXPECT_EQ(mechanism()->segments_run(), 0u);
   panel->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
+  // Beside the feed slider: the feed achieved while the program runs (its G1 asks 3000 mm/min).
+  EXPECT_TRUE(wait_until([&] { return panel->motion_text().startsWith("achieved 100 %"); }, 5000))
+      << panel->motion_text().toStdString();
+  EXPECT_TRUE(panel->motion_text().contains("mm/min · spindle off"))
+      << panel->motion_text().toStdString();
   // While it runs, the segments of the lines before the running one are drawn as run; at
   // its end all of them (until the check from the new start replaces the backplot).
   std::size_t most_run = 0;
