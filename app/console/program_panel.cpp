@@ -22,6 +22,7 @@
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "live_text.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
 #include "program_view.hpp"
@@ -196,6 +197,9 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
       "The program pauses at rest where each block (line) ends, along its path; Resume runs the "
       "next block. Takes effect at once, also while a program runs.");
   run->addWidget(single_block_, 1, 4);
+  motion_ = new LiveText(1);
+  motion_->setObjectName("motionText");
+  run->addWidget(motion_, 2, 0, 1, 5);
   layout->addLayout(run);
 
   connect(open_, &QPushButton::clicked, this, [this] {
@@ -511,6 +515,18 @@ void ProgramPanel::show_feed() {
                           ? QString("%1 % (runs %2 %: drive limits)").arg(asked).arg(granted)
                           : QString("%1 %").arg(asked));
 }
+void ProgramPanel::show_motion(double achieved_feed, double path_speed_m_s, bool spindle_on,
+                               double spindle_rpm) {
+  motion_->set_text(
+      QString("achieved %1 % · %2 mm/min · spindle %3")
+          .arg(fixed(100.0 * achieved_feed, 0), fixed(path_speed_m_s * 60000.0, 0),
+               spindle_on ? QString("on, %1 rpm").arg(fixed(spindle_rpm, 0)) : QString("off")),
+      "The rate at which the trajectory is followed (the feed override, ramped by the core) "
+      "and the nacelle's speed along the path; the spindle as the running program commands "
+      "it (M3/M5, S).");
+}
+
+QString ProgramPanel::motion_text() const { return motion_->text(); }
 
 void ProgramPanel::show_progress(int line, ProgramState state) {
   view_->show_running_line(state == ProgramState::running || state == ProgramState::paused ? line
