@@ -163,8 +163,7 @@ bool ComparisonView::run(bool simulated, double preload_N) {
   }
   if (motion_->currentIndex() == 0) {
     std::vector<Segment> motion;
-    motion.push_back(
-        line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration, Profile::sine_ramp));
+    motion.push_back(paper_move_segment());
     return begin(std::move(motion), simulated, preload_N);
   }
   QString why;

@@ -8,7 +8,6 @@
 #include <array>
 #include <vector>
 
-#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/time_optimal_feed.hpp"
 
@@ -16,8 +15,7 @@ namespace archi {
 namespace {
 
 const Segment& paper_path() {
-  static const Segment path =
-      line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration, kPaperMoveProfile);
+  static const Segment path = paper_move_segment();
   return path;
 }
 

@@ -25,8 +25,7 @@ namespace archi {
 namespace {
 
 const Segment& paper_path() {
-  static const Segment path =
-      line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration, kPaperMoveProfile);
+  static const Segment path = paper_move_segment();
   return path;
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/profile.hpp"
 
 namespace archi {
@@ -39,6 +40,10 @@ Segment line_segment(const Pose& from, const Pose& to, double duration, Profile 
   seg.end = to;
   seg.duration = duration;
   return seg;
+}
+
+Segment paper_move_segment() {
+  return line_segment(kPaperMoveStart, kPaperMoveEnd, kPaperMoveDuration, kPaperMoveProfile);
 }
 
 Segment arc_segment(const Pose& from, const Pose& to, const Eigen::Vector2d& center, int direction,

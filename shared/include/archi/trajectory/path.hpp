@@ -22,6 +22,9 @@ inline constexpr double kArcRadiusTolerance = 1.0e-5;
 Segment line_segment(const Pose& from, const Pose& to, double duration,
                      Profile profile = Profile::sine_ramp);
 
+/// The paper's move (trajectory/paper_move.hpp) as its one segment.
+Segment paper_move_segment();
+
 /// Circular arc about `center` from `from` to `to`; `direction` +1 counter-clockwise (G3),
 /// −1 clockwise (G2). `to` at `from`'s place in x, y is a full circle. The radii to `from` and
 /// `to` must agree within `radius_tolerance` (m). Throws PathError.
