@@ -84,10 +84,8 @@ PlanResult Planner::check(const PlanRequest& r) const {
       const Segment segment =
           line_segment(from_wire(r.from), from_wire(r.to), r.duration, r.profile);
       out.segment = to_wire(segment);
+      options.highest_feed = kMaxFeedOverride;
       verdict = check_plan(machine_, r.control, segment, options);
-      if (verdict.ok)
-        out.feed_limit = highest_checked_feed(machine_, r.control,
-                                              std::span<const Segment>(&segment, 1), options);
       summary = "move to " + describe_pose(segment.end);
     } else if (r.kind == CommandKind::select_strategy) {
       options.start_time = r.start_time;
@@ -95,7 +93,7 @@ PlanResult Planner::check(const PlanRequest& r) const {
       verdict =
           check_plan(machine_, r.control,
                      std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
-      out.feed_limit = r.feed_limit;
+
       summary =
           "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
@@ -105,8 +103,8 @@ PlanResult Planner::check(const PlanRequest& r) const {
         return out;
       }
       const std::span<const Segment> program(r.chain, static_cast<std::size_t>(r.count));
+      options.highest_feed = kMaxFeedOverride;
       verdict = check_plan(machine_, r.control, program, options);
-      if (verdict.ok) out.feed_limit = highest_checked_feed(machine_, r.control, program, options);
       summary = "program of " + std::to_string(r.count) + " segments checked";
     }
   } catch (const PathError& e) {
@@ -134,6 +132,7 @@ PlanResult Planner::check(const PlanRequest& r) const {
     return out;
   }
   out.ok = true;
+  out.feed_limit = verdict.feed_limit;
   char peaks[80];
   std::snprintf(peaks, sizeof peaks, "; peak drive speed %.2f m/s, force %.0f N; feed ≤ %.0f %%",
                 verdict.peak_drive_speed, verdict.peak_drive_force, 100.0 * out.feed_limit);

@@ -112,7 +112,12 @@ TEST(PlanCheck, TheHighestCheckedFeedPassesAndTheNextStepDoesNot) {
       const std::span<const Segment> motion(&move, 1);
       const PlanVerdict at_one = check_plan(m, c, motion);
       ASSERT_TRUE(at_one.ok) << at_one.reason;
-      const double f = highest_checked_feed(m, c, motion);
+      PlanCheckOptions search;
+      search.highest_feed = kMaxFeedOverride;
+      const PlanVerdict searched = check_plan(m, c, motion, search);
+      ASSERT_TRUE(searched.ok) << searched.reason;
+      EXPECT_EQ(searched.peak_drive_force, at_one.peak_drive_force) << "the same check at 100 %";
+      const double f = searched.feed_limit;
       granted.push_back(f);
       ASSERT_GE(f, 1.0);
       ASSERT_LE(f, kMaxFeedOverride);
@@ -120,8 +125,8 @@ TEST(PlanCheck, TheHighestCheckedFeedPassesAndTheNextStepDoesNot) {
       at.feed_limit = f;
       EXPECT_TRUE(check_plan(m, c, motion, at).ok) << duration << " s at " << f;
       if (f < kMaxFeedOverride) {
-        at.feed_limit = f + 0.125;
-        EXPECT_FALSE(check_plan(m, c, motion, at).ok) << duration << " s at " << f + 0.125;
+        at.feed_limit = f + kFeedLimitStep;
+        EXPECT_FALSE(check_plan(m, c, motion, at).ok) << duration << " s at " << f + kFeedLimitStep;
       }
       // Speeds scale with the feed: no more than the drive speed limit allows.
       EXPECT_LE(f * at_one.peak_drive_speed, m.limits.drive_speed * (1 + 1e-9));

@@ -121,9 +121,20 @@ class Predictor {
     const Distribution d =
         distribution_.distribute(control_.strategy, sp.pose, jm, wrench, control_.preload, fric);
     p.force = d.forces.cwiseAbs().maxCoeff(&p.force_drive);
-    predict_ramp(sp, jm, qd, p);
+    prepare_ramp(sp, jm, qd);
+    const Ramp ramp = ramp_at(feed_limit_);
+    p.ramp_force = ramp.force;
+    p.ramp_drive = ramp.drive;
     return p;
   }
+
+  /// The worst feed-change force at the last setpoint predicted, for a feed up to `f_max`
+  /// instead (the terms that do not depend on it are kept from that prediction).
+  struct Ramp {
+    double force = 0.0;
+    int drive = 0;
+  };
+  Ramp ramp_at(double f_max) const;
 
   /// For a refusal only: the least peak force of any distribution at `sp` (friction
   /// included), at the programmed feed and under the worst feed change. Stateless.
@@ -162,74 +173,95 @@ class Predictor {
         .maxCoeff();
   }
 
-  // The corners of f² ∈ {0, f_max²}, ḟ = ±rate, and each drive's friction at rest or at full
-  // feed: W = f²·W₁ + ḟ·W₂ + G with W₁ = M x'' + h(x, x') the programmed wrench without
-  // gravity and W₂ = M x'. Taking f² and f (through the friction) as independent only widens
-  // the box. Each bound below is convex in (f², ḟ) and monotone in each drive's friction, so
-  // its largest value is at a corner:
-  // - two-arm and Euclidean: F_i = (linear map of W)_i + friction_i, drive by drive;
-  // - minimum infinity norm: the core minimises the peak of what it commands, W's
-  //   distribution plus friction, ‖F*(W, fric)‖∞ = min_λ ‖F̄(W) + fric + λk‖∞, and keeps λ
-  //   within the continuity slack of that optimum. Taking λ = λ*(W, 0) shows
-  //   ‖F*(W, fric)‖∞ ≤ ‖F*(W, 0) + fric‖∞ ≤ ‖F*(W, 0)‖∞ + max_i |friction_i|, so
-  //   max_i |F_i| ≤ ‖F*(W, 0)‖∞ + slack + max_i |friction_i|: still an upper bound of what
-  //   is commanded (safe, not tight), and convex in W since ‖F*(W, 0)‖∞ is.
-  void predict_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd,
-                    Prediction& p) {
+  // The terms of the feed-change bound at `sp` that do not depend on f_max (ramp_at).
+  void prepare_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd) {
     const PoseRate zero = PoseRate::Zero();
-    const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
-    const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
-    const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
-    const DriveForces full = friction(machine_.inertia, DriveVelocities(feed_limit_ * qd));
-    const DriveVector k = null_vector(jm);
-    const double f2 = feed_limit_ * feed_limit_;
+    RampTerms& r = ramp_;
+    r.pose = sp.pose;
+    r.qd = qd;
+    r.g = *inverse_dynamics(machine_, sp.pose, zero, zero);
+    r.w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - r.g;
+    r.w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - r.g;
+    r.k = null_vector(jm);
     // F̄ is linear in the wrench: three minimum-norm solutions serve every corner.
-    const DriveForces fbar1 = ForceDistribution::min_euclidean(jm, w1);
-    const DriveForces fbar2 = ForceDistribution::min_euclidean(jm, w2);
-    const DriveForces fbarg = ForceDistribution::min_euclidean(jm, g);
-    auto consider = [&](double peak, int drive) {
-      if (peak > p.ramp_force) {
-        p.ramp_force = peak;
-        p.ramp_drive = drive;
-      }
-    };
-    for (const double s : {0.0, f2})
-      for (const double rate : {-ramp_rate_, ramp_rate_}) {
-        const Wrench w = s * w1 + rate * w2 + g;
-        const DriveForces fbar = s * fbar1 + rate * fbar2 + fbarg;
-        int drive = 0;
-        switch (control_.strategy) {
-          case Strategy::min_infinity: {
-            const DriveForces optimum =
-                fbar + ForceDistribution::min_infinity_lambda(fbar, k, 0.0, 0.0) * k;
-            (optimum + full).cwiseAbs().maxCoeff(&drive);  // the drive to name
-            consider(optimum.cwiseAbs().maxCoeff() + control_.continuity_slack +
-                         full.cwiseAbs().maxCoeff(),
-                     drive);
-            break;
-          }
-          case Strategy::min_euclidean:
-          case Strategy::two_arm: {
-            const DriveForces base =
-                control_.strategy == Strategy::min_euclidean
-                    ? fbar
-                    : ForceDistribution::two_arm(machine_.geometry, sp.pose, w, control_.preload);
-            for (const DriveForces& fric : {DriveForces(DriveForces::Zero()), full}) {
-              const double peak = (base + fric).cwiseAbs().maxCoeff(&drive);
-              consider(peak, drive);
-            }
-            break;
-          }
-        }
-      }
+    r.fbar1 = ForceDistribution::min_euclidean(jm, r.w1);
+    r.fbar2 = ForceDistribution::min_euclidean(jm, r.w2);
+    r.fbarg = ForceDistribution::min_euclidean(jm, r.g);
   }
+
+  // What ramp_at needs of one setpoint, whatever f_max.
+  struct RampTerms {
+    Pose pose = Pose::Zero();
+    DriveVelocities qd = DriveVelocities::Zero();
+    Wrench g = Wrench::Zero(), w1 = Wrench::Zero(), w2 = Wrench::Zero();
+    DriveVector k = DriveVector::Zero();
+    DriveForces fbar1 = DriveForces::Zero(), fbar2 = DriveForces::Zero(),
+                fbarg = DriveForces::Zero();
+  };
 
   const Machine& machine_;
   const ControlSettings& control_;
   ForceDistribution distribution_;
   double feed_limit_;  // f_max
   double ramp_rate_;   // |ḟ| at the feed ramp (1/s)
+  RampTerms ramp_;     // of the last setpoint predicted
 };
+
+// The corners of f² ∈ {0, f_max²}, ḟ = ±rate, and each drive's friction at rest or at full
+// feed: W = f²·W₁ + ḟ·W₂ + G with W₁ = M x'' + h(x, x') the programmed wrench without
+// gravity and W₂ = M x'. Taking f² and f (through the friction) as independent only widens
+// the box. Each bound below is convex in (f², ḟ) and monotone in each drive's friction, so
+// its largest value is at a corner:
+// - two-arm and Euclidean: F_i = (linear map of W)_i + friction_i, drive by drive;
+// - minimum infinity norm: the core minimises the peak of what it commands, W's
+//   distribution plus friction, ‖F*(W, fric)‖∞ = min_λ ‖F̄(W) + fric + λk‖∞, and keeps λ
+//   within the continuity slack of that optimum. Taking λ = λ*(W, 0) shows
+//   ‖F*(W, fric)‖∞ ≤ ‖F*(W, 0) + fric‖∞ ≤ ‖F*(W, 0)‖∞ + max_i |friction_i|, so
+//   max_i |F_i| ≤ ‖F*(W, 0)‖∞ + slack + max_i |friction_i|: still an upper bound of what
+//   is commanded (safe, not tight), and convex in W since ‖F*(W, 0)‖∞ is.
+// A larger f_max widens the box, so the bound never decreases with it.
+Predictor::Ramp Predictor::ramp_at(double f_max) const {
+  const RampTerms& r = ramp_;
+  const DriveForces full = friction(machine_.inertia, DriveVelocities(f_max * r.qd));
+  const double f2 = f_max * f_max;
+  Ramp worst;
+  auto consider = [&](double peak, int drive) {
+    if (peak > worst.force) {
+      worst.force = peak;
+      worst.drive = drive;
+    }
+  };
+  for (const double s : {0.0, f2})
+    for (const double rate : {-ramp_rate_, ramp_rate_}) {
+      const Wrench w = s * r.w1 + rate * r.w2 + r.g;
+      const DriveForces fbar = s * r.fbar1 + rate * r.fbar2 + r.fbarg;
+      int drive = 0;
+      switch (control_.strategy) {
+        case Strategy::min_infinity: {
+          const DriveForces optimum =
+              fbar + ForceDistribution::min_infinity_lambda(fbar, r.k, 0.0, 0.0) * r.k;
+          (optimum + full).cwiseAbs().maxCoeff(&drive);  // the drive to name
+          consider(optimum.cwiseAbs().maxCoeff() + control_.continuity_slack +
+                       full.cwiseAbs().maxCoeff(),
+                   drive);
+          break;
+        }
+        case Strategy::min_euclidean:
+        case Strategy::two_arm: {
+          const DriveForces base =
+              control_.strategy == Strategy::min_euclidean
+                  ? fbar
+                  : ForceDistribution::two_arm(machine_.geometry, r.pose, w, control_.preload);
+          for (const DriveForces& fric : {DriveForces(DriveForces::Zero()), full}) {
+            const double peak = (base + fric).cwiseAbs().maxCoeff(&drive);
+            consider(peak, drive);
+          }
+          break;
+        }
+      }
+    }
+  return worst;
+}
 
 }  // namespace
 
@@ -240,6 +272,11 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
   const double feed_limit = std::clamp(options.feed_limit, 1.0, kMaxFeedOverride);
   Predictor predict(machine, control, step, feed_limit);
   PlanVerdict v;
+  // The highest feed on the grid feed_limit + n·kFeedLimitStep, up to options.highest_feed,
+  // that every sample so far passes: lowered a step at a time where a higher one fails.
+  const double steps = std::floor(
+      (std::min(options.highest_feed, kMaxFeedOverride) - feed_limit) / kFeedLimitStep + 1e-9);
+  double granted = feed_limit + std::max(0.0, steps) * kFeedLimitStep;
   double t0 = 0.0;
   constexpr int kCancelEvery = 256;  // samples between two questions to options.cancelled
   int until_cancel_check = 0;
@@ -274,8 +311,12 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       v.peak_drive_force = std::max(v.peak_drive_force, p.force);
       v.peak_ramp_force = std::max(v.peak_ramp_force, p.ramp_force);
       if (p.speed <= lim.drive_speed && p.force <= lim.drive_force &&
-          p.ramp_force <= lim.drive_force)
+          p.ramp_force <= lim.drive_force) {
+        while (granted > feed_limit && (p.speed * granted / feed_limit > lim.drive_speed ||
+                                        predict.ramp_at(granted).force > lim.drive_force))
+          granted = std::max(feed_limit, granted - kFeedLimitStep);
         continue;
+      }
 
       // Refused here. The rest of the segment says how much longer it must take: speeds
       // scale as 1/T along the same path, inertial forces as 1/T².
@@ -343,32 +384,13 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
     }
     t0 += seg.duration;
   }
+  v.feed_limit = granted;
   return v;
 }
 
 PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        const Segment& segment, const PlanCheckOptions& options) {
   return check_plan(machine, control, std::span<const Segment>(&segment, 1), options);
-}
-
-double highest_checked_feed(const Machine& machine, const ControlSettings& control,
-                            std::span<const Segment> motion, const PlanCheckOptions& options) {
-  // Bisection on [1, kMaxFeedOverride]: the top first (most motions pass there or fail far
-  // below it), then two halvings.
-  PlanCheckOptions at = options;
-  double passed = 1.0, failed = kMaxFeedOverride;
-  for (int n = 0; n < 3; ++n) {
-    at.feed_limit = n == 0 ? kMaxFeedOverride : 0.5 * (passed + failed);
-    const PlanVerdict v = check_plan(machine, control, motion, at);
-    if (v.code == PlanRefusal::cancelled) break;
-    if (v.ok) {
-      passed = at.feed_limit;
-      if (n == 0) break;
-    } else {
-      failed = at.feed_limit;
-    }
-  }
-  return passed;
 }
 
 }  // namespace archi

@@ -9,7 +9,7 @@ namespace archi {
 
 /// The fastest a trajectory is followed: an operator's feed override runs from 0 to this
 /// ratio (150 %). The core grants above 1 only what a motion's plan check covered
-/// (PlanCheckOptions::feed_limit, highest_checked_feed).
+/// (PlanCheckOptions::highest_feed, PlanVerdict::feed_limit).
 inline constexpr double kMaxFeedOverride = 1.5;
 
 struct ControlSettings {

@@ -51,7 +51,13 @@ struct PlanVerdict {
   double peak_drive_force = 0.0;
   /// The largest drive force a feed change anywhere along the checked part could ask for (N).
   double peak_ramp_force = 0.0;
+  /// ok: the highest feed ratio covered: PlanCheckOptions::feed_limit, or the highest passed
+  /// up to PlanCheckOptions::highest_feed.
+  double feed_limit = 1.0;
 };
+
+/// The grid on which a check looks for the highest feed it covers (12.5 %).
+inline constexpr double kFeedLimitStep = 0.125;
 
 struct PlanCheckOptions {
   double time_step = 0.0005;  ///< s, at most 0.001: the check samples every step and each end
@@ -61,6 +67,10 @@ struct PlanCheckOptions {
   /// f_max: the highest feed ratio covered, 1 (the programmed feed) to kMaxFeedOverride. Drive
   /// speeds, friction and feed changes are checked for every feed up to it.
   double feed_limit = 1.0;
+  /// Above feed_limit: also find the highest f_max, up to this in steps of kFeedLimitStep, at
+  /// which the motion would pass (PlanVerdict::feed_limit), in the same pass: where a higher
+  /// one fails, only the feed-change corners are evaluated again.
+  double highest_feed = 0.0;
   /// Asked every few hundred samples; true ends the check with PlanRefusal::cancelled and the
   /// reason it returns in `cancel_reason`. Empty: never cancelled.
   std::function<bool(std::string& cancel_reason)> cancelled;
@@ -74,13 +84,6 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
 
 PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
                        const Segment& segment, const PlanCheckOptions& options = {});
-
-/// The highest feed ratio, 1 to kMaxFeedOverride in steps of 0.125, at which `motion` passes
-/// the check: a bisection, each step one more check of the whole motion (at most three). 1 if
-/// it passes no higher; if a check is cancelled, what passed before it. Call it on a motion
-/// that passed at 1.
-double highest_checked_feed(const Machine& machine, const ControlSettings& control,
-                            std::span<const Segment> motion, const PlanCheckOptions& options = {});
 
 /// "(950.0 mm, −500.0 mm, 90.00°)": a pose for an operator.
 std::string describe_pose(const Pose& x);
