@@ -10,6 +10,7 @@
 #include <cmath>
 #include <future>
 #include <iostream>
+#include <thread>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/motion/plan_check.hpp"
@@ -95,6 +96,9 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
     std::vector<std::string> no_wait = there;
     no_wait.push_back("--no-wait");
     moved = test::ctl(shm, no_wait);
+    // Into the move by a tenth of it, whatever the machine's speed: the comparison below
+    // needs ticks before the switch.
+    std::this_thread::sleep_for(100ms);
     changed = test::ctl(shm, {"strategy", "euclidean"});
     return 0;
   }));
