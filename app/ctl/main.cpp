@@ -212,15 +212,20 @@ int cmd_home(archi::CoreClient& core, const std::vector<std::string>& args) {
   po::options_description d("home");
   d.add_options()("timeout", po::value(&timeout), "s");
   parse(args, d);
-  const std::uint64_t sent_at = core.status().tick;
+  const archi::StatusSnapshot before = core.status();
   if (const int rc = report(core.home(), "home"); rc != 0) return rc;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  bool started = false;
   for (;;) {
     core.heartbeat();
     if (!core.core_alive()) throw CoreLost("core lost while homing");
     const archi::StatusSnapshot s = core.status();
-    // The reply can arrive before the status of its tick is published: judge only later ones.
-    if (s.tick <= sent_at + 2) {
+    // The reply can arrive before a status that shows the command is published, and a status
+    // read before it was sent may miss earlier commands: judge only once homing has been seen
+    // under way, or a status counts this command and is a few ticks newer.
+    started = started || s.homing != 0;
+    if (!started &&
+        (s.commands_accepted <= before.commands_accepted || s.tick <= before.tick + 2)) {
       std::this_thread::sleep_for(2ms);
       continue;
     }
