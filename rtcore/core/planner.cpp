@@ -93,7 +93,6 @@ PlanResult Planner::check(const PlanRequest& r) const {
       verdict =
           check_plan(machine_, r.control,
                      std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
-
       summary =
           "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
