@@ -74,21 +74,19 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
                              const MachineConfig& config, const WorkOffsets& offsets,
                              std::function<bool()> cancelled = {}) {
   if (line <= 0) return plan_and_check(program, start, config, offsets, std::move(cancelled));
-  const ProgramResult<Program> from = program_from_line(program, line, start);
+  const ProgramResult<ProgramFromLine> from = program_from_line(program, line, start, offsets);
   if (!from) {
     ProgramCheck c;
     c.error = from.error();
     return c;
   }
-  ProgramCheck c = plan_and_check(*from, start, config, offsets, std::move(cancelled));
+  ProgramCheck c = plan_and_check(from->program, start, config, offsets, std::move(cancelled));
   // The approach carries the chosen line's number: that line's own segments are rapids only
   // if it is a G0. The approach, when there is one, starts away from where it leads.
-  const Block& approach = from->blocks[0];
-  const Pose line_start(approach.x_mm->value / 1000.0, approach.y_mm->value / 1000.0,
-                        radians(approach.c_deg->value));
   const bool approached =
-      !c.segments.empty() && (c.segments.front().start - line_start).norm() > 1e-9;
-  const bool line_rapid = from->blocks[1].motion == Motion::rapid;
+      !c.segments.empty() && (c.segments.front().start - from->line_start).norm() > 1e-9;
+  const Block* chosen = program.block_at(line);
+  const bool line_rapid = chosen && chosen->motion == Motion::rapid;
   for (std::size_t k = 0; k < c.segments.size() && c.segments[k].source_line == line; ++k)
     c.rapid[k] = (k == 0 && approached) || line_rapid;
   return c;

@@ -202,13 +202,18 @@ int follow(CoreClient& core, RunProgress& progress, const InterruptFlag& interru
 int run_program(CoreClient& core, const RunRequest& request) {
   const ParsedProgram parsed = load_program(request.file);
   if (!parsed) return refused(request.file, parsed.error());
-  const Pose start = from_wire(core.status().setpoint);
-  const ProgramResult<Program> program =
-      request.from_line ? program_from_line(*parsed, *request.from_line, start) : *parsed;
-  if (!program) return refused(request.file, program.error());
   // In the core's work coordinates, within the drives' limits as the core will check them (its
   // strategy and preload).
   const StatusSnapshot status = core.status();
+  const Pose start = from_wire(status.setpoint);
+  ProgramResult<Program> program = *parsed;
+  if (request.from_line) {
+    ProgramResult<ProgramFromLine> from =
+        program_from_line(*parsed, *request.from_line, start, status.work_offsets);
+    if (!from) return refused(request.file, from.error());
+    program = std::move(from).value().program;
+  }
+  if (!program) return refused(request.file, program.error());
   ProgramPlanning planning;
   planning.path = request.config.path;
   planning.work_offsets = status.work_offsets;

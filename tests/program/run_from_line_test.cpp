@@ -74,9 +74,9 @@ TEST(RunFromLine, PlansAsTheWholeProgramFromThatLineOn) {
     const PlannedMotion reference = plan_ok(whole, start);
     for (const int line : {4, 5, 6, 7, 10, 11, 12, 13, 14, 15}) {
       SCOPED_TRACE("from line " + std::to_string(line));
-      const ProgramResult<Program> from = program_from_line(whole, line, start);
+      const ProgramResult<ProgramFromLine> from = program_from_line(whole, line, start, {});
       ASSERT_TRUE(from.ok()) << to_string(from.error());
-      const PlannedMotion planned = plan_ok(*from, start);
+      const PlannedMotion planned = plan_ok(from->program, start);
       const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
                                       [&](const Segment& s) { return s.source_line >= line; });
       ASSERT_NE(first, reference.segments.end());
@@ -92,6 +92,7 @@ TEST(RunFromLine, PlansAsTheWholeProgramFromThatLineOn) {
         EXPECT_LT((approach.start - start).norm(), 1e-12);
         EXPECT_LT((approach.end - rest.front().start).norm(), 1e-9);
       }
+      EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
       for (std::size_t k = 0; k < rest.size(); ++k)
         expect_same_segment(planned.segments[k + approaches], rest[k]);
       EXPECT_LT((planned.end - reference.end).norm(), 1e-12);
@@ -99,39 +100,98 @@ TEST(RunFromLine, PlansAsTheWholeProgramFromThatLineOn) {
   }
 }
 
+/// Planned with exact stops in the work coordinates `offsets`.
+PlannedMotion plan_ok(const Program& program, const Pose& start, const WorkOffsets& offsets) {
+  ProgramPlanning exact_stop;
+  exact_stop.path.blend = false;
+  exact_stop.work_offsets = offsets;
+  const PlannedProgram planned = plan_program(program, start, exact_stop);
+  EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error()));
+  return planned.ok() ? planned.value() : PlannedMotion{};
+}
+
+// Work systems and G92 shifts changed before the chosen lines: G55, a G92 on top of it, the
+// shift cancelled, G54 again; the core's table has a G92 shift of its own.
+constexpr const char* kOffsetProgram =
+    "G21 G90 G61\n"            // 1
+    "G55 G0 X5 Y5\n"           // 2: G55's zero is 1.10, -0.60
+    "G1 X20 Y10 F3000\n"       // 3
+    "G92 X0 Y0 C0\n"           // 4: here is 0, 0, 0
+    "G1 X-10 Y5 C20\n"         // 5
+    "G91 G1 X4 Y-3\n"          // 6
+    "G90 G92.1\n"              // 7: the shift gone: back to G55's own
+    "G1 X30 Y-5\n"             // 8
+    "G54 G1 X1140 Y-560 C0\n"  // 9: G54's zero is the table's (0, 0, 0) + its G92
+    "G1 X1150\n"               // 10
+    "M2\n";                    // 11
+
+TEST(RunFromLine, TheEarlierLinesWorkCoordinatesAreInForce) {
+  WorkOffsets table;
+  table.system[1] = {1.10, -0.60, 0.0};  // G55
+  table.g92 = {0.002, -0.001, radians(1.0)};
+  table.active = 1;
+  const Program whole = parse_ok(kOffsetProgram);
+  for (const Pose& start : {kHome, Pose(1.12, -0.57, 0.2)}) {
+    const PlannedMotion reference = plan_ok(whole, start, table);
+    for (const int line : {3, 5, 6, 8, 9, 10}) {
+      SCOPED_TRACE("from line " + std::to_string(line));
+      const ProgramResult<ProgramFromLine> from = program_from_line(whole, line, start, table);
+      ASSERT_TRUE(from.ok()) << to_string(from.error());
+      const PlannedMotion planned = plan_ok(from->program, start, table);
+      const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
+                                      [&](const Segment& s) { return s.source_line >= line; });
+      ASSERT_NE(first, reference.segments.end());
+      const std::vector<Segment> rest(first, reference.segments.end());
+      EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
+      ASSERT_EQ(planned.segments.size(), rest.size() + 1);
+      EXPECT_LT((planned.segments.front().start - start).norm(), 1e-12);
+      EXPECT_LT((planned.segments.front().end - rest.front().start).norm(), 1e-9);
+      for (std::size_t k = 0; k < rest.size(); ++k)
+        expect_same_segment(planned.segments[k + 1], rest[k]);
+      EXPECT_LT((planned.end - reference.end).norm(), 1e-9);
+      EXPECT_EQ(planned.work_offsets.active, reference.work_offsets.active);
+      EXPECT_LT((planned.work_offsets.shift() - reference.work_offsets.shift()).norm(), 1e-12);
+    }
+  }
+}
+
 TEST(RunFromLine, TheApproachIsARapid) {
   const Program whole = parse_ok(kProgram);
-  const ProgramResult<Program> from = program_from_line(whole, 10, kHome);
+  const ProgramResult<ProgramFromLine> from = program_from_line(whole, 10, kHome, {});
   ASSERT_TRUE(from.ok()) << to_string(from.error());
-  const Block& approach = from->blocks.front();
+  ASSERT_EQ(from->program.blocks.size(), 9u) << "mode, approach, lines 10..16";
+  const Block& mode = from->program.blocks[0];
+  EXPECT_FALSE(mode.moves());
+  EXPECT_EQ(mode.shift, WorkShift::none) << "no G92 before line 10";
+  const Block& approach = from->program.blocks[1];
   EXPECT_EQ(approach.motion, Motion::rapid);
   EXPECT_EQ(approach.distance, Distance::absolute);
   // Line 10 starts where line 7 ended: X1140 Y-545, θ 30°.
   EXPECT_NEAR(approach.x_mm->value, 1140.0, 1e-9);
   EXPECT_NEAR(approach.y_mm->value, -545.0, 1e-9);
   EXPECT_NEAR(approach.c_deg->value, 30.0, 1e-9);
-  const PlannedMotion planned = plan_ok(*from, kHome);
+  const PlannedMotion planned = plan_ok(from->program, kHome);
   const Segment& s = planned.segments.front();
   const ProgramPlanning rapid;
   const double xy = (s.end.head<2>() - s.start.head<2>()).norm() / rapid.rapid_speed;
   const double turn = std::abs(s.end.z() - s.start.z()) / rapid.rapid_turn_rate;
   EXPECT_NEAR(s.duration, 1.5 * std::max(xy, turn), 1e-12);
-  EXPECT_EQ(from->blocks[1].line, 10);
-  EXPECT_EQ(from->blocks[1].feed_mm_per_min, 1200.0);
+  EXPECT_EQ(from->program.blocks[2].line, 10);
+  EXPECT_EQ(from->program.blocks[2].feed_mm_per_min, 1200.0);
 }
 
 TEST(RunFromLine, NoApproachWhenTheMachineIsAtTheLinesStart) {
   const Program whole = parse_ok(kProgram);
   const Pose at_line_10(1.140, -0.545, radians(30.0));
-  const ProgramResult<Program> from = program_from_line(whole, 10, at_line_10);
+  const ProgramResult<ProgramFromLine> from = program_from_line(whole, 10, at_line_10, {});
   ASSERT_TRUE(from.ok()) << to_string(from.error());
-  const PlannedMotion planned = plan_ok(*from, at_line_10);
+  const PlannedMotion planned = plan_ok(from->program, at_line_10);
   ASSERT_FALSE(planned.segments.empty());
   EXPECT_EQ(planned.segments.front().kind, SegmentKind::arc);
 }
 
 std::string refusal(const Program& program, int line) {
-  const ProgramResult<Program> from = program_from_line(program, line, kHome);
+  const ProgramResult<ProgramFromLine> from = program_from_line(program, line, kHome, {});
   EXPECT_FALSE(from.ok()) << "line " << line << " accepted";
   if (from.ok()) return {};
   EXPECT_EQ(from.error().line, line);
@@ -158,7 +218,7 @@ TEST(RunFromLine, RefusesLinesThatCannotBeChosen) {
 TEST(RunFromLine, AnEarlierLineThatDoesNotPlanIsReportedOnItsLine) {
   // Line 2's arc has radii 5 and 8 mm: the whole program does not plan, nor any part after it.
   const Program p = parse_ok("G0 X1150 Y-550\nG2 X1160 Y-547 I5 J0 F600\nG1 X1140\nM2\n");
-  const ProgramResult<Program> from = program_from_line(p, 3, kHome);
+  const ProgramResult<ProgramFromLine> from = program_from_line(p, 3, kHome, {});
   ASSERT_FALSE(from.ok());
   EXPECT_EQ(from.error().line, 2);
   EXPECT_NE(from.error().message.find("radius"), std::string::npos) << from.error().message;
@@ -166,9 +226,10 @@ TEST(RunFromLine, AnEarlierLineThatDoesNotPlanIsReportedOnItsLine) {
 
 TEST(RunFromLine, AModeOnlyLineIsAStart) {
   const Program whole = parse_ok(kProgram);
-  const ProgramResult<Program> from = program_from_line(whole, 3, kHome);  // G17 G21 G90
+  const ProgramResult<ProgramFromLine> from =
+      program_from_line(whole, 3, kHome, {});  // G17 G21 G90
   ASSERT_TRUE(from.ok()) << to_string(from.error());
-  const PlannedMotion planned = plan_ok(*from, kHome);
+  const PlannedMotion planned = plan_ok(from->program, kHome);
   const PlannedMotion reference = plan_ok(whole, kHome);
   EXPECT_EQ(planned.segments.size(), reference.segments.size()) << "no approach: at the start";
 }

@@ -79,6 +79,7 @@ class Planner {
   std::optional<ProgramError> flush();
   PlannedMotion result() && {
     motion_.end = at_;
+    motion_.work_offsets = offsets_;
     return std::move(motion_);
   }
 

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "archi/program/plan_program.hpp"
 
@@ -24,7 +25,30 @@ const Block* next_move(const Program& program, std::size_t from) {
   return nullptr;
 }
 
-/// An absolute G0 to `to` (m, m, rad), written as the operator would (mm, degrees).
+/// A mode block on the chosen line that turns the work coordinates `from` into `to`: selects
+/// to's system, and gives the G92 shift to's value by naming the coordinates `start` (the
+/// machine pose, where the nacelle is) has in that frame.
+Block work_coordinates(const Block& chosen, const WorkOffsets& from, const WorkOffsets& to,
+                       const Pose& start) {
+  Block b;
+  b.line = chosen.line;
+  b.column = chosen.column;
+  b.work_system = to.active;
+  if (to.g92 == from.g92) return b;
+  if (to.g92 == Vec3{}) {
+    b.shift = WorkShift::cancel;
+    return b;
+  }
+  b.shift = WorkShift::set;
+  const Pose named = start - to.shift();
+  b.x_mm = Word{named.x() * kMmPerMetre, chosen.column};
+  b.y_mm = Word{named.y() * kMmPerMetre, chosen.column};
+  b.c_deg = Word{degrees(named.z()), chosen.column};
+  return b;
+}
+
+/// An absolute G0 to `to` (program coordinates: m, m, rad), written as the operator would
+/// (mm, degrees).
 Block approach(const Block& chosen, const Pose& to) {
   Block b;
   b.line = chosen.line;
@@ -40,7 +64,8 @@ Block approach(const Block& chosen, const Pose& to) {
 
 }  // namespace
 
-ProgramResult<Program> program_from_line(const Program& program, int line, const Pose& start) {
+ProgramResult<ProgramFromLine> program_from_line(const Program& program, int line,
+                                                 const Pose& start, const WorkOffsets& offsets) {
   if (program.blocks.empty()) return refusal(line, "the program is empty");
   const Block& last = program.blocks.back();
   if (line < 1)
@@ -69,13 +94,18 @@ ProgramResult<Program> program_from_line(const Program& program, int line, const
   before.blocks.assign(program.blocks.begin(), it);
   ProgramPlanning unlimited;
   unlimited.max_segments = std::numeric_limits<std::size_t>::max();
+  unlimited.work_offsets = offsets;
   const PlannedProgram reached = plan_program(before, start, unlimited);
   if (!reached) return reached.error();
+  const WorkOffsets& frame = reached->work_offsets;
 
-  Program from;
-  from.blocks.reserve(program.blocks.size() - index + 1);
-  from.blocks.push_back(approach(*it, reached->end));
-  from.blocks.insert(from.blocks.end(), it, program.blocks.end());
+  ProgramFromLine from;
+  from.line_start = reached->end;
+  std::vector<Block>& blocks = from.program.blocks;
+  blocks.reserve(program.blocks.size() - index + 2);
+  blocks.push_back(work_coordinates(*it, offsets, frame, start));
+  blocks.push_back(approach(*it, reached->end - frame.shift()));
+  blocks.insert(blocks.end(), it, program.blocks.end());
   return from;
 }
 

@@ -54,7 +54,10 @@ struct ProgramPlanning {
 struct PlannedMotion {
   std::vector<Segment> segments;  ///< each with source_line set
   Pose end = Pose::Zero();        ///< where the program leaves the nacelle
-  double duration() const;        ///< s, the sum of the segments'
+  /// The work offsets in force at the program's end: the table it started with, its last
+  /// G54..G59 and G92 shift.
+  WorkOffsets work_offsets{};
+  double duration() const;  ///< s, the sum of the segments'
 };
 
 using PlannedProgram = ProgramResult<PlannedMotion>;

@@ -9,18 +9,33 @@
 // lines and arcs (I J from the arc's start) from the chosen line on then plan exactly as in
 // the whole program. The approach is a segment like any other: the core's plan check of the
 // chain covers it.
+//
+// The earlier lines also leave a work coordinate system behind: their last G54..G59 and G92
+// shift. A mode block in front of the approach selects that system and sets that shift
+// (G92 at the start pose, or G92.1), so the approach and the lines after it are in the frame
+// the whole program would be in.
 #include "archi/model/pose.hpp"
 #include "archi/program/block.hpp"
 #include "archi/program/program_error.hpp"
+#include "archi/protocol/work_offsets.hpp"
 
 namespace archi {
 
+struct ProgramFromLine {
+  /// The mode block, the approach, then the program's blocks from the chosen line on.
+  Program program;
+  /// Where the chosen line starts, in machine coordinates: the approach's end.
+  Pose line_start = Pose::Zero();
+};
+
 /// The program from `line` (1-based, as the text numbers it) on, preceded by a G0 from
-/// `start` to the pose the earlier lines reach from `start`. The approach block carries the
-/// chosen line's number, so its segment is reported on that line. Refused, with the line
-/// that could be chosen instead where there is one: a line outside the program, a line
-/// without a block (comment, blank), the line of M2/M30 or any line after it, and earlier
-/// lines that do not plan (their error, on its line).
-ProgramResult<Program> program_from_line(const Program& program, int line, const Pose& start);
+/// `start` (machine coordinates) to the pose the earlier lines reach from `start` in the work
+/// coordinates `offsets` (the core's table and active system). The mode and approach blocks
+/// carry the chosen line's number, so the approach is reported on that line. Refused, with
+/// the line that could be chosen instead where there is one: a line outside the program, a
+/// line without a block (comment, blank), the line of M2/M30 or any line after it, and
+/// earlier lines that do not plan (their error, on its line).
+ProgramResult<ProgramFromLine> program_from_line(const Program& program, int line,
+                                                 const Pose& start, const WorkOffsets& offsets);
 
 }  // namespace archi
