@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/program/plan_program.hpp"
@@ -89,6 +91,49 @@ TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFee
   EXPECT_GE(slowest, 0.90 * feed) << "no stop and no slowdown inside a smooth contour";
   EXPECT_LE(peak_force, config.machine.limits.drive_force);
   EXPECT_EQ(saturated, 0);
+}
+
+// The core's own check, not the planner's: a blended chain whose velocity steps at one join
+// (the entry rate of a middle segment raised by half, its geometry unchanged) sent raw to a
+// real core is refused naming that join, and nothing moves.
+TEST(ContinuousPathRun, ACoreRefusesAChainWhoseVelocityStepsAtAJoin) {
+  const MachineConfig config = load_machine_config(default_config());
+  const auto points = test::contour(50.0, 0.1, false);
+  const std::string shm = test::unique_shm_name();
+  auto core = test::start_core(shm, {"--config", default_config()});
+  CoreClient client = test::connect_when_up(shm);
+  ASSERT_TRUE(client.enable().accepted);
+  ASSERT_TRUE(test::wait_status(client, 2s, test::holding));
+  const StatusSnapshot before = client.status();
+  ProgramPlanning planning;
+  planning.path = config.path;
+  PlannedProgram planned =
+      plan_program(parse_program(test::program_of(points, 6000.0, "G64 P0.02")),
+                   from_wire(before.setpoint), planning);
+  ASSERT_TRUE(planned.ok()) << planned.error().message;
+  std::vector<Segment> chain = planned->segments;
+  ASSERT_GT(chain.size(), 10u);
+  const std::size_t stepped = chain.size() / 2;
+  chain[stepped].law.rate_in *= 1.5;
+  const CommandReply loaded = client.send_program(chain);
+  EXPECT_FALSE(loaded.accepted) << "a chain with a velocity step was accepted";
+  const std::string why(loaded.message());
+  // The reply's text holds the start of the plan check's reason: the join and both speeds.
+  EXPECT_EQ(why.rfind("segment " + std::to_string(stepped + 1) + ", ", 0), 0u) << why;
+  EXPECT_NE(why.find("where segment " + std::to_string(stepped) + " ends at"), std::string::npos)
+      << why;
+  std::cout << "[measured] core's refusal: " << why << "\n";
+  client.heartbeat();
+  const StatusSnapshot after = client.status();
+  EXPECT_EQ(after.state, CoreState::enabled);
+  EXPECT_EQ(after.setpoint, before.setpoint) << "nothing moved";
+  EXPECT_EQ(after.fault, FaultCode::none) << after.fault_message();
+  EXPECT_FALSE(client.start_program().accepted) << "no program was loaded";
+
+  // The same chain unchanged is accepted: the refusal is the step's, not the chain's.
+  chain[stepped].law.rate_in /= 1.5;
+  const CommandReply unchanged = client.send_program(chain);
+  EXPECT_TRUE(unchanged.accepted) << unchanged.message();
 }
 
 }  // namespace
