@@ -4,6 +4,7 @@ archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test
                LABEL threads)
 archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp LIBS archi_core archi_program
                LABEL threads)
+target_include_directories(rtcore_core_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
 archi_add_test(rtcore_work_offset_store_test SOURCES work_offset_store_test.cpp LIBS archi_core)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
 if(NOT ARCHI_SANITIZE)

@@ -106,15 +106,22 @@ struct CoreHarness {
     }
   }
 
-  /// Sends `c` and ticks until its reply comes (at most 200 ticks).
-  std::optional<CommandReply> send(Command c) {
+  /// Puts `c` in the command ring without ticking (the core reads it at its next tick); its
+  /// sequence number, or 0 if the ring is full.
+  std::uint64_t post(Command c) {
     c.sequence = ++sequence;
     c.checksum = command_checksum(c);
+    return shared->commands.push(c) ? c.sequence : 0;
+  }
+
+  /// Sends `c` and ticks until its reply comes (at most 200 ticks).
+  std::optional<CommandReply> send(const Command& c) {
     // As a client does: nothing is sent before the core serves this holder (one tick).
     for (int i = 0;
          i < 2 && shared->core_area->header.holder_token.load() != shared->client.token.load(); ++i)
       tick();
-    if (!shared->commands.push(c)) return std::nullopt;
+    const std::uint64_t posted = post(c);
+    if (posted == 0) return std::nullopt;
     // Moves and programs are answered once the planner thread has checked them: on a busy
     // machine that can take longer than 200 fast ticks, so after those, tick at about the
     // real rate until a deadline.
@@ -123,7 +130,7 @@ struct CoreHarness {
       heartbeat();
       tick();
       while (auto r = shared->replies.pop())
-        if (r->sequence == c.sequence) return r;
+        if (r->sequence == posted) return r;
       if (i >= 200) std::this_thread::sleep_for(std::chrono::microseconds(500));
     }
     return std::nullopt;

@@ -2,13 +2,17 @@
 // refuses, and how it stops.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <vector>
 
 #include "archi/model/workspace.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/program/plan_program.hpp"
 #include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+#include "contour_program.hpp"
 #include "core_harness.hpp"
 
 namespace archi {
@@ -456,6 +460,103 @@ TEST(Core, SingleBlockPausesAtRestWhereEachBlockOfABlendedProgramEnds) {
   // Never steeper than the feed change the plan check covered.
   EXPECT_LE(steepest, rate * (1.0 + 1e-9));
   EXPECT_GT(steepest, 0.5 * rate);
+}
+
+// The feed override changed while the setpoint is inside a corner's blend (to 50 %, 150 %,
+// 25 %): the setpoint stays within P of the programmed lines, the feed changes no faster than
+// the ramp the plan check covered, and the setpoint's acceleration stays within what the
+// path's own derivatives allow at those feeds: |ẍ| ≤ f² max|x_ττ| + ḟ max|x_τ|, with x(τ)
+// the planned segments sampled at the programmed feed (ẋ = f x_τ, ẍ = f² x_ττ + ḟ x_τ).
+TEST(Core, FeedOverrideChangedInsideABlendStaysOnThePathAndSmooth) {
+  const std::vector<Eigen::Vector2d> corners = {
+      {0.95, -0.50}, {1.00, -0.50}, {1.00, -0.53}, {1.04, -0.53}, {1.04, -0.50}};
+  const double tolerance = 0.05e-3;
+  const ParsedProgram parsed =
+      parse_program("G90 G21 G64 P0.05 F3000\nG1 X1000\nG1 Y-530\nG1 X1040\nG1 Y-500\nM2\n");
+  ASSERT_TRUE(parsed.ok());
+  const PlannedProgram planned = plan_program(parsed, kPaperStart, ProgramPlanning{});
+  ASSERT_TRUE(planned.ok()) << planned.error().message;
+  // Each corner's blend: the arc around it, reached within `reach` of the corner.
+  struct Blend {
+    Eigen::Vector2d corner;
+    double reach = 0.0;
+  };
+  std::vector<Blend> blends;
+  double max_first = 0.0, max_second = 0.0;  // |x_τ|, |x_ττ| in XY at the programmed feed
+  for (const Segment& seg : planned->segments) {
+    for (double t = 0.0; t <= seg.duration; t += 1e-4) {
+      const Setpoint p = sample(seg, t);
+      max_first = std::max(max_first, p.velocity.head<2>().norm());
+      max_second = std::max(max_second, p.acceleration.head<2>().norm());
+    }
+    if (seg.kind != SegmentKind::arc) continue;
+    for (std::size_t k = 1; k + 1 < corners.size(); ++k)
+      if ((seg.center.head<2>() - corners[k]).norm() < 1e-3)
+        blends.push_back({corners[k], (seg.start.head<2>() - corners[k]).norm()});
+  }
+  ASSERT_EQ(blends.size(), 3u) << "one blend at each of the three corners";
+
+  CoreHarness h;
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::enable)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
+  for (const Segment& seg : planned->segments)
+    ASSERT_TRUE(h.accepted(Command::program_segment(seg)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_commit)));
+  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_start)));
+
+  const double dt = 0.0005, rate = h.config.control.feed_ramp_rate();
+  const double overrides[] = {0.5, 1.5, 0.25};
+  std::size_t changed = 0;
+  std::vector<std::uint64_t> posted;  // the override commands, sent without pausing the ticks
+  std::vector<CommandReply> replies;
+  std::vector<Eigen::Vector2d> x;
+  std::vector<double> feeds;
+  double deviation = 0.0, peak_force = 0.0, top_feed = 0.0;
+  int saturated = 0;
+  while (h.core->state() == CoreState::moving && x.size() < 40000) {
+    const TelemetrySample& s = h.core->last_sample();
+    const Eigen::Vector2d at(s.desired[0], s.desired[1]);
+    if (changed < blends.size() && (at - blends[changed].corner).norm() < blends[changed].reach)
+      posted.push_back(h.post(Command::feed_override(overrides[changed++])));
+    h.ticks(1);
+    while (auto r = h.shared->replies.pop()) replies.push_back(*r);
+    const TelemetrySample& n = h.core->last_sample();
+    if (n.state != CoreState::moving) break;  // the program's end: holding
+    x.emplace_back(n.desired[0], n.desired[1]);
+    feeds.push_back(n.feed);
+    top_feed = std::max(top_feed, n.feed);
+    deviation = std::max(deviation, test::distance_to_polyline(x.back(), corners));
+    for (double f : n.drive_force) peak_force = std::max(peak_force, std::abs(f));
+    if ((n.flags & kSaturated) != 0) ++saturated;
+  }
+  EXPECT_EQ(changed, 3u) << "every change came inside its blend";
+  for (const std::uint64_t p : posted) {
+    const auto r = std::find_if(replies.begin(), replies.end(),
+                                [&](const CommandReply& c) { return c.sequence == p; });
+    ASSERT_NE(r, replies.end()) << "no reply to override " << p;
+    EXPECT_TRUE(r->accepted) << r->message();
+  }
+  EXPECT_EQ(h.core->state(), CoreState::enabled) << h.shared->status.load().fault_message();
+  EXPECT_LT((h.desired().head<2>() - corners.back()).norm(), 1e-9) << "the program's end";
+  EXPECT_NEAR(feeds.back(), 0.25, 1e-12) << "the last override reached, until the end";
+  EXPECT_LE(deviation, tolerance + 1e-9);
+  EXPECT_EQ(saturated, 0);
+  EXPECT_LE(peak_force, h.config.machine.limits.drive_force);
+  double steepest_feed = 0.0, largest_acceleration = 0.0;
+  for (std::size_t k = 1; k < feeds.size(); ++k)
+    steepest_feed = std::max(steepest_feed, std::abs(feeds[k] - feeds[k - 1]) / dt);
+  for (std::size_t k = 1; k + 1 < x.size(); ++k)
+    largest_acceleration =
+        std::max(largest_acceleration, (x[k + 1] - 2.0 * x[k] + x[k - 1]).norm() / (dt * dt));
+  const double bound = top_feed * top_feed * max_second + rate * max_first;
+  EXPECT_LE(steepest_feed, rate * (1.0 + 1e-9));
+  EXPECT_GT(top_feed, 1.0) << "150 % was granted, at least in part";
+  EXPECT_LE(largest_acceleration, bound * 1.01);
+  std::cout << "[measured] override changed in three blends (50, 150, 25 %): deviation "
+            << deviation * 1e3 << " mm (P " << tolerance * 1e3 << "), top feed " << 100 * top_feed
+            << " %, steepest feed change " << steepest_feed << "/s (ramp " << rate
+            << "/s), largest acceleration " << largest_acceleration << " m/s² (bound " << bound
+            << "), peak force " << peak_force << " N\n";
 }
 
 TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {
