@@ -1,6 +1,6 @@
-// archi-sim: runs a move against the simulated plant under each force-distribution strategy
-// and prints the paper's comparison (Marquet et al., DETC 2002, IV.3). Parses and prints only;
-// the run itself is archi/motion/simulation.hpp.
+// archi-sim: runs a move or a G-code program against the simulated plant under each
+// force-distribution strategy and prints the paper's comparison (Marquet et al., DETC 2002,
+// IV.3). Parses and prints only; the run itself is archi/motion/simulation.hpp.
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +13,13 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose_text.hpp"
 #include "archi/motion/simulation.hpp"
+#include "archi/program/parse_program.hpp"
+#include "archi/program/plan_within_limits.hpp"
 #include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/time_optimal_feed.hpp"
@@ -45,8 +49,18 @@ Pose parse_pose(const std::string& text, const char* option) {
 struct Run {
   Strategy strategy;
   SimulationResult result;
-  double cycle_time =
-      0.0;  ///< s: the motion's duration (planned under this strategy when time-optimal)
+  /// s: the motion's duration (planned under this strategy when time-optimal, or for a
+  /// program whose lines had to be slowed for the drives)
+  double cycle_time = 0.0;
+  std::size_t lines_slowed = 0;  ///< a program's lines given a lower F for this strategy
+};
+
+/// What runs: one move, or a program planned for each strategy.
+struct Motion {
+  Segment move;                      ///< the move, or the program's first segment
+  std::optional<fs::path> program;   ///< the G-code file
+  std::size_t program_segments = 0;  ///< segments of the program at its programmed feed
+  double program_duration = 0.0;     ///< s, at its programmed feed
 };
 
 std::string pose_deg(const Pose& x) {
@@ -67,9 +81,16 @@ std::optional<double> ratio_to_euclidean(const std::vector<Run>& runs, const Run
   return r.result.peaks.max_drive_force / e->result.peaks.max_drive_force;
 }
 
-void print_table(const std::vector<Run>& runs, const Segment& move, bool paper, bool time_optimal,
+void print_table(const std::vector<Run>& runs, const Motion& motion, bool paper, bool time_optimal,
                  const std::string& config_name, const MachineConfig& cfg) {
-  if (time_optimal)
+  const Segment& move = motion.move;
+  if (motion.program)
+    std::printf(
+        "ARCHI simulated plant: program %s (%zu segments, %.3f s at its feed) from %s, "
+        "config %s\n",
+        motion.program->string().c_str(), motion.program_segments, motion.program_duration,
+        pose_deg(move.start).c_str(), config_name.c_str());
+  else if (time_optimal)
     std::printf("ARCHI simulated plant: time-optimal move %s -> %s, config %s\n",
                 pose_deg(move.start).c_str(), pose_deg(move.end).c_str(), config_name.c_str());
   else
@@ -117,6 +138,12 @@ void print_table(const std::vector<Run>& runs, const Segment& move, bool paper, 
   for (const Run& r : runs)
     std::printf(" %s %.4f s", std::string(strategy_name(r.strategy)).c_str(), r.cycle_time);
   std::printf("\n");
+  if (motion.program) {
+    std::printf("lines slowed for the drives:");
+    for (const Run& r : runs)
+      std::printf(" %s %zu", std::string(strategy_name(r.strategy)).c_str(), r.lines_slowed);
+    std::printf("\n");
+  }
   for (const Run& r : runs) {
     if (r.result.peaks.saturated_ticks > 0)
       std::printf("warning: %s saturated the drive force limit on %d ticks\n",
@@ -129,48 +156,48 @@ void print_table(const std::vector<Run>& runs, const Segment& move, bool paper, 
   }
 }
 
-void print_json(const std::vector<Run>& runs, const Segment& move, bool time_optimal,
+void print_json(const std::vector<Run>& runs, const Motion& motion, bool time_optimal,
                 const std::string& config_name) {
-  std::ostringstream o;
-  o.precision(9);
-  auto pose = [&](const Pose& x) {
-    o << "[" << x.x() << ", " << x.y() << ", " << degrees(x.z()) << "]";
-  };
-  o << "{\"move\": {\"from\": ";
-  pose(move.start);
-  o << ", \"to\": ";
-  pose(move.end);
-  o << ", \"duration_s\": " << move.duration << ", \"profile\": \""
-    << (move.profile == Profile::quintic ? "quintic" : "sine-ramp") << "\", \"feed\": \""
-    << (time_optimal ? "time-optimal" : "programmed") << "\"}, \"config\": \"";
-  for (char c : config_name) o << (c == '"' || c == '\\' ? "\\" : "") << c;
-  o << "\", \"strategies\": {";
-  const char* sep = "";
+  using nlohmann::json;
+  auto pose = [](const Pose& x) { return json::array({x.x(), x.y(), degrees(x.z())}); };
+  const Segment& move = motion.move;
+  json out;
+  const char* feed = time_optimal ? "time-optimal" : "programmed";
+  if (motion.program)
+    out["program"] = {{"file", motion.program->string()},
+                      {"from", pose(move.start)},
+                      {"segments", motion.program_segments},
+                      {"duration_s", motion.program_duration},
+                      {"feed", feed}};
+  else
+    out["move"] = {{"from", pose(move.start)},
+                   {"to", pose(move.end)},
+                   {"duration_s", move.duration},
+                   {"profile", move.profile == Profile::quintic ? "quintic" : "sine-ramp"},
+                   {"feed", feed}};
+  out["config"] = config_name;
+  json& strategies = out["strategies"] = json::object();
   for (const Run& r : runs) {
     const SimulationPeaks& p = r.result.peaks;
     const auto ratio = ratio_to_euclidean(runs, r);
-    o << sep << "\"" << strategy_name(r.strategy) << "\": {"
-      << "\"cycle_time_s\": " << r.cycle_time << ", \"max_drive_force_N\": " << p.max_drive_force
-      << ", \"ratio_to_euclidean\": ";
-    if (ratio)
-      o << *ratio;
-    else
-      o << "null";
-    o << ", \"max_distributed_force_N\": " << p.max_distributed_force
-      << ", \"max_error_x_mm\": " << p.max_error.x() * 1e3
-      << ", \"max_error_y_mm\": " << p.max_error.y() * 1e3
-      << ", \"max_error_theta_deg\": " << degrees(p.max_error.z())
-      << ", \"peak_drive_speed_mps\": " << p.peak_drive_speed
-      << ", \"peak_nacelle_speed_mps\": " << p.peak_nacelle_speed
-      << ", \"peak_nacelle_accel_mps2\": " << p.peak_nacelle_acceleration
-      << ", \"peak_rotation_rps\": " << p.peak_angular_speed / (2.0 * kPi)
-      << ", \"max_force_step_N\": " << p.max_force_step
-      << ", \"saturated_ticks\": " << p.saturated_ticks
-      << ", \"plant_faults\": " << r.result.plant_faults << "}";
-    sep = ", ";
+    json& j = strategies[std::string(strategy_name(r.strategy))];
+    j = {{"cycle_time_s", r.cycle_time},
+         {"max_drive_force_N", p.max_drive_force},
+         {"ratio_to_euclidean", ratio ? json(*ratio) : json(nullptr)},
+         {"max_distributed_force_N", p.max_distributed_force},
+         {"max_error_x_mm", p.max_error.x() * 1e3},
+         {"max_error_y_mm", p.max_error.y() * 1e3},
+         {"max_error_theta_deg", degrees(p.max_error.z())},
+         {"peak_drive_speed_mps", p.peak_drive_speed},
+         {"peak_nacelle_speed_mps", p.peak_nacelle_speed},
+         {"peak_nacelle_accel_mps2", p.peak_nacelle_acceleration},
+         {"peak_rotation_rps", p.peak_angular_speed / (2.0 * kPi)},
+         {"max_force_step_N", p.max_force_step},
+         {"saturated_ticks", p.saturated_ticks},
+         {"plant_faults", r.result.plant_faults}};
+    if (motion.program) j["lines_slowed"] = r.lines_slowed;
   }
-  o << "}}\n";
-  std::cout << o.str();
+  std::cout << out.dump() << "\n";
 }
 
 void write_csv(const std::vector<Run>& runs, const fs::path& file) {
@@ -203,6 +230,9 @@ int run(int argc, char** argv) {
   opts.add_options()("help,h", "this help")(
       "move", po::value<std::string>()->default_value("paper"),
       "'paper': the paper's 400 ms move (0.95,-0.5,90 -> 1.35,-0.65,0); overridden by --from/--to")(
+      "program", po::value<std::string>(),
+      "run this G-code program instead of a move, from --from (default the paper's start); "
+      "planned for each strategy within the drives' limits as archi-ctl run plans it")(
       "from", po::value<std::string>(), "start pose x,y,θ (m, m, degrees)")(
       "to", po::value<std::string>(), "end pose x,y,θ (m, m, degrees)")(
       "duration", po::value<double>(), "move duration (s); default 0.4")(
@@ -260,19 +290,28 @@ int run(int argc, char** argv) {
   else
     throw UsageError("--profile '" + profile_name + "': expected sine-ramp or quintic");
 
-  const bool custom = vm.count("from") || vm.count("to");
+  const bool program = vm.count("program") > 0;
+  if (program && (vm.count("to") || vm.count("duration") || !vm["profile"].defaulted() ||
+                  !vm["move"].defaulted()))
+    throw UsageError(
+        "--program plans its own motion: give only --from with it, not --move, "
+        "--to, --duration or --profile");
+  const bool custom = !program && (vm.count("from") || vm.count("to"));
   if (!custom && vm["move"].as<std::string>() != "paper")
     throw UsageError("--move '" + vm["move"].as<std::string>() +
                      "': the only named move is 'paper'; give --from and --to for another");
   if (custom && !(vm.count("from") && vm.count("to")))
     throw UsageError("give both --from and --to");
-  const Pose from = custom ? parse_pose(vm["from"].as<std::string>(), "from") : kPaperMoveStart;
+  const Pose from =
+      vm.count("from") ? parse_pose(vm["from"].as<std::string>(), "from") : kPaperMoveStart;
   const Pose to = custom ? parse_pose(vm["to"].as<std::string>(), "to") : kPaperMoveEnd;
   const double duration = vm.count("duration") ? vm["duration"].as<double>() : kPaperMoveDuration;
   const double settle = vm["settle"].as<double>();
   if (!(settle >= 0.0 && settle <= 60.0)) throw UsageError("--settle must be within [0, 60] s");
-  const Segment move = line_segment(from, to, duration, profile);
-  const bool paper = !custom && duration == kPaperMoveDuration && profile == Profile::sine_ramp;
+  Motion motion;
+  motion.move = line_segment(from, to, duration, profile);
+  const bool paper =
+      !program && !custom && duration == kPaperMoveDuration && profile == Profile::sine_ramp;
 
   std::vector<Strategy> strategies;
   const std::string which = vm["strategy"].as<std::string>();
@@ -292,6 +331,32 @@ int run(int argc, char** argv) {
     time_optimal = feed == "time-optimal";
   }
 
+  ProgramPlanning planning;
+  planning.path = cfg.path;
+  std::optional<Program> gcode;
+  if (program) {
+    if (time_optimal)
+      throw UsageError(
+          "--feed time-optimal plans single moves only, not programs yet: run "
+          "the program with --feed programmed");
+    motion.program = vm["program"].as<std::string>();
+    const ParsedProgram parsed = load_program(*motion.program);
+    if (!parsed) {
+      std::cerr << "archi-sim: " << motion.program->string() << ": " << to_string(parsed.error())
+                << "\n";
+      return 1;
+    }
+    gcode = parsed.value();
+    const PlannedProgram at_feed = plan_program(*gcode, from, planning);
+    if (!at_feed) {
+      std::cerr << "archi-sim: " << motion.program->string() << ": " << to_string(at_feed.error())
+                << "\n";
+      return 1;
+    }
+    motion.program_segments = at_feed->segments.size();
+    motion.program_duration = at_feed->duration();
+  }
+
   SimulationOptions options;
   options.settle_time = settle;
   options.record = vm.count("csv") > 0;
@@ -299,25 +364,41 @@ int run(int argc, char** argv) {
   for (Strategy s : strategies) {
     MachineConfig c = cfg;
     c.control.strategy = s;
-    // Time-optimal: the move's path as fast as the drives allow under this strategy.
-    const std::vector<Segment> motion =
-        time_optimal ? time_optimal_motion(c.machine, c.control, move, c.path.smoothing_time)
-                     : std::vector<Segment>{move};
+    // Time-optimal: the move's path as fast as the drives allow under this strategy. A
+    // program: its lines slowed where this strategy's drives need it.
+    std::vector<Segment> segments;
+    std::size_t lines_slowed = 0;
+    if (gcode) {
+      const LimitedPlan limited = plan_within_limits(*gcode, from, planning, c.machine, c.control);
+      if (!limited.planned || !limited.verdict.ok) {
+        std::cerr << "archi-sim: " << motion.program->string() << " refused under the "
+                  << strategy_name(s) << " strategy: "
+                  << (limited.planned ? limited.verdict.reason : to_string(limited.planned.error()))
+                  << "\n";
+        return 1;
+      }
+      segments = limited.planned->segments;
+      lines_slowed = limited.planning.line_feed_scale.size();
+    } else if (time_optimal) {
+      segments = time_optimal_motion(c.machine, c.control, motion.move, c.path.smoothing_time);
+    } else {
+      segments = {motion.move};
+    }
     double cycle_time = 0.0;
-    for (const Segment& seg : motion) cycle_time += seg.duration;
-    Run r{s, simulate(c, motion, options), cycle_time};
+    for (const Segment& seg : segments) cycle_time += seg.duration;
+    Run r{s, simulate(c, segments, options), cycle_time, lines_slowed};
     if (!r.result.ran()) {
-      std::cerr << "archi-sim: move refused under the " << strategy_name(s)
-                << " strategy: " << r.result.plan.reason << "\n";
+      std::cerr << "archi-sim: " << (gcode ? "program" : "move") << " refused under the "
+                << strategy_name(s) << " strategy: " << r.result.plan.reason << "\n";
       return 1;
     }
     runs.push_back(std::move(r));
   }
   if (vm.count("csv")) write_csv(runs, vm["csv"].as<std::string>());
   if (vm.count("json"))
-    print_json(runs, move, time_optimal, config_name);
+    print_json(runs, motion, time_optimal, config_name);
   else
-    print_table(runs, move, paper && !time_optimal, time_optimal, config_name, cfg);
+    print_table(runs, motion, paper && !time_optimal, time_optimal, config_name, cfg);
   return 0;
 }
 

@@ -9,6 +9,8 @@ archi_add_test(archi_motion_tests
 if(TARGET archi-sim)
   archi_add_test(archi_sim_tests SOURCES test_archi_sim.cpp)
   target_compile_definitions(archi_sim_tests PRIVATE ARCHI_SIM="$<TARGET_FILE:archi-sim>")
+  find_package(nlohmann_json 3.10 REQUIRED)
+  target_link_libraries(archi_sim_tests PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(archi_sim_tests archi-sim)
 endif()
 

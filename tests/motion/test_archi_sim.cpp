@@ -1,10 +1,11 @@
-// archi-sim as an operator runs it: the paper's table as JSON, a refused move, the CSV.
+// archi-sim as an operator runs it: the paper's table as JSON, a refused move, a program per
+// strategy, the CSV.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
-#include <regex>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace {
@@ -25,13 +26,15 @@ Output run(const std::string& args) {
   return out;
 }
 
-// The number after "key": in the object of `strategy`.
+// The figure `key` of `strategy` in archi-sim's JSON.
 double figure(const std::string& json, const std::string& strategy, const std::string& key) {
-  const std::regex re("\"" + strategy + "\": \\{[^}]*\"" + key + "\": ([-0-9.eE+]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re))
+  const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+  if (j.is_discarded() || !j.contains("strategies") || !j["strategies"].contains(strategy) ||
+      !j["strategies"][strategy].contains(key) || !j["strategies"][strategy][key].is_number()) {
     ADD_FAILURE() << strategy << "." << key << " not in " << json;
-  return m.empty() ? 0.0 : std::stod(m[1]);
+    return 0.0;
+  }
+  return j["strategies"][strategy][key].get<double>();
 }
 
 TEST(ArchiSim, PrintsThePapersComparisonAsJson) {
@@ -55,7 +58,7 @@ TEST(ArchiSim, PrintsThePapersComparisonAsJson) {
 TEST(ArchiSim, PlansThePapersPathTimeOptimallyPerStrategy) {
   const Output o = run("--move paper --strategy all --feed time-optimal --json");
   ASSERT_EQ(o.status, 0) << o.text;
-  EXPECT_NE(o.text.find("\"feed\": \"time-optimal\""), std::string::npos) << o.text;
+  EXPECT_EQ(nlohmann::json::parse(o.text)["move"]["feed"], "time-optimal") << o.text;
   const double inf = figure(o.text, "infinity", "cycle_time_s");
   EXPECT_GT(inf, 0.1);
   EXPECT_LT(inf, 0.4);  // faster than the paper's 400 ms
@@ -85,6 +88,57 @@ TEST(ArchiSim, ARefusedMoveExitsWithItsReason) {
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.text.find("2 numbers instead of three; write x,y,theta"), std::string::npos)
       << bad.text;
+}
+
+std::string program_file(const char* name) {
+  return std::string(ARCHI_SOURCE_DIR) + "/resources/programs/" + name;
+}
+
+// The example program that writes the paper's move (G61, F for 400 ms, dwells around it), run
+// from the paper's start: each strategy's figures are those of the paper's move itself, and
+// the cycle time is the program's.
+TEST(ArchiSim, RunsAProgramPerStrategyAsItsMoveRuns) {
+  const Output o = run("--program " + program_file("paper-move.ngc") + " --json");
+  ASSERT_EQ(o.status, 0) << o.text;
+  const Output move = run("--move paper --json");
+  ASSERT_EQ(move.status, 0) << move.text;
+  const nlohmann::json j = nlohmann::json::parse(o.text);
+  EXPECT_EQ(j["program"]["segments"], 3) << "the G1 and the two dwells; the G0 is of length 0";
+  const double duration = j["program"]["duration_s"].get<double>();
+  EXPECT_NEAR(duration, 0.5 + 0.4 + 0.5, 1e-6);
+  for (const char* s : {"two-arm", "euclidean", "infinity"}) {
+    SCOPED_TRACE(s);
+    EXPECT_DOUBLE_EQ(figure(o.text, s, "cycle_time_s"), duration);
+    EXPECT_EQ(figure(o.text, s, "lines_slowed"), 0.0);
+    EXPECT_EQ(figure(o.text, s, "saturated_ticks"), 0.0);
+    EXPECT_NEAR(figure(o.text, s, "max_drive_force_N"), figure(move.text, s, "max_drive_force_N"),
+                0.02 * figure(move.text, s, "max_drive_force_N"));
+    EXPECT_NEAR(figure(o.text, s, "peak_drive_speed_mps"),
+                figure(move.text, s, "peak_drive_speed_mps"), 0.01);
+  }
+  EXPECT_LT(figure(o.text, "infinity", "ratio_to_euclidean"), 0.9);
+}
+
+TEST(ArchiSim, AProgramItCannotRunIsRefusedWithItsLine) {
+  const std::string file = std::string(ARCHI_BINARY_DIR) + "/archi_sim_test.ngc";
+  {
+    std::ofstream out(file);
+    out << "G21 G90\nG1 X1100 Y-550 F600\nG1 X1120 Q3\nM2\n";
+  }
+  const Output malformed = run("--program " + file);
+  EXPECT_EQ(malformed.status, 1);
+  EXPECT_NE(malformed.text.find("line 3"), std::string::npos) << malformed.text;
+  std::remove(file.c_str());
+  const Output missing = run("--program /nonexistent/program.ngc");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.text.find("/nonexistent/program.ngc"), std::string::npos) << missing.text;
+  const Output with_to = run("--program " + program_file("paper-move.ngc") + " --to 1,-0.5,0");
+  EXPECT_EQ(with_to.status, 2);
+  EXPECT_NE(with_to.text.find("give only --from"), std::string::npos) << with_to.text;
+  const Output optimal =
+      run("--program " + program_file("paper-move.ngc") + " --feed time-optimal");
+  EXPECT_EQ(optimal.status, 2);
+  EXPECT_NE(optimal.text.find("single moves only"), std::string::npos) << optimal.text;
 }
 
 TEST(ArchiSim, WritesEveryTickToTheCsv) {
