@@ -13,7 +13,7 @@ namespace archi {
 
 struct LogLine {
   std::int64_t time_ns = 0;  ///< CLOCK_MONOTONIC when posted
-  char text[184] = {};
+  char text[kTextCapacity] = {};
 };
 
 class LogRing {

@@ -41,7 +41,7 @@ std::string strategy_refusal(const PlanRequest& r, const PlanVerdict& v, const M
   double into = v.time;  // the verdict's time runs from the start of chain[0]
   for (int i = 0; i < v.segment && i < r.count; ++i) into -= r.chain[i].duration;
   const std::string strategy(strategy_name(r.control.strategy));
-  char text[160];
+  char text[kTextCapacity];
   std::snprintf(text, sizeof text,
                 "%s: drive %d would need %.1f N (limit %.0f N)%s, segment %d at %.3f s; strategy "
                 "unchanged",
@@ -69,7 +69,7 @@ PlanResult Planner::check(const PlanRequest& r) const {
     }
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >
         max_check_time_) {
-      char text[160];
+      char text[kTextCapacity];
       std::snprintf(text, sizeof text,
                     "the plan check ran past its limit of %.0f s: split the motion into shorter "
                     "programs or moves",

@@ -118,9 +118,11 @@ TEST(ContinuousPathRun, ACoreRefusesAChainWhoseVelocityStepsAtAJoin) {
   const CommandReply loaded = client.send_program(chain);
   EXPECT_FALSE(loaded.accepted) << "a chain with a velocity step was accepted";
   const std::string why(loaded.message());
-  // The reply's text holds the start of the plan check's reason: the join and both speeds.
+  // The reply holds the plan check's reason whole: the join, both speeds and the rule.
   EXPECT_EQ(why.rfind("segment " + std::to_string(stepped + 1) + ", ", 0), 0u) << why;
   EXPECT_NE(why.find("where segment " + std::to_string(stepped) + " ends at"), std::string::npos)
+      << why;
+  EXPECT_NE(why.find("a continuous path keeps its velocity at every join"), std::string::npos)
       << why;
   std::cout << "[measured] core's refusal: " << why << "\n";
   client.heartbeat();

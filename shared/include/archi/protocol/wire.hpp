@@ -14,8 +14,9 @@ using Vec3 = std::array<double, 3>;  ///< a Pose, PoseRate or Wrench on the wire
 using Vec4 = std::array<double, 4>;  ///< one value per drive on the wire
 
 /// Bytes of every text on the wire and in the core (reply texts, fault and real-time lines,
-/// planner summaries), the terminating NUL included.
-inline constexpr std::size_t kTextCapacity = 120;
+/// planner summaries), the terminating NUL included: room for a plan check's refusal whole
+/// (segment, time, pose, what and what to do), about 200 characters.
+inline constexpr std::size_t kTextCapacity = 256;
 
 inline Vec3 to_wire(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
 inline Vec4 to_wire(const DriveVector& v) { return {v[0], v[1], v[2], v[3]}; }
