@@ -5,6 +5,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/glpk.cmake)
 archi_add_test(archi_model_tests
   SOURCES test_kinematics.cpp test_jacobian.cpp test_distribution.cpp test_min_infinity_norm.cpp
           test_workspace.cpp test_config.cpp test_pose_text.cpp test_null_space_distribution.cpp
+          test_three_drive_statics.cpp
   LIBS archi_model GLPK::glpk)
 
 # The random test cases, for other test folders and the benchmark.

@@ -4,6 +4,7 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 add_library(archi_model STATIC
   kinematics.cpp
   jacobian.cpp
+  three_drive_statics.cpp
   workspace.cpp
   force_distribution.cpp
   machine_config.cpp
