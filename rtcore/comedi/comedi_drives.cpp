@@ -158,6 +158,7 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name)
       input(hw.limit_switch[u], key_of("inputs", "limit_switch", i));
       input(hw.home_switch[u], key_of("inputs", "home_switch", i));
       input(hw.index_pulse[u], key_of("inputs", "index_pulse", i));
+      input(hw.encoder_fault[u], key_of("inputs", "encoder_fault", i));
     }
     input(hw.estop_chain, "hardware.inputs.estop_chain");
 
@@ -176,10 +177,12 @@ ComediDrives::ComediDrives(const HardwareSettings& hw, std::string name)
       if (&out == &in && hw.output_subdevice == hw.input_subdevice) {
         const lsampl_t bit = 1u << channel;
         for (int c : {hw.amplifier_fault[0], hw.amplifier_fault[1], hw.amplifier_fault[2],
-                      hw.amplifier_fault[3], hw.limit_switch[0], hw.limit_switch[1],
-                      hw.limit_switch[2], hw.limit_switch[3], hw.home_switch[0], hw.home_switch[1],
-                      hw.home_switch[2], hw.home_switch[3], hw.index_pulse[0], hw.index_pulse[1],
-                      hw.index_pulse[2], hw.index_pulse[3], hw.estop_chain}) {
+                      hw.amplifier_fault[3], hw.limit_switch[0],    hw.limit_switch[1],
+                      hw.limit_switch[2],    hw.limit_switch[3],    hw.home_switch[0],
+                      hw.home_switch[1],     hw.home_switch[2],     hw.home_switch[3],
+                      hw.index_pulse[0],     hw.index_pulse[1],     hw.index_pulse[2],
+                      hw.index_pulse[3],     hw.encoder_fault[0],   hw.encoder_fault[1],
+                      hw.encoder_fault[2],   hw.encoder_fault[3],   hw.estop_chain}) {
           if (c >= 0 && (1u << c) == bit) {
             throw HardwareError(std::string(key) + " = " + std::to_string(channel) +
                                 ": that channel is also an input");
@@ -312,6 +315,10 @@ DriveReadout ComediDrives::read() {
     if (hw_.amplifier_fault[u] >= 0 && active(hw_.amplifier_fault[u]))
       faults |= comedi_fault::amplifier(i);
     if (hw_.limit_switch[u] >= 0 && active(hw_.limit_switch[u])) faults |= comedi_fault::limit(i);
+    if (hw_.encoder_fault[u] >= 0 && active(hw_.encoder_fault[u])) {
+      faults |= comedi_fault::encoder(i);
+      out.encoder_lost |= static_cast<std::uint8_t>(1u << i);
+    }
     const auto bit = static_cast<std::uint8_t>(1u << i);
     if (hw_.home_switch[u] >= 0) {
       out.home_wired |= bit;
@@ -329,6 +336,14 @@ DriveReadout ComediDrives::read() {
   }
   out.faults = faults;
   out.ok = faults == 0;
+  // Drives that failed on their own (amplifier, encoder), when nothing else is wrong.
+  std::uint32_t own = 0;
+  for (int i = 0; i < 4; ++i) own |= comedi_fault::amplifier(i) | comedi_fault::encoder(i);
+  if ((faults & ~own) == 0) {
+    for (int i = 0; i < 4; ++i)
+      if (faults & (comedi_fault::amplifier(i) | comedi_fault::encoder(i)))
+        out.failed_drives |= static_cast<std::uint8_t>(1u << i);
+  }
   return out;
 }
 

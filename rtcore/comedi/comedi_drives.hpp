@@ -35,6 +35,7 @@ inline constexpr std::uint32_t limit(int drive) { return 1u << (4 + drive); }  /
 inline constexpr std::uint32_t estop_chain = 1u << 8;  ///< the chain is open
 inline constexpr std::uint32_t read_failed = 1u << 9;  ///< comedi_do_insnlist for the reads failed
 inline constexpr std::uint32_t write_failed = 1u << 10;  ///< the last write failed
+inline constexpr std::uint32_t encoder(int drive) { return 1u << (11 + drive); }  ///< bits 11..14
 }  // namespace comedi_fault
 
 class ComediDrives : public DriveIo {

@@ -46,6 +46,7 @@ struct Board {
 /// What the control file asks for.
 struct Injection {
   int amplifier_fault = 0;
+  int encoder_lost = 0;
   int limit_switch = 0;
   bool estop_open = false;
   int glitch_drive = 0;
@@ -77,6 +78,8 @@ struct World {
   Injection injection;
   std::uint64_t board_tick = 0, applied_tick = 0, control_read_at = ~0ull;
   std::array<double, 4> force_peak{};       // |amplifier output| since the start (N)
+  int frozen_drive = 0;                     // encoder_lost: whose counter stands still, 1..4
+  lsampl_t frozen_count = 0;                // and at which count
   int state_enable = -1, state_chain = -1;  // as last written to the state file
 };
 
@@ -141,6 +144,8 @@ void read_control() {
     };
     if (is("amplifier_fault"))
       in.amplifier_fault = static_cast<int>(v);
+    else if (is("encoder_lost"))
+      in.encoder_lost = static_cast<int>(v);
     else if (is("limit_switch"))
       in.limit_switch = static_cast<int>(v);
     else if (is("estop_open"))
@@ -199,6 +204,7 @@ lsampl_t input_bits(int board) {
     const Stroke& s = w.config.machine.limits.stroke[u];
     set(hw.amplifier_fault[u], w.injection.amplifier_fault == i + 1);
     set(hw.limit_switch[u], w.injection.limit_switch == i + 1 || q[i] < s.min || q[i] > s.max);
+    set(hw.encoder_fault[u], w.injection.encoder_lost == i + 1);
     // The reference (homing.switch_position_m) is the switch's edge, or where an index is
     // wired the first index mark after it: then the switch's edge lies 0.5 mm before, and
     // the marks come every millimetre.
@@ -234,6 +240,15 @@ int do_one(int board, comedi_insn& insn) {
             value = count_of_position(encoder_position(i), w.encoder[u]);
             if (w.injection.glitch_drive == i + 1)
               value += static_cast<lsampl_t>(w.injection.glitch_counts);
+            // A lost encoder's counter stands still at the count it had.
+            if (w.injection.encoder_lost != i + 1) {
+              if (w.frozen_drive == i + 1) w.frozen_drive = 0;
+            } else if (w.frozen_drive != i + 1) {
+              w.frozen_drive = i + 1;
+              w.frozen_count = value;
+            } else {
+              value = w.frozen_count;
+            }
           }
         }
         insn.data[0] = value;

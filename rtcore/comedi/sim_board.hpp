@@ -19,6 +19,8 @@
 // Fault injection: $ARCHI_SIM_BOARD_CONTROL names a small text file the board reads at every
 // read list (pread, no allocation), whitespace-separated key=value:
 //   amplifier_fault=N     drive N (1..4) reports an amplifier fault and makes no force; 0: none
+//   encoder_lost=N        drive N's counter stands still and its hardware.inputs.encoder_fault
+//                         (where wired) is active; the amplifier still follows its command
 //   limit_switch=N        drive N's limit switch is active; 0: none
 //   estop_open=1          the e-stop chain is open
 //   encoder_glitch=N:C    drive N's counter reads C counts off the truth (a jump); N=0: none

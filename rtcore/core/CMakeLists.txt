@@ -7,6 +7,8 @@ add_library(archi_core STATIC
   command_check.cpp
   core.cpp
   core_commands.cpp
+  core_degraded.cpp
+  degraded_stop.cpp
   loop_runner.cpp
   loop_statistics.cpp
   planner.cpp

@@ -88,6 +88,7 @@ void Core::tick(const TickTiming& timing) {
   if (readout_.estop && (drives_enabled_ || state_ != CoreState::fault)) {
     latch(FaultCode::estop, "external e-stop chain open: drives off; close the chain, then reset");
   }
+  watch_drives(dt);
   watch_period(timing);
   watch_client();
   poll_estop();
@@ -304,6 +305,7 @@ void Core::Trajectory::find_block() {
 // block ends at rest anyway.
 double Core::feed_ramp_rate(double dt) {
   Trajectory& tr = trajectory_;
+  if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
   const double rate = config_.control.feed_ramp_rate();
   const double f = tr.feed;
   if (!tr.block_stop) {
@@ -505,11 +507,13 @@ void Core::supervise(const DriveReadout& in, double dt) {
   const PoseRate v = step_.pose_valid ? step_.measured_velocity : PoseRate::Zero();
   rest_filter_speed_ += alpha * (std::hypot(v.x(), v.y()) - rest_filter_speed_);
   rest_filter_angular_ += alpha * (std::abs(v.z()) - rest_filter_angular_);
+  if (stop_reason_ == StopReason::degraded) degraded_travel_ += std::hypot(v.x(), v.y()) * dt;
 
   if (drives_enabled_) {
     const ControlSettings& c = config_.control;
     Text t;
-    if (!in.ok) {
+    // watch_drives() has cut the drives for any drive fault but the degraded stop's own.
+    if (!in.ok && !(degraded_drive_ >= 0 && in.failed_drives == (1u << degraded_drive_))) {
       t << "drive backend fault (bits " << in.faults << "): drives cut";
       latch(FaultCode::drive_fault, t.view());
     } else if (!step_.pose_valid) {
@@ -534,6 +538,7 @@ void Core::supervise(const DriveReadout& in, double dt) {
     } else if (q_count_ == static_cast<int>(q_history_.size())) {
       const double window = dt_history_[0] + dt_history_[1] + dt_history_[2] + dt_history_[3];
       for (int i = 0; i < kDrives; ++i) {
+        if (i == degraded_drive_) continue;  // its encoder may be the one lost
         const double speed = std::abs(q_history_[0][i] - q_history_[4][i]) / window;
         if (speed > config_.machine.limits.drive_speed) {
           t << "drive " << (i + 1) << " at ";
@@ -554,7 +559,7 @@ void Core::supervise(const DriveReadout& in, double dt) {
       finish_stop();
     } else if (now_ - stop_started_ > settings_.stop_timeout) {
       log("controlled stop not at rest in time: drives cut");
-      finish_stop();
+      finish_stop(false);
     }
   }
 }
@@ -602,7 +607,8 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
   stop_started_ = now_;
 }
 
-void Core::finish_stop() {
+void Core::finish_stop(bool rested) {
+  if (stop_reason_ == StopReason::degraded) end_degraded_stop(rested);
   if (stop_reason_ == StopReason::program_stop) {
     state_ = CoreState::enabled;
     hold_at(setpoint_.pose);

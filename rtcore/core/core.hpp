@@ -88,7 +88,8 @@ class Core {
     console_lost,
     loop_stalled,
     program_stop,
-    shutdown
+    shutdown,
+    degraded  ///< a drive failed: on the three others, then drives off (drive_fault latched)
   };
 
   /// What a plan check depends on besides the motion: a result starts motion, or changes the
@@ -201,12 +202,26 @@ class Core {
   Setpoint advance_trajectory(double dt);
   Setpoint advance_jog(double dt);
   void supervise(const DriveReadout& in, double dt);
+  /// A drive fault with the drives on (core_degraded.cpp): starts the degraded stop where it
+  /// can, goes on with it while the same drive alone has failed, cuts the drives otherwise.
+  /// Before the controller's step, so that this tick's forces already leave the failed drive
+  /// out. Real-time.
+  void watch_drives(double dt);
+  /// The degraded stop without drive `failed` (0..3), if the three others can bring the nacelle
+  /// to rest along its path (conditioned, within the force limit); otherwise false and `why`
+  /// says what stood in the way. Real-time.
+  bool begin_degraded_stop(int failed, double dt, Text& why);
+  /// "drive 2 amplifier fault (bits 2)": what failed. Real-time.
+  void describe_drive_failure(const DriveReadout& in, Text& t) const;
+  /// The latched text once the degraded stop is over (at rest, or cut at the stop timeout).
+  void end_degraded_stop(bool rested);
   /// A controlled stop for `reason`: estop latches its fault, program_stop ends holding,
   /// shutdown ends with the drives off. Cancels a pending plan check.
   void begin_stop(StopReason reason);
   /// A latching controlled stop: `fault` with `text` (unless a fault is already latched).
   void begin_stop(StopReason reason, FaultCode fault, std::string_view text);
-  void finish_stop();
+  /// The stop is over, at rest (`rested`) or at the stop timeout.
+  void finish_stop(bool rested = true);
   void latch(FaultCode fault, std::string_view text);
   void hold_at(const Pose& pose);
   /// The spindle of the running program's segment (off unless a program runs with the drives
@@ -286,6 +301,12 @@ class Core {
   std::uint8_t home_seen_ = 0;
   double homing_start_x_ = 0.0;
   char homing_text_[kTextCapacity] = {};
+
+  // Degraded stop: the drive it runs without (−1: none), its feed ramp, how far it has come.
+  int degraded_drive_ = -1;
+  double degraded_ramp_rate_ = 0.0;         ///< 1/s
+  double degraded_travel_ = 0.0;            ///< m of the nacelle since the fault
+  char degraded_text_[kTextCapacity] = {};  ///< what failed, for the final text
 
   // Measurements.
   ControlStep step_;

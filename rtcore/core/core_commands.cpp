@@ -190,6 +190,7 @@ void Core::on_enable(const Command& c) {
   }
   controller_.reset(step_.measured);
   hold_at(step_.measured);
+  q_count_ = 0;  // drive speeds from readings taken with the drives on only
   drives_.set_enabled(true);
   drives_enabled_ = true;
   state_ = CoreState::enabled;
@@ -238,6 +239,10 @@ void Core::on_reset(const Command& c) {
   t << "fault cleared (" << fault_name(fault_) << "); drives off: enable to continue";
   fault_ = FaultCode::none;
   fault_text_[0] = '\0';
+  if (degraded_drive_ >= 0) {  // back to four drives; enable waits for the failed one to clear
+    degraded_drive_ = -1;
+    controller_.use_three_drives(-1);
+  }
   state_ = CoreState::disabled;
   source_ = Source::measured;
   log(t.view());

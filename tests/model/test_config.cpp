@@ -56,6 +56,9 @@ void expect_same(const MachineConfig& a, const MachineConfig& b) {
   EXPECT_EQ(pa.gravity, pb.gravity);
   EXPECT_EQ(pa.arm_length_error, pb.arm_length_error);
   EXPECT_EQ(pa.drive_offset, pb.drive_offset);
+  EXPECT_EQ(a.safety.degraded_stop, b.safety.degraded_stop);
+  EXPECT_EQ(a.safety.degraded_min_conditioning, b.safety.degraded_min_conditioning);
+  EXPECT_EQ(a.hardware.encoder_fault, b.hardware.encoder_fault);
 }
 
 TEST(MachineConfig, TheDefaultFileIsTheCompiledDefaults) {
@@ -183,6 +186,20 @@ TEST(MachineConfig, ReadsTheFeedPlanningAndRefusesAnUnknownOne) {
             FeedPlanning::programmed);
   expect_error("[motion]\nfeed_planning = \"fastest\"\n", "motion.feed_planning",
                "\"programmed\" (the written duration or feed) or \"time-optimal\"");
+}
+
+TEST(MachineConfig, ReadsTheDegradedStopAndChecksItsThreshold) {
+  EXPECT_TRUE(MachineConfig{}.safety.degraded_stop) << "on by default";
+  const MachineConfig c = parse_machine_config(
+      "[safety]\ndegraded_stop = false\ndegraded_min_conditioning = 0.4\n", "m.toml");
+  EXPECT_FALSE(c.safety.degraded_stop);
+  EXPECT_EQ(c.safety.degraded_min_conditioning, 0.4);
+  expect_error("[safety]\ndegraded_stop = \"yes\"\n", "safety.degraded_stop",
+               "must be true or false");
+  expect_error("[safety]\ndegraded_min_conditioning = 0.0\n", "safety.degraded_min_conditioning",
+               "is 0, outside [0.01, 1]");
+  expect_error("[hardware.inputs]\nencoder_fault = [25, 26, 27]\n", "hardware.inputs.encoder_fault",
+               "must be a list of 4");
 }
 
 TEST(MachineConfig, RefusesBadStrokePairs) {

@@ -22,7 +22,8 @@ add_dependencies(rtcore_work_offsets_process_test archi-rtcore archi-ctl)
 # The Comedi backend: its conversions and configuration, then real cores on the simulated board.
 archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)
 target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/rtcore/comedi)
-archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
+archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp degraded_stop_test.cpp
+               LIBS archi_protocol archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
 add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
 

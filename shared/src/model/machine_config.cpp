@@ -195,6 +195,7 @@ void read_hardware(Reader& r, HardwareSettings& hw, double drive_force, std::str
   r.integers("hardware.inputs.limit_switch", hw.limit_switch, -1, kMaxChannel);
   r.integers("hardware.inputs.home_switch", hw.home_switch, -1, kMaxChannel);
   r.integers("hardware.inputs.index_pulse", hw.index_pulse, -1, kMaxChannel);
+  r.integers("hardware.inputs.encoder_fault", hw.encoder_fault, -1, kMaxChannel);
   r.integer("hardware.inputs.estop_chain", hw.estop_chain, -1, kMaxChannel);
   r.boolean("hardware.inputs.active_low", hw.inputs_active_low);
 
@@ -286,6 +287,11 @@ MachineConfig read(const toml::table& root, std::string_view source) {
                       "\"time-optimal\" (as fast as the drives allow)");
   path.feed_planning =
       feed == "time-optimal" ? FeedPlanning::time_optimal : FeedPlanning::programmed;
+
+  SafetySettings& safety = c.safety;
+  r.boolean("safety.degraded_stop", safety.degraded_stop);
+  r.number("safety.degraded_min_conditioning", safety.degraded_min_conditioning, 0.01, 1.0,
+           "(|k| of the failed drive)");
 
   r.reject_unknown_keys();
   return c;

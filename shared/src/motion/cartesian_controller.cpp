@@ -7,6 +7,7 @@
 #include "archi/model/dynamics.hpp"
 #include "archi/model/jacobian.hpp"
 #include "archi/model/kinematics.hpp"
+#include "archi/model/three_drive_statics.hpp"
 
 namespace archi {
 namespace {
@@ -84,10 +85,38 @@ double CartesianController::preload() const {
   return pending_ ? pending_choice_.preload : choice_.preload;
 }
 
+void CartesianController::use_three_drives(int failed) {
+  // The velocity estimate goes on: the previous readings of the three drives are still good.
+  failed_ = failed >= 0 && failed < kDrives ? failed : -1;
+}
+
 void CartesianController::set_gains(const std::array<double, 3>& kp,
                                     const std::array<double, 3>& kd) {
   settings_.kp = kp;
   settings_.kd = kd;
+}
+
+void CartesianController::distribute(const Pose& x, const Jacobian& jm, ControlStep& out,
+                                     double dt) {
+  // Under the selected strategy, blended with the previous one after a change.
+  const DriveForces& friction_ff = out.friction;
+  out.distribution =
+      active_.distribute(choice_.strategy, x, jm, out.wrench, choice_.preload, friction_ff);
+  if (blend_ < 1.0) {
+    const Distribution left = previous_.distribute(previous_choice_.strategy, x, jm, out.wrench,
+                                                   previous_choice_.preload, friction_ff);
+    blend_ = std::min(1.0, blend_ + dt / settings_.strategy_blend_time);
+    const double w = blend_weight(blend_);
+    Distribution& d = out.distribution;
+    d.forces = (1.0 - w) * left.forces + w * d.forces;
+    d.internal = null_vector(jm).dot(d.forces - friction_ff);
+    d.peak = d.forces.cwiseAbs().maxCoeff();
+    d.exceeds_limit = d.peak > machine_.limits.drive_force;
+    if (blend_ >= 1.0 && pending_) {
+      pending_ = false;
+      start_blend(pending_choice_);
+    }
+  }
 }
 
 ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& setpoint,
@@ -95,7 +124,10 @@ ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& s
   if (!(dt > 0.0 && std::isfinite(dt))) dt = settings_.period;
   ControlStep out;
   const Geometry& g = machine_.geometry;
-  const auto x = forward_kinematics(g, q, pose_, DriveSet::all);
+  constexpr DriveSet kWithout[kDrives] = {DriveSet::without_1, DriveSet::without_2,
+                                          DriveSet::without_3, DriveSet::without_4};
+  const bool three = failed_ >= 0;
+  const auto x = forward_kinematics(g, q, pose_, three ? kWithout[failed_] : DriveSet::all);
   const auto jm = x ? jacobian(g, *x) : std::nullopt;
   if (!jm || !setpoint.pose.allFinite() || !setpoint.velocity.allFinite() ||
       !setpoint.acceleration.allFinite()) {
@@ -107,7 +139,13 @@ ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& s
 
   // ẋ = J_m⁺ q̇ (paper eq. 2) from the differentiated encoders. At 1 µm and 500 µs the
   // quantisation noise is ~2 mm/s per drive, a few newtons through kd: no filter, no lag.
-  velocity_ = have_previous_q_ ? pose_rate(*jm, (q - previous_q_) / dt) : PoseRate::Zero();
+  const DriveVelocities qd = (q - previous_q_) / dt;
+  if (!have_previous_q_)
+    velocity_ = PoseRate::Zero();
+  else if (three)
+    velocity_ = three_drive_pose_rate(*jm, failed_, qd).value_or(velocity_);
+  else
+    velocity_ = pose_rate(*jm, qd);
   out.measured_velocity = velocity_;
   previous_q_ = q;
   have_previous_q_ = true;
@@ -129,24 +167,18 @@ ControlStep CartesianController::step(const DrivePositions& q, const Setpoint& s
                            DriveVelocities((j_desired ? *j_desired : *jm) * setpoint.velocity));
   }
 
-  // Distribution under the selected strategy, blended with the previous one after a change.
   out.friction = friction_ff;
-  out.distribution =
-      active_.distribute(choice_.strategy, *x, *jm, out.wrench, choice_.preload, friction_ff);
-  if (blend_ < 1.0) {
-    const Distribution left = previous_.distribute(previous_choice_.strategy, *x, *jm, out.wrench,
-                                                   previous_choice_.preload, friction_ff);
-    blend_ = std::min(1.0, blend_ + dt / settings_.strategy_blend_time);
-    const double w = blend_weight(blend_);
+  if (three) {
+    // Not redundant any more: the one solution with the failed drive at zero.
     Distribution& d = out.distribution;
-    d.forces = (1.0 - w) * left.forces + w * d.forces;
+    const auto forces = three_drive_forces(*jm, failed_, out.wrench, friction_ff);
+    d.singular = !forces;
+    d.forces = forces.value_or(DriveForces::Zero());
     d.internal = null_vector(*jm).dot(d.forces - friction_ff);
     d.peak = d.forces.cwiseAbs().maxCoeff();
-    d.exceeds_limit = d.peak > machine_.limits.drive_force;
-    if (blend_ >= 1.0 && pending_) {
-      pending_ = false;
-      start_blend(pending_choice_);
-    }
+    d.exceeds_limit = d.wrench_infeasible = d.peak > machine_.limits.drive_force || d.singular;
+  } else {
+    distribute(*x, *jm, out, dt);
   }
 
   // The force limit: scaled as a whole, the wrench keeps its direction.

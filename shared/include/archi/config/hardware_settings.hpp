@@ -49,8 +49,10 @@ struct HardwareSettings {
   std::array<int, 4> limit_switch{12, 13, 14, 15};   ///< active: beyond a stroke end
   std::array<int, 4> home_switch{16, 17, 18, 19};    ///< active: on the home side
   std::array<int, 4> index_pulse{-1, -1, -1, -1};    ///< the encoder's index (marker), if wired
-  int estop_chain = 20;                              ///< 1 = chain closed; 0 = e-stop
-  bool inputs_active_low = false;                    ///< fault, limit, home, index active at 0
+  /// active: the encoder's signal is lost (a line receiver's fault output), if wired
+  std::array<int, 4> encoder_fault{-1, -1, -1, -1};
+  int estop_chain = 20;            ///< 1 = chain closed; 0 = e-stop
+  bool inputs_active_low = false;  ///< fault, limit, home, index active at 0
 
   // Digital outputs, all on one DO or DIO subdevice.
   std::string output_device = "/dev/comedi0";

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "archi/config/hardware_settings.hpp"
+#include "archi/config/safety_settings.hpp"
 #include "archi/control/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/plant/plant_settings.hpp"
@@ -22,6 +23,7 @@ struct MachineConfig {
   HardwareSettings hardware;  ///< [hardware]: the Comedi wiring (--plant comedi, comedi-sim)
   HomingSettings homing;      ///< [homing]: for plants with incremental encoders
   PathSettings path;          ///< [motion]: how programs join feed moves (G64 / G61)
+  SafetySettings safety;      ///< [safety]: the degraded stop on three drives
 };
 
 /// A configuration that cannot be used: says which file, which key and what is wrong.

@@ -44,6 +44,15 @@ class CartesianController {
   Strategy strategy() const;
   double preload() const;
 
+  /// From the next step on, without drive `failed` (0..3): the pose from the three other
+  /// encoders (the 3-of-4 forward model, seeded by the last pose), its rate from theirs, and
+  /// the forces by the unique three-drive statics with drive `failed` at zero
+  /// (model/three_drive_statics.hpp); the strategy plays no part. −1: all four again. The
+  /// degraded stop of docs/design.md. Real-time.
+  void use_three_drives(int failed);
+  /// The drive left out, −1 when all four are used.
+  int failed_drive() const { return failed_; }
+
   /// Replaces the gains (validated by the caller). Real-time.
   void set_gains(const std::array<double, 3>& kp, const std::array<double, 3>& kd);
 
@@ -58,11 +67,14 @@ class CartesianController {
     bool operator==(const Choice& other) const;
   };
   void start_blend(const Choice& next);
+  /// out.distribution of out.wrench and out.friction at `x` under the strategy, with its blend.
+  void distribute(const Pose& x, const Jacobian& jm, ControlStep& out, double dt);
 
   Machine machine_;
   ControlSettings settings_;
   // Forward model and velocity estimate.
   Pose pose_ = Pose::Zero();  // last measured pose: the forward model's seed
+  int failed_ = -1;           // the drive left out (use_three_drives), −1: none
   DrivePositions previous_q_ = DrivePositions::Zero();
   bool have_previous_q_ = false;
   PoseRate velocity_ = PoseRate::Zero();

@@ -14,6 +14,13 @@ struct DriveReadout {
   DrivePositions position = DrivePositions::Zero();  ///< encoder positions q (m)
   bool ok = true;            ///< false: the backend lost the drives (cable, amplifier fault)
   std::uint32_t faults = 0;  ///< backend-specific fault bits, 0 when ok
+  /// Bit i: drive i has failed on its own, and nothing else is wrong: its amplifier is in fault
+  /// (it makes no force) or its encoder is lost (its position cannot be trusted; also in
+  /// `encoder_lost`). The other drives still work, so the core may stop on them (the degraded
+  /// stop, docs/design.md). 0 whenever a fault is not one drive's own (a limit switch, the
+  /// e-stop chain, a failed read), even if a drive has failed too.
+  std::uint8_t failed_drives = 0;
+  std::uint8_t encoder_lost = 0;  ///< bit i: drive i's position cannot be trusted
   /// The external e-stop chain (or a drive's safe torque off) is open: power is removed by
   /// the safety circuit, whatever this program does. The core latches an e-stop at once.
   bool estop = false;
