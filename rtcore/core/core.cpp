@@ -629,7 +629,8 @@ void Core::finish_stop(bool rested) {
 
 void Core::latch(FaultCode fault, std::string_view text) {
   if (fault_ == FaultCode::none || fault_ == FaultCode::estop ||
-      fault_ == FaultCode::console_lost || fault_ == FaultCode::loop_stalled) {
+      fault_ == FaultCode::console_lost || fault_ == FaultCode::loop_stalled ||
+      stop_reason_ == StopReason::degraded) {
     // A hard fault during a controlled stop replaces the stop's reason: it is what cut the drives.
     fault_ = fault;
     copy_text(fault_text_, text);

@@ -26,9 +26,8 @@ void list_drives_but(int failed, MessageText& t) {
 void Core::describe_drive_failure(const DriveReadout& in, Text& t) const {
   if (std::popcount(in.failed_drives) == 1) {
     const int d = std::countr_zero(static_cast<unsigned>(in.failed_drives));
-    t << "drive " << (d + 1)
-      << ((in.encoder_lost >> d) & 1u ? " encoder lost" : " amplifier fault") << " (bits "
-      << in.faults << ")";
+    t << "drive " << (d + 1) << ((in.encoder_lost >> d) & 1u ? " encoder lost" : " amplifier fault")
+      << " (bits " << in.faults << ")";
   } else {
     t << "drive backend fault (bits " << in.faults << ")";
   }
@@ -50,7 +49,7 @@ void Core::watch_drives(double dt) {
   if (degraded_drive_ >= 0) {
     if (in.failed_drives == (1u << degraded_drive_)) return;  // the same failure: the stop goes on
     describe_drive_failure(in, t);
-    t << " during the degraded stop: drives cut";
+    t << " during the degraded stop (" << degraded_text_ << "): drives cut";
     latch(FaultCode::drive_fault, t.view());
     return;
   }

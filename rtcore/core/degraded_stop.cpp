@@ -11,8 +11,8 @@
 namespace archi {
 namespace {
 
-constexpr int kTrajectorySamples = 48;  ///< along a trajectory's stop, its ends included
-constexpr int kJogSampleEvery = 8;      ///< ticks between two samples of a jog's stop
+constexpr int kTrajectorySamples = 48;   ///< along a trajectory's stop, its ends included
+constexpr int kJogSampleEvery = 8;       ///< ticks between two samples of a jog's stop
 constexpr double kLongestJogStop = 2.0;  ///< s: a jog at rest later is not checked further
 
 /// One sample of the stop: the pose's conditioning and the three drives' forces there.

@@ -2,7 +2,8 @@
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
 archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test.cpp LIBS archi_protocol
                LABEL threads)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp LIBS archi_core archi_program
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp
+               degraded_stop_check_test.cpp LIBS archi_core archi_program
                LABEL threads)
 archi_add_test(rtcore_work_offset_store_test SOURCES work_offset_store_test.cpp LIBS archi_core)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.

@@ -31,9 +31,9 @@ using test::wait_status;
 // θ = 0: every drive's null-vector component is 0.5 along the whole move, so each one may fail.
 const Pose kFrom{0.95, -0.5, 0.0};
 const Pose kTo{1.35, -0.65, 0.0};
-constexpr double kMoveTime = 0.6;     ///< s: peak 1.07 m/s
-constexpr double kFaultSpeed = 0.7;   ///< m/s: the fault comes once the nacelle is this fast
-constexpr double kPeriod = 0.0005;    ///< s per tick
+constexpr double kMoveTime = 0.6;    ///< s: peak 1.07 m/s
+constexpr double kFaultSpeed = 0.7;  ///< m/s: the fault comes once the nacelle is this fast
+constexpr double kPeriod = 0.0005;   ///< s per tick
 
 bool drives_on(const TelemetrySample& s) { return (s.flags & kDrivesEnabled) != 0; }
 
@@ -79,12 +79,10 @@ class DegradedCore {
       ASSERT_TRUE(wait_status(*core_, 5s, [](const StatusSnapshot& s) {
         return test::speed(s) < 0.005 && s.state == CoreState::fault;
       }));
-      ASSERT_TRUE(wait_status(*core_, 2s, [&](const StatusSnapshot&) {
-        return core_->reset().accepted;
-      }));
-      ASSERT_TRUE(wait_status(*core_, 2s, [&](const StatusSnapshot&) {
-        return core_->enable().accepted;
-      }));
+      ASSERT_TRUE(
+          wait_status(*core_, 2s, [&](const StatusSnapshot&) { return core_->reset().accepted; }));
+      ASSERT_TRUE(
+          wait_status(*core_, 2s, [&](const StatusSnapshot&) { return core_->enable().accepted; }));
       ASSERT_TRUE(wait_status(*core_, 5s, holding)) << process_->output();
     }
     if ((from_wire(core_->status().setpoint) - pose).norm() < 1e-9) return;
@@ -125,11 +123,13 @@ std::optional<Pose> true_pose(SimBoard& board, std::uint64_t tick, const Pose& n
   return forward_kinematics(Geometry{}, q, near);
 }
 
-/// Moves to `target` in `duration`, injects `control` once `when` holds for a sample, and
-/// follows until the drives are off and the nacelle at rest.
+/// Moves to `target` in `duration`, injects `control` once `when` holds for a sample (and
+/// `then`, if any, once a sample shows the fault latched), and follows until the drives are off
+/// and the nacelle at rest.
 FaultRun fault_during_move(DegradedCore& m, const Pose& target, double duration,
                            const std::string& control,
-                           const std::function<bool(const TelemetrySample&)>& when) {
+                           const std::function<bool(const TelemetrySample&)>& when,
+                           const std::string& then = {}) {
   CoreClient& core = m.core();
   FaultRun run;
   const StatusSnapshot before = core.status();
@@ -137,27 +137,33 @@ FaultRun fault_during_move(DegradedCore& m, const Pose& target, double duration,
   core.skip_telemetry();
   const CommandReply r = core.move_to(target, duration);
   EXPECT_TRUE(r.accepted) << r.message();
-  bool injected = false;
+  bool injected = false, second = then.empty();
   run.samples = collect(core, 10s, [&](const TelemetrySample& s) {
     if (!injected && s.state == CoreState::moving && when(s)) {
       m.board().inject(control);
       injected = true;
     }
+    if (injected && !second && s.fault != FaultCode::none) {
+      m.board().inject(then);
+      second = true;
+    }
     return injected && s.fault != FaultCode::none && !drives_on(s);
   });
   EXPECT_TRUE(injected) << "the move never met the moment of the fault";
-  const auto fault = std::find_if(run.samples.begin(), run.samples.end(),
-                                  [](const TelemetrySample& s) { return s.fault != FaultCode::none; });
+  const auto fault =
+      std::find_if(run.samples.begin(), run.samples.end(),
+                   [](const TelemetrySample& s) { return s.fault != FaultCode::none; });
   EXPECT_NE(fault, run.samples.end()) << "no fault latched after '" << control << "'";
   if (fault == run.samples.end()) return run;
   run.fault = static_cast<std::size_t>(fault - run.samples.begin());
   run.off = run.samples.size() - 1;
   EXPECT_FALSE(drives_on(run.samples[run.off]));
-  EXPECT_TRUE(wait_status(core, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.002; }));
+  EXPECT_TRUE(
+      wait_status(core, 5s, [](const StatusSnapshot& s) { return test::speed(s) < 0.002; }));
   run.text = std::string(core.status().fault_message());
   // The true carriages some ticks later (all four are true there, whatever the core read).
-  run.rest = true_pose(m.board(), run.samples.back().tick + 100,
-                       from_wire(run.samples.back().measured));
+  run.rest =
+      true_pose(m.board(), run.samples.back().tick + 100, from_wire(run.samples.back().measured));
   EXPECT_EQ(m.board().state().enable, 0) << "the board's amplifiers are still powered";
   return run;
 }
@@ -225,9 +231,9 @@ void expect_degraded_stop(DegradedCore& m, int drive, const std::string& kind) {
   std::cout << "[measured] " << control << " at " << test::speed(at_fault) * 1e3
             << " mm/s: at rest " << distance * 1e3 << " mm further along the path in "
             << static_cast<double>(run.off - run.fault) * kPeriod * 1e3 << " ms (drives off), "
-            << off_path * 1e6 << " um off the path, theta " << theta_off
-            << " deg; peak force " << peak << " N, tracking error up to " << worst_error * 1e3
-            << " mm; '" << run.text << "'\n";
+            << off_path * 1e6 << " um off the path, theta " << theta_off << " deg; peak force "
+            << peak << " N, tracking error up to " << worst_error * 1e3 << " mm; '" << run.text
+            << "'\n";
 }
 
 TEST(ComediSimDegraded, EachDriveFailingInTurnStopsOnThePathOnTheThreeOthers) {
@@ -252,33 +258,58 @@ TEST(ComediSimDegraded, EachEncoderLostInTurnStopsOnThePathOnTheThreeOthers) {
 
 TEST(ComediSimDegraded, WithTheOptionOffADriveFaultCutsTheDrivesAtOnce) {
   DegradedCore m(false, kFrom);
-  const FaultRun run = fault_during_move(m, kTo, kMoveTime, "amplifier_fault=2",
-                                         [](const TelemetrySample& s) {
-                                           return test::speed(s) > kFaultSpeed;
-                                         });
+  const FaultRun run =
+      fault_during_move(m, kTo, kMoveTime, "amplifier_fault=2",
+                        [](const TelemetrySample& s) { return test::speed(s) > kFaultSpeed; });
   ASSERT_FALSE(run.samples.empty());
   EXPECT_EQ(run.off, run.fault) << "drives off in the tick that latched the fault";
   EXPECT_EQ(run.samples[run.fault].fault, FaultCode::drive_fault);
   EXPECT_NE(run.text.find("drives cut"), std::string::npos) << run.text;
   EXPECT_EQ(run.text.find("degraded"), std::string::npos) << run.text;
+  // Cut, the nacelle coasts against the friction, off its path.
+  ASSERT_TRUE(run.rest.has_value() && run.start.has_value());
+  const Pose end = *run.start + (kTo - kFrom);
+  const Pose fault_pose = from_wire(run.samples[run.fault].measured);
   std::cout << "[measured] degraded_stop = false, amplifier_fault=2 at "
-            << test::speed(run.samples[run.fault]) * 1e3 << " mm/s: drives off in the same tick; '"
+            << test::speed(run.samples[run.fault]) * 1e3
+            << " mm/s: drives off in the same tick; coasted "
+            << (along_line(*run.rest, *run.start, end) - along_line(fault_pose, kFrom, kTo)) * 1e3
+            << " mm, at rest " << off_line(*run.rest, *run.start, end) * 1e3
+            << " mm off the path, theta " << degrees(run.rest->z() - run.start->z()) << " deg; '"
             << run.text << "'\n";
+}
+
+TEST(ComediSimDegraded, ASecondFaultDuringTheDegradedStopCutsTheDrives) {
+  DegradedCore m(true, kFrom);
+  const FaultRun run = fault_during_move(
+      m, kTo, kMoveTime, "amplifier_fault=2",
+      [](const TelemetrySample& s) { return test::speed(s) > kFaultSpeed; },
+      "amplifier_fault=2 limit_switch=3");
+  ASSERT_FALSE(run.samples.empty());
+  const TelemetrySample& off = run.samples[run.off];
+  EXPECT_GT(test::speed(off), 0.05) << "cut during the stop, not at its end";
+  EXPECT_NE(
+      run.text.find("during the degraded stop (drive 2 amplifier fault (bits 2)): drives cut"),
+      std::string::npos)
+      << run.text;
+  std::cout << "[measured] limit switch 3 during the degraded stop on drives 1, 3, 4: drives cut "
+            << static_cast<double>(run.off - run.fault) * kPeriod * 1e3 << " ms into it at "
+            << test::speed(off) * 1e3 << " mm/s; '" << run.text << "'\n";
 }
 
 // The paper's move turns θ through 45°, where without drive 1 the three others are singular.
 TEST(ComediSimDegraded, WhereTheThreeDrivesArePoorlyConditionedTheDrivesAreCut) {
   DegradedCore m(true, test::kStart);
-  const FaultRun run = fault_during_move(m, test::kEnd, 1.2, "amplifier_fault=1",
-                                         [](const TelemetrySample& s) {
-                                           return degrees(s.measured[2]) < 55.0;
-                                         });
+  const FaultRun run =
+      fault_during_move(m, test::kEnd, 1.2, "amplifier_fault=1",
+                        [](const TelemetrySample& s) { return degrees(s.measured[2]) < 55.0; });
   ASSERT_FALSE(run.samples.empty());
   EXPECT_EQ(run.off, run.fault) << "drives off in the tick that latched the fault";
   EXPECT_NE(run.text.find("drives cut (no degraded stop: drives 2, 3, 4 poorly conditioned"),
             std::string::npos)
       << run.text;
-  std::cout << "[measured] amplifier_fault=1 at theta " << degrees(run.samples[run.fault].measured[2])
+  std::cout << "[measured] amplifier_fault=1 at theta "
+            << degrees(run.samples[run.fault].measured[2])
             << " deg on the paper's move (1.2 s): drives off in the same tick; '" << run.text
             << "'\n";
 }
