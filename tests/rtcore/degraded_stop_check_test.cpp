@@ -55,9 +55,8 @@ TEST(DegradedStopCheck, AGentlerRampNeedsLessForceAndEndsAtTheMotionsEndIfThatCo
   EXPECT_FALSE(check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate).feasible);
   EXPECT_TRUE(check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate / 4.0).feasible);
   // Near its end the move ends at rest before the ramp would: checked up to there.
-  const ThreeDriveStop late =
-      check_trajectory_stop(Machine{}, 1, kLeast, &paper, 1, 0, paper.duration - 0.001, 1.0,
-                            kRate / 4.0);
+  const ThreeDriveStop late = check_trajectory_stop(Machine{}, 1, kLeast, &paper, 1, 0,
+                                                    paper.duration - 0.001, 1.0, kRate / 4.0);
   EXPECT_TRUE(late.feasible);
 }
 
