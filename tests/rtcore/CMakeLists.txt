@@ -2,7 +2,8 @@
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
 archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test.cpp LIBS archi_protocol
                LABEL threads)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp LIBS archi_core archi_program
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp
+               degraded_stop_check_test.cpp LIBS archi_core archi_program
                LABEL threads)
 target_include_directories(rtcore_core_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
 archi_add_test(rtcore_work_offset_store_test SOURCES work_offset_store_test.cpp LIBS archi_core)
@@ -23,7 +24,8 @@ add_dependencies(rtcore_work_offsets_process_test archi-rtcore archi-ctl)
 # The Comedi backend: its conversions and configuration, then real cores on the simulated board.
 archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)
 target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/rtcore/comedi)
-archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp LIBS archi_protocol archi_model
+archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp degraded_stop_test.cpp
+               LIBS archi_protocol archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
 add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
 
