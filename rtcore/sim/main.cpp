@@ -108,6 +108,14 @@ void print_table(const std::vector<Run>& runs, const Segment& move, bool paper, 
         "              give: compare the ratios.\n");
   }
   std::printf(
+      "\nerr: the controller's view, x_d − the pose its encoders give; the plant's true "
+      "nacelle against x_d:");
+  for (const Run& r : runs) {
+    const Pose& e = r.result.peaks.max_true_error;
+    std::printf(" %s %.3f mm, %.3f mm, %.3f°", std::string(strategy_name(r.strategy)).c_str(),
+                e.x() * 1e3, e.y() * 1e3, degrees(e.z()));
+  }
+  std::printf(
       "\nmax F: largest |F_i| written to the drives (friction feed-forward included); "
       "the distribution alone:");
   for (const Run& r : runs)
@@ -160,6 +168,9 @@ void print_json(const std::vector<Run>& runs, const Segment& move, bool time_opt
       << ", \"max_error_x_mm\": " << p.max_error.x() * 1e3
       << ", \"max_error_y_mm\": " << p.max_error.y() * 1e3
       << ", \"max_error_theta_deg\": " << degrees(p.max_error.z())
+      << ", \"max_true_error_x_mm\": " << p.max_true_error.x() * 1e3
+      << ", \"max_true_error_y_mm\": " << p.max_true_error.y() * 1e3
+      << ", \"max_true_error_theta_deg\": " << degrees(p.max_true_error.z())
       << ", \"peak_drive_speed_mps\": " << p.peak_drive_speed
       << ", \"peak_nacelle_speed_mps\": " << p.peak_nacelle_speed
       << ", \"peak_nacelle_accel_mps2\": " << p.peak_nacelle_acceleration

@@ -90,6 +90,7 @@ const TickSample& MotionSimulation::tick() {
   p.max_internal = std::max(p.max_internal, std::abs(s.internal));
   p.max_internal_wrench = p.max_internal_wrench.cwiseMax(s.internal_wrench.cwiseAbs());
   if (s.pose_valid) p.max_error = p.max_error.cwiseMax(s.error.cwiseAbs());
+  p.max_true_error = p.max_true_error.cwiseMax((s.desired.pose - s.actual).cwiseAbs());
   p.peak_drive_speed = std::max(p.peak_drive_speed, s.drive_velocities.cwiseAbs().maxCoeff());
   p.peak_nacelle_speed = std::max(p.peak_nacelle_speed, s.actual_velocity.head<2>().norm());
   p.peak_angular_speed = std::max(p.peak_angular_speed, std::abs(s.actual_velocity.z()));

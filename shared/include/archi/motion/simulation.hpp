@@ -49,6 +49,7 @@ struct SimulationPeaks {
   double max_internal = 0.0;                    ///< N: max |λ|
   Wrench max_internal_wrench = Wrench::Zero();  ///< per axis max |TickSample::internal_wrench|
   Pose max_error = Pose::Zero();           ///< |x_d − x| per axis (m, m, rad), controller's view
+  Pose max_true_error = Pose::Zero();      ///< |x_d − x| per axis, the plant's true pose
   double peak_drive_speed = 0.0;           ///< m/s
   double peak_nacelle_speed = 0.0;         ///< m/s: |(ẋ, ẏ)| of C
   double peak_angular_speed = 0.0;         ///< rad/s
