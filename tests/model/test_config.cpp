@@ -8,6 +8,7 @@
 #include <string>
 
 #include "archi/config/machine_config.hpp"
+#include "archi/plant/plant_step.hpp"
 
 namespace archi {
 namespace {
@@ -56,6 +57,12 @@ void expect_same(const MachineConfig& a, const MachineConfig& b) {
   EXPECT_EQ(pa.gravity, pb.gravity);
   EXPECT_EQ(pa.arm_length_error, pb.arm_length_error);
   EXPECT_EQ(pa.drive_offset, pb.drive_offset);
+  EXPECT_EQ(pa.arm_stiffness, pb.arm_stiffness);
+  EXPECT_EQ(pa.arm_damping, pb.arm_damping);
+  EXPECT_EQ(pa.encoder_noise, pb.encoder_noise);
+  EXPECT_EQ(pa.encoder_noise_seed, pb.encoder_noise_seed);
+  EXPECT_EQ(pa.force_ripple, pb.force_ripple);
+  EXPECT_EQ(pa.force_ripple_period, pb.force_ripple_period);
 }
 
 TEST(MachineConfig, TheDefaultFileIsTheCompiledDefaults) {
@@ -159,6 +166,56 @@ TEST(MachineConfig, RefusesValuesOutOfRange) {
   EXPECT_NE(crossed.find("workspace.min_arm_angle_deg must be below workspace.max_arm_angle_deg"),
             std::string::npos)
       << crossed;
+}
+
+TEST(MachineConfig, ReadsTheCompliantPlantAndItsExampleFile) {
+  const MachineConfig c = parse_machine_config(R"([plant]
+arm_stiffness_N_per_m = 5.0e4
+arm_damping_Ns_per_m = 30.0
+encoder_noise_m = 1.0e-6
+encoder_noise_seed = 42
+force_ripple_N = 3.0
+force_ripple_period_m = 0.024
+)",
+                                               "compliant.toml");
+  MachineConfig expected;
+  expected.plant.arm_stiffness = 5.0e4;
+  expected.plant.arm_damping = 30.0;
+  expected.plant.encoder_noise = 1.0e-6;
+  expected.plant.encoder_noise_seed = 42;
+  expected.plant.force_ripple = 3.0;
+  expected.plant.force_ripple_period = 0.024;
+  expect_same(c, expected);
+  // The example differs from the defaults in [plant] only.
+  MachineConfig example = load_machine_config(kDefaultFile.parent_path() / "compliant-plant.toml");
+  EXPECT_GT(example.plant.arm_stiffness, 0.0);
+  example.plant = PlantSettings{};
+  expect_same(example, MachineConfig{});
+}
+
+TEST(MachineConfig, RefusesACompliantPlantItCannotIntegrate) {
+  expect_error("[plant]\narm_stiffness_N_per_m = -1.0\n", "plant.arm_stiffness_N_per_m",
+               "outside [0, 1e+09] N/m");
+  expect_error("[plant]\narm_damping_Ns_per_m = 10.0\n", "plant.arm_damping_Ns_per_m",
+               "needs plant.arm_stiffness_N_per_m > 0");
+  expect_error("[plant]\nencoder_noise_m = 0.01\n", "plant.encoder_noise_m", "outside");
+  expect_error("[plant]\nforce_ripple_N = 800.0\n", "plant.force_ripple_N",
+               "at most drives.force_limit_N");
+  expect_error("[plant]\nforce_ripple_period_m = 0.0\n", "plant.force_ripple_period_m", "outside");
+  expect_error("[plant]\nencoder_noise_seed = -3\n", "plant.encoder_noise_seed", "outside");
+  // 10⁸ N/m on these masses: ω ≤ √(k S) ≈ 2·10⁴ rad/s, so a 0.5 ms tick needs
+  // 0.5 ms · 2·10⁴ / 0.25 ≈ 41 steps.
+  const MachineConfig defaults;
+  PlantSettings stiff;
+  stiff.arm_stiffness = 1.0e8;
+  const int needed = required_substeps(defaults.machine, stiff, defaults.control.period);
+  EXPECT_GT(needed, 30);
+  EXPECT_LT(needed, 50);
+  expect_error("[plant]\narm_stiffness_N_per_m = 1.0e8\n", "plant.substeps",
+               "at least " + std::to_string(needed) + " substeps");
+  EXPECT_NO_THROW(parse_machine_config(
+      "[plant]\narm_stiffness_N_per_m = 1.0e8\nsubsteps = " + std::to_string(needed) + "\n",
+      "m.toml"));
 }
 
 TEST(MachineConfig, RefusesMalformedTomlWithItsLine) {

@@ -3,6 +3,7 @@
 archi_add_test(archi_motion_tests
   SOURCES test_dynamics.cpp test_plant.cpp test_trajectory.cpp test_plan_check.cpp test_controller.cpp
           test_paper_move.cpp test_lambda_rate.cpp test_imperfect_robot.cpp
+          test_compliant_plant.cpp
   LIBS archi_motion archi_model_testing)
 
 # archi-sim run as a process.

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "archi/plant/plant_step.hpp"
+
 namespace archi {
 namespace {
 
@@ -254,6 +256,27 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   r.boolean("plant.gravity", p.gravity);
   r.numbers("plant.arm_length_error_m", p.arm_length_error, -0.05, 0.05, "m");
   r.numbers("plant.drive_offset_m", p.drive_offset, -0.05, 0.05, "m");
+  r.number("plant.arm_stiffness_N_per_m", p.arm_stiffness, 0.0, 1.0e9, "N/m (0: rigid arms)");
+  r.number("plant.arm_damping_Ns_per_m", p.arm_damping, 0.0, 1.0e5, "N·s/m");
+  if (p.arm_damping > 0.0 && !(p.arm_stiffness > 0.0))
+    throw ConfigError(std::string(source) +
+                      ": key 'plant.arm_damping_Ns_per_m' needs plant.arm_stiffness_N_per_m > 0 "
+                      "(rigid arms have no damper); set a stiffness or remove the damping");
+  r.number("plant.encoder_noise_m", p.encoder_noise, 0.0, 1.0e-3, "m (standard deviation)");
+  int seed = static_cast<int>(p.encoder_noise_seed);
+  r.integer("plant.encoder_noise_seed", seed, 0, 2147483647);
+  p.encoder_noise_seed = static_cast<std::uint64_t>(seed);
+  r.number("plant.force_ripple_N", p.force_ripple, 0.0, lim.drive_force,
+           "N (at most drives.force_limit_N)");
+  r.number("plant.force_ripple_period_m", p.force_ripple_period, 1.0e-4, 1.0, "m");
+  const int needed = required_substeps(c.machine, p, ctl.period);
+  if (p.substeps < needed)
+    throw ConfigError(std::string(source) + ": key 'plant.substeps' is " +
+                      std::to_string(p.substeps) + ", but plant.arm_stiffness_N_per_m and " +
+                      "plant.arm_damping_Ns_per_m with these masses and control.period_s need " +
+                      "at least " + std::to_string(needed) +
+                      " substeps per control tick to integrate; raise plant.substeps to " +
+                      std::to_string(needed) + " or lower the stiffness or damping");
 
   read_hardware(r, c.hardware, lim.drive_force, source);
   HomingSettings& h = c.homing;

@@ -1,5 +1,6 @@
 add_library(archi_motion STATIC
   dynamics.cpp
+  compliant_dynamics.cpp
   profile.cpp
   sample.cpp
   path.cpp
