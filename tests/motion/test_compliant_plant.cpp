@@ -44,11 +44,12 @@ double worst_energy_residual(const MachineConfig& cfg) {
   while (!sim.done()) {
     sim.tick();
     const double stored = p.kinetic_energy() + p.potential_energy() + p.spring_energy() - e0;
-    worst = std::max(worst, std::abs(p.drive_work() - stored - p.friction_loss() - p.damper_loss()));
+    worst =
+        std::max(worst, std::abs(p.drive_work() - stored - p.friction_loss() - p.damper_loss()));
     peak_spring = std::max(peak_spring, p.spring_energy());
   }
-  EXPECT_GT(peak_spring, 1e-3);        // the arms did store energy
-  EXPECT_GT(p.damper_loss(), 1e-3);    // and their dampers took some
+  EXPECT_GT(peak_spring, 1e-3);      // the arms did store energy
+  EXPECT_GT(p.damper_loss(), 1e-3);  // and their dampers took some
   EXPECT_GT(p.friction_loss(), 5.0);
   return worst;
 }
@@ -85,7 +86,7 @@ TEST(CompliantPlant, AHeldForceStretchesEachArmByItsTensionOverK) {
   const DriveForces f = 30.0 * null_vector(*jacobian(p.machine().geometry, kCentre));
   p.command(f);
   for (int i = 0; i < 4000; ++i) p.advance(cfg.control.period);  // 2 s: the modes die out
-  EXPECT_LT(p.drive_velocities().cwiseAbs().maxCoeff(), 1e-4);  // creeping at most 0.1 mm/s
+  EXPECT_LT(p.drive_velocities().cwiseAbs().maxCoeff(), 1e-4);   // creeping at most 0.1 mm/s
   const ArmForces arms = p.arm_forces();
   const ArmJoints b = arm_joints(p.machine().geometry, p.pose());
   for (int i = 0; i < kDrives; ++i) {
@@ -209,10 +210,9 @@ TEST(CompliantPlant, StiffArmsTendToTheRigidPlant) {
     ASSERT_EQ(soft.samples.size(), rigid.samples.size());
     double worst = 0.0;
     for (std::size_t i = 0; i < soft.samples.size(); ++i)
-      worst = std::max(worst, (soft.samples[i].actual - rigid.samples[i].actual)
-                                  .head<2>()
-                                  .cwiseAbs()
-                                  .maxCoeff());
+      worst = std::max(
+          worst,
+          (soft.samples[i].actual - rigid.samples[i].actual).head<2>().cwiseAbs().maxCoeff());
     // The arms carry at most ~50 N (the nacelle's 2.4 kg at 2 g), cos² α ≥ 0.5 on this move.
     EXPECT_LT(worst, 2.0 * 50.0 / (0.5 * k)) << k;
     if (previous > 0.0) {
@@ -332,8 +332,10 @@ TEST(CompliantPlant, ThePapersMoveTracksToThePapersOrderAndTheStrategiesDiffer) 
     const Pose rigid_error = rigid.peaks.max_true_error, seen = p.max_error;
     for (int a = 0; a < 3; ++a) {
       const double slack = rigid_error(a) + seen(a);
-      EXPECT_GT(true_error[k](a), 0.7 * peak(a) - slack) << strategy_name(cfg.control.strategy) << a;
-      EXPECT_LT(true_error[k](a), 1.3 * peak(a) + slack) << strategy_name(cfg.control.strategy) << a;
+      EXPECT_GT(true_error[k](a), 0.7 * peak(a) - slack)
+          << strategy_name(cfg.control.strategy) << a;
+      EXPECT_LT(true_error[k](a), 1.3 * peak(a) + slack)
+          << strategy_name(cfg.control.strategy) << a;
     }
     // The paper's order: up to its 2.5 mm and 0.5°, and not ten times less (the rigid plant
     // is 20–50 times less).
@@ -350,7 +352,8 @@ TEST(CompliantPlant, ThePapersMoveTracksToThePapersOrderAndTheStrategiesDiffer) 
   // The internal force deforms the arms: the minimum infinity norm's λ bends the nacelle more
   // along y than the Euclidean norm's λ = 0, as predicted, where on the rigid plant the
   // strategies track alike.
-  const int e = static_cast<int>(Strategy::min_euclidean), i = static_cast<int>(Strategy::min_infinity);
+  const int e = static_cast<int>(Strategy::min_euclidean),
+            i = static_cast<int>(Strategy::min_infinity);
   const double predicted_gap = predicted[i].y() - predicted[e].y();
   EXPECT_GT(predicted_gap, 0.1e-3);
   EXPECT_GT(true_error[i].y() - true_error[e].y(), 0.5 * predicted_gap);

@@ -33,11 +33,11 @@ struct CompliantState {
 
 /// What the arms do at a state.
 struct ArmForces {
-  Wrench nacelle = Wrench::Zero();          ///< −Σ J_B,iᵀ e_i T_i
-  DriveForces carriage = DriveForces::Zero();  ///< e_i,x T_i, along the rails (N)
-  DriveVector elongation = DriveVector::Zero();  ///< ε_i (m), > 0 stretched
+  Wrench nacelle = Wrench::Zero();                    ///< −Σ J_B,iᵀ e_i T_i
+  DriveForces carriage = DriveForces::Zero();         ///< e_i,x T_i, along the rails (N)
+  DriveVector elongation = DriveVector::Zero();       ///< ε_i (m), > 0 stretched
   DriveVector elongation_rate = DriveVector::Zero();  ///< ε̇_i (m/s)
-  DriveVector tension = DriveVector::Zero();  ///< T_i (N)
+  DriveVector tension = DriveVector::Zero();          ///< T_i (N)
 };
 
 /// The arms' forces at `s` on geometry `g` (its arm lengths are the rest lengths; its encoder
