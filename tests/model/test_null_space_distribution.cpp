@@ -120,32 +120,94 @@ TEST(NullSpaceDistribution, ThreeDimensionsEqualGlpkAndTheVertexEnumeration) {
   agrees_with_glpk_and_brute_force<6>(43);
 }
 
-// Degenerate problems: the simplex must not cycle or stop short where many vertices tie
-// (integer-valued J_m and wrenches, drives with identical rows).
-TEST(NullSpaceDistribution, DegenerateProblemsStillReachTheOptimum) {
-  test::GlpkChebyshevN lp(6, kDofs);
-  std::mt19937_64 engine(44);
+// Degenerate problems: where many references tie (integer-valued J_m and wrenches, drives
+// with identical rows, F_nac = 0 so that F̄ = 0) the best reference's vertex may fail the
+// check, and the simplex that goes on from it must not cycle or stop short. Some cases must
+// take that path, or this test does not see it.
+template <int M>
+void degenerate_problems_reach_the_optimum(std::uint64_t seed) {
+  constexpr int R = M - kDofs;
+  test::GlpkChebyshevN lp(M, kDofs);
+  std::mt19937_64 engine(seed);
   std::uniform_int_distribution<int> small(-2, 2);
-  int solved = 0;
+  int solved = 0, walked = 0;
   for (int c = 0; c < 3000; ++c) {
-    Dist<6>::JacobianM jm;
-    for (int i = 0; i < 6; ++i)
+    typename Dist<M>::JacobianM jm;
+    for (int i = 0; i < M; ++i)
       jm.row(i) << (small(engine) >= 0 ? 1.0 : -1.0), small(engine), small(engine);
-    if (c % 3 == 0) jm.row(5) = jm.row(4);  // two drives alike
-    Dist<6>::WrenchM w(10.0 * small(engine), 10.0 * small(engine), 10.0 * small(engine));
-    Dist<6>::NullBasis n;
-    if (!Dist<6>::null_basis(jm, &n)) continue;
-    const auto fbar = Dist<6>::min_euclidean(jm, w);
-    const ChebyshevSolution<3> ours = min_infinity_norm<6, 3>(fbar, n);
+    if (c % 3 == 0) jm.row(M - 1) = jm.row(M - 2);  // two drives alike
+    typename Dist<M>::WrenchM w(10.0 * small(engine), 10.0 * small(engine), 10.0 * small(engine));
+    if (c % 7 == 0) w.setZero();
+    typename Dist<M>::NullBasis n;
+    if (!Dist<M>::null_basis(jm, &n)) continue;
+    const auto fbar = Dist<M>::min_euclidean(jm, w);
+    const ChebyshevSolution<R> ours = min_infinity_norm<M, R>(fbar, n);
     ASSERT_TRUE(ours.ok) << jm;
     const auto reference = lp.solve(jm, w);
     ASSERT_TRUE(reference);
     EXPECT_NEAR(ours.value, reference->peak, 1e-9 * (1.0 + reference->peak)) << jm << "\n"
                                                                              << w.transpose();
-    EXPECT_NEAR(ours.value, (brute_force<6, 3>(fbar, n)), 1e-9 * (1.0 + reference->peak));
+    EXPECT_NEAR(ours.value, (brute_force<M, R>(fbar, n)), 1e-9 * (1.0 + reference->peak));
+    if (w.isZero()) {
+      EXPECT_LT(ours.value, 1e-12);
+    }
     ++solved;
+    if (ours.pivots > 0) ++walked;
   }
   EXPECT_GT(solved, 1000);
+  EXPECT_GT(walked, 10) << "R = " << R << ": no case needed the simplex after the best reference";
+  ::testing::Test::RecordProperty("walked_R" + std::to_string(R), walked);
+}
+
+TEST(NullSpaceDistribution, DegenerateProblemsInTwoDimensionsStillReachTheOptimum) {
+  degenerate_problems_reach_the_optimum<5>(50);
+}
+TEST(NullSpaceDistribution, DegenerateProblemsStillReachTheOptimum) {
+  degenerate_problems_reach_the_optimum<6>(44);
+}
+
+// Nearly parallel rows of J_m (two drives almost alike: references holding both are nearly
+// of rank below R, their minors tiny) and exactly mirrored ones (a drive and its opposite),
+// against the vertex enumeration and GLPK.
+template <int M>
+void nearly_parallel_rows_reach_the_optimum(std::uint64_t seed) {
+  constexpr int R = M - kDofs;
+  test::GlpkChebyshevN lp(M, kDofs);
+  test::RandomCases random(seed);
+  const double offsets[] = {0.0, 1e-12, 1e-9, 1e-6, 1e-3};
+  int compared = 0;
+  for (int c = 0; c < 2000; ++c) {
+    Case<M> k = random_case<M>(random);
+    const double offset = offsets[c % 5];
+    k.jm.row(1) = k.jm.row(0) + offset * Eigen::RowVector3d(random.uniform(-1.0, 1.0),
+                                                            random.uniform(-1.0, 1.0),
+                                                            random.uniform(-1.0, 1.0));
+    if (c % 2 == 0) k.jm.row(3) = -k.jm.row(2);
+    typename Dist<M>::NullBasis n;
+    ASSERT_TRUE(Dist<M>::null_basis(k.jm, &n)) << k.jm;
+    const auto fbar = Dist<M>::min_euclidean(k.jm, k.wrench);
+    const ChebyshevSolution<R> ours = min_infinity_norm<M, R>(fbar, n);
+    ASSERT_TRUE(ours.ok) << k.jm;
+    const double brute = brute_force<M, R>(fbar, n);
+    EXPECT_NEAR(ours.value, brute, 1e-9 * brute)
+        << "R = " << R << ", offset " << offset << ", case " << c;
+    // GLPK too where J_m is well conditioned: where the optimum is above 10 kN for a wrench of
+    // 300 N, its own tolerances (1e-10 on J_mᵀ F = F_nac) reach 1e-9 of the peak.
+    if (brute > 1e4) continue;
+    const auto reference = lp.solve(k.jm, k.wrench);
+    ASSERT_TRUE(reference);
+    EXPECT_NEAR(ours.value, reference->peak, 1e-9 * reference->peak)
+        << "R = " << R << ", offset " << offset << ", case " << c;
+    ++compared;
+  }
+  EXPECT_GT(compared, 1900);
+}
+
+TEST(NullSpaceDistribution, NearlyParallelRowsInTwoDimensions) {
+  nearly_parallel_rows_reach_the_optimum<5>(51);
+}
+TEST(NullSpaceDistribution, NearlyParallelRowsInThreeDimensions) {
+  nearly_parallel_rows_reach_the_optimum<6>(52);
 }
 
 // The optimum does not depend on the basis of the null space: the same peak in a rotated one.

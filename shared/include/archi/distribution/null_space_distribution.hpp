@@ -8,7 +8,7 @@
 // strategy is ARCHI's geometry and is not offered here.
 //
 // The solutions of J_mᵀ F = F_nac are F̄ + N λ, F̄ = J_mᵀ⁺ F_nac, N an orthonormal basis of
-// Ker(J_mᵀ) (Gram–Schmidt after J_m's columns). N is not unique for R > 1, so the
+// Ker(J_mᵀ) (Householder QR of J_m). N is not unique for R > 1, so the
 // history is kept as the null-space force N λ (an M-vector), and read back in the next
 // tick's basis: continuity does not depend on how the basis turns.
 #include <algorithm>
@@ -51,40 +51,34 @@ class NullSpaceDistribution {
       double lambda_rate = ForceDistribution::kDefaultLambdaRate)
       : force_limit_(force_limit), continuity_slack_(continuity_slack), lambda_rate_(lambda_rate) {}
 
-  /// An orthonormal basis of Ker(J_mᵀ); false where J_m is not of rank Dof. Modified
-  /// Gram–Schmidt, twice (so orthogonal to rounding): J_m's columns, then of the columns of
-  /// the projector on the null space the R with the largest remainder.
+  /// An orthonormal basis of Ker(J_mᵀ); false where J_m is not of rank Dof. Householder QR
+  /// of J_m: reflections H_k = I − u_k u_kᵀ (‖u_k‖² = 2) that zero column k below the
+  /// diagonal, J_m = H_0 ⋯ H_{Dof−1} [R; 0]; the last R columns of Q = H_0 ⋯ H_{Dof−1} are
+  /// orthogonal to J_m's columns: N = Q [0; I]. Fixed sizes, orthonormal to rounding.
   static bool null_basis(const JacobianM& jm, NullBasis* basis) {
     if (!jm.allFinite()) return false;
-    Eigen::Matrix<double, M, M> q;
     const double scale = jm.cwiseAbs().maxCoeff();
     if (!(scale > 0.0)) return false;
-    auto orthogonalise = [&](Eigen::Matrix<double, M, 1> v, int count) {
-      for (int pass = 0; pass < 2; ++pass)
-        for (int c = 0; c < count; ++c) v -= q.col(c).dot(v) * q.col(c);
-      return v;
-    };
-    for (int c = 0; c < Dof; ++c) {
-      const Eigen::Matrix<double, M, 1> v = orthogonalise(jm.col(c), c);
-      const double norm = v.norm();
-      if (!(norm > 1e-10 * scale * std::sqrt(double(M)))) return false;
-      q.col(c) = v / norm;
+    const double rank_floor = 1e-10 * scale * std::sqrt(double(M));
+    JacobianM a = jm;
+    JacobianM reflections;
+    for (int k = 0; k < Dof; ++k) {
+      Forces u = a.col(k);
+      for (int i = 0; i < k; ++i) u(i) = 0.0;
+      const double norm = u.norm();  // |R_kk|: column k's part orthogonal to the ones before
+      if (!(norm > rank_floor)) return false;
+      const double diagonal = u(k);
+      u(k) += diagonal < 0.0 ? -norm : norm;  // away from cancellation
+      u *= 1.0 / std::sqrt(norm * (norm + std::abs(diagonal)));
+      reflections.col(k) = u;
+      for (int j = k + 1; j < Dof; ++j) a.col(j) -= u.dot(a.col(j)) * u;
     }
-    // The projector on Ker(J_mᵀ); of its columns, the R with the largest remainders.
-    const Eigen::Matrix<double, M, M> projector =
-        Eigen::Matrix<double, M, M>::Identity() -
-        q.template leftCols<Dof>() * q.template leftCols<Dof>().transpose();
-    for (int c = Dof; c < M; ++c) {
-      Eigen::Matrix<double, M, 1> best = Eigen::Matrix<double, M, 1>::Zero();
-      for (int i = 0; i < M; ++i) {
-        Eigen::Matrix<double, M, 1> v = projector.col(i);
-        for (int pass = 0; pass < 2; ++pass)
-          for (int k = Dof; k < c; ++k) v -= q.col(k).dot(v) * q.col(k);
-        if (v.squaredNorm() > best.squaredNorm()) best = v;
-      }
-      q.col(c) = best.normalized();  // some column keeps at least 1/M of its length
-    }
-    *basis = q.template rightCols<kNull>();
+    NullBasis n = NullBasis::Zero();
+    n.template bottomRows<kNull>().setIdentity();
+    for (int k = Dof - 1; k >= 0; --k)
+      for (int c = 0; c < kNull; ++c)
+        n.col(c) -= reflections.col(k).dot(n.col(c)) * reflections.col(k);
+    *basis = n;
     return true;
   }
 
