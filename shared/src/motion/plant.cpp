@@ -1,6 +1,7 @@
 #include "archi/plant/plant.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -48,6 +49,19 @@ std::optional<DrivePositions> rigid_carriages(const Geometry& g, const Pose& x) 
   Geometry physical = g;
   physical.drive_offset = {0.0, 0.0, 0.0, 0.0};
   return inverse_kinematics(physical, x);
+}
+
+/// The four stages of a classic Runge–Kutta step of length h from s0: k1 at the start, k2 and
+/// k3 at the middle, k4 at the end, each with the amplifiers' force at that instant
+/// (`force(t)`). `advanced(s, k, dt)` is s + dt·k. Real-time.
+template <class State, class Derivative, class Advanced, class Force>
+auto rk4_stages(const State& s0, double h, Derivative derivative, Advanced advanced, Force force) {
+  const auto fm = force(0.5 * h);
+  const auto k1 = derivative(s0, force(0.0));
+  const auto k2 = derivative(advanced(s0, k1, 0.5 * h), fm);
+  const auto k3 = derivative(advanced(s0, k2, 0.5 * h), fm);
+  const auto k4 = derivative(advanced(s0, k3, h), force(h));
+  return std::array<decltype(k1), 4>{k1, k2, k3, k4};
 }
 
 }  // namespace
@@ -133,16 +147,13 @@ void Plant::step(double h) {
   auto advanced = [](const State& s, const Rate& r, double dt) {
     return State{s.x + dt * r.xd, s.xd + dt * r.xdd, s.work + dt * r.power, s.loss + dt * r.loss};
   };
-  const DriveForces f0 = amplifier_force(0.0), fm = amplifier_force(0.5 * h),
-                    f1 = amplifier_force(h);
-  const Rate k1 = derivative(s0, f0);
-  const Rate k2 = derivative(advanced(s0, k1, 0.5 * h), fm);
-  const Rate k3 = derivative(advanced(s0, k2, 0.5 * h), fm);
-  const Rate k4 = derivative(advanced(s0, k3, h), f1);
+  const auto [k1, k2, k3, k4] = rk4_stages(
+      s0, h, [this](const State& s, const DriveForces& f) { return derivative(s, f); }, advanced,
+      [this](double t) { return amplifier_force(t); });
   const double w = h / 6.0;
   const Pose x = x_ + w * (k1.xd + 2.0 * k2.xd + 2.0 * k3.xd + k4.xd);
   const PoseRate xd = xd_ + w * (k1.xdd + 2.0 * k2.xdd + 2.0 * k3.xdd + k4.xdd);
-  force_ = f1;
+  force_ = amplifier_force(h);
   if (!(k1.ok && k2.ok && k3.ok && k4.ok && x.allFinite() && xd.allFinite())) {
     // Arms stretched straight (or the model blew up next to it): hold the last pose at rest.
     faults_ |= static_cast<std::uint32_t>(PlantFault::out_of_reach);
@@ -163,12 +174,9 @@ void Plant::compliant_step(double h) {
                                         s.s.c + dt * r.d.c, s.s.cd + dt * r.d.cd},
                          s.work + dt * r.power, s.loss + dt * r.loss, s.damper + dt * r.damper};
   };
-  const DriveForces f0 = amplifier_force(0.0), fm = amplifier_force(0.5 * h),
-                    f1 = amplifier_force(h);
-  const CompliantRate k1 = derivative(s0, f0);
-  const CompliantRate k2 = derivative(advanced(s0, k1, 0.5 * h), fm);
-  const CompliantRate k3 = derivative(advanced(s0, k2, 0.5 * h), fm);
-  const CompliantRate k4 = derivative(advanced(s0, k3, h), f1);
+  const auto [k1, k2, k3, k4] = rk4_stages(
+      s0, h, [this](const CompliantStep& s, const DriveForces& f) { return derivative(s, f); },
+      advanced, [this](double t) { return amplifier_force(t); });
   const double w = h / 6.0;
   auto sum = [w](const auto& a, const auto& b, const auto& c, const auto& d) {
     return w * (a + 2.0 * b + 2.0 * c + d);
@@ -177,7 +185,7 @@ void Plant::compliant_step(double h) {
   const PoseRate xd = xd_ + sum(k1.d.xd, k2.d.xd, k3.d.xd, k4.d.xd);
   const DrivePositions c = c_ + sum(k1.d.c, k2.d.c, k3.d.c, k4.d.c);
   const DriveVelocities cd = cd_ + sum(k1.d.cd, k2.d.cd, k3.d.cd, k4.d.cd);
-  force_ = f1;
+  force_ = amplifier_force(h);
   // The arms must still reach their joints as rigid arms would (|y_b| < L_i), the plant's
   // out_of_reach as on the rigid plant.
   if (!(x.allFinite() && xd.allFinite() && c.allFinite() && cd.allFinite() &&
