@@ -20,6 +20,7 @@ add_library(archi_console_ui STATIC
   program_panel.cpp
   strategy_panel.cpp
   state_bar.cpp
+  drive_lamps.cpp
   live_text.cpp
   work_offset_bar.cpp
   telemetry_recorder.cpp

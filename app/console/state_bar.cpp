@@ -6,6 +6,7 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "drive_lamps.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
@@ -76,6 +77,9 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   homing_ = new QLabel();
   homing_->setVisible(false);
   info->addWidget(homing_, 0, 4);
+  lamps_ = new DriveLamps();
+  lamps_->setVisible(false);
+  info->addWidget(lamps_, 1, 4, 2, 1, Qt::AlignTop);
   info->addWidget(fault_, 1, 1, 1, 3);
   info->addWidget(message_, 2, 1, 1, 3);
   info->setColumnStretch(1, 1);
@@ -149,6 +153,9 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
                                  : badge("NOT HOMED", "#c86400"));
   homing_->setToolTip(qt_text(s.homing_message()));
   home_->setEnabled(s.state == CoreState::enabled && s.homing == 0);
+  const bool wired = DriveLamps::any_wired(s.inputs);
+  if (lamps_->isHidden() == wired) lamps_->setVisible(wired);
+  lamps_->show_inputs(s.inputs);
 }
 
 QString StateBar::homing_text() const { return homing_->text(); }

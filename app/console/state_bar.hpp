@@ -2,7 +2,8 @@
 // Always visible at the top: connection, real-time or not, loop overruns, telemetry lost,
 // machine state, the latched fault with its Reset, Enable / Disable, the last refusal, and
 // the E-STOP button (also on Esc and F1, application-wide). On a plant with incremental
-// encoders, HOMED / NOT HOMED and the Home button.
+// encoders, HOMED / NOT HOMED and the Home button; where inputs are wired, the e-stop chain
+// and each drive's inputs as lamps (drive_lamps.hpp).
 #include <QWidget>
 
 #include "archi/protocol/status.hpp"
@@ -11,6 +12,8 @@ class QLabel;
 class QPushButton;
 
 namespace archi::console {
+
+class DriveLamps;
 
 class StateBar : public QWidget {
   Q_OBJECT
@@ -48,6 +51,7 @@ class StateBar : public QWidget {
   QLabel* fault_ = nullptr;
   QLabel* message_ = nullptr;
   QLabel* homing_ = nullptr;
+  DriveLamps* lamps_ = nullptr;
   QPushButton* reset_ = nullptr;
   QPushButton* enable_ = nullptr;
   QPushButton* disable_ = nullptr;

@@ -312,14 +312,28 @@ DriveReadout ComediDrives::read() {
   for (int i = 0; i < 4; ++i) {
     const auto u = static_cast<std::size_t>(i);
     out.position[i] = position_of_count(counts_[u], encoder_[u]);
-    if (hw_.amplifier_fault[u] >= 0 && active(hw_.amplifier_fault[u]))
-      faults |= comedi_fault::amplifier(i);
-    if (hw_.limit_switch[u] >= 0 && active(hw_.limit_switch[u])) faults |= comedi_fault::limit(i);
-    if (hw_.encoder_fault[u] >= 0 && active(hw_.encoder_fault[u])) {
-      faults |= comedi_fault::encoder(i);
-      out.encoder_lost |= static_cast<std::uint8_t>(1u << i);
-    }
     const auto bit = static_cast<std::uint8_t>(1u << i);
+    if (hw_.amplifier_fault[u] >= 0) {
+      out.amplifier_fault_wired |= bit;
+      if (active(hw_.amplifier_fault[u])) {
+        faults |= comedi_fault::amplifier(i);
+        out.amplifier_fault |= bit;
+      }
+    }
+    if (hw_.limit_switch[u] >= 0) {
+      out.limit_wired |= bit;
+      if (active(hw_.limit_switch[u])) {
+        faults |= comedi_fault::limit(i);
+        out.limit_active |= bit;
+      }
+    }
+    if (hw_.encoder_fault[u] >= 0) {
+      out.encoder_fault_wired |= bit;
+      if (active(hw_.encoder_fault[u])) {
+        faults |= comedi_fault::encoder(i);
+        out.encoder_lost |= bit;
+      }
+    }
     if (hw_.home_switch[u] >= 0) {
       out.home_wired |= bit;
       if (active(hw_.home_switch[u])) out.home_active |= bit;
@@ -330,6 +344,7 @@ DriveReadout ComediDrives::read() {
     }
   }
   // The chain reads 1 when closed, whatever active_low says about the switches.
+  out.estop_wired = hw_.estop_chain >= 0;
   if (hw_.estop_chain >= 0 && io_ok && !((bits >> hw_.estop_chain) & 1u)) {
     out.estop = true;
     faults |= comedi_fault::estop_chain;

@@ -744,6 +744,18 @@ void Core::publish_status() {
   st.work_offsets = work_offsets_;
   st.spindle_on = spindle_on_;
   st.spindle_rpm = spindle_rpm_;
+  const DriveReadout& in = readout_;
+  st.inputs = DriveInputs{in.amplifier_fault_wired,
+                          in.amplifier_fault,
+                          in.limit_wired,
+                          in.limit_active,
+                          in.home_wired,
+                          in.home_active,
+                          in.encoder_fault_wired,
+                          in.encoder_lost,
+                          in.estop_wired,
+                          in.estop,
+                          {}};
   if (offset_store_ && offset_store_->failures() > 0)
     copy_text(st.work_offsets_text,
               "NOT SAVED: the state file could not be written (see the core's log); the offsets "

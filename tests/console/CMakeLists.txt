@@ -17,6 +17,7 @@ archi_add_test(archi_console_tests
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
+target_include_directories(archi_console_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(archi_console_tests archi-rtcore archi-rtcore-comedi-sim)
 
 archi_add_test(archi_console_program_tests

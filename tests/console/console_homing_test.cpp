@@ -1,6 +1,10 @@
 // The state bar on a core that needs homing (archi-rtcore --plant comedi-sim): NOT HOMED, the
-// Home button, then HOMED; on the simulated plant neither is shown.
+// Home button, then HOMED; on the simulated plant neither is shown. On the simulated board the
+// e-stop chain and the drives' inputs are lamps that follow the faults injected into it.
 #include <QPushButton>
+
+#include "drive_lamps.hpp"
+#include "sim_board_files.hpp"
 
 #include "core_under_test.hpp"
 #include "machine_link.hpp"
@@ -50,6 +54,36 @@ TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
   EXPECT_FALSE(bar->homing_text().contains("NOT HOMED")) << bar->homing_text().toStdString();
 }
 
+TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
+  qt_app();
+  test::SimBoard board;  // before the core: it reads the files' names from its environment
+  Window w("comedi-sim");
+  auto* lamps = w.window->findChild<DriveLamps*>("driveLamps");
+  ASSERT_NE(lamps, nullptr);
+  ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
+  const QString quiet =
+      "e-stop chain closed; drive 1: amplifier ok, limit off, home off, encoder not wired";
+  ASSERT_TRUE(wait_until([&] { return lamps->describe().startsWith(quiet); }, 3000))
+      << lamps->describe().toStdString();
+  EXPECT_TRUE(lamps->isVisibleTo(w.window.get()));
+  board.inject("amplifier_fault=2 limit_switch=3");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return lamps->describe().contains("drive 2: amplifier fault") &&
+               lamps->describe().contains("drive 3: amplifier ok, limit switch active");
+      },
+      3000))
+      << lamps->describe().toStdString();
+  EXPECT_TRUE(lamps->describe().contains("drive 1: amplifier ok, limit off"));
+  board.inject("estop_open=1");
+  ASSERT_TRUE(wait_until([&] { return lamps->describe().startsWith("e-stop chain open"); }, 3000))
+      << lamps->describe().toStdString();
+  board.inject("");
+  ASSERT_TRUE(wait_until([&] { return lamps->describe().startsWith(quiet); }, 3000))
+      << lamps->describe().toStdString();
+  EXPECT_TRUE(lamps->describe().contains("drive 2: amplifier ok"));
+}
+
 TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
   qt_app();
   Window w("sim");
@@ -57,6 +91,9 @@ TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   wait_until([] { return false; }, 200);
   EXPECT_FALSE(bar->home_button()->isVisibleTo(w.window.get()));
+  auto* lamps = w.window->findChild<DriveLamps*>("driveLamps");
+  ASSERT_NE(lamps, nullptr);
+  EXPECT_FALSE(lamps->isVisibleTo(w.window.get())) << "no input is wired on the simulated plant";
 }
 
 }  // namespace

@@ -32,6 +32,15 @@ struct DriveReadout {
   std::uint8_t home_active = 0;
   std::uint8_t index_wired = 0;
   std::uint8_t index_active = 0;
+  /// The drives' other inputs, bit i for drive i, as wired and as read now, for the
+  /// operator's lamps (their faults are in `faults` and `failed_drives` already). A backend
+  /// without such inputs reports none wired.
+  std::uint8_t amplifier_fault_wired = 0;
+  std::uint8_t amplifier_fault = 0;
+  std::uint8_t limit_wired = 0;
+  std::uint8_t limit_active = 0;
+  std::uint8_t encoder_fault_wired = 0;
+  bool estop_wired = false;  ///< an e-stop chain input exists (`estop` is then read from it)
 };
 
 class DriveIo {

@@ -27,6 +27,22 @@ struct LoopSummary {
   double period_mean_us = 0.0;  ///< measured wake-to-wake period
 };
 
+/// The drives' inputs as the backend last read them, bit i for drive i, each with whether it
+/// is wired at all (a simulated plant wires none): for the operator's lamps.
+struct DriveInputs {
+  std::uint8_t amplifier_fault_wired = 0;
+  std::uint8_t amplifier_fault = 0;  ///< the amplifier reports a fault
+  std::uint8_t limit_wired = 0;
+  std::uint8_t limit = 0;  ///< the limit switch is active
+  std::uint8_t home_wired = 0;
+  std::uint8_t home = 0;  ///< the home switch is active
+  std::uint8_t encoder_fault_wired = 0;
+  std::uint8_t encoder_lost = 0;  ///< the encoder's position cannot be trusted
+  bool estop_chain_wired = false;
+  bool estop_chain_open = false;  ///< power removed by the safety circuit
+  std::uint8_t reserved[6] = {};
+};
+
 struct StatusSnapshot {
   std::uint32_t protocol_version = 0;
   std::int32_t core_pid = 0;
@@ -78,6 +94,7 @@ struct StatusSnapshot {
   bool spindle_on = false;  ///< M3 in force in the running program (the output, where wired)
   std::uint8_t reserved4[7] = {};
   double spindle_rpm = 0.0;  ///< its S, 0 when off
+  DriveInputs inputs;        ///< the e-stop chain and the drives' fault, limit and home inputs
 
   std::string_view homing_message() const { return text_of(homing_text); }
 
