@@ -313,35 +313,23 @@ DriveReadout ComediDrives::read() {
     const auto u = static_cast<std::size_t>(i);
     out.position[i] = position_of_count(counts_[u], encoder_[u]);
     const auto bit = static_cast<std::uint8_t>(1u << i);
-    if (hw_.amplifier_fault[u] >= 0) {
-      out.amplifier_fault_wired |= bit;
-      if (active(hw_.amplifier_fault[u])) {
-        faults |= comedi_fault::amplifier(i);
-        out.amplifier_fault |= bit;
-      }
-    }
-    if (hw_.limit_switch[u] >= 0) {
-      out.limit_wired |= bit;
-      if (active(hw_.limit_switch[u])) {
-        faults |= comedi_fault::limit(i);
-        out.limit_active |= bit;
-      }
-    }
-    if (hw_.encoder_fault[u] >= 0) {
-      out.encoder_fault_wired |= bit;
-      if (active(hw_.encoder_fault[u])) {
-        faults |= comedi_fault::encoder(i);
-        out.encoder_lost |= bit;
-      }
-    }
-    if (hw_.home_switch[u] >= 0) {
-      out.home_wired |= bit;
-      if (active(hw_.home_switch[u])) out.home_active |= bit;
-    }
-    if (hw_.index_pulse[u] >= 0) {
-      out.index_wired |= bit;
-      if (active(hw_.index_pulse[u])) out.index_active |= bit;
-    }
+    // An input of this drive on `channel` (−1: not wired): marked wired, and active; true when
+    // active.
+    auto input = [&](int channel, std::uint8_t& wired, std::uint8_t& now) {
+      if (channel < 0) return false;
+      wired |= bit;
+      if (!active(channel)) return false;
+      now |= bit;
+      return true;
+    };
+    if (input(hw_.amplifier_fault[u], out.amplifier_fault_wired, out.amplifier_fault))
+      faults |= comedi_fault::amplifier(i);
+    if (input(hw_.limit_switch[u], out.limit_wired, out.limit_active))
+      faults |= comedi_fault::limit(i);
+    if (input(hw_.encoder_fault[u], out.encoder_fault_wired, out.encoder_lost))
+      faults |= comedi_fault::encoder(i);
+    input(hw_.home_switch[u], out.home_wired, out.home_active);
+    input(hw_.index_pulse[u], out.index_wired, out.index_active);
   }
   // The chain reads 1 when closed, whatever active_low says about the switches.
   out.estop_wired = hw_.estop_chain >= 0;
