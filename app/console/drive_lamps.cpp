@@ -53,8 +53,6 @@ Lamp chain_lamp(const DriveInputs& in) {
   return in.estop_chain_open ? Lamp::alarm : Lamp::quiet;
 }
 
-constexpr int kDrives = 4;
-
 }  // namespace
 
 DriveLamps::DriveLamps(QWidget* parent) : QWidget(parent) {

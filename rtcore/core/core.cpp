@@ -745,17 +745,16 @@ void Core::publish_status() {
   st.spindle_on = spindle_on_;
   st.spindle_rpm = spindle_rpm_;
   const DriveReadout& in = readout_;
-  st.inputs = DriveInputs{in.amplifier_fault_wired,
-                          in.amplifier_fault,
-                          in.limit_wired,
-                          in.limit_active,
-                          in.home_wired,
-                          in.home_active,
-                          in.encoder_fault_wired,
-                          in.encoder_lost,
-                          in.estop_wired,
-                          in.estop,
-                          {}};
+  st.inputs = DriveInputs{.amplifier_fault_wired = in.amplifier_fault_wired,
+                          .amplifier_fault = in.amplifier_fault,
+                          .limit_wired = in.limit_wired,
+                          .limit = in.limit_active,
+                          .home_wired = in.home_wired,
+                          .home = in.home_active,
+                          .encoder_fault_wired = in.encoder_fault_wired,
+                          .encoder_lost = in.encoder_lost,
+                          .estop_chain_wired = in.estop_wired,
+                          .estop_chain_open = in.estop};
   if (offset_store_ && offset_store_->failures() > 0)
     copy_text(st.work_offsets_text,
               "NOT SAVED: the state file could not be written (see the core's log); the offsets "

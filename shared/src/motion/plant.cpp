@@ -53,14 +53,14 @@ std::optional<DrivePositions> rigid_carriages(const Geometry& g, const Pose& x) 
 
 /// The four stages of a classic Runge–Kutta step of length h from s0: k1 at the start, k2 and
 /// k3 at the middle, k4 at the end, each with the amplifiers' force at that instant
-/// (`force(t)`). `advanced(s, k, dt)` is s + dt·k. Real-time.
-template <class State, class Derivative, class Advanced, class Force>
-auto rk4_stages(const State& s0, double h, Derivative derivative, Advanced advanced, Force force) {
-  const auto fm = force(0.5 * h);
-  const auto k1 = derivative(s0, force(0.0));
-  const auto k2 = derivative(advanced(s0, k1, 0.5 * h), fm);
-  const auto k3 = derivative(advanced(s0, k2, 0.5 * h), fm);
-  const auto k4 = derivative(advanced(s0, k3, h), force(h));
+/// (`force`: start, middle, end). `advanced(s, k, dt)` is s + dt·k. Real-time.
+template <class State, class Derivative, class Advanced, class Forces>
+auto rk4_stages(const State& s0, double h, Derivative derivative, Advanced advanced,
+                const Forces& force) {
+  const auto k1 = derivative(s0, force[0]);
+  const auto k2 = derivative(advanced(s0, k1, 0.5 * h), force[1]);
+  const auto k3 = derivative(advanced(s0, k2, 0.5 * h), force[1]);
+  const auto k4 = derivative(advanced(s0, k3, h), force[2]);
   return std::array<decltype(k1), 4>{k1, k2, k3, k4};
 }
 
@@ -142,18 +142,17 @@ Plant::CompliantRate Plant::derivative(const CompliantStep& s, const DriveForces
   return r;
 }
 
-void Plant::step(double h) {
+void Plant::step(double h, const StepForces& force) {
   const State s0{x_, xd_, work_, loss_};
   auto advanced = [](const State& s, const Rate& r, double dt) {
     return State{s.x + dt * r.xd, s.xd + dt * r.xdd, s.work + dt * r.power, s.loss + dt * r.loss};
   };
   const auto [k1, k2, k3, k4] = rk4_stages(
       s0, h, [this](const State& s, const DriveForces& f) { return derivative(s, f); }, advanced,
-      [this](double t) { return amplifier_force(t); });
+      force);
   const double w = h / 6.0;
   const Pose x = x_ + w * (k1.xd + 2.0 * k2.xd + 2.0 * k3.xd + k4.xd);
   const PoseRate xd = xd_ + w * (k1.xdd + 2.0 * k2.xdd + 2.0 * k3.xdd + k4.xdd);
-  force_ = amplifier_force(h);
   if (!(k1.ok && k2.ok && k3.ok && k4.ok && x.allFinite() && xd.allFinite())) {
     // Arms stretched straight (or the model blew up next to it): hold the last pose at rest.
     faults_ |= static_cast<std::uint32_t>(PlantFault::out_of_reach);
@@ -167,7 +166,7 @@ void Plant::step(double h) {
   loss_ += w * (k1.loss + 2.0 * k2.loss + 2.0 * k3.loss + k4.loss);
 }
 
-void Plant::compliant_step(double h) {
+void Plant::compliant_step(double h, const StepForces& force) {
   const CompliantStep s0{CompliantState{x_, xd_, c_, cd_}, work_, loss_, damper_loss_};
   auto advanced = [](const CompliantStep& s, const CompliantRate& r, double dt) {
     return CompliantStep{CompliantState{s.s.x + dt * r.d.x, s.s.xd + dt * r.d.xd,
@@ -176,7 +175,7 @@ void Plant::compliant_step(double h) {
   };
   const auto [k1, k2, k3, k4] = rk4_stages(
       s0, h, [this](const CompliantStep& s, const DriveForces& f) { return derivative(s, f); },
-      advanced, [this](double t) { return amplifier_force(t); });
+      advanced, force);
   const double w = h / 6.0;
   auto sum = [w](const auto& a, const auto& b, const auto& c, const auto& d) {
     return w * (a + 2.0 * b + 2.0 * c + d);
@@ -185,7 +184,6 @@ void Plant::compliant_step(double h) {
   const PoseRate xd = xd_ + sum(k1.d.xd, k2.d.xd, k3.d.xd, k4.d.xd);
   const DrivePositions c = c_ + sum(k1.d.c, k2.d.c, k3.d.c, k4.d.c);
   const DriveVelocities cd = cd_ + sum(k1.d.cd, k2.d.cd, k3.d.cd, k4.d.cd);
-  force_ = amplifier_force(h);
   // The arms must still reach their joints as rigid arms would (|y_b| < L_i), the plant's
   // out_of_reach as on the rigid plant.
   if (!(x.allFinite() && xd.allFinite() && c.allFinite() && cd.allFinite() &&
@@ -210,13 +208,16 @@ void Plant::advance(double duration) {
   const int steps = std::max(1, static_cast<int>(std::ceil(duration / max_step_ - 1e-9)));
   const double h = duration / steps;
   for (int i = 0; i < steps; ++i) {
-    if (faults_ & static_cast<std::uint32_t>(PlantFault::out_of_reach)) {
-      force_ = amplifier_force(h);  // the amplifiers still follow their command
-    } else if (compliant_) {
-      compliant_step(h);
-    } else {
-      step(h);
+    // The amplifiers follow their command whatever the mechanism does.
+    const StepForces force{amplifier_force(0.0), amplifier_force(0.5 * h), amplifier_force(h)};
+    const bool held = faults_ & static_cast<std::uint32_t>(PlantFault::out_of_reach);
+    if (!held) {  // out of reach, the plant holds its pose at rest: nothing to integrate
+      if (compliant_)
+        compliant_step(h, force);
+      else
+        step(h, force);
     }
+    force_ = force[2];
     time_ += h;
   }
   if (compliant_) {

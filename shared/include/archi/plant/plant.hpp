@@ -5,6 +5,7 @@
 // `[plant] arm_stiffness_N_per_m` > 0 it is the compliant plant instead
 // (model/compliant_dynamics.hpp): each carriage its own body, each arm a spring-damper. Either
 // may add encoder noise and a cogging force ripple.
+#include <array>
 #include <cstdint>
 
 #include "archi/config/machine_config.hpp"
@@ -83,6 +84,8 @@ class Plant {
   const PlantSettings& settings() const { return settings_; }
 
  private:
+  /// The amplifiers' force at the start, the middle and the end of an integration step.
+  using StepForces = std::array<DriveForces, 3>;
   // State integrated by RK4: pose, velocity, and the two energy counters.
   struct State {
     Pose x;
@@ -96,7 +99,7 @@ class Plant {
   };
   Rate derivative(const State& s, const DriveForces& force) const;
   DriveForces amplifier_force(double t) const;
-  void step(double h);
+  void step(double h, const StepForces& force);
 
   // The compliant plant's RK4 state: nacelle, carriages and three energy counters.
   struct CompliantStep {
@@ -108,7 +111,7 @@ class Plant {
     double power, loss, damper;
   };
   CompliantRate derivative(const CompliantStep& s, const DriveForces& force) const;
-  void compliant_step(double h);
+  void compliant_step(double h, const StepForces& force);
 
   DriveForces cogging(const DrivePositions& c) const;
 
