@@ -1,7 +1,7 @@
 // Strategy changes during motion, with real processes: `archi-ctl move --no-wait` then
-// `archi-ctl strategy euclidean` is accepted and switches at one tick without a force step
-// beyond what the blend allows; on weak drives a change whose rest of the move would exceed
-// the limit is refused naming the drive and the force, and nothing changes; in a program, a
+// `archi-ctl strategy two-arm --preload 40` is accepted and switches at one tick without a
+// force step beyond what the blend allows; on weak drives a change whose rest of the move would
+// exceed the limit is refused naming the drive and the force, and nothing changes; in a program, a
 // change in the second segment is checked against what is left, not against what ran. Each test
 // prints what it measured ("[measured] ...").
 #include <gtest/gtest.h>
@@ -62,11 +62,25 @@ std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::mil
   return samples;
 }
 
-double step_of(const TelemetrySample& a, const TelemetrySample& b) {
-  double step = 0.0;
+/// Ticks over which drive forces are averaged: the encoder's 1 µm steps make the PD's force
+/// jitter by up to 4 N from one tick to the next, and the jitter differs between runs; the
+/// mean over 10 ms removes it and keeps a switch's jump whole.
+constexpr std::size_t kWindow = 20;
+
+/// Drive i's force averaged over the kWindow ticks ending at `k`.
+double mean_force(const std::vector<TelemetrySample>& s, std::size_t k, int i) {
+  double sum = 0.0;
+  for (std::size_t j = 0; j < kWindow; ++j) sum += s[k - j].drive_force[i];
+  return sum / static_cast<double>(kWindow);
+}
+
+/// The largest change of a drive's mean force, the window ending at `k` against the one
+/// before it.
+double change_of(const std::vector<TelemetrySample>& s, std::size_t k) {
+  double change = 0.0;
   for (int i = 0; i < kDrives; ++i)
-    step = std::max(step, std::abs(b.drive_force[i] - a.drive_force[i]));
-  return step;
+    change = std::max(change, std::abs(mean_force(s, k, i) - mean_force(s, k - kWindow, i)));
+  return change;
 }
 
 /// Drive force limit just above what the paper's move in `duration` needs under the infinity
@@ -99,23 +113,22 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
     // Into the move by a tenth of it, whatever the machine's speed: the comparison below
     // needs ticks before the switch.
     std::this_thread::sleep_for(100ms);
-    changed = test::ctl(shm, {"strategy", "euclidean"});
+    changed = test::ctl(shm, {"strategy", "two-arm", "--preload", "40"});
     return 0;
   }));
   ASSERT_EQ(moved.first, 0) << moved.second;
   ASSERT_EQ(changed.first, 0) << changed.second;
   EXPECT_NE(changed.second.find("during the move"), std::string::npos) << changed.second;
   // The same move once more, all of it under the strategy changed to: after the blend the
-  // forces follow that strategy, whose own tick-to-tick steps may be larger than the first's.
+  // forces follow that strategy, whose own changes may be larger than the first's.
   ASSERT_EQ(test::ctl(shm, back).first, 0);
   ASSERT_TRUE(wait_status(watcher, 2s, holding));
-  const auto euclidean =
-      motion_of(record_motion(watcher, 4s, [&] { return test::ctl(shm, there); }));
+  const auto two_arm = motion_of(record_motion(watcher, 4s, [&] { return test::ctl(shm, there); }));
   ASSERT_GT(baseline.size(), 1900u);
   ASSERT_EQ(samples.size(), baseline.size()) << "the same move, tick for tick";
-  ASSERT_EQ(euclidean.size(), baseline.size()) << "the same move, tick for tick";
+  ASSERT_EQ(two_arm.size(), baseline.size()) << "the same move, tick for tick";
   EXPECT_EQ(samples.front().strategy, Strategy::min_infinity);
-  EXPECT_EQ(samples.back().strategy, Strategy::min_euclidean);
+  EXPECT_EQ(samples.back().strategy, Strategy::two_arm);
   std::size_t switched = 0;
   int switches = 0;
   for (std::size_t k = 1; k < samples.size(); ++k)
@@ -124,33 +137,34 @@ TEST(StrategyChange, ArchiCtlStrategyDuringAMoveSwitchesAtOneTickWithoutAForceSt
       switched = k;
     }
   EXPECT_EQ(switches, 1) << "the strategy shown in telemetry changes at one tick";
-  ASSERT_GT(switched, 20u);
+  ASSERT_GT(switched, 2 * kWindow);
   const int blend_ticks =
       static_cast<int>(std::lround(ControlSettings{}.strategy_blend_time / kPeriod));
-  const std::size_t to = std::min(samples.size() - 1, switched + blend_ticks + 20);
+  const std::size_t to = std::min(samples.size() - 1, switched + blend_ticks + 2 * kWindow);
   double with = 0.0, without = 0.0, apart = 0.0;
-  for (std::size_t k = switched - 20; k <= to; ++k) {
-    with = std::max(with, step_of(samples[k - 1], samples[k]));
-    without = std::max(
-        {without, step_of(baseline[k - 1], baseline[k]), step_of(euclidean[k - 1], euclidean[k])});
+  for (std::size_t k = switched; k <= to; ++k) {
+    with = std::max(with, change_of(samples, k));
+    without = std::max({without, change_of(baseline, k), change_of(two_arm, k)});
   }
-  for (std::size_t k = switched + blend_ticks; k < samples.size(); ++k)
+  // How far apart the two strategies are over the blend: what a switch without it would jump.
+  for (std::size_t k = switched; k <= to; ++k)
     for (int i = 0; i < kDrives; ++i)
-      apart = std::max(apart, std::abs(samples[k].drive_force[i] - baseline[k].drive_force[i]));
-  const double allowance = kPi / 2.0 / blend_ticks * apart;
-  std::cout << "[measured] archi-ctl strategy euclidean "
+      apart = std::max(apart, std::abs(mean_force(two_arm, k, i) - mean_force(baseline, k, i)));
+  // The blend's raised cosine moves the forces by at most π/2 · apart / blend_ticks per tick.
+  const double allowance = kPi / 2.0 / blend_ticks * apart * static_cast<double>(kWindow);
+  std::cout << "[measured] archi-ctl strategy two-arm --preload 40 "
             << (static_cast<double>(switched) * kPeriod * 1e3)
-            << " ms into a 1 s move: largest tick-to-tick drive force step over the blend " << with
-            << " N (" << without << " N in the same ticks under either strategy alone); the "
-            << "strategies " << apart << " N apart, the blend may add " << allowance
-            << " N; reply: " << changed.second;
-  // A switch without the blend steps by up to `apart` (about 5 N) in one tick. The tracking
-  // error differs a little between the runs (other forces, other ticks under a sanitizer):
-  // a tenth of `apart` for it, measured up to 0.3 N under ASan.
+            << " ms into a 1 s move: largest change of a drive's 10 ms mean force in 10 ms over "
+            << "the blend " << with << " N (" << without
+            << " N in the same ticks under either strategy alone); the strategies " << apart
+            << " N apart, the blend may add " << allowance << " N; reply: " << changed.second;
+  // A switch without the blend moves the mean by about `apart` within one window. The
+  // tracking differs a little between the runs (other ticks under a sanitizer): a tenth of
+  // `apart` for it.
   EXPECT_LE(with, without + allowance + 0.1 * apart);
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
-  EXPECT_EQ(st.strategy, Strategy::min_euclidean);
+  EXPECT_EQ(st.strategy, Strategy::two_arm);
 }
 
 TEST(StrategyChange, OnWeakDrivesAChangeTheRestOfTheMoveCannotBearIsRefusedAndNothingChanges) {
