@@ -1,7 +1,7 @@
 // archi-bench, time-optimal feed part: the whole plan of the paper's path per strategy (per
-// path point in the counters), one grid point's constraints (the model, λ eliminated), its two
-// 2-variable LPs of the backward pass, and the same two LPs in (s̈, ṡ², λ) solved by GLPK.
-// Run: archi-bench --benchmark_filter='Feed'.
+// path point in the counters), without and with the feed-change corners, one grid point's
+// constraints (the model, λ eliminated), its two 2-variable LPs of the backward pass, and the same
+// two LPs in (s̈, ṡ², λ) solved by GLPK. Run: archi-bench --benchmark_filter='Feed'.
 #include <benchmark/benchmark.h>
 #include <glpk.h>
 
@@ -34,6 +34,21 @@ void BM_FeedPlan(benchmark::State& state) {
                                                       benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_FeedPlan)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// The same with every feed change the plan check covers (0.1 s ramp): four more corners per
+// point, and passes until the tangents of √x settle. range(0): the strategy.
+void BM_FeedPlanWithFeedChanges(benchmark::State& state) {
+  const Machine machine;
+  FeedPlanOptions options;
+  options.strategy = static_cast<Strategy>(state.range(0));
+  options.feed_change = {10.0, ForceDistribution::kDefaultContinuitySlack, 0.0};
+  for (auto _ : state)
+    benchmark::DoNotOptimize(plan_time_optimal_feed(machine, paper_path(), options));
+  state.counters["per_point"] =
+      benchmark::Counter(options.intervals + 1.0, benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FeedPlanWithFeedChanges)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 // The paper's path's grid points, their constraints computed once: the LPs alone are timed.
 struct PaperGrid {
@@ -69,15 +84,13 @@ void BM_FeedPointConstraints(benchmark::State& state) {
 }
 BENCHMARK(BM_FeedPointConstraints);
 
-// One grid point's step of the backward pass: max and min of ṡ² by vertex enumeration.
+// One grid point's step of the backward pass: max and min of ṡ² by projection on x.
 void BM_FeedPointLp(benchmark::State& state) {
   const PaperGrid& grid = paper_grid();
   std::size_t i = 0;
   for (auto _ : state) {
-    Eigen::Vector2d hi, lo;
-    const FeedConstraints& rows = grid.eliminated[i];
-    benchmark::DoNotOptimize(solve_feed_lp(rows, kStep, kNext, Eigen::Vector2d(0.0, 1.0), &hi));
-    benchmark::DoNotOptimize(solve_feed_lp(rows, kStep, kNext, Eigen::Vector2d(0.0, -1.0), &lo));
+    FeedInterval states;
+    benchmark::DoNotOptimize(feasible_states(grid.eliminated[i], kStep, kNext, &states));
     if (++i == grid.eliminated.size()) i = 0;
   }
 }

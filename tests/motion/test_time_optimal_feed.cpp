@@ -124,8 +124,8 @@ TEST(TimeOptimalFeed, LargestStateMatchesABruteForceSearch) {
     for (int strategy = 0; strategy < kStrategies; ++strategy) {
       const auto st = static_cast<Strategy>(strategy);
       const FeedConstraints rows = planner_rows(m, st, path, s);
-      Eigen::Vector2d best;
-      ASSERT_TRUE(solve_feed_lp(rows, 0.01, {-1e9, 1e9}, Eigen::Vector2d(0.0, 1.0), &best));
+      FeedInterval best;
+      ASSERT_TRUE(feasible_states(rows, 0.01, {-1e9, 1e9}, &best));
       double brute = 0.0;
       constexpr int kX = 600, kU = 600;
       for (int xi = 0; xi <= kX; ++xi) {
@@ -136,9 +136,105 @@ TEST(TimeOptimalFeed, LargestStateMatchesABruteForceSearch) {
         }
       }
       SCOPED_TRACE(testing::Message() << "s " << s << " strategy " << strategy);
-      EXPECT_NEAR(best.y(), brute, rows.max_state / kX + 1e-3 * brute);
+      EXPECT_NEAR(best.hi, brute, rows.max_state / kX + 1e-3 * brute);
     }
   }
+}
+
+// The plan check's feed-change corners at (s, x, u) (plan_check.cpp), computed from the model at
+// the setpoint: f² ∈ {0, 1}, ḟ = ±rate, W = f²(ID(x, ẋ, ẍ) − G) + ḟ(ID(x, 0, ẋ) − G) + G,
+// friction at rest or at full feed; under the minimum infinity norm its optimum plus the slack
+// plus the largest friction. Knows nothing of the planner's rows.
+bool admissible_under_feed_changes(const Machine& m, Strategy strategy, const Segment& path,
+                                   double s, double x, double u, const ControlSettings& control) {
+  const PathDerivatives d = derivatives_along(path, s);
+  const PoseRate velocity = d.first * std::sqrt(x);
+  const PoseRate acceleration = d.first * u + d.second * x;
+  const Jacobian jm = *jacobian(m.geometry, d.pose);
+  const PoseRate zero = PoseRate::Zero();
+  const Wrench g = *inverse_dynamics(m, d.pose, zero, zero);
+  const Wrench w1 = *inverse_dynamics(m, d.pose, velocity, acceleration) - g;
+  const Wrench w2 = *inverse_dynamics(m, d.pose, zero, velocity) - g;
+  const DriveForces full = friction(m.inertia, DriveVelocities(jm * velocity));
+  const double rate = control.feed_ramp_rate();
+  for (const double f2 : {0.0, 1.0})
+    for (const double fdot : {-rate, rate}) {
+      const Wrench w = f2 * w1 + fdot * w2 + g;
+      if (strategy == Strategy::min_infinity) {
+        const DriveForces base = ForceDistribution::min_euclidean(jm, w);
+        const DriveVector k = null_vector(jm);
+        const double optimum =
+            (base + ForceDistribution::min_infinity_lambda(base, k, 0.0, 0.0) * k)
+                .cwiseAbs()
+                .maxCoeff();
+        if (optimum + control.continuity_slack + full.cwiseAbs().maxCoeff() > m.limits.drive_force)
+          return false;
+        continue;
+      }
+      ForceDistribution distribution(m, 0.0, 0.0);
+      const DriveForces base = distribution.distribute(strategy, d.pose, jm, w).forces;
+      for (const DriveForces& fric : {DriveForces(DriveForces::Zero()), full})
+        if ((base + fric).cwiseAbs().maxCoeff() > m.limits.drive_force) return false;
+    }
+  return true;
+}
+
+// (a') With feed changes: on a grid of ṡ², the planner's interval of s̈ (tangents of √x at that
+// ṡ²) is admitted by the model at the programmed feed and at every corner of the plan check,
+// and is within a few percent of the scan's: safe, and not much slower than needed.
+TEST(TimeOptimalFeed, FeedChangeRowsAreSafeAndTightAgainstThePlanChecksCorners) {
+  Machine m;
+  m.limits.drive_force = 100.0;  // so that the feed-change corners bind
+  const ControlSettings control;
+  const FeedChange change{control.feed_ramp_rate(), control.continuity_slack, 0.0};
+  int compared = 0;
+  double worst = 0.0;
+  for (const double s : {0.1, 0.3, 0.5, 0.7, 0.9})
+    for (int strategy = 0; strategy < kStrategies; ++strategy) {
+      const auto st = static_cast<Strategy>(strategy);
+      FeedConstraints plain;
+      ASSERT_TRUE(feed_constraints(m, st, 0.0, paper_path(), s, m.limits.drive_force,
+                                   m.limits.drive_speed, &plain));
+      for (int xi = 1; xi <= 8; ++xi) {
+        const double x = plain.max_state * (xi - 0.01) / 8.0;
+        FeedChange here = change;
+        here.tangent_state = x;
+        FeedConstraints raw;
+        ASSERT_TRUE(feed_constraints(m, st, 0.0, paper_path(), s, m.limits.drive_force,
+                                     m.limits.drive_speed, &raw, here));
+        const FeedInterval planned = acceleration_range(eliminate_internal_force(raw), x);
+        constexpr int kSteps = 4000;
+        constexpr double kSpan = 200.0;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (int k = 0; k <= kSteps; ++k) {
+          const double u = -kSpan + 2.0 * kSpan * k / kSteps;
+          if (!admissible(m, st, paper_path(), s, x, u) ||
+              !admissible_under_feed_changes(m, st, paper_path(), s, x, u, control))
+            continue;
+          lo = std::min(lo, u);
+          hi = std::max(hi, u);
+        }
+        SCOPED_TRACE(testing::Message() << "s " << s << " strategy " << strategy << " x " << x);
+        if (planned.empty()) {
+          // Only where the scan finds (almost) nothing either.
+          EXPECT_TRUE(!(hi > lo) || hi - lo < 0.05 * kSpan) << lo << " " << hi;
+          continue;
+        }
+        ASSERT_GT(hi, lo) << "the planner admits what the scan does not";
+        ASSERT_LE(hi, kSpan - 2.0 * kSpan / kSteps) << "scan range too small";
+        for (const double u : {planned.lo + 1e-9, planned.hi - 1e-9}) {
+          EXPECT_TRUE(admissible(m, st, paper_path(), s, x, u)) << u;
+          EXPECT_TRUE(admissible_under_feed_changes(m, st, paper_path(), s, x, u, control)) << u;
+        }
+        const double loss = std::max(hi - planned.hi, planned.lo - lo) / (hi - lo);
+        worst = std::max(worst, loss);
+        EXPECT_LT(loss, 0.1);
+        ++compared;
+      }
+    }
+  std::printf("compared %d points: the planner's s̈ interval loses at most %.1f %% of the scan's\n",
+              compared, 100.0 * worst);
+  EXPECT_GT(compared, 60);
 }
 
 // (b) Along x at fixed y and θ J_m is constant (it depends on y and θ only), so every drive
@@ -193,13 +289,12 @@ constexpr double kSmoothing = 0.01;
 Replay replay(Strategy strategy) {
   Replay r;
   r.config.control.strategy = strategy;
-  // The planner does not budget for a feed change nor for λ's rate bound yet
-  // (docs/time-optimal-feed.md): a slow feed ramp keeps the plan check's feed-change corners at
-  // the programmed feed, and λ may follow a time-optimal force rise (20 N a tick, not 2).
-  r.config.control.feed_ramp_time = 100.0;
+  // The planner does not budget for λ's rate bound yet (docs/time-optimal-feed.md): λ may
+  // follow a time-optimal force rise (20 N a tick, not 2).
   r.config.control.lambda_rate = 20.0;
   FeedPlanOptions options;
   options.strategy = strategy;
+  options.feed_change = {r.config.control.feed_ramp_rate(), r.config.control.continuity_slack, 0.0};
   options.force_limit = kForceBudget * r.config.machine.limits.drive_force;
   options.speed_limit = kSpeedBudget * r.config.machine.limits.drive_speed;
   r.plan = plan_time_optimal_feed(r.config.machine, paper_path(), options);
@@ -211,9 +306,10 @@ Replay replay(Strategy strategy) {
   return r;
 }
 
-// (c) The plan is accepted by the plan check, runs on the plant without saturating or passing
-// any limit, and uses the force limit (≥ 95 % on the plant, all but 1 % of the planner's budget
-// in the plan check's prediction): it is time-optimal, not merely safe.
+// (c) The plan is accepted by the plan check with its default feed ramp (every feed change
+// covered), runs on the plant without saturating or passing any limit, and uses the force limit
+// (≥ 95 % on the plant, all but 1 % of the planner's budget in the plan check's prediction): it
+// is time-optimal, not merely safe.
 TEST(TimeOptimalFeed, PlannedMotionKeepsEveryLimitOnThePlantAndUsesTheForceLimit) {
   for (int strategy = 0; strategy < kStrategies; ++strategy) {
     const auto st = static_cast<Strategy>(strategy);
@@ -222,8 +318,13 @@ TEST(TimeOptimalFeed, PlannedMotionKeepsEveryLimitOnThePlantAndUsesTheForceLimit
     SCOPED_TRACE(testing::Message() << "strategy " << strategy);
     ASSERT_TRUE(r.verdict.ok) << r.verdict.reason;
     ASSERT_TRUE(r.run.ran());
+    // What binds is the programmed force or the force of a feed change (a pause, an override,
+    // a stop ramp) at some point: the larger of the two peaks uses the budget. The moving
+    // average lifts the feed-change peak a little above it (2 % measured), within the limit.
+    const double binding = std::max(r.verdict.peak_drive_force, r.verdict.peak_ramp_force);
     EXPECT_LE(r.verdict.peak_drive_force, kForceBudget * lim.drive_force * 1.005);
-    EXPECT_GE(r.verdict.peak_drive_force, 0.99 * kForceBudget * lim.drive_force);
+    EXPECT_LE(binding, kForceBudget * lim.drive_force * 1.03);
+    EXPECT_GE(binding, 0.99 * kForceBudget * lim.drive_force);
     EXPECT_LE(r.verdict.peak_drive_speed, lim.drive_speed);
     EXPECT_EQ(r.run.peaks.saturated_ticks, 0);
     EXPECT_LE(r.run.peaks.max_drive_force, lim.drive_force);
@@ -233,11 +334,11 @@ TEST(TimeOptimalFeed, PlannedMotionKeepsEveryLimitOnThePlantAndUsesTheForceLimit
     EXPECT_LT(r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff(),
               0.1 * r.config.control.following_error);
     std::printf(
-        "%-9s planned %.4f s (+ %.3f s smoothing), plan check peak %.1f N, plant peak "
-        "%.1f N, %.2f m/s, error %.3f mm\n",
+        "%-9s planned %.4f s (+ %.3f s smoothing), plan check peak %.1f N (%.1f N under a "
+        "feed change), plant peak %.1f N, %.2f m/s, error %.3f mm\n",
         std::string(strategy_name(st)).c_str(), r.plan.duration, kSmoothing,
-        r.verdict.peak_drive_force, r.run.peaks.max_drive_force, r.run.peaks.peak_drive_speed,
-        1e3 * r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff());
+        r.verdict.peak_drive_force, r.verdict.peak_ramp_force, r.run.peaks.max_drive_force,
+        r.run.peaks.peak_drive_speed, 1e3 * r.run.peaks.max_error.head<2>().cwiseAbs().maxCoeff());
   }
 }
 
@@ -262,6 +363,45 @@ TEST(TimeOptimalFeed, InfinityNormPlansThePapersPathFastest) {
     EXPECT_LT(duration[inf], gain * duration[static_cast<int>(Strategy::min_euclidean)]);
     EXPECT_LT(duration[inf], gain * duration[static_cast<int>(Strategy::two_arm)]);
   }
+}
+
+// (e) On weak drives (100 N) with the machine's own control settings (0.1 s feed ramp, λ at
+// 2 N a tick, 20 ms smoothing), time_optimal_motion() is what the core accepts: the plan check
+// passes it under every strategy, every feed change included, and the minimum infinity norm
+// runs the paper's path fastest. Planned without the feed-change rows, the same motion is
+// refused at a feed change.
+TEST(TimeOptimalFeed, OnWeakDrivesThePlanPassesThePlanCheckWithEveryFeedChange) {
+  MachineConfig config;
+  config.machine.limits.drive_force = 100.0;
+  double duration[kStrategies];
+  for (int strategy = 0; strategy < kStrategies; ++strategy) {
+    config.control.strategy = static_cast<Strategy>(strategy);
+    SCOPED_TRACE(testing::Message() << "strategy " << strategy);
+    const std::vector<Segment> motion = time_optimal_motion(
+        config.machine, config.control, paper_path(), config.path.smoothing_time);
+    const PlanVerdict verdict = check_plan(config.machine, config.control, motion);
+    ASSERT_TRUE(verdict.ok) << verdict.reason;
+    EXPECT_GE(std::max(verdict.peak_drive_force, verdict.peak_ramp_force), 0.85 * 100.0);
+    duration[strategy] = 0.0;
+    for (const Segment& seg : motion) duration[strategy] += seg.duration;
+    std::printf("100 N %-9s %.4f s, plan check peak %.1f N (%.1f N under a feed change)\n",
+                std::string(strategy_name(config.control.strategy)).c_str(), duration[strategy],
+                verdict.peak_drive_force, verdict.peak_ramp_force);
+
+    FeedPlanOptions blind;
+    blind.strategy = config.control.strategy;
+    blind.force_limit = FeedHeadroom{}.force * 100.0;
+    blind.speed_limit = FeedHeadroom{}.speed * config.machine.limits.drive_speed;
+    const PlanVerdict refused = check_plan(
+        config.machine, config.control,
+        feed_segments(paper_path(), plan_time_optimal_feed(config.machine, paper_path(), blind),
+                      config.path.smoothing_time));
+    EXPECT_FALSE(refused.ok);
+    EXPECT_NE(refused.reason.find("if the feed changed here"), std::string::npos) << refused.reason;
+  }
+  const int inf = static_cast<int>(Strategy::min_infinity);
+  EXPECT_LT(duration[inf], 0.96 * duration[static_cast<int>(Strategy::min_euclidean)]);
+  EXPECT_LT(duration[inf], 0.96 * duration[static_cast<int>(Strategy::two_arm)]);
 }
 
 TEST(TimeOptimalFeed, SegmentsAreTheSmoothedPlanJoinedContinuously) {

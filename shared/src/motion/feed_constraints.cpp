@@ -23,15 +23,71 @@ struct AffineForce {
 
 double tolerance(const FeedRow& r) { return 1e-9 * (1.0 + std::abs(r.bound)); }
 
-bool admits(const FeedRow& r, double u, double x) {
-  return r.u * u + r.x * x <= r.bound + tolerance(r);
+// Adds `row` with c·√x on its left side: √x ≤ √x₀/2 + x/(2√x₀) (the tangent at x₀, above √x
+// everywhere) where c > 0, √x ≥ x/√x_max (the chord up to the speed limit's x) where c < 0.
+// Either way the row added implies the row with √x for every x the speed limit admits.
+void add_with_root(FeedConstraints* out, FeedRow row, double c, double root0) {
+  if (c > 0.0) {
+    row.x += c / (2.0 * root0);
+    row.bound -= c * root0 / 2.0;
+  } else {
+    row.x += c / std::sqrt(out->max_state);
+  }
+  out->add(row);
+}
+
+// The feed-change corners f² ∈ {0, 1}, ḟ = ±rate at one point: W = f²(W_u u + W_x x) + ḟ W_u √x
+// + W_0 (the velocity x′√x times M is W_u √x), so F̄ = f²(f_u u + f_x x) + ḟ f_u √x + f_0.
+// Two-arm and Euclidean: their F plus friction between its bounds (`friction_x_lo` x +
+// `friction_lo` and the same with `hi`), drive by drive. Minimum infinity norm:
+// the plan check's bound, |F̄_i + λk_i| ≤ F_max − slack − (F_c + b max|q′|√x), one λ a corner.
+struct CornerTerms {
+  DriveForces fu, fx, f0;
+  DriveVector k;
+  DriveForces friction_x_hi, friction_x_lo, friction_hi, friction_lo;
+  double peak_dq = 0.0;
+};
+
+void add_feed_change_rows(const Machine& machine, Strategy strategy, const CornerTerms& t,
+                          double force_limit, const FeedChange& change, double root0,
+                          FeedConstraints* out) {
+  const bool infinity = strategy == Strategy::min_infinity;
+  // The infinity strategy's friction allowance: F_c + b max|q′| √x (√x by its tangent).
+  const double friction_root = machine.inertia.viscous_friction * t.peak_dq;
+  const double limit =
+      infinity ? force_limit - change.slack - machine.inertia.coulomb_friction : force_limit;
+  int corner = 0;
+  for (const double f2 : {0.0, 1.0})
+    for (const double rate : {-change.rate, change.rate}) {
+      ++corner;
+      for (int i = 0; i < kDrives; ++i) {
+        const double lambda = infinity ? t.k(i) : 0.0;
+        const double u = f2 * t.fu(i), root = rate * t.fu(i);
+        // Upper: F̄ + ḟ f_u √x + friction ≤ F_max; lower: −(F̄ + ḟ f_u √x + friction) ≤ F_max.
+        FeedRow upper{u, f2 * t.fx(i), lambda, limit - t.f0(i), FeedLimit::feed_change,
+                      i, -1,           corner};
+        FeedRow lower{-u, -f2 * t.fx(i), -lambda, limit + t.f0(i), FeedLimit::feed_change, i,
+                      -1, corner};
+        if (infinity) {
+          add_with_root(out, upper, root + friction_root, root0);
+          add_with_root(out, lower, -root + friction_root, root0);
+        } else {
+          upper.x += t.friction_x_hi(i);
+          upper.bound -= t.friction_hi(i);
+          lower.x -= t.friction_x_lo(i);
+          lower.bound += t.friction_lo(i);
+          add_with_root(out, upper, root, root0);
+          add_with_root(out, lower, -root, root0);
+        }
+      }
+    }
 }
 
 }  // namespace
 
 bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
                       const Segment& path, double s, double force_limit, double speed_limit,
-                      FeedConstraints* out) {
+                      FeedConstraints* out, const FeedChange& change) {
   *out = FeedConstraints{};
   const PathDerivatives d = derivatives_along(path, s);
   const std::optional<Jacobian> jm = jacobian(machine.geometry, d.pose);
@@ -61,6 +117,7 @@ bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
   out->max_state = speed_limit * speed_limit / (peak_dq * peak_dq);
   const double root = std::sqrt(out->max_state);
   const Inertia& in = machine.inertia;
+  CornerTerms corner{fu, fx, f0, k, {}, {}, {}, {}, peak_dq};
   for (int i = 0; i < kDrives; ++i) {
     const double sign = dq(i) > 0.0 ? 1.0 : (dq(i) < 0.0 ? -1.0 : 0.0);
     const double viscous = in.viscous_friction * dq(i);  // β_i: friction b q′_i √x
@@ -79,6 +136,16 @@ bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
               drive, -1});
     out->add({-lower.u, -lower.x, -lower.lambda, force_limit + lower.constant,
               FeedLimit::drive_force, drive, -1});
+    // The plan check's corners take friction at rest or at full feed whatever f: between 0 and
+    // F_c sign(q′_i) + β_i √x (√x by its tangent), for the rows of two-arm and Euclidean.
+    corner.friction_x_hi(i) = rises ? tangent_x : 0.0;
+    corner.friction_hi(i) = std::max(0.0, sign * in.coulomb_friction) + (rises ? tangent_0 : 0.0);
+    corner.friction_x_lo(i) = rises ? 0.0 : tangent_x;
+    corner.friction_lo(i) = std::min(0.0, sign * in.coulomb_friction) + (rises ? 0.0 : tangent_0);
+  }
+  if (change.rate > 0.0) {
+    const double x0 = change.tangent_state > 0.0 ? change.tangent_state : out->max_state;
+    add_feed_change_rows(machine, strategy, corner, force_limit, change, std::sqrt(x0), out);
   }
   int fastest = 0;
   for (int i = 1; i < kDrives; ++i)
@@ -111,17 +178,17 @@ FeedConstraints eliminate_internal_force(const FeedConstraints& rows) {
     if (a.lambda < 0.0) continue;
     for (int n = 0; n < rows.count; ++n) {
       const FeedRow& b = rows.rows[static_cast<std::size_t>(n)];
-      if (!(b.lambda < 0.0)) continue;
+      if (!(b.lambda < 0.0) || b.corner != a.corner) continue;
       const double wa = -b.lambda, wb = a.lambda;  // both positive
       add_scaled({wa * a.u + wb * b.u, wa * a.x + wb * b.x, 0.0, wa * a.bound + wb * b.bound,
-                  FeedLimit::drive_force, a.drive, b.drive});
+                  a.limit, a.drive, b.drive, a.corner});
     }
   }
   return out;
 }
 
-bool solve_feed_lp(const FeedConstraints& rows, double step, const FeedInterval& next,
-                   const Eigen::Vector2d& objective, Eigen::Vector2d* best) {
+bool feasible_states(const FeedConstraints& rows, double step, const FeedInterval& next,
+                     FeedInterval* states) {
   // The rows with the two of the next interval: lo ≤ x + 2Δu ≤ hi.
   std::array<FeedRow, FeedConstraints::kCapacity + 2> all{};
   int count = 0;
@@ -129,26 +196,36 @@ bool solve_feed_lp(const FeedConstraints& rows, double step, const FeedInterval&
   const double norm = std::hypot(2.0 * step, 1.0);
   all[static_cast<std::size_t>(count++)] = {2.0 * step / norm, 1.0 / norm, 0.0, next.hi / norm};
   all[static_cast<std::size_t>(count++)] = {-2.0 * step / norm, -1.0 / norm, 0.0, -next.lo / norm};
-  double value = -std::numeric_limits<double>::infinity();
-  bool found = false;
-  for (int i = 0; i < count; ++i)
-    for (int j = i + 1; j < count; ++j) {
-      const FeedRow &a = all[static_cast<std::size_t>(i)], &b = all[static_cast<std::size_t>(j)];
-      const double det = a.u * b.x - a.x * b.u;
-      if (std::abs(det) < 1e-12) continue;  // parallel: no vertex
-      const double u = (a.bound * b.x - a.x * b.bound) / det;
-      const double x = (a.u * b.bound - a.bound * b.u) / det;
-      const double v = objective.x() * u + objective.y() * x;
-      if (v <= value) continue;
-      bool inside = true;
-      for (int r = 0; r < count && inside; ++r)
-        inside = admits(all[static_cast<std::size_t>(r)], u, x);
-      if (!inside) continue;
-      value = v;
-      *best = Eigen::Vector2d(u, x);
-      found = true;
+  FeedInterval out{-std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::infinity()};
+  // c x ≤ d: a bound on x, or (c = 0) a condition that holds or not.
+  auto bound = [&out](double c, double d, double tol) {
+    if (std::abs(c) < 1e-12) {
+      if (d < -tol) out = {1.0, 0.0};
+    } else if (c > 0.0) {
+      out.hi = std::min(out.hi, d / c);
+    } else {
+      out.lo = std::max(out.lo, d / c);
     }
-  return found;
+  };
+  for (int p = 0; p < count; ++p) {
+    const FeedRow& a = all[static_cast<std::size_t>(p)];
+    if (a.u == 0.0) {
+      bound(a.x, a.bound, tolerance(a));
+      continue;
+    }
+    if (a.u < 0.0) continue;
+    for (int n = 0; n < count; ++n) {
+      const FeedRow& b = all[static_cast<std::size_t>(n)];
+      if (!(b.u < 0.0)) continue;
+      const double wa = -b.u, wb = a.u;  // both positive: the sum has no u
+      bound(wa * a.x + wb * b.x, wa * a.bound + wb * b.bound,
+            wa * tolerance(a) + wb * tolerance(b));
+    }
+  }
+  // x ≥ 0 and the speed limit are rows, so a non-empty result is bounded.
+  *states = out;
+  return out.lo <= out.hi + 1e-9 * (1.0 + std::abs(out.hi));
 }
 
 FeedInterval acceleration_range(const FeedConstraints& rows, double x, int* upper_row) {

@@ -18,47 +18,46 @@ std::string at(double s) {
   return buf;
 }
 
-}  // namespace
-
-FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
-                                const FeedPlanOptions& options) {
-  const int n = options.intervals;
-  if (n < 2) throw FeedPlanError("feed plan: at least 2 grid intervals, not " + std::to_string(n));
-  const double force_limit =
-      options.force_limit > 0.0 ? options.force_limit : machine.limits.drive_force;
-  const double speed_limit =
-      options.speed_limit > 0.0 ? options.speed_limit : machine.limits.drive_speed;
-  if (force_limit > machine.limits.drive_force || speed_limit > machine.limits.drive_speed)
-    throw FeedPlanError("feed plan: the force and speed limits may not exceed the machine's");
-  const double step = 1.0 / n;  // Δ
-  const auto size = static_cast<std::size_t>(n) + 1;
-
-  // Each point's constraints in (u, x), λ eliminated.
+// Each point's constraints in (u, x), λ eliminated; with feed changes, √x's tangents at
+// `states` (one x per point) or, without them, at the speed limit's x.
+std::vector<FeedConstraints> grid_rows(const Machine& machine, const Segment& path,
+                                       const FeedPlanOptions& options, double force_limit,
+                                       double speed_limit, const std::vector<double>* states) {
+  const double step = 1.0 / options.intervals;
+  const auto size = static_cast<std::size_t>(options.intervals) + 1;
   std::vector<FeedConstraints> rows(size);
   for (std::size_t i = 0; i < size; ++i) {
     const double s = static_cast<double>(i) * step;
+    FeedChange change = options.feed_change;
+    // x₀ = 0 would make the tangent vertical; a hair above it keeps the previous x feasible.
+    if (states != nullptr) change.tangent_state = std::max((*states)[i], 1e-12);
     FeedConstraints raw;
     if (!feed_constraints(machine, options.strategy, options.preload, path, s, force_limit,
-                          speed_limit, &raw))
+                          speed_limit, &raw, change))
       throw FeedPlanError("feed plan: " + at(s) +
                           " an arm cannot reach the path, J_m is singular or the drives do not "
                           "move; plan a path inside the workspace that moves");
     rows[i] = eliminate_internal_force(raw);
   }
+  return rows;
+}
+
+// One TOPP-RA pass over the grid's rows.
+FeedPlan plan_on_rows(const std::vector<FeedConstraints>& rows) {
+  const std::size_t size = rows.size();
+  const double step = 1.0 / static_cast<double>(size - 1);  // Δ
 
   // Backward pass (TOPP-RA Algorithm 1): K_N = [0, 0] (the motion ends at rest).
   std::vector<FeedInterval> controllable(size);
   controllable[size - 1] = {0.0, 0.0};
   for (std::size_t i = size - 1; i-- > 0;) {
-    Eigen::Vector2d hi, lo;
-    const FeedInterval& next = controllable[i + 1];
-    if (!solve_feed_lp(rows[i], step, next, Eigen::Vector2d(0.0, 1.0), &hi) ||
-        !solve_feed_lp(rows[i], step, next, Eigen::Vector2d(0.0, -1.0), &lo))
+    FeedInterval states;
+    if (!feasible_states(rows[i], step, controllable[i + 1], &states))
       throw FeedPlanError("feed plan: " + at(static_cast<double>(i) * step) +
                           " no feed can stop in time within the limits (even at rest the drives "
                           "would exceed their force limit, or the grid is too coarse); raise the "
                           "force limit or refine the grid");
-    controllable[i] = {std::max(0.0, lo.y()), hi.y()};
+    controllable[i] = {std::max(0.0, states.lo), states.hi};
   }
   if (controllable[0].lo > 0.0)
     throw FeedPlanError("feed plan: the path cannot start from rest within the limits");
@@ -107,6 +106,36 @@ FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
         p.other = row.other;
       }
     }
+  }
+  return plan;
+}
+
+}  // namespace
+
+FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
+                                const FeedPlanOptions& options) {
+  const int n = options.intervals;
+  if (n < 2) throw FeedPlanError("feed plan: at least 2 grid intervals, not " + std::to_string(n));
+  const double force_limit =
+      options.force_limit > 0.0 ? options.force_limit : machine.limits.drive_force;
+  const double speed_limit =
+      options.speed_limit > 0.0 ? options.speed_limit : machine.limits.drive_speed;
+  if (force_limit > machine.limits.drive_force || speed_limit > machine.limits.drive_speed)
+    throw FeedPlanError("feed plan: the force and speed limits may not exceed the machine's");
+  if (!(options.feed_change.rate >= 0.0) || !(options.feed_change.slack >= 0.0))
+    throw FeedPlanError("feed plan: the feed change's rate and slack must be 0 or more");
+  FeedPlan plan =
+      plan_on_rows(grid_rows(machine, path, options, force_limit, speed_limit, nullptr));
+  if (!(options.feed_change.rate > 0.0)) return plan;
+  for (int pass = 0; pass < options.tangent_passes; ++pass) {
+    std::vector<double> states(plan.points.size());
+    for (std::size_t i = 0; i < states.size(); ++i)
+      states[i] = plan.points[i].rate * plan.points[i].rate;
+    FeedPlan next =
+        plan_on_rows(grid_rows(machine, path, options, force_limit, speed_limit, &states));
+    const bool gained = next.duration < plan.duration * (1.0 - 1e-4);
+    if (next.duration <= plan.duration) plan = std::move(next);
+    if (!gained) break;
   }
   return plan;
 }
@@ -204,6 +233,7 @@ std::vector<Segment> time_optimal_motion(const Machine& machine, const ControlSe
   options.preload = control.preload;
   options.force_limit = headroom.force * machine.limits.drive_force;
   options.speed_limit = headroom.speed * machine.limits.drive_speed;
+  options.feed_change = {control.feed_ramp_rate(), control.continuity_slack, 0.0};
   return feed_segments(path, plan_time_optimal_feed(machine, path, options), smoothing_time);
 }
 

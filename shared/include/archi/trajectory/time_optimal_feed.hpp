@@ -27,6 +27,11 @@ struct FeedPlanOptions {
   int intervals = 200;     ///< N: grid s_0 = 0 … s_N = 1, evenly spaced
   double force_limit = 0;  ///< N per drive; 0: the machine's
   double speed_limit = 0;  ///< m/s per drive; 0: the machine's
+  /// The feed changes the plan must leave room for (feed_constraints.hpp), as the plan check
+  /// covers them: `rate` 0 plans the programmed feed alone. Their √x terms are bounded by
+  /// tangents at the previous pass's ṡ², for up to `tangent_passes` passes after the first.
+  FeedChange feed_change;
+  int tangent_passes = 4;
 };
 
 /// The feed at one grid point.
@@ -46,8 +51,10 @@ struct FeedPlan {
 
 /// TOPP-RA: the controllable sets K_N = {0}, K_i = {x : some admissible u leads into K_{i+1}}
 /// backwards (two 2-variable LPs per point), then forwards from x_0 = 0 the largest admissible
-/// u that stays controllable, x_{i+1} = x_i + 2 Δ u_i. Throws FeedPlanError where the path
-/// leaves the reach, the grid is too coarse or no feed can keep the limits (even at rest).
+/// u that stays controllable, x_{i+1} = x_i + 2 Δ u_i. With feed changes, again with the
+/// tangents of √x at the plan's ṡ²: each pass keeps the one before feasible, so none is slower,
+/// and it stops when a pass gains less than 0.01 %. Throws FeedPlanError where the path leaves
+/// the reach, the grid is too coarse or no feed can keep the limits (even at rest).
 FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
                                 const FeedPlanOptions& options = {});
 
