@@ -9,6 +9,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -21,6 +22,7 @@
 #include "archi/model/pose_text.hpp"
 #include "archi/protocol/client.hpp"
 #include "ctl_errors.hpp"
+#include "fastest_move.hpp"
 #include "motion_wait.hpp"
 #include "recorder.hpp"
 #include "report.hpp"
@@ -47,6 +49,10 @@ constexpr const char* kUsageText =
     "  strategy two-arm|euclidean|infinity [--preload N]\n"
     "  move --to x,y,theta --duration s [--profile sine-ramp|quintic] [--no-wait]\n"
     "                                          metres and degrees; waits until the move ends\n"
+    "  move --to x,y,theta --fastest [--config FILE] [--no-wait]\n"
+    "                                          as fast as the drives allow under the core's\n"
+    "                                          strategy (the default without --duration when\n"
+    "                                          [motion] feed_planning = \"time-optimal\")\n"
     "  run FILE [--feed-override PERCENT] [--from-line N] [--no-wait] [--config FILE]\n"
     "                                          load, check and run a G-code program to its end;\n"
     "                                          Ctrl-C stops it along its path (exit 130)\n"
@@ -124,15 +130,37 @@ int cmd_strategy(archi::CoreClient& core, const std::vector<std::string>& args) 
   return report(core.select_strategy(*s, preload), "strategy");
 }
 
+/// The machine configuration archi-ctl plans with: `file`, or the one the core found.
+archi::MachineConfig machine_config(const std::string& file) {
+  const std::optional<std::filesystem::path> found =
+      file.empty() ? archi::find_machine_config(std::filesystem::read_symlink("/proc/self/exe"))
+                   : std::optional<std::filesystem::path>(file);
+  return found ? archi::load_machine_config(*found) : archi::MachineConfig{};
+}
+
 int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
-  std::string to, profile = "sine-ramp";
+  std::string to, profile = "sine-ramp", config;
   double duration = 0.0;
   po::options_description d("move");
   d.add_options()("to", po::value(&to)->required(), "x,y,theta (m, m, deg)")(
-      "duration", po::value(&duration)->required(), "s")("profile", po::value(&profile),
-                                                         "sine-ramp or quintic")(
+      "duration", po::value(&duration), "s")("profile", po::value(&profile),
+                                             "sine-ramp or quintic")(
+      "fastest", "as fast as the drives allow under the core's strategy")(
+      "config", po::value(&config), "machine configuration (the drives' limits, [motion])")(
       "no-wait", "return once the core accepted the move, handing the motion over to the core");
   const auto vm = parse(args, d);
+  const bool timed = vm.count("duration") != 0;
+  if (timed && vm.count("fastest")) throw Usage("move: --duration or --fastest, not both");
+  if (!timed) {
+    const archi::MachineConfig machine = machine_config(config);
+    if (vm.count("fastest") == 0 && machine.path.feed_planning != archi::FeedPlanning::time_optimal)
+      throw Usage(
+          "move: --duration s, or --fastest (as fast as the drives allow; the default where "
+          "[motion] feed_planning = \"time-optimal\")");
+    if (vm.count("profile")) throw Usage("move: --profile applies to a timed move (--duration)");
+    return archi::ctl::fastest_move(core, parse_pose_deg(to), machine, vm.count("no-wait") == 0);
+  }
+  if (vm.count("config")) throw Usage("move: --config applies to --fastest");
   archi::Profile law;
   if (profile == "sine-ramp")
     law = archi::Profile::sine_ramp;
@@ -165,10 +193,7 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
   archi::ctl::RunRequest request;
   request.file = file;
   // The [motion] settings the console plans with: the same file the core found, unless told.
-  const std::optional<std::filesystem::path> found =
-      config.empty() ? archi::find_machine_config(std::filesystem::read_symlink("/proc/self/exe"))
-                     : std::optional<std::filesystem::path>(config);
-  if (found) request.config = archi::load_machine_config(*found);
+  request.config = machine_config(config);
   request.feed_override = percent / 100.0;
   if (vm.count("from-line")) request.from_line = from_line;
   request.wait = vm.count("no-wait") == 0;

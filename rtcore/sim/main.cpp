@@ -16,6 +16,7 @@
 
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose_text.hpp"
+#include "archi/motion/fastest_motion.hpp"
 #include "archi/motion/simulation.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/program/plan_within_limits.hpp"
@@ -390,7 +391,14 @@ int run(int argc, char** argv) {
       segments = limited.planned->segments;
       lines_slowed = limited.planning.line_feed_scale.size();
     } else if (time_optimal) {
-      segments = time_optimal_motion(c.machine, c.control, motion.move, c.path.smoothing_time);
+      const FastestMotion fastest =
+          fastest_motion(c.machine, c.control, motion.move, c.path.smoothing_time);
+      if (!fastest.verdict.ok) {
+        std::cerr << "archi-sim: no time-optimal motion passes the plan check under the "
+                  << strategy_name(s) << " strategy: " << fastest.verdict.reason << "\n";
+        return 1;
+      }
+      segments = fastest.segments;
     } else {
       segments = {motion.move};
     }

@@ -18,7 +18,7 @@ archi_add_test(reliability_stop_test SOURCES stop_test.cpp LIBS archi_protocol a
 target_include_directories(reliability_stop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_stop_test archi-rtcore archi-ctl)
 
-archi_add_test(reliability_strategy_test SOURCES strategy_change_test.cpp LIBS archi_protocol archi_motion archi_model
+archi_add_test(reliability_strategy_test SOURCES strategy_change_test.cpp fastest_move_test.cpp LIBS archi_protocol archi_motion archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_strategy_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_strategy_test archi-rtcore archi-ctl)

@@ -11,6 +11,7 @@ add_library(archi_motion STATIC
   plan_check.cpp
   simulation.cpp
   feed_constraints.cpp
+  fastest_motion.cpp
   time_optimal_feed.cpp
 )
 add_library(archi::motion ALIAS archi_motion)
