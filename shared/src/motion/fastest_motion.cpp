@@ -1,7 +1,5 @@
 #include "archi/motion/fastest_motion.hpp"
 
-#include "archi/trajectory/time_optimal_feed.hpp"
-
 namespace archi {
 
 double FastestMotion::duration() const {
@@ -17,8 +15,8 @@ FastestMotion fastest_motion(const Machine& machine, const ControlSettings& cont
   FeedHeadroom headroom;
   FastestMotion out;
   for (int attempt = 0; attempt < kTries; ++attempt) {
-    std::vector<Segment> motion =
-        time_optimal_motion(machine, control, path, smoothing_time, headroom);
+    out.plan = plan_time_optimal_feed(machine, path, feed_plan_options(machine, control, headroom));
+    std::vector<Segment> motion = feed_segments(path, out.plan, smoothing_time);
     out.verdict = check_plan(machine, control, motion);
     out.force_headroom = headroom.force;
     const bool at_a_limit = out.verdict.code == PlanRefusal::drive_force ||

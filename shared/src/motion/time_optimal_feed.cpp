@@ -225,16 +225,23 @@ std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, do
   return out;
 }
 
-std::vector<Segment> time_optimal_motion(const Machine& machine, const ControlSettings& control,
-                                         const Segment& path, double smoothing_time,
-                                         const FeedHeadroom& headroom) {
+FeedPlanOptions feed_plan_options(const Machine& machine, const ControlSettings& control,
+                                  const FeedHeadroom& headroom) {
   FeedPlanOptions options;
   options.strategy = control.strategy;
   options.preload = control.preload;
   options.force_limit = headroom.force * machine.limits.drive_force;
   options.speed_limit = headroom.speed * machine.limits.drive_speed;
   options.feed_change = {control.feed_ramp_rate(), control.continuity_slack, 0.0};
-  return feed_segments(path, plan_time_optimal_feed(machine, path, options), smoothing_time);
+  return options;
+}
+
+std::vector<Segment> time_optimal_motion(const Machine& machine, const ControlSettings& control,
+                                         const Segment& path, double smoothing_time,
+                                         const FeedHeadroom& headroom) {
+  return feed_segments(
+      path, plan_time_optimal_feed(machine, path, feed_plan_options(machine, control, headroom)),
+      smoothing_time);
 }
 
 }  // namespace archi

@@ -10,11 +10,13 @@
 #include "archi/model/machine.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/segment.hpp"
+#include "archi/trajectory/time_optimal_feed.hpp"
 
 namespace archi {
 
 struct FastestMotion {
   std::vector<Segment> segments;  ///< from rest to rest along the path; empty when refused
+  FeedPlan plan;                  ///< the feed before smoothing: ṡ and what binds per grid point
   PlanVerdict verdict;            ///< the plan check's, of `segments` or of the last try
   double force_headroom = 0.0;    ///< the fraction of the force limit planned within
   double duration() const;        ///< s

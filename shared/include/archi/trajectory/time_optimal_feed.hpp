@@ -84,6 +84,11 @@ struct FeedHeadroom {
   double speed = 0.97;
 };
 
+/// The planner's options for `control`'s strategy and preload within `headroom` of `machine`'s
+/// limits, leaving room for every feed change the plan check covers (control.feed_ramp_time).
+FeedPlanOptions feed_plan_options(const Machine& machine, const ControlSettings& control,
+                                  const FeedHeadroom& headroom = {});
+
 /// The fastest motion along `path` (its duration and law ignored) under `control`'s strategy
 /// and preload within `headroom`, smoothed over `smoothing_time` (s): plan_time_optimal_feed()
 /// then feed_segments(). Throws FeedPlanError.
