@@ -54,7 +54,9 @@ constexpr const char* kUsageText =
     "                                          strategy (the default without --duration when\n"
     "                                          [motion] feed_planning = \"time-optimal\")\n"
     "  run FILE [--feed-override PERCENT] [--from-line N] [--no-wait] [--config FILE]\n"
-    "                                          load, check and run a G-code program to its end;\n"
+    "      [--feed programmed|time-optimal]    load, check and run a G-code program to its end;\n"
+    "                                          time-optimal: as fast as the drives allow, never\n"
+    "                                          above F (default: [motion] feed_planning);\n"
     "                                          Ctrl-C stops it along its path (exit 130)\n"
     "  stop                                    stop a move or program along its path\n"
     "  jog --axis x|y|theta --speed v --seconds t   m/s or deg/s, renewing the lease\n"
@@ -174,13 +176,14 @@ int cmd_move(archi::CoreClient& core, const std::vector<std::string>& args) {
 }
 
 int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
-  std::string file, config;
+  std::string file, config, feed;
   double percent = 100.0;
   int from_line = 0;
   po::options_description d("run");
   d.add_options()("file", po::value(&file)->required(), "G-code program (.ngc)")(
       "config", po::value(&config), "machine configuration ([motion], the drives' limits)")(
-      "feed-override", po::value(&percent), "percent, 0 to 150")(
+      "feed-override", po::value(&percent), "percent, 0 to 150")("feed", po::value(&feed),
+                                                                 "programmed or time-optimal")(
       "from-line", po::value(&from_line), "start at this program line, approached by a G0")(
       "no-wait", "return once the program started, handing it over to the core");
   po::positional_options_description p;
@@ -194,6 +197,12 @@ int cmd_run(archi::CoreClient& core, const std::vector<std::string>& args) {
   request.file = file;
   // The [motion] settings the console plans with: the same file the core found, unless told.
   request.config = machine_config(config);
+  if (vm.count("feed")) {
+    if (feed != "programmed" && feed != "time-optimal")
+      throw Usage("--feed must be programmed or time-optimal, not '" + feed + "'");
+    request.config.path.feed_planning = feed == "time-optimal" ? archi::FeedPlanning::time_optimal
+                                                               : archi::FeedPlanning::programmed;
+  }
   request.feed_override = percent / 100.0;
   if (vm.count("from-line")) request.from_line = from_line;
   request.wait = vm.count("no-wait") == 0;

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "archi/program/fastest_program.hpp"
 #include "archi/program/plan_program.hpp"
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
@@ -220,9 +221,21 @@ int run_program(CoreClient& core, const RunRequest& request) {
   ControlSettings control = request.config.control;
   control.strategy = status.strategy;
   control.preload = status.preload;
-  const LimitedPlan limited =
-      plan_within_limits(*program, start, planning, request.config.machine, control);
-  const PlannedProgram& planned = limited.planned;
+  const bool fastest = request.config.path.feed_planning == FeedPlanning::time_optimal;
+  PlannedProgram planned = ProgramError{};
+  if (fastest) {
+    const FastestProgram f =
+        fastest_program(*program, start, planning, request.config.machine, control);
+    if (f.planned && !f.verdict.ok) {
+      std::cerr << "archi-ctl: " << request.file.string()
+                << ": no time-optimal feed passes the plan check: " << f.verdict.reason << "\n";
+      return kRefused;
+    }
+    planned = f.planned;
+  } else {
+    planned =
+        plan_within_limits(*program, start, planning, request.config.machine, control).planned;
+  }
   if (!planned) return refused(request.file, planned.error());
   const PlannedMotion& motion = *planned;
   RunProgress progress(motion, read_lines(request.file));
@@ -242,8 +255,9 @@ int run_program(CoreClient& core, const RunRequest& request) {
   if (!started.accepted) return refused(started, "start", progress, motion);
   std::cout << std::fixed << std::setprecision(1) << "running " << request.file.string()
             << (request.from_line ? " from line " + std::to_string(*request.from_line) : "") << ": "
-            << motion.segments.size() << " segments, " << motion.duration()
-            << " s at 100 % feed, feed override " << 100.0 * request.feed_override << " %";
+            << motion.segments.size() << " segments, " << motion.duration() << " s at 100 % "
+            << (fastest ? "of the time-optimal feed" : "feed") << ", feed override "
+            << 100.0 * request.feed_override << " %";
   if (const double limit = granted_feed_limit(core); limit < request.feed_override)
     std::cout << ", run at " << 100.0 * limit << " % (the most its plan check covered)";
   std::cout << "\n";

@@ -18,6 +18,7 @@
 #include "archi/model/pose_text.hpp"
 #include "archi/motion/fastest_motion.hpp"
 #include "archi/motion/simulation.hpp"
+#include "archi/program/fastest_program.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/trajectory/paper_move.hpp"
@@ -346,10 +347,6 @@ int run(int argc, char** argv) {
   planning.path = cfg.path;
   std::optional<Program> gcode;
   if (program) {
-    if (time_optimal)
-      throw UsageError(
-          "--feed time-optimal plans single moves only, not programs yet: run "
-          "the program with --feed programmed");
     motion.program = vm["program"].as<std::string>();
     const ParsedProgram parsed = load_program(*motion.program);
     if (!parsed) {
@@ -375,11 +372,22 @@ int run(int argc, char** argv) {
   for (Strategy s : strategies) {
     MachineConfig c = cfg;
     c.control.strategy = s;
-    // Time-optimal: the move's path as fast as the drives allow under this strategy. A
-    // program: its lines slowed where this strategy's drives need it.
+    // Time-optimal: the move's or the program's path as fast as the drives allow under this
+    // strategy. A program at its feed: its lines slowed where this strategy's drives need it.
     std::vector<Segment> segments;
     std::size_t lines_slowed = 0;
-    if (gcode) {
+    if (gcode && time_optimal) {
+      const FastestProgram fastest = fastest_program(*gcode, from, planning, c.machine, c.control);
+      if (!fastest.planned || !fastest.verdict.ok) {
+        std::cerr << "archi-sim: " << motion.program->string()
+                  << " has no time-optimal feed the plan check passes under the "
+                  << strategy_name(s) << " strategy: "
+                  << (fastest.planned ? fastest.verdict.reason : to_string(fastest.planned.error()))
+                  << "\n";
+        return 1;
+      }
+      segments = fastest.planned->segments;
+    } else if (gcode) {
       const LimitedPlan limited = plan_within_limits(*gcode, from, planning, c.machine, c.control);
       if (!limited.planned || !limited.verdict.ok) {
         std::cerr << "archi-sim: " << motion.program->string() << " refused under the "

@@ -1,6 +1,7 @@
 // archi-bench, program part: the continuous-path planner's throughput on the densest contour
 // issue #13 names (chords of 0.05 mm), against the rate the core consumes them at 12 m/min
-// (0.2 m/s / 0.05 mm = 4000 chords per second), and the plan check of the blended result.
+// (0.2 m/s / 0.05 mm = 4000 chords per second), the plan check of the blended result, and the
+// same contour at the time-optimal feed.
 // Run: archi-bench --benchmark_filter='Contour'.
 #include <benchmark/benchmark.h>
 
@@ -8,6 +9,7 @@
 
 #include "archi/config/machine_config.hpp"
 #include "archi/motion/plan_check.hpp"
+#include "archi/program/fastest_program.hpp"
 #include "archi/program/plan_program.hpp"
 #include "contour_program.hpp"
 
@@ -55,6 +57,31 @@ void BM_PlanCheckDenseContour(benchmark::State& state) {
   state.counters["motion_s"] = planned->duration();
 }
 BENCHMARK(BM_PlanCheckDenseContour)->Unit(benchmark::kMillisecond);
+
+// The same contour at the time-optimal feed (fastest_program: the chain planner over every
+// blended piece, the segments cut from it, and its plan check), per chord; the programmed
+// plan above is its peer.
+void BM_FastestDenseContour(benchmark::State& state) {
+  const MachineConfig config;
+  const Program& program = dense_contour();
+  ProgramPlanning planning;
+  planning.path = config.path;
+  std::size_t segments = 0;
+  double motion = 0.0;
+  for (auto _ : state) {
+    const FastestProgram fastest =
+        fastest_program(program, Pose(1.15, -0.55, 0.0), planning, config.machine, config.control);
+    segments = fastest.planned ? fastest.planned->segments.size() : 0;
+    motion = fastest.planned ? fastest.planned->duration() : 0.0;
+    benchmark::DoNotOptimize(segments);
+  }
+  const auto chords = static_cast<double>(program.blocks.size() - 3);
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["motion_s"] = motion;
+}
+BENCHMARK(BM_FastestDenseContour)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace archi

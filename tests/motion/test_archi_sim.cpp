@@ -135,10 +135,30 @@ TEST(ArchiSim, AProgramItCannotRunIsRefusedWithItsLine) {
   const Output with_to = run("--program " + program_file("paper-move.ngc") + " --to 1,-0.5,0");
   EXPECT_EQ(with_to.status, 2);
   EXPECT_NE(with_to.text.find("give only --from"), std::string::npos) << with_to.text;
-  const Output optimal =
-      run("--program " + program_file("paper-move.ngc") + " --feed time-optimal");
-  EXPECT_EQ(optimal.status, 2);
-  EXPECT_NE(optimal.text.find("single moves only"), std::string::npos) << optimal.text;
+}
+
+// A program at the time-optimal feed on 100 N drives, whose F they cannot follow: it runs under
+// every strategy, within the limit, and fastest under the minimum infinity norm.
+TEST(ArchiSim, AProgramRunsAtTheTimeOptimalFeedFastestUnderInfinity) {
+  const std::string config = std::string(ARCHI_BINARY_DIR) + "/archi_sim_weak.toml";
+  {
+    std::ofstream out(config);
+    out << "[drives]\nforce_limit_N = 100.0\n";
+  }
+  const Output programmed =
+      run("--program " + program_file("paper-move.ngc") + " --config " + config);
+  EXPECT_EQ(programmed.status, 1) << programmed.text;
+  const Output o = run("--program " + program_file("paper-move.ngc") +
+                       " --feed time-optimal --json --config " + config);
+  std::remove(config.c_str());
+  ASSERT_EQ(o.status, 0) << o.text;
+  for (const char* s : {"two-arm", "euclidean", "infinity"}) {
+    EXPECT_LE(figure(o.text, s, "max_drive_force_N"), 100.0) << s;
+    EXPECT_EQ(figure(o.text, s, "saturated_ticks"), 0.0) << s;
+  }
+  const double infinity = figure(o.text, "infinity", "cycle_time_s");
+  EXPECT_LT(infinity, figure(o.text, "euclidean", "cycle_time_s") - 0.02);
+  EXPECT_LT(infinity, figure(o.text, "two-arm", "cycle_time_s") - 0.02);
 }
 
 TEST(ArchiSim, WritesEveryTickToTheCsv) {

@@ -428,6 +428,92 @@ TEST(TimeOptimalFeed, SegmentsAreTheSmoothedPlanJoinedContinuously) {
   EXPECT_GE(peak, 0.98 * plan_peak);
 }
 
+// A chain of segments planned as one path: the paper's line cut in three pieces is planned as
+// the line itself (the same grid but for the points doubled at the joins), its segments lie on
+// the pieces they come from, and they join continuously.
+TEST(TimeOptimalChain, ALineCutInThreeIsPlannedAsTheLine) {
+  const Machine m;
+  const Segment& line = paper_path();
+  const double cut1 = 0.3, cut2 = 0.7;
+  std::vector<Segment> chain = {line_segment(line.start, pose_along(line, cut1), 1.0),
+                                line_segment(pose_along(line, cut1), pose_along(line, cut2), 1.0),
+                                line_segment(pose_along(line, cut2), line.end, 1.0)};
+  for (int k = 0; k < 3; ++k) chain[static_cast<std::size_t>(k)].source_line = 10 + k;
+  for (int strategy = 0; strategy < kStrategies; ++strategy) {
+    FeedPlanOptions options;
+    options.strategy = static_cast<Strategy>(strategy);
+    options.intervals = 500;
+    const FeedPlan whole = plan_time_optimal_feed(m, line, options);
+    const FeedPlan cut = plan_time_optimal_chain(m, chain, {}, options);
+    SCOPED_TRACE(testing::Message() << "strategy " << strategy);
+    EXPECT_NEAR(cut.duration, whole.duration, 1e-3 * whole.duration);
+    ASSERT_EQ(cut.segment_ends.size(), 3u);
+    EXPECT_NEAR(cut.segment_ends[0], cut1, 1e-12);
+    EXPECT_NEAR(cut.segment_ends[1], cut2, 1e-12);
+    const std::vector<Segment> motion = chain_feed_segments(chain, cut, 0.02);
+    EXPECT_EQ(motion.front().start, line.start);
+    EXPECT_EQ(motion.back().end, line.end);
+    int ending_at_a_join = 0;
+    for (std::size_t i = 0; i < motion.size(); ++i) {
+      const Segment& seg = motion[i];
+      const Segment& piece = chain[static_cast<std::size_t>(seg.source_line - 10)];
+      // On its piece: both ends between the piece's ends along the line.
+      const double along = (piece.end - piece.start).head<2>().norm();
+      for (const Pose& end : {seg.start, seg.end})
+        EXPECT_LE((end - piece.start).head<2>().norm() + (piece.end - end).head<2>().norm(),
+                  along + 1e-9);
+      ending_at_a_join += seg.end == chain[0].end || seg.end == chain[1].end ? 1 : 0;
+      if (i + 1 == motion.size()) break;
+      const Setpoint a = sample(seg, seg.duration), b = sample(motion[i + 1], 0.0);
+      EXPECT_LT((a.velocity - b.velocity).norm(), 1e-9);
+      EXPECT_LT((a.acceleration - b.acceleration).norm(), 1e-6);
+    }
+    EXPECT_EQ(ending_at_a_join, 2);
+  }
+}
+
+// Each piece's cap holds in the plan: ṡ never lets C exceed it, and where the path is long
+// enough the feed reaches it (TOPP-RA rides the bound). The smoothed motion lags the plan by up
+// to a smoothing time, so it carries the first piece's speed a little past the join (a caller
+// lowers a cap near a lower one, fastest_program.hpp), and it never exceeds the larger cap.
+TEST(TimeOptimalChain, EachPiecesFeedCapHoldsAndIsReached) {
+  const Machine m;
+  const Pose a(1.0, -0.55, 0.0), b(1.2, -0.55, 0.0), c(1.35, -0.55, 0.0);
+  const std::vector<Segment> chain = {line_segment(a, b, 1.0), line_segment(b, c, 1.0)};
+  const std::vector<FeedCap> caps = {{0.3, FeedCap{}.turn_rate}, {0.2, FeedCap{}.turn_rate}};
+  const FeedPlan plan = plan_time_optimal_chain(m, chain, caps);
+  const std::vector<Segment> motion = chain_feed_segments(chain, plan, 0.02);
+  double peak[2] = {0.0, 0.0};
+  for (const Segment& seg : motion) {
+    const int piece = seg.start.x() < b.x() - 1e-12 ? 0 : 1;
+    for (int i = 0; i <= 10; ++i)
+      peak[piece] =
+          std::max(peak[piece], sample(seg, seg.duration * i / 10.0).velocity.head<2>().norm());
+  }
+  std::printf("smoothed peaks %.4f m/s (cap 0.3), %.4f m/s (cap 0.2)\n", peak[0], peak[1]);
+  EXPECT_LE(peak[0], 0.3 * (1.0 + 1e-4));  // the quintic between knots: a hair
+  EXPECT_GE(peak[0], 0.3 * 0.99);
+  EXPECT_LE(peak[1], 0.3 * (1.0 + 1e-4));
+  const double width[2] = {plan.segment_ends[0], 1.0 - plan.segment_ends[0]};
+  double planned[2] = {0.0, 0.0};
+  for (const FeedSample& p : plan.points) {
+    const int piece = p.s < plan.segment_ends[0] ? 0 : 1;
+    // ṡ · dx/ds: the piece's length over its share of s.
+    const double speed =
+        p.rate * path_length(chain[static_cast<std::size_t>(piece)]) / width[piece];
+    planned[piece] = std::max(planned[piece], speed);
+  }
+  std::printf("planned peaks %.4f m/s, %.4f m/s\n", planned[0], planned[1]);
+  EXPECT_LE(planned[0], 0.3 * (1.0 + 1e-9));
+  EXPECT_GE(planned[0], 0.3 * (1.0 - 1e-6));
+  EXPECT_LE(planned[1], 0.2 * (1.0 + 1e-9));  // the join's two points share ṡ: 0.2 by then
+  EXPECT_GE(planned[1], 0.2 * (1.0 - 1e-6));
+  FeedLimit seen = FeedLimit::none;
+  for (const FeedSample& p : plan.points)
+    if (p.limit == FeedLimit::programmed_feed) seen = p.limit;
+  EXPECT_EQ(seen, FeedLimit::programmed_feed);
+}
+
 TEST(TimeOptimalFeed, RefusesWhatItCannotPlanAndSaysWhy) {
   const Machine m;
   FeedPlanOptions options;

@@ -1,7 +1,9 @@
-// `archi-ctl move --fastest` against a real core on weak drives (100 N): the paper's move as fast
-// as the drives allow under each strategy, accepted by the core's plan check, run within the
-// force limit without saturating, and faster under the minimum infinity norm at the same limit
-// (the paper's "higher accelerations" as a cycle time). Each test prints what it measured.
+// `archi-ctl move --fastest` and `archi-ctl run --feed time-optimal` against a real core on weak
+// drives (100 N): the paper's move as fast as the drives allow under each strategy, accepted by
+// the core's plan check, run within the force limit without saturating, and faster under the
+// minimum infinity norm at the same limit (the paper's "higher accelerations" as a cycle time);
+// a program whose F the drives cannot follow runs at the time-optimal feed. Each test prints
+// what it measured.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -85,6 +87,46 @@ TEST(FastestMove, OnWeakDrivesTheInfinityNormRunsThePapersMoveFastestWithinTheLi
   EXPECT_LT(infinity.duration, 0.96 * two_arm.duration);
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
+}
+
+// A program whose F asks more than 100 N drives give: refused at its line at its programmed
+// feed, run to its end at the time-optimal feed within the force limit.
+TEST(FastestMove, ArchiCtlRunsAProgramItsFeedCannotRunAtTheTimeOptimalFeed) {
+  const test::TempConfig weak("[drives]\nforce_limit_N = 100.0\n");
+  const std::string shm = unique_shm_name();
+  auto core = start_core(shm, {"--config", weak.path()});
+  CoreClient watcher = connect_when_up(shm);
+  ASSERT_EQ(test::ctl(shm, {"enable"}).first, 0);
+  ASSERT_TRUE(wait_status(watcher, 2s, holding));
+  const std::string program = std::string(ARCHI_SOURCE_DIR) + "/resources/programs/paper-move.ngc";
+  const auto [programmed, why] = test::ctl(shm, {"run", program, "--config", weak.path()});
+  EXPECT_EQ(programmed, 1) << why;
+  EXPECT_NE(why.find("drive force"), std::string::npos) << why;
+  EXPECT_NE(why.find("line 15"), std::string::npos) << why;
+  watcher.skip_telemetry();
+  std::pair<int, std::string> ran;
+  auto done = std::async(std::launch::async, [&] {
+    ran = test::ctl(shm, {"run", program, "--config", weak.path(), "--feed", "time-optimal"});
+  });
+  bool started = false;
+  const auto samples = collect(watcher, 8s, [&](const TelemetrySample& s) {
+    started |= s.state == CoreState::moving;
+    return started && s.state == CoreState::enabled;
+  });
+  done.get();
+  EXPECT_EQ(ran.first, 0) << ran.second;
+  EXPECT_NE(ran.second.find("program done"), std::string::npos) << ran.second;
+  double peak = 0.0;
+  int saturated = 0;
+  for (const TelemetrySample& s : samples) {
+    for (const double f : s.drive_force) peak = std::max(peak, std::abs(f));
+    saturated += (s.flags & kSaturated) != 0 ? 1 : 0;
+  }
+  std::cout << "[measured] paper-move.ngc at the time-optimal feed on 100 N drives: peak " << peak
+            << " N, " << saturated << " saturated ticks: " << ran.second;
+  EXPECT_LE(peak, kLimit);
+  EXPECT_GE(peak, 0.85 * kLimit);
+  EXPECT_EQ(saturated, 0);
 }
 
 TEST(FastestMove, ATargetNoMotionCanReachIsRefusedAndNothingMoves) {

@@ -88,8 +88,14 @@ void add_feed_change_rows(const Machine& machine, Strategy strategy, const Corne
 bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
                       const Segment& path, double s, double force_limit, double speed_limit,
                       FeedConstraints* out, const FeedChange& change) {
+  return feed_constraints(machine, strategy, preload, derivatives_along(path, s), force_limit,
+                          speed_limit, out, change);
+}
+
+bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
+                      const PathDerivatives& d, double force_limit, double speed_limit,
+                      FeedConstraints* out, const FeedChange& change) {
   *out = FeedConstraints{};
-  const PathDerivatives d = derivatives_along(path, s);
   const std::optional<Jacobian> jm = jacobian(machine.geometry, d.pose);
   if (!jm) return false;
   bool singular = false;

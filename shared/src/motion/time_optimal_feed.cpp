@@ -18,42 +18,50 @@ std::string at(double s) {
   return buf;
 }
 
+// One point of the grid: where along the path, the path's derivatives there with respect to
+// s, and the largest x the programmed feed allows.
+struct GridPoint {
+  double s = 0.0;
+  PathDerivatives d;
+  double max_state = std::numeric_limits<double>::infinity();
+};
+
 // Each point's constraints in (u, x), λ eliminated; with feed changes, √x's tangents at
 // `states` (one x per point) or, without them, at the speed limit's x.
-std::vector<FeedConstraints> grid_rows(const Machine& machine, const Segment& path,
+std::vector<FeedConstraints> grid_rows(const Machine& machine, const std::vector<GridPoint>& grid,
                                        const FeedPlanOptions& options, double force_limit,
                                        double speed_limit, const std::vector<double>* states) {
-  const double step = 1.0 / options.intervals;
-  const auto size = static_cast<std::size_t>(options.intervals) + 1;
-  std::vector<FeedConstraints> rows(size);
-  for (std::size_t i = 0; i < size; ++i) {
-    const double s = static_cast<double>(i) * step;
+  std::vector<FeedConstraints> rows(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
     FeedChange change = options.feed_change;
     // x₀ = 0 would make the tangent vertical; a hair above it keeps the previous x feasible.
     if (states != nullptr) change.tangent_state = std::max((*states)[i], 1e-12);
     FeedConstraints raw;
-    if (!feed_constraints(machine, options.strategy, options.preload, path, s, force_limit,
+    if (!feed_constraints(machine, options.strategy, options.preload, grid[i].d, force_limit,
                           speed_limit, &raw, change))
-      throw FeedPlanError("feed plan: " + at(s) +
+      throw FeedPlanError("feed plan: " + at(grid[i].s) +
                           " an arm cannot reach the path, J_m is singular or the drives do not "
                           "move; plan a path inside the workspace that moves");
+    if (grid[i].max_state < raw.max_state)
+      raw.add({0.0, 1.0, 0.0, grid[i].max_state, FeedLimit::programmed_feed, -1, -1, 0});
     rows[i] = eliminate_internal_force(raw);
   }
   return rows;
 }
 
-// One TOPP-RA pass over the grid's rows.
-FeedPlan plan_on_rows(const std::vector<FeedConstraints>& rows) {
+// One TOPP-RA pass over the grid's rows; Δ_i = s_{i+1} − s_i, 0 across a join.
+FeedPlan plan_on_rows(const std::vector<FeedConstraints>& rows,
+                      const std::vector<GridPoint>& grid) {
   const std::size_t size = rows.size();
-  const double step = 1.0 / static_cast<double>(size - 1);  // Δ
+  auto step = [&](std::size_t i) { return grid[i + 1].s - grid[i].s; };
 
   // Backward pass (TOPP-RA Algorithm 1): K_N = [0, 0] (the motion ends at rest).
   std::vector<FeedInterval> controllable(size);
   controllable[size - 1] = {0.0, 0.0};
   for (std::size_t i = size - 1; i-- > 0;) {
     FeedInterval states;
-    if (!feasible_states(rows[i], step, controllable[i + 1], &states))
-      throw FeedPlanError("feed plan: " + at(static_cast<double>(i) * step) +
+    if (!feasible_states(rows[i], step(i), controllable[i + 1], &states))
+      throw FeedPlanError("feed plan: " + at(grid[i].s) +
                           " no feed can stop in time within the limits (even at rest the drives "
                           "would exceed their force limit, or the grid is too coarse); raise the "
                           "force limit or refine the grid");
@@ -68,24 +76,29 @@ FeedPlan plan_on_rows(const std::vector<FeedConstraints>& rows) {
   double x = 0.0, t = 0.0;
   for (std::size_t i = 0; i < size; ++i) {
     FeedSample& p = plan.points[i];
-    p.s = static_cast<double>(i) * step;
+    p.s = grid[i].s;
     p.rate = std::sqrt(x);
     p.time = t;
     if (i + 1 == size) {
       p.acceleration = plan.points[i - 1].acceleration;
       break;
     }
-    const FeedInterval& next = controllable[i + 1];
     const FeedInterval range = acceleration_range(rows[i], x);
-    const double reach_hi = (next.hi - x) / (2.0 * step), reach_lo = (next.lo - x) / (2.0 * step);
+    const double delta = step(i);
+    if (!(delta > 0.0)) {  // a join: the same s and ṡ on its other side
+      p.acceleration = std::clamp(0.0, range.lo, std::max(range.lo, range.hi));
+      continue;
+    }
+    const FeedInterval& next = controllable[i + 1];
+    const double reach_hi = (next.hi - x) / (2.0 * delta), reach_lo = (next.lo - x) / (2.0 * delta);
     // Rounding may leave the state a hair outside K_i: the nearest u then.
     const double u = std::max(std::min(range.hi, reach_hi), std::min(range.lo, reach_lo));
     p.acceleration = u;
-    const double x_next = std::max(0.0, x + 2.0 * step * u);
+    const double x_next = std::max(0.0, x + 2.0 * delta * u);
     const double root_sum = std::sqrt(x) + std::sqrt(x_next);
     if (!(root_sum > 0.0))
       throw FeedPlanError("feed plan: " + at(p.s) + " the feed stays at rest; refine the grid");
-    t += 2.0 * step / root_sum;  // constant u: Δt = 2Δ / (ṡ_i + ṡ_{i+1})
+    t += 2.0 * delta / root_sum;  // constant u: Δt = 2Δ / (ṡ_i + ṡ_{i+1})
     x = x_next;
   }
   plan.duration = t;
@@ -110,12 +123,9 @@ FeedPlan plan_on_rows(const std::vector<FeedConstraints>& rows) {
   return plan;
 }
 
-}  // namespace
-
-FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
-                                const FeedPlanOptions& options) {
-  const int n = options.intervals;
-  if (n < 2) throw FeedPlanError("feed plan: at least 2 grid intervals, not " + std::to_string(n));
+// TOPP-RA over `grid`, again with the tangents at the plan's ṡ² where there are feed changes.
+FeedPlan plan_on_grid(const Machine& machine, const std::vector<GridPoint>& grid,
+                      const FeedPlanOptions& options) {
   const double force_limit =
       options.force_limit > 0.0 ? options.force_limit : machine.limits.drive_force;
   const double speed_limit =
@@ -125,18 +135,80 @@ FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
   if (!(options.feed_change.rate >= 0.0) || !(options.feed_change.slack >= 0.0))
     throw FeedPlanError("feed plan: the feed change's rate and slack must be 0 or more");
   FeedPlan plan =
-      plan_on_rows(grid_rows(machine, path, options, force_limit, speed_limit, nullptr));
+      plan_on_rows(grid_rows(machine, grid, options, force_limit, speed_limit, nullptr), grid);
   if (!(options.feed_change.rate > 0.0)) return plan;
   for (int pass = 0; pass < options.tangent_passes; ++pass) {
     std::vector<double> states(plan.points.size());
     for (std::size_t i = 0; i < states.size(); ++i)
       states[i] = plan.points[i].rate * plan.points[i].rate;
     FeedPlan next =
-        plan_on_rows(grid_rows(machine, path, options, force_limit, speed_limit, &states));
+        plan_on_rows(grid_rows(machine, grid, options, force_limit, speed_limit, &states), grid);
     const bool gained = next.duration < plan.duration * (1.0 - 1e-4);
     if (next.duration <= plan.duration) plan = std::move(next);
     if (!gained) break;
   }
+  return plan;
+}
+
+// A segment's share of the chain's s: its XY length plus 0.1 m per radian of θ.
+double weight(const Segment& segment) {
+  return path_length(segment) + 0.1 * std::abs(segment.end.z() - segment.start.z());
+}
+
+}  // namespace
+
+FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
+                                const FeedPlanOptions& options) {
+  const int n = options.intervals;
+  if (n < 2) throw FeedPlanError("feed plan: at least 2 grid intervals, not " + std::to_string(n));
+  std::vector<GridPoint> grid(static_cast<std::size_t>(n) + 1);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    grid[i].s = static_cast<double>(i) / n;
+    grid[i].d = derivatives_along(path, grid[i].s);
+  }
+  return plan_on_grid(machine, grid, options);
+}
+
+FeedPlan plan_time_optimal_chain(const Machine& machine, std::span<const Segment> chain,
+                                 std::span<const FeedCap> caps, const FeedPlanOptions& options) {
+  if (chain.empty()) throw FeedPlanError("feed plan: a chain of at least one segment");
+  if (!caps.empty() && caps.size() != chain.size())
+    throw FeedPlanError("feed plan: one cap per segment of the chain, or none");
+  double total = 0.0;
+  for (const Segment& seg : chain) {
+    if (!(weight(seg) > 0.0))
+      throw FeedPlanError("feed plan: a segment of the chain that does not move (line " +
+                          std::to_string(seg.source_line) + "); leave it out of the chain");
+    total += weight(seg);
+  }
+  const double intervals = std::max(static_cast<double>(options.intervals), total / 1e-3);
+  std::vector<double> segment_ends;
+  std::vector<GridPoint> grid;
+  double from = 0.0;
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    const double share = weight(chain[k]) / total;
+    const double to = k + 1 == chain.size() ? 1.0 : from + share;
+    const int n = std::max(2, static_cast<int>(std::ceil(intervals * share)));
+    const double w = to - from;
+    for (int i = 0; i <= n; ++i) {
+      const double sigma = static_cast<double>(i) / n;
+      GridPoint p;
+      p.s = from + sigma * w;
+      p.d = derivatives_along(chain[k], sigma);
+      p.d.first /= w;  // d/ds = (1/w) d/dσ
+      p.d.second /= w * w;
+      if (!caps.empty()) {
+        const double xy = p.d.first.head<2>().norm(), turn = std::abs(p.d.first.z());
+        if (xy > 0.0) p.max_state = std::min(p.max_state, std::pow(caps[k].speed / xy, 2));
+        if (turn > 0.0) p.max_state = std::min(p.max_state, std::pow(caps[k].turn_rate / turn, 2));
+      }
+      grid.push_back(p);
+    }
+    segment_ends.push_back(to);
+    from = to;
+  }
+  FeedPlan plan = plan_on_grid(machine, grid, options);
+  plan.segment_ends = std::move(segment_ends);
   return plan;
 }
 
@@ -186,30 +258,85 @@ class FeedIntegral {
 
 std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, double smoothing_time,
                                    double knot_time) {
+  return chain_feed_segments(std::span<const Segment>(&path, 1), plan, smoothing_time, knot_time);
+}
+
+std::vector<Segment> chain_feed_segments(std::span<const Segment> chain, const FeedPlan& plan,
+                                         double smoothing_time, double knot_time) {
   if (plan.points.size() < 2 || !(plan.duration > 0.0))
     throw FeedPlanError("feed segments: a plan of at least one interval");
   if (!(smoothing_time > 0.0) || !(knot_time > 0.0))
     throw FeedPlanError("feed segments: the smoothing time and the knot time must be positive");
+  if (plan.segment_ends.size() != chain.size())
+    throw FeedPlanError("feed segments: the plan is of a chain of " +
+                        std::to_string(plan.segment_ends.size()) + " segments, not " +
+                        std::to_string(chain.size()));
   const double tau = smoothing_time, total = plan.duration + tau;
   const FeedIntegral integral(plan);
   // The moving average over [t − τ, t]: s_f = (S(t) − S(t − τ))/τ, ṡ_f = (s(t) − s(t − τ))/τ,
   // s̈_f = (ṡ(t) − ṡ(t − τ))/τ.
   auto smoothed = [&](double t) {
+    if (t >= total) return FeedState{1.0, 0.0, 0.0, total};
     const FeedState now = feed_state(plan, t), before = feed_state(plan, t - tau);
     return FeedState{(integral(t) - integral(t - tau)) / tau, (now.s - before.s) / tau,
                      (now.rate - before.rate) / tau, t};
   };
-  const auto knots = static_cast<std::size_t>(std::ceil(total / knot_time));
-  const double step = total / static_cast<double>(knots);
+  // The knots: every knot_time, and where s_f crosses a join (s_f rises: bisection). A knot
+  // closer than a microsecond to a crossing gives way to it.
+  struct Knot {
+    double time;
+    int join;  // the chain's segment that ends here, −1 for a knot in time
+  };
+  std::vector<Knot> knots;
+  const auto count = static_cast<std::size_t>(std::ceil(total / knot_time));
+  for (std::size_t k = 1; k < count; ++k)
+    knots.push_back({total * static_cast<double>(k) / static_cast<double>(count), -1});
+  for (std::size_t j = 0; j + 1 < chain.size(); ++j) {
+    double lo = 0.0, hi = total;
+    for (int it = 0; it < 80 && hi - lo > 1e-12; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (smoothed(mid).s < plan.segment_ends[j] ? lo : hi) = mid;
+    }
+    knots.push_back({hi, static_cast<int>(j)});
+  }
+  knots.push_back({total, static_cast<int>(chain.size()) - 1});
+  std::sort(knots.begin(), knots.end(), [](const Knot& a, const Knot& b) {
+    return a.time < b.time || (a.time == b.time && a.join > b.join);
+  });
+  constexpr double kClosest = 1e-6;  // s
+  std::vector<Knot> kept;
+  for (const Knot& k : knots) {
+    if (!kept.empty() && k.time - kept.back().time < kClosest) {
+      if (k.join >= 0 && kept.back().join < 0) kept.back() = k;
+      continue;
+    }
+    if (k.time < kClosest) continue;  // no knot at the start
+    kept.push_back(k);
+  }
+
   std::vector<Segment> out;
-  out.reserve(knots);
+  out.reserve(kept.size());
   FeedState a = smoothed(0.0);
-  for (std::size_t k = 0; k < knots; ++k) {
-    const FeedState b = k + 1 == knots ? FeedState{1.0, 0.0, 0.0, total}
-                                       : smoothed(static_cast<double>(k + 1) * step);
-    const double length = b.s - a.s;
-    const Pose from = k == 0 ? path.start : out.back().end;
-    const Pose to = k + 1 == knots ? path.end : pose_along(path, b.s);
+  double t0 = 0.0;
+  for (const Knot& knot : kept) {
+    const FeedState b =
+        knot.join >= 0
+            ? FeedState{plan.segment_ends[static_cast<std::size_t>(knot.join)],
+                        smoothed(knot.time).rate, smoothed(knot.time).acceleration, knot.time}
+            : smoothed(knot.time);
+    // The chain's segment this part lies on: the one holding its middle.
+    const double middle = 0.5 * (a.s + b.s);
+    const auto k = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+        std::upper_bound(plan.segment_ends.begin(), plan.segment_ends.end(), middle) -
+            plan.segment_ends.begin(),
+        static_cast<std::ptrdiff_t>(chain.size()) - 1));
+    const Segment& path = chain[k];
+    const double begin = k == 0 ? 0.0 : plan.segment_ends[k - 1],
+                 width = plan.segment_ends[k] - begin;
+    const double step = knot.time - t0, length = b.s - a.s;
+    const Pose from = out.empty() ? chain.front().start : out.back().end;
+    const Pose to = knot.join >= 0 ? chain[static_cast<std::size_t>(knot.join)].end
+                                   : pose_along(path, (b.s - begin) / width);
     Segment seg = path.kind == SegmentKind::arc
                       ? arc_segment(from, to, path.center, path.direction, step, Profile::path)
                       : line_segment(from, to, step, Profile::path);
@@ -221,6 +348,7 @@ std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, do
     seg.spindle_rpm = path.spindle_rpm;
     out.push_back(seg);
     a = b;
+    t0 = knot.time;
   }
   return out;
 }

@@ -4,6 +4,7 @@
 // will check it, the headroom lowered in small steps where the smoothed motion still exceeds a
 // limit somewhere (its moving average can lift a feed-change force a few percent above the plan).
 // Not real-time: archi-ctl and archi-sim plan with it before a motion.
+#include <functional>
 #include <vector>
 
 #include "archi/control/control_settings.hpp"
@@ -29,5 +30,12 @@ struct FastestMotion {
 /// back with empty segments and its verdict.
 FastestMotion fastest_motion(const Machine& machine, const ControlSettings& control,
                              const Segment& path, double smoothing_time);
+
+/// The same back-off for any time-optimal planner: `plan(headroom)` returns the motion planned
+/// within `headroom`; it is checked under `control`, and planned again with less force headroom
+/// while the check refuses it for a drive's force or speed. `plan` left empty.
+FastestMotion fastest_within_check(
+    const Machine& machine, const ControlSettings& control,
+    const std::function<std::vector<Segment>(const FeedHeadroom& headroom)>& plan);
 
 }  // namespace archi

@@ -25,6 +25,7 @@
 
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/model/machine.hpp"
+#include "archi/trajectory/sample.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {
@@ -34,7 +35,8 @@ enum class FeedLimit : std::uint8_t {
   none = 0,
   drive_force = 1,  ///< one drive's force, or (minimum infinity norm) two drives' together
   drive_speed = 2,
-  feed_change = 3,  ///< a drive's force if the feed changed here (pause, override, stop ramp)
+  feed_change = 3,      ///< a drive's force if the feed changed here (pause, override, stop ramp)
+  programmed_feed = 4,  ///< the program's F (or the rapid speed), never exceeded
 };
 
 /// One linear constraint g_u u + g_x x + g_λ λ ≤ h, and what it comes from.
@@ -71,6 +73,12 @@ struct FeedConstraints {
 /// the path or J_m is singular.
 bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
                       const Segment& path, double s, double force_limit, double speed_limit,
+                      FeedConstraints* out, const FeedChange& change = {});
+
+/// The same at a point given by the path's pose and derivatives there (sample.hpp), for a path
+/// of several segments parameterised as one.
+bool feed_constraints(const Machine& machine, Strategy strategy, double preload,
+                      const PathDerivatives& at, double force_limit, double speed_limit,
                       FeedConstraints* out, const FeedChange& change = {});
 
 /// Fourier–Motzkin elimination of λ, corner by corner: for every pair of rows of one corner

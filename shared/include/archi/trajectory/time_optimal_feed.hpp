@@ -4,6 +4,8 @@
 // of path points, each point's constraints those of feed_constraints.hpp. Under the minimum
 // infinity norm λ is free at every point, so the same path is planned faster within the same
 // force limit (docs/time-optimal-feed.md). Not real-time: the planner runs before a motion.
+#include <limits>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -45,8 +47,10 @@ struct FeedSample {
 };
 
 struct FeedPlan {
-  std::vector<FeedSample> points;  ///< N + 1, from rest to rest
+  std::vector<FeedSample> points;  ///< from rest to rest, s from 0 to 1
   double duration = 0.0;           ///< s
+  /// The s where each segment of the path ends, the last 1 (a chain: one per segment).
+  std::vector<double> segment_ends{1.0};
 };
 
 /// TOPP-RA: the controllable sets K_N = {0}, K_i = {x : some admissible u leads into K_{i+1}}
@@ -57,6 +61,22 @@ struct FeedPlan {
 /// the reach, the grid is too coarse or no feed can keep the limits (even at rest).
 FeedPlan plan_time_optimal_feed(const Machine& machine, const Segment& path,
                                 const FeedPlanOptions& options = {});
+
+/// What a segment of a chain may not exceed: the program's F, or the rapid speed.
+struct FeedCap {
+  double speed = std::numeric_limits<double>::infinity();      ///< m/s of C in XY
+  double turn_rate = std::numeric_limits<double>::infinity();  ///< rad/s of θ
+};
+
+/// TOPP-RA along a chain of segments that join without stopping (each starts where the one
+/// before ends, in the direction it ends), from rest to rest, as one path s ∈ [0, 1]: each
+/// segment a share of s in proportion to its length (XY, plus 0.1 m per radian of θ), at least
+/// 2 grid intervals and one a millimetre (or `options.intervals` over the chain, if more), and
+/// each join two grid points, one on either side, at the same s (the curvature may jump there).
+/// `caps`: one per segment, or empty for none. Throws FeedPlanError as plan_time_optimal_feed().
+FeedPlan plan_time_optimal_chain(const Machine& machine, std::span<const Segment> chain,
+                                 std::span<const FeedCap> caps,
+                                 const FeedPlanOptions& options = {});
 
 /// The plan at time t: s, ṡ and s̈ of its interval's parabola (constant s̈ on each grid
 /// interval, TOPP-RA's parameterisation); at rest before and after it.
@@ -75,6 +95,12 @@ FeedState feed_state(const FeedPlan& plan, double t);
 /// (motion/plan_check.hpp) checks it like any motion.
 std::vector<Segment> feed_segments(const Segment& path, const FeedPlan& plan, double smoothing_time,
                                    double knot_time = 0.002);
+
+/// The same for the plan of a chain (plan_time_optimal_chain()), cut also where the smoothed
+/// motion passes from one segment of the chain to the next, so that every segment made lies on
+/// one of the chain's.
+std::vector<Segment> chain_feed_segments(std::span<const Segment> chain, const FeedPlan& plan,
+                                         double smoothing_time, double knot_time = 0.002);
 
 /// What a plan leaves to the controller, as fractions of the machine's limits
 /// (docs/time-optimal-feed.md, "Headroom"): force for the PD's correction of the amplifiers' lag,
