@@ -22,33 +22,26 @@ const Segment& paper_path() {
 constexpr double kStep = 1.0 / 200.0;     // Δ of the default grid
 constexpr FeedInterval kNext{0.0, 20.0};  // a K_{i+1} of the paper's path (1/s²)
 
-// The whole plan: 201 points, a backward and a forward pass. range(0): the strategy.
+// The whole plan: 201 points, a backward and a forward pass. range(0): the strategy; range(1):
+// 1 with every feed change the plan check covers (0.1 s ramp: four more corners per point, and
+// passes until the tangents of √x settle), 0 without.
 void BM_FeedPlan(benchmark::State& state) {
   const Machine machine;
   FeedPlanOptions options;
   options.strategy = static_cast<Strategy>(state.range(0));
+  if (state.range(1) != 0)
+    options.feed_change = {ControlSettings{}.feed_ramp_rate(), ControlSettings{}.continuity_slack,
+                           0.0};
   for (auto _ : state)
     benchmark::DoNotOptimize(plan_time_optimal_feed(machine, paper_path(), options));
   state.counters["per_point"] =
       benchmark::Counter(options.intervals + 1.0, benchmark::Counter::kIsIterationInvariantRate |
                                                       benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_FeedPlan)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
-
-// The same with every feed change the plan check covers (0.1 s ramp): four more corners per
-// point, and passes until the tangents of √x settle. range(0): the strategy.
-void BM_FeedPlanWithFeedChanges(benchmark::State& state) {
-  const Machine machine;
-  FeedPlanOptions options;
-  options.strategy = static_cast<Strategy>(state.range(0));
-  options.feed_change = {10.0, ForceDistribution::kDefaultContinuitySlack, 0.0};
-  for (auto _ : state)
-    benchmark::DoNotOptimize(plan_time_optimal_feed(machine, paper_path(), options));
-  state.counters["per_point"] =
-      benchmark::Counter(options.intervals + 1.0, benchmark::Counter::kIsIterationInvariantRate |
-                                                      benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_FeedPlanWithFeedChanges)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FeedPlan)
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgNames({"strategy", "feed_changes"})
+    ->Unit(benchmark::kMicrosecond);
 
 // The paper's path's grid points, their constraints computed once: the LPs alone are timed.
 struct PaperGrid {

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <iostream>
 #include <thread>
 
@@ -18,9 +17,9 @@ namespace archi {
 namespace {
 
 using namespace std::chrono_literals;
-using test::collect;
 using test::connect_when_up;
 using test::holding;
+using test::record_motion;
 using test::start_core;
 using test::unique_shm_name;
 using test::wait_status;
@@ -41,17 +40,10 @@ Measured fastest_paper_move(const std::string& shm, const std::string& config, C
   EXPECT_EQ(test::ctl(shm, {"strategy", strategy}).first, 0);
   EXPECT_EQ(test::ctl(shm, {"move", "--to", "0.95,-0.5,90", "--duration", "1.5"}).first, 0);
   EXPECT_TRUE(wait_status(watcher, 2s, holding));
-  watcher.skip_telemetry();
   std::pair<int, std::string> moved;
-  auto done = std::async(std::launch::async, [&] {
+  const auto samples = record_motion(watcher, 5s, [&] {
     moved = test::ctl(shm, {"move", "--to", "1.35,-0.65,0", "--fastest", "--config", config});
   });
-  bool started = false;
-  const auto samples = collect(watcher, 5s, [&](const TelemetrySample& s) {
-    started |= s.state == CoreState::moving;
-    return started && s.state == CoreState::enabled;
-  });
-  done.get();
   EXPECT_EQ(moved.first, 0) << moved.second;
   Measured m;
   m.reply = moved.second;
@@ -103,17 +95,10 @@ TEST(FastestMove, ArchiCtlRunsAProgramItsFeedCannotRunAtTheTimeOptimalFeed) {
   EXPECT_EQ(programmed, 1) << why;
   EXPECT_NE(why.find("drive force"), std::string::npos) << why;
   EXPECT_NE(why.find("line 15"), std::string::npos) << why;
-  watcher.skip_telemetry();
   std::pair<int, std::string> ran;
-  auto done = std::async(std::launch::async, [&] {
+  const auto samples = record_motion(watcher, 8s, [&] {
     ran = test::ctl(shm, {"run", program, "--config", weak.path(), "--feed", "time-optimal"});
   });
-  bool started = false;
-  const auto samples = collect(watcher, 8s, [&](const TelemetrySample& s) {
-    started |= s.state == CoreState::moving;
-    return started && s.state == CoreState::enabled;
-  });
-  done.get();
   EXPECT_EQ(ran.first, 0) << ran.second;
   EXPECT_NE(ran.second.find("program done"), std::string::npos) << ran.second;
   double peak = 0.0;

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <iostream>
 #include <thread>
 
@@ -26,6 +25,7 @@ using test::connect_when_up;
 using test::holding;
 using test::kEnd;
 using test::kStart;
+using test::record_motion;
 using test::start_core;
 using test::unique_shm_name;
 using test::wait_status;
@@ -44,22 +44,6 @@ std::vector<TelemetrySample> motion_of(const std::vector<TelemetrySample>& all) 
       break;
   }
   return out;
-}
-
-/// Telemetry from now until the machine holds again after a motion (at most `limit`), while
-/// `action` runs on another thread.
-template <typename Action>
-std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::milliseconds limit,
-                                           Action action) {
-  watcher.skip_telemetry();
-  bool moved = false;
-  auto done = std::async(std::launch::async, action);
-  auto samples = collect(watcher, limit, [&](const TelemetrySample& s) {
-    moved |= s.state == CoreState::moving;
-    return moved && s.state == CoreState::enabled;
-  });
-  done.get();
-  return samples;
 }
 
 /// Ticks over which drive forces are averaged: the encoder's 1 µm steps make the PD's force

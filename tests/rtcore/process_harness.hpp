@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -61,6 +62,22 @@ inline std::vector<TelemetrySample> collect(
     if (!finished) std::this_thread::sleep_for(10ms);
   }
   return all;
+}
+
+/// Telemetry from now until the machine is at rest again after a motion (at most `limit`),
+/// while `action` (starting the motion) runs on another thread.
+template <typename Action>
+std::vector<TelemetrySample> record_motion(CoreClient& watcher, std::chrono::milliseconds limit,
+                                           Action action) {
+  watcher.skip_telemetry();
+  bool moved = false;
+  auto done = std::async(std::launch::async, action);
+  auto samples = collect(watcher, limit, [&](const TelemetrySample& s) {
+    moved |= s.state == CoreState::moving;
+    return moved && s.state == CoreState::enabled;
+  });
+  done.get();
+  return samples;
 }
 
 /// Waits `time`, keeping this client's heartbeat (every 10 ms): for a test whose stimulus is
