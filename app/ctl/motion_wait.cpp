@@ -1,12 +1,12 @@
 #include "motion_wait.hpp"
 
 #include <chrono>
-#include <iomanip>
 #include <iostream>
 #include <thread>
 
 #include "archi/model/pose.hpp"
 #include "ctl_errors.hpp"
+#include "report.hpp"
 
 namespace archi::ctl {
 
@@ -26,9 +26,8 @@ int wait_for_rest(CoreClient& core, double timeout_s) {
       return kRefused;
     }
     if (!in_motion(s.state)) {
-      std::cout << std::fixed << std::setprecision(4) << "at rest in state " << state_name(s.state)
-                << ": x " << s.pose[0] << " m, y " << s.pose[1] << " m, theta "
-                << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
+      std::cout << "at rest in state " << state_name(s.state) << ": " << pose_for_operator(s.pose)
+                << "\n";
       return 0;
     }
     if (std::chrono::steady_clock::now() > give_up) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -55,6 +56,13 @@ void print_work_offsets(std::ostream& out, const StatusSnapshot& s) {
   out << "   added to the active system\n";
 }
 
+std::string pose_for_operator(const Vec3& pose) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(4) << "x " << pose[0] << " m, y " << pose[1]
+      << " m, theta " << std::setprecision(2) << degrees(pose[2]) << " deg";
+  return out.str();
+}
+
 void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << std::fixed;
   out << "core        pid " << s.core_pid << ", protocol " << s.protocol_version << ", up "
@@ -68,10 +76,8 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << "plant       " << s.plant_name() << "\n";
   out << "homing      " << (s.homed ? "homed" : "NOT HOMED")
       << (s.homing != 0 ? " (homing in progress)" : "") << ": " << s.homing_message() << "\n";
-  out << std::setprecision(4) << "pose        x " << s.pose[0] << " m, y " << s.pose[1]
-      << " m, theta " << std::setprecision(2) << degrees(s.pose[2]) << " deg\n";
-  out << std::setprecision(4) << "setpoint    x " << s.setpoint[0] << " m, y " << s.setpoint[1]
-      << " m, theta " << std::setprecision(2) << degrees(s.setpoint[2]) << " deg\n";
+  out << "pose        " << pose_for_operator(s.pose) << "\n";
+  out << "setpoint    " << pose_for_operator(s.setpoint) << "\n";
   out << std::setprecision(1) << "forces      " << s.drive_force[0] << " " << s.drive_force[1]
       << " " << s.drive_force[2] << " " << s.drive_force[3] << " N\n";
   out << "strategy    " << strategy_name(s.strategy) << ", preload " << s.preload << " N, feed "
@@ -82,10 +88,8 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   out << std::setprecision(0) << "gains       kp " << s.kp[0] << " " << s.kp[1] << " " << s.kp[2]
       << ", kd " << s.kd[0] << " " << s.kd[1] << " " << s.kd[2] << "\n";
   const Pose shift = s.work_offsets.shift();
-  out << std::setprecision(4) << "work        " << work_system_name(s.work_offsets.active)
-      << " active: program zero at x " << shift.x() << " m, y " << shift.y() << " m, theta "
-      << std::setprecision(2) << degrees(shift.z()) << " deg (with G92); "
-      << s.work_offsets_message() << "\n";
+  out << "work        " << work_system_name(s.work_offsets.active) << " active: program zero at "
+      << pose_for_operator(to_wire(shift)) << " (with G92); " << s.work_offsets_message() << "\n";
   out << std::setprecision(0) << "spindle     "
       << (s.spindle_on ? "on (M3 S" + std::to_string(std::lround(s.spindle_rpm)) + ")" : "off")
       << "\n";

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,6 +20,7 @@
 #include "archi/protocol/layout.hpp"
 #include "ctl_errors.hpp"
 #include "motion_wait.hpp"
+#include "report.hpp"
 #include "run_progress.hpp"
 
 namespace archi::ctl {
@@ -84,13 +84,6 @@ int named_segment(std::string_view text) {
 std::string line_named(const RunProgress& progress, int line) {
   if (line < 1) return "its start";
   return "line " + std::to_string(line) + " [" + progress.line_text(line) + "]";
-}
-
-std::string pose_named(const Vec3& pose) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(4) << "x " << pose[0] << " m, y " << pose[1]
-      << " m, theta " << std::setprecision(2) << degrees(pose[2]) << " deg";
-  return out.str();
 }
 
 int refused(const std::filesystem::path& file, const ProgramError& e) {
@@ -186,11 +179,11 @@ int follow(CoreClient& core, RunProgress& progress, const InterruptFlag& interru
       if (!at_end) {
         std::cerr << "archi-ctl: the program stopped at " << line_named(progress, progress.line())
                   << " before its end (stopped by another client?), at rest at "
-                  << pose_named(s.pose) << "\n";
+                  << pose_for_operator(s.pose) << "\n";
         return kRefused;
       }
       std::cout << std::fixed << std::setprecision(1) << "program done in " << elapsed()
-                << " s: at rest at " << pose_named(s.pose) << "\n";
+                << " s: at rest at " << pose_for_operator(s.pose) << "\n";
       return 0;
     }
     live.show(progress.summary(elapsed()));
