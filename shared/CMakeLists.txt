@@ -1,5 +1,10 @@
 # The project's shared code, used by the core, the console and the tools. No Qt; no I/O in
-# the maths. One library per area, each with its own folder under src/ and include/archi/:
+# the maths. The header folders of include/archi/ depend one way (no folder includes one that
+# includes it back); config/ holds every settings struct, so that what is configured includes
+# config/ and never the other way:
+#   model ← distribution ← config ← trajectory, plant ← control ← motion ← program
+#   protocol → model, distribution, trajectory
+# The libraries, each with its own folder under src/:
 #   archi_model     geometry, kinematics, Jacobian, workspace, force distribution, configuration
 #   archi_motion    trajectories, plant model, Cartesian controller, plan checks
 #   archi_protocol  shared-memory layout, command/telemetry rings, client library

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/workspace.hpp"
 
 namespace archi {

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/protocol/command.hpp"
 #include "archi/protocol/spsc_ring.hpp"

@@ -7,12 +7,12 @@
 #include <string>
 #include <string_view>
 
+#include "archi/config/control_settings.hpp"
 #include "archi/config/hardware_settings.hpp"
+#include "archi/config/path_settings.hpp"
+#include "archi/config/plant_settings.hpp"
 #include "archi/config/safety_settings.hpp"
-#include "archi/control/control_settings.hpp"
 #include "archi/model/machine.hpp"
-#include "archi/plant/plant_settings.hpp"
-#include "archi/trajectory/path_settings.hpp"
 
 namespace archi {
 

@@ -1,7 +1,7 @@
 #pragma once
 // The control law of one 500 µs tick (paper IV.1, Figure 7): forward model → Cartesian PD
 // (with optional model feed-forward) → force distribution → drive force limit.
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/model/pose.hpp"

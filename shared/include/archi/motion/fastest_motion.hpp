@@ -7,7 +7,7 @@
 #include <functional>
 #include <vector>
 
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/segment.hpp"

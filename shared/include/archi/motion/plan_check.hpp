@@ -16,7 +16,7 @@
 #include <span>
 #include <string>
 
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/model/pose.hpp"
 #include "archi/trajectory/segment.hpp"

@@ -3,9 +3,9 @@
 // (docs/model.md "The compliant plant", "Integration").
 #include <cmath>
 
+#include "archi/config/plant_settings.hpp"
 #include "archi/model/compliant_dynamics.hpp"
 #include "archi/model/machine.hpp"
-#include "archi/plant/plant_settings.hpp"
 
 namespace archi {
 

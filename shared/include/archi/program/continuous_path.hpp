@@ -23,7 +23,7 @@
 #include <span>
 #include <vector>
 
-#include "archi/trajectory/path_settings.hpp"
+#include "archi/config/path_settings.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {

@@ -7,7 +7,7 @@
 // feed change included (trajectory/time_optimal_feed.hpp); the whole is checked as the core
 // checks it, with less force headroom while the check refuses it (fastest_within_check()).
 // Not real-time.
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"

@@ -28,12 +28,12 @@
 #include <map>
 #include <vector>
 
+#include "archi/config/path_settings.hpp"
 #include "archi/model/pose.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/program/program_error.hpp"
 #include "archi/protocol/command.hpp"
 #include "archi/protocol/work_offsets.hpp"
-#include "archi/trajectory/path_settings.hpp"
 #include "archi/trajectory/segment.hpp"
 
 namespace archi {

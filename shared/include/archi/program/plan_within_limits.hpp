@@ -7,7 +7,7 @@
 // refuses a blended feed segment for a drive's speed or force, the lines whose path lies near
 // the refusal are slowed further and the program planned again, a few times at most. What
 // still fails is returned with the check's own reason. Not real-time.
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "archi/control/control_settings.hpp"
+#include "archi/config/control_settings.hpp"
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/trajectory/feed_constraints.hpp"
