@@ -2,8 +2,9 @@
 # the maths. The header folders of include/archi/ depend one way (no folder includes one that
 # includes it back); config/ holds every settings struct, so that what is configured includes
 # config/ and never the other way:
-#   model ← distribution ← config ← trajectory, plant ← control ← motion ← program
-#   protocol → model, distribution, trajectory
+#   model ← distribution ← config ← trajectory ← control ← motion ← program
+#                          config ← plant ← motion
+#   trajectory ← protocol ← program (protocol: the wire forms of segments and strategies)
 # The libraries, each with its own folder under src/:
 #   archi_model     geometry, kinematics, Jacobian, workspace, force distribution, configuration
 #   archi_motion    trajectories, plant model, Cartesian controller, plan checks
