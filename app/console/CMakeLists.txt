@@ -10,6 +10,7 @@ add_library(archi_console_ui STATIC
   live_plots.cpp
   force_gauges.cpp
   workspace_map.cpp
+  feed_limits.cpp
   mechanism_view.cpp
   machine_link.cpp
   core_launcher.cpp

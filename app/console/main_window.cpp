@@ -140,12 +140,17 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
           });
 
   connect(planner_, &MovePlanner::previewChanged, this,
-          [this](const std::vector<Pose>& path, const Pose& target, bool allowed) {
-            move_preview_ = {path, target, allowed};
+          [this](const std::vector<Pose>& path, const std::vector<FeedLimit>& limits,
+                 const Pose& target, bool allowed) {
+            move_preview_ = {path, limits, target, allowed};
             show_preview();
           });
   connect(planner_, &MovePlanner::goRequested, this, [this](const MovePlan& plan) {
-    link_.send(Command::move(plan.target, plan.duration_s, plan.profile));
+    if (plan.program.empty()) {
+      link_.send(Command::move(plan.target, plan.duration_s, plan.profile));
+    } else {
+      run_program(plan.program, 1.0);  // as planned: the fastest feed leaves no room above it
+    }
   });
   connect(program_, &ProgramPanel::checked, this, &MainWindow::update_controls);
   connect(program_, &ProgramPanel::backplotChanged, mechanism_, &MechanismView::show_program);
@@ -207,7 +212,7 @@ void MainWindow::show_preview() {
   const Preview none;
   // The program's path is the backplot, always shown while a program is loaded.
   const Preview& p = tab == ControlTab::move ? move_preview_ : none;
-  mechanism_->show_path(p.path);
+  mechanism_->show_path(p.path, p.limits);
   mechanism_->show_target(p.target, p.allowed);
 }
 
@@ -250,10 +255,14 @@ void MainWindow::start_program() {
     program_->set_start(from);
     return;
   }
+  run_program(*segments, program_->feed_override());
+}
+
+void MainWindow::run_program(const std::vector<Segment>& segments, double feed_override) {
   const std::uint64_t estops = link_.estops();
-  link_.send_program(*segments, this, [this, estops](const CommandReply& loaded) {
+  link_.send_program(segments, this, [this, estops, feed_override](const CommandReply& loaded) {
     if (!loaded.accepted || link_.estops() != estops) return;  // refused, or E-STOP since
-    link_.send(Command::feed_override(program_->feed_override()));
+    link_.send(Command::feed_override(feed_override));
     link_.send(Command::make(CommandKind::program_start));
   });
 }

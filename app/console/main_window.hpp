@@ -10,6 +10,7 @@
 
 #include "archi/config/machine_config.hpp"
 #include "archi/protocol/command.hpp"
+#include "archi/trajectory/feed_constraints.hpp"
 #include "jog_controller.hpp"
 #include "sample_ring.hpp"
 #include "telemetry_recorder.hpp"
@@ -90,6 +91,9 @@ class MainWindow : public QMainWindow {
   /// The mechanism view previews what the shown tab would run: the move, or the program.
   void show_preview();
   void start_program();
+  /// Loads `segments` as the core's program and starts it at `feed_override` (the Program
+  /// tab's Start, the Move tab's fastest move): nothing starts after a refusal or an E-STOP.
+  void run_program(const std::vector<Segment>& segments, double feed_override);
   void estop();
   void close_when_at_rest();
 
@@ -101,6 +105,7 @@ class MainWindow : public QMainWindow {
   std::optional<CoreState> last_state_;
   struct Preview {
     std::vector<Pose> path;
+    std::vector<FeedLimit> limits;  ///< per path point, for a fastest move
     std::optional<Pose> target;
     bool allowed = true;
   };

@@ -273,7 +273,8 @@ void MechanismView::show_no_state() {
   update();
 }
 
-void MechanismView::show_path(std::vector<Pose> path) {
+void MechanismView::show_path(std::vector<Pose> path, std::vector<FeedLimit> limits) {
+  path_runs_ = limits.size() == path.size() ? limit_runs(limits) : std::vector<LimitRun>{};
   path_ = std::move(path);
   backplot_dirty_ = true;
   update();
@@ -443,14 +444,7 @@ void MechanismView::refresh_backplot(const QTransform& w) {
     p.drawPath(path);
   }
   // The planned move's path: dashed, which is slow to stroke, so drawn here and not per frame.
-  if (path_.size() > 1) {
-    QPainterPath path;
-    path.moveTo(w.map(QPointF(path_.front().x(), path_.front().y())));
-    for (const Pose& x : path_) path.lineTo(w.map(QPointF(x.x(), x.y())));
-    p.setRenderHint(QPainter::Antialiasing);
-    p.setPen(QPen(QColor(20, 60, 160), 2, Qt::DashLine));
-    p.drawPath(path);
-  }
+  if (path_.size() > 1) draw_planned_path(p, w);
   if (plot_.refused_segment >= 0 &&
       static_cast<std::size_t>(plot_.refused_segment) < plot_.segments.size()) {
     draw_line_path(p, w,
@@ -460,6 +454,49 @@ void MechanismView::refresh_backplot(const QTransform& w) {
     p.setPen(QPen(limit_color(), 2.5));
     p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
     p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
+  }
+}
+
+void MechanismView::draw_planned_path(QPainter& p, const QTransform& w) const {
+  p.setRenderHint(QPainter::Antialiasing);
+  auto polyline = [&](std::size_t first, std::size_t last) {
+    QPainterPath path;
+    path.moveTo(w.map(QPointF(path_[first].x(), path_[first].y())));
+    for (std::size_t i = first + 1; i <= last; ++i)
+      path.lineTo(w.map(QPointF(path_[i].x(), path_[i].y())));
+    return path;
+  };
+  if (path_runs_.empty()) {
+    p.setPen(QPen(QColor(20, 60, 160), 2, Qt::DashLine));
+    p.drawPath(polyline(0, path_.size() - 1));
+    return;
+  }
+  // A white halo under the runs sets the path apart from the arms it crosses.
+  p.setPen(QPen(QColor(255, 255, 255, 220), 7.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
+  p.drawPath(polyline(0, path_.size() - 1));
+  for (const LimitRun& run : path_runs_) {
+    p.setPen(QPen(feed_limit_color(run.limit), 4.0, Qt::SolidLine, Qt::FlatCap, Qt::RoundJoin));
+    p.drawPath(polyline(run.first, run.last));
+  }
+  // The legend, bottom left: what each colour means.
+  QFont legend = font();
+  legend.setPointSize(9);
+  p.setFont(legend);
+  const QFontMetrics metrics(legend);
+  QPointF at(34, height() - 34);
+  p.setPen(QColor(30, 30, 30));
+  const QString title = "fastest move, feed bound by:";
+  p.drawText(at + QPointF(0, 4), title);
+  at.rx() += metrics.horizontalAdvance(title) + 10;
+  for (const FeedLimit l :
+       {FeedLimit::drive_force, FeedLimit::drive_speed, FeedLimit::feed_change, FeedLimit::none}) {
+    p.setPen(QPen(feed_limit_color(l), 4, Qt::SolidLine, Qt::FlatCap));
+    p.drawLine(at, at + QPointF(18, 0));
+    at.rx() += 22;
+    const QString name = feed_limit_name(l);
+    p.setPen(QColor(30, 30, 30));
+    p.drawText(at + QPointF(0, 4), name);
+    at.rx() += metrics.horizontalAdvance(name) + 14;
   }
 }
 

@@ -3,8 +3,9 @@
 // drives, the arms, the nacelle at its live pose, the planned path and target, the region
 // the nacelle's centre may reach at the current angle, and the backplot of the loaded
 // program (G0 dashed, feeds solid, arcs as arcs, the part already run in green, the line
-// picked in the program view in orange). Wheel zooms about the cursor, a drag pans, a
-// double click or the ⌂ button resets; a click on the path picks its program line.
+// picked in the program view in orange). A planned fastest move's path is coloured by what
+// bounds its feed (palette.hpp: feed_limit_color), with a legend. Wheel zooms about the cursor, a
+// drag pans, a double click or the ⌂ button resets; a click on the path picks its program line.
 #include <QElapsedTimer>
 #include <QImage>
 #include <QWidget>
@@ -13,7 +14,9 @@
 
 #include "archi/model/machine.hpp"
 #include "archi/model/pose.hpp"
+#include "archi/trajectory/feed_constraints.hpp"
 #include "archi/trajectory/segment.hpp"
+#include "feed_limits.hpp"
 #include "workspace_map.hpp"
 
 class QToolButton;
@@ -39,8 +42,11 @@ class MechanismView : public QWidget {
   void show_state(const Pose& measured, const DrivePositions& q, const Pose& desired);
   /// Nothing live (no core): the nacelle is drawn greyed at its last pose.
   void show_no_state();
-  /// The planned path of the nacelle's centre (poses in m, rad); empty to clear.
-  void show_path(std::vector<Pose> path);
+  /// The planned path of the nacelle's centre (poses in m, rad); empty to clear. `limits`, one
+  /// per pose, says what bounds a fastest move's feed there; empty for a plain (dashed) path.
+  void show_path(std::vector<Pose> path, std::vector<FeedLimit> limits = {});
+  /// The coloured runs of the path shown (empty for a plain path), in path point indices.
+  const std::vector<LimitRun>& path_limit_runs() const { return path_runs_; }
   /// The planner's target and whether it is allowed; nothing to clear.
   void show_target(std::optional<Pose> target, bool allowed);
 
@@ -88,6 +94,8 @@ class MechanismView : public QWidget {
   /// pan, program, the part run (at most 4 times a second).
   void refresh_backplot(const QTransform& w);
   void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
+  /// The planned move's path: dashed, or in coloured runs with their legend.
+  void draw_planned_path(QPainter& p, const QTransform& w) const;
   void view_changed();
   QTransform world_to_widget() const;
   void draw_nacelle(QPainter& p, const QTransform& w, const Pose& x, const QColor& color,
@@ -107,6 +115,7 @@ class MechanismView : public QWidget {
   DrivePositions q_;
   bool live_ = false;
   std::vector<Pose> path_;
+  std::vector<LimitRun> path_runs_;
   // The backplot: each segment as a polyline in world coordinates (m), flattened.
   Backplot plot_;
   std::vector<QPointF> points_;

@@ -14,8 +14,10 @@
 
 #include "archi/model/workspace.hpp"
 #include "archi/motion/plan_check.hpp"
+#include "archi/protocol/command.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "feed_limits.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
@@ -68,6 +70,10 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   auto* tm = new QGridLayout(timing_box);
   by_duration_ = new QRadioButton("Duration");
   by_speed_ = new QRadioButton("Peak speed");
+  fastest_ = new QRadioButton("Fastest (as fast as the drives allow)");
+  fastest_->setToolTip(
+      "The time-optimal feed along the straight path within the drives' force and speed "
+      "limits under the core's strategy: the duration follows from the drives");
   by_duration_->setChecked(true);
   duration_ = spin(0.05, 600.0, 3, 0.1, " s");
   duration_->setValue(kPaperMoveDuration);
@@ -83,8 +89,9 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   tm->addWidget(by_speed_, 1, 0);
   tm->addWidget(speed_, 1, 1);
   tm->addWidget(turn_rate_, 2, 1);
-  tm->addWidget(new QLabel("Profile"), 3, 0);
-  tm->addWidget(profile_, 3, 1);
+  tm->addWidget(fastest_, 3, 0, 1, 2);
+  tm->addWidget(new QLabel("Profile"), 4, 0);
+  tm->addWidget(profile_, 4, 1);
   layout->addWidget(timing_box);
 
   verdict_ = new QLabel();
@@ -102,7 +109,8 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   layout->addWidget(go_);
   auto* hint = new QLabel(
       "In the machine view: the dashed line is the planned path of the "
-      "centre, the dashed nacelle the target (green: allowed, red: refused).");
+      "centre (a fastest move's is solid, coloured by what bounds its feed), the dashed "
+      "nacelle the target (green: allowed, red: refused).");
   hint->setWordWrap(true);
   hint->setStyleSheet("color: #555");
   layout->addWidget(hint);
@@ -111,7 +119,8 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   set_target(kPaperMoveEnd);
   for (QDoubleSpinBox* s : {x_, y_, theta_, duration_, speed_, turn_rate_})
     connect(s, &QDoubleSpinBox::valueChanged, this, &MovePlanner::revalidate);
-  connect(by_duration_, &QRadioButton::toggled, this, &MovePlanner::revalidate);
+  for (QRadioButton* r : {by_duration_, fastest_})
+    connect(r, &QRadioButton::toggled, this, &MovePlanner::revalidate);
   connect(profile_, &QComboBox::currentIndexChanged, this, &MovePlanner::revalidate);
   connect(here, &QPushButton::clicked, this, [this] { set_target(start_); });
   connect(paper_start, &QPushButton::clicked, this, [this] { set_target(kPaperMoveStart); });
@@ -119,7 +128,7 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   connect(go_, &QPushButton::clicked, this, [this] {
     if (plan_) emit goRequested(*plan_);
   });
-  connect(&watcher_, &QFutureWatcher<PlanVerdict>::finished, this, &MovePlanner::on_checked);
+  connect(&watcher_, &QFutureWatcher<Checked>::finished, this, &MovePlanner::on_checked);
   revalidate();
 }
 
@@ -158,6 +167,10 @@ void MovePlanner::set_profile(Profile profile) {
   profile_->setCurrentIndex(profile_->findData(static_cast<int>(profile)));
 }
 
+void MovePlanner::set_fastest() { fastest_->setChecked(true); }
+
+bool MovePlanner::fastest() const { return fastest_->isChecked(); }
+
 QString MovePlanner::verdict() const { return verdict_->text(); }
 
 void MovePlanner::set_commands_enabled(bool on) {
@@ -170,41 +183,38 @@ void MovePlanner::revalidate() {
   ++generation_;
   checking_ = false;
   queued_.reset();
+  const bool fastest = fastest_->isChecked();
   duration_->setEnabled(by_duration_->isChecked());
-  speed_->setEnabled(!by_duration_->isChecked());
-  turn_rate_->setEnabled(!by_duration_->isChecked());
+  speed_->setEnabled(by_speed_->isChecked());
+  turn_rate_->setEnabled(by_speed_->isChecked());
+  profile_->setEnabled(!fastest);  // the fastest feed is its own law
   const Pose goal = target();
   const auto profile = static_cast<Profile>(profile_->currentData().toInt());
-  auto refuse = [&](const QString& why, const std::vector<Pose>& path) {
-    verdict_->setText("<b style='color:#b00000'>Refused:</b> " + why.toHtmlEscaped());
-    go_->setEnabled(false);
-    emit previewChanged(path, goal, false);
-    emit checked();
-  };
 
   const WorkspaceCheck target_check = check_workspace(config_.machine, goal);
   if (!target_check.ok()) {
-    refuse("the target is outside the workspace: " + qt_text(target_check.describe()), {});
+    refuse("the target is outside the workspace: " + qt_text(target_check.describe()), {}, goal);
     return;
   }
   Segment segment;
   try {
     segment = line_segment(start_, goal, 1.0, profile);
     double duration = duration_->value();
-    if (!by_duration_->isChecked()) {
+    if (!by_duration_->isChecked()) {  // by speed, or fastest: zero here is nothing to move
       duration =
           duration_for_speed(segment, speed_->value() / 1000.0, radians(turn_rate_->value()));
       if (duration <= 0.0) {
         verdict_->setText("Already there: nothing to move.");
         go_->setEnabled(false);
-        emit previewChanged({}, goal, true);
+        emit previewChanged({}, {}, goal, true);
         emit checked();
         return;
       }
     }
-    segment = line_segment(start_, goal, duration, profile);
+    // The fastest move plans its own feed along this path: its duration here only draws it.
+    if (!fastest) segment = line_segment(start_, goal, duration, profile);
   } catch (const PathError& e) {
-    refuse(QString::fromStdString(e.what()), {});
+    refuse(QString::fromStdString(e.what()), {}, goal);
     return;
   }
   std::vector<Pose> path;
@@ -214,12 +224,14 @@ void MovePlanner::revalidate() {
 
   // The whole path against workspace, drive speeds and forces: in the background.
   checking_ = true;
-  verdict_->setText(QString("Checking %1 s of motion against the workspace, drive speeds and "
-                            "forces…")
-                        .arg(segment.duration, 0, 'f', 3));
+  verdict_->setText(fastest ? QString("Planning the fastest motion along the path within the "
+                                      "drives' forces and speeds…")
+                            : QString("Checking %1 s of motion against the workspace, drive "
+                                      "speeds and forces…")
+                                  .arg(segment.duration, 0, 'f', 3));
   go_->setEnabled(false);
-  emit previewChanged(path, goal, false);
-  Check check{generation_, segment, goal, std::move(path)};
+  emit previewChanged(path, {}, goal, false);
+  Check check{generation_, segment, fastest, goal, std::move(path)};
   if (watcher_.isRunning()) {
     queued_ = std::move(check);  // started when the running one ends
   } else {
@@ -229,14 +241,34 @@ void MovePlanner::revalidate() {
 
 void MovePlanner::launch(Check check) {
   running_ = std::move(check);
-  watcher_.setFuture(QtConcurrent::run(
-      [machine = config_.machine, control = config_.control, segment = running_.segment] {
-        return check_plan(machine, control, segment);
-      }));
+  watcher_.setFuture(QtConcurrent::run([machine = config_.machine, control = config_.control,
+                                        smoothing = config_.path.smoothing_time,
+                                        segment = running_.segment, fastest = running_.fastest] {
+    Checked c;
+    if (!fastest) {
+      c.verdict = check_plan(machine, control, segment);
+      return c;
+    }
+    try {
+      c.fastest = fastest_motion(machine, control, segment, smoothing);
+      c.verdict = c.fastest.verdict;
+    } catch (const FeedPlanError& e) {
+      c.feed_error = e.what();
+    }
+    return c;
+  }));
+}
+
+void MovePlanner::refuse(const QString& why, const std::vector<Pose>& path, const Pose& goal) {
+  verdict_->setText("<b style='color:#b00000'>Refused:</b> " + why.toHtmlEscaped());
+  go_->setEnabled(false);
+  emit previewChanged(path, {}, goal, false);
+  emit checked();
 }
 
 void MovePlanner::on_checked() {
-  const PlanVerdict v = watcher_.result();
+  const Checked result = watcher_.result();
+  const PlanVerdict& v = result.verdict;
   const Check done = std::move(running_);
   if (queued_) {
     launch(std::move(*queued_));
@@ -245,14 +277,21 @@ void MovePlanner::on_checked() {
   if (done.generation != generation_) return;  // what is typed has changed since
   checking_ = false;
   const Segment& segment = done.segment;
-  if (!v.ok) {
-    verdict_->setText("<b style='color:#b00000'>Refused:</b> " + qt_text(v.reason).toHtmlEscaped());
-    go_->setEnabled(false);
-    emit previewChanged(done.path, done.goal, false);
-    emit checked();
+  if (!result.feed_error.empty()) {
+    refuse("no feed can follow this path: " + qt_text(result.feed_error), done.path, done.goal);
     return;
   }
-  plan_ = MovePlan{done.goal, segment.duration, segment.profile};
+  if (!v.ok) {
+    refuse(done.fastest ? "no motion along this path passes the plan check: " + qt_text(v.reason)
+                        : qt_text(v.reason),
+           done.path, done.goal);
+    return;
+  }
+  if (done.fastest) {
+    accept_fastest(done, result.fastest);
+    return;
+  }
+  plan_ = MovePlan{done.goal, segment.duration, segment.profile, {}};
   verdict_->setText(QString("<b style='color:#1e7a32'>OK:</b> %1 s from %2; peak drive speed "
                             "%3 m/s, peak drive force %4 N (predicted)")
                         .arg(segment.duration, 0, 'f', 3)
@@ -260,7 +299,35 @@ void MovePlanner::on_checked() {
                         .arg(v.peak_drive_speed, 0, 'f', 2)
                         .arg(v.peak_drive_force, 0, 'f', 0));
   go_->setEnabled(commands_enabled_);
-  emit previewChanged(done.path, done.goal, true);
+  emit previewChanged(done.path, {}, done.goal, true);
+  emit checked();
+}
+
+void MovePlanner::accept_fastest(const Check& done, const FastestMotion& motion) {
+  if (motion.segments.size() > kProgramCapacity) {
+    refuse(QString("the move needs %1 segments of the core's %2: split it into shorter moves")
+               .arg(motion.segments.size())
+               .arg(kProgramCapacity),
+           done.path, done.goal);
+    return;
+  }
+  // The preview at the planner's grid points, so that each carries what bounds it there.
+  std::vector<Pose> path;
+  path.reserve(motion.plan.points.size());
+  for (const FeedSample& p : motion.plan.points) path.push_back(pose_along(done.segment, p.s));
+  const std::vector<FeedLimit> limits = point_limits(motion.plan);
+  plan_ = MovePlan{done.goal, motion.duration(), Profile::path, motion.segments};
+  verdict_->setText(QString("<b style='color:#1e7a32'>OK:</b> %1 s, as fast as the drives "
+                            "allow: %2. From %3; peak drive speed %4 m/s, peak drive force "
+                            "%5 N of %6 N (predicted)")
+                        .arg(motion.duration(), 0, 'f', 3)
+                        .arg(describe_limit_shares(limits).toHtmlEscaped())
+                        .arg(qt_text(describe_pose(done.segment.start)).toHtmlEscaped())
+                        .arg(motion.verdict.peak_drive_speed, 0, 'f', 2)
+                        .arg(motion.verdict.peak_drive_force, 0, 'f', 0)
+                        .arg(config_.machine.limits.drive_force, 0, 'f', 0));
+  go_->setEnabled(commands_enabled_);
+  emit previewChanged(path, limits, done.goal, true);
   emit checked();
 }
 

@@ -1,17 +1,20 @@
 #pragma once
-// The Move tab: a target pose (mm, mm, °), a duration or peak speeds, a time law; the move
-// is checked live (target against the workspace, then the whole path against workspace,
-// drive speeds and forces, exactly as the core will check it) and previewed before Go. The
-// path check runs in the background (a 600 s move takes the check over a second): Go waits
-// for it, and a result is shown only if it still matches what is typed.
+// The Move tab: a target pose (mm, mm, °), a duration or peak speeds, a time law, or "as fast
+// as the drives allow"; the move is checked live (target against the workspace, then the
+// whole path against workspace, drive speeds and forces, exactly as the core will check it)
+// and previewed before Go. The path check, or the fastest motion's planning
+// (motion/fastest_motion.hpp), runs in the background (a 600 s move takes the check over a
+// second): Go waits for it, and a result is shown only if it still matches what is typed.
 #include <QFutureWatcher>
 #include <QWidget>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/model/pose.hpp"
+#include "archi/motion/fastest_motion.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/segment.hpp"
@@ -28,6 +31,9 @@ struct MovePlan {
   Pose target;
   double duration_s = 0.0;
   Profile profile = Profile::sine_ramp;
+  /// The fastest move: its chain of Profile::path segments, run as a program; empty for a
+  /// move of `duration_s` under `profile`.
+  std::vector<Segment> program;
 };
 
 class MovePlanner : public QWidget {
@@ -42,6 +48,9 @@ class MovePlanner : public QWidget {
   void set_target(const Pose& target);
   void set_duration(double seconds);
   void set_profile(Profile profile);
+  /// "Fastest (as fast as the drives allow)": the duration follows from the drives' limits.
+  void set_fastest();
+  bool fastest() const;
 
   /// The checked move, or nothing when it is refused or still being checked.
   const std::optional<MovePlan>& plan() const { return plan_; }
@@ -53,8 +62,10 @@ class MovePlanner : public QWidget {
   void set_commands_enabled(bool on);
 
  signals:
-  /// The path to preview (C's poses), the target and whether it is allowed.
-  void previewChanged(const std::vector<archi::Pose>& path, const archi::Pose& target,
+  /// The path to preview (C's poses), what bounds the feed at each of its points (a planned
+  /// fastest move; empty otherwise), the target and whether it is allowed.
+  void previewChanged(const std::vector<archi::Pose>& path,
+                      const std::vector<archi::FeedLimit>& limits, const archi::Pose& target,
                       bool allowed);
   void goRequested(const archi::console::MovePlan& plan);
   /// The background check of what is typed has ended (plan() and verdict() tell how).
@@ -63,13 +74,23 @@ class MovePlanner : public QWidget {
  private:
   struct Check {
     std::uint64_t generation = 0;
-    Segment segment;
+    Segment segment;  ///< the move; for a fastest one, its path (duration and law ignored)
+    bool fastest = false;
     Pose goal;
     std::vector<Pose> path;
+  };
+  /// What the background job found: the plan check's verdict, the fastest motion, or why no
+  /// feed can follow the path (FeedPlanError).
+  struct Checked {
+    PlanVerdict verdict;
+    FastestMotion fastest;
+    std::string feed_error;
   };
   void revalidate();
   void launch(Check check);
   void on_checked();
+  void accept_fastest(const Check& done, const FastestMotion& motion);
+  void refuse(const QString& why, const std::vector<Pose>& path, const Pose& goal);
   Pose target() const;
 
   MachineConfig config_;
@@ -80,12 +101,13 @@ class MovePlanner : public QWidget {
   bool checking_ = false;
   Check running_;                ///< the check in the background
   std::optional<Check> queued_;  ///< the newest one asked for while another ran
-  QFutureWatcher<PlanVerdict> watcher_;
+  QFutureWatcher<Checked> watcher_;
   QDoubleSpinBox* x_ = nullptr;
   QDoubleSpinBox* y_ = nullptr;
   QDoubleSpinBox* theta_ = nullptr;
   QRadioButton* by_duration_ = nullptr;
   QRadioButton* by_speed_ = nullptr;
+  QRadioButton* fastest_ = nullptr;
   QDoubleSpinBox* duration_ = nullptr;
   QDoubleSpinBox* speed_ = nullptr;
   QDoubleSpinBox* turn_rate_ = nullptr;

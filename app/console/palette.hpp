@@ -3,6 +3,8 @@
 // 2) in blues, sub-robot B (drives 3, 4) in oranges; x, y, θ always the same three.
 #include <QColor>
 
+#include "archi/trajectory/feed_constraints.hpp"
+
 namespace archi::console {
 
 inline QColor drive_color(int drive) {
@@ -22,5 +24,19 @@ inline QColor strategy_color(int strategy) {
   return colors[strategy % 3];
 }
 inline QColor limit_color() { return QColor(190, 0, 0); }
+/// What bounds a fastest move's feed at a point of its path (mechanism view, Move tab).
+inline QColor feed_limit_color(FeedLimit limit) {
+  switch (limit) {
+    case FeedLimit::drive_force:
+      return QColor(235, 90, 20);
+    case FeedLimit::drive_speed:
+      return QColor(70, 160, 255);  // lighter than drive 1's blue: a path, not an arm
+    case FeedLimit::feed_change:
+      return QColor(225, 170, 0);
+    case FeedLimit::none:
+      break;
+  }
+  return QColor(150, 150, 150);
+}
 
 }  // namespace archi::console

@@ -28,3 +28,11 @@ archi_add_test(archi_console_program_tests
 target_compile_definitions(archi_console_program_tests PRIVATE
   ARCHI_CONSOLE="$<TARGET_FILE:archi-console>" ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
 add_dependencies(archi_console_program_tests archi-console archi-rtcore)
+
+archi_add_test(archi_console_fastest_tests
+  SOURCES core_under_test.cpp console_fastest_test.cpp
+  LIBS archi_console_ui Qt6::Test
+  LABEL console
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+target_compile_definitions(archi_console_fastest_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
+add_dependencies(archi_console_fastest_tests archi-rtcore)

@@ -10,14 +10,13 @@
 
 namespace archi::console::testing {
 
-CoreUnderTest::CoreUnderTest(const QString& plant) {
+CoreUnderTest::CoreUnderTest(const QString& plant, const QString& config) {
   static std::atomic<int> count{0};
   name_ = QString("archi-console-test-%1-%2").arg(QCoreApplication::applicationPid()).arg(++count);
   process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
   process_.setStandardOutputFile(QProcess::nullDevice());
-  process_.start(ARCHI_RTCORE,
-                 {"--plant", plant, "--shm-name", name_, "--config",
-                  ARCHI_SOURCE_DIR "/resources/archi.toml", "--state-dir", state_dir_.path()});
+  process_.start(ARCHI_RTCORE, {"--plant", plant, "--shm-name", name_, "--config", config,
+                                "--state-dir", state_dir_.path()});
   if (!process_.waitForStarted(5000))
     ADD_FAILURE() << "cannot start " << ARCHI_RTCORE << ": "
                   << process_.errorString().toStdString();
@@ -39,8 +38,8 @@ void CoreUnderTest::kill_hard() {
 
 void ConsoleOnCore::SetUp() {
   qt_app();
-  config_ = load_machine_config(ARCHI_SOURCE_DIR "/resources/archi.toml");
-  core_ = std::make_unique<CoreUnderTest>();
+  config_ = load_machine_config(config_file_.toStdString());
+  core_ = std::make_unique<CoreUnderTest>("sim", config_file_);
   link_ = std::make_unique<MachineLink>(core_->shm_name());
   link_->start(20);
   window_ = std::make_unique<MainWindow>(config_, *link_);

@@ -16,8 +16,11 @@ namespace archi::console::testing {
 
 class CoreUnderTest {
  public:
-  /// archi-rtcore --plant `plant` ("sim", or "comedi-sim" for a core that needs homing).
-  explicit CoreUnderTest(const QString& plant = "sim");
+  /// The machine configuration the tests run by default.
+  static constexpr const char* kConfig = ARCHI_SOURCE_DIR "/resources/archi.toml";
+  /// archi-rtcore --plant `plant` ("sim", or "comedi-sim" for a core that needs homing)
+  /// --config `config`.
+  explicit CoreUnderTest(const QString& plant = "sim", const QString& config = kConfig);
   ~CoreUnderTest();
   const QString& shm_name() const { return name_; }
   qint64 pid() const { return process_.processId(); }
@@ -44,6 +47,8 @@ class ConsoleOnCore : public ::testing::Test {
   Pose measured() const;
   Pose setpoint() const;
 
+  /// The core's and the window's configuration: a fixture may set another before SetUp().
+  QString config_file_ = CoreUnderTest::kConfig;
   MachineConfig config_;
   std::unique_ptr<CoreUnderTest> core_;
   std::unique_ptr<MachineLink> link_;
