@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "archi/motion/fastest_motion.hpp"
 #include "archi/protocol/command.hpp"
 #include "archi/trajectory/path.hpp"
 #include "machine_link.hpp"
@@ -33,6 +34,23 @@ void measure(StrategyRun& run) {
     run.peak_error_y_mm = std::max(run.peak_error_y_mm, std::abs(s.error[1]) * 1000.0);
     run.peak_error_theta_deg = std::max(run.peak_error_theta_deg, std::abs(degrees(s.error[2])));
   }
+}
+
+std::array<double, kStrategies> fastest_cycle_times(const MachineConfig& config) {
+  std::array<double, kStrategies> times{};
+  const Segment path = paper_move_segment();  // its duration and law are the planner's
+  for (int i = 0; i < kStrategies; ++i) {
+    ControlSettings control = config.control;
+    control.strategy = static_cast<Strategy>(i);
+    try {
+      const FastestMotion m =
+          fastest_motion(config.machine, control, path, config.path.smoothing_time);
+      times[static_cast<std::size_t>(i)] = m.verdict.ok ? m.duration() : 0.0;
+    } catch (const FeedPlanError&) {
+      times[static_cast<std::size_t>(i)] = 0.0;  // no feed can follow it (out of reach)
+    }
+  }
+  return times;
 }
 
 ComparisonRunner::ComparisonRunner(MachineLink& link, QObject* parent)

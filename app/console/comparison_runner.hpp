@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "archi/config/machine_config.hpp"
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/protocol/telemetry.hpp"
 #include "archi/trajectory/segment.hpp"
@@ -33,6 +34,11 @@ void measure(StrategyRun& run);
 
 /// The paper's peak drive forces (IV, table): two-arm 152 N, Euclidean 141 N, infinity 120 N.
 inline constexpr std::array<double, kStrategies> kPaperPeakForce_N{152.0, 141.0, 120.0};
+
+/// The paper's move as fast as `config`'s drives allow under each strategy (fastest_motion, the
+/// configured preload for the two-arm one), indexed by Strategy: its duration (s), or 0 where
+/// no feed can follow it or no motion along it passes the plan check. Not real-time.
+std::array<double, kStrategies> fastest_cycle_times(const MachineConfig& config);
 
 class ComparisonRunner : public QObject {
   Q_OBJECT

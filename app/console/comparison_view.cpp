@@ -57,7 +57,8 @@ QwtPlot* make_plot(const QString& title, const QString& y_title) {
 
 const char* kColumns[] = {"strategy",        "peak |F| (N)",       "vs Euclidean",
                           "paper peak (N)",  "paper vs Euclidean", "peak |e_x| (mm)",
-                          "peak |e_y| (mm)", "peak |e_θ| (°)"};
+                          "peak |e_y| (mm)", "peak |e_θ| (°)",     "fastest cycle (s)"};
+constexpr int kCycleColumn = 8;
 
 QString percent(double ratio) {
   if (std::abs(ratio - 1.0) < 5e-4) return "reference";
@@ -68,7 +69,8 @@ QString percent(double ratio) {
 
 }  // namespace
 
-ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramSource program, QWidget* parent)
+ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramSource program,
+                               const MachineConfig& config, QWidget* parent)
     : QWidget(parent), runner_(runner), program_(std::move(program)) {
   auto* layout = new QVBoxLayout(this);
   auto* controls = new QHBoxLayout();
@@ -127,6 +129,13 @@ ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramSource program, 
   caption->setWordWrap(true);
   caption->setStyleSheet("color: #444");
   page->addWidget(caption);
+  auto* cycle = new QLabel(QString("Fastest cycle: the paper's move as fast as these drives allow "
+                                   "(%1 N, %2 m/s each), planned under each strategy.")
+                               .arg(config.machine.limits.drive_force, 0, 'f', 0)
+                               .arg(config.machine.limits.drive_speed, 0, 'f', 2));
+  cycle->setWordWrap(true);
+  cycle->setStyleSheet("color: #444");
+  page->addWidget(cycle);
   layout->addWidget(page_, 1);
   show_results();
 
@@ -145,6 +154,12 @@ ComparisonView::ComparisonView(ComparisonRunner& runner, ProgramSource program, 
     QString error;
     if (!f.isEmpty() && !write_csv(f, &error)) progress_->setText(error);
   });
+  connect(&cycles_, &QFutureWatcher<std::array<double, kStrategies>>::finished, this, [this] {
+    cycle_times_ = cycles_.result();
+    show_results();
+    emit cycleTimesPlanned();
+  });
+  cycles_.setFuture(QtConcurrent::run([config] { return fastest_cycle_times(config); }));
   connect(&runner_, &ComparisonRunner::progress, progress_, &QLabel::setText);
   connect(&runner_, &ComparisonRunner::finished, this, [this](bool ok, const QString& message) {
     progress_->setText(ok ? "Done: the core ran the motion under each strategy. The machine "
@@ -232,7 +247,16 @@ void ComparisonView::show_results() {
                       percent(paper / kPaperPeakForce_N[1]),
                       "—",
                       "—",
-                      "—"};
+                      "—",
+                      "planning…"};
+    if (cycle_times_) {
+      const double t = (*cycle_times_)[static_cast<std::size_t>(row)];
+      const double euclid_t = (*cycle_times_)[static_cast<std::size_t>(Strategy::min_euclidean)];
+      cells[kCycleColumn] = t <= 0.0 ? QString("refused")
+                            : euclid_t > 0.0
+                                ? QString("%1 (%2)").arg(t, 0, 'f', 3).arg(percent(t / euclid_t))
+                                : QString::number(t, 'f', 3);
+    }
     if (run) {
       cells[1] = QString::number(run->peak_force_N, 'f', 1);
       if (euclid && euclid->peak_force_N > 0.0)

@@ -1,14 +1,18 @@
 #pragma once
 // The Comparison tab: runs one motion under each strategy (ComparisonRunner), overlays their
 // drive forces and internal forces, and shows the paper's table beside the measured one.
-// Exports the page as PNG and the recorded data as CSV.
+// Beside them, the paper's move's time-optimal cycle time per strategy (planned in the
+// background for the console's machine): the same path, the same force limit, a shorter
+// cycle under the minimum infinity norm. Exports the page as PNG and the recorded data as CSV.
 #include <QFutureWatcher>
 #include <QWidget>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <vector>
 
+#include "archi/config/machine_config.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "comparison_runner.hpp"
 #include "program_panel.hpp"
@@ -31,7 +35,8 @@ class ComparisonView : public QWidget {
     std::function<std::function<ProgramCheck()>(QString* why)> job;
     std::function<std::uint64_t()> generation;
   };
-  ComparisonView(ComparisonRunner& runner, ProgramSource program, QWidget* parent = nullptr);
+  ComparisonView(ComparisonRunner& runner, ProgramSource program, const MachineConfig& config,
+                 QWidget* parent = nullptr);
 
   /// Starts the comparison; asks first when the core does not drive the simulated plant
   /// (`simulated` false). For the loaded program, its check runs first in the background and
@@ -43,11 +48,15 @@ class ComparisonView : public QWidget {
   void set_commands_enabled(bool on);
   /// The table as shown, row per strategy (for tests and the report).
   QString table_text() const;
+  /// The paper's move's time-optimal cycle time per strategy (s, 0: refused), once planned.
+  const std::optional<std::array<double, kStrategies>>& cycle_times() const { return cycle_times_; }
 
  signals:
   /// The view needs to know the plant and preload to run: the owner calls run().
   void runRequested();
   void finished(bool ok);
+  /// The cycle times are planned (cycle_times()).
+  void cycleTimesPlanned();
 
  private:
   void show_results();
@@ -58,6 +67,8 @@ class ComparisonView : public QWidget {
   ComparisonRunner& runner_;
   ProgramSource program_;
   QFutureWatcher<ProgramCheck> check_;
+  QFutureWatcher<std::array<double, kStrategies>> cycles_;
+  std::optional<std::array<double, kStrategies>> cycle_times_;
   struct Pending {
     std::uint64_t generation = 0;
     bool simulated = true;

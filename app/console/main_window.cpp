@@ -107,7 +107,8 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
                                            if (!job) *why = "no program is loaded (Program tab)";
                                            return job;
                                          },
-                                         [this] { return program_->program_generation(); }});
+                                         [this] { return program_->program_generation(); }},
+                                        config);
   main_tabs_ = new QTabWidget();
   main_tabs_->addTab(machine, "Machine");
   main_tabs_->addTab(comparison_view_, "Strategy comparison");

@@ -1,7 +1,8 @@
 // "As fast as the drives allow" in the console: the Move tab plans the fastest motion, Go runs
 // it as a program on a real core (whose telemetry says how long it moved and where it ended);
-// the mechanism view colours the path by what bounds the feed. On weak drives (100 N) the
-// force limit binds, on the shipped 750 N ones mostly the drive speed.
+// the mechanism view colours the path by what bounds the feed; the comparison view gives
+// each strategy's cycle time. On weak drives (100 N) the force limit binds, on the shipped
+// 750 N ones mostly the drive speed.
 #include <QFile>
 #include <QPushButton>
 #include <QTemporaryDir>
@@ -10,6 +11,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "comparison_runner.hpp"
+#include "comparison_view.hpp"
 #include "core_under_test.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
@@ -175,6 +178,29 @@ TEST(FastestPreview, OnWeakDrivesThePathShowsWhereTheForceLimitBinds) {
 TEST(FastestPreview, OnTheShippedDrivesThePathIsMostlySpeedBound) {
   const auto shares = shown_limit_shares(load_machine_config(CoreUnderTest::kConfig));
   EXPECT_GT(shares[static_cast<std::size_t>(FeedLimit::drive_speed)], 0.5);
+}
+
+TEST(FastestCycle, OnWeakDrivesTheInfinityNormRunsThePapersMoveFastest) {
+  qt_app();
+  const WeakConfig weak;
+  const MachineConfig config = load_machine_config(weak.path().toStdString());
+  MachineLink link("archi-console-test-no-core");  // never started: the view only plans
+  ComparisonRunner runner(link);
+  ComparisonView view(runner, {}, config);
+  ASSERT_TRUE(wait_until([&] { return view.cycle_times().has_value(); }, 60000));
+  const auto& t = *view.cycle_times();
+  const double two_arm = t[static_cast<std::size_t>(Strategy::two_arm)];
+  const double euclidean = t[static_cast<std::size_t>(Strategy::min_euclidean)];
+  const double infinity = t[static_cast<std::size_t>(Strategy::min_infinity)];
+  std::cout << "[planned] " << two_arm << " / " << euclidean << " / " << infinity
+            << " s (two-arm / Euclidean / infinity)\n"
+            << view.table_text().toStdString();
+  EXPECT_GT(infinity, 0.0);
+  EXPECT_LE(infinity, euclidean);
+  EXPECT_LE(euclidean, two_arm);
+  EXPECT_LT(infinity, 0.96 * two_arm) << "the same path, the same force limit, a shorter cycle";
+  EXPECT_TRUE(view.table_text().contains(QString::number(infinity, 'f', 3)))
+      << view.table_text().toStdString();
 }
 
 }  // namespace
