@@ -213,8 +213,12 @@ int run_console(int argc, char** argv) {
   } else if (options->demo) {
     script
         ->then(
-            "preview the way back", [&window] { window.planner()->set_target(kPaperMoveStart); },
-            {}, 1.0)
+            "preview the fastest way back",
+            [&window] {
+              window.planner()->set_fastest();
+              window.planner()->set_target(kPaperMoveStart);
+            },
+            [&window] { return !window.planner()->checking(); }, 20.0)
         .wait("draw", 0.3);
   }
   if (comparison)
