@@ -483,7 +483,7 @@ void MechanismView::draw_planned_path(QPainter& p, const QTransform& w) const {
   legend.setPointSize(9);
   p.setFont(legend);
   const QFontMetrics metrics(legend);
-  QPointF at(34, height() - 34);
+  QPointF at(34, height() - 44);  // above the scale labels
   p.setPen(QColor(30, 30, 30));
   const QString title = "fastest move, feed bound by:";
   p.drawText(at + QPointF(0, 4), title);
