@@ -14,6 +14,8 @@ QString feed_limit_name(FeedLimit limit) {
       return "drive speed";
     case FeedLimit::feed_change:
       return "drive force under a feed change";
+    case FeedLimit::programmed_feed:
+      return "programmed feed";
     case FeedLimit::none:
       break;
   }

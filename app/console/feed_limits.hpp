@@ -14,7 +14,9 @@
 
 namespace archi::console {
 
-inline constexpr std::size_t kFeedLimits = 4;  ///< none, drive_force, drive_speed, feed_change
+/// none, drive_force, drive_speed, feed_change, programmed_feed (FeedLimit's values).
+inline constexpr std::size_t kFeedLimits = 5;
+static_assert(static_cast<std::size_t>(FeedLimit::programmed_feed) + 1 == kFeedLimits);
 
 /// "drive force", "drive speed", "drive force under a feed change" (the force a pause, an
 /// override or a stop ramp would need there), "nothing": the verdict's and the legend's words.

@@ -33,6 +33,8 @@ inline QColor feed_limit_color(FeedLimit limit) {
       return QColor(70, 160, 255);  // lighter than drive 1's blue: a path, not an arm
     case FeedLimit::feed_change:
       return QColor(225, 170, 0);
+    case FeedLimit::programmed_feed:
+      return QColor(60, 170, 90);  // the program's F: the machine could go faster
     case FeedLimit::none:
       break;
   }
