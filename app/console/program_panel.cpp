@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "archi/motion/plan_check.hpp"
+#include "archi/program/fastest_program.hpp"
 #include "archi/program/plan_program.hpp"
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
@@ -106,15 +107,26 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
       why = "the check was cancelled: the program, its start or the strategy changed";
       return cancelled();
     };
-  const LimitedPlan limited =
-      plan_within_limits(program, start, planning, config.machine, config.control, options);
-  if (!limited.planned) {
-    c.error = limited.planned.error();
+  // The feed as the configuration (or the Time-optimal checkbox) asks: as fast as the drives
+  // allow never above F, or F with the lines slowed where the drives need it.
+  PlannedProgram planned = ProgramError{};
+  if (config.path.feed_planning == FeedPlanning::time_optimal) {
+    const FastestProgram fastest =
+        fastest_program(program, start, planning, config.machine, config.control, options);
+    planned = fastest.planned;
+    c.verdict = fastest.verdict;
+  } else {
+    const LimitedPlan limited =
+        plan_within_limits(program, start, planning, config.machine, config.control, options);
+    planned = limited.planned;
+    c.verdict = limited.verdict;
+  }
+  if (!planned) {
+    c.error = planned.error();
     return c;
   }
-  c.segments = limited.planned->segments;
-  c.duration_s = limited.planned->duration();
-  c.verdict = limited.verdict;
+  c.segments = planned->segments;
+  c.duration_s = planned->duration();
   // Which segments come from G0 lines (blocks are in line order).
   c.rapid.resize(c.segments.size(), false);
   for (std::size_t k = 0; k < c.segments.size(); ++k) {
@@ -195,6 +207,14 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
       "The program pauses at rest where each block (line) ends, along its path; Resume runs the "
       "next block. Takes effect at once, also while a program runs.");
   run->addWidget(single_block_, 1, 4);
+  time_optimal_ = new QCheckBox("Time-optimal feed");
+  time_optimal_->setObjectName("timeOptimalFeed");
+  time_optimal_->setToolTip(
+      "As fast as the drives' speed and force limits allow under the strategy, never faster "
+      "than each line's F (G0: the rapid speed), leaving room for a pause or a stop anywhere. "
+      "Off: F, slowed only where a drive needs it. Default: [motion] feed_planning.");
+  time_optimal_->setChecked(config_.path.feed_planning == FeedPlanning::time_optimal);
+  run->addWidget(time_optimal_, 3, 0, 1, 5);
   motion_ = new LiveText(1);
   motion_->setObjectName("motionText");
   run->addWidget(motion_, 2, 0, 1, 5);
@@ -229,6 +249,10 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   });
   connect(pause_, &QPushButton::clicked, this, &ProgramPanel::pauseRequested);
   connect(single_block_, &QCheckBox::clicked, this, &ProgramPanel::singleBlockChanged);
+  connect(time_optimal_, &QCheckBox::toggled, this, [this](bool on) {
+    config_.path.feed_planning = on ? FeedPlanning::time_optimal : FeedPlanning::programmed;
+    recheck();
+  });
   connect(resume_, &QPushButton::clicked, this, &ProgramPanel::resumeRequested);
   connect(stop_, &QPushButton::clicked, this, &ProgramPanel::stopRequested);
   connect(feed_, &QSlider::valueChanged, this, [this](int v) {
@@ -434,14 +458,17 @@ void ProgramPanel::on_checked() {
   }
   view_->show_error(0, 0);
   error_.clear();
-  show_ok(QString("Ready%1: %2 segments, %3 s from %4; peak drive speed %5 m/s, force %6 N "
+  show_ok(QString("Ready%1: %2 segments, %3 s%7 from %4; peak drive speed %5 m/s, force %6 N "
                   "(predicted).")
               .arg(from_line_text())
               .arg(c.segments.size())
               .arg(c.duration_s, 0, 'f', 2)
               .arg(qt_text(describe_pose(from)))
               .arg(c.verdict.peak_drive_speed, 0, 'f', 2)
-              .arg(c.verdict.peak_drive_force, 0, 'f', 0));
+              .arg(c.verdict.peak_drive_force, 0, 'f', 0)
+              .arg(config_.path.feed_planning == FeedPlanning::time_optimal
+                       ? " at the time-optimal feed"
+                       : ""));
   checked_start_ = from;
   checked_ = std::move(c);
   update_buttons();
@@ -489,6 +516,8 @@ void ProgramPanel::show_error(const ProgramError& e) {
   status_->setText("<b style='color:#b00000'>Error:</b> " + error_.toHtmlEscaped());
   update_buttons();
 }
+
+QString ProgramPanel::status_text() const { return status_->text(); }
 
 void ProgramPanel::show_ok(const QString& text) { status_->setText(text.toHtmlEscaped()); }
 

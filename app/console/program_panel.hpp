@@ -46,8 +46,9 @@ struct ProgramCheck {
   PlanVerdict verdict;
 };
 
-/// Plans (with the configuration's [motion] path settings, in the work coordinates of
-/// `offsets`) and checks (its machine, strategy and preload); pure, safe on any thread.
+/// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
+/// feed_planning says so, in the work coordinates of `offsets`) and checks (its machine,
+/// strategy and preload); pure, safe on any thread.
 /// `cancelled` (may be empty) is asked during the check; true ends it (the result is then not
 /// ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
@@ -115,6 +116,8 @@ class ProgramPanel : public QWidget {
 
   bool loaded() const { return parsed_ != nullptr; }
   QString error_text() const;
+  /// What the panel says of the loaded program ("Ready: …", "Checking …", a refusal).
+  QString status_text() const;
   ProgramView* view() const { return view_; }
   double feed_override() const;
   /// At the display rate, beside the feed slider: the feed achieved (the trajectory's rate,
@@ -200,6 +203,7 @@ class ProgramPanel : public QWidget {
   QPushButton* run_from_ = nullptr;
   QSlider* feed_ = nullptr;
   QCheckBox* single_block_ = nullptr;
+  QCheckBox* time_optimal_ = nullptr;  ///< the feed: time-optimal, or the programmed F
   QLabel* feed_text_ = nullptr;
   LiveText* motion_ = nullptr;
 };

@@ -1,8 +1,9 @@
 // "As fast as the drives allow" in the console: the Move tab plans the fastest motion, Go runs
 // it as a program on a real core (whose telemetry says how long it moved and where it ended);
 // the mechanism view colours the path by what bounds the feed; the comparison view gives
-// each strategy's cycle time. On weak drives (100 N) the force limit binds, on the shipped
-// 750 N ones mostly the drive speed.
+// each strategy's cycle time; the Program tab runs a program at the time-optimal feed. On weak
+// drives (100 N) the force limit binds, on the shipped 750 N ones mostly the drive speed.
+#include <QCheckBox>
 #include <QFile>
 #include <QPushButton>
 #include <QTemporaryDir>
@@ -16,6 +17,7 @@
 #include "core_under_test.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
+#include "program_panel.hpp"
 #include "qt_test_app.hpp"
 
 namespace archi::console::testing {
@@ -114,6 +116,49 @@ TEST_F(FastestOnWeakDrives, ThePapersMoveRunsInThePlannedTimeAndEndsAtTheTarget)
   EXPECT_LT((measured() - kPaperMoveEnd).head<2>().norm(), 1e-6);
   EXPECT_LE(peak_N, kWeakLimit_N);
   EXPECT_GE(peak_N, 0.85 * kWeakLimit_N) << "the fastest move uses the drives";
+  EXPECT_EQ(saturated, 0);
+}
+
+// The Program tab: paper-move.ngc asks more than these drives give at its F and is refused;
+// with "Time-optimal feed" ticked it is planned as fast as they allow and runs to its end on
+// the core within the force limit.
+TEST_F(FastestOnWeakDrives, TheProgramTabRunsAtTheTimeOptimalFeedAProgramItsFeedCannot) {
+  enable();
+  window_->show_control_tab(MainWindow::ControlTab::move);
+  to_paper_start();
+  window_->show_control_tab(MainWindow::ControlTab::program);
+  ProgramPanel* program = window_->program_panel();
+  auto* time_optimal = program->findChild<QCheckBox*>("timeOptimalFeed");
+  ASSERT_NE(time_optimal, nullptr);
+  ASSERT_FALSE(time_optimal->isChecked()) << "the configuration's default: programmed";
+  ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/paper-move.ngc"))
+      << program->error_text().toStdString();
+  ASSERT_TRUE(wait_until([&] { return !program->checking(); }, 20000));
+  EXPECT_FALSE(program->start_button()->isEnabled());
+  EXPECT_TRUE(program->error_text().contains("drive")) << program->error_text().toStdString();
+  time_optimal->click();
+  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 20000))
+      << program->status_text().toStdString() << program->error_text().toStdString();
+  EXPECT_TRUE(program->status_text().contains("at the time-optimal feed"))
+      << program->status_text().toStdString();
+  double peak_N = 0.0;
+  int saturated = 0;
+  QObject::connect(link_.get(), &MachineLink::telemetryArrived, window_.get(), [&] {
+    for (const TelemetrySample& s : link_->last_batch()) {
+      for (const double f : s.drive_force) peak_N = std::max(peak_N, std::abs(f));
+      saturated += (s.flags & kSaturated) != 0 ? 1 : 0;
+    }
+  });
+  program->start_button()->click();
+  ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 2000));
+  ASSERT_TRUE(wait_until([&] { return status().program != ProgramState::running; }, 20000));
+  pump(300);
+  std::cout << "[measured] " << program->status_text().toStdString() << "; peak " << peak_N
+            << " N, " << saturated << " saturated ticks\n";
+  EXPECT_EQ(status().fault, FaultCode::none) << status().fault_message();
+  EXPECT_LT((setpoint() - kPaperMoveEnd).norm(), 1e-6);
+  EXPECT_LE(peak_N, kWeakLimit_N);
+  EXPECT_GE(peak_N, 0.85 * kWeakLimit_N);
   EXPECT_EQ(saturated, 0);
 }
 

@@ -99,7 +99,7 @@ TEST(FastestProgram, ACamContourNeverExceedsItsFeedAndIsNoSlowerThanAtItsFeed) {
 }
 
 // A line out of reach: the plan check refuses where the path leaves the workspace, with its
-// reason, and nothing comes back to run.
+// reason and the segment (of that line) it refused.
 TEST(FastestProgram, ALineOutOfReachIsRefusedWithTheReason) {
   const MachineConfig config;
   const ParsedProgram parsed =
@@ -112,7 +112,11 @@ TEST(FastestProgram, ALineOutOfReachIsRefusedWithTheReason) {
   ASSERT_TRUE(fastest.planned.ok()) << to_string(fastest.planned.error());
   EXPECT_FALSE(fastest.verdict.ok);
   EXPECT_EQ(fastest.verdict.code, PlanRefusal::workspace) << fastest.verdict.reason;
-  EXPECT_TRUE(fastest.planned->segments.empty());
+  // The segment refused is one of line 3's.
+  ASSERT_GE(fastest.verdict.segment, 0);
+  ASSERT_LT(static_cast<std::size_t>(fastest.verdict.segment), fastest.planned->segments.size());
+  EXPECT_EQ(
+      fastest.planned->segments[static_cast<std::size_t>(fastest.verdict.segment)].source_line, 3);
 }
 
 }  // namespace

@@ -10,22 +10,19 @@ double FastestMotion::duration() const {
 
 FastestMotion fastest_within_check(
     const Machine& machine, const ControlSettings& control,
-    const std::function<std::vector<Segment>(const FeedHeadroom& headroom)>& plan) {
+    const std::function<std::vector<Segment>(const FeedHeadroom& headroom)>& plan,
+    const PlanCheckOptions& options) {
   constexpr int kTries = 5;
   constexpr double kStep = 0.02;  // of the force limit, per try
   FeedHeadroom headroom;
   FastestMotion out;
   for (int attempt = 0; attempt < kTries; ++attempt) {
-    std::vector<Segment> motion = plan(headroom);
-    out.verdict = check_plan(machine, control, motion);
+    out.segments = plan(headroom);
+    out.verdict = check_plan(machine, control, out.segments, options);
     out.force_headroom = headroom.force;
     const bool at_a_limit = out.verdict.code == PlanRefusal::drive_force ||
                             out.verdict.code == PlanRefusal::drive_speed;
-    if (out.verdict.ok) {
-      out.segments = std::move(motion);
-      return out;
-    }
-    if (!at_a_limit) return out;
+    if (out.verdict.ok || !at_a_limit) return out;
     headroom.force -= kStep;
     headroom.speed -= kStep / 2.0;
   }

@@ -124,15 +124,18 @@ std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program
 
 FastestProgram fastest_program(const Program& program, const Pose& start,
                                const ProgramPlanning& planning, const Machine& machine,
-                               const ControlSettings& control) {
+                               const ControlSettings& control, const PlanCheckOptions& options) {
   FastestProgram out{plan_program(program, start, planning), {}, 0.0};
   if (!out.planned) return out;
   const PlannedMotion programmed = *out.planned;
   FastestMotion fastest;
   try {
-    fastest = fastest_within_check(machine, control, [&](const FeedHeadroom& headroom) {
-      return plan_runs(programmed.segments, program, planning, machine, control, headroom);
-    });
+    fastest = fastest_within_check(
+        machine, control,
+        [&](const FeedHeadroom& headroom) {
+          return plan_runs(programmed.segments, program, planning, machine, control, headroom);
+        },
+        options);
   } catch (const RunError& e) {
     out.planned = ProgramError{e.line, 0, "time-optimal feed: " + e.what};
     return out;

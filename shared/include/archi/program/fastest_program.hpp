@@ -15,16 +15,19 @@
 namespace archi {
 
 struct FastestProgram {
-  PlannedProgram planned;       ///< the motion, or the program's own error
+  PlannedProgram planned;       ///< the motion (run it only if `verdict.ok`), or an error
   PlanVerdict verdict;          ///< the plan check of it (ok: the core will accept it)
   double force_headroom = 0.0;  ///< the fraction of the force limit it was planned within
 };
 
 /// Plans `program` from `start` (planning.path.smoothing_time smooths each run) as fast as
 /// `machine` allows under `control`'s strategy and preload. A run the planner cannot follow
-/// (out of reach, no feed within the limits) is returned as an error on its first line.
+/// (out of reach, no feed within the limits) is returned as an error on its first line; a
+/// motion the plan check refuses (checked with `options`) comes back with the verdict, and its
+/// segments are those it refused.
 FastestProgram fastest_program(const Program& program, const Pose& start,
                                const ProgramPlanning& planning, const Machine& machine,
-                               const ControlSettings& control);
+                               const ControlSettings& control,
+                               const PlanCheckOptions& options = {});
 
 }  // namespace archi
