@@ -142,7 +142,8 @@ FastestProgram fastest_program(const Program& program, const Pose& start,
   }
   out.verdict = fastest.verdict;
   out.force_headroom = fastest.force_headroom;
-  if (fastest.segments.size() > planning.max_segments) {
+  // A refusal comes back with the segments it refused, whatever their number.
+  if (fastest.verdict.ok && fastest.segments.size() > planning.max_segments) {
     out.planned = ProgramError{
         0, 0,
         "at the time-optimal feed the program needs " + std::to_string(fastest.segments.size()) +
