@@ -157,9 +157,11 @@ TEST(Stopping, SigintDuringAJogStopsThenDrivesOffThenExitsZero) {
 
 TEST(Stopping, TheEndOfDurationIsAControlledStop) {
   const std::string shm = unique_shm_name();
-  auto core = start_core(shm, {"--config", default_config(), "--duration", "1.5"});
+  // --duration counts from the core's start: 3 s leaves room for a slow start (a sanitizer on
+  // a loaded machine took over 1.5 s to reach the speed), and the 4 s move still cruises then.
+  auto core = start_core(shm, {"--config", default_config(), "--duration", "3.0"});
   CoreClient c = connect_when_up(shm);
-  start_move(c, 3.0, 0.1);
+  start_move(c, 4.0, 0.1);
   c.skip_telemetry();
   std::optional<int> rc;
   const auto samples = collect_until_exit(c, *core, rc, 4000ms);
