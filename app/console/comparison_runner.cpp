@@ -18,12 +18,6 @@ constexpr double kTail_s = 0.15;       // recorded after the motion ends: the er
 constexpr double kToStartSpeed = 0.3;  // m/s, peak
 constexpr double kToStartTurnRate = radians(180.0);  // rad/s, peak
 
-double motion_duration(const std::vector<Segment>& m) {
-  double t = 0.0;
-  for (const Segment& s : m) t += s.duration;
-  return t;
-}
-
 }  // namespace
 
 void measure(StrategyRun& run) {

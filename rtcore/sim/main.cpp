@@ -410,9 +410,7 @@ int run(int argc, char** argv) {
     } else {
       segments = {motion.move};
     }
-    double cycle_time = 0.0;
-    for (const Segment& seg : segments) cycle_time += seg.duration;
-    Run r{s, simulate(c, segments, options), cycle_time, lines_slowed};
+    Run r{s, simulate(c, segments, options), motion_duration(segments), lines_slowed};
     if (!r.result.ran()) {
       std::cerr << "archi-sim: " << (gcode ? "program" : "move") << " refused under the "
                 << strategy_name(s) << " strategy: " << r.result.plan.reason << "\n";

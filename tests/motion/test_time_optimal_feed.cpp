@@ -382,8 +382,7 @@ TEST(TimeOptimalFeed, OnWeakDrivesThePlanPassesThePlanCheckWithEveryFeedChange) 
     const PlanVerdict verdict = check_plan(config.machine, config.control, motion);
     ASSERT_TRUE(verdict.ok) << verdict.reason;
     EXPECT_GE(std::max(verdict.peak_drive_force, verdict.peak_ramp_force), 0.85 * 100.0);
-    duration[strategy] = 0.0;
-    for (const Segment& seg : motion) duration[strategy] += seg.duration;
+    duration[strategy] = motion_duration(motion);
     std::printf("100 N %-9s %.4f s, plan check peak %.1f N (%.1f N under a feed change)\n",
                 std::string(strategy_name(config.control.strategy)).c_str(), duration[strategy],
                 verdict.peak_drive_force, verdict.peak_ramp_force);

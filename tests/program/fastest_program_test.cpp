@@ -25,12 +25,6 @@ Program example(const std::string& name) {
   return parsed.ok() ? parsed.value() : Program{};
 }
 
-double duration_of(const std::vector<Segment>& motion) {
-  double t = 0.0;
-  for (const Segment& s : motion) t += s.duration;
-  return t;
-}
-
 // The paper's move as a program (a rapid, dwells, the G1) on 100 N drives: its F asks for
 // more than the drives give, so only the time-optimal feed runs it, under every strategy, and
 // the minimum infinity norm runs it fastest.
@@ -91,10 +85,10 @@ TEST(FastestProgram, ACamContourNeverExceedsItsFeedAndIsNoSlowerThanAtItsFeed) {
   std::printf(
       "cam-contour.ngc: %.3f s at its feed, %.3f s time-optimal (%zu segments), "
       "fastest at %.4f of its F\n",
-      programmed->duration(), duration_of(motion), motion.size(), worst);
+      programmed->duration(), motion_duration(motion), motion.size(), worst);
   EXPECT_LE(worst, 1.0 + 1e-3);
   EXPECT_GE(worst, 0.99);
-  EXPECT_LE(duration_of(motion), programmed->duration());
+  EXPECT_LE(motion_duration(motion), programmed->duration());
   EXPECT_LT((motion.back().end - programmed->segments.back().end).norm(), 1e-9);
 }
 

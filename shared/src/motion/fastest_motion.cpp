@@ -2,11 +2,7 @@
 
 namespace archi {
 
-double FastestMotion::duration() const {
-  double t = 0.0;
-  for (const Segment& s : segments) t += s.duration;
-  return t;
-}
+double FastestMotion::duration() const { return motion_duration(segments); }
 
 FastestMotion fastest_within_check(
     const Machine& machine, const ControlSettings& control,

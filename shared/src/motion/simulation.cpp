@@ -15,19 +15,13 @@ const std::vector<Segment>& non_empty(const std::vector<Segment>& motion) {
   return motion;
 }
 
-double total_duration(const std::vector<Segment>& motion) {
-  double t = 0.0;
-  for (const Segment& s : motion) t += s.duration;
-  return t;
-}
-
 }  // namespace
 
 MotionSimulation::MotionSimulation(const MachineConfig& config, std::span<const Segment> motion,
                                    double settle_time)
     : config_(config),
       motion_(motion.begin(), motion.end()),
-      duration_(total_duration(non_empty(motion_))),
+      duration_(archi::motion_duration(non_empty(motion_))),
       controller_(config.machine, config.control),
       drives_(config, motion_.front().start) {
   const double period = config.control.period;

@@ -319,11 +319,9 @@ std::vector<Segment> chain_feed_segments(std::span<const Segment> chain, const F
   FeedState a = smoothed(0.0);
   double t0 = 0.0;
   for (const Knot& knot : kept) {
-    const FeedState b =
-        knot.join >= 0
-            ? FeedState{plan.segment_ends[static_cast<std::size_t>(knot.join)],
-                        smoothed(knot.time).rate, smoothed(knot.time).acceleration, knot.time}
-            : smoothed(knot.time);
+    // At a join, s is the join's exactly (the bisection's s_f is within 1e-12 s of it).
+    FeedState b = smoothed(knot.time);
+    if (knot.join >= 0) b.s = plan.segment_ends[static_cast<std::size_t>(knot.join)];
     // The chain's segment this part lies on: the one holding its middle.
     const double middle = 0.5 * (a.s + b.s);
     const auto k = static_cast<std::size_t>(std::min<std::ptrdiff_t>(

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
 #include <optional>
 #include <string>
 
@@ -316,10 +315,7 @@ std::optional<ProgramError> Planner::run(const Block& b) {
 
 }  // namespace
 
-double PlannedMotion::duration() const {
-  return std::accumulate(segments.begin(), segments.end(), 0.0,
-                         [](double t, const Segment& s) { return t + s.duration; });
-}
+double PlannedMotion::duration() const { return motion_duration(segments); }
 
 double peak_to_average_speed(Profile profile) {
   switch (profile) {

@@ -5,6 +5,7 @@
 // program planner's continuous_path.hpp). A segment is a plain value (no heap), so the
 // real-time core can hold a program in a fixed array.
 #include <cstdint>
+#include <span>
 
 #include "archi/model/pose.hpp"
 
@@ -61,5 +62,12 @@ struct Segment {
   Spindle spindle = Spindle::off;  ///< in force over the segment: the core sets it at its start
   double spindle_rpm = 0.0;        ///< S in force (rpm), recorded (the output is on or off)
 };
+
+/// s: how long a chain of segments runs, its durations added up.
+inline double motion_duration(std::span<const Segment> motion) {
+  double t = 0.0;
+  for (const Segment& s : motion) t += s.duration;
+  return t;
+}
 
 }  // namespace archi
