@@ -184,7 +184,7 @@ void MachineLink::estop() {
   for (const Request& r : dropped) deliver(r, refusal("not sent: E-STOP was pressed first"));
 }
 
-CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, const Request& r) {
+CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, Request& r) {
   if (r.kind != CommandKind::estop &&
       r.estop_generation != estop_generation_.load(std::memory_order_acquire))
     return refusal("not sent: E-STOP was pressed first");
@@ -197,20 +197,46 @@ CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, const Req
     }
   }
   try {
-    if (r.kind == CommandKind::estop) return client->estop();
-    if (r.kind != CommandKind::program_commit || r.program.empty()) return client->send(r.command);
-    CommandReply reply = client->send(Command::make(CommandKind::program_begin));
-    if (!reply.accepted) return reply;
-    for (const Segment& s : r.program) {
-      if (r.estop_generation != estop_generation_.load(std::memory_order_acquire))
-        return refusal("program load abandoned: E-STOP was pressed");
-      reply = client->send(Command::program_segment(s));
-      if (!reply.accepted) return reply;
+    if (r.kind == CommandKind::estop) {
+      feed_.reset();
+      return client->estop();
     }
-    return client->send(Command::make(CommandKind::program_commit));
+    if (r.kind != CommandKind::program_commit || r.program.empty()) return client->send(r.command);
+    // The program stays with this thread while it streams; a new one replaces it.
+    feed_.reset();
+    streamed_ = std::move(r.program);
+    feed_ = std::make_unique<ProgramFeed>(streamed_);
+    feed_generation_ = r.estop_generation;
+    const CommandReply loaded = feed_->load(*client);
+    if (!loaded.accepted || feed_->complete()) feed_.reset();
+    return loaded;
   } catch (const ProtocolError& e) {
+    feed_.reset();
     if (!client->core_alive()) client.reset();
     return refusal(QString::fromStdString(e.what()));
+  }
+}
+
+void MachineLink::top_up(CoreClient& client) {
+  if (feed_generation_ != estop_generation_.load(std::memory_order_acquire)) {
+    feed_.reset();  // an e-stop: the core stops the program; nothing more is sent
+    return;
+  }
+  try {
+    const std::optional<CommandReply> r = feed_->top_up(client, client.status());
+    if (r && !r->accepted) {
+      feed_.reset();  // the program holds at the end of what the core checked
+      Request failed;
+      failed.kind = CommandKind::program_commit;
+      deliver(failed, *r);
+      return;
+    }
+    if (feed_->complete()) feed_.reset();
+  } catch (const ProtocolError& e) {
+    feed_.reset();
+    Request failed;
+    failed.kind = CommandKind::program_commit;
+    deliver(failed, refusal(QString("the program's next part was not sent: %1").arg(e.what())));
   }
 }
 
@@ -224,7 +250,14 @@ void MachineLink::command_loop() {
       if (queue_.empty()) {
         const bool gui_alive =
             now_ns() - gui_alive_ns_.load(std::memory_order_acquire) < kGuiFrozen_ns;
-        if (client && client->holds_channel() && gui_alive) client->heartbeat();
+        if (client && client->holds_channel() && gui_alive) {
+          client->heartbeat();
+          if (feed_) {
+            lock.unlock();
+            top_up(*client);
+            lock.lock();
+          }
+        }
         continue;
       }
     }
@@ -232,11 +265,13 @@ void MachineLink::command_loop() {
     queue_.pop_front();
     lock.unlock();
     const CommandReply reply = execute(client, r);
+    if (!client) feed_.reset();
     pending_.fetch_sub(1, std::memory_order_acq_rel);
     deliver(r, reply);
     lock.lock();
   }
   lock.unlock();
+  feed_.reset();
   client.reset();  // releases the channel: a motion still running is stopped by the core
 }
 

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "archi/protocol/client.hpp"
+#include "archi/protocol/program_feed.hpp"
 
 namespace archi::console {
 
@@ -64,7 +65,9 @@ class MachineLink : public QObject {
   /// `on_reply` runs only while `context` still exists.
   void send(const Command& command, QObject* context = nullptr, ReplyHandler on_reply = {});
   /// Queues a program load (begin, segments, commit): the reply is the first refusal or the
-  /// commit's. An e-stop meanwhile abandons it between two records.
+  /// commit's. A program longer than the core's queue streams (protocol/program_feed.hpp):
+  /// the command thread sends its next part whenever the core has room, and a refusal of one
+  /// comes through commandAnswered(program_commit, …). An e-stop abandons it.
   void send_program(std::vector<Segment> segments, QObject* context = nullptr,
                     ReplyHandler on_reply = {});
   /// E-stop, whatever the command thread is doing: see the top of this file.
@@ -99,7 +102,9 @@ class MachineLink : public QObject {
   void deliver(const Request& r, const CommandReply& reply);
   /// The command thread: executes requests, keeps the heartbeat.
   void command_loop();
-  CommandReply execute(std::unique_ptr<CoreClient>& client, const Request& r);
+  CommandReply execute(std::unique_ptr<CoreClient>& client, Request& r);
+  /// Command thread: the streamed program's next part, if the core has room for it.
+  void top_up(CoreClient& client);
 
   QString shm_name_;
   std::unique_ptr<CoreClient> reader_;
@@ -118,6 +123,11 @@ class MachineLink : public QObject {
   std::deque<Request> queue_;
   bool quit_ = false;
   std::atomic<int> pending_{0};
+
+  // Command thread only: the program being streamed, and the e-stop generation it began in.
+  std::vector<Segment> streamed_;
+  std::unique_ptr<ProgramFeed> feed_;
+  std::uint64_t feed_generation_ = 0;
   std::atomic<std::uint64_t> estop_generation_{0};
   /// CLOCK_MONOTONIC of the GUI's last poll: the channel's heartbeat stops when the GUI
   /// freezes, so that the core's watchdog still sees a console that cannot react.

@@ -18,6 +18,7 @@
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/protocol/layout.hpp"
+#include "archi/protocol/program_feed.hpp"
 #include "ctl_errors.hpp"
 #include "motion_wait.hpp"
 #include "report.hpp"
@@ -137,8 +138,8 @@ int stop_on_interrupt(CoreClient& core, const RunProgress& progress) {
 }
 
 /// Follows the started program until it ends, faults, is stopped or interrupted.
-int follow(CoreClient& core, RunProgress& progress, const InterruptFlag& interrupt, const Pose& end,
-           std::uint64_t started_at) {
+int follow(CoreClient& core, ProgramFeed& feed, RunProgress& progress,
+           const InterruptFlag& interrupt, const Pose& end, std::uint64_t started_at) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -166,6 +167,16 @@ int follow(CoreClient& core, RunProgress& progress, const InterruptFlag& interru
       continue;
     }
     progress.observe(s);
+    if (const auto topped = feed.top_up(core, s); topped && !topped->accepted) {
+      live.clear();
+      std::cerr << "archi-ctl: the core refused the program's next part ("
+                << reject_reason_name(topped->reason) << "): " << topped->message()
+                << "; stopping it along its path\n";
+      const CommandReply stop = core.stop_program();
+      if (!stop.accepted) std::cerr << "stop: " << stop.message() << "\n";
+      wait_for_rest(core, 10.0);
+      return kRefused;
+    }
     if (s.state == CoreState::fault) {
       live.clear();
       std::cerr << "archi-ctl: fault at " << line_named(progress, progress.line()) << ": "
@@ -183,7 +194,11 @@ int follow(CoreClient& core, RunProgress& progress, const InterruptFlag& interru
         return kRefused;
       }
       std::cout << std::fixed << std::setprecision(1) << "program done in " << elapsed()
-                << " s: at rest at " << pose_for_operator(s.pose) << "\n";
+                << " s: at rest at " << pose_for_operator(s.pose);
+      if (feed.streams())
+        std::cout << "; streamed in " << feed.batches() << " parts, held " << s.program_starved
+                  << " times for want of the next";
+      std::cout << "\n";
       return 0;
     }
     live.show(progress.summary(elapsed()));
@@ -233,15 +248,22 @@ int run_program(CoreClient& core, const RunRequest& request) {
   const PlannedMotion& motion = *planned;
   RunProgress progress(motion, read_lines(request.file));
 
+  ProgramFeed feed(motion.segments);
+  if (feed.streams() && !request.wait) {
+    std::cerr << "archi-ctl: " << request.file.string() << ": " << motion.segments.size()
+              << " segments, more than the core's queue of " << kProgramCapacity
+              << ": archi-ctl streams it while it runs, so run it without --no-wait\n";
+    return kRefused;
+  }
   const InterruptFlag interrupt;
-  const CommandReply loaded = core.send_program(motion.segments);
+  const CommandReply loaded = feed.load(core);
   if (!loaded.accepted) return refused(loaded, "program", progress, motion);
   if (interrupt.raised()) {
     std::cout << "interrupted before the start: the program is loaded, nothing moved\n";
     return kInterrupted;
   }
-  const CommandReply feed = core.set_feed_override(request.feed_override);
-  if (!feed.accepted) return refused(feed, "feed override", progress, motion);
+  const CommandReply override = core.set_feed_override(request.feed_override);
+  if (!override.accepted) return refused(override, "feed override", progress, motion);
   core.skip_telemetry();
   const std::uint64_t sent_at = core.status().tick;
   const CommandReply started = core.start_program();
@@ -258,7 +280,7 @@ int run_program(CoreClient& core, const RunRequest& request) {
     std::cout << "started: the core runs it to its end (--no-wait)\n";
     return 0;
   }
-  return follow(core, progress, interrupt, motion.end, sent_at);
+  return follow(core, feed, progress, interrupt, motion.end, sent_at);
 }
 
 }  // namespace archi::ctl

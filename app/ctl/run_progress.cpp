@@ -23,6 +23,9 @@ void RunProgress::advance(std::span<const TelemetrySample> samples, double perio
 }
 
 void RunProgress::observe(const StatusSnapshot& status) {
+  streams_ = streams_ || status.program_more;
+  starved_ = status.program_starved;
+  if (status.program_segment >= 0) queued_ = status.program_checked - status.program_segment;
   if (status.program_segment < 0 ||
       static_cast<std::size_t>(status.program_segment) + 1 >= starts_.size())
     return;
@@ -50,8 +53,13 @@ std::string RunProgress::summary(double elapsed_s) const {
   char numbers[160];
   std::snprintf(numbers, sizeof numbers, "segment %d/%zu  %.1f %% of %.1f s  elapsed %.1f s",
                 segment_ + 1, starts_.size() - 1, percent, total_s_, elapsed_s);
-  if (line_ < 1) return numbers;
-  return "line " + std::to_string(line_) + " [" + line_text(line_) + "]  " + numbers;
+  std::string text = numbers;
+  if (streams_) {
+    std::snprintf(numbers, sizeof numbers, "  queue %d  held %u×", queued_, starved_);
+    text += numbers;
+  }
+  if (line_ < 1) return text;
+  return "line " + std::to_string(line_) + " [" + line_text(line_) + "]  " + text;
 }
 
 }  // namespace archi

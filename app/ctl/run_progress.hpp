@@ -32,10 +32,17 @@ class RunProgress {
   double total_time() const { return total_s_; }      ///< s of the program (100 % feed)
   /// The text of program line `line`, trimmed, at most `width` characters.
   std::string line_text(int line, std::size_t width = 48) const;
-  /// "line 30 [N30 G1 X1187.998 …]  segment 12/1063  4.0 % of 12.4 s  elapsed 0.6 s".
+  /// "line 30 [N30 G1 X1187.998 …]  segment 12/1063  4.0 % of 12.4 s  elapsed 0.6 s", and
+  /// for a streamed program "  queue 7168  held 0×": the checked segments ahead of the
+  /// running one, and how often the program ran dry and held.
   std::string summary(double elapsed_s) const;
+  /// Times a streamed program ran dry and held until its next part came.
+  std::uint32_t starved() const { return starved_; }
 
  private:
+  bool streams_ = false;
+  int queued_ = 0;
+  std::uint32_t starved_ = 0;
   std::vector<double> starts_;  ///< program time at which each segment starts
   std::vector<std::string> lines_;
   double total_s_ = 0.0;

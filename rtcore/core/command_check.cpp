@@ -163,6 +163,11 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
     }
     case CommandKind::program_segment:
       return check_segment(c.segment, settings, why);
+    case CommandKind::program_commit:
+      if (c.value != 0.0 && c.value != 1.0)
+        return bad(why, RejectReason::out_of_range,
+                   "program commit's value is 1 (more segments follow) or 0 (the program's end)");
+      return RejectReason::none;
     case CommandKind::feed_override:
       if (!std::isfinite(c.value))
         return bad(why, RejectReason::not_finite, "feed override is NaN or infinite");

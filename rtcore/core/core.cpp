@@ -283,11 +283,61 @@ Setpoint Core::advance_jog(double dt) {
   return s;
 }
 
-void Core::start_trajectory(const Segment* segments, int count, bool program, double feed_limit) {
+void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
   trajectory_ = Trajectory{
       .segments = segments, .count = count, .program = program, .feed_limit = feed_limit};
   trajectory_.feed = trajectory_.feed_target = granted_feed();
+  trajectory_.streaming = program && program_more_;
+  for (int i = 1; i < count; ++i) trajectory_.checked_rest += segments[i].duration;
   trajectory_.find_block();
+}
+
+void Core::extend_program(int checked, double feed_limit, bool more) {
+  Trajectory& tr = trajectory_;
+  const bool running =
+      source_ == Source::trajectory && tr.program &&
+      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused);
+  program_feed_limit_ = std::min(program_feed_limit_, feed_limit);
+  program_checked_ = checked;
+  program_more_ = more;
+  if (running) {
+    for (int i = tr.count; i < checked; ++i) tr.checked_rest += tr.segments[i].duration;
+    tr.count = checked;
+    tr.streaming = more;
+    // Lowered where the batch needs it: the feed ramps down before the batch, since the
+    // trajectory was at least a stopping ramp away from the end of what was checked.
+    tr.feed_limit = std::min(tr.feed_limit, feed_limit);
+    if (tr.feed_target > granted_feed()) tr.feed_target = granted_feed();
+    if (tr.starving) {
+      tr.starving = false;
+      if (state_ == CoreState::moving && program_state_ == ProgramState::running)
+        tr.feed_target = granted_feed();
+      log("program queue refilled: resuming");
+    }
+    tr.find_block();
+  }
+}
+
+void Core::end_program_run() {
+  if (program_state_ != ProgramState::running && program_state_ != ProgramState::paused) return;
+  // A program that streamed no longer has its first segments, or not yet its last ones.
+  const bool whole = program_count_ <= static_cast<int>(kProgramCapacity) && !program_more_ &&
+                     program_checked_ == program_count_;
+  program_state_ = whole ? ProgramState::ready : ProgramState::empty;
+  if (!whole) {
+    program_count_ = program_checked_ = 0;
+    program_more_ = false;
+    log("the streamed program is unloaded: load it again to run it again");
+  }
+}
+
+int Core::oldest_kept_segment() const {
+  const bool running =
+      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) &&
+      source_ == Source::trajectory && trajectory_.program;
+  int oldest = running ? trajectory_.index : 0;
+  if (plan_pending_) oldest = std::min(oldest, plan_window_first_);
+  return oldest;
 }
 
 void Core::Trajectory::find_block() {
@@ -302,17 +352,20 @@ void Core::Trajectory::find_block() {
 // Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
 // so the ramp starts once the block's rest R is within f²/(2·rate) (and one tick), at
 // r = f²/(2R) ≤ rate, the rate the plan check covered; r is recomputed every tick. The last
-// block ends at rest anyway.
+// block ends at rest anyway. A streamed program that runs dry holds the same way at the end
+// of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
   Trajectory& tr = trajectory_;
   if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
   const double rate = config_.control.feed_ramp_rate();
+  if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
+  const double starving = starvation_ramp(dt, rate);
   const double f = tr.feed;
   if (!tr.block_stop) {
-    if (!single_block_ || !tr.program || state_ != CoreState::moving ||
-        program_state_ != ProgramState::running || tr.block_end >= tr.count ||
-        tr.block_end == tr.released_block_end || tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
-      return rate;
+    if (!single_block_ || !tr.program || program_state_ != ProgramState::running ||
+        tr.block_end >= tr.count || tr.block_end == tr.released_block_end ||
+        tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
+      return starving > 0.0 ? starving : rate;
     tr.block_stop = true;
     tr.stop_at = tr.block_end;
     tr.feed_target = 0.0;
@@ -322,6 +375,27 @@ double Core::feed_ramp_rate(double dt) {
   }
   // Past it by a fraction of a tick's travel once the feed is nearly 0: the rest at full rate.
   const double rest = tr.index < tr.stop_at ? tr.to_block_end() : 0.0;
+  const double block = rest > 0.0 ? std::min(rate, f * f / (2.0 * rest)) : rate;
+  return std::max(block, starving);
+}
+
+double Core::starvation_ramp(double dt, double rate) {
+  Trajectory& tr = trajectory_;
+  if (!tr.streaming || tr.index >= tr.count) return 0.0;
+  const double f = tr.feed;
+  const double rest = tr.to_checked_end();
+  if (!tr.starving) {
+    // Judged for the next tick, with the feed still rising at the full rate (a resume just
+    // before): where the ramp starts, f²/(2·rest) is then at most the rate, so it comes to rest
+    // at the end of what was checked, never beyond it.
+    const double next = f + rate * dt;
+    if (rest > next * next / (2.0 * rate) + 2.0 * next * dt) return 0.0;
+    tr.starving = true;
+    ++starved_;
+    status_dirty_ = true;
+    log("program queue ran dry: holding at the end of the checked segments until more arrive");
+  }
+  tr.feed_target = 0.0;
   return rest > 0.0 ? std::min(rate, f * f / (2.0 * rest)) : rate;
 }
 
@@ -333,8 +407,15 @@ Setpoint Core::advance_trajectory(double dt) {
   const double feed_rate = (tr.feed - f0) / dt;
   tr.t += 0.5 * (f0 + tr.feed) * dt;
   while (tr.index < tr.count && tr.t >= tr.segments[tr.index].duration) {
+    if (tr.streaming && tr.index + 1 == tr.count) {
+      // Starved, the last fraction of a tick's travel: held at the end of what was checked.
+      tr.t = tr.segments[tr.index].duration;
+      tr.feed = 0.0;
+      break;
+    }
     tr.t -= tr.segments[tr.index].duration;
     ++tr.index;
+    if (tr.index < tr.count) tr.checked_rest -= tr.segments[tr.index].duration;
     tr.find_block();
   }
   if (tr.index >= tr.count) {  // done: at rest at the last segment's end
@@ -342,7 +423,7 @@ Setpoint Core::advance_trajectory(double dt) {
     const Pose end = sample(last, last.duration).pose;
     if (state_ == CoreState::moving) {
       state_ = CoreState::enabled;
-      if (tr.program) program_state_ = ProgramState::ready;
+      if (tr.program) end_program_run();
       log(tr.program ? "program done" : "move done");
       if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
     }
@@ -620,9 +701,7 @@ void Core::finish_stop(bool rested) {
     source_ = Source::measured;
     log("controlled stop done: drives off");
   }
-  if (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) {
-    program_state_ = ProgramState::ready;
-  }
+  end_program_run();
   stop_reason_ = StopReason::none;
   status_dirty_ = true;
 }
@@ -645,9 +724,7 @@ void Core::latch(FaultCode fault, std::string_view text) {
   state_ = CoreState::fault;
   source_ = Source::measured;
   stop_reason_ = StopReason::none;
-  if (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) {
-    program_state_ = ProgramState::ready;
-  }
+  end_program_run();
   status_dirty_ = true;
 }
 
@@ -727,6 +804,10 @@ void Core::publish_status() {
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
   st.program = program_state_;
   st.program_segments = program_count_;
+  st.program_more = program_more_;
+  st.program_checked = program_checked_;
+  st.program_starved = starved_;
+  st.program_capacity = static_cast<std::int32_t>(kProgramCapacity);
   const bool running =
       source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
   st.program_segment = running ? trajectory_.running_segment() : -1;

@@ -28,6 +28,7 @@
 #include "loop_statistics.hpp"
 #include "planner.hpp"
 #include "realtime.hpp"
+#include "segment_window.hpp"
 #include "work_offset_store.hpp"
 
 namespace archi {
@@ -107,14 +108,20 @@ class Core {
 
   /// A move or program being followed: segments, where along them, and the feed.
   struct Trajectory {
-    const Segment* segments = nullptr;
-    int count = 0;
+    SegmentWindow segments;
+    int count = 0;  ///< segments checked: the motion runs to the end of segments[count − 1]
     int index = 0;
     double t = 0.0;     ///< s into segments[index] (trajectory time)
     double feed = 1.0;  ///< current rate of trajectory time
     double feed_target = 1.0;
     bool program = false;
     double feed_limit = 1.0;  ///< the highest feed its plan check covered (PlanResult)
+    // A streamed program: more segments are to come after segments[count − 1]. The duration
+    // of the checked segments after segments[index]; starving: the feed ramps to 0 by the end
+    // of what is checked, where it holds until the next batch is (starved_ counts these).
+    bool streaming = false;
+    double checked_rest = 0.0;
+    bool starving = false;
     // The block (source line) segments[index] belongs to: the first segment after it, and the
     // duration of its segments after segments[index].
     int block_end = 0;
@@ -131,6 +138,10 @@ class Core {
     }
     /// Trajectory time to the end of the block (s).
     [[nodiscard]] double to_block_end() const { return segments[index].duration - t + block_rest; }
+    /// Trajectory time to the end of the checked segments (s).
+    [[nodiscard]] double to_checked_end() const {
+      return segments[index].duration - t + checked_rest;
+    }
   };
   /// The feed the operator asked for, within what the running motion's check covered.
   [[nodiscard]] double granted_feed() const {
@@ -195,7 +206,19 @@ class Core {
   void watch_period(const TickTiming& timing);
   Setpoint advance(double dt);
   /// Follows `count` checked segments from their start, at the granted feed. Real-time.
-  void start_trajectory(const Segment* segments, int count, bool program, double feed_limit);
+  void start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit);
+  /// The feed's ramp to a hold at the end of a streamed program's checked segments, once it is
+  /// within the distance the ramp needs: the ramp rate (1/s) it takes, or 0 when the program
+  /// is not starving. Real-time.
+  double starvation_ramp(double dt, double rate);
+  /// A streamed batch passed its check: the program may go on to segment `checked` − 1, at
+  /// most at `feed_limit`, and `more` follow. Real-time.
+  void extend_program(int checked, double feed_limit, bool more);
+  /// A program's run ended (at its end, stopped, or a fault): it stays ready to run again if
+  /// the core still holds all of it, and is unloaded if it streamed. Real-time.
+  void end_program_run();
+  /// The oldest segment the core must keep: slots before it may take new segments. Real-time.
+  [[nodiscard]] int oldest_kept_segment() const;
   /// The feed's ramp rate this tick (1/s): the checked one, or lower so that a single block
   /// stop ends where its block ends. Starts that stop when it is due. Real-time.
   double feed_ramp_rate(double dt);
@@ -268,10 +291,17 @@ class Core {
   Trajectory trajectory_;
   std::uint64_t motion_ = 0;  ///< counts the moves and programs started: which one runs
   Segment move_segment_;
+  // The program: a ring of kProgramCapacity segments (SegmentWindow). A program longer than
+  // the ring streams: it is committed in batches, each checked against the end of the one
+  // before, while the running segment frees the slots behind it.
   std::array<Segment, kProgramCapacity> program_{};
-  int program_count_ = 0;
+  int program_count_ = 0;      ///< segments received since program_begin
+  int program_checked_ = 0;    ///< of these, checked (the rest is the batch being loaded)
+  bool program_more_ = false;  ///< the last commit said more segments follow
+  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry and held (since start)
   ProgramState program_state_ = ProgramState::empty;
-  double program_motion_ = 0.0;    ///< s: the loaded segments' durations, added up
+  double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
+  int plan_window_first_ = 0;      ///< the pending check's first segment (kept while it runs)
   MotionContext program_context_;  ///< what the committed program was checked in
   double feed_override_ = 1.0;
   bool single_block_ = false;

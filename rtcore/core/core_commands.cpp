@@ -292,7 +292,8 @@ void Core::on_work_offset(const Command& c) {
   }
   if (program_state_ == ProgramState::loading || program_state_ == ProgramState::ready) {
     program_state_ = ProgramState::empty;
-    program_count_ = 0;
+    program_count_ = program_checked_ = 0;
+    program_more_ = false;
     program_motion_ = 0.0;
     t << "; program unloaded (planned with the old offsets): load it again";
   }
@@ -469,9 +470,14 @@ void Core::cancel_plan(std::string_view why) {
   planner_.cancel(plan_ticket_);
   plan_answered_ = true;
   if (plan_kind_ == CommandKind::program_commit) {
-    program_state_ = ProgramState::empty;
-    program_count_ = 0;
     program_motion_ = 0.0;
+    if (program_state_ == ProgramState::loading) {
+      program_state_ = ProgramState::empty;
+      program_count_ = 0;
+      program_checked_ = 0;
+    } else {
+      program_count_ = program_checked_;  // a streamed batch: dropped
+    }
   }
   if (plan_kind_ == CommandKind::select_strategy) {
     answer_plan(
@@ -495,24 +501,38 @@ void Core::take_plan_results() {
   Text t;
   const bool same_context = context() == plan_context_;
   if (r->kind == CommandKind::program_commit) {
+    program_motion_ = 0.0;
+    const bool batch = program_state_ != ProgramState::loading;
     if (r->ok && same_context) {
-      program_state_ = ProgramState::ready;
-      program_context_ = plan_context_;
-      program_feed_limit_ = r->feed_limit;
+      if (batch) {
+        extend_program(program_count_, r->feed_limit, r->open_end);
+      } else {
+        program_state_ = ProgramState::ready;
+        program_context_ = plan_context_;
+        program_feed_limit_ = r->feed_limit;
+        program_checked_ = program_count_;
+        program_more_ = r->open_end;
+      }
       status_dirty_ = true;
       answer_plan(true, RejectReason::none, text_of(r->text));
       return;
     }
-    program_state_ = ProgramState::empty;
-    program_count_ = 0;
-    program_motion_ = 0.0;
     if (r->ok) {
       describe_change(plan_context_, t);
       t << " while the program was being checked: load it again";
-      answer_plan(false, RejectReason::wrong_state, t.view());
-    } else {
-      answer_plan(false, r->reason, text_of(r->text));
     }
+    if (batch) {
+      // The batch is dropped; what was checked runs on and holds at its end.
+      program_count_ = program_checked_;
+      if (!r->ok) t << text_of(r->text);
+      answer_plan(false, r->ok ? RejectReason::wrong_state : r->reason, t.view());
+      return;
+    }
+    program_state_ = ProgramState::empty;
+    program_count_ = 0;
+    program_checked_ = 0;
+    answer_plan(false, r->ok ? RejectReason::wrong_state : r->reason,
+                r->ok ? t.view() : text_of(r->text));
     return;
   }
   if (!r->ok) {
@@ -540,7 +560,7 @@ void Core::take_plan_results() {
     return;
   }
   move_segment_ = from_wire(r->segment);
-  start_trajectory(&move_segment_, 1, false, r->feed_limit);
+  start_trajectory(SegmentWindow{&move_segment_, 1}, 1, false, r->feed_limit);
   ++motion_;
   state_ = CoreState::moving;
   source_ = Source::trajectory;
@@ -560,46 +580,77 @@ void Core::on_program(const Command& c) {
         return;
       }
       program_count_ = 0;
+      program_checked_ = 0;
+      program_more_ = false;
       program_motion_ = 0.0;
       program_state_ = ProgramState::loading;
       reply(c.sequence, true, RejectReason::none, "loading a program");
       return;
-    case CommandKind::program_segment:
-      if (program_state_ != ProgramState::loading || plan_pending_) {
+    case CommandKind::program_segment: {
+      const bool first_part = program_state_ == ProgramState::loading && !plan_pending_;
+      const bool streaming = program_more_ && (program_state_ == ProgramState::ready || running);
+      if (!first_part && !streaming) {
         reply(c.sequence, false, RejectReason::program_invalid,
-              "no program being loaded: send program_begin first");
+              program_state_ == ProgramState::loading
+                  ? "the program is being checked: wait for program_commit's answer"
+                  : "no program being loaded or streaming: send program_begin first");
         return;
       }
-      if (static_cast<std::size_t>(program_count_) >= kProgramCapacity) {
-        t << "a program holds at most " << kProgramCapacity << " segments";
+      if (program_count_ - oldest_kept_segment() >= static_cast<int>(kProgramCapacity)) {
+        t << "the core's program queue is full (" << static_cast<int>(kProgramCapacity)
+          << " segments): send more as the running segment frees slots";
         reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;
       }
       if (program_motion_ + c.segment.duration > settings_.max_program_motion) {
-        t << "a program holds at most ";
+        t << "a program commit holds at most ";
         t.fixed(settings_.max_program_motion, 0)
-            << " s of motion (so that its check stays bounded): split it";
+            << " s of motion (so that its check stays bounded): commit it in parts";
         reply(c.sequence, false, RejectReason::program_invalid, t.view());
         return;
       }
       program_motion_ += c.segment.duration;
-      program_[static_cast<std::size_t>(program_count_++)] = from_wire(c.segment);
+      program_[static_cast<std::size_t>(program_count_) % kProgramCapacity] = from_wire(c.segment);
+      ++program_count_;
       status_dirty_ = true;
       t << "segment " << program_count_;
       reply(c.sequence, true, RejectReason::none, t.view());
       return;
+    }
     case CommandKind::program_commit: {
-      if (program_state_ != ProgramState::loading || plan_pending_) {
-        reply(c.sequence, false, RejectReason::program_invalid,
-              "no program being loaded: send program_begin first");
+      const bool first_part = program_state_ == ProgramState::loading;
+      const bool batch = program_more_ && (program_state_ == ProgramState::ready || running);
+      if ((!first_part && !batch) || plan_pending_) {
+        reply(c.sequence, false,
+              plan_pending_ ? RejectReason::wrong_state : RejectReason::program_invalid,
+              plan_pending_ ? "a plan check is in progress: commit once it is answered"
+                            : "no program being loaded: send program_begin first");
         return;
       }
       PlanRequest r;
       r.sequence = c.sequence;
       r.kind = CommandKind::program_commit;
-      r.chain = program_.data();
-      r.count = program_count_;
-      submit_plan(r, controller_.strategy(), controller_.preload());
+      r.segments = SegmentWindow{program_.data(), static_cast<std::int32_t>(kProgramCapacity)};
+      r.open_end = c.value == 1.0;
+      if (first_part) {
+        r.first = 0;
+        r.count = program_count_;
+        r.feed_limit = kMaxFeedOverride;
+      } else {
+        if (program_count_ == program_checked_) {
+          reply(c.sequence, false, RejectReason::program_invalid,
+                "no segments since the last commit: send the next batch first");
+          return;
+        }
+        // The batch with the checked segment it joins, whose end alone is sampled again, at
+        // most at the feed the program already runs at (a lower one lowers it).
+        r.first = program_checked_ - 1;
+        r.count = program_count_ - r.first;
+        r.start_time = r.segments[r.first].duration;
+        r.feed_limit = program_feed_limit_;
+      }
+      if (submit_plan(r, controller_.strategy(), controller_.preload()))
+        plan_window_first_ = r.first;
       return;
     }
     case CommandKind::program_start: {
@@ -636,7 +687,9 @@ void Core::on_program(const Command& c) {
         reply(c.sequence, false, RejectReason::wrong_state, t.view());
         return;
       }
-      start_trajectory(program_.data(), program_count_, true, program_feed_limit_);
+      start_trajectory(SegmentWindow{program_.data(), static_cast<std::int32_t>(kProgramCapacity)},
+                       program_checked_, true, program_feed_limit_);
+      starved_ = 0;
       ++motion_;
       state_ = CoreState::moving;
       source_ = Source::trajectory;
@@ -723,12 +776,14 @@ void Core::on_strategy(const Command& c) {
   PlanRequest r;
   r.sequence = c.sequence;
   r.kind = CommandKind::select_strategy;
-  r.chain = trajectory_.segments + trajectory_.index;
+  r.segments = trajectory_.segments;
+  r.first = trajectory_.index;
   r.count = trajectory_.count - trajectory_.index;
   r.start_time = trajectory_.t;
-  r.first_segment = trajectory_.index;
+  r.open_end = trajectory_.streaming;
   r.feed_limit = trajectory_.feed_limit;
   if (!submit_plan(r, c.strategy, c.value)) return;
+  plan_window_first_ = r.first;
   plan_motion_ = motion_;
   plan_strategy_ = c.strategy;
   plan_preload_ = c.value;

@@ -83,7 +83,7 @@ bool Core::begin_degraded_stop(int failed, double dt, Text& why) {
       for (const double fraction : kRampFractions) {
         rate = fraction * config_.control.feed_ramp_rate();
         stop = check_trajectory_stop(config_.machine, failed, least, tr.segments, tr.count,
-                                     tr.index, tr.t, tr.feed, rate);
+                                     tr.index, tr.t, tr.feed, rate, tr.streaming);
         // Only the force limit can be helped by a gentler ramp, which goes further.
         if (stop.feasible || stop.min_conditioning < least) break;
       }
@@ -94,7 +94,9 @@ bool Core::begin_degraded_stop(int failed, double dt, Text& why) {
   }
   if (!stop.feasible) {
     why << "no degraded stop: ";
-    if (stop.min_conditioning < least) {
+    if (stop.past_checked_end) {
+      why << "it would run past the streamed program's checked segments";
+    } else if (stop.min_conditioning < least) {
       why << "drives ";
       list_drives_but(failed, why);
       why << " poorly conditioned (|k" << (failed + 1) << "| ";

@@ -41,8 +41,8 @@ void check(const Machine& machine, int failed, double min_conditioning, const Se
 }  // namespace
 
 ThreeDriveStop check_trajectory_stop(const Machine& machine, int failed, double min_conditioning,
-                                     const Segment* segments, int count, int index, double t,
-                                     double feed, double rate) {
+                                     SegmentWindow segments, int count, int index, double t,
+                                     double feed, double rate, bool open_end) {
   ThreeDriveStop out;
   if (!(rate > 0.0) || index >= count) return out;
   out.duration = std::max(feed, 0.0) / rate;
@@ -54,6 +54,11 @@ ThreeDriveStop check_trajectory_stop(const Machine& machine, int failed, double 
     const double f = std::max(feed - rate * u, 0.0);
     const double tau = t + feed * u - 0.5 * rate * u * u;
     while (i < count && tau - start >= segments[i].duration) start += segments[i++].duration;
+    if (i >= count && open_end) {
+      out.feasible = false;
+      out.past_checked_end = true;
+      break;
+    }
     if (i >= count) {  // the motion ends first, at rest at its end
       const Segment& last = segments[count - 1];
       check(machine, failed, min_conditioning,

@@ -9,6 +9,7 @@
 #include "archi/model/machine.hpp"
 #include "archi/trajectory/jog.hpp"
 #include "archi/trajectory/segment.hpp"
+#include "segment_window.hpp"
 
 namespace archi {
 
@@ -18,14 +19,16 @@ struct ThreeDriveStop {
   double min_conditioning = 1.0;  ///< the least |k_f| met
   double peak_force = 0.0;        ///< N: the largest three-drive force met
   double duration = 0.0;          ///< s to rest
+  bool past_checked_end = false;  ///< a streamed program's stop would run past what was checked
 };
 
 /// The trajectory's stop: trajectory time `t` into segments[index] of `count`, the feed
 /// ramping from `feed` to 0 at `rate` (1/s). Drive `failed` (0..3) makes no force.
-/// Real-time.
+/// `open_end`: a streamed program goes on after segments[count − 1] but only that far is
+/// checked, so a stop that would run past it is not feasible. Real-time.
 ThreeDriveStop check_trajectory_stop(const Machine& machine, int failed, double min_conditioning,
-                                     const Segment* segments, int count, int index, double t,
-                                     double feed, double rate);
+                                     SegmentWindow segments, int count, int index, double t,
+                                     double feed, double rate, bool open_end = false);
 
 /// The jog's stop: `jog` told to stop and stepped every `dt` until at rest (at most 2 s).
 /// Real-time.

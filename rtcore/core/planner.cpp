@@ -1,9 +1,11 @@
 #include "planner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "archi/distribution/force_distribution.hpp"
 #include "archi/motion/plan_check.hpp"
@@ -36,19 +38,28 @@ RejectReason reason_of(PlanRefusal refusal, CommandKind kind) {
 
 // A strategy change refused: the drive and the force first, so that they survive the reply's
 // 119 characters; the rest of the verdict's reason (its advice on durations) does not apply.
-std::string strategy_refusal(const PlanRequest& r, const PlanVerdict& v, const Machine& machine) {
+std::string strategy_refusal(const PlanRequest& r, std::span<const Segment> chain,
+                             const PlanVerdict& v, const Machine& machine) {
   if (v.code != PlanRefusal::drive_force || v.drive < 0) return v.reason;
   double into = v.time;  // the verdict's time runs from the start of chain[0]
-  for (int i = 0; i < v.segment && i < r.count; ++i) into -= r.chain[i].duration;
+  for (int i = 0; i < v.segment && i < static_cast<int>(chain.size()); ++i)
+    into -= chain[i].duration;
   const std::string strategy(strategy_name(r.control.strategy));
   char text[kTextCapacity];
   std::snprintf(text, sizeof text,
                 "%s: drive %d would need %.1f N (limit %.0f N)%s, segment %d at %.3f s; strategy "
                 "unchanged",
                 strategy.c_str(), v.drive + 1, v.demand, machine.limits.drive_force,
-                v.under_feed_change ? " if the feed changed" : "", r.first_segment + v.segment + 1,
-                into);
+                v.under_feed_change ? " if the feed changed" : "", r.first + v.segment + 1, into);
   return text;
+}
+
+/// The request's segments, copied out of the loop's ring (this thread may allocate).
+std::vector<Segment> segments_of(const PlanRequest& r) {
+  std::vector<Segment> chain;
+  chain.reserve(static_cast<std::size_t>(std::max(r.count, 0)));
+  for (std::int32_t i = 0; i < r.count; ++i) chain.push_back(r.segments[r.first + i]);
+  return chain;
 }
 
 }  // namespace
@@ -58,7 +69,9 @@ PlanResult Planner::check(const PlanRequest& r) const {
   out.ticket = r.ticket;
   out.sequence = r.sequence;
   out.kind = r.kind;
+  out.open_end = r.open_end;
   PlanVerdict verdict;
+  std::vector<Segment> chain;
   std::string summary;
   PlanCheckOptions options;
   const auto started = std::chrono::steady_clock::now();
@@ -88,11 +101,12 @@ PlanResult Planner::check(const PlanRequest& r) const {
       verdict = check_plan(machine_, r.control, segment, options);
       summary = "move to " + describe_pose(segment.end);
     } else if (r.kind == CommandKind::select_strategy) {
+      chain = segments_of(r);
       options.start_time = r.start_time;
       options.feed_limit = r.feed_limit;
-      verdict =
-          check_plan(machine_, r.control,
-                     std::span<const Segment>(r.chain, static_cast<std::size_t>(r.count)), options);
+      options.open_end = r.open_end;
+      options.first_number = r.first + 1;
+      verdict = check_plan(machine_, r.control, chain, options);
       summary =
           "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
@@ -101,10 +115,19 @@ PlanResult Planner::check(const PlanRequest& r) const {
         copy_text(out.text, "the program is empty: send its segments before program_commit");
         return out;
       }
-      const std::span<const Segment> program(r.chain, static_cast<std::size_t>(r.count));
-      options.highest_feed = kMaxFeedOverride;
-      verdict = check_plan(machine_, r.control, program, options);
-      summary = "program of " + std::to_string(r.count) + " segments checked";
+      // A streamed batch comes with the segment before it (first > 0), checked before: only
+      // its end is sampled again, where the batch must join it.
+      chain = segments_of(r);
+      options.start_time = r.start_time;
+      options.highest_feed = r.feed_limit;
+      options.open_end = r.open_end;
+      options.first_number = r.first + 1;
+      verdict = check_plan(machine_, r.control, chain, options);
+      const int from = r.first > 0 ? r.first + 2 : 1;
+      summary = r.first > 0 ? "segments " + std::to_string(from) + "–" +
+                                  std::to_string(r.first + r.count) + " checked"
+                            : "program of " + std::to_string(r.count) + " segments checked" +
+                                  (r.open_end ? " (more to come)" : "");
     }
   } catch (const PathError& e) {
     out.reason =
@@ -126,7 +149,7 @@ PlanResult Planner::check(const PlanRequest& r) const {
   if (!verdict.ok) {
     out.reason = reason_of(verdict.code, r.kind);
     copy_text(out.text, r.kind == CommandKind::select_strategy
-                            ? strategy_refusal(r, verdict, machine_)
+                            ? strategy_refusal(r, chain, verdict, machine_)
                             : verdict.reason);
     return out;
   }

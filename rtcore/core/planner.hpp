@@ -19,12 +19,14 @@
 #include "archi/protocol/spsc_ring.hpp"
 #include "archi/protocol/timeouts.hpp"
 #include "archi/trajectory/segment.hpp"
+#include "segment_window.hpp"
 
 namespace archi {
 
-/// What to check: a `move` (from → to), a `program_commit` (chain), or a `select_strategy`
-/// during a move or a program: the rest of the motion (chain from `start_time` into its first
-/// segment) under the new strategy and preload in `control`.
+/// What to check: a `move` (from → to), a `program_commit` (a whole program, its first part, or
+/// a streamed batch joining what was checked before it), or a `select_strategy` during a move
+/// or a program: the rest of the motion (from `start_time` into its first segment) under the
+/// new strategy and preload in `control`.
 struct PlanRequest {
   std::uint32_t sequence = 0;            ///< the command being answered
   CommandKind kind = CommandKind::move;  ///< move, program_commit or select_strategy
@@ -32,14 +34,19 @@ struct PlanRequest {
   Vec3 from{};                           ///< move: the current setpoint (m, m, rad)
   Vec3 to{};                             ///< move: the target
   double duration = 0.0;                 ///< move: s
-  /// program, select_strategy: the loop's segments (program array or the move's segment),
-  /// untouched while the check is pending
-  const Segment* chain = nullptr;
-  std::int32_t count = 0;   ///< program, select_strategy: segments
-  double start_time = 0.0;  ///< select_strategy: s into chain[0] where the rest begins
-  std::int32_t first_segment =
-      0;  ///< select_strategy: chain[0]'s index in the motion (for the text)
-  /// select_strategy: the feed the running motion was granted, which the rest must keep
+  /// program_commit, select_strategy: `count` of the loop's segments from segment `first`,
+  /// untouched while the check is pending.
+  SegmentWindow segments;
+  std::int32_t first = 0;
+  std::int32_t count = 0;
+  /// select_strategy: s into segment `first` where the rest begins; a streamed batch: the
+  /// duration of segment `first`, the one before the batch, whose end the batch joins
+  double start_time = 0.0;
+  /// program_commit, select_strategy: more segments will follow (a streamed program), so
+  /// the last one need not end at rest (PlanCheckOptions::open_end)
+  bool open_end = false;
+  /// select_strategy: the feed the running motion was granted, which the rest must keep; a
+  /// streamed batch: the highest feed it is checked up to (the program's so far)
   double feed_limit = 1.0;
   ControlSettings control;   ///< strategy, preload and slack the check predicts forces with
   std::uint64_t ticket = 0;  ///< set by Planner::request
@@ -56,6 +63,7 @@ struct PlanResult {
   double peak_drive_force = 0.0;  ///< N
   /// ok: the highest feed override the check covered (1 to kMaxFeedOverride)
   double feed_limit = 1.0;
+  bool open_end = false;          ///< program_commit: the request's (more segments follow)
   char text[kTextCapacity] = {};  ///< the refusal, or a short summary of the plan
 };
 

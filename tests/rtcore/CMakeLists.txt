@@ -2,7 +2,7 @@
 # and real archi-rtcore / archi-ctl processes on real shared memory (archi-ctl record included).
 archi_add_test(rtcore_protocol_test SOURCES protocol_test.cpp telemetry_csv_test.cpp LIBS archi_protocol
                LABEL threads)
-archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp
+archi_add_test(rtcore_core_test SOURCES core_test.cpp core_safety_test.cpp strategy_change_test.cpp loop_statistics_test.cpp work_offsets_core_test.cpp spindle_core_test.cpp streaming_core_test.cpp
                degraded_stop_check_test.cpp LIBS archi_core archi_program
                LABEL threads)
 target_include_directories(rtcore_core_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
@@ -38,3 +38,8 @@ add_dependencies(rtcore_continuous_path_test archi-rtcore)
 archi_add_test(rtcore_run_test SOURCES run_program_test.cpp LIBS archi_protocol
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)
 add_dependencies(rtcore_run_test archi-rtcore archi-ctl)
+# Programs longer than the core's queue, streamed: archi-ctl run of 10⁵ segments, a slow client.
+archi_add_test(rtcore_streamed_run_test SOURCES streamed_run_test.cpp LIBS archi_protocol archi_program
+               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+target_include_directories(rtcore_streamed_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
+add_dependencies(rtcore_streamed_run_test archi-rtcore archi-ctl)

@@ -573,37 +573,5 @@ TEST(Core, ClientOfAnotherProtocolVersionIsRefusedAndRecorded) {
   EXPECT_EQ(s.rejected_client_version, kProtocolVersion + 6);
 }
 
-// The planner's segment limit is the core's: a program the console plans as "Ready" is never
-// refused part-way while it loads (2049 to 4096 segments were, when the two limits differed).
-TEST(Core, EveryProgramThePlannerPassesFitsTheCore) {
-  auto zigzag = [](std::size_t moves) {
-    std::string text = "G90 G21 G61 F6000\n";  // from (1100, -550) mm, 1 mm there and back
-    for (std::size_t i = 0; i < moves; ++i) text += (i % 2 == 0) ? "G1 X1101\n" : "G1 X1100\n";
-    return text + "M2\n";
-  };
-  const Pose start(1.1, -0.55, 0.0);
-  const ParsedProgram fits = parse_program(zigzag(kProgramCapacity));
-  ASSERT_TRUE(fits.ok());
-  const PlannedProgram planned = plan_program(fits, start, ProgramPlanning{});
-  ASSERT_TRUE(planned.ok()) << planned.error().message;
-  ASSERT_EQ(planned->segments.size(), kProgramCapacity);
-
-  CoreHarness h;
-  ASSERT_TRUE(h.accepted(Command::make(CommandKind::program_begin)));
-  for (const Segment& s : planned->segments) {
-    const auto r = h.send(Command::program_segment(s));
-    ASSERT_TRUE(r && r->accepted) << "segment of line " << s.source_line << ": "
-                                  << (r ? r->message() : "no reply");
-  }
-
-  const PlannedProgram too_long =
-      plan_program(parse_program(zigzag(kProgramCapacity + 1)), start, ProgramPlanning{});
-  ASSERT_FALSE(too_long.ok());
-  EXPECT_NE(
-      too_long.error().message.find("more than " + std::to_string(kProgramCapacity) + " segments"),
-      std::string::npos)
-      << too_long.error().message;
-}
-
 }  // namespace
 }  // namespace archi

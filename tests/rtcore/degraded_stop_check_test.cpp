@@ -28,15 +28,18 @@ TEST(DegradedStopCheck, RefusesAStopThatRunsIntoTheThreeDrivesSingularity) {
   double t = 0.0;
   while (conditioning_at(m, paper, t, 0) > 0.28) t += 0.0005;
   ASSERT_GT(conditioning_at(m, paper, t, 0), kLeast);
-  const ThreeDriveStop stop = check_trajectory_stop(m, 0, kLeast, &paper, 1, 0, t, 1.0, kRate);
+  const ThreeDriveStop stop =
+      check_trajectory_stop(m, 0, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate);
   EXPECT_FALSE(stop.feasible) << "the stop goes on toward k1 = 0";
   EXPECT_LT(stop.min_conditioning, kLeast);
   EXPECT_NEAR(stop.duration, 0.1, 1e-12);
   // At a tenth of the feed the stop is short enough to stay where they are conditioned.
-  const ThreeDriveStop slow = check_trajectory_stop(m, 0, kLeast, &paper, 1, 0, t, 0.1, kRate);
+  const ThreeDriveStop slow =
+      check_trajectory_stop(m, 0, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 0.1, kRate);
   EXPECT_TRUE(slow.feasible) << slow.min_conditioning;
   // Without drive 2 the same stop is well conditioned all the way.
-  const ThreeDriveStop drive2 = check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate);
+  const ThreeDriveStop drive2 =
+      check_trajectory_stop(m, 1, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate);
   EXPECT_TRUE(drive2.feasible);
   EXPECT_GT(drive2.min_conditioning, 0.4);
 }
@@ -45,18 +48,22 @@ TEST(DegradedStopCheck, AGentlerRampNeedsLessForceAndEndsAtTheMotionsEndIfThatCo
   Machine m;
   const Segment paper = paper_move_segment();
   const double t = 0.5 * paper.duration;  // full speed, the middle of the move
-  const ThreeDriveStop normal = check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate);
+  const ThreeDriveStop normal =
+      check_trajectory_stop(m, 1, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate);
   const ThreeDriveStop gentle =
-      check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate / 4.0);
+      check_trajectory_stop(m, 1, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate / 4.0);
   ASSERT_TRUE(normal.feasible && gentle.feasible);
   EXPECT_LT(gentle.peak_force, normal.peak_force);
   // Drives just too weak for the normal ramp hold the gentle one.
   m.limits.drive_force = 0.5 * (normal.peak_force + gentle.peak_force);
-  EXPECT_FALSE(check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate).feasible);
-  EXPECT_TRUE(check_trajectory_stop(m, 1, kLeast, &paper, 1, 0, t, 1.0, kRate / 4.0).feasible);
+  EXPECT_FALSE(
+      check_trajectory_stop(m, 1, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate).feasible);
+  EXPECT_TRUE(
+      check_trajectory_stop(m, 1, kLeast, SegmentWindow{&paper, 1}, 1, 0, t, 1.0, kRate / 4.0)
+          .feasible);
   // Near its end the move ends at rest before the ramp would: checked up to there.
-  const ThreeDriveStop late = check_trajectory_stop(Machine{}, 1, kLeast, &paper, 1, 0,
-                                                    paper.duration - 0.001, 1.0, kRate / 4.0);
+  const ThreeDriveStop late = check_trajectory_stop(Machine{}, 1, kLeast, SegmentWindow{&paper, 1},
+                                                    1, 0, paper.duration - 0.001, 1.0, kRate / 4.0);
   EXPECT_TRUE(late.feasible);
 }
 

@@ -45,8 +45,9 @@ std::string segment_problem(const Segment& s) {
 
 /// What is wrong with the velocity at the start of motion[n] (and at the end of the last
 /// segment), empty when nothing: it must continue the previous segment's, and the motion
-/// starts (unless checked from `start_time` > 0) and ends at rest.
-std::string velocity_jump(std::span<const Segment> motion, int n, double start_time) {
+/// starts (unless checked from `start_time` > 0) and ends at rest (unless `open_end`).
+std::string velocity_jump(std::span<const Segment> motion, int n, double start_time, bool open_end,
+                          int first_number) {
   const Segment& seg = motion[n];
   const PoseRate in = sample(seg, 0.0).velocity;
   const PoseRate before =
@@ -56,23 +57,25 @@ std::string velocity_jump(std::span<const Segment> motion, int n, double start_t
                   : format(
                         "starts at %.4f m/s where segment %.0f ends at %.4f m/s; a continuous "
                         "path keeps its velocity at every join",
-                        in.head<2>().norm(), static_cast<double>(n), before.head<2>().norm());
+                        in.head<2>().norm(), static_cast<double>(first_number + n - 1),
+                        before.head<2>().norm());
   }
-  if (n + 1 == static_cast<int>(motion.size()) &&
+  if (!open_end && n + 1 == static_cast<int>(motion.size()) &&
       sample(seg, seg.duration).velocity.cwiseAbs().maxCoeff() > kJoinSpeedTolerance)
     return "does not end at rest: the last segment of a motion ends at a standstill";
   return {};
 }
 
-PlanVerdict refuse(PlanVerdict v, PlanRefusal code, int segment, double t, const Pose& x,
-                   const std::string& why) {
+/// Refused at motion[segment], which the reason numbers first_number + segment.
+PlanVerdict refuse(PlanVerdict v, PlanRefusal code, int segment, int first_number, double t,
+                   const Pose& x, const std::string& why) {
   v.ok = false;
   v.code = code;
   v.segment = segment;
   v.time = t;
   v.pose = x;
-  v.reason = "segment " + std::to_string(segment + 1) + format(", t = %.4f s", t) + ", at " +
-             describe_pose(x) + ": " + why;
+  v.reason = "segment " + std::to_string(first_number + segment) + format(", t = %.4f s", t) +
+             ", at " + describe_pose(x) + ": " + why;
   return v;
 }
 
@@ -284,13 +287,16 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
   for (int n = 0; n < static_cast<int>(motion.size()); ++n) {
     const Segment& seg = motion[n];
     if (const std::string problem = segment_problem(seg); !problem.empty())
-      return refuse(v, PlanRefusal::invalid_segment, n, t0, seg.start, problem);
+      return refuse(v, PlanRefusal::invalid_segment, n, options.first_number, t0, seg.start,
+                    problem);
     if (n > 0 && (seg.start - motion[n - 1].end).cwiseAbs().maxCoeff() > kJoinTolerance)
-      return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start,
-                    "does not start where segment " + std::to_string(n) + " ends, " +
-                        describe_pose(motion[n - 1].end) + "; join them");
-    if (const std::string jump = velocity_jump(motion, n, options.start_time); !jump.empty())
-      return refuse(v, PlanRefusal::discontinuous, n, t0, seg.start, jump);
+      return refuse(v, PlanRefusal::discontinuous, n, options.first_number, t0, seg.start,
+                    "does not start where segment " + std::to_string(options.first_number + n - 1) +
+                        " ends, " + describe_pose(motion[n - 1].end) + "; join them");
+    if (const std::string jump =
+            velocity_jump(motion, n, options.start_time, options.open_end, options.first_number);
+        !jump.empty())
+      return refuse(v, PlanRefusal::discontinuous, n, options.first_number, t0, seg.start, jump);
     // The first segment from options.start_time: what ran before it is not checked again.
     const double from = n == 0 ? std::clamp(options.start_time, 0.0, seg.duration) : 0.0;
     const int samples = static_cast<int>(std::ceil((seg.duration - from) / step - 1e-9));
@@ -302,11 +308,13 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       if (options.cancelled && --until_cancel_check <= 0) {
         until_cancel_check = kCancelEvery;
         if (options.cancelled(cancel_reason))
-          return refuse(v, PlanRefusal::cancelled, n, t0 + t, sp.pose, cancel_reason);
+          return refuse(v, PlanRefusal::cancelled, n, options.first_number, t0 + t, sp.pose,
+                        cancel_reason);
       }
       const Prediction p = predict(sp);
       if (!p.workspace.ok())
-        return refuse(v, PlanRefusal::workspace, n, t0 + t, sp.pose, p.workspace.describe());
+        return refuse(v, PlanRefusal::workspace, n, options.first_number, t0 + t, sp.pose,
+                      p.workspace.describe());
       v.peak_drive_speed = std::max(v.peak_drive_speed, p.speed);
       v.peak_drive_force = std::max(v.peak_drive_force, p.force);
       v.peak_ramp_force = std::max(v.peak_ramp_force, p.ramp_force);
@@ -337,7 +345,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       if (p.speed > lim.drive_speed) {
         v.drive = p.speed_drive;
         v.demand = p.speed;
-        return refuse(v, PlanRefusal::drive_speed, n, t0 + t, sp.pose,
+        return refuse(v, PlanRefusal::drive_speed, n, options.first_number, t0 + t, sp.pose,
                       format("drive %.0f would move at %.3f m/s (limit %.3f m/s); make this "
                              "segment last at least %.3f s",
                              p.speed_drive + 1.0, p.speed, lim.drive_speed,
@@ -363,7 +371,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
               peak_ramp_best);
         why += format("; make this segment last about %.3f s",
                       round_up_ms(seg.duration * peak_ramp / lim.drive_force));
-        return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
+        return refuse(v, PlanRefusal::drive_force, n, options.first_number, t0 + t, sp.pose, why);
       }
       v.drive = p.force_drive;
       v.demand = p.force;
@@ -380,7 +388,7 @@ PlanVerdict check_plan(const Machine& machine, const ControlSettings& control,
       why += format("; make this segment last about %.3f s",
                     round_up_ms(seg.duration * std::max(std::sqrt(peak_force / lim.drive_force),
                                                         peak_ramp / lim.drive_force)));
-      return refuse(v, PlanRefusal::drive_force, n, t0 + t, sp.pose, why);
+      return refuse(v, PlanRefusal::drive_force, n, options.first_number, t0 + t, sp.pose, why);
     }
     t0 += seg.duration;
   }

@@ -147,8 +147,8 @@ FastestProgram fastest_program(const Program& program, const Pose& start,
     out.planned = ProgramError{
         0, 0,
         "at the time-optimal feed the program needs " + std::to_string(fastest.segments.size()) +
-            " segments, more than the core's " + std::to_string(planning.max_segments) +
-            "; split it into smaller programs"};
+            " segments, more than the " + std::to_string(planning.max_segments) +
+            " planned at once" + "; split it into smaller programs"};
     return out;
   }
   PlannedMotion motion = programmed;

@@ -156,7 +156,7 @@ std::optional<ProgramError> Planner::push(int line, int column, const Segment& s
   if (motion_.segments.size() >= options_.max_segments)
     return ProgramError{line, column,
                         "the program needs more than " + std::to_string(options_.max_segments) +
-                            " segments, the most the core holds; split it into smaller "
+                            " segments, the most planned at once; split it into smaller "
                             "programs"};
   motion_.segments.push_back(s);
   at_ = s.end;

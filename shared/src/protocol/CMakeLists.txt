@@ -7,6 +7,7 @@ add_library(archi_protocol STATIC
   core_endpoint.cpp
   core_connection.cpp
   client.cpp
+  program_feed.cpp
   telemetry_csv.cpp
 )
 add_library(archi::protocol ALIAS archi_protocol)

@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <deque>
 #include <string>
 
 #include "archi/protocol/core_connection.hpp"
@@ -285,11 +287,63 @@ CommandReply CoreClient::move_to(const Pose& target, double duration_s, Profile 
 CommandReply CoreClient::send_program(std::span<const Segment> segments) {
   CommandReply r = call(CommandKind::program_begin);
   if (!r.accepted) return r;
-  for (const Segment& s : segments) {
-    r = send(Command::program_segment(s));
-    if (!r.accepted) return r;
+  r = send_segments(segments);
+  if (!r.accepted) return r;
+  return send(Command::program_commit(false));
+}
+
+CommandReply CoreClient::send_segments(std::span<const Segment> segments) {
+  if (segments.empty()) return local_reply(true, "no segments to send");
+  // The first one through send(): it takes the channel and checks the core is there.
+  CommandReply last = send(Command::program_segment(segments[0]));
+  if (!last.accepted) return last;
+  // The rest in flight together; replies come back in order, one tick after their command.
+  constexpr std::size_t kInFlight = kCommandRingSize / 2;
+  std::deque<std::uint32_t> in_flight;  // sequences pushed, not yet answered, in order
+  std::size_t pushed = 1;
+  std::size_t answered = 1;
+  std::int64_t deadline = 0;
+  auto renew_deadline = [&] {
+    deadline = monotonic_ns() + std::chrono::nanoseconds(kReplyTimeout).count();
+  };
+  renew_deadline();
+  while (answered < segments.size()) {
+    while (pushed < segments.size() && pushed - answered < kInFlight) {
+      Command c = Command::program_segment(segments[pushed]);
+      program_motion_s_ += c.segment.duration;
+      c.sequence = next_sequence();
+      c.checksum = command_checksum(c);
+      if (!command_->commands.push(c)) {
+        program_motion_s_ -= c.segment.duration;
+        break;
+      }
+      in_flight.push_back(c.sequence);
+      ++pushed;
+    }
+    ReplyRecord records[16];
+    std::uint64_t lost = 0;
+    while (const std::size_t n = core_->replies.read(reply_cursor_, records, 16, lost)) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (records[i].token != token_ || in_flight.empty() ||
+            records[i].reply.sequence != in_flight.front())
+          continue;
+        in_flight.pop_front();
+        last = records[i].reply;
+        ++answered;
+        renew_deadline();
+        if (!last.accepted) return last;  // the core changes nothing for the ones after it
+      }
+    }
+    if (lost > 0) throw ProtocolError("replies to program segments were lost: send it again");
+    if (monotonic_ns() > deadline) {
+      throw ProtocolError(std::string("no reply to a program segment within ") +
+                          std::to_string(kReplyTimeout.count()) +
+                          " ms: " + (core_alive() ? "the core is stalled" : "core lost"));
+    }
+    heartbeat();
+    pause_us(20);
   }
-  return send(Command::make(CommandKind::program_commit));
+  return last;
 }
 
 CommandReply CoreClient::set_single_block(bool on) { return send(Command::single_block(on)); }

@@ -63,6 +63,12 @@ Command Command::program_segment(const Segment& segment) {
   return c;
 }
 
+Command Command::program_commit(bool more) {
+  Command c = make(CommandKind::program_commit);
+  c.value = more ? 1.0 : 0.0;
+  return c;
+}
+
 Command Command::feed_override(double ratio) {
   Command c = make(CommandKind::feed_override);
   c.value = ratio;

@@ -64,6 +64,12 @@ struct PlanCheckOptions {
   /// s into the first segment where the check begins: the part before it has already run
   /// (a strategy change mid-motion checks only the rest). Clamped to the segment.
   double start_time = 0.0;
+  /// The motion goes on past its last segment (a streamed program whose next segments are
+  /// still to come): the last one need not end at rest. Where the rest never arrives the core
+  /// ramps the feed to 0 by the end of what was checked, a feed change this check covers.
+  bool open_end = false;
+  /// The number a refusal gives motion[0] ("segment 12, t = …"): its place in a longer program.
+  int first_number = 1;
   /// f_max: the highest feed ratio covered, 1 (the programmed feed) to kMaxFeedOverride. Drive
   /// speeds, friction and feed changes are checked for every feed up to it.
   double feed_limit = 1.0;

@@ -38,12 +38,16 @@
 
 namespace archi {
 
+/// Segments a program may plan into: the client holds them all (a few hundred bytes each),
+/// the core only kProgramCapacity at a time (the rest streams, protocol/program_feed.hpp).
+inline constexpr std::size_t kMaxPlannedSegments = std::size_t{1} << 22;
+
 struct ProgramPlanning {
-  double rapid_speed = 0.5;                     ///< m/s: peak speed of G0 in XY
-  double rapid_turn_rate = 2.0 * kPi;           ///< rad/s: peak rate of θ in G0 (1 turn/s)
-  Profile profile = Profile::sine_ramp;         ///< time law of every segment
-  double feed_override = 1.0;                   ///< multiplies F (1.0 = 100 %), > 0
-  std::size_t max_segments = kProgramCapacity;  ///< what the core holds (protocol/command.hpp)
+  double rapid_speed = 0.5;                        ///< m/s: peak speed of G0 in XY
+  double rapid_turn_rate = 2.0 * kPi;              ///< rad/s: peak rate of θ in G0 (1 turn/s)
+  Profile profile = Profile::sine_ramp;            ///< time law of every segment
+  double feed_override = 1.0;                      ///< multiplies F (1.0 = 100 %), > 0
+  std::size_t max_segments = kMaxPlannedSegments;  ///< refused beyond it
   PathSettings path;  ///< feed moves: blend or exact stop, tolerance, acceleration ([motion])
   /// Program line → factor (0, 1] on its F: where plan_within_limits slowed a line down.
   std::map<int, double> line_feed_scale;

@@ -93,9 +93,13 @@ class CoreClient {
   /// Straight move from the current setpoint to `target` (m, m, rad) in `duration_s`. The
   /// core plan-checks it first (about 4 ms per second of motion): the reply waits for that.
   CommandReply move_to(const Pose& target, double duration_s, Profile profile = Profile::sine_ramp);
-  /// Loads a program: program_begin, one program_segment each, program_commit. Returns the
-  /// first rejection, or the commit's reply.
+  /// Loads a program that fits the core (at most kProgramCapacity segments): program_begin,
+  /// its segments, program_commit. Returns the first rejection, or the commit's reply. A
+  /// longer program streams (protocol/program_feed.hpp).
   CommandReply send_program(std::span<const Segment> segments);
+  /// One program_segment each, pipelined (up to the command ring's depth in flight, so that
+  /// the core takes several a tick). Returns the first rejection, or the last reply.
+  CommandReply send_segments(std::span<const Segment> segments);
   CommandReply start_program();
   CommandReply pause_program();
   CommandReply resume_program();

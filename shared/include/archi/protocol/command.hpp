@@ -19,8 +19,10 @@ enum class CommandKind : std::uint16_t {
   jog = 5,                  ///< `velocity` for `lease` seconds; renew before it runs out
   move = 6,                 ///< to `pose` in `duration` with `profile`, from the current setpoint
   program_begin = 7,        ///< forget the loaded program and start loading a new one
-  program_segment = 8,      ///< append `segment`
-  program_commit = 9,       ///< check the whole chain (workspace, speed, force); ready to start
+  program_segment = 8,      ///< append `segment` (also while a streamed program runs)
+  program_commit = 9,       ///< check the segments sent since the last commit (workspace,
+                            ///< speed, force); the first makes the program ready to start.
+                            ///< `value` 1: more segments follow (the program streams)
   program_start = 10,       ///< run the committed program (enabled, at its first segment's start)
   program_pause = 11,       ///< decelerate along the path to rest (feed to 0)
   program_resume = 12,      ///< accelerate back to the feed override
@@ -36,9 +38,12 @@ enum class CommandKind : std::uint16_t {
   single_block = 21,        ///< `value` 1: a program pauses at the end of each block; 0: runs on
 };
 
-/// Segments one program holds in the core: a longer program is refused at planning, before
-/// anything is sent (the console's and archi-ctl's planner take this as their limit).
+/// Segments the core holds of a program (a power of two). A longer program streams: its first
+/// kProgramCapacity segments are committed with more to follow, and further batches are sent
+/// and committed while it runs, as the running segment frees slots (protocol/program_feed.hpp).
+/// A move or fastest move, which is not streamed, holds at most this many.
 inline constexpr std::size_t kProgramCapacity = 8192;
+static_assert((kProgramCapacity & (kProgramCapacity - 1)) == 0, "a ring of a power of two");
 
 /// A segment on the wire (trajectory/segment.hpp's Segment, without Eigen members).
 struct WireSegment {
@@ -81,6 +86,8 @@ struct Command {
   static Command jog(const PoseRate& velocity, double lease_s);
   static Command move(const Pose& target, double duration_s, Profile profile);
   static Command program_segment(const Segment& segment);
+  /// `more`: the program goes on after these segments (a streamed program's batch).
+  static Command program_commit(bool more);
   static Command feed_override(double ratio);
   static Command single_block(bool on);
   static Command select_strategy(Strategy strategy, double preload_N);

@@ -70,10 +70,18 @@ struct StatusSnapshot {
   Vec3 jog_max_velocity{};  ///< fastest jog accepted per axis (m/s, m/s, rad/s)
   ProgramState program = ProgramState::empty;
   bool single_block = false;  ///< a running program pauses at the end of each block
-  std::uint8_t reserved[2] = {};
-  std::int32_t program_segments = 0;  ///< segments loaded
+  bool program_more = false;  ///< the program streams: more segments are to come
+  std::uint8_t reserved = 0;
+  std::int32_t program_segments = 0;  ///< segments received since program_begin
   std::int32_t program_segment = -1;  ///< index of the running segment, −1 for none
   std::int32_t program_line = -1;     ///< its source line
+  /// Of the segments received, those checked: a program runs to the end of these, and a
+  /// streamed one holds there (starved) until the next batch is checked.
+  std::int32_t program_checked = 0;
+  std::uint32_t program_starved = 0;  ///< times the running program ran dry and held
+  /// Segments the core holds (kProgramCapacity): a longer program streams.
+  std::int32_t program_capacity = 0;
+  std::int32_t reserved5 = 0;
   LoopSummary loop;
   std::uint64_t telemetry_published = 0;  ///< samples written since start
   std::uint64_t commands_accepted = 0;
