@@ -11,6 +11,9 @@ add_library(archi_console_ui STATIC
   force_gauges.cpp
   workspace_map.cpp
   feed_limits.cpp
+  feed_along_path.cpp
+  program_feed_limits.cpp
+  program_feed_plot.cpp
   mechanism_view.cpp
   machine_link.cpp
   core_launcher.cpp

@@ -52,7 +52,10 @@ std::array<double, kFeedLimits> limit_shares(const std::vector<FeedLimit>& per_p
 }
 
 QString describe_limit_shares(const std::vector<FeedLimit>& per_point) {
-  const auto shares = limit_shares(per_point);
+  return describe_limit_shares(limit_shares(per_point));
+}
+
+QString describe_limit_shares(const std::array<double, kFeedLimits>& shares) {
   std::vector<FeedLimit> order;
   for (std::size_t l = 0; l < kFeedLimits; ++l)
     if (shares[l] >= 0.005) order.push_back(static_cast<FeedLimit>(l));

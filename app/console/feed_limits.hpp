@@ -39,5 +39,7 @@ std::array<double, kFeedLimits> limit_shares(const std::vector<FeedLimit>& per_p
 /// "bound by the drive force over 62 % of the path, the drive speed 30 %, the drive force under
 /// a feed change 5 %": the shares from 0.5 % up, largest first.
 QString describe_limit_shares(const std::vector<FeedLimit>& per_point);
+/// The same from the shares themselves (indexed by FeedLimit, summing to 1).
+QString describe_limit_shares(const std::array<double, kFeedLimits>& shares);
 
 }  // namespace archi::console

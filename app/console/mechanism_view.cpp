@@ -26,6 +26,8 @@ constexpr double kPickRadius_px = 8.0;
 QColor rapid_color() { return QColor(90, 110, 150); }
 QColor feed_color() { return QColor(20, 60, 160); }
 QColor run_color() { return QColor(40, 160, 70); }
+// The part run when the path is coloured by its limits (where green is the programmed feed's).
+QColor run_over_limits_color() { return QColor(90, 90, 90); }
 QColor pick_color() { return QColor(255, 140, 0); }
 
 /// The points of a segment's x, y path: its two ends for a line, a point every 2° (at
@@ -50,6 +52,20 @@ void append_points(const Segment& s, std::vector<QPointF>& out) {
     }
   }
   out.emplace_back(s.end.x(), s.end.y());
+}
+
+/// Runs of points bound by the same limit and on the same kind of line (G0 or not), so that a
+/// run is drawn in one colour and one dash.
+std::vector<LimitRun> limit_and_rapid_runs(const ProgramFeedLimits& l) {
+  std::vector<LimitRun> runs;
+  for (std::size_t i = 0; i + 1 < l.limits.size(); ++i) {
+    if (runs.empty() || runs.back().limit != l.limits[i] ||
+        l.rapid[runs.back().first] != l.rapid[i])
+      runs.push_back({l.limits[i], i, i + 1});
+    else
+      runs.back().last = i + 1;
+  }
+  return runs;
 }
 
 double distance_to_segment(const QPointF& p, const QPointF& a, const QPointF& b) {
@@ -102,6 +118,9 @@ void MechanismView::show_program(Backplot backplot) {
     append_points(seg, points_);
   }
   first_point_.push_back(points_.size());
+  program_runs_ = limit_and_rapid_runs(plot_.limits);
+  program_shares_ = length_limit_shares(plot_.limits);
+  program_limit_text_ = plot_.limits.empty() ? QString() : describe_limit_shares(program_shares_);
   done_ = 0;
   last_line_ = -1;
   highlighted_line_ = 0;
@@ -416,8 +435,11 @@ void MechanismView::refresh_backplot(const QTransform& w) {
   p.setRenderHint(QPainter::Antialiasing, points_.size() < 200000);
   p.setBrush(Qt::NoBrush);
   // Four strokes: rapid and feed, not yet run and run; points closer than half a pixel to
-  // the last one kept are dropped (a long program at the whole machine's scale).
-  for (int pass = 0; pass < 4; ++pass) {
+  // the last one kept are dropped (a long program at the whole machine's scale). At the
+  // time-optimal feed the limits' colours stand for the first two, the run part over them.
+  const bool by_limit = !program_runs_.empty();
+  if (by_limit) draw_program_limits(p, w);
+  for (int pass = by_limit ? 2 : 0; pass < 4; ++pass) {
     const bool rapid = pass % 2 == 0;
     const bool run = pass >= 2;
     QPainterPath path;
@@ -436,10 +458,11 @@ void MechanismView::refresh_backplot(const QTransform& w) {
         last = b;
       }
     }
-    QPen pen(run     ? run_color()
+    QPen pen(run     ? (by_limit ? run_over_limits_color() : run_color())
              : rapid ? rapid_color()
                      : feed_color(),
-             rapid ? 1.2 : 2.0, rapid ? Qt::DashLine : Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin);
+             (rapid ? 1.2 : 2.0) + (by_limit ? 1.0 : 0.0), rapid ? Qt::DashLine : Qt::SolidLine,
+             Qt::RoundCap, Qt::RoundJoin);
     p.setPen(pen);
     p.drawPath(path);
   }
@@ -478,22 +501,71 @@ void MechanismView::draw_planned_path(QPainter& p, const QTransform& w) const {
     p.setPen(QPen(feed_limit_color(run.limit), 4.0, Qt::SolidLine, Qt::FlatCap, Qt::RoundJoin));
     p.drawPath(polyline(run.first, run.last));
   }
-  // The legend, bottom left: what each colour means.
+  // The legend, bottom left (above the scale labels): what each colour means.
+  std::vector<std::pair<QColor, QString>> entries;
+  for (const FeedLimit l :
+       {FeedLimit::drive_force, FeedLimit::drive_speed, FeedLimit::feed_change, FeedLimit::none})
+    entries.emplace_back(feed_limit_color(l), feed_limit_name(l));
+  draw_limit_legend(p, QPointF(34, height() - 44), "fastest move, feed bound by:", entries);
+}
+
+void MechanismView::draw_program_limits(QPainter& p, const QTransform& w) const {
+  const ProgramFeedLimits& l = plot_.limits;
+  for (const LimitRun& run : program_runs_) {
+    QPainterPath path;
+    QPointF last = w.map(QPointF(l.path[run.first].x(), l.path[run.first].y()));
+    path.moveTo(last);
+    for (std::size_t i = run.first + 1; i <= run.last; ++i) {
+      const QPointF b = w.map(QPointF(l.path[i].x(), l.path[i].y()));
+      if ((b - last).manhattanLength() < 0.5 && i < run.last) continue;
+      path.lineTo(b);
+      last = b;
+    }
+    const bool rapid = l.rapid[run.first];
+    p.setPen(QPen(feed_limit_color(run.limit), rapid ? 1.5 : 2.5,
+                  rapid ? Qt::DashLine : Qt::SolidLine, Qt::FlatCap, Qt::RoundJoin));
+    p.drawPath(path);
+  }
+  // The legend with each limit's share of the path, largest first; a row above the fastest
+  // move's when both are shown.
+  std::vector<FeedLimit> order;
+  for (std::size_t i = 0; i < kFeedLimits; ++i)
+    if (program_shares_[i] >= 0.005) order.push_back(static_cast<FeedLimit>(i));
+  std::stable_sort(order.begin(), order.end(), [&](FeedLimit a, FeedLimit b) {
+    return program_shares_[static_cast<std::size_t>(a)] >
+           program_shares_[static_cast<std::size_t>(b)];
+  });
+  std::vector<std::pair<QColor, QString>> entries;
+  for (const FeedLimit f : order)
+    entries.emplace_back(
+        feed_limit_color(f),
+        QString("%1 %2 %")
+            .arg(feed_limit_name(f))
+            .arg(std::lround(100.0 * program_shares_[static_cast<std::size_t>(f)])));
+  if (done_ > 0) entries.emplace_back(run_over_limits_color(), "run");
+  draw_limit_legend(p, QPointF(34, height() - (path_runs_.empty() ? 44 : 62)),
+                    "program at the time-optimal feed, bound by:", entries);
+}
+
+void MechanismView::draw_limit_legend(
+    QPainter& p, QPointF at, const QString& title,
+    const std::vector<std::pair<QColor, QString>>& entries) const {
   QFont legend = font();
   legend.setPointSize(9);
   p.setFont(legend);
   const QFontMetrics metrics(legend);
-  QPointF at(34, height() - 44);  // above the scale labels
+  // A light band under the words: the path and the arms may pass behind them.
+  double width = metrics.horizontalAdvance(title) + 10;
+  for (const auto& e : entries) width += 22 + metrics.horizontalAdvance(e.second) + 14;
+  p.fillRect(QRectF(at.x() - 4, at.y() - metrics.ascent(), width, metrics.height() + 2),
+             QColor(255, 255, 255, 200));
   p.setPen(QColor(30, 30, 30));
-  const QString title = "fastest move, feed bound by:";
   p.drawText(at + QPointF(0, 4), title);
   at.rx() += metrics.horizontalAdvance(title) + 10;
-  for (const FeedLimit l :
-       {FeedLimit::drive_force, FeedLimit::drive_speed, FeedLimit::feed_change, FeedLimit::none}) {
-    p.setPen(QPen(feed_limit_color(l), 4, Qt::SolidLine, Qt::FlatCap));
+  for (const auto& [color, name] : entries) {
+    p.setPen(QPen(color, 4, Qt::SolidLine, Qt::FlatCap));
     p.drawLine(at, at + QPointF(18, 0));
     at.rx() += 22;
-    const QString name = feed_limit_name(l);
     p.setPen(QColor(30, 30, 30));
     p.drawText(at + QPointF(0, 4), name);
     at.rx() += metrics.horizontalAdvance(name) + 14;

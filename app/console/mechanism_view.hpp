@@ -3,13 +3,17 @@
 // drives, the arms, the nacelle at its live pose, the planned path and target, the region
 // the nacelle's centre may reach at the current angle, and the backplot of the loaded
 // program (G0 dashed, feeds solid, arcs as arcs, the part already run in green, the line
-// picked in the program view in orange). A planned fastest move's path is coloured by what
-// bounds its feed (palette.hpp: feed_limit_color), with a legend. Wheel zooms about the cursor, a
-// drag pans, a double click or the ⌂ button resets; a click on the path picks its program line.
+// picked in the program view in orange). A planned fastest move's path, and a program planned
+// at the time-optimal feed, are coloured by what bounds the feed (palette.hpp:
+// feed_limit_color), with a legend (the program's with each limit's share of its path). Wheel
+// zooms about the cursor, a drag pans, a double click or the ⌂ button resets; a click on the
+// path picks its program line.
 #include <QElapsedTimer>
 #include <QImage>
 #include <QWidget>
+#include <array>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "archi/model/machine.hpp"
@@ -17,6 +21,7 @@
 #include "archi/trajectory/feed_constraints.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_limits.hpp"
+#include "program_feed_limits.hpp"
 #include "workspace_map.hpp"
 
 class QToolButton;
@@ -31,6 +36,11 @@ struct Backplot {
   /// with a cross at `refused_pose`.
   int refused_segment = -1;
   Pose refused_pose = Pose::Zero();
+  /// At the time-optimal feed: what bounds the feed along the path. The part not yet run is
+  /// then coloured by it (G0 still dashed), with the share of each limit in the legend; empty
+  /// (the programmed feed): rapid and feed colours. The part run is then grey, not green:
+  /// green is the programmed feed's colour.
+  ProgramFeedLimits limits;
 };
 
 class MechanismView : public QWidget {
@@ -47,6 +57,11 @@ class MechanismView : public QWidget {
   void show_path(std::vector<Pose> path, std::vector<FeedLimit> limits = {});
   /// The coloured runs of the path shown (empty for a plain path), in path point indices.
   const std::vector<LimitRun>& path_limit_runs() const { return path_runs_; }
+  /// The coloured runs of the program's backplot (empty at the programmed feed), in indices
+  /// of its Backplot::limits points; a run changes with the limit and with G0.
+  const std::vector<LimitRun>& program_limit_runs() const { return program_runs_; }
+  /// The legend's words for them ("bound by the drive force over 40 % of the path, …").
+  QString program_limit_text() const { return program_limit_text_; }
   /// The planner's target and whether it is allowed; nothing to clear.
   void show_target(std::optional<Pose> target, bool allowed);
 
@@ -96,6 +111,11 @@ class MechanismView : public QWidget {
   void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
   /// The planned move's path: dashed, or in coloured runs with their legend.
   void draw_planned_path(QPainter& p, const QTransform& w) const;
+  /// The program's path coloured by what bounds its feed, and the legend with the shares.
+  void draw_program_limits(QPainter& p, const QTransform& w) const;
+  /// One legend row at `at` (widget pixels): a title, then a line of colour per entry.
+  void draw_limit_legend(QPainter& p, QPointF at, const QString& title,
+                         const std::vector<std::pair<QColor, QString>>& entries) const;
   void view_changed();
   QTransform world_to_widget() const;
   void draw_nacelle(QPainter& p, const QTransform& w, const Pose& x, const QColor& color,
@@ -116,6 +136,9 @@ class MechanismView : public QWidget {
   bool live_ = false;
   std::vector<Pose> path_;
   std::vector<LimitRun> path_runs_;
+  std::vector<LimitRun> program_runs_;
+  std::array<double, kFeedLimits> program_shares_{};
+  QString program_limit_text_;
   // The backplot: each segment as a polyline in world coordinates (m), flattened.
   Backplot plot_;
   std::vector<QPointF> points_;

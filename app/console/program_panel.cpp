@@ -23,9 +23,11 @@
 #include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "feed_limits.hpp"
 #include "live_text.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
+#include "program_feed_plot.hpp"
 #include "program_view.hpp"
 #include "qt_text.hpp"
 
@@ -69,19 +71,37 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
   return r;
 }
 
+/// The planner's settings for `config` in the work coordinates of `offsets`.
+ProgramPlanning program_planning(const MachineConfig& config, const WorkOffsets& offsets) {
+  ProgramPlanning planning;
+  planning.path = config.path;
+  planning.work_offsets = offsets;
+  return planning;
+}
+
+/// What the check is for: the run alone (the comparison), or also the Program tab's drawing.
+enum class Drawn { no, yes };
+
 /// The program as it will run, checked: whole (`line` 0), or from `line` after its approach
 /// from `start`.
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
-                             const MachineConfig& config, const WorkOffsets& offsets,
+                             const MachineConfig& config, const WorkOffsets& offsets, Drawn drawn,
                              std::function<bool()> cancelled = {}) {
-  if (line <= 0) return plan_and_check(program, start, config, offsets, std::move(cancelled));
+  if (line <= 0) {
+    ProgramCheck c = plan_and_check(program, start, config, offsets, cancelled);
+    if (drawn == Drawn::yes && !(cancelled && cancelled()))
+      describe_feed(c, program, start, config, offsets);
+    return c;
+  }
   const ProgramResult<ProgramFromLine> from = program_from_line(program, line, start, offsets);
   if (!from) {
     ProgramCheck c;
     c.error = from.error();
     return c;
   }
-  ProgramCheck c = plan_and_check(from->program, start, config, offsets, std::move(cancelled));
+  ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled);
+  if (drawn == Drawn::yes && !(cancelled && cancelled()))
+    describe_feed(c, from->program, start, config, offsets);
   // The approach carries the chosen line's number: that line's own segments are rapids only
   // if it is a G0. The approach, when there is one, starts away from where it leads.
   const bool approached =
@@ -98,9 +118,7 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
                             const WorkOffsets& offsets, std::function<bool()> cancelled) {
   ProgramCheck c;
-  ProgramPlanning planning;
-  planning.path = config.path;
-  planning.work_offsets = offsets;
+  const ProgramPlanning planning = program_planning(config, offsets);
   PlanCheckOptions options;
   if (cancelled)
     options.cancelled = [cancelled](std::string& why) {
@@ -115,6 +133,8 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
         fastest_program(program, start, planning, config.machine, config.control, options);
     planned = fastest.planned;
     c.verdict = fastest.verdict;
+    c.time_optimal = true;
+    c.force_headroom = fastest.force_headroom;
   } else {
     const LimitedPlan limited =
         plan_within_limits(program, start, planning, config.machine, config.control, options);
@@ -144,6 +164,21 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   return c;
 }
 
+void describe_feed(ProgramCheck& check, const Program& program, const Pose& start,
+                   const MachineConfig& config, const WorkOffsets& offsets) {
+  const ProgramPlanning planning = program_planning(config, offsets);
+  check.feed = feed_along_path(program, check.segments, planning);
+  check.limits = {};
+  if (!check.time_optimal || check.segments.empty() || !(check.force_headroom > 0.0)) return;
+  try {
+    check.limits = program_feed_limits(program, start, planning, config.machine, config.control,
+                                       check.force_headroom);
+  } catch (const FeedPlanError&) {
+    // fastest_program() planned these runs within this headroom: it cannot fail here, and if
+    // it did, the backplot keeps its plain colours.
+  }
+}
+
 ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     : QWidget(parent), config_(config), start_(kPaperMoveStart) {
   auto* layout = new QVBoxLayout(this);
@@ -156,6 +191,8 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   layout->addLayout(top);
   view_ = new ProgramView();
   layout->addWidget(view_, 1);
+  feed_plot_ = new ProgramFeedPlot();
+  layout->addWidget(feed_plot_);
   auto* load_row = new QHBoxLayout();
   load_progress_ = new QProgressBar();
   load_progress_->setObjectName("loadProgress");
@@ -313,6 +350,7 @@ void ProgramPanel::begin_load(const QString& name) {
   checking_ = false;
   title_->setText(name);
   emit backplotChanged(Backplot{});
+  feed_plot_->show_feed({}, false);
 }
 
 void ProgramPanel::start_background_load(
@@ -414,7 +452,7 @@ void ProgramPanel::start_check() {
   wanted_generation_->store(generation_);
   auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
               offsets = offsets_, wanted = wanted_generation_, mine = generation_] {
-    return check_from_line(*program, line, start, config, offsets,
+    return check_from_line(*program, line, start, config, offsets, Drawn::yes,
                            [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
@@ -423,7 +461,7 @@ void ProgramPanel::start_check() {
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
   return [program = parsed_, line = from_line_, start, config = config_, offsets = offsets_] {
-    return check_from_line(*program, line, start, config, offsets);
+    return check_from_line(*program, line, start, config, offsets, Drawn::no);
   };
 }
 
@@ -449,8 +487,10 @@ void ProgramPanel::on_checked() {
       plot.refused_segment = c.verdict.segment;
       plot.refused_pose = c.verdict.pose;
     }
+    plot.limits = c.limits;
     emit backplotChanged(plot);
   }
+  feed_plot_->show_feed(c.feed, c.time_optimal);
   if (!c.ok) {
     show_error(c.error);
     emit checked();
@@ -459,16 +499,17 @@ void ProgramPanel::on_checked() {
   view_->show_error(0, 0);
   error_.clear();
   show_ok(QString("Ready%1: %2 segments, %3 s%7 from %4; peak drive speed %5 m/s, force %6 N "
-                  "(predicted).")
+                  "(predicted)%8.")
               .arg(from_line_text())
               .arg(c.segments.size())
               .arg(c.duration_s, 0, 'f', 2)
               .arg(qt_text(describe_pose(from)))
               .arg(c.verdict.peak_drive_speed, 0, 'f', 2)
               .arg(c.verdict.peak_drive_force, 0, 'f', 0)
-              .arg(config_.path.feed_planning == FeedPlanning::time_optimal
-                       ? " at the time-optimal feed"
-                       : ""));
+              .arg(c.time_optimal ? " at the time-optimal feed" : "")
+              .arg(c.limits.empty()
+                       ? QString()
+                       : "; the feed is " + describe_limit_shares(length_limit_shares(c.limits))));
   checked_start_ = from;
   checked_ = std::move(c);
   update_buttons();

@@ -21,6 +21,8 @@
 #include "archi/protocol/core_state.hpp"
 #include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
+#include "feed_along_path.hpp"
+#include "program_feed_limits.hpp"
 
 class QCheckBox;
 class QLabel;
@@ -32,6 +34,7 @@ class QTimer;
 namespace archi::console {
 
 class LiveText;
+class ProgramFeedPlot;
 class ProgramView;
 struct Backplot;
 struct ProgramText;
@@ -44,6 +47,10 @@ struct ProgramCheck {
   std::vector<bool> rapid;        ///< per segment: from a G0 line
   double duration_s = 0.0;
   PlanVerdict verdict;
+  bool time_optimal = false;    ///< planned at the time-optimal feed
+  double force_headroom = 0.0;  ///< then: the fraction of the force limit planned within
+  FeedAlongPath feed;           ///< programmed and planned feed along the path (describe_feed)
+  ProgramFeedLimits limits;     ///< time-optimal: what binds along the path (describe_feed)
 };
 
 /// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
@@ -53,6 +60,12 @@ struct ProgramCheck {
 /// ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
                             const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
+
+/// Adds to `check` (of `program` from `start`, made by plan_and_check) what the Program tab
+/// draws of it: the feed along its path and, at the time-optimal feed, what bounds it where.
+/// Plans the feed again (program_feed_limits.hpp): for the planning thread, not the GUI's.
+void describe_feed(ProgramCheck& check, const Program& program, const Pose& start,
+                   const MachineConfig& config, const WorkOffsets& offsets = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
@@ -206,6 +219,7 @@ class ProgramPanel : public QWidget {
   QCheckBox* time_optimal_ = nullptr;  ///< the feed: time-optimal, or the programmed F
   QLabel* feed_text_ = nullptr;
   LiveText* motion_ = nullptr;
+  ProgramFeedPlot* feed_plot_ = nullptr;
 };
 
 }  // namespace archi::console

@@ -36,3 +36,9 @@ archi_add_test(archi_console_fastest_tests
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_fastest_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
 add_dependencies(archi_console_fastest_tests archi-rtcore)
+
+archi_add_test(archi_console_program_feed_tests
+  SOURCES console_program_feed_test.cpp
+  LIBS archi_console_ui
+  LABEL console
+  PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)

@@ -1,0 +1,276 @@
+// The Program tab's feed along the path and the backplot's colours at the time-optimal feed,
+// checked against references built here from the planned segments and from shared/'s planner:
+// the plotted planned feed is the setpoint's speed where the plot puts it (found by
+// integrating |v| over time, not by the time law) and never above the line's F; the colours
+// are point_limits() of the plan TOPP-RA makes for the program; on 100 N drives a fast line
+// is force-bound where a slow one is bound by its F. No core: the panel only plans.
+#include <qwt_plot.h>
+#include <qwt_plot_curve.h>
+#include <qwt_text.h>
+
+#include <QCheckBox>
+#include <QFile>
+#include <QTemporaryDir>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <span>
+
+#include <gtest/gtest.h>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/program/fastest_program.hpp"
+#include "archi/program/parse_program.hpp"
+#include "archi/trajectory/paper_move.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+#include "feed_limits.hpp"
+#include "mechanism_view.hpp"
+#include "program_panel.hpp"
+#include "qt_test_app.hpp"
+
+namespace archi::console::testing {
+namespace {
+
+constexpr const char* kShippedConfig = ARCHI_SOURCE_DIR "/resources/archi.toml";
+constexpr const char* kContourPocket = ARCHI_SOURCE_DIR "/resources/programs/contour-pocket.ngc";
+
+// From the paper's start, a slow line whose F binds, then a fast one with a turn that 100 N
+// drives cannot follow at its F; in exact stop (G61), so that each line is planned as a run of
+// its own (blended, fastest_program() would lower the fast line's F near the slow one).
+constexpr const char* kSlowThenFast =
+    "G17 G21 G90 G61\n"
+    "G1 X1050 Y-500 F600\n"
+    "G1 X1350 Y-650 C0 F96000\n"
+    "M2\n";
+
+MachineConfig weak_config() {
+  QTemporaryDir dir;
+  QFile f(dir.filePath("weak.toml"));
+  EXPECT_TRUE(f.open(QIODevice::WriteOnly | QIODevice::Text));
+  f.write("[drives]\nforce_limit_N = 100\n");
+  f.close();
+  return load_machine_config(f.fileName().toStdString());
+}
+
+/// The panel and a mechanism view fed by its backplot, as the main window wires them.
+struct Tab {
+  explicit Tab(const MachineConfig& config) : panel(config), view(config.machine) {
+    QObject::connect(&panel, &ProgramPanel::backplotChanged, &view, &MechanismView::show_program);
+  }
+  bool checked() {
+    return wait_until([&] { return !panel.loading() && !panel.checking(); }, 60000);
+  }
+  void time_optimal(bool on) {
+    auto* box = panel.findChild<QCheckBox*>("timeOptimalFeed");
+    ASSERT_NE(box, nullptr);
+    if (box->isChecked() != on) box->click();
+  }
+  /// The points of the plot's curve whose title starts with `title`.
+  std::vector<QPointF> curve(const QString& title) {
+    std::vector<QPointF> points;
+    auto* plot = panel.findChild<QwtPlot*>("feedAlongPath");
+    EXPECT_NE(plot, nullptr);
+    if (plot == nullptr) return points;
+    for (QwtPlotItem* item : plot->itemList(QwtPlotItem::Rtti_PlotCurve)) {
+      auto* c = static_cast<QwtPlotCurve*>(item);
+      if (!c->title().text().startsWith(title)) continue;
+      for (int i = 0; i < static_cast<int>(c->dataSize()); ++i) points.push_back(c->sample(i));
+    }
+    return points;
+  }
+  ProgramPanel panel;
+  MechanismView view;
+};
+
+Program parsed(const std::string& text) {
+  ParsedProgram p = parse_program(text);
+  EXPECT_TRUE(p.ok());
+  return p.ok() ? std::move(p).value() : Program{};
+}
+
+std::string file_text(const char* path) {
+  QFile f(path);
+  EXPECT_TRUE(f.open(QIODevice::ReadOnly));
+  return f.readAll().toStdString();
+}
+
+/// A segment's distance travelled against time, by integrating |v| of C (Simpson's rule).
+struct Travel {
+  std::vector<double> t, mm;
+  explicit Travel(const Segment& s, int steps = 400) {
+    t.push_back(0.0);
+    mm.push_back(0.0);
+    const double h = s.duration / steps;
+    auto speed = [&](double at) { return 1000.0 * sample(s, at).velocity.head<2>().norm(); };
+    for (int i = 0; i < steps; ++i) {
+      const double a = i * h;
+      mm.push_back(mm.back() + h / 6.0 * (speed(a) + 4.0 * speed(a + h / 2) + speed(a + h)));
+      t.push_back(a + h);
+    }
+  }
+  /// When the segment has travelled `d` mm.
+  double time_at(double d) const {
+    const auto it = std::lower_bound(mm.begin(), mm.end(), d);
+    if (it == mm.begin()) return 0.0;
+    if (it == mm.end()) return t.back();
+    const std::size_t i = static_cast<std::size_t>(it - mm.begin());
+    const double f = mm[i] > mm[i - 1] ? (d - mm[i - 1]) / (mm[i] - mm[i - 1]) : 0.0;
+    return t[i - 1] + f * (t[i] - t[i - 1]);
+  }
+};
+
+/// Checks every point of the plotted planned feed against the setpoint's speed where the
+/// path has reached that length, and against the F (or rapid speed) of the line it is on.
+void expect_planned_feed_is_the_setpoint_speed(Tab& tab, const Program& program,
+                                               const ProgramCheck& check) {
+  const std::vector<QPointF> planned = tab.curve("planned feed");
+  ASSERT_GT(planned.size(), 10u);
+  EXPECT_LE(planned.size(), 4u * kFeedColumns) << "at most four points per column";
+  std::vector<double> begin_mm;  // where each segment begins on the path
+  std::vector<Travel> travel;
+  double at = 0.0, top = 0.0;
+  for (const Segment& s : check.segments) {
+    begin_mm.push_back(at);
+    travel.emplace_back(s, s.profile == Profile::path ? 40 : 400);
+    at += travel.back().mm.back();
+  }
+  for (const QPointF& p : planned) top = std::max(top, p.y());
+  int checked = 0;
+  double worst = 0.0;
+  for (const QPointF& p : planned) {
+    // Every segment whose stretch holds this length (at a join: both).
+    double nearest = 1e300;
+    double cap = 0.0;
+    for (std::size_t k = 0; k < check.segments.size(); ++k) {
+      const double length = travel[k].mm.back();
+      // 0.01 mm: the integral of |v| and the path's length differ by less.
+      if (!(length > 0.0) || p.x() < begin_mm[k] - 0.01 || p.x() > begin_mm[k] + length + 0.01)
+        continue;
+      const Segment& s = check.segments[k];
+      const double t = travel[k].time_at(p.x() - begin_mm[k]);
+      const double speed = 60000.0 * sample(s, t).velocity.head<2>().norm();
+      nearest = std::min(nearest, std::abs(speed - p.y()));
+      const Block* b = program.block_at(s.source_line);
+      ASSERT_NE(b, nullptr);
+      cap = std::max(cap, b->motion == Motion::rapid ? 0.5 * 60000.0 : b->feed_mm_per_min.value());
+    }
+    ASSERT_LT(nearest, 1e299) << "a point at " << p.x() << " mm is on no segment";
+    worst = std::max(worst, nearest);
+    EXPECT_LE(p.y(), cap * 1.002) << "at " << p.x() << " mm: above the line's F";
+    ++checked;
+  }
+  std::cout << "[feed] " << checked << " points checked, worst " << worst << " mm/min of a top "
+            << top << " mm/min\n";
+  EXPECT_LT(worst, 0.01 * top) << "the plotted feed is the setpoint's speed there";
+}
+
+TEST(ProgramFeed, ThePlottedPlannedFeedIsTheSetpointSpeedAndNeverAboveF) {
+  qt_app();
+  const MachineConfig config = load_machine_config(kShippedConfig);
+  const std::string text = file_text(kContourPocket);
+  const Program program = parsed(text);
+  for (const bool time_optimal : {false, true}) {
+    SCOPED_TRACE(time_optimal ? "time-optimal feed" : "programmed feed");
+    Tab tab(config);
+    tab.time_optimal(time_optimal);
+    ASSERT_TRUE(tab.panel.load_text(QString::fromStdString(text), "contour-pocket.ngc"));
+    ASSERT_TRUE(tab.checked());
+    ASSERT_TRUE(tab.panel.error_text().isEmpty()) << tab.panel.error_text().toStdString();
+    MachineConfig as_panel = config;
+    as_panel.path.feed_planning =
+        time_optimal ? FeedPlanning::time_optimal : FeedPlanning::programmed;
+    const ProgramCheck check = plan_and_check(program, kPaperMoveStart, as_panel);
+    ASSERT_TRUE(check.ok) << check.error.message;
+    expect_planned_feed_is_the_setpoint_speed(tab, program, check);
+    // The programmed curve: F of the program's feed lines and the rapid speed, nothing else.
+    for (const QPointF& p : tab.curve("programmed F")) {
+      const double f = p.y();
+      EXPECT_TRUE(f == 6000.0 || f == 9000.0 || f == 30000.0) << f << " mm/min";
+    }
+    // At the programmed feed the backplot keeps its colours.
+    EXPECT_EQ(tab.view.program_limit_runs().empty(), !time_optimal);
+  }
+}
+
+/// Per path point of the backplot's coloured runs, its limit (the run's last point belongs to
+/// the next run, as limit_runs() counts them).
+std::vector<FeedLimit> shown_limits(const MechanismView& view) {
+  std::vector<FeedLimit> per_point;
+  for (const LimitRun& r : view.program_limit_runs())
+    for (std::size_t i = r.first; i < r.last; ++i) per_point.push_back(r.limit);
+  return per_point;
+}
+
+TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
+  qt_app();
+  const MachineConfig config = weak_config();
+  ASSERT_EQ(config.machine.limits.drive_force, 100.0);
+  Tab tab(config);
+  tab.time_optimal(true);
+  ASSERT_TRUE(tab.panel.load_text(kSlowThenFast, "slow-then-fast.ngc"));
+  ASSERT_TRUE(tab.checked());
+  ASSERT_TRUE(tab.panel.error_text().isEmpty()) << tab.panel.error_text().toStdString();
+
+  // The reference: each line (a run of its own) planned by TOPP-RA within the headroom that
+  // fastest_program() settled on, capped at its F.
+  const Program program = parsed(kSlowThenFast);
+  ProgramPlanning planning;
+  planning.path = config.path;
+  const FastestProgram fastest =
+      fastest_program(program, kPaperMoveStart, planning, config.machine, config.control);
+  ASSERT_TRUE(fastest.planned.ok());
+  ASSERT_TRUE(fastest.verdict.ok) << fastest.verdict.reason;
+  const PlannedProgram programmed = plan_program(program, kPaperMoveStart, planning);
+  ASSERT_TRUE(programmed.ok());
+  FeedHeadroom headroom;
+  headroom.speed -= (headroom.force - fastest.force_headroom) / 2.0;
+  headroom.force = fastest.force_headroom;
+  const FeedPlanOptions options = feed_plan_options(config.machine, config.control, headroom);
+  std::vector<FeedLimit> expected;
+  double planned_s = 0.0;
+  for (const Segment& s : programmed->segments) {
+    const FeedCap cap{program.block_at(s.source_line)->feed_mm_per_min.value() / 60000.0};
+    const FeedPlan plan =
+        plan_time_optimal_chain(config.machine, std::span(&s, 1), std::span(&cap, 1), options);
+    for (const FeedLimit l : point_limits(plan)) expected.push_back(l);
+    planned_s += plan.duration + config.path.smoothing_time;
+  }
+  ASSERT_EQ(programmed->segments.size(), 2u);
+  expected.pop_back();  // the last point bounds no stretch
+  EXPECT_EQ(shown_limits(tab.view), expected);
+  // What the core runs is those plans, each smoothed: as long plus the smoothing time.
+  EXPECT_NEAR(fastest.planned->duration(), planned_s, 1e-3);
+
+  // Where each limit binds: the slow line at its F, the fast one at the drive force (of the
+  // feed itself, or of a feed change the core may make there).
+  const ProgramFeedLimits limits = program_feed_limits(
+      program, kPaperMoveStart, planning, config.machine, config.control, fastest.force_headroom);
+  std::array<double, kFeedLimits> slow{}, fast{};
+  for (std::size_t i = 0; i + 1 < limits.path.size(); ++i) {
+    const double length = (limits.path[i + 1] - limits.path[i]).head<2>().norm();
+    auto& part = limits.path[i].x() < 1.05 - 1e-6 ? slow : fast;
+    part[static_cast<std::size_t>(limits.limits[i])] += length;
+  }
+  auto share = [](const std::array<double, kFeedLimits>& part, FeedLimit l) {
+    double total = 0.0;
+    for (double v : part) total += v;
+    return part[static_cast<std::size_t>(l)] / total;
+  };
+  std::cout << "[limits] slow line: F " << share(slow, FeedLimit::programmed_feed)
+            << "; fast line: force " << share(fast, FeedLimit::drive_force) << ", under a feed "
+            << "change " << share(fast, FeedLimit::feed_change) << ", F "
+            << share(fast, FeedLimit::programmed_feed) << "; "
+            << tab.view.program_limit_text().toStdString() << "\n";
+  EXPECT_GT(share(slow, FeedLimit::programmed_feed), 0.9);
+  EXPECT_GT(share(fast, FeedLimit::drive_force), 0.0);
+  EXPECT_GT(share(fast, FeedLimit::drive_force) + share(fast, FeedLimit::feed_change), 0.8);
+  EXPECT_TRUE(tab.view.program_limit_text().contains("drive force"))
+      << tab.view.program_limit_text().toStdString();
+  EXPECT_TRUE(tab.panel.status_text().contains("bound by the"))
+      << tab.panel.status_text().toStdString();
+}
+
+}  // namespace
+}  // namespace archi::console::testing
