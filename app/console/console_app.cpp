@@ -10,6 +10,7 @@
 #include "archi/config/machine_config.hpp"
 #include "archi/protocol/command.hpp"
 #include "comparison_runner.hpp"
+#include "comparison_view.hpp"
 #include "core_launcher.hpp"
 #include "demo_script.hpp"
 #include "live_plots.hpp"
@@ -48,7 +49,13 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
                                 "Enable and run the paper's move first (with --screenshot).");
   const QCommandLineOption tab("tab", "Tab to show: machine or comparison (runs the comparison).",
                                "TAB", "machine");
-  for (const auto* o : {&shm, &start, &no_start, &config, &program, &screenshot, &demo, &tab})
+  const QCommandLineOption feed_planning(
+      "feed-planning",
+      "The Program tab's feed at start: programmed or time-optimal (default: the "
+      "configuration's [motion] feed_planning).",
+      "FEED");
+  for (const auto* o :
+       {&shm, &start, &no_start, &config, &program, &screenshot, &demo, &tab, &feed_planning})
     p.addOption(*o);
   if (!p.parse(arguments)) {
     *error = p.errorText() + "; see --help";
@@ -74,6 +81,12 @@ std::optional<ConsoleOptions> parse_console_options(const QStringList& arguments
   o.tab = p.value(tab);
   if (o.tab != "machine" && o.tab != "comparison") {
     *error = QString("--tab '%1': use machine or comparison").arg(o.tab);
+    return std::nullopt;
+  }
+  o.feed_planning = p.value(feed_planning);
+  if (!o.feed_planning.isEmpty() && o.feed_planning != "programmed" &&
+      o.feed_planning != "time-optimal") {
+    *error = QString("--feed-planning '%1': use programmed or time-optimal").arg(o.feed_planning);
     return std::nullopt;
   }
   if (o.shm_name.isEmpty() || o.shm_name.contains('/')) {
@@ -143,6 +156,10 @@ int run_console(int argc, char** argv) {
     return 2;
   }
   if (config_file.isEmpty()) say("no machine configuration found; using the compiled defaults");
+  if (!options->feed_planning.isEmpty())
+    config.path.feed_planning = options->feed_planning == "time-optimal"
+                                    ? FeedPlanning::time_optimal
+                                    : FeedPlanning::programmed;
 
   CoreLauncher launcher;  // declared first: stopped last, after the link let go
   MachineLink link(options->shm_name);
@@ -195,9 +212,14 @@ int run_console(int argc, char** argv) {
         ->then(
             "run the comparison", [&window] { window.run_comparison(); },
             [&window] { return !window.comparison_runner().running(); }, 60.0)
+        // The "fastest cycle (s)" column: planned in the background since the view opened.
+        .then(
+            "plan the fastest cycles", {},
+            [&window] { return window.comparison()->cycle_times().has_value(); }, 60.0)
         .wait("draw", 0.5);
-  } else if (options->demo && !options->program.isEmpty()) {
-    // The loaded program's backplot, checked from where the paper's move ended.
+  } else if (!options->program.isEmpty()) {
+    // The loaded program's backplot, checked from where the machine is (with --demo: where
+    // the paper's move ended).
     script
         ->then(
             "check the program",

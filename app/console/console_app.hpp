@@ -25,6 +25,9 @@ struct ConsoleOptions {
   QString screenshot;       ///< --screenshot FILE: write a PNG of the window and exit
   bool demo = false;        ///< enable and run the paper's move first
   QString tab = "machine";  ///< --tab machine|comparison
+  /// --feed-planning programmed|time-optimal: the Program tab's feed, over the
+  /// configuration's [motion] feed_planning; empty: the configuration's.
+  QString feed_planning;
 };
 
 /// Parses the arguments (after QApplication took its own). Nothing, with `error` set (or

@@ -34,7 +34,8 @@ inline QColor feed_limit_color(FeedLimit limit) {
     case FeedLimit::feed_change:
       return QColor(225, 170, 0);
     case FeedLimit::programmed_feed:
-      return QColor(60, 170, 90);  // the program's F: the machine could go faster
+      return QColor(20, 130, 55);  // the program's F: the machine could go faster; dark enough
+                                   // to read over the workspace's light green
     case FeedLimit::none:
       break;
   }

@@ -31,11 +31,11 @@ QVector<QPointF> points_of(const FeedCurve& curve) {
 
 ProgramFeedPlot::ProgramFeedPlot(QWidget* parent) : QwtPlot(parent) {
   setObjectName("feedAlongPath");
-  setCanvasBackground(Qt::white);
   auto* canvas = new QwtPlotCanvas();
   canvas->setFrameStyle(QFrame::Box | QFrame::Plain);
   canvas->setLineWidth(1);
   setCanvas(canvas);
+  setCanvasBackground(Qt::white);  // after setCanvas(): it is the canvas's
   setAxisTitle(QwtAxis::XBottom, small_text("path length (mm)", 8));
   setAxisTitle(QwtAxis::YLeft, small_text("feed (mm/min)", 8));
   QFont axis_font = font();

@@ -1,6 +1,7 @@
 #pragma once
 // The Program tab: load a G-code file, see it with its errors at their line and column,
 // run it (start, pause, resume, stop) with a feed override, and follow the running line.
+// Under the program, its programmed and planned feed along the path (program_feed_plot.hpp).
 // A large program (over kBackgroundBytes) is read and parsed in the background with its
 // progress shown and a Cancel button; planning and checking the whole motion always runs in
 // the background. A result is shown only if it still matches what is loaded, from where,

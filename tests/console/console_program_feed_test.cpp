@@ -9,6 +9,7 @@
 #include <qwt_text.h>
 
 #include <QCheckBox>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QTemporaryDir>
 #include <algorithm>
@@ -86,7 +87,7 @@ struct Tab {
 
 Program parsed(const std::string& text) {
   ParsedProgram p = parse_program(text);
-  EXPECT_TRUE(p.ok());
+  EXPECT_TRUE(p.ok()) << (p.ok() ? "" : to_string(p.error()));
   return p.ok() ? std::move(p).value() : Program{};
 }
 
@@ -270,6 +271,41 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
       << tab.view.program_limit_text().toStdString();
   EXPECT_TRUE(tab.panel.status_text().contains("bound by the"))
       << tab.panel.status_text().toStdString();
+}
+
+// 10⁵ short lines (a dense CAM contour) reduce to at most four points per column, in time
+// for a background check (printed: the cost per segment).
+TEST(ProgramFeed, HundredThousandSegmentsReduceToAFewPointsPerColumn) {
+  std::string text = "G21 G90 G61\n";
+  constexpr int kLines = 100000;
+  for (int i = 1; i <= kLines; ++i)
+    text += "G1 X" + std::to_string(1100.0 + 0.001 * i) + " Y-550 F" +
+            std::to_string(i % 2 == 0 ? 600 : 1200) + "\n";
+  text += "M2\n";
+  const Program program = parsed(text);
+  std::vector<Segment> segments;
+  for (int i = 1; i <= kLines; ++i) {
+    const double x0 = 1.1 + 1e-6 * (i - 1), x1 = 1.1 + 1e-6 * i;
+    Segment s = line_segment(Pose(x0, -0.55, 0.0), Pose(x1, -0.55, 0.0), 1e-3, Profile::sine_ramp);
+    s.source_line = i + 1;
+    segments.push_back(s);
+  }
+  QElapsedTimer clock;
+  clock.start();
+  const FeedAlongPath feed = feed_along_path(program, segments, ProgramPlanning{});
+  const double ms = static_cast<double>(clock.nsecsElapsed()) / 1e6;
+  std::cout << "[feed] " << kLines << " segments in " << ms << " ms (" << 1e3 * ms / kLines
+            << " µs a segment): " << feed.planned.size() << " planned, " << feed.programmed.size()
+            << " programmed points\n";
+  EXPECT_NEAR(feed.length_mm, 100.0, 1e-6);
+  EXPECT_LE(feed.planned.size(), 4u * kFeedColumns);
+  EXPECT_LE(feed.programmed.size(), 4u * kFeedColumns);
+  // Every column keeps its extremes: each segment stops (0) and peaks at 1.5 × its average.
+  const auto [low, high] =
+      std::minmax_element(feed.planned.feed_mm_min.begin(), feed.planned.feed_mm_min.end());
+  EXPECT_EQ(*low, 0.0);
+  EXPECT_NEAR(*high, 1.5 * 60.0, 1e-6) << "1 µm in 1 ms: 60 mm/min on average";
+  EXPECT_LT(ms, 5000.0);
 }
 
 }  // namespace
