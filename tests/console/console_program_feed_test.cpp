@@ -273,6 +273,44 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
       << tab.panel.status_text().toStdString();
 }
 
+// program_feed_limits() mirrors fastest_program()'s private rules (runs, caps, caps lowered near
+// lower ones): if they drift apart, the plans drawn are not the plans run. Each run's motion is
+// its plan smoothed, as long plus the smoothing time, so the plans' durations add up to the
+// motion's, on blended runs with arcs, rapids and F changes (contour-pocket.ngc, and the slow
+// then fast lines blended) on both drives.
+// Blended (G64, no turn: one run), the slow line's F caps the fast one: the lowered caps matter.
+TEST(ProgramFeed, ThePlansDrawnAddUpToTheMotionRun) {
+  const std::string blended =
+      "G17 G21 G90 G64\n"
+      "G1 X1050 Y-500 F600\n"
+      "G1 X1250 Y-560 F60000\n"
+      "M2\n";
+  for (const std::string& text : {file_text(kContourPocket), blended})
+    for (const MachineConfig& config : {load_machine_config(kShippedConfig), weak_config()}) {
+      SCOPED_TRACE(config.machine.limits.drive_force);
+      const Program program = parsed(text);
+      ProgramPlanning planning;
+      planning.path = config.path;
+      const FastestProgram fastest =
+          fastest_program(program, kPaperMoveStart, planning, config.machine, config.control);
+      ASSERT_TRUE(fastest.planned.ok());
+      const ProgramFeedLimits limits =
+          program_feed_limits(program, kPaperMoveStart, planning, config.machine, config.control,
+                              fastest.force_headroom);
+      double planned_s = 0.0;
+      for (const FeedPlan& plan : limits.plans)
+        planned_s += plan.duration + config.path.smoothing_time;
+      double dwells_s = 0.0;  // segments that do not move are run as programmed
+      for (const Segment& s : fastest.planned->segments)
+        if (path_length(s) == 0.0 && s.end.z() == s.start.z()) dwells_s += s.duration;
+      std::cout << "[plans] " << config.machine.limits.drive_force << " N: " << limits.plans.size()
+                << " runs, " << planned_s << " s planned + " << dwells_s << " s dwells; motion "
+                << fastest.planned->duration() << " s\n";
+      EXPECT_GE(limits.plans.size(), 1u);
+      EXPECT_NEAR(planned_s + dwells_s, fastest.planned->duration(), 1e-3);
+    }
+}
+
 // 10⁵ short lines (a dense CAM contour) reduce to at most four points per column, in time
 // for a background check (printed: the cost per segment).
 TEST(ProgramFeed, HundredThousandSegmentsReduceToAFewPointsPerColumn) {
