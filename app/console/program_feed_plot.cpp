@@ -4,9 +4,13 @@
 #include <qwt_plot_canvas.h>
 #include <qwt_plot_curve.h>
 #include <qwt_plot_grid.h>
+#include <qwt_scale_map.h>
 #include <qwt_text.h>
 
+#include <QPainter>
 #include <algorithm>
+
+#include "palette.hpp"
 
 namespace archi::console {
 namespace {
@@ -26,6 +30,46 @@ QVector<QPointF> points_of(const FeedCurve& curve) {
     points.append(QPointF(curve.path_mm[i], curve.feed_mm_min[i]));
   return points;
 }
+
+/// The stretches of `limits` against the path length, scaled to `length_mm` (the feed's: its
+/// segments' lengths; the grid points' chords differ from them by far less than a pixel).
+std::vector<ProgramFeedPlot::LimitStretch> stretches(const ProgramFeedLimits& limits,
+                                                     double length_mm) {
+  std::vector<ProgramFeedPlot::LimitStretch> out;
+  std::vector<double> at{0.0};
+  for (std::size_t i = 0; i + 1 < limits.path.size(); ++i)
+    at.push_back(at.back() + 1000.0 * (limits.path[i + 1] - limits.path[i]).head<2>().norm());
+  if (!(at.back() > 0.0)) return out;
+  const double scale = length_mm / at.back();
+  for (std::size_t i = 0; i + 1 < limits.path.size(); ++i) {
+    if (!(at[i + 1] > at[i])) continue;  // a turn on the spot, a join: no length
+    if (!out.empty() && out.back().limit == limits.limits[i])
+      out.back().to_mm = scale * at[i + 1];
+    else
+      out.push_back({scale * at[i], scale * at[i + 1], limits.limits[i]});
+  }
+  return out;
+}
+
+/// The strip along the canvas's bottom, one colour per stretch.
+class LimitStrip : public QwtPlotItem {
+ public:
+  explicit LimitStrip(const std::vector<ProgramFeedPlot::LimitStretch>& strip) : strip_(strip) {
+    setZ(30.0);  // over the curves: the curves start at 0, under it
+  }
+  void draw(QPainter* painter, const QwtScaleMap& x, const QwtScaleMap&,
+            const QRectF& canvas) const override {
+    constexpr double kHeight = 5.0;
+    for (const auto& s : strip_) {
+      const double a = x.transform(s.from_mm), b = x.transform(s.to_mm);
+      painter->fillRect(QRectF(a, canvas.bottom() - kHeight, std::max(1.0, b - a), kHeight),
+                        feed_limit_color(s.limit));
+    }
+  }
+
+ private:
+  const std::vector<ProgramFeedPlot::LimitStretch>& strip_;
+};
 
 }  // namespace
 
@@ -55,6 +99,7 @@ ProgramFeedPlot::ProgramFeedPlot(QWidget* parent) : QwtPlot(parent) {
     c->setRenderHint(QwtPlotItem::RenderAntialiased, true);
     c->attach(this);
   }
+  (new LimitStrip(strip_))->attach(this);
   auto* legend = new QwtLegend();
   QFont legend_font = font();
   legend_font.setPointSize(8);
@@ -62,11 +107,15 @@ ProgramFeedPlot::ProgramFeedPlot(QWidget* parent) : QwtPlot(parent) {
   insertLegend(legend, QwtPlot::TopLegend);
   setToolTip(
       "The feed along the program's path: what each line programs (F; G0 the rapid speed) "
-      "and what the machine is planned to run. Below F: corners, exact stops, drive limits.");
+      "and what the machine is planned to run. Below F: corners, exact stops, drive limits. "
+      "At the time-optimal feed the strip along the bottom says what bounds the feed there, in "
+      "the backplot's colours.");
   show_feed({}, false);
 }
 
-void ProgramFeedPlot::show_feed(const FeedAlongPath& feed, bool time_optimal) {
+void ProgramFeedPlot::show_feed(const FeedAlongPath& feed, bool time_optimal,
+                                const ProgramFeedLimits& limits) {
+  strip_ = feed.empty() ? std::vector<LimitStretch>{} : stretches(limits, feed.length_mm);
   programmed_->setSamples(points_of(feed.programmed));
   planned_->setSamples(points_of(feed.planned));
   planned_->setTitle(time_optimal ? "planned feed (time-optimal)" : "planned feed");

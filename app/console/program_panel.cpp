@@ -490,7 +490,7 @@ void ProgramPanel::on_checked() {
     plot.limits = c.limits;
     emit backplotChanged(plot);
   }
-  feed_plot_->show_feed(c.feed, c.time_optimal);
+  feed_plot_->show_feed(c.feed, c.time_optimal, c.limits);
   if (!c.ok) {
     show_error(c.error);
     emit checked();

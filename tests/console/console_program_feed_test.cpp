@@ -28,6 +28,7 @@
 #include "archi/trajectory/sample.hpp"
 #include "feed_limits.hpp"
 #include "mechanism_view.hpp"
+#include "program_feed_plot.hpp"
 #include "program_panel.hpp"
 #include "qt_test_app.hpp"
 
@@ -271,6 +272,26 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
       << tab.view.program_limit_text().toStdString();
   EXPECT_TRUE(tab.panel.status_text().contains("bound by the"))
       << tab.panel.status_text().toStdString();
+
+  // The feed plot's strip: the same limits along the path length, end to end.
+  auto* plot = tab.panel.findChild<ProgramFeedPlot*>("feedAlongPath");
+  ASSERT_NE(plot, nullptr);
+  const auto& strip = plot->limit_strip();
+  ASSERT_FALSE(strip.empty());
+  const double length_mm =
+      1000.0 * (path_length(programmed->segments[0]) + path_length(programmed->segments[1]));
+  EXPECT_NEAR(strip.front().from_mm, 0.0, 1e-9);
+  EXPECT_NEAR(strip.back().to_mm, length_mm, 1e-6);
+  std::array<double, kFeedLimits> strip_share{};
+  for (std::size_t i = 0; i < strip.size(); ++i) {
+    if (i > 0) {
+      EXPECT_DOUBLE_EQ(strip[i].from_mm, strip[i - 1].to_mm) << "no gap, no overlap";
+    }
+    strip_share[static_cast<std::size_t>(strip[i].limit)] +=
+        (strip[i].to_mm - strip[i].from_mm) / length_mm;
+  }
+  const auto shares = length_limit_shares(limits);
+  for (std::size_t l = 0; l < kFeedLimits; ++l) EXPECT_NEAR(strip_share[l], shares[l], 1e-3) << l;
 }
 
 // program_feed_limits() mirrors fastest_program()'s private rules (runs, caps, caps lowered near
