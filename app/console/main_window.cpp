@@ -362,6 +362,7 @@ void MainWindow::on_status() {
   program_->set_work_offsets(s.work_offsets);
   work_offsets_->show_status(s);
   program_->show_progress(s.program_line, s.program);
+  program_->show_queue(s);
   program_->show_feed_limit(s.feed_limit);
   program_->show_single_block(s.single_block);
   mechanism_->show_program_progress(

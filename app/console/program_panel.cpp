@@ -90,7 +90,7 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
   if (line <= 0) {
     ProgramCheck c = plan_and_check(program, start, config, offsets, cancelled);
     if (drawn == Drawn::yes && !(cancelled && cancelled()))
-      describe_feed(c, program, start, config, offsets);
+      describe_feed(c, program, config, offsets);
     return c;
   }
   const ProgramResult<ProgramFromLine> from = program_from_line(program, line, start, offsets);
@@ -101,7 +101,7 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
   }
   ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled);
   if (drawn == Drawn::yes && !(cancelled && cancelled()))
-    describe_feed(c, from->program, start, config, offsets);
+    describe_feed(c, from->program, config, offsets);
   // The approach carries the chosen line's number: that line's own segments are rapids only
   // if it is a G0. The approach, when there is one, starts away from where it leads.
   const bool approached =
@@ -134,7 +134,7 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
     planned = fastest.planned;
     c.verdict = fastest.verdict;
     c.time_optimal = true;
-    c.force_headroom = fastest.force_headroom;
+    c.runs = fastest.runs;
   } else {
     const LimitedPlan limited =
         plan_within_limits(program, start, planning, config.machine, config.control, options);
@@ -164,19 +164,11 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   return c;
 }
 
-void describe_feed(ProgramCheck& check, const Program& program, const Pose& start,
-                   const MachineConfig& config, const WorkOffsets& offsets) {
-  const ProgramPlanning planning = program_planning(config, offsets);
-  check.feed = feed_along_path(program, check.segments, planning);
-  check.limits = {};
-  if (!check.time_optimal || check.segments.empty() || !(check.force_headroom > 0.0)) return;
-  try {
-    check.limits = program_feed_limits(program, start, planning, config.machine, config.control,
-                                       check.force_headroom);
-  } catch (const FeedPlanError&) {
-    // fastest_program() planned these runs within this headroom: it cannot fail here, and if
-    // it did, the backplot keeps its plain colours.
-  }
+void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
+                   const WorkOffsets& offsets) {
+  check.feed = feed_along_path(program, check.segments, program_planning(config, offsets));
+  check.limits =
+      check.time_optimal ? program_feed_limits(program, check.runs) : ProgramFeedLimits{};
 }
 
 ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
@@ -255,6 +247,9 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   motion_ = new LiveText(1);
   motion_->setObjectName("motionText");
   run->addWidget(motion_, 2, 0, 1, 5);
+  queue_ = new LiveText(1);
+  queue_->setObjectName("programQueue");
+  run->addWidget(queue_, 4, 0, 1, 5);
   layout->addLayout(run);
 
   connect(open_, &QPushButton::clicked, this, [this] {
@@ -595,6 +590,31 @@ void ProgramPanel::show_motion(double achieved_feed, double path_speed_m_s, bool
 }
 
 QString ProgramPanel::motion_text() const { return motion_->text(); }
+
+void ProgramPanel::show_queue(const StatusSnapshot& s) {
+  const bool running = s.program == ProgramState::running || s.program == ProgramState::paused;
+  const int ahead = running ? s.program_checked - std::max(s.program_segment, 0) : 0;
+  QString text;
+  if (running && s.program_more && ahead <= 1)
+    text =
+        QString("HOLDING: waiting for the program's next part · held %1×").arg(s.program_starved);
+  else if (running)
+    text = QString("core queue %1 of %2 segments%3 · held %4×")
+               .arg(ahead)
+               .arg(s.program_capacity)
+               .arg(s.program_more ? " · streaming" : "")
+               .arg(s.program_starved);
+  else
+    text = QString("core queue %1 segments: a longer program streams while it runs")
+               .arg(s.program_capacity);
+  queue_->set_text(text,
+                   "The checked segments the core holds ahead of the running one. A program "
+                   "longer than the queue is sent in parts while it runs; if a part comes too "
+                   "late the machine slows to a hold along the path and goes on when it "
+                   "arrives (counted here).");
+}
+
+QString ProgramPanel::queue_text() const { return queue_->text(); }
 
 void ProgramPanel::show_progress(int line, ProgramState state) {
   view_->show_running_line(state == ProgramState::running || state == ProgramState::paused ? line

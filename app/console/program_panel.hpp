@@ -20,6 +20,7 @@
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/protocol/core_state.hpp"
+#include "archi/protocol/status.hpp"
 #include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_along_path.hpp"
@@ -48,10 +49,10 @@ struct ProgramCheck {
   std::vector<bool> rapid;        ///< per segment: from a G0 line
   double duration_s = 0.0;
   PlanVerdict verdict;
-  bool time_optimal = false;    ///< planned at the time-optimal feed
-  double force_headroom = 0.0;  ///< then: the fraction of the force limit planned within
-  FeedAlongPath feed;           ///< programmed and planned feed along the path (describe_feed)
-  ProgramFeedLimits limits;     ///< time-optimal: what binds along the path (describe_feed)
+  bool time_optimal = false;  ///< planned at the time-optimal feed
+  std::vector<FeedRun> runs;  ///< then: the feed plans it was made from
+  FeedAlongPath feed;         ///< programmed and planned feed along the path (describe_feed)
+  ProgramFeedLimits limits;   ///< time-optimal: what binds along the path (describe_feed)
 };
 
 /// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
@@ -62,11 +63,10 @@ struct ProgramCheck {
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
                             const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
 
-/// Adds to `check` (of `program` from `start`, made by plan_and_check) what the Program tab
-/// draws of it: the feed along its path and, at the time-optimal feed, what bounds it where.
-/// Plans the feed again (program_feed_limits.hpp): for the planning thread, not the GUI's.
-void describe_feed(ProgramCheck& check, const Program& program, const Pose& start,
-                   const MachineConfig& config, const WorkOffsets& offsets = {});
+/// Adds to `check` (of `program`, made by plan_and_check) what the Program tab draws of it: the
+/// feed along its path and, at the time-optimal feed, what bounds it where.
+void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
+                   const WorkOffsets& offsets = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
@@ -121,6 +121,9 @@ class ProgramPanel : public QWidget {
   void set_work_offsets(const WorkOffsets& offsets);
   /// From telemetry: the program line running (−1 none) and the core's program state.
   void show_progress(int line, ProgramState state);
+  /// The core's program queue: checked segments ahead, streaming, holds for want of a part.
+  void show_queue(const StatusSnapshot& status);
+  QString queue_text() const;
   /// The highest feed the core grants the running or ready motion (StatusSnapshot::feed_limit).
   void show_feed_limit(double limit);
   /// The core's single block mode (StatusSnapshot::single_block): the box follows it.
@@ -220,6 +223,7 @@ class ProgramPanel : public QWidget {
   QCheckBox* time_optimal_ = nullptr;  ///< the feed: time-optimal, or the programmed F
   QLabel* feed_text_ = nullptr;
   LiveText* motion_ = nullptr;
+  LiveText* queue_ = nullptr;
   ProgramFeedPlot* feed_plot_ = nullptr;
 };
 

@@ -12,12 +12,13 @@ archi_add_test(archi_console_unit_tests
 
 archi_add_test(archi_console_tests
   SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp console_homing_test.cpp
-          console_backplot_test.cpp console_work_offsets_test.cpp
+          console_backplot_test.cpp console_work_offsets_test.cpp console_streaming_test.cpp
   LIBS archi_console_ui Qt6::Test
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
-target_include_directories(archi_console_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
+target_include_directories(archi_console_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore
+                           ${PROJECT_SOURCE_DIR}/tests/program)
 add_dependencies(archi_console_tests archi-rtcore archi-rtcore-comedi-sim)
 
 archi_add_test(archi_console_program_tests

@@ -83,11 +83,12 @@ void lower_caps_near_lower_ones(const std::vector<Segment>& run, std::vector<Fee
   }
 }
 
-// The runs of `motion` between stops, each planned as one path within `headroom`; segments
-// that do not move (dwells) as they are.
+// The runs of `motion` between stops, each planned as one path within `headroom` (its plan
+// kept in `runs`); segments that do not move (dwells) as they are.
 std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program& program,
                                const ProgramPlanning& planning, const Machine& machine,
-                               const ControlSettings& control, const FeedHeadroom& headroom) {
+                               const ControlSettings& control, const FeedHeadroom& headroom,
+                               std::vector<FeedRun>& runs) {
   const FeedPlanOptions options = feed_plan_options(machine, control, headroom);
   std::vector<Segment> out;
   std::vector<Segment> run;
@@ -96,10 +97,11 @@ std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program
     if (run.empty()) return;
     lower_caps_near_lower_ones(run, caps, planning.path.smoothing_time);
     try {
-      const FeedPlan plan = plan_time_optimal_chain(machine, run, caps, options);
+      FeedPlan plan = plan_time_optimal_chain(machine, run, caps, options);
       const std::vector<Segment> timed =
           chain_feed_segments(run, plan, planning.path.smoothing_time);
       out.insert(out.end(), timed.begin(), timed.end());
+      runs.push_back(FeedRun{run, std::move(plan)});
     } catch (const FeedPlanError& e) {
       throw RunError{std::max(0, run.front().source_line), e.what()};
     }
@@ -125,7 +127,7 @@ std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program
 FastestProgram fastest_program(const Program& program, const Pose& start,
                                const ProgramPlanning& planning, const Machine& machine,
                                const ControlSettings& control, const PlanCheckOptions& options) {
-  FastestProgram out{plan_program(program, start, planning), {}, 0.0};
+  FastestProgram out{plan_program(program, start, planning), {}, 0.0, {}};
   if (!out.planned) return out;
   const PlannedMotion programmed = *out.planned;
   FastestMotion fastest;
@@ -133,7 +135,9 @@ FastestProgram fastest_program(const Program& program, const Pose& start,
     fastest = fastest_within_check(
         machine, control,
         [&](const FeedHeadroom& headroom) {
-          return plan_runs(programmed.segments, program, planning, machine, control, headroom);
+          out.runs.clear();  // the last attempt's are those of the motion returned
+          return plan_runs(programmed.segments, program, planning, machine, control, headroom,
+                           out.runs);
         },
         options);
   } catch (const RunError& e) {

@@ -7,17 +7,28 @@
 // feed change included (trajectory/time_optimal_feed.hpp); the whole is checked as the core
 // checks it, with less force headroom while the check refuses it (fastest_within_check()).
 // Not real-time.
+#include <vector>
+
 #include "archi/config/control_settings.hpp"
 #include "archi/model/machine.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/plan_program.hpp"
+#include "archi/trajectory/time_optimal_feed.hpp"
 
 namespace archi {
+
+/// A run between two stops as the feed planner planned it: the programmed segments it follows
+/// (s runs along them, FeedPlan::segment_ends) and its plan, with what binds at each point.
+struct FeedRun {
+  std::vector<Segment> path;
+  FeedPlan plan;
+};
 
 struct FastestProgram {
   PlannedProgram planned;       ///< the motion (run it only if `verdict.ok`), or an error
   PlanVerdict verdict;          ///< the plan check of it (ok: the core will accept it)
   double force_headroom = 0.0;  ///< the fraction of the force limit it was planned within
+  std::vector<FeedRun> runs;    ///< the plans `planned` was made from, in path order
 };
 
 /// Plans `program` from `start` (planning.path.smoothing_time smooths each run) as fast as

@@ -38,8 +38,9 @@
 
 namespace archi {
 
-/// Segments a program may plan into: the client holds them all (a few hundred bytes each),
-/// the core only kProgramCapacity at a time (the rest streams, protocol/program_feed.hpp).
+/// Segments a program may plan into: the client holds them all (planning peaks near 2 kB a
+/// segment), the core only kProgramCapacity at a time (the rest streams,
+/// protocol/program_feed.hpp).
 inline constexpr std::size_t kMaxPlannedSegments = std::size_t{1} << 22;
 
 struct ProgramPlanning {
