@@ -59,7 +59,9 @@ int fastest_move(CoreClient& core, const Pose& target, const MachineConfig& conf
             << motion.size() << " segments, " << std::setprecision(0)
             << 100.0 * planned.force_headroom << " % of " << config.machine.limits.drive_force
             << " N, " << std::setprecision(2) << config.machine.limits.drive_speed
-            << " m/s per drive)\n";
+            << " m/s per drive); its check: peak " << std::setprecision(1)
+            << planned.verdict.peak_drive_force << " N at this feed, "
+            << planned.verdict.peak_ramp_force << " N if the feed changes (a pause or stop)\n";
   if (!wait) return 0;
   return wait_for_rest(core, duration + 5.0);
 }
