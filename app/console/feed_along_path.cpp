@@ -67,10 +67,11 @@ double programmed_feed(const Segment& s, const Program& program, const ProgramPl
   return block->feed_mm_per_min ? *block->feed_mm_per_min * planning.feed_override : 0.0;
 }
 
-}  // namespace
-
-FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> segments,
-                              const ProgramPlanning& planning, int columns) {
+/// Both curves along `segments`; `programmed_of` gives a segment's programmed feed (mm/min),
+/// nothing where no feed is programmed (a move).
+FeedAlongPath feed_along(
+    std::span<const Segment> segments, int columns,
+    const std::function<std::optional<double>(const Segment&)>& programmed_of) {
   FeedAlongPath out;
   std::vector<double> lengths_mm;
   lengths_mm.reserve(segments.size());
@@ -90,8 +91,9 @@ FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> s
     const double length = lengths_mm[k];
     if (!(length > 0.0)) continue;
     // Programmed: a step per change of F, its two corners.
-    const double f = programmed_feed(s, program, planning);
-    if (f != step_feed) {
+    const std::optional<double> programmed_feed_here = programmed_of(s);
+    const double f = programmed_feed_here.value_or(step_feed);
+    if (programmed_feed_here && f != step_feed) {
       if (step_feed >= 0.0) programmed.add(at_mm, step_feed);
       programmed.add(at_mm, f);
       step_feed = f;
@@ -112,6 +114,19 @@ FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> s
   programmed.flush();
   planned.flush();
   return out;
+}
+
+}  // namespace
+
+FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> segments,
+                              const ProgramPlanning& planning, int columns) {
+  return feed_along(segments, columns, [&](const Segment& s) -> std::optional<double> {
+    return programmed_feed(s, program, planning);
+  });
+}
+
+FeedAlongPath feed_along_move(std::span<const Segment> segments, int columns) {
+  return feed_along(segments, columns, [](const Segment&) { return std::optional<double>{}; });
 }
 
 }  // namespace archi::console

@@ -6,6 +6,8 @@
 // machine slows: a corner, an exact stop, a drive limit. Moves that only turn (and dwells) have
 // no length here. Reduced for drawing to at most four points per column (first, smallest,
 // largest, last: min_max_decimation.hpp's rule), so 10⁵ segments draw as fast as ten.
+#include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -38,5 +40,9 @@ inline constexpr int kFeedColumns = 1200;
 /// and ends). Pure, for any thread.
 FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> segments,
                               const ProgramPlanning& planning, int columns = kFeedColumns);
+
+/// The planned feed along a move's `segments` (a move programs no feed: `programmed` stays
+/// empty), sampled as feed_along_path() samples.
+FeedAlongPath feed_along_move(std::span<const Segment> segments, int columns = kFeedColumns);
 
 }  // namespace archi::console

@@ -17,7 +17,10 @@
 #include "archi/protocol/command.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "feed_along_path.hpp"
 #include "feed_limits.hpp"
+#include "program_feed_limits.hpp"
+#include "program_feed_plot.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
@@ -100,6 +103,12 @@ MovePlanner::MovePlanner(const MachineConfig& config, QWidget* parent)
   verdict_->setAlignment(Qt::AlignTop | Qt::AlignLeft);
   verdict_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(verdict_);
+  feed_plot_ = new ProgramFeedPlot();
+  feed_plot_->setObjectName("moveFeed");
+  feed_plot_->setToolTip(
+      "The speed of the nacelle's centre planned along the move's path. For a fastest move the "
+      "strip along the bottom says what bounds it there, in the path's colours.");
+  layout->addWidget(feed_plot_);
   go_ = new QPushButton("Go");
   go_->setMinimumHeight(40);
   QFont f = go_->font();
@@ -261,6 +270,7 @@ void MovePlanner::launch(Check check) {
 
 void MovePlanner::refuse(const QString& why, const std::vector<Pose>& path, const Pose& goal) {
   verdict_->setText("<b style='color:#b00000'>Refused:</b> " + why.toHtmlEscaped());
+  feed_plot_->show_feed({}, false);
   go_->setEnabled(false);
   emit previewChanged(path, {}, goal, false);
   emit checked();
@@ -298,6 +308,7 @@ void MovePlanner::on_checked() {
                         .arg(qt_text(describe_pose(segment.start)).toHtmlEscaped())
                         .arg(v.peak_drive_speed, 0, 'f', 2)
                         .arg(v.peak_drive_force, 0, 'f', 0));
+  feed_plot_->show_feed(feed_along_move(std::span(&segment, 1)), false);
   go_->setEnabled(commands_enabled_);
   emit previewChanged(done.path, {}, done.goal, true);
   emit checked();
@@ -326,6 +337,9 @@ void MovePlanner::accept_fastest(const Check& done, const FastestMotion& motion)
                         .arg(motion.verdict.peak_drive_speed, 0, 'f', 2)
                         .arg(motion.verdict.peak_drive_force, 0, 'f', 0)
                         .arg(config_.machine.limits.drive_force, 0, 'f', 0));
+  const FeedRun run{{done.segment}, motion.plan};
+  feed_plot_->show_feed(feed_along_move(motion.segments), true,
+                        program_feed_limits(Program{}, std::span(&run, 1)));
   go_->setEnabled(commands_enabled_);
   emit previewChanged(path, limits, done.goal, true);
   emit checked();

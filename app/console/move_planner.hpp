@@ -27,6 +27,8 @@ class QRadioButton;
 
 namespace archi::console {
 
+class ProgramFeedPlot;
+
 struct MovePlan {
   Pose target;
   double duration_s = 0.0;
@@ -113,6 +115,7 @@ class MovePlanner : public QWidget {
   QDoubleSpinBox* turn_rate_ = nullptr;
   QComboBox* profile_ = nullptr;
   QLabel* verdict_ = nullptr;
+  ProgramFeedPlot* feed_plot_ = nullptr;
   QPushButton* go_ = nullptr;
 };
 

@@ -117,6 +117,8 @@ void ProgramFeedPlot::show_feed(const FeedAlongPath& feed, bool time_optimal,
                                 const ProgramFeedLimits& limits) {
   strip_ = feed.empty() ? std::vector<LimitStretch>{} : stretches(limits, feed.length_mm);
   programmed_->setSamples(points_of(feed.programmed));
+  // A move programs no feed: no grey steps and no legend entry for them.
+  programmed_->setItemAttribute(QwtPlotItem::Legend, feed.empty() || feed.programmed.size() > 0);
   planned_->setSamples(points_of(feed.planned));
   planned_->setTitle(time_optimal ? "planned feed (time-optimal)" : "planned feed");
   const double top =
