@@ -6,6 +6,7 @@ add_library(archi_program STATIC
   load_program.cpp
   plan_program.cpp
   continuous_path.cpp
+  corner_blend.cpp
   fastest_program.cpp
   plan_within_limits.cpp
   run_from_line.cpp

@@ -4,29 +4,20 @@
 #include <cmath>
 #include <optional>
 
+#include "archi/program/corner_blend.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
 
 namespace archi {
 namespace {
 
-constexpr double kMinLength = 1.0e-7;        ///< m: a piece shorter than this is dropped
-constexpr double kMaxBlendTurn = 0.9 * kPi;  ///< rad: a sharper corner stops (a near reversal)
-constexpr double kSameTurnRate = 1.0e-6;     ///< rad/m: θ turns at the same rate on both sides
-constexpr double kMinArcSweep = 1.0e-6;      ///< rad: a shorter sub-arc is cut as its chord
-constexpr double kTimeResolution = 1.0e-9;   ///< s: instants closer than this are one cut
+constexpr double kMinLength = 1.0e-7;       ///< m: a piece shorter than this is dropped
+constexpr double kSameTurnRate = 1.0e-6;    ///< rad/m: θ turns at the same rate on both sides
+constexpr double kMinArcSweep = 1.0e-6;     ///< rad: a shorter sub-arc is cut as its chord
+constexpr double kTimeResolution = 1.0e-9;  ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
 /// polynomial misses it by less than (a / T_f) · (1e-4 s)³, under a nanometre).
 constexpr double kCornerMerge = 1.0e-4;
-
-Eigen::Vector2d perpendicular(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
-
-/// Unit direction of travel at the start (or end) of a line or arc.
-Eigen::Vector2d direction_at(const Segment& s, bool at_end) {
-  if (s.kind == SegmentKind::line) return (s.end.head<2>() - s.start.head<2>()).normalized();
-  const Eigen::Vector2d radial = ((at_end ? s.end : s.start).head<2>() - s.center).normalized();
-  return s.direction * perpendicular(radial);
-}
 
 /// The pose at distance `d` along a line or arc of length `length`.
 Pose point_at(const Segment& s, double length, double d) {
@@ -68,37 +59,26 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Segment& a = moves[i].geometry;
     const Segment& b = moves[i + 1].geometry;
     if (!(moves[i].blend_tolerance > 0.0)) continue;
-    const Eigen::Vector2d out = direction_at(a, true), in = direction_at(b, false);
+    const Eigen::Vector2d out = travel_direction(a, true), in = travel_direction(b, false);
     const double turn = std::atan2(out.x() * in.y() - out.y() * in.x(), out.dot(in));
     const double rate_a = turn_rate(a, length[i]), rate_b = turn_rate(b, length[i + 1]);
     if (std::abs(turn) < kTangentAngle) {
       joins[i].stop = std::abs(rate_a - rate_b) > kSameTurnRate;
       continue;
     }
-    // A corner: blended only between two lines along which θ stays put.
-    if (a.kind != SegmentKind::line || b.kind != SegmentKind::line ||
-        std::abs(turn) > kMaxBlendTurn || rate_a != 0.0 || rate_b != 0.0)
-      continue;
-    const double phi = std::abs(turn), half_tan = std::tan(phi / 2.0);
-    const double radius_for_tolerance =
-        moves[i].blend_tolerance / (1.0 / std::cos(phi / 2.0) - 1.0);
-    const double cut =
-        std::min({radius_for_tolerance * half_tan, 0.5 * length[i], 0.5 * length[i + 1]});
-    const double radius = cut / half_tan;
+    // A corner: blended where θ stays put along both pieces (a blend would change its rate).
+    if (rate_a != 0.0 || rate_b != 0.0) continue;
+    const std::optional<CornerBlend> corner =
+        blend_corner(a, length[i], b, length[i + 1], turn, moves[i].blend_tolerance);
+    if (!corner) continue;
     Piece blend;
-    blend.geometry = a;
-    blend.geometry.kind = SegmentKind::arc;
-    blend.geometry.start = point_at(a, length[i], length[i] - cut);
-    blend.geometry.end = point_at(b, length[i + 1], cut);
-    const int side = turn > 0.0 ? 1 : -1;
-    blend.geometry.direction = static_cast<std::int8_t>(side);
-    blend.geometry.center = blend.geometry.start.head<2>() + side * radius * perpendicular(out);
+    blend.geometry = corner->arc;
     blend.geometry.source_line = b.source_line;
-    blend.length = path_length(blend.geometry);  // radius · φ, as the sampler measures it
-    blend.limit =
-        std::min({moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * radius)});
-    trim_end[i] = cut;
-    trim_start[i + 1] = cut;
+    blend.length = path_length(blend.geometry);  // radius · turn, as the sampler measures it
+    blend.limit = std::min(
+        {moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * corner->radius)});
+    trim_end[i] = corner->cut_before;
+    trim_start[i + 1] = corner->cut_after;
     joins[i].stop = false;
     joins[i].blend = blend;
   }

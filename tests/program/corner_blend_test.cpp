@@ -1,0 +1,230 @@
+// Corners of a continuous path (G64) where a line meets an arc or two arcs meet, against
+// independent references: the setpoint's distance from the programmed pieces by brute force
+// (to the programmed line or circle, computed here from the pieces' definitions), the velocity
+// on both sides of every join, the speed through the corner, and the core's plan check for
+// the default machine. Each test prints what it measured ("[measured] ...").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <vector>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/motion/plan_check.hpp"
+#include "archi/program/continuous_path.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+
+namespace archi {
+namespace {
+
+constexpr double kStep = 1.0e-4;  ///< s between the samples of a planned motion
+const Eigen::Vector2d kCorner(1.15, -0.55);
+
+Eigen::Vector2d rotated(const Eigen::Vector2d& v, double angle) {
+  return {std::cos(angle) * v.x() - std::sin(angle) * v.y(),
+          std::sin(angle) * v.x() + std::cos(angle) * v.y()};
+}
+
+/// A programmed piece as the test defines it: a line from `a` to `b`, or an arc about `c` of
+/// radius `r` from angle `from` turning by `sweep` (signed).
+struct Programmed {
+  bool arc = false;
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  double r = 0.0, from = 0.0, sweep = 0.0;
+  double theta0 = 0.0, theta1 = 0.0;  ///< rad at its start and end
+
+  double distance(const Eigen::Vector2d& q) const {
+    if (!arc) {
+      const Eigen::Vector2d d = b - a;
+      const double u = std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      return (q - a - u * d).norm();
+    }
+    // Nearest of: the circle where q's angle is within the arc, and its two ends.
+    const Eigen::Vector2d w = q - c;
+    double at = std::atan2(w.y(), w.x()) - from;  // angle from the start, in the sweep's sense
+    at = std::remainder(at, 2.0 * kPi);
+    if (sweep < 0.0) at = -at;
+    if (at < 0.0) at += 2.0 * kPi;
+    const double ends = std::min((q - a).norm(), (q - b).norm());
+    return at <= std::abs(sweep) ? std::min(ends, std::abs(w.norm() - r)) : ends;
+  }
+
+  Segment segment() const {
+    const Pose s(a.x(), a.y(), theta0), e(b.x(), b.y(), theta1);
+    return arc ? arc_segment(s, e, c, sweep > 0.0 ? 1 : -1, 1.0) : line_segment(s, e, 1.0);
+  }
+};
+
+Programmed line_to(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  Programmed p;
+  p.a = from;
+  p.b = to;
+  return p;
+}
+
+/// An arc of radius r leaving `start` along `direction`, turning `turn` (rad, signed: > 0
+/// counter-clockwise) about its centre.
+Programmed arc_from(const Eigen::Vector2d& start, const Eigen::Vector2d& direction, double r,
+                    double turn) {
+  Programmed p;
+  p.arc = true;
+  p.r = r;
+  p.sweep = turn;
+  const int side = turn > 0.0 ? 1 : -1;
+  p.c = start + side * r * Eigen::Vector2d(-direction.y(), direction.x());
+  p.from = std::atan2(start.y() - p.c.y(), start.x() - p.c.x());
+  p.a = start;
+  p.b = p.c + r * Eigen::Vector2d(std::cos(p.from + turn), std::sin(p.from + turn));
+  return p;
+}
+
+/// The same arc ending at `end` along `direction`.
+Programmed arc_to(const Eigen::Vector2d& end, const Eigen::Vector2d& direction, double r,
+                  double turn) {
+  Programmed reversed = arc_from(end, -direction, r, -turn);
+  Programmed p = reversed;
+  std::swap(p.a, p.b);
+  p.from = reversed.from + reversed.sweep;
+  p.sweep = turn;
+  return p;
+}
+
+struct Measured {
+  double deviation = 0.0;     ///< m: largest distance of a setpoint from the programmed pieces
+  double jump = 0.0;          ///< m/s and rad/s: largest velocity difference across a join
+  double corner_speed = 1e9;  ///< m/s: lowest speed within 1 mm of the corner
+  double duration = 0.0;      ///< s
+  double theta_low = 1e9, theta_high = -1e9;  ///< rad: the range θ passes
+};
+
+Measured measure(const std::vector<Segment>& plan, const std::vector<Programmed>& pieces,
+                 const Eigen::Vector2d& corner) {
+  Measured m;
+  m.duration = motion_duration(plan);
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (k > 0) {
+      const PoseRate before = sample(plan[k - 1], plan[k - 1].duration).velocity;
+      const PoseRate after = sample(plan[k], 0.0).velocity;
+      m.jump = std::max(m.jump, (before - after).cwiseAbs().maxCoeff());
+    }
+    const Segment& s = plan[k];
+    for (double t = 0.0;; t = std::min(t + kStep, s.duration)) {
+      const Setpoint sp = sample(s, t);
+      double d = 1e9;
+      for (const Programmed& p : pieces) d = std::min(d, p.distance(sp.pose.head<2>()));
+      m.deviation = std::max(m.deviation, d);
+      if ((sp.pose.head<2>() - corner).norm() < 1e-3)
+        m.corner_speed = std::min(m.corner_speed, sp.velocity.head<2>().norm());
+      m.theta_low = std::min(m.theta_low, sp.pose.z());
+      m.theta_high = std::max(m.theta_high, sp.pose.z());
+      if (t >= s.duration) break;
+    }
+  }
+  return m;
+}
+
+std::vector<Segment> plan(const std::vector<Programmed>& pieces, double feed, double tolerance) {
+  std::vector<PathMove> moves;
+  for (const Programmed& p : pieces) moves.push_back({p.segment(), feed, tolerance});
+  return plan_continuous_path(moves, PathSettings{});
+}
+
+/// Plans the corner, checks what every corner must meet and returns what it measured.
+Measured corner(const std::vector<Programmed>& pieces, double tolerance, const char* what) {
+  constexpr double feed = 0.05;  // m/s, F3000
+  const std::vector<Segment> segments = plan(pieces, feed, tolerance);
+  const Measured m = measure(segments, pieces, pieces.front().b);
+  EXPECT_LE(m.deviation, tolerance + 1e-9) << what;
+  EXPECT_GE(m.deviation, 0.3 * tolerance) << what << ": the corner uses its tolerance";
+  EXPECT_LE(m.jump, 1e-5) << what << ": a tenth of what the core's plan check allows";
+  EXPECT_GT(m.corner_speed, 0.05 * feed) << what << ": the corner is passed without stopping";
+  const MachineConfig config;
+  const PlanVerdict v = check_plan(config.machine, config.control, segments);
+  EXPECT_TRUE(v.ok) << what << ": " << v.reason;
+  std::cout << "[measured] " << what << ", P " << tolerance * 1e3 << " mm: deviation "
+            << m.deviation * 1e3 << " mm, through the corner at " << m.corner_speed * 60000.0
+            << " mm/min, largest jump " << m.jump << ", " << m.duration << " s\n";
+  return m;
+}
+
+constexpr double kDegree = kPi / 180.0;
+
+TEST(CornerBlend, LineIntoArcAtVariousAnglesAndRadiiStaysWithinP) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {20.0, 60.0, 90.0, 135.0}) {
+    for (const double r : {2e-3, 10e-3, 50e-3}) {
+      for (const double bend : {1.0, -1.0}) {  // the arc bends with the corner or against it
+        const Eigen::Vector2d out = rotated(d, angle * kDegree);
+        const double sweep = bend * std::min(5e-3 / r, 150.0 * kDegree);
+        const std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                             arc_from(kCorner, out, r, sweep)};
+        for (const double p : {0.01e-3, 0.05e-3}) {
+          std::ostringstream what;
+          what << "line into arc R" << r * 1e3 << " mm at " << angle << "°"
+               << (bend > 0 ? " bending with the corner" : " bending against it");
+          corner(pieces, p, what.str().c_str());
+        }
+      }
+    }
+  }
+}
+
+TEST(CornerBlend, ArcIntoLineAndArcIntoArcStayWithinP) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {-30.0, 70.0, 120.0}) {
+    for (const double r : {3e-3, 20e-3}) {
+      const Eigen::Vector2d out = rotated(d, angle * kDegree);
+      const double sweep = std::min(5e-3 / r, 120.0 * kDegree);
+      const Programmed arc_in = arc_to(kCorner, d, r, sweep);
+      std::ostringstream line_what, arc_what;
+      line_what << "arc R" << r * 1e3 << " mm into line at " << angle << "°";
+      corner({arc_in, line_to(kCorner, kCorner + 5e-3 * out)}, 0.02e-3, line_what.str().c_str());
+      arc_what << "arc R" << r * 1e3 << " mm into arc R" << 2 * r * 1e3 << " mm at " << angle
+               << "°";
+      corner({arc_in, arc_from(kCorner, out, 2 * r, -sweep / 2)}, 0.02e-3, arc_what.str().c_str());
+    }
+  }
+}
+
+TEST(CornerBlend, ATangentLineIntoAnArcContinuesWithoutABlendOrASlowdown) {
+  constexpr double feed = 0.05;
+  const Eigen::Vector2d d(1.0, 0.0);
+  const std::vector<Programmed> pieces{line_to(kCorner - 20e-3 * d, kCorner),
+                                       arc_from(kCorner, d, 20e-3, kPi / 2)};
+  const std::vector<Segment> segments = plan(pieces, feed, 0.02e-3);
+  const Measured m = measure(segments, pieces, kCorner);
+  for (const Segment& s : segments) {
+    if (s.kind == SegmentKind::arc) {
+      EXPECT_NEAR((s.start.head<2>() - s.center).norm(), 20e-3, 1e-9) << "no blend arc";
+    }
+  }
+  EXPECT_LE(m.deviation, 1e-9);
+  EXPECT_GE(m.corner_speed, 0.999 * feed) << "√(a R) = 0.14 m/s is above F: no slowdown";
+  EXPECT_LE(m.jump, 1e-5);
+  std::cout << "[measured] tangent line into arc R20 mm at F3000: through the join at "
+            << m.corner_speed * 60000.0 << " mm/min, deviation " << m.deviation * 1e3 << " mm\n";
+}
+
+TEST(CornerBlend, AReversalStillStops) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {170.0, 180.0}) {
+    const Eigen::Vector2d out = rotated(d, angle * kDegree);
+    const std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                         arc_from(kCorner, out, 10e-3, 0.5)};
+    const std::vector<Segment> segments = plan(pieces, 0.05, 0.05e-3);
+    const Measured m = measure(segments, pieces, kCorner);
+    EXPECT_LE(m.corner_speed, 1e-6) << angle << "°: at rest at the corner";
+    EXPECT_LE(m.deviation, 1e-9) << angle << "°: not blended";
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+  }
+}
+
+}  // namespace
+}  // namespace archi
