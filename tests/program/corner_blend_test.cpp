@@ -15,6 +15,7 @@
 #include "archi/config/machine_config.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/continuous_path.hpp"
+#include "archi/program/plan_program.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
 
@@ -223,6 +224,103 @@ TEST(CornerBlend, AReversalStillStops) {
     const MachineConfig config;
     const PlanVerdict v = check_plan(config.machine, config.control, segments);
     EXPECT_TRUE(v.ok) << v.reason;
+  }
+}
+
+TEST(CornerBlend, WhereThetaTurnsAcrossACornerThePathStillStops) {
+  // θ follows each move linearly in its path parameter (segment.hpp): a blend would change
+  // dθ/dS, and θ's rate would jump at its ends. Until a segment carries a θ law of its own,
+  // such a corner is an exact stop (docs/continuous-path.md, "Not yet").
+  const Eigen::Vector2d d(1.0, 0.0);
+  std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                 arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
+  pieces[0].theta1 = pieces[1].theta0 = 0.1;
+  pieces[1].theta1 = 0.3;
+  const std::vector<Segment> segments = plan(pieces, 0.05, 0.05e-3);
+  const Measured m = measure(segments, pieces, kCorner);
+  EXPECT_LE(m.corner_speed, 1e-6);
+  EXPECT_LE(m.jump, 1e-5);
+  EXPECT_GE(m.theta_low, 0.0);
+  EXPECT_LE(m.theta_high, 0.3);
+}
+
+/// A slot with bulging ends: 40 mm lines top and bottom, arcs of R15 mm through the ends'
+/// corners, so each line meets an arc at 48.2°. Counter-clockwise from the lower left.
+std::vector<Programmed> bulged_slot() {
+  const double half_length = 20e-3, half_width = 10e-3, r = 15e-3;
+  const double inset = std::sqrt(r * r - half_width * half_width);
+  const Eigen::Vector2d ll = kCorner + Eigen::Vector2d(-half_length, -half_width);
+  const Eigen::Vector2d lr = kCorner + Eigen::Vector2d(half_length, -half_width);
+  const Eigen::Vector2d ur = kCorner + Eigen::Vector2d(half_length, half_width);
+  const Eigen::Vector2d ul = kCorner + Eigen::Vector2d(-half_length, half_width);
+  const double sweep = 2.0 * std::asin(half_width / r);
+  auto arc = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& centre) {
+    const Eigen::Vector2d radial = (from - centre) / r;
+    return arc_from(from, Eigen::Vector2d(-radial.y(), radial.x()), r, sweep);
+  };
+  return {line_to(ll, lr), arc(lr, kCorner + Eigen::Vector2d(half_length - inset, 0.0)),
+          line_to(ur, ul), arc(ul, kCorner + Eigen::Vector2d(inset - half_length, 0.0))};
+}
+
+std::string program_of(const std::vector<Programmed>& pieces, double feed_mm_per_min,
+                       const std::string& mode) {
+  std::ostringstream p;
+  p.precision(12);
+  p << "G17 G21 G90 " << mode << "\nG0 X" << pieces[0].a.x() * 1e3 << " Y" << pieces[0].a.y() * 1e3
+    << " C0\n";
+  for (const Programmed& piece : pieces) {
+    if (!piece.arc) {
+      p << "G1 X" << piece.b.x() * 1e3 << " Y" << piece.b.y() * 1e3;
+    } else {
+      p << (piece.sweep > 0 ? "G3" : "G2") << " X" << piece.b.x() * 1e3 << " Y" << piece.b.y() * 1e3
+        << " I" << (piece.c - piece.a).x() * 1e3 << " J" << (piece.c - piece.a).y() * 1e3;
+    }
+    p << " F" << feed_mm_per_min << "\n";
+  }
+  p << "M2\n";
+  return p.str();
+}
+
+/// The motion of the program after its rapid to the contour.
+std::vector<Segment> contour_of(const std::string& text) {
+  const PlannedProgram planned = plan_program(parse_program(text), Pose(1.15, -0.55, 0.0), {});
+  EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error()));
+  if (!planned.ok()) return {};
+  return {planned->segments.begin() + 1, planned->segments.end()};
+}
+
+TEST(CornerBlend, ASlotOfLinesAndArcsRunsFasterBlendedThanStoppedAtItsCorners) {
+  const std::vector<Programmed> slot = bulged_slot();
+  const MachineConfig config;
+  for (const double feed : {3000.0, 6000.0}) {
+    for (const double tolerance_mm : {0.02, 0.1}) {
+      const double tolerance = tolerance_mm * 1e-3;
+      std::ostringstream mode;
+      mode << "G64 P" << tolerance_mm;
+      const std::vector<Segment> blended = contour_of(program_of(slot, feed, mode.str()));
+      const std::vector<Segment> exact = contour_of(program_of(slot, feed, "G61"));
+      // Before line–arc corners blended, each was an exact stop of the continuous-path feed:
+      // each move a stretch of its own, from rest to rest.
+      double stopped = 0.0;
+      for (const Programmed& piece : slot) {
+        const PathMove move{piece.segment(), feed / 60000.0, tolerance};
+        stopped += motion_duration(plan_continuous_path({&move, 1}, PathSettings{}));
+      }
+      const Measured m = measure(blended, slot, slot.front().b);
+      EXPECT_LE(m.deviation, tolerance + 1e-9);
+      EXPECT_LE(m.jump, 1e-5);
+      EXPECT_GT(m.corner_speed, 0.0);
+      const double time = motion_duration(blended);
+      EXPECT_LT(time, stopped);
+      EXPECT_LT(time, motion_duration(exact));
+      const PlanVerdict v = check_plan(config.machine, config.control, blended);
+      EXPECT_TRUE(v.ok) << v.reason;
+      std::cout << "[measured] slot 40 × 20 mm with R15 mm ends (4 line–arc corners at 48.2°), F"
+                << feed << ": " << mode.str() << " " << time << " s (deviation "
+                << m.deviation * 1e3 << " mm, corners at " << m.corner_speed * 60000.0
+                << " mm/min), stopped at the corners " << stopped << " s, G61 "
+                << motion_duration(exact) << " s\n";
+    }
   }
 }
 

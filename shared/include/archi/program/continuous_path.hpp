@@ -3,11 +3,10 @@
 // blended within a tolerance and the feed held along the path wherever the limits allow
 // (docs/continuous-path.md). Not for the real-time path.
 //
-//   1. Corners. Where two lines meet at an angle φ, an arc of radius r tangent to both
-//      replaces the corner; its midpoint lies r (1/cos(φ/2) − 1) from the corner, at most the
-//      tolerance P, and it uses at most half of each line: r = min(P / (1/cos(φ/2) − 1),
-//      min(L₁, L₂) / (2 tan(φ/2))). Tangent joins (φ below kTangentAngle) need no blend; any
-//      other corner (a line and an arc, a reversal) is an exact stop.
+//   1. Corners. Where two pieces (lines or arcs) meet at an angle, an arc tangent to both
+//      replaces the corner, within the tolerance P of them and using at most half of each
+//      (corner_blend.hpp). Tangent joins (directions within kTangentAngle) need no blend; a
+//      near reversal, a corner no tangent arc fits and a corner where θ turns are exact stops.
 //   2. Speed limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration
 //      across the path); where θ turns, the angular acceleration and F's share of it.
 //   3. Feed. Along the arc length S, the fastest speed with |v̇| ≤ a that stays below each
