@@ -227,6 +227,33 @@ TEST(CornerBlend, AReversalStillStops) {
   }
 }
 
+TEST(CornerBlend, ArcsWhoseRadiiDifferAtTheirEndsStillJoinContinuously) {
+  // A program's arc may end off its start's radius (I J rounded to the micrometre); the
+  // sampler then moves the radius along the arc, and a blend must still meet it tangentially.
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double off : {-1e-6, 1e-6}) {
+    const Programmed in = arc_to(kCorner, d, 3e-3, 1.5);
+    const Programmed out = arc_from(kCorner, rotated(d, 1.0), 3e-3, -1.5);
+    std::vector<PathMove> moves{{in.segment(), 0.05, 0.02e-3}, {out.segment(), 0.05, 0.02e-3}};
+    // The first arc starts off its radius, the second ends off it.
+    Segment& first = moves[0].geometry;
+    first.start.head<2>() += off * (first.start.head<2>() - first.center).normalized();
+    Segment& second = moves[1].geometry;
+    second.end.head<2>() += off * (second.end.head<2>() - second.center).normalized();
+    const std::vector<Segment> segments = plan_continuous_path(moves, PathSettings{});
+    const Measured m = measure(segments, {in, out}, kCorner);
+    EXPECT_LE(m.jump, 1e-5) << off;
+    EXPECT_LE(m.deviation, 0.02e-3 + std::abs(off)) << off;
+    EXPECT_GT(m.corner_speed, 0.0) << off;
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+    std::cout << "[measured] arcs R3 mm " << off * 1e3 << " mm off their radius at the far ends: "
+              << "largest velocity jump " << m.jump << " m/s, deviation " << m.deviation * 1e3
+              << " mm\n";
+  }
+}
+
 TEST(CornerBlend, WhereThetaTurnsAcrossACornerThePathStillStops) {
   // θ follows each move linearly in its path parameter (segment.hpp): a blend would change
   // dθ/dS, and θ's rate would jump at its ends. Until a segment carries a θ law of its own,

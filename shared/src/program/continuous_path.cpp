@@ -87,6 +87,10 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Segment& g = moves[i].geometry;
     Piece p;
     p.geometry = part_of(g, length[i], trim_start[i], length[i] - trim_end[i]);
+    // Ending exactly where the blends start and end: on an arc whose radius changes along it
+    // (rounded I J) they are on its circle at the corner, not where the fraction lands.
+    if (i > 0 && joins[i - 1].blend) p.geometry.start = joins[i - 1].blend->geometry.end;
+    if (joins[i].blend) p.geometry.end = joins[i].blend->geometry.start;
     p.length = path_length(p.geometry);
     p.limit = moves[i].feed;
     if (g.kind == SegmentKind::arc) {

@@ -31,9 +31,16 @@ struct Offset {
   double radius = 0.0;
 };
 
-/// The offset of `piece` by ρ to side σ; an arc's radius R becomes R − ρ on its centre's side
-/// (σ = its direction) and R + ρ on the other. nullopt: ρ ≥ R on the centre's side.
-std::optional<Offset> offset_of(const Segment& piece, int side, double rho) {
+/// An arc's radius at its start or (`at_end`) its end: they differ by up to
+/// kArcRadiusTolerance in a program, and the blend meets the arc's circle at the corner's end.
+double radius_at(const Segment& arc, bool at_end) {
+  return ((at_end ? arc.end : arc.start).head<2>() - arc.center).norm();
+}
+
+/// The offset of `piece` by ρ to side σ; an arc's radius R (at the corner, `at_end` or its
+/// start) becomes R − ρ on its centre's side (σ = its direction) and R + ρ on the other.
+/// nullopt: ρ ≥ R on the centre's side.
+std::optional<Offset> offset_of(const Segment& piece, bool at_end, int side, double rho) {
   Offset o;
   if (piece.kind == SegmentKind::line) {
     o.direction = travel_direction(piece, false);
@@ -42,7 +49,7 @@ std::optional<Offset> offset_of(const Segment& piece, int side, double rho) {
   }
   o.circle = true;
   o.center = piece.center;
-  o.radius = (piece.start.head<2>() - piece.center).norm() - side * piece.direction * rho;
+  o.radius = radius_at(piece, at_end) - side * piece.direction * rho;
   if (!(o.radius > 0.0)) return std::nullopt;
   return o;
 }
@@ -79,14 +86,13 @@ std::optional<Eigen::Vector2d> meet(const Offset& a, const Offset& b,
                            });
 }
 
-/// The foot on `piece`'s line or circle of a point at distance ρ from it.
-Eigen::Vector2d foot(const Segment& piece, const Eigen::Vector2d& point) {
+/// The foot of `point` on `piece`'s line, or on its circle of the radius at the corner.
+Eigen::Vector2d foot(const Segment& piece, bool at_end, const Eigen::Vector2d& point) {
   if (piece.kind == SegmentKind::line) {
     const Eigen::Vector2d d = travel_direction(piece, false);
     return piece.start.head<2>() + (point - piece.start.head<2>()).dot(d) * d;
   }
-  const double r = (piece.start.head<2>() - piece.center).norm();
-  return piece.center + r * (point - piece.center).normalized();
+  return piece.center + radius_at(piece, at_end) * (point - piece.center).normalized();
 }
 
 /// The part of `piece` from `from` to `to` (points on it), θ as along the piece.
@@ -120,12 +126,12 @@ double deviation(const Segment& arc, const Segment& a, const Segment& b, double 
 /// within the halves next to the corner and stays within the tolerance.
 std::optional<CornerBlend> fillet(const Segment& before, double before_length, const Segment& after,
                                   double after_length, int side, double rho, double tolerance) {
-  const auto oa = offset_of(before, side, rho), ob = offset_of(after, side, rho);
+  const auto oa = offset_of(before, true, side, rho), ob = offset_of(after, false, side, rho);
   if (!oa || !ob) return std::nullopt;
   const Eigen::Vector2d corner = before.end.head<2>();
   const auto centre = meet(*oa, *ob, corner);
   if (!centre) return std::nullopt;
-  const Eigen::Vector2d ta = foot(before, *centre), tb = foot(after, *centre);
+  const Eigen::Vector2d ta = foot(before, true, *centre), tb = foot(after, false, *centre);
   const Segment cut_a = part_between(before, ta, corner);
   const Segment cut_b = part_between(after, corner, tb);
   CornerBlend blend;
