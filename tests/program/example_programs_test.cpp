@@ -103,9 +103,10 @@ TEST(ExamplePrograms, ContourPocketStaysInItsBoxAndUsesEveryArcForm) {
   EXPECT_EQ(cw, 4);
   EXPECT_EQ(ccw, 2);
   EXPECT_EQ(full, 1);
-  // The long arc by R-20: three quarters of a circle of 20 mm (the feed cuts it in parts).
+  // The long arc by R-20: three quarters of a circle of 20 mm, as programmed (blended, its
+  // corner with the line before it is cut).
   double long_arc = 0.0;
-  for (const Segment& s : m.segments)
+  for (const Segment& s : plan_example("contour-pocket.ngc", exact_stop).segments)
     if (s.source_line == 11) long_arc += test::sampled_length(s, 4000);
   EXPECT_NEAR(long_arc, 1.5 * kPi * 0.020, 1e-7);
   EXPECT_LT((m.end - Pose(1.15, -0.55, 0.0)).norm(), 1e-12);
