@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <numeric>
@@ -349,6 +350,23 @@ TEST(CornerBlend, ASlotOfLinesAndArcsRunsFasterBlendedThanStoppedAtItsCorners) {
                 << motion_duration(exact) << " s\n";
     }
   }
+}
+
+TEST(CornerBlend, PlanningLineArcCornersIsFastEnough) {
+  // 250 turns of the slot as one run: 1000 line–arc corners at 48.2°, P0.02, F6000.
+  std::vector<PathMove> moves;
+  for (int turn = 0; turn < 250; ++turn)
+    for (const Programmed& piece : bulged_slot()) moves.push_back({piece.segment(), 0.1, 0.02e-3});
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<Segment> segments = plan_continuous_path(moves, PathSettings{});
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Measured m = measure(segments, bulged_slot(), bulged_slot().front().b);
+  EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
+  EXPECT_LE(m.jump, 1e-5);
+  std::cout << "[measured] 1000 line–arc corners planned in " << seconds * 1e3 << " ms ("
+            << 1000.0 / seconds << " corners/s), " << segments.size() << " segments for "
+            << motion_duration(segments) << " s of motion\n";
 }
 
 }  // namespace

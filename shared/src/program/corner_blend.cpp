@@ -14,7 +14,10 @@ namespace {
 /// tolerance: the distance between samples exceeds the sampled one by at most half of it.
 constexpr double kSampleSpacing = 0.125;
 constexpr int kMaxSamples = 4096;
-constexpr int kBisections = 40;  ///< of the radius: ρ to within 2⁻⁴⁰ of its bracket
+/// The radius is bisected to this share of itself: the blend's distance, about proportional
+/// to ρ, is then within 0.1 % of the largest that P allows.
+constexpr double kRadiusPrecision = 1.0e-3;
+constexpr int kBracketSteps = 30;  ///< doublings or halvings of the lines' radius (10⁹)
 
 Eigen::Vector2d perpendicular(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
 
@@ -206,27 +209,30 @@ std::optional<CornerBlend> blend_corner(const Segment& before, double before_len
                        side * blend.radius * perpendicular(travel_direction(before, true));
     return blend;
   }
-  // The largest feasible ρ: bracketed from the two lines' radius, then bisected.
+  // The largest feasible ρ: bracketed from the two lines' radius by doubling (or halving),
+  // then bisected.
   auto at = [&](double rho) {
     return fillet(before, before_length, after, after_length, side, rho, tolerance);
   };
-  double feasible = line_radius, infeasible = line_radius;
   std::optional<CornerBlend> best = at(line_radius);
+  double feasible = line_radius, infeasible = line_radius;
   if (best) {
-    for (int i = 0; i < 30 && at(infeasible); ++i) {
+    for (int i = 0; i < kBracketSteps; ++i) {
+      infeasible = 2.0 * feasible;
+      std::optional<CornerBlend> wider = at(infeasible);
+      if (!wider) break;
       feasible = infeasible;
-      infeasible *= 2.0;
+      best = wider;
     }
-    best = at(feasible);
   } else {
-    for (int i = 0; i < 30 && !best; ++i) {
+    for (int i = 0; i < kBracketSteps && !best; ++i) {
       infeasible = feasible;
       feasible /= 2.0;
       best = at(feasible);
     }
     if (!best) return std::nullopt;
   }
-  for (int i = 0; i < kBisections; ++i) {
+  while (infeasible - feasible > kRadiusPrecision * feasible) {
     const double mid = 0.5 * (feasible + infeasible);
     if (auto b = at(mid)) {
       feasible = mid;
