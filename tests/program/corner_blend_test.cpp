@@ -255,10 +255,10 @@ TEST(CornerBlend, ArcsWhoseRadiiDifferAtTheirEndsStillJoinContinuously) {
   }
 }
 
-TEST(CornerBlend, WhereThetaTurnsAcrossACornerThePathStillStops) {
-  // θ follows each move linearly in its path parameter (segment.hpp): a blend would change
-  // dθ/dS, and θ's rate would jump at its ends. Until a segment carries a θ law of its own,
-  // such a corner is an exact stop (docs/continuous-path.md, "Not yet").
+TEST(CornerBlend, WhereThetaTurnsAtDifferentRatesAcrossACornerThePathStops) {
+  // θ follows each segment linearly in its path parameter (segment.hpp): at a blend's ends its
+  // rate steps by v · Δ(dθ/dS), here 20 rad/m, which only a crawl far slower than a stop
+  // would keep continuous; the path stops at the corner instead.
   const Eigen::Vector2d d(1.0, 0.0);
   std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
                                  arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
@@ -270,6 +270,59 @@ TEST(CornerBlend, WhereThetaTurnsAcrossACornerThePathStillStops) {
   EXPECT_LE(m.jump, 1e-5);
   EXPECT_GE(m.theta_low, 0.0);
   EXPECT_LE(m.theta_high, 0.3);
+}
+
+TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
+  // A quarter circle R20 mm of chords, C turning 0.3 rad with it (the same dθ/dS on every
+  // chord): each corner is blended, θ along each blend between its values at the cuts. The
+  // blend is shorter than the path it cuts, so its dθ/dS is higher by about φ²/12 (φ the
+  // chord's turn) and the speed there is held to 10⁻⁵ rad/s over that step: no slowdown with
+  // chords of 0.1 mm, a slowdown (not a stop) with chords of 0.5 mm.
+  constexpr double r = 20e-3, turn = 0.3, feed = 0.05;
+  for (const double chord : {0.1e-3, 0.5e-3}) {
+    const int n = static_cast<int>(std::ceil(kPi / 2.0 * r / chord));
+    const Eigen::Vector2d centre = kCorner + Eigen::Vector2d(0.0, r);
+    auto point = [&](int k) {
+      const double a = -kPi / 2.0 + kPi / 2.0 * k / n;
+      return Eigen::Vector2d(centre + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    };
+    std::vector<Programmed> chords;
+    for (int k = 0; k < n; ++k) {
+      Programmed c = line_to(point(k), point(k + 1));
+      c.theta0 = turn * k / n;
+      c.theta1 = turn * (k + 1) / n;
+      chords.push_back(c);
+    }
+    const std::vector<Segment> segments = plan(chords, feed, 0.02e-3);
+    const Measured m = measure(segments, chords, point(n / 2));
+    double slowest = 1e9, peak_theta_acceleration = 0.0;
+    const double total = motion_duration(segments);
+    double t0 = 0.0;
+    for (const Segment& s : segments) {
+      for (double t = 0.0; t < s.duration; t += kStep) {
+        const Setpoint sp = sample(s, t);
+        if (t0 + t > 0.25 * total && t0 + t < 0.75 * total)
+          slowest = std::min(slowest, sp.velocity.head<2>().norm());
+        peak_theta_acceleration = std::max(peak_theta_acceleration, std::abs(sp.acceleration.z()));
+      }
+      t0 += s.duration;
+    }
+    EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
+    EXPECT_LE(m.jump, 1e-5) << "x, y and θ: a tenth of what the core's plan check allows";
+    EXPECT_GE(slowest, (chord < 0.2e-3 ? 0.99 : 0.3) * feed) << "no stop inside the contour";
+    EXPECT_GE(m.theta_low, 0.0);
+    EXPECT_LE(m.theta_high, turn + 1e-12);
+    EXPECT_LE(peak_theta_acceleration, PathSettings{}.angular_acceleration * 1.001);
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+    std::cout << "[measured] quarter circle R20 mm of " << n << " chords of " << chord * 1e3
+              << " mm, C turning " << turn << " rad with it, F3000, G64 P0.02: deviation "
+              << m.deviation * 1e3 << " mm, slowest " << slowest * 60000.0
+              << " mm/min, largest velocity step at a join " << m.jump << " (m/s or rad/s), θ in ["
+              << m.theta_low << ", " << m.theta_high << "] rad, peak θ acceleration "
+              << peak_theta_acceleration << " rad/s², " << m.duration << " s\n";
+  }
 }
 
 /// A slot with bulging ends: 40 mm lines top and bottom, arcs of R15 mm through the ends'

@@ -11,8 +11,11 @@
 namespace archi {
 namespace {
 
-constexpr double kMinLength = 1.0e-7;       ///< m: a piece shorter than this is dropped
-constexpr double kSameTurnRate = 1.0e-6;    ///< rad/m: θ turns at the same rate on both sides
+constexpr double kMinLength = 1.0e-7;     ///< m: a piece shorter than this is dropped
+constexpr double kSameTurnRate = 1.0e-6;  ///< rad/m: θ turns at the same rate on both sides
+/// rad/s: the largest step of θ's rate a blend's end may make, a tenth of what the core's plan
+/// check allows at a join (kJoinSpeedTolerance).
+constexpr double kThetaRateStep = 1.0e-5;
 constexpr double kMinArcSweep = 1.0e-6;     ///< rad: a shorter sub-arc is cut as its chord
 constexpr double kTimeResolution = 1.0e-9;  ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
@@ -66,8 +69,6 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
       joins[i].stop = std::abs(rate_a - rate_b) > kSameTurnRate;
       continue;
     }
-    // A corner: blended where θ stays put along both pieces (a blend would change its rate).
-    if (rate_a != 0.0 || rate_b != 0.0) continue;
     const std::optional<CornerBlend> corner =
         blend_corner(a, length[i], b, length[i + 1], turn, moves[i].blend_tolerance);
     if (!corner) continue;
@@ -77,6 +78,20 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     blend.length = path_length(blend.geometry);  // radius · turn, as the sampler measures it
     blend.limit = std::min(
         {moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * corner->radius)});
+    // θ is linear in the path within each piece (segment.hpp), so where dθ/dS differs across
+    // one of the blend's ends θ's rate steps there by v · Δ(dθ/dS): the blend is held to the
+    // speed that keeps the step within kThetaRateStep, unless crossing it that slowly would
+    // take longer than stopping at the corner does (braking from F and starting again lose
+    // F / a, the smoothing T_f).
+    const double blend_rate = turn_rate(blend.geometry, blend.length);
+    const double rate_step = std::max(std::abs(blend_rate - rate_a), std::abs(rate_b - blend_rate));
+    if (rate_step > 0.0) {
+      const double theta_limit = kThetaRateStep / rate_step;
+      const double stop_cost = std::max(moves[i].feed, moves[i + 1].feed) / settings.acceleration +
+                               settings.smoothing_time;
+      if (blend.length / theta_limit > stop_cost) continue;
+      blend.limit = std::min(blend.limit, theta_limit);
+    }
     trim_end[i] = corner->cut_before;
     trim_start[i + 1] = corner->cut_after;
     joins[i].stop = false;
