@@ -274,10 +274,10 @@ TEST(CornerBlend, WhereThetaTurnsAtDifferentRatesAcrossACornerThePathStops) {
 
 TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
   // A quarter circle R20 mm of chords, C turning 0.3 rad with it (the same dθ/dS on every
-  // chord): each corner is blended, θ along each blend between its values at the cuts. The
+  // chord): each corner is blended, θ along each blend between its values at the cuts. A
   // blend is shorter than the path it cuts, so its dθ/dS is higher by about φ²/12 (φ the
-  // chord's turn) and the speed there is held to 10⁻⁵ rad/s over that step: no slowdown with
-  // chords of 0.1 mm, a slowdown (not a stop) with chords of 0.5 mm.
+  // chord's turn) than a chord's; here the blends take whole chords and meet each other at
+  // the same rate, and only the first and last joins step, held within 10⁻⁵ rad/s.
   constexpr double r = 20e-3, turn = 0.3, feed = 0.05;
   for (const double chord : {0.1e-3, 0.5e-3}) {
     const int n = static_cast<int>(std::ceil(kPi / 2.0 * r / chord));
@@ -309,7 +309,7 @@ TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
     }
     EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
     EXPECT_LE(m.jump, 1e-5) << "x, y and θ: a tenth of what the core's plan check allows";
-    EXPECT_GE(slowest, (chord < 0.2e-3 ? 0.99 : 0.3) * feed) << "no stop inside the contour";
+    EXPECT_GE(slowest, 0.99 * feed) << "no stop and no slowdown inside the contour";
     EXPECT_GE(m.theta_low, 0.0);
     EXPECT_LE(m.theta_high, turn + 1e-12);
     EXPECT_LE(peak_theta_acceleration, PathSettings{}.angular_acceleration * 1.001);

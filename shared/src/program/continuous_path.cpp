@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "archi/program/corner_blend.hpp"
@@ -48,6 +49,41 @@ struct Piece {
 
 double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
 
+/// m/s: the speed at which θ's rate steps by kThetaRateStep where dθ/dS changes by
+/// `rate_step` (rad/m) at a join; infinite where it does not change.
+double theta_speed(double rate_step) {
+  return rate_step > 0.0 ? kThetaRateStep / rate_step : std::numeric_limits<double>::infinity();
+}
+
+/// Whether crossing `piece` at the θ speed for `rate_step` takes longer than stopping would:
+/// braking from its limit and starting again lose limit / a, the smoothing T_f.
+bool slower_than_a_stop(const Piece& piece, double rate_step, const PathSettings& settings) {
+  return piece.length / theta_speed(rate_step) >
+         piece.limit / settings.acceleration + settings.smoothing_time;
+}
+
+/// θ is linear in the path within each piece (segment.hpp), so where dθ/dS changes at a join
+/// θ's rate steps there by v · Δ(dθ/dS). The shorter of the two pieces is held to the speed
+/// that keeps the step within kThetaRateStep (the speed at a join is within both pieces'
+/// limits, "The feed" in docs/continuous-path.md); where crossing it that slowly would take
+/// longer than a stop, the path stops at the join instead.
+void hold_theta_rate(std::vector<Piece>& pieces, const PathSettings& settings) {
+  for (std::size_t k = 1; k < pieces.size(); ++k) {
+    Piece& before = pieces[k - 1];
+    Piece& after = pieces[k];
+    if (before.stop_after) continue;
+    const double step = std::abs(turn_rate(after.geometry, after.length) -
+                                 turn_rate(before.geometry, before.length));
+    if (!(step > 0.0)) continue;
+    Piece& shorter = before.length < after.length ? before : after;
+    if (slower_than_a_stop(shorter, step, settings)) {
+      before.stop_after = true;
+    } else {
+      shorter.limit = std::min(shorter.limit, theta_speed(step));
+    }
+  }
+}
+
 /// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them.
 std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings) {
   const std::size_t n = moves.size();
@@ -78,20 +114,12 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     blend.length = path_length(blend.geometry);  // radius · turn, as the sampler measures it
     blend.limit = std::min(
         {moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * corner->radius)});
-    // θ is linear in the path within each piece (segment.hpp), so where dθ/dS differs across
-    // one of the blend's ends θ's rate steps there by v · Δ(dθ/dS): the blend is held to the
-    // speed that keeps the step within kThetaRateStep, unless crossing it that slowly would
-    // take longer than stopping at the corner does (braking from F and starting again lose
-    // F / a, the smoothing T_f).
+    // A blend that θ's rate would make crawl (hold_theta_rate) is not worth it: stop there.
     const double blend_rate = turn_rate(blend.geometry, blend.length);
-    const double rate_step = std::max(std::abs(blend_rate - rate_a), std::abs(rate_b - blend_rate));
-    if (rate_step > 0.0) {
-      const double theta_limit = kThetaRateStep / rate_step;
-      const double stop_cost = std::max(moves[i].feed, moves[i + 1].feed) / settings.acceleration +
-                               settings.smoothing_time;
-      if (blend.length / theta_limit > stop_cost) continue;
-      blend.limit = std::min(blend.limit, theta_limit);
-    }
+    if (slower_than_a_stop(blend,
+                           std::max(std::abs(blend_rate - rate_a), std::abs(rate_b - blend_rate)),
+                           settings))
+      continue;
     trim_end[i] = corner->cut_before;
     trim_start[i + 1] = corner->cut_after;
     joins[i].stop = false;
@@ -122,6 +150,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     if (joins[i].blend) pieces.push_back(*joins[i].blend);
   }
   if (!pieces.empty()) pieces.back().stop_after = true;
+  hold_theta_rate(pieces, settings);
   return pieces;
 }
 

@@ -5,11 +5,12 @@
 //
 //   1. Corners. Where two pieces (lines or arcs) meet at an angle, an arc tangent to both
 //      replaces the corner, within the tolerance P of them and using at most half of each
-//      (corner_blend.hpp); θ goes linearly along it between its values at the two cuts, and
-//      where that changes θ's rate dθ/dS the blend is slowed so that θ's velocity steps by at
-//      most 10⁻⁵ rad/s at its ends. Tangent joins (directions within kTangentAngle) need no
-//      blend; a near reversal, a corner no tangent arc fits and a corner whose θ step would
-//      need a crawl slower than a stop are exact stops.
+//      (corner_blend.hpp); θ goes linearly along it between its values at the two cuts.
+//      θ's rate dθ/dS is constant within a piece, so at every join where it changes the
+//      shorter piece is slowed until θ's velocity steps by at most 10⁻⁵ rad/s there. Tangent
+//      joins (directions within kTangentAngle) need no blend; a near reversal, a corner no
+//      tangent arc fits and a join whose θ step would need a crawl slower than a stop are
+//      exact stops.
 //   2. Speed limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration
 //      across the path); where θ turns, the angular acceleration and F's share of it.
 //   3. Feed. Along the arc length S, the fastest speed with |v̇| ≤ a that stays below each
