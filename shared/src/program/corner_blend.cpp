@@ -151,9 +151,10 @@ std::optional<CornerBlend> fillet(const Segment& before, double before_length, c
   blend.arc.end.head<2>() = tb;
   blend.arc.center = *centre;
   blend.arc.direction = static_cast<std::int8_t>(side);
-  // Tangent in the direction of travel at both ends, not the long way round.
-  if (travel_direction(blend.arc, false).dot(travel_direction(before, true)) <= 0.0 ||
-      travel_direction(blend.arc, true).dot(travel_direction(after, false)) <= 0.0 ||
+  // Tangent in the direction of travel where it leaves `before` and joins `after`, not the
+  // long way round.
+  if (travel_direction(blend.arc, false).dot(travel_direction(cut_a, false)) <= 0.0 ||
+      travel_direction(blend.arc, true).dot(travel_direction(cut_b, true)) <= 0.0 ||
       std::abs(arc_sweep(blend.arc)) > kPi)
     return std::nullopt;
   if (deviation(blend.arc, cut_a, cut_b, tolerance) > tolerance) return std::nullopt;
