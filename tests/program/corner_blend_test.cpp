@@ -255,21 +255,29 @@ TEST(CornerBlend, ArcsWhoseRadiiDifferAtTheirEndsStillJoinContinuously) {
   }
 }
 
-TEST(CornerBlend, WhereThetaTurnsAtDifferentRatesAcrossACornerThePathStops) {
+TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerThePathStops) {
   // θ follows each segment linearly in its path parameter (segment.hpp): at a blend's ends its
-  // rate steps by v · Δ(dθ/dS), here 20 rad/m, which only a crawl far slower than a stop
-  // would keep continuous; the path stops at the corner instead.
+  // rate steps by v · Δ(dθ/dS), here 20 rad/m (a line into an arc turning θ at different
+  // rates) or 0.43 rad/m (two lines at 40° at the same rate), which only a crawl far slower
+  // than a stop would keep within 10⁻⁵ rad/s; the path stops at the corner instead.
   const Eigen::Vector2d d(1.0, 0.0);
   std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
                                  arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
   pieces[0].theta1 = pieces[1].theta0 = 0.1;
   pieces[1].theta1 = 0.3;
-  const std::vector<Segment> segments = plan(pieces, 0.05, 0.05e-3);
-  const Measured m = measure(segments, pieces, kCorner);
-  EXPECT_LE(m.corner_speed, 1e-6);
-  EXPECT_LE(m.jump, 1e-5);
-  EXPECT_GE(m.theta_low, 0.0);
-  EXPECT_LE(m.theta_high, 0.3);
+  // Two lines at 40° turning θ at the same 10 rad/m: the blend is 4.3 % steeper in θ.
+  std::vector<Programmed> same_rate{line_to(kCorner - 5e-3 * d, kCorner),
+                                    line_to(kCorner, kCorner + 5e-3 * rotated(d, 0.698))};
+  same_rate[0].theta1 = same_rate[1].theta0 = 0.05;
+  same_rate[1].theta1 = 0.1;
+  for (const auto& case_pieces : {pieces, same_rate}) {
+    const std::vector<Segment> segments = plan(case_pieces, 0.05, 0.05e-3);
+    const Measured m = measure(segments, case_pieces, kCorner);
+    EXPECT_LE(m.corner_speed, 1e-6);
+    EXPECT_LE(m.jump, 1e-5);
+    EXPECT_GE(m.theta_low, 0.0);
+    EXPECT_LE(m.theta_high, case_pieces.back().theta1);
+  }
 }
 
 TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
