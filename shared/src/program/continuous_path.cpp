@@ -2,31 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
+#include "archi/program/corner_blend.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
 
 namespace archi {
 namespace {
 
-constexpr double kMinLength = 1.0e-7;        ///< m: a piece shorter than this is dropped
-constexpr double kMaxBlendTurn = 0.9 * kPi;  ///< rad: a sharper corner stops (a near reversal)
-constexpr double kSameTurnRate = 1.0e-6;     ///< rad/m: θ turns at the same rate on both sides
-constexpr double kMinArcSweep = 1.0e-6;      ///< rad: a shorter sub-arc is cut as its chord
-constexpr double kTimeResolution = 1.0e-9;   ///< s: instants closer than this are one cut
+constexpr double kMinLength = 1.0e-7;     ///< m: a piece shorter than this is dropped
+constexpr double kSameTurnRate = 1.0e-6;  ///< rad/m: θ turns at the same rate on both sides
+/// rad/s: the largest step of θ's rate a blend's end may make, a tenth of what the core's plan
+/// check allows at a join (kJoinSpeedTolerance).
+constexpr double kThetaRateStep = 1.0e-5;
+constexpr double kMinArcSweep = 1.0e-6;     ///< rad: a shorter sub-arc is cut as its chord
+constexpr double kTimeResolution = 1.0e-9;  ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
 /// polynomial misses it by less than (a / T_f) · (1e-4 s)³, under a nanometre).
 constexpr double kCornerMerge = 1.0e-4;
-
-Eigen::Vector2d perpendicular(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
-
-/// Unit direction of travel at the start (or end) of a line or arc.
-Eigen::Vector2d direction_at(const Segment& s, bool at_end) {
-  if (s.kind == SegmentKind::line) return (s.end.head<2>() - s.start.head<2>()).normalized();
-  const Eigen::Vector2d radial = ((at_end ? s.end : s.start).head<2>() - s.center).normalized();
-  return s.direction * perpendicular(radial);
-}
 
 /// The pose at distance `d` along a line or arc of length `length`.
 Pose point_at(const Segment& s, double length, double d) {
@@ -54,6 +49,41 @@ struct Piece {
 
 double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
 
+/// m/s: the speed at which θ's rate steps by kThetaRateStep where dθ/dS changes by
+/// `rate_step` (rad/m) at a join; infinite where it does not change.
+double theta_speed(double rate_step) {
+  return rate_step > 0.0 ? kThetaRateStep / rate_step : std::numeric_limits<double>::infinity();
+}
+
+/// Whether crossing `piece` at the θ speed for `rate_step` takes longer than stopping would:
+/// braking from its limit and starting again lose limit / a, the smoothing T_f.
+bool slower_than_a_stop(const Piece& piece, double rate_step, const PathSettings& settings) {
+  return piece.length / theta_speed(rate_step) >
+         piece.limit / settings.acceleration + settings.smoothing_time;
+}
+
+/// θ is linear in the path within each piece (segment.hpp), so where dθ/dS changes at a join
+/// θ's rate steps there by v · Δ(dθ/dS). The shorter of the two pieces is held to the speed
+/// that keeps the step within kThetaRateStep (the speed at a join is within both pieces'
+/// limits, "The feed" in docs/continuous-path.md); where crossing it that slowly would take
+/// longer than a stop, the path stops at the join instead.
+void hold_theta_rate(std::vector<Piece>& pieces, const PathSettings& settings) {
+  for (std::size_t k = 1; k < pieces.size(); ++k) {
+    Piece& before = pieces[k - 1];
+    Piece& after = pieces[k];
+    if (before.stop_after) continue;
+    const double step = std::abs(turn_rate(after.geometry, after.length) -
+                                 turn_rate(before.geometry, before.length));
+    if (!(step > 0.0)) continue;
+    Piece& shorter = before.length < after.length ? before : after;
+    if (slower_than_a_stop(shorter, step, settings)) {
+      before.stop_after = true;
+    } else {
+      shorter.limit = std::min(shorter.limit, theta_speed(step));
+    }
+  }
+}
+
 /// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them.
 std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings) {
   const std::size_t n = moves.size();
@@ -68,37 +98,30 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Segment& a = moves[i].geometry;
     const Segment& b = moves[i + 1].geometry;
     if (!(moves[i].blend_tolerance > 0.0)) continue;
-    const Eigen::Vector2d out = direction_at(a, true), in = direction_at(b, false);
+    const Eigen::Vector2d out = travel_direction(a, true), in = travel_direction(b, false);
     const double turn = std::atan2(out.x() * in.y() - out.y() * in.x(), out.dot(in));
     const double rate_a = turn_rate(a, length[i]), rate_b = turn_rate(b, length[i + 1]);
     if (std::abs(turn) < kTangentAngle) {
       joins[i].stop = std::abs(rate_a - rate_b) > kSameTurnRate;
       continue;
     }
-    // A corner: blended only between two lines along which θ stays put.
-    if (a.kind != SegmentKind::line || b.kind != SegmentKind::line ||
-        std::abs(turn) > kMaxBlendTurn || rate_a != 0.0 || rate_b != 0.0)
-      continue;
-    const double phi = std::abs(turn), half_tan = std::tan(phi / 2.0);
-    const double radius_for_tolerance =
-        moves[i].blend_tolerance / (1.0 / std::cos(phi / 2.0) - 1.0);
-    const double cut =
-        std::min({radius_for_tolerance * half_tan, 0.5 * length[i], 0.5 * length[i + 1]});
-    const double radius = cut / half_tan;
+    const std::optional<CornerBlend> corner =
+        blend_corner(a, length[i], b, length[i + 1], turn, moves[i].blend_tolerance);
+    if (!corner) continue;
     Piece blend;
-    blend.geometry = a;
-    blend.geometry.kind = SegmentKind::arc;
-    blend.geometry.start = point_at(a, length[i], length[i] - cut);
-    blend.geometry.end = point_at(b, length[i + 1], cut);
-    const int side = turn > 0.0 ? 1 : -1;
-    blend.geometry.direction = static_cast<std::int8_t>(side);
-    blend.geometry.center = blend.geometry.start.head<2>() + side * radius * perpendicular(out);
+    blend.geometry = corner->arc;
     blend.geometry.source_line = b.source_line;
-    blend.length = path_length(blend.geometry);  // radius · φ, as the sampler measures it
-    blend.limit =
-        std::min({moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * radius)});
-    trim_end[i] = cut;
-    trim_start[i + 1] = cut;
+    blend.length = path_length(blend.geometry);  // radius · turn, as the sampler measures it
+    blend.limit = std::min(
+        {moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * corner->radius)});
+    // A blend that θ's rate would make crawl (hold_theta_rate) is not worth it: stop there.
+    const double blend_rate = turn_rate(blend.geometry, blend.length);
+    if (slower_than_a_stop(blend,
+                           std::max(std::abs(blend_rate - rate_a), std::abs(rate_b - blend_rate)),
+                           settings))
+      continue;
+    trim_end[i] = corner->cut_before;
+    trim_start[i + 1] = corner->cut_after;
     joins[i].stop = false;
     joins[i].blend = blend;
   }
@@ -107,6 +130,10 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Segment& g = moves[i].geometry;
     Piece p;
     p.geometry = part_of(g, length[i], trim_start[i], length[i] - trim_end[i]);
+    // Ending exactly where the blends start and end: on an arc whose radius changes along it
+    // (rounded I J) they are on its circle at the corner, not where the fraction lands.
+    if (i > 0 && joins[i - 1].blend) p.geometry.start = joins[i - 1].blend->geometry.end;
+    if (joins[i].blend) p.geometry.end = joins[i].blend->geometry.start;
     p.length = path_length(p.geometry);
     p.limit = moves[i].feed;
     if (g.kind == SegmentKind::arc) {
@@ -123,6 +150,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     if (joins[i].blend) pieces.push_back(*joins[i].blend);
   }
   if (!pieces.empty()) pieces.back().stop_after = true;
+  hold_theta_rate(pieces, settings);
   return pieces;
 }
 

@@ -1,0 +1,434 @@
+// Corners of a continuous path (G64) where a line meets an arc or two arcs meet, against
+// independent references: the setpoint's distance from the programmed pieces by brute force
+// (to the programmed line or circle, computed here from the pieces' definitions), the velocity
+// on both sides of every join, the speed through the corner, and the core's plan check for
+// the default machine. Each test prints what it measured ("[measured] ...").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <vector>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/motion/plan_check.hpp"
+#include "archi/program/continuous_path.hpp"
+#include "archi/program/plan_program.hpp"
+#include "archi/trajectory/path.hpp"
+#include "archi/trajectory/sample.hpp"
+
+namespace archi {
+namespace {
+
+constexpr double kStep = 1.0e-4;  ///< s between the samples of a planned motion
+const Eigen::Vector2d kCorner(1.15, -0.55);
+
+Eigen::Vector2d rotated(const Eigen::Vector2d& v, double angle) {
+  return {std::cos(angle) * v.x() - std::sin(angle) * v.y(),
+          std::sin(angle) * v.x() + std::cos(angle) * v.y()};
+}
+
+/// A programmed piece as the test defines it: a line from `a` to `b`, or an arc about `c` of
+/// radius `r` from angle `from` turning by `sweep` (signed).
+struct Programmed {
+  bool arc = false;
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  double r = 0.0, from = 0.0, sweep = 0.0;
+  double theta0 = 0.0, theta1 = 0.0;  ///< rad at its start and end
+
+  double distance(const Eigen::Vector2d& q) const {
+    if (!arc) {
+      const Eigen::Vector2d d = b - a;
+      const double u = std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      return (q - a - u * d).norm();
+    }
+    // Nearest of: the circle where q's angle is within the arc, and its two ends.
+    const Eigen::Vector2d w = q - c;
+    double at = std::atan2(w.y(), w.x()) - from;  // angle from the start, in the sweep's sense
+    at = std::remainder(at, 2.0 * kPi);
+    if (sweep < 0.0) at = -at;
+    if (at < 0.0) at += 2.0 * kPi;
+    const double ends = std::min((q - a).norm(), (q - b).norm());
+    return at <= std::abs(sweep) ? std::min(ends, std::abs(w.norm() - r)) : ends;
+  }
+
+  Segment segment() const {
+    const Pose s(a.x(), a.y(), theta0), e(b.x(), b.y(), theta1);
+    return arc ? arc_segment(s, e, c, sweep > 0.0 ? 1 : -1, 1.0) : line_segment(s, e, 1.0);
+  }
+};
+
+Programmed line_to(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  Programmed p;
+  p.a = from;
+  p.b = to;
+  return p;
+}
+
+/// An arc of radius r leaving `start` along `direction`, turning `turn` (rad, signed: > 0
+/// counter-clockwise) about its centre.
+Programmed arc_from(const Eigen::Vector2d& start, const Eigen::Vector2d& direction, double r,
+                    double turn) {
+  Programmed p;
+  p.arc = true;
+  p.r = r;
+  p.sweep = turn;
+  const int side = turn > 0.0 ? 1 : -1;
+  p.c = start + side * r * Eigen::Vector2d(-direction.y(), direction.x());
+  p.from = std::atan2(start.y() - p.c.y(), start.x() - p.c.x());
+  p.a = start;
+  p.b = p.c + r * Eigen::Vector2d(std::cos(p.from + turn), std::sin(p.from + turn));
+  return p;
+}
+
+/// The same arc ending at `end` along `direction`.
+Programmed arc_to(const Eigen::Vector2d& end, const Eigen::Vector2d& direction, double r,
+                  double turn) {
+  Programmed reversed = arc_from(end, -direction, r, -turn);
+  Programmed p = reversed;
+  std::swap(p.a, p.b);
+  p.from = reversed.from + reversed.sweep;
+  p.sweep = turn;
+  return p;
+}
+
+struct Measured {
+  double deviation = 0.0;     ///< m: largest distance of a setpoint from the programmed pieces
+  double jump = 0.0;          ///< m/s and rad/s: largest velocity difference across a join
+  double corner_speed = 1e9;  ///< m/s: lowest speed within 1 mm of the corner
+  double duration = 0.0;      ///< s
+  double theta_low = 1e9, theta_high = -1e9;  ///< rad: the range θ passes
+};
+
+Measured measure(const std::vector<Segment>& plan, const std::vector<Programmed>& pieces,
+                 const Eigen::Vector2d& corner) {
+  Measured m;
+  m.duration = motion_duration(plan);
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (k > 0) {
+      const PoseRate before = sample(plan[k - 1], plan[k - 1].duration).velocity;
+      const PoseRate after = sample(plan[k], 0.0).velocity;
+      m.jump = std::max(m.jump, (before - after).cwiseAbs().maxCoeff());
+    }
+    const Segment& s = plan[k];
+    for (double t = 0.0;; t = std::min(t + kStep, s.duration)) {
+      const Setpoint sp = sample(s, t);
+      double d = 1e9;
+      for (const Programmed& p : pieces) d = std::min(d, p.distance(sp.pose.head<2>()));
+      m.deviation = std::max(m.deviation, d);
+      if ((sp.pose.head<2>() - corner).norm() < 1e-3)
+        m.corner_speed = std::min(m.corner_speed, sp.velocity.head<2>().norm());
+      m.theta_low = std::min(m.theta_low, sp.pose.z());
+      m.theta_high = std::max(m.theta_high, sp.pose.z());
+      if (t >= s.duration) break;
+    }
+  }
+  return m;
+}
+
+std::vector<Segment> plan(const std::vector<Programmed>& pieces, double feed, double tolerance) {
+  std::vector<PathMove> moves;
+  for (const Programmed& p : pieces) moves.push_back({p.segment(), feed, tolerance});
+  return plan_continuous_path(moves, PathSettings{});
+}
+
+/// Plans the corner, checks what every corner must meet and returns what it measured.
+Measured corner(const std::vector<Programmed>& pieces, double tolerance, const char* what) {
+  constexpr double feed = 0.05;  // m/s, F3000
+  const std::vector<Segment> segments = plan(pieces, feed, tolerance);
+  const Measured m = measure(segments, pieces, pieces.front().b);
+  EXPECT_LE(m.deviation, tolerance + 1e-9) << what;
+  EXPECT_GE(m.deviation, 0.3 * tolerance) << what << ": the corner uses its tolerance";
+  EXPECT_LE(m.jump, 1e-5) << what << ": a tenth of what the core's plan check allows";
+  EXPECT_GT(m.corner_speed, 0.05 * feed) << what << ": the corner is passed without stopping";
+  const MachineConfig config;
+  const PlanVerdict v = check_plan(config.machine, config.control, segments);
+  EXPECT_TRUE(v.ok) << what << ": " << v.reason;
+  std::cout << "[measured] " << what << ", P " << tolerance * 1e3 << " mm: deviation "
+            << m.deviation * 1e3 << " mm, through the corner at " << m.corner_speed * 60000.0
+            << " mm/min, largest jump " << m.jump << ", " << m.duration << " s\n";
+  return m;
+}
+
+constexpr double kDegree = kPi / 180.0;
+
+TEST(CornerBlend, LineIntoArcAtVariousAnglesAndRadiiStaysWithinP) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {20.0, 60.0, 90.0, 135.0}) {
+    for (const double r : {2e-3, 10e-3, 50e-3}) {
+      for (const double bend : {1.0, -1.0}) {  // the arc bends with the corner or against it
+        const Eigen::Vector2d out = rotated(d, angle * kDegree);
+        const double sweep = bend * std::min(5e-3 / r, 150.0 * kDegree);
+        const std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                             arc_from(kCorner, out, r, sweep)};
+        for (const double p : {0.01e-3, 0.05e-3}) {
+          std::ostringstream what;
+          what << "line into arc R" << r * 1e3 << " mm at " << angle << "°"
+               << (bend > 0 ? " bending with the corner" : " bending against it");
+          corner(pieces, p, what.str().c_str());
+        }
+      }
+    }
+  }
+}
+
+TEST(CornerBlend, ArcIntoLineAndArcIntoArcStayWithinP) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {-30.0, 70.0, 120.0}) {
+    for (const double r : {3e-3, 20e-3}) {
+      const Eigen::Vector2d out = rotated(d, angle * kDegree);
+      const double sweep = std::min(5e-3 / r, 120.0 * kDegree);
+      const Programmed arc_in = arc_to(kCorner, d, r, sweep);
+      std::ostringstream line_what, arc_what;
+      line_what << "arc R" << r * 1e3 << " mm into line at " << angle << "°";
+      corner({arc_in, line_to(kCorner, kCorner + 5e-3 * out)}, 0.02e-3, line_what.str().c_str());
+      arc_what << "arc R" << r * 1e3 << " mm into arc R" << 2 * r * 1e3 << " mm at " << angle
+               << "°";
+      corner({arc_in, arc_from(kCorner, out, 2 * r, -sweep / 2)}, 0.02e-3, arc_what.str().c_str());
+    }
+  }
+}
+
+TEST(CornerBlend, ATangentLineIntoAnArcContinuesWithoutABlendOrASlowdown) {
+  constexpr double feed = 0.05;
+  const Eigen::Vector2d d(1.0, 0.0);
+  const std::vector<Programmed> pieces{line_to(kCorner - 20e-3 * d, kCorner),
+                                       arc_from(kCorner, d, 20e-3, kPi / 2)};
+  const std::vector<Segment> segments = plan(pieces, feed, 0.02e-3);
+  const Measured m = measure(segments, pieces, kCorner);
+  for (const Segment& s : segments) {
+    if (s.kind == SegmentKind::arc) {
+      EXPECT_NEAR((s.start.head<2>() - s.center).norm(), 20e-3, 1e-9) << "no blend arc";
+    }
+  }
+  EXPECT_LE(m.deviation, 1e-9);
+  EXPECT_GE(m.corner_speed, 0.999 * feed) << "√(a R) = 0.14 m/s is above F: no slowdown";
+  EXPECT_LE(m.jump, 1e-5);
+  std::cout << "[measured] tangent line into arc R20 mm at F3000: through the join at "
+            << m.corner_speed * 60000.0 << " mm/min, deviation " << m.deviation * 1e3 << " mm\n";
+}
+
+TEST(CornerBlend, AReversalStillStops) {
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double angle : {170.0, 180.0}) {
+    const Eigen::Vector2d out = rotated(d, angle * kDegree);
+    const std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                         arc_from(kCorner, out, 10e-3, 0.5)};
+    const std::vector<Segment> segments = plan(pieces, 0.05, 0.05e-3);
+    const Measured m = measure(segments, pieces, kCorner);
+    EXPECT_LE(m.corner_speed, 1e-6) << angle << "°: at rest at the corner";
+    EXPECT_LE(m.deviation, 1e-9) << angle << "°: not blended";
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+  }
+}
+
+TEST(CornerBlend, ArcsWhoseRadiiDifferAtTheirEndsStillJoinContinuously) {
+  // A program's arc may end off its start's radius (I J rounded to the micrometre); the
+  // sampler then moves the radius along the arc, and a blend must still meet it tangentially.
+  const Eigen::Vector2d d(1.0, 0.0);
+  for (const double off : {-1e-6, 1e-6}) {
+    const Programmed in = arc_to(kCorner, d, 3e-3, 1.5);
+    const Programmed out = arc_from(kCorner, rotated(d, 1.0), 3e-3, -1.5);
+    std::vector<PathMove> moves{{in.segment(), 0.05, 0.02e-3}, {out.segment(), 0.05, 0.02e-3}};
+    // The first arc starts off its radius, the second ends off it.
+    Segment& first = moves[0].geometry;
+    first.start.head<2>() += off * (first.start.head<2>() - first.center).normalized();
+    Segment& second = moves[1].geometry;
+    second.end.head<2>() += off * (second.end.head<2>() - second.center).normalized();
+    const std::vector<Segment> segments = plan_continuous_path(moves, PathSettings{});
+    const Measured m = measure(segments, {in, out}, kCorner);
+    EXPECT_LE(m.jump, 1e-5) << off;
+    EXPECT_LE(m.deviation, 0.02e-3 + std::abs(off)) << off;
+    EXPECT_GT(m.corner_speed, 0.0) << off;
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+    std::cout << "[measured] arcs R3 mm " << off * 1e3 << " mm off their radius at the far ends: "
+              << "largest velocity jump " << m.jump << " m/s, deviation " << m.deviation * 1e3
+              << " mm\n";
+  }
+}
+
+TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerThePathStops) {
+  // θ follows each segment linearly in its path parameter (segment.hpp): at a blend's ends its
+  // rate steps by v · Δ(dθ/dS), here 20 rad/m (a line into an arc turning θ at different
+  // rates) or 0.43 rad/m (two lines at 40° at the same rate), which only a crawl far slower
+  // than a stop would keep within 10⁻⁵ rad/s; the path stops at the corner instead.
+  const Eigen::Vector2d d(1.0, 0.0);
+  std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
+                                 arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
+  pieces[0].theta1 = pieces[1].theta0 = 0.1;
+  pieces[1].theta1 = 0.3;
+  // Two lines at 40° turning θ at the same 10 rad/m: the blend is 4.3 % steeper in θ.
+  std::vector<Programmed> same_rate{line_to(kCorner - 5e-3 * d, kCorner),
+                                    line_to(kCorner, kCorner + 5e-3 * rotated(d, 0.698))};
+  same_rate[0].theta1 = same_rate[1].theta0 = 0.05;
+  same_rate[1].theta1 = 0.1;
+  for (const auto& case_pieces : {pieces, same_rate}) {
+    const std::vector<Segment> segments = plan(case_pieces, 0.05, 0.05e-3);
+    const Measured m = measure(segments, case_pieces, kCorner);
+    EXPECT_LE(m.corner_speed, 1e-6);
+    EXPECT_LE(m.jump, 1e-5);
+    EXPECT_GE(m.theta_low, 0.0);
+    EXPECT_LE(m.theta_high, case_pieces.back().theta1);
+  }
+}
+
+TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
+  // A quarter circle R20 mm of chords, C turning 0.3 rad with it (the same dθ/dS on every
+  // chord): each corner is blended, θ along each blend between its values at the cuts. A
+  // blend is shorter than the path it cuts, so its dθ/dS is higher by about φ²/12 (φ the
+  // chord's turn) than a chord's; here the blends take whole chords and meet each other at
+  // the same rate, and only the first and last joins step, held within 10⁻⁵ rad/s.
+  constexpr double r = 20e-3, turn = 0.3, feed = 0.05;
+  for (const double chord : {0.1e-3, 0.5e-3}) {
+    const int n = static_cast<int>(std::ceil(kPi / 2.0 * r / chord));
+    const Eigen::Vector2d centre = kCorner + Eigen::Vector2d(0.0, r);
+    auto point = [&](int k) {
+      const double a = -kPi / 2.0 + kPi / 2.0 * k / n;
+      return Eigen::Vector2d(centre + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    };
+    std::vector<Programmed> chords;
+    for (int k = 0; k < n; ++k) {
+      Programmed c = line_to(point(k), point(k + 1));
+      c.theta0 = turn * k / n;
+      c.theta1 = turn * (k + 1) / n;
+      chords.push_back(c);
+    }
+    const std::vector<Segment> segments = plan(chords, feed, 0.02e-3);
+    const Measured m = measure(segments, chords, point(n / 2));
+    double slowest = 1e9, peak_theta_acceleration = 0.0;
+    const double total = motion_duration(segments);
+    double t0 = 0.0;
+    for (const Segment& s : segments) {
+      for (double t = 0.0; t < s.duration; t += kStep) {
+        const Setpoint sp = sample(s, t);
+        if (t0 + t > 0.25 * total && t0 + t < 0.75 * total)
+          slowest = std::min(slowest, sp.velocity.head<2>().norm());
+        peak_theta_acceleration = std::max(peak_theta_acceleration, std::abs(sp.acceleration.z()));
+      }
+      t0 += s.duration;
+    }
+    EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
+    EXPECT_LE(m.jump, 1e-5) << "x, y and θ: a tenth of what the core's plan check allows";
+    EXPECT_GE(slowest, 0.99 * feed) << "no stop and no slowdown inside the contour";
+    EXPECT_GE(m.theta_low, 0.0);
+    EXPECT_LE(m.theta_high, turn + 1e-12);
+    EXPECT_LE(peak_theta_acceleration, PathSettings{}.angular_acceleration * 1.001);
+    const MachineConfig config;
+    const PlanVerdict v = check_plan(config.machine, config.control, segments);
+    EXPECT_TRUE(v.ok) << v.reason;
+    std::cout << "[measured] quarter circle R20 mm of " << n << " chords of " << chord * 1e3
+              << " mm, C turning " << turn << " rad with it, F3000, G64 P0.02: deviation "
+              << m.deviation * 1e3 << " mm, slowest " << slowest * 60000.0
+              << " mm/min, largest velocity step at a join " << m.jump << " (m/s or rad/s), θ in ["
+              << m.theta_low << ", " << m.theta_high << "] rad, peak θ acceleration "
+              << peak_theta_acceleration << " rad/s², " << m.duration << " s\n";
+  }
+}
+
+/// A slot with bulging ends: 40 mm lines top and bottom, arcs of R15 mm through the ends'
+/// corners, so each line meets an arc at 48.2°. Counter-clockwise from the lower left.
+std::vector<Programmed> bulged_slot() {
+  const double half_length = 20e-3, half_width = 10e-3, r = 15e-3;
+  const double inset = std::sqrt(r * r - half_width * half_width);
+  const Eigen::Vector2d ll = kCorner + Eigen::Vector2d(-half_length, -half_width);
+  const Eigen::Vector2d lr = kCorner + Eigen::Vector2d(half_length, -half_width);
+  const Eigen::Vector2d ur = kCorner + Eigen::Vector2d(half_length, half_width);
+  const Eigen::Vector2d ul = kCorner + Eigen::Vector2d(-half_length, half_width);
+  const double sweep = 2.0 * std::asin(half_width / r);
+  auto arc = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& centre) {
+    const Eigen::Vector2d radial = (from - centre) / r;
+    return arc_from(from, Eigen::Vector2d(-radial.y(), radial.x()), r, sweep);
+  };
+  return {line_to(ll, lr), arc(lr, kCorner + Eigen::Vector2d(half_length - inset, 0.0)),
+          line_to(ur, ul), arc(ul, kCorner + Eigen::Vector2d(inset - half_length, 0.0))};
+}
+
+std::string program_of(const std::vector<Programmed>& pieces, double feed_mm_per_min,
+                       const std::string& mode) {
+  std::ostringstream p;
+  p.precision(12);
+  p << "G17 G21 G90 " << mode << "\nG0 X" << pieces[0].a.x() * 1e3 << " Y" << pieces[0].a.y() * 1e3
+    << " C0\n";
+  for (const Programmed& piece : pieces) {
+    if (!piece.arc) {
+      p << "G1 X" << piece.b.x() * 1e3 << " Y" << piece.b.y() * 1e3;
+    } else {
+      p << (piece.sweep > 0 ? "G3" : "G2") << " X" << piece.b.x() * 1e3 << " Y" << piece.b.y() * 1e3
+        << " I" << (piece.c - piece.a).x() * 1e3 << " J" << (piece.c - piece.a).y() * 1e3;
+    }
+    p << " F" << feed_mm_per_min << "\n";
+  }
+  p << "M2\n";
+  return p.str();
+}
+
+/// The motion of the program after its rapid to the contour.
+std::vector<Segment> contour_of(const std::string& text) {
+  const PlannedProgram planned = plan_program(parse_program(text), Pose(1.15, -0.55, 0.0), {});
+  EXPECT_TRUE(planned.ok()) << (planned.ok() ? "" : to_string(planned.error()));
+  if (!planned.ok()) return {};
+  return {planned->segments.begin() + 1, planned->segments.end()};
+}
+
+TEST(CornerBlend, ASlotOfLinesAndArcsRunsFasterBlendedThanStoppedAtItsCorners) {
+  const std::vector<Programmed> slot = bulged_slot();
+  const MachineConfig config;
+  for (const double feed : {3000.0, 6000.0}) {
+    for (const double tolerance_mm : {0.02, 0.1}) {
+      const double tolerance = tolerance_mm * 1e-3;
+      std::ostringstream mode;
+      mode << "G64 P" << tolerance_mm;
+      const std::vector<Segment> blended = contour_of(program_of(slot, feed, mode.str()));
+      const std::vector<Segment> exact = contour_of(program_of(slot, feed, "G61"));
+      // Before line–arc corners blended, each was an exact stop of the continuous-path feed:
+      // each move a stretch of its own, from rest to rest.
+      double stopped = 0.0;
+      for (const Programmed& piece : slot) {
+        const PathMove move{piece.segment(), feed / 60000.0, tolerance};
+        stopped += motion_duration(plan_continuous_path({&move, 1}, PathSettings{}));
+      }
+      const Measured m = measure(blended, slot, slot.front().b);
+      EXPECT_LE(m.deviation, tolerance + 1e-9);
+      EXPECT_LE(m.jump, 1e-5);
+      EXPECT_GT(m.corner_speed, 0.0);
+      const double time = motion_duration(blended);
+      EXPECT_LT(time, stopped);
+      EXPECT_LT(time, motion_duration(exact));
+      const PlanVerdict v = check_plan(config.machine, config.control, blended);
+      EXPECT_TRUE(v.ok) << v.reason;
+      std::cout << "[measured] slot 40 × 20 mm with R15 mm ends (4 line–arc corners at 48.2°), F"
+                << feed << ": " << mode.str() << " " << time << " s (deviation "
+                << m.deviation * 1e3 << " mm, corners at " << m.corner_speed * 60000.0
+                << " mm/min), stopped at the corners " << stopped << " s, G61 "
+                << motion_duration(exact) << " s\n";
+    }
+  }
+}
+
+TEST(CornerBlend, PlanningLineArcCornersIsFastEnough) {
+  // 250 turns of the slot as one run: 1000 line–arc corners at 48.2°, P0.02, F6000.
+  std::vector<PathMove> moves;
+  for (int turn = 0; turn < 250; ++turn)
+    for (const Programmed& piece : bulged_slot()) moves.push_back({piece.segment(), 0.1, 0.02e-3});
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<Segment> segments = plan_continuous_path(moves, PathSettings{});
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Measured m = measure(segments, bulged_slot(), bulged_slot().front().b);
+  EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
+  EXPECT_LE(m.jump, 1e-5);
+  std::cout << "[measured] 1000 line–arc corners planned in " << seconds * 1e3 << " ms ("
+            << 1000.0 / seconds << " corners/s), " << segments.size() << " segments for "
+            << motion_duration(segments) << " s of motion\n";
+}
+
+}  // namespace
+}  // namespace archi
