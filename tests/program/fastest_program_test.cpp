@@ -92,6 +92,35 @@ TEST(FastestProgram, ACamContourNeverExceedsItsFeedAndIsNoSlowerThanAtItsFeed) {
   EXPECT_LT((motion.back().end - programmed->segments.back().end).norm(), 1e-9);
 }
 
+// A sharp corner blended within 0.02 mm at 30 m/min: the blend's arc (about 0.05 mm of radius)
+// is run in well under the 20 ms the motion is smoothed over, so a plan that slows for it only
+// there arrives much faster than planned (the plan check found 12 kN for 750 N drives). The
+// planner caps the τ around such a dip at its speed: the check passes, line into line and line
+// into arc, and the motion is still faster than at the programmed feed.
+TEST(FastestProgram, ASmallBlendAtAHighFeedPassesTheCheck) {
+  const MachineConfig config;
+  for (const char* text : {"G21 G90 G64 P0.02\nG1 X1050 Y-550 C0 F30000\nG1 X1150\nG1 Y-450\nM2\n",
+                           "G21 G90 G64 P0.02\nG1 X1110 Y-550 C0 F30000\nG1 X1190\n"
+                           "G3 X1190 Y-550 I-40 J0\nM2\n"}) {
+    SCOPED_TRACE(text);
+    const ParsedProgram parsed = parse_program(text);
+    ASSERT_TRUE(parsed.ok()) << to_string(parsed.error());
+    ProgramPlanning planning;
+    planning.path = config.path;
+    const FastestProgram fastest =
+        fastest_program(*parsed, kHome, planning, config.machine, config.control);
+    ASSERT_TRUE(fastest.planned.ok()) << to_string(fastest.planned.error());
+    EXPECT_TRUE(fastest.verdict.ok) << fastest.verdict.reason;
+    EXPECT_LE(fastest.verdict.peak_drive_force, config.machine.limits.drive_force);
+    const PlannedProgram programmed = plan_program(*parsed, kHome, planning);
+    ASSERT_TRUE(programmed.ok());
+    std::printf("blended corner at F30000: %.3f s time-optimal, %.3f s at its feed, peak %.0f N\n",
+                fastest.planned->duration(), programmed->duration(),
+                fastest.verdict.peak_drive_force);
+    EXPECT_LT(fastest.planned->duration(), programmed->duration());
+  }
+}
+
 // A line out of reach: the plan check refuses where the path leaves the workspace, with its
 // reason and the segment (of that line) it refused.
 TEST(FastestProgram, ALineOutOfReachIsRefusedWithTheReason) {

@@ -24,6 +24,7 @@ struct GridPoint {
   double s = 0.0;
   PathDerivatives d;
   double max_state = std::numeric_limits<double>::infinity();
+  FeedLimit max_state_limit = FeedLimit::programmed_feed;  ///< what sets max_state
 };
 
 // Each point's constraints in (u, x), λ eliminated; with feed changes, √x's tangents at
@@ -43,7 +44,7 @@ std::vector<FeedConstraints> grid_rows(const Machine& machine, const std::vector
                           " an arm cannot reach the path, J_m is singular or the drives do not "
                           "move; plan a path inside the workspace that moves");
     if (grid[i].max_state < raw.max_state)
-      raw.add({0.0, 1.0, 0.0, grid[i].max_state, FeedLimit::programmed_feed, -1, -1, 0});
+      raw.add({0.0, 1.0, 0.0, grid[i].max_state, grid[i].max_state_limit, -1, -1, 0});
     rows[i] = eliminate_internal_force(raw);
   }
   return rows;
@@ -150,6 +151,33 @@ FeedPlan plan_on_grid(const Machine& machine, const std::vector<GridPoint>& grid
   return plan;
 }
 
+// The smoothed motion runs at each instant the plan's average ṡ over the last τ
+// (chain_feed_segments). Along a ramp that average is close to the plan's ṡ at the same point,
+// but where the plan dips for less than τ (a small blend's curvature between two long pieces)
+// the motion arrives faster than planned. So each interior dip of `first` (a point slower than
+// both its neighbours, the run's rest ends excepted) caps every point within τ of it, in
+// first's time, at its ṡ: a second plan under these caps runs no faster than the dip over the
+// τ around it, and the average there is at most the dip's ṡ. Each cap keeps the dip's limit.
+void cap_near_dips(std::vector<GridPoint>& grid, const FeedPlan& first, double tau) {
+  const std::vector<FeedSample>& p = first.points;
+  if (p.size() != grid.size()) throw FeedPlanError("feed plan: a grid point without its plan");
+  for (std::size_t d = 1; d + 1 < p.size(); ++d) {
+    const bool dip = p[d].rate <= p[d - 1].rate && p[d].rate <= p[d + 1].rate &&
+                     (p[d].rate < p[d - 1].rate || p[d].rate < p[d + 1].rate);
+    // A plan at rest inside the run (where no feed but 0 keeps the limits) is left as it is.
+    if (!dip || !(p[d].rate > 0.0)) continue;
+    const double cap = p[d].rate * p[d].rate;
+    auto lower = [&](std::size_t i) {
+      if (cap < grid[i].max_state) {
+        grid[i].max_state = cap;
+        grid[i].max_state_limit = p[d].limit;
+      }
+    };
+    for (std::size_t i = d; i-- > 0 && p[i].time >= p[d].time - tau;) lower(i);
+    for (std::size_t i = d + 1; i < p.size() && p[i].time <= p[d].time + tau; ++i) lower(i);
+  }
+}
+
 // A segment's share of the chain's s: its XY length plus 0.1 m per radian of θ.
 double weight(const Segment& segment) {
   return path_length(segment) + 0.1 * std::abs(segment.end.z() - segment.start.z());
@@ -208,6 +236,10 @@ FeedPlan plan_time_optimal_chain(const Machine& machine, std::span<const Segment
     from = to;
   }
   FeedPlan plan = plan_on_grid(machine, grid, options);
+  if (options.smoothing_time > 0.0) {
+    cap_near_dips(grid, plan, options.smoothing_time);
+    plan = plan_on_grid(machine, grid, options);
+  }
   plan.segment_ends = std::move(segment_ends);
   return plan;
 }

@@ -89,7 +89,8 @@ std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program
                                const ProgramPlanning& planning, const Machine& machine,
                                const ControlSettings& control, const FeedHeadroom& headroom,
                                std::vector<FeedRun>& runs) {
-  const FeedPlanOptions options = feed_plan_options(machine, control, headroom);
+  FeedPlanOptions options = feed_plan_options(machine, control, headroom);
+  options.smoothing_time = planning.path.smoothing_time;
   std::vector<Segment> out;
   std::vector<Segment> run;
   std::vector<FeedCap> caps;

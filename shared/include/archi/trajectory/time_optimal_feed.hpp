@@ -34,6 +34,12 @@ struct FeedPlanOptions {
   /// tangents at the previous pass's ṡ², for up to `tangent_passes` passes after the first.
   FeedChange feed_change;
   int tangent_passes = 4;
+  /// plan_time_optimal_chain(): the τ the plan will be smoothed over (chain_feed_segments), or
+  /// 0. Above 0 it plans twice, the second time with the points within τ of each dip of the
+  /// first plan capped at the dip's ṡ, so that the smoothed motion does not arrive faster than
+  /// the limits allow there (a small blend between two long pieces: the first plan slows for
+  /// it over less than τ).
+  double smoothing_time = 0.0;
 };
 
 /// The feed at one grid point.
