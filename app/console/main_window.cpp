@@ -52,6 +52,9 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   const double force_limit = config.machine.limits.drive_force;
   jog_ = new JogController(link_, this);
   comparison_runner_ = new ComparisonRunner(link_, this);
+  // Every part has an object name: the console tests find them by it (tests/console).
+  jog_->setObjectName("jogController");
+  comparison_runner_->setObjectName("comparisonRunner");
 
   state_bar_ = new StateBar();
   jog_panel_ = new JogPanel(*jog_);
@@ -59,7 +62,13 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   program_ = new ProgramPanel(config);
   strategy_ = new StrategyPanel(force_limit);
   strategy_->choose(config.control.strategy, config.control.preload);
+  state_bar_->setObjectName("stateBar");
+  jog_panel_->setObjectName("jogPanel");
+  planner_->setObjectName("movePlanner");
+  program_->setObjectName("programPanel");
+  strategy_->setObjectName("strategyPanel");
   control_tabs_ = new QTabWidget();
+  control_tabs_->setObjectName("controlTabs");
   control_tabs_->addTab(jog_panel_, "Jog");
   control_tabs_->addTab(planner_, "Move");
   control_tabs_->addTab(program_, "Program");
@@ -74,10 +83,15 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   record_->setCheckable(true);
   record_->setToolTip("Record every telemetry sample to a CSV file");
   record_text_ = new QLabel();
+  gauges_->setObjectName("forceGauges");
+  plots_->setObjectName("livePlots");
+  record_->setObjectName("recordTelemetry");
+  record_text_->setObjectName("recordText");
   plots_->add_control(record_);
   plots_->add_control(record_text_);
 
   work_offsets_ = new WorkOffsetBar();
+  work_offsets_->setObjectName("workOffsetBar");
   auto* view = new QWidget();
   auto* view_layout = new QVBoxLayout(view);
   view_layout->setContentsMargins(0, 0, 0, 0);
@@ -109,7 +123,9 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
                                          },
                                          [this] { return program_->program_generation(); }},
                                         config);
+  comparison_view_->setObjectName("comparisonView");
   main_tabs_ = new QTabWidget();
+  main_tabs_->setObjectName("mainTabs");
   main_tabs_->addTab(machine, "Machine");
   main_tabs_->addTab(comparison_view_, "Strategy comparison");
 
