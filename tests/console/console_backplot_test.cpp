@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <string>
 
+#include "console_widgets.hpp"
 #include "core_under_test.hpp"
 #include "mechanism_view.hpp"
 #include "program_panel.hpp"
@@ -27,8 +28,8 @@ namespace {
 
 class Backplot : public ConsoleOnCore {
  protected:
-  MechanismView* mechanism() { return window_->findChild<MechanismView*>("mechanismView"); }
-  ProgramView* program_view() { return window_->findChild<ProgramView*>("programView"); }
+  MechanismView* mechanism() { return widget<MechanismView>(*window_, "mechanismView"); }
+  ProgramView* program_view() { return widget<ProgramView>(*window_, "programView"); }
 };
 
 // From the simulated plant's start (950 mm, −500 mm, 90°): a rapid, a feed, a clockwise
@@ -62,7 +63,7 @@ TEST_F(Backplot, ShowsTheProgramsSegmentsAndHighlightsALinePickedOnEitherSide) {
   window_->show_control_tab(MainWindow::ControlTab::program);
   ASSERT_NE(mechanism(), nullptr);
   ASSERT_NE(program_view(), nullptr);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   ASSERT_TRUE(panel->load_text(kProgram, "backplot.ngc")) << panel->error_text().toStdString();
   ASSERT_TRUE(wait_until([&] { return mechanism()->program_segments() == 4; }, 10000))
       << mechanism()->program_segments() << " segments on the backplot";
@@ -101,7 +102,7 @@ TEST_F(Backplot, ShowsTheProgramsSegmentsAndHighlightsALinePickedOnEitherSide) {
 TEST_F(Backplot, AProgramRunShowsItsPathRun) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   ASSERT_TRUE(panel->load_text(kProgram, "backplot.ngc"));
   ASSERT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, 10000))
       << panel->error_text().toStdString();
@@ -128,7 +129,7 @@ TEST_F(Backplot, AProgramRunShowsItsPathRun) {
 TEST_F(Backplot, RunFromLineLoadsTheProgramFromTheSelectedLine) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   ASSERT_TRUE(panel->load_text(kProgram, "backplot.ngc"));
   ASSERT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, 10000))
       << panel->error_text().toStdString();
@@ -158,7 +159,7 @@ TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
   QTemporaryDir dir;
   const int kLines = 1000000;
   const QString path = write_long_program(dir, kLines);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   window_->show_control_tab(MainWindow::ControlTab::program);
 
   QElapsedTimer since_tick;
@@ -177,7 +178,7 @@ TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
   ASSERT_TRUE(panel->load_file(path));
   const qint64 call_ms = clock.elapsed();
   EXPECT_TRUE(panel->loading()) << "a 10^6-line program is parsed in the background";
-  auto* progress = panel->findChild<QProgressBar*>("loadProgress");
+  auto* progress = widget<QProgressBar>(*panel, "loadProgress");
   ASSERT_NE(progress, nullptr);
   EXPECT_TRUE(progress->isVisible());
   ASSERT_TRUE(wait_until([&] { return !panel->loading(); }, 60000));
@@ -206,11 +207,11 @@ TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
 TEST_F(Backplot, AParseCanBeCancelledAndLeavesNothingLoaded) {
   QTemporaryDir dir;
   const QString path = write_long_program(dir, 1000000);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   window_->show_control_tab(MainWindow::ControlTab::program);
   ASSERT_TRUE(panel->load_file(path));
   ASSERT_TRUE(panel->loading());
-  auto* cancel = panel->findChild<QPushButton*>("cancelLoad");
+  auto* cancel = widget<QPushButton>(*panel, "cancelLoad");
   ASSERT_NE(cancel, nullptr);
   ASSERT_TRUE(cancel->isVisible());
   cancel->click();

@@ -15,6 +15,7 @@
 #include "archi/protocol/command.hpp"
 #include "comparison_runner.hpp"
 #include "comparison_view.hpp"
+#include "console_widgets.hpp"
 #include "core_under_test.hpp"
 #include "jog_panel.hpp"
 #include "live_plots.hpp"
@@ -36,24 +37,27 @@ void send_key(QWidget* to, QEvent::Type type, int key, bool auto_repeat) {
 }
 
 TEST_F(Console, ConnectsShowsTheCoreAndEnables) {
-  EXPECT_TRUE(window_->state_bar()->connection_text().contains("CONNECTED"));
-  EXPECT_TRUE(window_->state_bar()->connection_text().contains(core_->shm_name()));
+  StateBar* const bar = widget<StateBar>(*window_, "stateBar");
+  EXPECT_TRUE(bar->connection_text().contains("CONNECTED"));
+  EXPECT_TRUE(bar->connection_text().contains(core_->shm_name()));
   EXPECT_EQ(status().state, CoreState::disabled);
-  EXPECT_FALSE(window_->planner()->go_button()->isEnabled()) << "no move while disabled";
+  EXPECT_FALSE(widget<MovePlanner>(*window_, "movePlanner")->go_button()->isEnabled())
+      << "no move while disabled";
   enable();
-  wait_until([&] { return window_->state_bar()->state_text().contains("ENABLED"); }, 500);
-  EXPECT_TRUE(window_->state_bar()->state_text().contains("ENABLED"));
-  EXPECT_TRUE(window_->state_bar()->disable_button()->isEnabled());
+  wait_until([&] { return bar->state_text().contains("ENABLED"); }, 500);
+  EXPECT_TRUE(bar->state_text().contains("ENABLED"));
+  EXPECT_TRUE(bar->disable_button()->isEnabled());
   EXPECT_TRUE(status().drives_enabled);
 }
 
 TEST_F(Console, ContinuousJogByButtonMovesWhileHeldAndStopsOnRelease) {
+  JogController* const controller = widget<JogController>(*window_, "jogController");
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
-  QPushButton* plus_x = window_->jog_panel()->button(JogAxis::x, +1);
+  QPushButton* plus_x = widget<JogPanel>(*window_, "jogPanel")->button(JogAxis::x, +1);
   ASSERT_TRUE(wait_until([&] { return plus_x->isEnabled(); }, 1000));
   const Pose x0 = measured();
-  const auto sent0 = window_->jog().jog_commands_sent();
+  const auto sent0 = controller->jog_commands_sent();
   QTest::mousePress(plus_x, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::jogging; }, 500));
   pump(400);
@@ -65,18 +69,19 @@ TEST_F(Console, ContinuousJogByButtonMovesWhileHeldAndStopsOnRelease) {
   EXPECT_GT(x1.x() - x0.x(), 0.005) << "moved while held";
   EXPECT_NEAR(x1.y(), x0.y(), 0.0005) << "only x";
   EXPECT_LT(x2.x() - x1.x(), 0.005) << "stopped after release";
-  const auto renewals = window_->jog().jog_commands_sent() - sent0;
+  const auto renewals = controller->jog_commands_sent() - sent0;
   EXPECT_GE(renewals, 4u) << "the lease is renewed on a timer while held";
   EXPECT_LE(renewals, 20u);
 }
 
 TEST_F(Console, KeyAutoRepeatNeverFloodsTheCore) {
+  JogController* const controller = widget<JogController>(*window_, "jogController");
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
   window_->activateWindow();
   ASSERT_TRUE(wait_until([&] { return window_->isActiveWindow(); }, 2000));
   const Pose x0 = measured();
-  const auto sent0 = window_->jog().jog_commands_sent();
+  const auto sent0 = controller->jog_commands_sent();
   const auto accepted0 = status().commands_accepted;
   send_key(window_.get(), QEvent::KeyPress, Qt::Key_Up, false);
   const int repeats = 100;
@@ -92,7 +97,7 @@ TEST_F(Console, KeyAutoRepeatNeverFloodsTheCore) {
   const auto held_ms = static_cast<std::uint64_t>(held.elapsed());
   ASSERT_TRUE(wait_at_rest(2000));
   EXPECT_GT(x1.y() - x0.y(), 0.005) << "Up jogs +y while the key is held";
-  const auto sent = window_->jog().jog_commands_sent() - sent0;
+  const auto sent = controller->jog_commands_sent() - sent0;
   EXPECT_LE(sent, held_ms / JogController::kRenew_ms + 4)
       << repeats << " auto-repeats in " << held_ms << " ms";
   EXPECT_LT(sent, static_cast<std::uint64_t>(repeats)) << "fewer commands than key events";
@@ -100,34 +105,37 @@ TEST_F(Console, KeyAutoRepeatNeverFloodsTheCore) {
 }
 
 TEST_F(Console, IncrementalJogMovesExactlyOneStep) {
+  JogController* const controller = widget<JogController>(*window_, "jogController");
+  JogPanel* const jog_panel = widget<JogPanel>(*window_, "jogPanel");
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
-  window_->jog_panel()->incremental_button()->click();
-  ASSERT_EQ(window_->jog().mode(), JogMode::incremental);
+  jog_panel->incremental_button()->click();
+  ASSERT_EQ(controller->mode(), JogMode::incremental);
   const Pose p0 = setpoint();
-  QPushButton* plus_y = window_->jog_panel()->button(JogAxis::y, +1);
+  QPushButton* plus_y = jog_panel->button(JogAxis::y, +1);
   QTest::mouseClick(plus_y, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
   ASSERT_TRUE(wait_at_rest(3000));
   const Pose p1 = setpoint();
   EXPECT_NEAR(p1.y() - p0.y(), 0.001, 1e-9) << "the default step is 1 mm";
   EXPECT_NEAR(p1.x(), p0.x(), 1e-9);
-  QTest::mouseClick(window_->jog_panel()->button(JogAxis::theta, -1), Qt::LeftButton);
+  QTest::mouseClick(jog_panel->button(JogAxis::theta, -1), Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
   ASSERT_TRUE(wait_at_rest(3000));
   EXPECT_NEAR(setpoint().z() - p1.z(), -radians(1.0), 1e-9) << "the default θ step is 1°";
-  EXPECT_EQ(window_->jog().step_commands_sent(), 2u);
+  EXPECT_EQ(controller->step_commands_sent(), 2u);
 }
 
 TEST_F(Console, SwitchingModeMidJogStopsIt) {
+  JogPanel* const jog_panel = widget<JogPanel>(*window_, "jogPanel");
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
-  QPushButton* plus_x = window_->jog_panel()->button(JogAxis::x, +1);
+  QPushButton* plus_x = jog_panel->button(JogAxis::x, +1);
   QTest::mousePress(plus_x, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::jogging; }, 500));
   pump(200);
-  window_->jog_panel()->incremental_button()->click();  // the button is still held
-  EXPECT_FALSE(window_->jog().jogging());
+  jog_panel->incremental_button()->click();  // the button is still held
+  EXPECT_FALSE(widget<JogController>(*window_, "jogController")->jogging());
   ASSERT_TRUE(wait_at_rest(1000));
   const Pose a = measured();
   pump(300);
@@ -138,12 +146,12 @@ TEST_F(Console, SwitchingModeMidJogStopsIt) {
 TEST_F(Console, LeavingTheJogTabStopsAJog) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
-  QPushButton* plus_theta = window_->jog_panel()->button(JogAxis::theta, +1);
+  QPushButton* plus_theta = widget<JogPanel>(*window_, "jogPanel")->button(JogAxis::theta, +1);
   QTest::mousePress(plus_theta, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::jogging; }, 500));
   pump(150);
   window_->show_control_tab(MainWindow::ControlTab::move);  // another mode of operation
-  EXPECT_FALSE(window_->jog().jogging());
+  EXPECT_FALSE(widget<JogController>(*window_, "jogController")->jogging());
   ASSERT_TRUE(wait_at_rest(1000));
   const Pose a = measured();
   pump(300);
@@ -156,7 +164,7 @@ TEST_F(Console, FocusLossStopsAJog) {
   window_->show_control_tab(MainWindow::ControlTab::jog);
   window_->activateWindow();
   ASSERT_TRUE(wait_until([&] { return window_->isActiveWindow(); }, 2000));
-  QPushButton* minus_x = window_->jog_panel()->button(JogAxis::x, -1);
+  QPushButton* minus_x = widget<JogPanel>(*window_, "jogPanel")->button(JogAxis::x, -1);
   QTest::mousePress(minus_x, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::jogging; }, 500));
   pump(200);
@@ -165,9 +173,10 @@ TEST_F(Console, FocusLossStopsAJog) {
   other.show();
   other.activateWindow();
   ASSERT_TRUE(wait_until([&] { return !window_->isActiveWindow(); }, 2000));
-  EXPECT_TRUE(wait_until([&] { return !window_->jog().jogging(); }, 100));
+  EXPECT_TRUE(wait_until(
+      [&] { return !widget<JogController>(*window_, "jogController")->jogging(); }, 100));
   ASSERT_TRUE(wait_at_rest(1000));
-  EXPECT_TRUE(window_->state_bar()->message_text().contains("focus"));
+  EXPECT_TRUE(widget<StateBar>(*window_, "stateBar")->message_text().contains("focus"));
   const Pose a = measured();
   pump(300);
   EXPECT_LT(std::abs(measured().x() - a.x()), 0.0005);
@@ -175,15 +184,16 @@ TEST_F(Console, FocusLossStopsAJog) {
 }
 
 TEST_F(Console, ThePapersMoveFeedsEveryTickToThePlots) {
+  LivePlots* const plots = widget<LivePlots>(*window_, "livePlots");
   enable();
   std::uint64_t first_tick = 0, last_tick = 0;
-  const auto received0 = window_->plots()->samples_received();
+  const auto received0 = plots->samples_received();
   QObject::connect(link_.get(), &MachineLink::telemetryArrived, [&] {
     const auto batch = link_->last_batch();
     if (first_tick == 0) first_tick = batch.front().tick;
     last_tick = batch.back().tick;
   });
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::sine_ramp);
   planner->set_duration(kPaperMoveDuration);
   planner->set_target(kPaperMoveEnd);
@@ -197,35 +207,37 @@ TEST_F(Console, ThePapersMoveFeedsEveryTickToThePlots) {
   EXPECT_LT((measured() - kPaperMoveEnd).head<2>().norm(), 0.0005);
   EXPECT_EQ(link_->dropped(), 0u);
   ASSERT_GT(last_tick, first_tick + 1000);
-  EXPECT_EQ(window_->plots()->samples_received() - received0, last_tick - first_tick + 1)
+  EXPECT_EQ(plots->samples_received() - received0, last_tick - first_tick + 1)
       << "one plotted sample per control tick";
 }
 
 TEST_F(Console, EstopKeyStopsTheMachineAndLatches) {
+  MovePlanner* const planner = widget<MovePlanner>(*window_, "movePlanner");
   enable();
-  window_->planner()->set_duration(3.0);
-  window_->planner()->set_profile(Profile::quintic);
-  window_->planner()->set_target(kPaperMoveEnd);
-  ASSERT_TRUE(wait_until([&] { return window_->planner()->plan().has_value(); }, 5000));
-  window_->planner()->go_button()->click();
+  planner->set_duration(3.0);
+  planner->set_profile(Profile::quintic);
+  planner->set_target(kPaperMoveEnd);
+  ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 5000));
+  planner->go_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::moving; }, 1000));
   pump(500);
-  QTest::keyClick(window_->planner(), Qt::Key_Escape);  // application-wide shortcut
+  QTest::keyClick(planner, Qt::Key_Escape);  // application-wide shortcut
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::fault; }, 3000))
       << state_name(status().state);
   EXPECT_EQ(status().fault, FaultCode::estop);
   EXPECT_FALSE(status().drives_enabled);
   pump(300);
   EXPECT_LT(measured().x(), kPaperMoveEnd.x() - 0.05) << "stopped well before the target";
-  EXPECT_TRUE(wait_until([&] { return window_->state_bar()->reset_button()->isEnabled(); }, 2000));
-  EXPECT_FALSE(window_->planner()->go_button()->isEnabled());
+  EXPECT_TRUE(wait_until(
+      [&] { return widget<StateBar>(*window_, "stateBar")->reset_button()->isEnabled(); }, 2000));
+  EXPECT_FALSE(planner->go_button()->isEnabled());
 }
 
 TEST_F(Console, ARefusedTargetShowsItsReasonAndSendsNothing) {
   enable();
   const auto accepted0 = status().commands_accepted;
   const Pose held = setpoint();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_target(Pose(1.15, -0.03, 0.0));
   EXPECT_FALSE(planner->plan().has_value());
   ASSERT_TRUE(wait_until([&] { return !planner->checking(); }, 5000));
@@ -248,7 +260,7 @@ TEST_F(Console, ARefusedTargetShowsItsReasonAndSendsNothing) {
 }
 
 TEST_F(Console, AMalformedProgramShowsItsLineAndColumn) {
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   EXPECT_FALSE(program->load_text("G21 G90\nG0 X1000 Y-500\nG1 X1100 Q3 F100\nM2\n", "bad.ngc"));
   EXPECT_TRUE(program->error_text().startsWith("line 3")) << program->error_text().toStdString();
   EXPECT_EQ(program->view()->error_line(), 3);
@@ -260,7 +272,7 @@ TEST_F(Console, AMalformedProgramShowsItsLineAndColumn) {
 TEST_F(Console, AProgramRunsWithItsRunningLineHighlighted) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/contour-pocket.ngc"))
       << program->error_text().toStdString();
   ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));
@@ -286,7 +298,7 @@ TEST_F(Console, AProgramRunsWithItsRunningLineHighlighted) {
 TEST_F(Console, AProgramPausesAndResumesAlongItsPath) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"))
       << program->error_text().toStdString();
   ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));
@@ -315,8 +327,8 @@ TEST_F(Console, AProgramPausesAndResumesAlongItsPath) {
 TEST_F(Console, SingleBlockPausesTheProgramAtEachBlockEndUntilResumed) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
-  auto* single_block = program->findChild<QCheckBox*>("singleBlock");
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
+  auto* single_block = widget<QCheckBox>(*program, "singleBlock");
   ASSERT_NE(single_block, nullptr);
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"))
       << program->error_text().toStdString();
@@ -351,7 +363,7 @@ TEST_F(Console, SingleBlockPausesTheProgramAtEachBlockEndUntilResumed) {
 TEST_F(Console, TheStrategyTabAppliesAStrategyAndItsPreloadThroughTheCore) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::strategy);
-  StrategyPanel* panel = window_->strategy_panel();
+  StrategyPanel* panel = widget<StrategyPanel>(*window_, "strategyPanel");
   panel->choose(Strategy::two_arm, 25.0);
   panel->apply_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().strategy == Strategy::two_arm; }, 1000));
@@ -364,11 +376,14 @@ TEST_F(Console, TheStrategyTabAppliesAStrategyAndItsPreloadThroughTheCore) {
 }
 
 TEST_F(Console, LosingTheCoreGreysOutEveryCommandAtOnce) {
+  JogPanel* const jog_panel = widget<JogPanel>(*window_, "jogPanel");
+  MovePlanner* const planner = widget<MovePlanner>(*window_, "movePlanner");
+  ProgramPanel* const program_panel = widget<ProgramPanel>(*window_, "programPanel");
+  StateBar* const bar = widget<StateBar>(*window_, "stateBar");
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ASSERT_TRUE(
-      window_->program_panel()->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"));
-  ASSERT_TRUE(wait_until([&] { return window_->planner()->go_button()->isEnabled(); }, 5000));
+  ASSERT_TRUE(program_panel->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"));
+  ASSERT_TRUE(wait_until([&] { return planner->go_button()->isEnabled(); }, 5000));
   QElapsedTimer since_kill;
   core_->kill_hard();
   since_kill.start();
@@ -377,23 +392,22 @@ TEST_F(Console, LosingTheCoreGreysOutEveryCommandAtOnce) {
   std::printf("[ measure  ] commands greyed out %lld ms after the core was killed\n",
               static_cast<long long>(latency));
   pump(20);
-  EXPECT_TRUE(window_->state_bar()->connection_text().contains("NO CORE"));
-  EXPECT_TRUE(window_->state_bar()->connection_text().contains("core lost"));
-  for (QPushButton* b :
-       {window_->state_bar()->enable_button(), window_->state_bar()->disable_button(),
-        window_->state_bar()->reset_button(), window_->planner()->go_button(),
-        window_->program_panel()->start_button(), window_->strategy_panel()->apply_button(),
-        window_->jog_panel()->button(JogAxis::x, 1),
-        window_->jog_panel()->button(JogAxis::theta, -1)})
+  EXPECT_TRUE(bar->connection_text().contains("NO CORE"));
+  EXPECT_TRUE(bar->connection_text().contains("core lost"));
+  for (QPushButton* b : {bar->enable_button(), bar->disable_button(), bar->reset_button(),
+                         planner->go_button(), program_panel->start_button(),
+                         widget<StrategyPanel>(*window_, "strategyPanel")->apply_button(),
+                         jog_panel->button(JogAxis::x, 1), jog_panel->button(JogAxis::theta, -1)})
     EXPECT_FALSE(b->isEnabled()) << b->text().toStdString();
-  EXPECT_TRUE(window_->state_bar()->estop_button()->isEnabled()) << "e-stop stays reachable";
+  EXPECT_TRUE(bar->estop_button()->isEnabled()) << "e-stop stays reachable";
 }
 
 TEST_F(Console, TheComparisonRunsEachStrategyOnTheCore) {
+  ComparisonView* const comparison = widget<ComparisonView>(*window_, "comparisonView");
   enable();
   const Strategy before = status().strategy;
   ASSERT_TRUE(window_->run_comparison());
-  ComparisonRunner& runner = window_->comparison_runner();
+  ComparisonRunner& runner = *widget<ComparisonRunner>(*window_, "comparisonRunner");
   QString message;
   bool ok = false;
   QObject::connect(&runner, &ComparisonRunner::finished,
@@ -410,13 +424,12 @@ TEST_F(Console, TheComparisonRunsEachStrategyOnTheCore) {
   }
   EXPECT_GT(peak[1], 20.0);
   EXPECT_LE(peak[2], peak[1] * 1.02) << "the minimum infinity norm has the lowest peak force";
-  EXPECT_TRUE(window_->comparison()->table_text().contains("reference"));
+  EXPECT_TRUE(comparison->table_text().contains("reference"));
   ASSERT_TRUE(wait_until([&] { return status().strategy == before; }, 1000)) << "strategy restored";
   QTemporaryDir dir;
-  EXPECT_TRUE(window_->comparison()->write_png(dir.filePath("c.png")));
+  EXPECT_TRUE(comparison->write_png(dir.filePath("c.png")));
   QString error;
-  ASSERT_TRUE(window_->comparison()->write_csv(dir.filePath("c.csv"), &error))
-      << error.toStdString();
+  ASSERT_TRUE(comparison->write_csv(dir.filePath("c.csv"), &error)) << error.toStdString();
   QFile csv(dir.filePath("c.csv"));
   ASSERT_TRUE(csv.open(QIODevice::ReadOnly));
   EXPECT_GT(csv.readAll().count('\n'), 2400);
@@ -443,7 +456,7 @@ TEST_F(Console, RecordingWritesEveryTickToCsv) {
     previous = tick;
     ++rows;
   }
-  EXPECT_EQ(rows, window_->recorder().rows());
+  EXPECT_EQ(rows, recorded_rows(*window_));
   EXPECT_GT(rows, 600u);
 }
 

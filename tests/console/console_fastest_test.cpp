@@ -14,6 +14,7 @@
 
 #include "comparison_runner.hpp"
 #include "comparison_view.hpp"
+#include "console_widgets.hpp"
 #include "core_under_test.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
@@ -51,7 +52,7 @@ class FastestOnWeakDrives : public ConsoleOnCore {
 
   /// To the paper's start pose at rest, by an ordinary move.
   void to_paper_start() {
-    MovePlanner* planner = window_->planner();
+    MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
     planner->set_profile(Profile::quintic);
     planner->set_duration(1.0);
     planner->set_target(kPaperMoveStart);
@@ -72,7 +73,7 @@ TEST_F(FastestOnWeakDrives, ThePapersMoveRunsInThePlannedTimeAndEndsAtTheTarget)
   enable();
   window_->show_control_tab(MainWindow::ControlTab::move);
   to_paper_start();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_fastest();
   EXPECT_FALSE(planner->go_button()->isEnabled()) << "no Go while it is planned";
   planner->set_target(kPaperMoveEnd);
@@ -127,8 +128,8 @@ TEST_F(FastestOnWeakDrives, TheProgramTabRunsAtTheTimeOptimalFeedAProgramItsFeed
   window_->show_control_tab(MainWindow::ControlTab::move);
   to_paper_start();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
-  auto* time_optimal = program->findChild<QCheckBox*>("timeOptimalFeed");
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
+  auto* time_optimal = widget<QCheckBox>(*program, "timeOptimalFeed");
   ASSERT_NE(time_optimal, nullptr);
   ASSERT_FALSE(time_optimal->isChecked()) << "the configuration's default: programmed";
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/paper-move.ngc"))
@@ -167,7 +168,7 @@ TEST_F(FastestOnWeakDrives, ATargetOutOfReachIsRefusedAndNothingIsSent) {
   window_->show_control_tab(MainWindow::ControlTab::move);
   const auto accepted0 = status().commands_accepted;
   const Pose held = setpoint();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_fastest();
   planner->set_target(Pose(5.0, -0.5, radians(90.0)));
   ASSERT_TRUE(planned(planner));

@@ -3,6 +3,7 @@
 // e-stop chain and the drives' inputs are lamps that follow the faults injected into it.
 #include <QPushButton>
 
+#include "console_widgets.hpp"
 #include "drive_lamps.hpp"
 #include "sim_board_files.hpp"
 
@@ -30,7 +31,7 @@ struct Window {
 TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
   qt_app();
   Window w("comedi-sim");
-  StateBar* bar = w.window->state_bar();
+  StateBar* bar = widget<StateBar>(*w.window, "stateBar");
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains("NOT HOMED"); }, 2000))
       << bar->homing_text().toStdString();
@@ -58,7 +59,7 @@ TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
   qt_app();
   test::SimBoard board;  // before the core: it reads the files' names from its environment
   Window w("comedi-sim");
-  auto* lamps = w.window->findChild<DriveLamps*>("driveLamps");
+  auto* lamps = widget<DriveLamps>(*w.window, "driveLamps");
   ASSERT_NE(lamps, nullptr);
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   const QString quiet =
@@ -87,11 +88,11 @@ TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
 TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
   qt_app();
   Window w("sim");
-  StateBar* bar = w.window->state_bar();
+  StateBar* bar = widget<StateBar>(*w.window, "stateBar");
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   wait_until([] { return false; }, 200);
   EXPECT_FALSE(bar->home_button()->isVisibleTo(w.window.get()));
-  auto* lamps = w.window->findChild<DriveLamps*>("driveLamps");
+  auto* lamps = widget<DriveLamps>(*w.window, "driveLamps");
   ASSERT_NE(lamps, nullptr);
   EXPECT_FALSE(lamps->isVisibleTo(w.window.get())) << "no input is wired on the simulated plant";
 }

@@ -26,6 +26,7 @@
 #include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "console_widgets.hpp"
 #include "feed_limits.hpp"
 #include "mechanism_view.hpp"
 #include "program_feed_plot.hpp"
@@ -65,14 +66,14 @@ struct Tab {
     return wait_until([&] { return !panel.loading() && !panel.checking(); }, 60000);
   }
   void time_optimal(bool on) {
-    auto* box = panel.findChild<QCheckBox*>("timeOptimalFeed");
+    auto* box = widget<QCheckBox>(panel, "timeOptimalFeed");
     ASSERT_NE(box, nullptr);
     if (box->isChecked() != on) box->click();
   }
   /// The points of the plot's curve whose title starts with `title`.
   std::vector<QPointF> curve(const QString& title) {
     std::vector<QPointF> points;
-    auto* plot = panel.findChild<QwtPlot*>("feedAlongPath");
+    auto* plot = widget<QwtPlot>(panel, "feedAlongPath");
     EXPECT_NE(plot, nullptr);
     if (plot == nullptr) return points;
     for (QwtPlotItem* item : plot->itemList(QwtPlotItem::Rtti_PlotCurve)) {
@@ -273,7 +274,7 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
       << tab.panel.status_text().toStdString();
 
   // The feed plot's strip: the same limits along the path length, end to end.
-  auto* plot = tab.panel.findChild<ProgramFeedPlot*>("feedAlongPath");
+  auto* plot = widget<ProgramFeedPlot>(tab.panel, "feedAlongPath");
   ASSERT_NE(plot, nullptr);
   const auto& strip = plot->limit_strip();
   ASSERT_FALSE(strip.empty());

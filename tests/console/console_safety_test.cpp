@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "archi/protocol/command.hpp"
+#include "console_widgets.hpp"
 #include "core_under_test.hpp"
 #include "jog_panel.hpp"
 #include "move_planner.hpp"
@@ -81,7 +82,8 @@ class OperatorPress {
                 QTest::keyClick(&window_, Qt::Key_F1);
                 break;
               case How::button:
-                QTest::mouseClick(window_.state_bar()->estop_button(), Qt::LeftButton);
+                QTest::mouseClick(widget<StateBar>(window_, "stateBar")->estop_button(),
+                                  Qt::LeftButton);
                 break;
             }
             handled_ = true;
@@ -135,7 +137,7 @@ class Safety : public ConsoleOnCore {
   }
 
   void click_go_when_checked() {
-    MovePlanner* planner = window_->planner();
+    MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
     ASSERT_TRUE(wait_until([&] { return planner->plan().has_value(); }, 20000))
         << planner->verdict().toStdString();
     ASSERT_TRUE(wait_until([&] { return planner->go_button()->isEnabled(); }, 2000));
@@ -145,7 +147,7 @@ class Safety : public ConsoleOnCore {
 
 TEST_F(Safety, EstopKeyReachesTheCoreWhileItPlanChecksA600sMove) {
   enable();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::quintic);
   planner->set_duration(600.0);  // the core's plan check of it: about 1.5 s
   planner->set_target(kPaperMoveEnd);
@@ -164,7 +166,7 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileItPlanChecksA600sMove) {
 
 TEST_F(Safety, EstopButtonReachesTheCoreWhileItPlanChecksA600sMove) {
   enable();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::quintic);
   planner->set_duration(600.0);
   planner->set_target(kPaperMoveEnd);
@@ -179,7 +181,7 @@ TEST_F(Safety, EstopButtonReachesTheCoreWhileItPlanChecksA600sMove) {
 TEST_F(Safety, EstopKeyReachesTheCoreWhileALongProgramIsCommittedRecordByRecord) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   // The G0 to the start and these G1s fill the core (one command each: seconds of records).
   constexpr int kSegments = static_cast<int>(kProgramCapacity) - 1;
   ASSERT_TRUE(program->load_text(long_program(kSegments, 600), "long.ngc"))
@@ -198,7 +200,7 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileALongProgramIsCommittedRecordByRecord)
 
 TEST_F(Safety, EstopKeyReachesTheCoreWhileTheMovePlannerChecksA600sMove) {
   enable();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::quintic);
   planner->set_target(kPaperMoveEnd);
   bool still_checking = false;
@@ -214,7 +216,7 @@ TEST_F(Safety, EstopKeyReachesTheCoreWhileTheMovePlannerChecksA600sMove) {
 TEST_F(Safety, EstopF1ReachesTheCoreWhileTheProgramPanelChecksA600sProgram) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   const QString text = long_program(600, 60);  // 600 mm at 1 mm/s: 600 s of motion
   bool still_checking = false;
   StopSeen seen(*link_);
@@ -244,7 +246,7 @@ void answer_close_dialog(const QString& button, QString* text_seen) {
 
 TEST_F(Safety, ClosingDuringAMoveAsksAndStopAndCloseStopsAlongThePath) {
   enable();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::quintic);
   planner->set_duration(4.0);
   planner->set_target(kPaperMoveEnd);
@@ -268,7 +270,7 @@ TEST_F(Safety, ClosingDuringAMoveAsksAndStopAndCloseStopsAlongThePath) {
 
 TEST_F(Safety, ClosingDuringAMoveAndCancellingKeepsTheConsoleWatching) {
   enable();
-  MovePlanner* planner = window_->planner();
+  MovePlanner* planner = widget<MovePlanner>(*window_, "movePlanner");
   planner->set_profile(Profile::quintic);
   planner->set_duration(2.0);
   planner->set_target(kPaperMoveEnd);
@@ -287,7 +289,7 @@ TEST_F(Safety, ClosingDuringAMoveAndCancellingKeepsTheConsoleWatching) {
 TEST_F(Safety, ClosingDuringAJogStopsTheJogThenCloses) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::jog);
-  QPushButton* plus_x = window_->jog_panel()->button(JogAxis::x, +1);
+  QPushButton* plus_x = widget<JogPanel>(*window_, "jogPanel")->button(JogAxis::x, +1);
   ASSERT_TRUE(wait_until([&] { return plus_x->isEnabled(); }, 1000));
   QTest::mousePress(plus_x, Qt::LeftButton);
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::jogging; }, 1000));
@@ -313,7 +315,7 @@ TEST_F(Safety, ARecordingKeepsEverySampleUpToACoreLoss) {
   std::uint64_t first_tick = 0, last_tick = 0;
   QObject::connect(link_.get(), &MachineLink::telemetryArrived, [&] {
     const auto batch = link_->last_batch();
-    if (window_->recorder().recording()) {
+    if (recording(*window_)) {
       if (first_tick == 0) first_tick = batch.front().tick;
       last_tick = batch.back().tick;
     }
@@ -325,13 +327,13 @@ TEST_F(Safety, ARecordingKeepsEverySampleUpToACoreLoss) {
     if (!f.open(QIODevice::ReadOnly)) return std::int64_t{0};
     return static_cast<std::int64_t>(f.readAll().count('\n'));
   };
-  ASSERT_TRUE(wait_until([&] { return window_->recorder().rows() > 1000; }, 5000));
-  const auto rows_then = static_cast<std::int64_t>(window_->recorder().rows());
+  ASSERT_TRUE(wait_until([&] { return recorded_rows(*window_) > 1000; }, 5000));
+  const auto rows_then = static_cast<std::int64_t>(recorded_rows(*window_));
   EXPECT_TRUE(wait_until([&] { return lines_on_disk() - 1 >= rows_then; }, 1500))
       << "the rows reach the file within a second while recording";
   core_->kill_hard();  // SIGKILL mid-recording
   ASSERT_TRUE(wait_until([&] { return !link_->connected(); }, 2000));
-  EXPECT_FALSE(window_->recorder().recording()) << "the recording ends with the core";
+  EXPECT_FALSE(recording(*window_)) << "the recording ends with the core";
   QFile file(path);
   ASSERT_TRUE(file.open(QIODevice::ReadOnly | QIODevice::Text));
   QTextStream in(&file);
@@ -349,7 +351,7 @@ TEST_F(Safety, ARecordingKeepsEverySampleUpToACoreLoss) {
               static_cast<unsigned long long>(previous));
   EXPECT_EQ(first, first_tick);
   EXPECT_EQ(previous, last_tick) << "every sample received up to the loss is in the file";
-  EXPECT_EQ(rows, window_->recorder().rows());
+  EXPECT_EQ(rows, recorded_rows(*window_));
   bool said = false;
   for (QLabel* l : window_->findChildren<QLabel*>())
     if (l->text().contains("core lost: recording ended")) said = true;

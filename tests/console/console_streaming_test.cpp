@@ -7,6 +7,7 @@
 #include <string>
 
 #include "archi/trajectory/sample.hpp"
+#include "console_widgets.hpp"
 #include "contour_program.hpp"
 #include "core_under_test.hpp"
 #include "live_text.hpp"
@@ -21,7 +22,7 @@ class Streaming : public ConsoleOnCore {};
 TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
-  ProgramPanel* panel = window_->program_panel();
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
   // Sixteen turns of a circle of 0.05 mm chords at 12 m/min, blended within 0.02 mm.
   const auto turn = test::contour(50.0, 0.05, false);
   std::vector<Eigen::Vector2d> points;
@@ -33,7 +34,7 @@ TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
       << panel->error_text().toStdString();
   panel->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 10000));
-  auto* queue = panel->findChild<LiveText*>("programQueue");
+  auto* queue = widget<LiveText>(*panel, "programQueue");
   ASSERT_NE(queue, nullptr);
   EXPECT_TRUE(wait_until([&] { return queue->text().contains("streaming"); }, 5000))
       << queue->text().toStdString();

@@ -27,12 +27,11 @@ T* widget(const QObject& root, const char* name) {
   T* found = root.findChild<T*>(QString::fromLatin1(name));
   if (found == nullptr) {
     const QObject* any = root.findChild<QObject*>(QString::fromLatin1(name));
-    throw std::runtime_error(
-        std::string("the console has no ") + T::staticMetaObject.className() + " named '" +
-        name + "'" +
-        (any != nullptr ? std::string(" (there is a ") + any->metaObject()->className() +
-                              " of that name)"
-                        : std::string()));
+    throw std::runtime_error(std::string("the console has no ") + T::staticMetaObject.className() +
+                             " named '" + name + "'" +
+                             (any != nullptr ? std::string(" (there is a ") +
+                                                   any->metaObject()->className() + " of that name)"
+                                             : std::string()));
   }
   return found;
 }

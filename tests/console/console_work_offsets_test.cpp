@@ -7,6 +7,7 @@
 #include <QTimer>
 
 #include "archi/protocol/command.hpp"
+#include "console_widgets.hpp"
 #include "core_under_test.hpp"
 #include "program_panel.hpp"
 #include "qt_test_app.hpp"
@@ -34,7 +35,7 @@ void answer_dialog(const QString& button, QString* asked) {
 }
 
 TEST_F(WorkOffsetConsole, TouchOffAsksFirstThenMakesTheCurrentPoseTheZero) {
-  WorkOffsetBar* bar = window_->work_offset_bar();
+  WorkOffsetBar* bar = widget<WorkOffsetBar>(*window_, "workOffsetBar");
   ASSERT_TRUE(wait_until([&] { return bar->touch_off_button()->isEnabled(); }, 3000));
   EXPECT_TRUE(bar->text().startsWith("G54 active")) << bar->text().toStdString();
 
@@ -56,7 +57,7 @@ TEST_F(WorkOffsetConsole, TouchOffAsksFirstThenMakesTheCurrentPoseTheZero) {
 }
 
 TEST_F(WorkOffsetConsole, ALoadedProgramIsCheckedAgainInTheNewWorkCoordinates) {
-  ProgramPanel* program = window_->program_panel();
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   // From the start pose, in work coordinates at zero: 50 mm along x.
   const Pose start = measured();
   const QString text = QString("G90 G0 X%1 Y%2 C%3\nG1 X%4 F3000\nM2\n")

@@ -1,4 +1,5 @@
 #include "core_under_test.hpp"
+#include "console_widgets.hpp"
 
 #include <QCoreApplication>
 #include <QPushButton>
@@ -56,8 +57,9 @@ void ConsoleOnCore::TearDown() {
 }
 
 void ConsoleOnCore::enable() {
-  ASSERT_TRUE(wait_until([&] { return window_->state_bar()->enable_button()->isEnabled(); }, 2000));
-  window_->state_bar()->enable_button()->click();
+  StateBar* const bar = widget<StateBar>(*window_, "stateBar");
+  ASSERT_TRUE(wait_until([&] { return bar->enable_button()->isEnabled(); }, 2000));
+  bar->enable_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().state == CoreState::enabled; }, 2000))
       << "state " << state_name(status().state);
 }
