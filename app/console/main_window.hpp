@@ -63,19 +63,15 @@ class MainWindow : public QMainWindow {
   bool start_recording(const QString& path, QString* error);
   void stop_recording();
 
-  StateBar* state_bar() const { return state_bar_; }
-  WorkOffsetBar* work_offset_bar() const { return work_offsets_; }
-  JogController& jog() { return *jog_; }
-  JogPanel* jog_panel() const { return jog_panel_; }
+  /// What the unattended console drives (console_app.cpp's --demo/--screenshot script,
+  /// demo_script.cpp, the console benchmark). Everything else, tests included, finds the
+  /// window's parts by object name (the names are set in main_window.cpp).
   MovePlanner* planner() const { return planner_; }
   ProgramPanel* program_panel() const { return program_; }
-  StrategyPanel* strategy_panel() const { return strategy_; }
   LivePlots* plots() const { return plots_; }
-  ForceGauges* gauges() const { return gauges_; }
   MechanismView* mechanism() const { return mechanism_; }
   ComparisonView* comparison() const { return comparison_view_; }
   ComparisonRunner& comparison_runner() { return *comparison_runner_; }
-  const TelemetryRecorder& recorder() const { return recorder_; }
 
  protected:
   void closeEvent(QCloseEvent* event) override;
