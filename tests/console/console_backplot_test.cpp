@@ -179,7 +179,6 @@ TEST_F(Backplot, AMillionLineProgramLoadsWithoutBlockingTheEventLoop) {
   const qint64 call_ms = clock.elapsed();
   EXPECT_TRUE(panel->loading()) << "a 10^6-line program is parsed in the background";
   auto* progress = widget<QProgressBar>(*panel, "loadProgress");
-  ASSERT_NE(progress, nullptr);
   EXPECT_TRUE(progress->isVisible());
   ASSERT_TRUE(wait_until([&] { return !panel->loading(); }, 60000));
   const qint64 load_ms = clock.elapsed();
@@ -212,7 +211,6 @@ TEST_F(Backplot, AParseCanBeCancelledAndLeavesNothingLoaded) {
   ASSERT_TRUE(panel->load_file(path));
   ASSERT_TRUE(panel->loading());
   auto* cancel = widget<QPushButton>(*panel, "cancelLoad");
-  ASSERT_NE(cancel, nullptr);
   ASSERT_TRUE(cancel->isVisible());
   cancel->click();
   EXPECT_FALSE(panel->loading());

@@ -329,7 +329,6 @@ TEST_F(Console, SingleBlockPausesTheProgramAtEachBlockEndUntilResumed) {
   window_->show_control_tab(MainWindow::ControlTab::program);
   ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   auto* single_block = widget<QCheckBox>(*program, "singleBlock");
-  ASSERT_NE(single_block, nullptr);
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/full-turn.ngc"))
       << program->error_text().toStdString();
   ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000));

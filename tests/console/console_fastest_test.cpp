@@ -130,7 +130,6 @@ TEST_F(FastestOnWeakDrives, TheProgramTabRunsAtTheTimeOptimalFeedAProgramItsFeed
   window_->show_control_tab(MainWindow::ControlTab::program);
   ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
   auto* time_optimal = widget<QCheckBox>(*program, "timeOptimalFeed");
-  ASSERT_NE(time_optimal, nullptr);
   ASSERT_FALSE(time_optimal->isChecked()) << "the configuration's default: programmed";
   ASSERT_TRUE(program->load_file(ARCHI_SOURCE_DIR "/resources/programs/paper-move.ngc"))
       << program->error_text().toStdString();

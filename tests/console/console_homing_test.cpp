@@ -60,7 +60,6 @@ TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
   test::SimBoard board;  // before the core: it reads the files' names from its environment
   Window w("comedi-sim");
   auto* lamps = widget<DriveLamps>(*w.window, "driveLamps");
-  ASSERT_NE(lamps, nullptr);
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   const QString quiet =
       "e-stop chain closed; drive 1: amplifier ok, limit off, home off, encoder not wired";
@@ -93,7 +92,6 @@ TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
   wait_until([] { return false; }, 200);
   EXPECT_FALSE(bar->home_button()->isVisibleTo(w.window.get()));
   auto* lamps = widget<DriveLamps>(*w.window, "driveLamps");
-  ASSERT_NE(lamps, nullptr);
   EXPECT_FALSE(lamps->isVisibleTo(w.window.get())) << "no input is wired on the simulated plant";
 }
 

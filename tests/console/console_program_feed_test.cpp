@@ -67,15 +67,12 @@ struct Tab {
   }
   void time_optimal(bool on) {
     auto* box = widget<QCheckBox>(panel, "timeOptimalFeed");
-    ASSERT_NE(box, nullptr);
     if (box->isChecked() != on) box->click();
   }
   /// The points of the plot's curve whose title starts with `title`.
   std::vector<QPointF> curve(const QString& title) {
     std::vector<QPointF> points;
     auto* plot = widget<QwtPlot>(panel, "feedAlongPath");
-    EXPECT_NE(plot, nullptr);
-    if (plot == nullptr) return points;
     for (QwtPlotItem* item : plot->itemList(QwtPlotItem::Rtti_PlotCurve)) {
       auto* c = static_cast<QwtPlotCurve*>(item);
       if (!c->title().text().startsWith(title)) continue;
@@ -275,7 +272,6 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
 
   // The feed plot's strip: the same limits along the path length, end to end.
   auto* plot = widget<ProgramFeedPlot>(tab.panel, "feedAlongPath");
-  ASSERT_NE(plot, nullptr);
   const auto& strip = plot->limit_strip();
   ASSERT_FALSE(strip.empty());
   const double length_mm =

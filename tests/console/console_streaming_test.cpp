@@ -35,7 +35,6 @@ TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   panel->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 10000));
   auto* queue = widget<LiveText>(*panel, "programQueue");
-  ASSERT_NE(queue, nullptr);
   EXPECT_TRUE(wait_until([&] { return queue->text().contains("streaming"); }, 5000))
       << queue->text().toStdString();
   const std::int32_t received_early = status().program_segments;
