@@ -11,17 +11,10 @@
 #include <algorithm>
 
 #include "palette.hpp"
+#include "plot_text.hpp"
 
 namespace archi::console {
 namespace {
-
-QwtText small_text(const QString& text, int point_size) {
-  QwtText t(text);
-  QFont f = t.font();
-  f.setPointSize(point_size);
-  t.setFont(f);
-  return t;
-}
 
 QVector<QPointF> points_of(const FeedCurve& curve) {
   QVector<QPointF> points;

@@ -17,16 +17,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plot_text.hpp"
+
 namespace archi::console {
 namespace {
-
-QwtText small_title(const QString& text, int point_size) {
-  QwtText t(text);
-  QFont f = t.font();
-  f.setPointSize(point_size);
-  t.setFont(f);
-  return t;
-}
 
 /// The next "nice" value ≥ v: 1, 2 or 5 times a power of ten.
 double nice_ceiling(double v) {
@@ -42,7 +36,7 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
                        std::vector<CurveSpec> curves, double min_half_span_left,
                        double min_half_span_right, QWidget* parent)
     : QwtPlot(parent), min_half_span_{min_half_span_left, min_half_span_right} {
-  setTitle(small_title(title, 10));
+  setTitle(small_text(title, 10));
   setCanvasBackground(Qt::white);
   setAutoFillBackground(true);  // opaque: a scrolling axis repaints the plot, not the tab frame
   auto* canvas = new QwtPlotCanvas();
@@ -52,11 +46,11 @@ StripChart::StripChart(const QString& title, const QString& left_title, const QS
   // The backing store holds the page drawn so far; follow() adds each frame's new samples.
   canvas->setPaintAttribute(QwtPlotCanvas::BackingStore, true);
   setCanvas(canvas);
-  setAxisTitle(QwtAxis::XBottom, small_title("core time (s)", 9));
-  setAxisTitle(QwtAxis::YLeft, small_title(left_title, 9));
+  setAxisTitle(QwtAxis::XBottom, small_text("core time (s)", 9));
+  setAxisTitle(QwtAxis::YLeft, small_text(left_title, 9));
   if (!right_title.isEmpty()) {
     setAxisVisible(QwtAxis::YRight, true);
-    setAxisTitle(QwtAxis::YRight, small_title(right_title, 9));
+    setAxisTitle(QwtAxis::YRight, small_text(right_title, 9));
   }
   QFont axis_font = font();
   axis_font.setPointSize(8);
@@ -102,7 +96,7 @@ void StripChart::add_limit_lines(double limit, const QString& unit) {
     m->setYValue(sign * limit);
     m->setLinePen(QColor(190, 0, 0), 1.5, Qt::DashLine);
     m->setLabel(
-        small_title(QString("%1%2 %3 limit").arg(sign > 0 ? "+" : "−").arg(limit).arg(unit), 8));
+        small_text(QString("%1%2 %3 limit").arg(sign > 0 ? "+" : "−").arg(limit).arg(unit), 8));
     m->setLabelAlignment(Qt::AlignLeft | (sign > 0 ? Qt::AlignTop : Qt::AlignBottom));
     m->setZ(15.0);  // above the grid (10), under the curves (20), which are drawn by frame
     m->attach(this);

@@ -22,6 +22,7 @@
 #include "archi/trajectory/sample.hpp"
 #include "contour_program.hpp"
 #include "process_harness.hpp"
+#include "velocity_step.hpp"
 
 namespace archi {
 namespace {
@@ -102,21 +103,6 @@ TEST(StreamedRun, ArchiCtlRunsA100kSegmentContourAtItsFeedWithinTheTolerance) {
             << " samples, none lost\n";
 }
 
-/// The largest change of the setpoint's velocity in one tick the program makes at its feed,
-/// plus what the steepest feed ramp the plan check covers adds: ḟ·|x'| ≤ rate·v_max.
-double velocity_step_bound(const std::vector<Segment>& program, double dt, double ramp_rate) {
-  double largest = 0.0, fastest = 0.0;
-  PoseRate before = PoseRate::Zero();
-  for (const Segment& s : program)
-    for (double t = 0.0; t < s.duration; t += dt) {
-      const PoseRate v = sample(s, t).velocity;
-      largest = std::max(largest, (v - before).head<2>().norm());
-      fastest = std::max(fastest, v.head<2>().norm());
-      before = v;
-    }
-  return 1.05 * largest + ramp_rate * fastest * dt;
-}
-
 TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
   const MachineConfig config =
       load_machine_config(std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml");
@@ -180,7 +166,7 @@ TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
   EXPECT_EQ(static_cast<int>(s.program_starved), holds_seen) << "the counter counts the holds";
   const Segment& last = segments.back();
   EXPECT_LT((from_wire(s.setpoint) - sample(last, last.duration).pose).head<2>().norm(), 1e-9);
-  const double bound = velocity_step_bound(segments, 0.0005, config.control.feed_ramp_rate());
+  const double bound = test::velocity_step_bound(segments, 0.0005, config.control.feed_ramp_rate());
   EXPECT_LT(largest_step, bound) << "each hold ramps the feed, never cuts it";
   std::cout << "[measured] a client feeding 1,024 segments/s to a program running 4,000: "
             << s.program_starved << " holds, largest velocity step " << largest_step * 1e3

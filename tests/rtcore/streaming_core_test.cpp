@@ -16,6 +16,7 @@
 #include "archi/trajectory/sample.hpp"
 #include "contour_program.hpp"
 #include "core_harness.hpp"
+#include "velocity_step.hpp"
 
 namespace archi {
 namespace {
@@ -58,23 +59,6 @@ std::optional<CommandReply> send_part(CoreHarness& h, std::span<const Segment> p
   return h.send(Command::program_commit(to < static_cast<int>(program.size())));
 }
 
-/// The largest change of the setpoint's velocity in one tick the program itself makes at the
-/// programmed feed (sampled independently of the core), plus what the steepest feed ramp the
-/// plan check covers adds to it: ḟ·|x'| ≤ rate·v_max.
-double path_velocity_step(std::span<const Segment> program, double dt, double ramp_rate) {
-  double largest = 0.0, fastest = 0.0;
-  PoseRate before = PoseRate::Zero();
-  for (const Segment& s : program) {
-    for (double t = 0.0; t < s.duration; t += dt) {
-      const PoseRate v = sample(s, t).velocity;
-      largest = std::max(largest, (v - before).head<2>().norm());
-      fastest = std::max(fastest, v.head<2>().norm());
-      before = v;
-    }
-  }
-  return 1.05 * largest + ramp_rate * fastest * dt;
-}
-
 /// What the run looked like, tick by tick.
 struct Trace {
   double largest_velocity_step = 0.0;  ///< m/s between two ticks' setpoints
@@ -107,7 +91,7 @@ class StreamedProgram : public ::testing::Test {
   }
 
   double path_velocity_step() const {
-    return archi::path_velocity_step(program_, 0.0005, h_.config.control.feed_ramp_rate());
+    return test::velocity_step_bound(program_, 0.0005, h_.config.control.feed_ramp_rate());
   }
 
   CoreHarness h_;
