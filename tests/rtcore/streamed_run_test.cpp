@@ -130,8 +130,12 @@ TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
   double largest_step = 0.0;
   PoseRate before = PoseRate::Zero();
   bool moved = false, ended = false;
-  int holds_seen = 0;
-  bool held = false;
+  // The override stays at 100 % and nothing pauses: each time the feed starts to fall, the
+  // queue ran dry (the core counts these, also one the next batch ends before rest); each
+  // time it reaches 0, the program holds.
+  int ramps_seen = 0, holds_seen = 0;
+  bool falling = false, held = false;
+  double feed_before = 1.0;
   auto next_top_up = std::chrono::steady_clock::now();
   const auto limit = std::chrono::steady_clock::now() + 60s;
   while (!ended && std::chrono::steady_clock::now() < limit) {
@@ -151,6 +155,10 @@ TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
       if (moved) largest_step = std::max(largest_step, (v - before).head<2>().norm());
       before = v;
       moved = moved || s.state == CoreState::moving;
+      const bool now_falling = s.state == CoreState::moving && s.feed < feed_before;
+      if (now_falling && !falling) ++ramps_seen;
+      falling = now_falling;
+      feed_before = s.feed;
       const bool holding = s.state == CoreState::moving && s.feed == 0.0;
       if (holding && !held) ++holds_seen;
       held = holding;
@@ -162,14 +170,16 @@ TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
   const StatusSnapshot s = client.status();
   EXPECT_EQ(s.fault, FaultCode::none) << s.fault_message();
   EXPECT_TRUE(feed.complete());
-  EXPECT_GE(s.program_starved, 2u) << "the slow client made the program hold";
-  EXPECT_EQ(static_cast<int>(s.program_starved), holds_seen) << "the counter counts the holds";
+  EXPECT_GE(holds_seen, 2) << "the slow client made the program hold";
+  EXPECT_EQ(static_cast<int>(s.program_starved), ramps_seen)
+      << "the counter counts each time the queue ran dry";
   const Segment& last = segments.back();
   EXPECT_LT((from_wire(s.setpoint) - sample(last, last.duration).pose).head<2>().norm(), 1e-9);
   const double bound = test::velocity_step_bound(segments, 0.0005, config.control.feed_ramp_rate());
   EXPECT_LT(largest_step, bound) << "each hold ramps the feed, never cuts it";
   std::cout << "[measured] a client feeding 1,024 segments/s to a program running 4,000: "
-            << s.program_starved << " holds, largest velocity step " << largest_step * 1e3
+            << s.program_starved << " times dry, " << holds_seen
+            << " of them to a hold, largest velocity step " << largest_step * 1e3
             << " mm/s a tick (bound " << bound * 1e3 << "), no fault, at its end\n";
 }
 
