@@ -298,7 +298,7 @@ class Core {
   int program_count_ = 0;      ///< segments received since program_begin
   int program_checked_ = 0;    ///< of these, checked (the rest is the batch being loaded)
   bool program_more_ = false;  ///< the last commit said more segments follow
-  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry and held (since start)
+  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since start)
   ProgramState program_state_ = ProgramState::empty;
   double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
   int plan_window_first_ = 0;      ///< the pending check's first segment (kept while it runs)

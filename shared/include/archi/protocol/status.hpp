@@ -78,7 +78,9 @@ struct StatusSnapshot {
   /// Of the segments received, those checked: a program runs to the end of these, and a
   /// streamed one holds there (starved) until the next batch is checked.
   std::int32_t program_checked = 0;
-  std::uint32_t program_starved = 0;  ///< times the running program ran dry and held
+  /// Times the running program ran dry: the feed ramped down for want of segments, to a hold
+  /// unless the next batch came first.
+  std::uint32_t program_starved = 0;
   /// Segments the core holds (kProgramCapacity): a longer program streams.
   std::int32_t program_capacity = 0;
   std::int32_t reserved5 = 0;
