@@ -41,6 +41,15 @@ std::vector<Eigen::Vector2d> circle_turns(double chord_mm, int turns) {
   return points;
 }
 
+// That archi-ctl keeps the queue full is a claim about an optimised client: a sanitized one
+// on a loaded machine may fall behind, and then the program holds (the other test's case);
+// what is checked under a sanitizer is the rest: memory, the path, no fault.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kClientKeepsPace = false;
+#else
+constexpr bool kClientKeepsPace = true;
+#endif
+
 TEST(StreamedRun, ArchiCtlRunsA100kSegmentContourAtItsFeedWithinTheTolerance) {
   const std::string shm = test::unique_shm_name();
   auto core = test::start_core(shm);
@@ -85,17 +94,21 @@ TEST(StreamedRun, ArchiCtlRunsA100kSegmentContourAtItsFeedWithinTheTolerance) {
   EXPECT_EQ(rc.value_or(-1), 0) << run.output();
   const std::string out = run.output();
   EXPECT_NE(out.find("streamed in"), std::string::npos) << out;
-  EXPECT_NE(out.find("held 0 times"), std::string::npos) << out;
+  if (kClientKeepsPace) {
+    EXPECT_NE(out.find("held 0 times"), std::string::npos) << out;
+  }
   const std::size_t at = out.find("running ");
   const std::size_t n =
       at == std::string::npos ? 0 : std::stoul(out.substr(out.find(": ", at) + 2));
   EXPECT_GE(n, 100'000u) << out;
   const StatusSnapshot st = watcher.status();
   EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
-  EXPECT_EQ(st.program_starved, 0u);
   EXPECT_EQ(dropped, 0u) << "the watcher kept up";
   EXPECT_LE(deviation, tolerance);
-  EXPECT_GT(least_feed, 0.99) << "no slowdown inside the smooth contour";
+  if (kClientKeepsPace) {
+    EXPECT_EQ(st.program_starved, 0u);
+    EXPECT_GT(least_feed, 0.99) << "no slowdown inside the smooth contour";
+  }
   std::cout << "[measured] " << n << " segments streamed through the core, " << on_circle_s
             << " s on the circle at " << feed * 60000.0 << " mm/min: largest deviation "
             << deviation * 1e3 << " mm (P " << tolerance * 1e3 << " mm), least feed "
