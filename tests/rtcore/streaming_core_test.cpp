@@ -90,6 +90,29 @@ class StreamedProgram : public ::testing::Test {
       run.least_feed_after_start = std::min(run.least_feed_after_start, s.feed);
   }
 
+  /// Ticks while the program runs (at most until `tick_limit` in all), sending the next batch
+  /// whenever the core has room for it, as a client does; the batches sent. A refused batch
+  /// fails the test.
+  int run_topping_up(Trace& run, int tick_limit) {
+    int batches = 0;
+    while (h_.core->state() == CoreState::moving && run.ticks < tick_limit) {
+      tick(run);
+      const StatusSnapshot s = status(h_);
+      const int held = s.program_segments - std::max(s.program_segment, 0);
+      if (sent_ < static_cast<int>(program_.size()) && held + kBatch <= kCapacity) {
+        const int to = std::min(sent_ + kBatch, static_cast<int>(program_.size()));
+        const auto r = send_part(h_, program_, sent_, to);
+        if (!r || !r->accepted) {
+          ADD_FAILURE() << "batch refused: " << (r ? r->message() : "no reply");
+          return batches;
+        }
+        sent_ = to;
+        ++batches;
+      }
+    }
+    return batches;
+  }
+
   double path_velocity_step() const {
     return test::velocity_step_bound(program_, 0.0005, h_.config.control.feed_ramp_rate());
   }
@@ -116,19 +139,7 @@ TEST_F(StreamedProgram, TheQueueRefusesASegmentPastItsCapacityAndChangesNothing)
 TEST_F(StreamedProgram, KeptFullItRunsToItsEndAtTheFeedWithoutAStep) {
   ASSERT_TRUE(h_.accepted(Command::make(CommandKind::program_start)));
   Trace run;
-  int batches = 0;
-  while (h_.core->state() == CoreState::moving && run.ticks < 40'000) {
-    tick(run);
-    const StatusSnapshot s = status(h_);
-    const int held = s.program_segments - std::max(s.program_segment, 0);
-    if (sent_ < static_cast<int>(program_.size()) && held + kBatch <= kCapacity) {
-      const int to = std::min(sent_ + kBatch, static_cast<int>(program_.size()));
-      const auto r = send_part(h_, program_, sent_, to);
-      ASSERT_TRUE(r && r->accepted) << (r ? r->message() : "no reply");
-      sent_ = to;
-      ++batches;
-    }
-  }
+  const int batches = run_topping_up(run, 40'000);
   EXPECT_EQ(sent_, static_cast<int>(program_.size()));
   EXPECT_GE(batches, 4);
   EXPECT_EQ(h_.core->state(), CoreState::enabled);
@@ -186,17 +197,7 @@ TEST_F(StreamedProgram, RunDryItHoldsAtTheEndOfWhatWasCheckedAndGoesOnWithTheNex
   const auto rest = send_part(h_, program_, sent_, sent_ + kBatch);
   ASSERT_TRUE(rest && rest->accepted);
   sent_ += kBatch;
-  while (h_.core->state() == CoreState::moving && run.ticks < 60'000) {
-    tick(run);
-    s = status(h_);
-    const int held = s.program_segments - std::max(s.program_segment, 0);
-    if (sent_ < static_cast<int>(program_.size()) && held + kBatch <= kCapacity) {
-      const int to = std::min(sent_ + kBatch, static_cast<int>(program_.size()));
-      const auto more = send_part(h_, program_, sent_, to);
-      ASSERT_TRUE(more && more->accepted) << (more ? more->message() : "no reply");
-      sent_ = to;
-    }
-  }
+  run_topping_up(run, 60'000);
   EXPECT_EQ(h_.core->state(), CoreState::enabled);
   EXPECT_EQ(status(h_).program_starved, 1u) << "32 segments in flight outpace the program";
   EXPECT_LT(run.largest_velocity_step, path_velocity_step());
