@@ -11,7 +11,7 @@ add_library(archi_comedi_backend OBJECT comedi_drives.cpp)
 target_include_directories(archi_comedi_backend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Only the header of comedilib: which library defines its functions is the executable's choice.
 target_include_directories(archi_comedi_backend SYSTEM PUBLIC ${COMEDILIB_INCLUDE_DIRS})
-target_link_libraries(archi_comedi_backend PUBLIC archi_model PRIVATE archi_warnings)
+target_link_libraries(archi_comedi_backend PUBLIC archi_plant PRIVATE archi_warnings)
 
 # The simulated board: comedilib's functions on the plant model.
 add_library(archi_sim_board STATIC sim_board.cpp)

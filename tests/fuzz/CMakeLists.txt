@@ -11,6 +11,6 @@ function(archi_add_fuzzer name source)
   target_link_libraries(${name} PRIVATE ${ARGN})
 endfunction()
 
-archi_add_fuzzer(fuzz_config fuzz_config.cpp archi_model)
+archi_add_fuzzer(fuzz_config fuzz_config.cpp archi_config)
 archi_add_fuzzer(fuzz_command fuzz_command.cpp archi_core)
 archi_add_fuzzer(fuzz_gcode fuzz_gcode.cpp archi_program)

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "archi/config/machine_config.hpp"
-#include "archi/plant/plant_step.hpp"
+#include "archi/config/plant_step.hpp"
 
 namespace archi {
 namespace {

@@ -11,12 +11,12 @@
 #include <filesystem>
 
 #include "archi/config/machine_config.hpp"
+#include "archi/config/plant_step.hpp"
 #include "archi/model/dynamics.hpp"
 #include "archi/model/jacobian.hpp"
 #include "archi/model/kinematics.hpp"
 #include "archi/motion/simulation.hpp"
 #include "archi/plant/plant.hpp"
-#include "archi/plant/plant_step.hpp"
 #include "archi/trajectory/paper_move.hpp"
 #include "archi/trajectory/path.hpp"
 

@@ -22,7 +22,7 @@ target_link_libraries(rtcore_work_offsets_process_test PRIVATE nlohmann_json::nl
 add_dependencies(rtcore_work_offsets_process_test archi-rtcore archi-ctl)
 
 # The Comedi backend: its conversions and configuration, then real cores on the simulated board.
-archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_model)
+archi_add_test(rtcore_comedi_calibration_test SOURCES comedi_calibration_test.cpp LIBS archi_config)
 target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/rtcore/comedi)
 archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp degraded_stop_test.cpp
                LIBS archi_protocol archi_model

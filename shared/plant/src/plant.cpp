@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "archi/config/plant_step.hpp"
 #include "archi/model/dynamics.hpp"
 #include "archi/model/jacobian.hpp"
 #include "archi/model/kinematics.hpp"
-#include "archi/plant/plant_step.hpp"
 
 namespace archi {
 namespace {

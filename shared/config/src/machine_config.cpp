@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "archi/plant/plant_step.hpp"
+#include "archi/config/plant_step.hpp"
 
 namespace archi {
 namespace {

@@ -1,0 +1,1 @@
+archi_shared_library(control SOURCES cartesian_controller.cpp PUBLIC archi_trajectory)

@@ -1,0 +1,1 @@
+archi_shared_library(distribution SOURCES force_distribution.cpp PUBLIC archi_model)
