@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite (which already runs tests/reliability):
 #
+#   packaging/reliability.sh build           builds the trees of the runs below (asan, tsan,
+#                                            fuzz), so that CI can build them while it runs
+#                                            other steps; each run below builds what it lacks
 #   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan) and tsan
 #                                            (ThreadSanitizer), both without the GUI
 #   packaging/reliability.sh fuzz [SECONDS]  preset fuzz; each libFuzzer target SECONDS (30)
@@ -20,23 +23,42 @@ export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 # The sanitizer options are in the test presets (CMakePresets.json). ASan + UBSan run the
 # whole suite without the GUI; TSan only the tests with more than one thread or process
 # (labels `threads` and `process`): the single-threaded maths has no race for it to find.
-sanitizers() {
-  step "asan: configure, build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
-  cmake --preset asan
+build_asan() {
+  cmake --preset asan > /dev/null
   cmake --build --preset asan
-  ctest --preset asan --output-on-failure --no-tests=error -j2 "$@"   # process tests: RUN_SERIAL
-  step "tsan: configure, build, test (ThreadSanitizer, the tests labelled threads and process)"
-  cmake --preset tsan
+}
+build_tsan() {
+  cmake --preset tsan > /dev/null
   cmake --build --preset tsan --target archi_tests_threads archi_tests_process
+}
+build_fuzz() {
+  cmake --preset fuzz > /dev/null
+  cmake --build --preset fuzz --target fuzz_config fuzz_command fuzz_gcode
+}
+
+build_all() {
+  step "build: asan (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
+  build_asan
+  step "build: tsan (ThreadSanitizer, the tests labelled threads and process)"
+  build_tsan
+  step "build: fuzz (libFuzzer targets, clang)"
+  build_fuzz
+}
+
+sanitizers() {
+  step "asan: build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
+  build_asan
+  ctest --preset asan --output-on-failure --no-tests=error -j2 "$@"   # process tests: RUN_SERIAL
+  step "tsan: build, test (ThreadSanitizer, the tests labelled threads and process)"
+  build_tsan
   ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process)$' "$@"
 }
 
 fuzz() {
   local seconds=${1:-30}
   [[ $seconds =~ ^[0-9]+$ ]] || die "fuzz SECONDS must be a whole number, got '$seconds'"
-  step "fuzz: configure and build (preset fuzz, clang)"
-  cmake --preset fuzz
-  cmake --build --preset fuzz --target fuzz_config fuzz_command fuzz_gcode
+  step "fuzz: build (preset fuzz, clang)"
+  build_fuzz
   local failed=0
   for name in config command gcode; do
     local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
@@ -76,6 +98,7 @@ timed() {  # timed NAME COMMAND...: runs it, records "NAME ok|FAILED in Ns"
 }
 
 case ${1:-} in
+  build) build_all ;;
   sanitizers) shift; sanitizers "$@" ;;
   fuzz) fuzz "${2:-30}" ;;
   soak) soak "${2:-120}" ;;
@@ -89,5 +112,5 @@ case ${1:-} in
     for line in "${SUMMARY[@]}"; do step "  $line"; done
     exit $rc
     ;;
-  *) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

@@ -4,16 +4,22 @@ if(NOT ARCHI_BUILD_CONSOLE OR NOT TARGET archi_console_ui)
   return()
 endif()
 find_package(Qt6 REQUIRED COMPONENTS Gui Test)
+archi_test_headers(archi_console_test_headers
+  HEADERS <gtest/gtest.h> <Eigen/Dense> <QApplication> <QPushButton> <QString> <QTimer>
+          <QWidget> <qwt_plot.h> <algorithm> <cmath> <string> <vector>
+  LIBS archi_console_ui)
 
 archi_add_test(archi_console_unit_tests
   SOURCES decimation_test.cpp workspace_map_test.cpp live_plots_test.cpp
   LIBS archi_console_ui
+  PCH archi_console_test_headers
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 
 archi_add_test(archi_console_tests
   SOURCES core_under_test.cpp console_core_test.cpp console_safety_test.cpp console_homing_test.cpp
           console_backplot_test.cpp console_work_offsets_test.cpp console_streaming_test.cpp
   LIBS archi_console_ui Qt6::Test
+  PCH archi_console_test_headers
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
@@ -24,6 +30,7 @@ add_dependencies(archi_console_tests archi-rtcore archi-rtcore-comedi-sim)
 archi_add_test(archi_console_program_tests
   SOURCES console_program_test.cpp
   LIBS Qt6::Gui
+  PCH NONE
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_program_tests PRIVATE
@@ -33,6 +40,7 @@ add_dependencies(archi_console_program_tests archi-console archi-rtcore)
 archi_add_test(archi_console_fastest_tests
   SOURCES core_under_test.cpp console_fastest_test.cpp
   LIBS archi_console_ui Qt6::Test
+  PCH archi_console_test_headers
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 target_compile_definitions(archi_console_fastest_tests PRIVATE ARCHI_RTCORE="$<TARGET_FILE:archi-rtcore>")
@@ -41,5 +49,6 @@ add_dependencies(archi_console_fastest_tests archi-rtcore)
 archi_add_test(archi_console_program_feed_tests
   SOURCES console_program_feed_test.cpp
   LIBS archi_console_ui
+  PCH archi_console_test_headers
   LABEL console
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)

@@ -91,7 +91,7 @@ TEST(ArchiSim, ARefusedMoveExitsWithItsReason) {
 }
 
 std::string program_file(const char* name) {
-  return std::string(ARCHI_SOURCE_DIR) + "/resources/programs/" + name;
+  return std::string(ARCHI_SOURCE_DIR "/resources/programs/") + name;
 }
 
 // The example program that writes the paper's move (G61, F for 400 ms, dwells around it), run
@@ -120,7 +120,7 @@ TEST(ArchiSim, RunsAProgramPerStrategyAsItsMoveRuns) {
 }
 
 TEST(ArchiSim, AProgramItCannotRunIsRefusedWithItsLine) {
-  const std::string file = std::string(ARCHI_BINARY_DIR) + "/archi_sim_test.ngc";
+  const std::string file = std::string(ARCHI_BINARY_DIR "/archi_sim_test.ngc");
   {
     std::ofstream out(file);
     out << "G21 G90\nG1 X1100 Y-550 F600\nG1 X1120 Q3\nM2\n";
@@ -140,7 +140,7 @@ TEST(ArchiSim, AProgramItCannotRunIsRefusedWithItsLine) {
 // A program at the time-optimal feed on 100 N drives, whose F they cannot follow: it runs under
 // every strategy, within the limit, and fastest under the minimum infinity norm.
 TEST(ArchiSim, AProgramRunsAtTheTimeOptimalFeedFastestUnderInfinity) {
-  const std::string config = std::string(ARCHI_BINARY_DIR) + "/archi_sim_weak.toml";
+  const std::string config = std::string(ARCHI_BINARY_DIR "/archi_sim_weak.toml");
   {
     std::ofstream out(config);
     out << "[drives]\nforce_limit_N = 100.0\n";
@@ -162,7 +162,7 @@ TEST(ArchiSim, AProgramRunsAtTheTimeOptimalFeedFastestUnderInfinity) {
 }
 
 TEST(ArchiSim, WritesEveryTickToTheCsv) {
-  const std::string file = std::string(ARCHI_BINARY_DIR) + "/archi_sim_test.csv";
+  const std::string file = std::string(ARCHI_BINARY_DIR "/archi_sim_test.csv");
   const Output o = run("--strategy euclidean --settle 0.05 --csv " + file);
   ASSERT_EQ(o.status, 0) << o.text;
   std::ifstream in(file);

@@ -128,8 +128,7 @@ class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
     shm_ = test::unique_shm_name();
-    core_ = test::start_core(shm_,
-                             {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+    core_ = test::start_core(shm_, {"--config", ARCHI_SOURCE_DIR "/resources/archi.toml"});
     watcher_.emplace(test::connect_when_up(shm_));
     channel_.emplace(shm_);
     const auto r = channel_->send(Command::make(CommandKind::enable));

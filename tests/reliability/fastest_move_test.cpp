@@ -90,7 +90,7 @@ TEST(FastestMove, ArchiCtlRunsAProgramItsFeedCannotRunAtTheTimeOptimalFeed) {
   CoreClient watcher = connect_when_up(shm);
   ASSERT_EQ(test::ctl(shm, {"enable"}).first, 0);
   ASSERT_TRUE(wait_status(watcher, 2s, holding));
-  const std::string program = std::string(ARCHI_SOURCE_DIR) + "/resources/programs/paper-move.ngc";
+  const std::string program = std::string(ARCHI_SOURCE_DIR "/resources/programs/paper-move.ngc");
   const auto [programmed, why] = test::ctl(shm, {"run", program, "--config", weak.path()});
   EXPECT_EQ(programmed, 1) << why;
   EXPECT_NE(why.find("drive force"), std::string::npos) << why;

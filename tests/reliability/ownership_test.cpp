@@ -292,8 +292,7 @@ TEST(Ownership, NeitherRootNorAnOperatorCanResizeTheAreasOrWriteTheCoreArea) {
 
 TEST(Ownership, GarbageOverTheCommandAreaWhileMovingLeavesTheLoopRunning) {
   const std::string shm = unique_shm_name();
-  auto core =
-      start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+  auto core = start_core(shm, {"--config", ARCHI_SOURCE_DIR "/resources/archi.toml"});
   CoreClient watcher = connect_when_up(shm);
   const gid_t gid = core_gid(core->pid());
   for (const bool unprivileged : {false, true}) {
@@ -403,8 +402,7 @@ TEST(Ownership, TwoClientsInOneProcessNeverBothHoldTheChannel) {
 
 TEST(Ownership, AReplyForAPreviousHolderIsNeverTakenByTheNext) {
   const std::string shm = unique_shm_name();
-  auto core =
-      start_core(shm, {"--config", std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"});
+  auto core = start_core(shm, {"--config", ARCHI_SOURCE_DIR "/resources/archi.toml"});
   CoreClient watcher = connect_when_up(shm);
   const std::uint32_t sequence = 4242;
   std::uint64_t old_token = 0;

@@ -146,9 +146,7 @@ class RawChannel {
 };
 
 /// The machine configuration in the source tree, the one the packages install.
-inline std::string default_config() {
-  return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml";
-}
+inline std::string default_config() { return ARCHI_SOURCE_DIR "/resources/archi.toml"; }
 
 /// A machine configuration file in /tmp, removed with the object.
 class TempConfig : public TempFile {

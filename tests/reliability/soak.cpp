@@ -125,7 +125,7 @@ void watch_motion(CoreClient& core, Monitor& m, double seconds, std::mt19937& rn
 
 int soak(double seconds, unsigned seed) {
   const std::string shm = test::unique_shm_name();
-  const std::string config = std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml";
+  const std::string config = ARCHI_SOURCE_DIR "/resources/archi.toml";
   auto core_process = test::start_core(shm, {"--config", config});
   CoreClient core = test::connect_when_up(shm);
   Monitor m(core);
@@ -133,7 +133,7 @@ int soak(double seconds, unsigned seed) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::filesystem::path> programs;
   for (const auto& e :
-       std::filesystem::directory_iterator(std::string(ARCHI_SOURCE_DIR) + "/resources/programs"))
+       std::filesystem::directory_iterator(std::string(ARCHI_SOURCE_DIR "/resources/programs")))
     if (e.path().extension() == ".ngc") programs.push_back(e.path());
   std::sort(programs.begin(), programs.end());
   Counts n;

@@ -32,7 +32,7 @@ using test::wait_status;
 
 constexpr double kPeriod = 0.0005;  ///< s, the core's tick
 
-std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+std::string default_config() { return ARCHI_SOURCE_DIR "/resources/archi.toml"; }
 
 /// The samples of one motion: from the first tick moving to the first tick holding after it.
 std::vector<TelemetrySample> motion_of(const std::vector<TelemetrySample>& all) {

@@ -154,8 +154,7 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
 // The Comedi backend's per-tick calls, against the simulated board (its comedilib functions
 // and the plant behind them): reads, writes, enable and disable allocate nothing either.
 TEST(AllocationFree, ComediBackendTicksAllocateNothing) {
-  const MachineConfig config =
-      load_machine_config(std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml");
+  const MachineConfig config = load_machine_config(ARCHI_SOURCE_DIR "/resources/archi.toml");
   attach_simulated_board(config, Pose(config.homing.safe_pose[0], config.homing.safe_pose[1],
                                       config.homing.safe_pose[2]));
   ComediDrives drives(config.hardware, "simulated Comedi board");

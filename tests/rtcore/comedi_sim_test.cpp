@@ -33,7 +33,7 @@ using test::SimBoard;
 using test::unique_shm_name;
 using test::wait_status;
 
-std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+std::string default_config() { return ARCHI_SOURCE_DIR "/resources/archi.toml"; }
 
 std::unique_ptr<test::Process> start_comedi_sim(const std::string& shm,
                                                 std::vector<std::string> extra = {}) {

@@ -20,7 +20,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-std::string default_config() { return std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml"; }
+std::string default_config() { return ARCHI_SOURCE_DIR "/resources/archi.toml"; }
 
 TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFeed) {
   const MachineConfig config = load_machine_config(default_config());

@@ -127,7 +127,7 @@ inline bool status_republished(CoreClient& core, std::uint64_t after,
 }
 
 inline std::string binary(const std::string& name) {
-  return std::string(ARCHI_BINARY_DIR) + "/bin/" + name;
+  return std::string(ARCHI_BINARY_DIR "/bin/") + name;
 }
 
 inline std::string unique_shm_name() {

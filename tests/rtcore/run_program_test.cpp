@@ -202,7 +202,7 @@ TEST(CtlRun, TheCamContourExampleRuns) {
   ASSERT_EQ(ctl(shm, {"enable"}).first, 0);
   const auto t0 = std::chrono::steady_clock::now();
   const auto [rc, out] =
-      ctl(shm, {"run", std::string(ARCHI_SOURCE_DIR) + "/resources/programs/cam-contour.ngc"});
+      ctl(shm, {"run", std::string(ARCHI_SOURCE_DIR "/resources/programs/cam-contour.ngc")});
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(rc, 0) << out;

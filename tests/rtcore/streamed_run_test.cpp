@@ -117,8 +117,7 @@ TEST(StreamedRun, ArchiCtlRunsA100kSegmentContourAtItsFeedWithinTheTolerance) {
 }
 
 TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
-  const MachineConfig config =
-      load_machine_config(std::string(ARCHI_SOURCE_DIR) + "/resources/archi.toml");
+  const MachineConfig config = load_machine_config(ARCHI_SOURCE_DIR "/resources/archi.toml");
   const std::string shm = test::unique_shm_name();
   auto core = test::start_core(shm);
   CoreClient client = test::connect_when_up(shm);
