@@ -57,6 +57,8 @@ RejectReason check_segment(const WireSegment& s, const CoreSettings& settings, T
                  "other");
     }
   }
+  if (!std::isfinite(s.theta[0]) || !std::isfinite(s.theta[1]))
+    return bad(why, RejectReason::not_finite, "segment θ law has a NaN or infinite bend");
   if (s.spindle != Spindle::off && s.spindle != Spindle::clockwise) {
     return bad(why, RejectReason::unknown_value, "segment spindle is neither off (0) nor M3 (1)");
   }

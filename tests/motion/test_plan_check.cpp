@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -194,6 +196,47 @@ TEST(PlanCheck, ChecksAChainAsOneMotion) {
   const std::vector<Segment> gap = {line_segment(kPaperFrom, kPaperTo, 0.4),
                                     line_segment(kPaperTo + Pose(0.01, 0, 0), kPaperFrom, 0.5)};
   EXPECT_EQ(check_plan(m, c, gap).code, PlanRefusal::discontinuous);
+}
+
+/// Two path-law lines through the paper's start and end, joined at full speed: v at the join,
+/// θ turning 0.1 rad on each, both at rest at the far ends. The first's θ slope at its end is
+/// `slope_out`, the second's at its start `slope_in` (rad per unit of s).
+std::vector<Segment> turning_pair(double slope_out, double slope_in) {
+  const Pose middle = 0.5 * (kPaperFrom + kPaperTo);
+  Pose a = kPaperFrom, b = middle, c = kPaperTo;
+  a.z() = 0.0;
+  b.z() = 0.1;
+  c.z() = 0.2;
+  Segment first = line_segment(a, b, 0.4, Profile::path);
+  Segment second = line_segment(b, c, 0.4, Profile::path);
+  first.law = {0.0, 0.0, 1.5, 0.0};  // the same ds/dτ on both: same length and duration
+  second.law = {1.5, 0.0, 0.0, 0.0};
+  first.theta = {0.0, slope_out - 0.1};
+  second.theta = {slope_in - 0.1, 0.0};
+  return {first, second};
+}
+
+TEST(PlanCheck, SeesThetasRateAtAJoinThroughItsLaw) {
+  const Machine m;
+  const ControlSettings c;
+  const PlanVerdict same = check_plan(m, c, turning_pair(0.2, 0.2));
+  EXPECT_TRUE(same.ok) << same.reason;
+  // Both segments' θ linear but the first bent to end at twice the rate the second starts
+  // at: the positions join, θ's rate steps by 0.1 rad · 1.5 / 0.4 s = 0.375 rad/s.
+  const PlanVerdict step = check_plan(m, c, turning_pair(0.2, 0.1));
+  EXPECT_EQ(step.code, PlanRefusal::discontinuous) << step.reason;
+  EXPECT_EQ(step.segment, 1);
+}
+
+TEST(PlanCheck, RefusesAThetaLawThatIsNotFinite) {
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    std::vector<Segment> pair = turning_pair(0.2, 0.2);
+    pair[1].theta.bend_out = bad;
+    const PlanVerdict v = check_plan(Machine{}, ControlSettings{}, pair);
+    EXPECT_EQ(v.code, PlanRefusal::invalid_segment);
+    EXPECT_EQ(v.segment, 1);
+    EXPECT_TRUE(contains(v.reason, "θ law")) << v.reason;
+  }
 }
 
 TEST(PlanCheck, RefusesASegmentBuiltByHandWithoutADuration) {

@@ -1,8 +1,10 @@
 // Time laws, segments and the jog against finite differences and geometry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "archi/trajectory/jog.hpp"
 #include "archi/trajectory/path.hpp"
@@ -121,6 +123,93 @@ TEST(Sample, ArcBackToItsStartIsAFullCircle) {
   EXPECT_NEAR(arc_sweep(seg), -2 * kPi, 1e-12);
   EXPECT_NEAR(path_length(seg), 0.2 * kPi, 1e-12);
   EXPECT_NEAR((sample(seg, 0.5).pose.head<2>() - Eigen::Vector2d(1.05, -0.55)).norm(), 0.0, 1e-12);
+}
+
+/// θ of a cubic Hermite law in the textbook basis, written here from its definition (not the
+/// sampler's form): θ = h₀₀ θ₀ + h₀₁ θ₁ + h₁₀ m₀ + h₁₁ m₁ with m the slopes dθ/ds.
+double hermite_theta(double theta0, double theta1, double m0, double m1, double s) {
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * theta0 + (-2 * s3 + 3 * s2) * theta1 + (s3 - 2 * s2 + s) * m0 +
+         (s3 - s2) * m1;
+}
+
+/// A segment (a line, or a quarter circle R50 mm) whose θ turns from 0.2 to −0.4 rad with
+/// slopes 1.5 and −2.5 rad at its ends.
+Segment bent(SegmentKind kind, Profile profile) {
+  const Pose a(1.20, -0.55, 0.2), b(1.15, -0.50, -0.4);
+  Segment seg = kind == SegmentKind::arc
+                    ? arc_segment(a, b, Eigen::Vector2d(1.15, -0.55), 1, 0.3, profile)
+                    : line_segment(a, b, 0.3, profile);
+  const double delta = b.z() - a.z();
+  seg.theta = {1.5 - delta, -2.5 - delta};
+  if (profile == Profile::path) seg.law = {0.4, -0.3, 0.7, 0.2};
+  return seg;
+}
+
+TEST(ThetaLaw, WithoutABendThetaIsExactlyLinearInThePath) {
+  const Segment seg = line_segment(Pose(1.1, -0.5, 0.3), Pose(1.2, -0.6, -1.7), 0.5);
+  for (double t = 0.0; t <= 0.5; t += 0.01) {
+    const ProfilePoint law = evaluate(seg.profile, t / 0.5);
+    const double s = law.s;
+    const Setpoint sp = sample(seg, t);
+    if (s < 1.0) {  // at s = 1 the sampler lands on the programmed end
+      EXPECT_EQ(sp.pose.z(), 0.3 + s * (-1.7 - 0.3)) << t;
+    }
+    EXPECT_EQ(sp.velocity.z(), (-1.7 - 0.3) * (law.ds / 0.5)) << t;
+    EXPECT_EQ(sp.acceleration.z(), (-1.7 - 0.3) * (law.dds / 0.25)) << t;
+    EXPECT_EQ(derivatives_along(seg, s).second.z(), 0.0);
+  }
+  EXPECT_EQ(theta_slope_bound(seg), 2.0);
+  EXPECT_EQ(theta_bend_bound(seg), 0.0);
+}
+
+TEST(ThetaLaw, ABentThetaIsTheHermiteCubicAndItsRatesThoseOfTheSampledTheta) {
+  for (const SegmentKind kind : {SegmentKind::line, SegmentKind::arc}) {
+    for (const Profile profile : {Profile::sine_ramp, Profile::quintic, Profile::path}) {
+      const Segment seg = bent(kind, profile);
+      const std::string what = std::string(kind == SegmentKind::arc ? "arc" : "line") +
+                               ", profile " + std::to_string(static_cast<int>(profile));
+      // θ(s) against the textbook basis, its slopes at the ends as given.
+      for (double s = 0.0; s <= 1.0; s += 0.05)
+        EXPECT_NEAR(pose_along(seg, s).z(), hermite_theta(0.2, -0.4, 1.5, -2.5, s), 1e-14) << what;
+      EXPECT_NEAR(derivatives_along(seg, 0.0).first.z(), 1.5, 1e-14) << what;
+      EXPECT_NEAR(derivatives_along(seg, 1.0).first.z(), -2.5, 1e-14) << what;
+      EXPECT_EQ(sample(seg, 0.0).pose.z(), 0.2) << what;
+      EXPECT_NEAR(sample(seg, seg.duration).pose.z(), -0.4, 1e-12) << what;
+      // θ̇ and θ̈ against central differences of the sampled θ and θ̇ (between the sine
+      // ramp's thirds, where its acceleration steps).
+      constexpr double h = 1e-6;
+      for (double t = 0.005; t < seg.duration - 0.005; t += 0.01) {
+        const Setpoint sp = sample(seg, t), before = sample(seg, t - h), after = sample(seg, t + h);
+        EXPECT_NEAR(sp.velocity.z(), (after.pose.z() - before.pose.z()) / (2 * h), 1e-6)
+            << what << ", t " << t;
+        EXPECT_NEAR(sp.acceleration.z(), (after.velocity.z() - before.velocity.z()) / (2 * h), 1e-4)
+            << what << ", t " << t;
+        EXPECT_NEAR(sp.acceleration.z(),
+                    (after.pose.z() - 2 * sp.pose.z() + before.pose.z()) / (h * h), 2e-1)
+            << what << ", t " << t;
+      }
+    }
+  }
+}
+
+TEST(ThetaLaw, ItsBoundsAreTheLargestSampledSlopeAndBend) {
+  // θ from 0.2 to −0.4 rad: the largest slope at an end, inside (both slopes 0: −0.9 rad at
+  // s = ½), or everywhere (no bend).
+  for (const auto& [in, out] :
+       {std::pair{1.5, -2.5}, {0.0, 3.0}, {0.0, 0.0}, {0.5, -0.2}, {-0.6, -0.6}, {2.0, 2.0}}) {
+    Segment seg = bent(SegmentKind::line, Profile::quintic);
+    const double delta = seg.end.z() - seg.start.z();
+    seg.theta = {in - delta, out - delta};
+    double slope = 0.0, bend = 0.0;
+    for (int i = 0; i <= 100000; ++i) {
+      const PathDerivatives d = derivatives_along(seg, i / 100000.0);
+      slope = std::max(slope, std::abs(d.first.z()));
+      bend = std::max(bend, std::abs(d.second.z()));
+    }
+    EXPECT_NEAR(theta_slope_bound(seg), slope, 1e-9) << in << ", " << out;
+    EXPECT_NEAR(theta_bend_bound(seg), bend, 1e-12) << in << ", " << out;
+  }
 }
 
 TEST(Path, RefusesBadSegmentsAndSaysWhy) {

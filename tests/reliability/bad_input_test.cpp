@@ -66,6 +66,8 @@ std::vector<DoubleField> double_fields() {
       ARCHI_FIELD(segment.law, 1, program_segment),
       ARCHI_FIELD(segment.law, 2, program_segment),
       ARCHI_FIELD(segment.law, 3, program_segment),
+      ARCHI_FIELD(segment.theta, 0, program_segment),
+      ARCHI_FIELD(segment.theta, 1, program_segment),
       ARCHI_SCALAR(segment.spindle_rpm, program_segment),
       ARCHI_FIELD(work_offset, 0, set_work_offset),
       ARCHI_FIELD(work_offset, 1, set_work_offset),
@@ -78,7 +80,7 @@ std::vector<DoubleField> double_fields() {
 /// The record bytes are all accounted for: header (16) + the doubles above + the segment's
 /// 8 bytes of small fields + the work system and its padding word. If Command grows a field
 /// this test must learn about it.
-static_assert(sizeof(Command) == 16 + 32 * sizeof(double) + 8 + 8,
+static_assert(sizeof(Command) == 16 + 34 * sizeof(double) + 8 + 8,
               "Command changed: update double_fields()");
 
 /// A valid command of each kind that reads doubles (accepted as is while enabled at kStart).

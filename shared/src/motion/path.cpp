@@ -97,6 +97,25 @@ double path_length(const Segment& segment) {
   return 0.5 * (r0 + r1) * std::abs(arc_sweep(segment));
 }
 
+double theta_slope_bound(const Segment& segment) {
+  const double b0 = segment.theta.bend_in, b1 = segment.theta.bend_out;
+  const double delta = segment.end.z() - segment.start.z();
+  // dθ/ds = (Δθ + b₀) − (4b₀ + 2b₁) s + 3 (b₀ + b₁) s²: its ends and, inside, its vertex.
+  const double c0 = delta + b0, c1 = -(4.0 * b0 + 2.0 * b1), c2 = 3.0 * (b0 + b1);
+  double bound = std::max(std::abs(c0), std::abs(c0 + c1 + c2));
+  if (c2 != 0.0) {
+    const double vertex = -c1 / (2.0 * c2);
+    if (vertex > 0.0 && vertex < 1.0)
+      bound = std::max(bound, std::abs(c0 + vertex * (c1 + vertex * c2)));
+  }
+  return bound;
+}
+
+double theta_bend_bound(const Segment& segment) {
+  const double b0 = segment.theta.bend_in, b1 = segment.theta.bend_out;
+  return std::max(std::abs(4.0 * b0 + 2.0 * b1), std::abs(2.0 * b0 + 4.0 * b1));
+}
+
 double duration_for_speed(const Segment& segment, double peak_speed, double peak_angular_speed) {
   if (!(peak_speed > 0.0)) throw PathError("peak speed must be positive (m/s)");
   if (!(peak_angular_speed > 0.0)) throw PathError("peak angular speed must be positive (rad/s)");
@@ -108,7 +127,7 @@ double duration_for_speed(const Segment& segment, double peak_speed, double peak
     dp_ds = std::hypot(r1 - r0, std::max(r0, r1) * arc_sweep(segment));
   }
   const double rate = peak_rate(segment.profile);
-  const double turn = std::abs(segment.end.z() - segment.start.z());
+  const double turn = theta_slope_bound(segment);
   return std::max(rate * dp_ds / peak_speed, rate * turn / peak_angular_speed);
 }
 

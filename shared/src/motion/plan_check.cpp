@@ -30,6 +30,8 @@ double round_up_ms(double seconds) { return std::ceil(seconds * 1e3) / 1e3; }
 
 // The segment rebuilt through its constructor, which says what is wrong with it.
 std::string segment_problem(const Segment& s) {
+  if (!std::isfinite(s.theta.bend_in) || !std::isfinite(s.theta.bend_out))
+    return "its θ law has a NaN or infinite bend; send finite bends (0 for θ linear in s)";
   try {
     if (s.kind == SegmentKind::arc)
       arc_segment(s.start, s.end, s.center, s.direction, s.duration, s.profile);

@@ -36,17 +36,31 @@ PathPoint path_point(const Segment& seg, double s) {
   return seg.kind == SegmentKind::arc ? arc_point(seg, s) : line_point(seg, s);
 }
 
+// θ(s) and its derivatives with respect to s (ThetaLaw, segment.hpp): the line
+// θ₀ + s Δθ plus the bends' Hermite terms, which are exactly zero when there is no bend.
+struct ThetaPoint {
+  double theta, dtheta, ddtheta;
+};
+
+ThetaPoint theta_point(const Segment& seg, double s) {
+  const double b0 = seg.theta.bend_in, b1 = seg.theta.bend_out;
+  const double delta = seg.end.z() - seg.start.z(), u = 1.0 - s;
+  return {seg.start.z() + s * delta + (b0 * s * u * u - b1 * s * s * u),
+          delta + (b0 * u * (1.0 - 3.0 * s) + b1 * s * (3.0 * s - 2.0)),
+          b0 * (6.0 * s - 4.0) + b1 * (6.0 * s - 2.0)};
+}
+
 }  // namespace
 
 Pose pose_along(const Segment& segment, double s) { return derivatives_along(segment, s).pose; }
 
 PathDerivatives derivatives_along(const Segment& segment, double s) {
   const PathPoint path = path_point(segment, s);
-  const double dtheta = segment.end.z() - segment.start.z();
+  const ThetaPoint theta = theta_point(segment, s);
   PathDerivatives out;
-  out.pose << path.p, segment.start.z() + s * dtheta;
-  out.first << path.dp, dtheta;
-  out.second << path.ddp, 0.0;
+  out.pose << path.p, theta.theta;
+  out.first << path.dp, theta.dtheta;
+  out.second << path.ddp, theta.ddtheta;
   return out;
 }
 
@@ -57,11 +71,12 @@ Setpoint sample(const Segment& segment, double t) {
   const double sd = law.ds / duration, sdd = law.dds / (duration * duration);
   const double s = law.s;
   const PathPoint path = path_point(segment, s);
-  const double dtheta = segment.end.z() - segment.start.z();
+  const ThetaPoint theta = theta_point(segment, s);
   Setpoint out;
-  out.pose << path.p, segment.start.z() + s * dtheta;
-  out.velocity << path.dp * sd, dtheta * sd;
-  out.acceleration << path.ddp * sd * sd + path.dp * sdd, dtheta * sdd;
+  out.pose << path.p, theta.theta;
+  out.velocity << path.dp * sd, theta.dtheta * sd;
+  out.acceleration << path.ddp * sd * sd + path.dp * sdd,
+      theta.ddtheta * sd * sd + theta.dtheta * sdd;
   // The law ends exactly at s = 1; land on the programmed end, not on its rounding.
   if (law.s >= 1.0) out.pose = segment.end;
   return out;

@@ -15,6 +15,7 @@ WireSegment to_wire(const Segment& s) {
   w.center = {s.center.x(), s.center.y()};
   w.duration = s.duration;
   w.law = {s.law.rate_in, s.law.acceleration_in, s.law.rate_out, s.law.acceleration_out};
+  w.theta = {s.theta.bend_in, s.theta.bend_out};
   w.spindle = s.spindle;
   w.spindle_rpm = s.spindle_rpm;
   return w;
@@ -31,6 +32,7 @@ Segment from_wire(const WireSegment& w) {
   s.center = Eigen::Vector2d(w.center[0], w.center[1]);
   s.duration = w.duration;
   s.law = {w.law[0], w.law[1], w.law[2], w.law[3]};
+  s.theta = {w.theta[0], w.theta[1]};
   s.spindle = w.spindle;
   s.spindle_rpm = w.spindle_rpm;
   return s;

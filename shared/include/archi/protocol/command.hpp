@@ -56,6 +56,7 @@ struct WireSegment {
   Vec3 end{};                      ///< m, m, rad
   std::array<double, 2> center{};  ///< arc centre (m)
   std::array<double, 4> law{};     ///< path law: rate, acceleration in; rate, acceleration out
+  std::array<double, 2> theta{};   ///< θ law: bend in, bend out (rad; segment.hpp ThetaLaw)
   double spindle_rpm = 0.0;        ///< S in force (rpm)
   double duration = 0.0;           ///< s (last: a record cut short loses it and is refused)
 };

@@ -39,6 +39,14 @@ double arc_sweep(const Segment& arc);
 /// Length of the path of C in x, y (m). Real-time.
 double path_length(const Segment& segment);
 
+/// rad: the largest |dθ/ds| along `segment`'s θ law (ThetaLaw), s ∈ [0, 1]: |θ₁ − θ₀| for a
+/// linear θ. Real-time.
+double theta_slope_bound(const Segment& segment);
+
+/// rad: the largest |d²θ/ds²| along `segment`'s θ law, 0 for a linear θ (the second
+/// derivative of a cubic is linear in s: its largest magnitude is at an end). Real-time.
+double theta_bend_bound(const Segment& segment);
+
 /// The shortest duration (s) for which `segment`'s path and profile keep the speed of C at or
 /// below `peak_speed` (m/s) and |θ̇| at or below `peak_angular_speed` (rad/s); the segment's own
 /// duration is ignored. 0 for a segment that does not move. Throws PathError on a limit that

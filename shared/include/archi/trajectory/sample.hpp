@@ -7,11 +7,12 @@ namespace archi {
 /// Pose, velocity and acceleration of `segment` at `t` seconds from its start, t clamped to
 /// [0, duration] (at rest before and after). Lines move C along the straight line, arcs move
 /// the angle about the centre (and the radius, if the ends' radii differ a little) with the
-/// same law; θ is blended from start to end. Real-time.
+/// same law; θ follows its law in s (ThetaLaw: linear unless bent), so θ̇ = θ′(s) ṡ and
+/// θ̈ = θ″(s) ṡ² + θ′(s) s̈. Real-time.
 Setpoint sample(const Segment& segment, double t);
 
 /// The pose at the fraction `s` ∈ [0, 1] of `segment`'s path (its time law aside): the point
-/// sample() puts C at where the law reaches s, θ blended likewise. Real-time.
+/// sample() puts C at where the law reaches s, θ(s) of its law. Real-time.
 Pose pose_along(const Segment& segment, double s);
 
 /// The pose at the fraction `s` of `segment`'s path and its derivatives with respect to s:

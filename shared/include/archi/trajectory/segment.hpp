@@ -36,6 +36,18 @@ struct PathLaw {
   double rate_out = 0.0, acceleration_out = 0.0;  ///< ds/dτ, d²s/dτ² at τ = 1
 };
 
+/// θ along a segment as a function of its path parameter s ∈ [0, 1]: the cubic Hermite
+/// polynomial through θ(0) = θ₀ and θ(1) = θ₁ whose slopes dθ/ds at the ends are
+/// (θ₁ − θ₀) + `bend_in` and (θ₁ − θ₀) + `bend_out`. No bend (the default) is θ linear in s,
+/// θ = θ₀ + s (θ₁ − θ₀), θ turning with the path at a constant dθ/ds; bends let θ's rate
+/// change along the segment, as a continuous path's corner blend needs to carry θ from one
+/// move's rate to the next one's. In the Hermite basis,
+///   θ(s) = θ₀ + s (θ₁ − θ₀) + bend_in · s (1 − s)² − bend_out · s² (1 − s).
+struct ThetaLaw {
+  double bend_in = 0.0;   ///< rad: dθ/ds at s = 0 less θ₁ − θ₀
+  double bend_out = 0.0;  ///< rad: dθ/ds at s = 1 less θ₁ − θ₀
+};
+
 enum class SegmentKind : std::uint8_t {
   line = 0,  ///< straight in x, y (also a point-to-point move: G0, G1)
   arc = 1,   ///< circular arc in x, y about `center` (G2 clockwise, G3 counter-clockwise)
@@ -48,7 +60,8 @@ enum class Spindle : std::uint8_t {
   clockwise = 1,  ///< M3
 };
 
-/// One segment: x, y along a line or arc, θ blended from start to end with the same law.
+/// One segment: x, y along a line or arc, θ from start to end along `theta` (linear unless
+/// bent), all with the same time law.
 struct Segment {
   SegmentKind kind = SegmentKind::line;
   Profile profile = Profile::sine_ramp;
@@ -59,6 +72,7 @@ struct Segment {
   double duration = 0.0;           ///< s, > 0
   std::int32_t source_line = -1;   ///< program line it came from, −1 for none
   PathLaw law;                     ///< Profile::path only
+  ThetaLaw theta;                  ///< θ(s); linear by default
   Spindle spindle = Spindle::off;  ///< in force over the segment: the core sets it at its start
   double spindle_rpm = 0.0;        ///< S in force (rpm), recorded (the output is on or off)
 };
