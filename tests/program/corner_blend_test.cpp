@@ -255,82 +255,168 @@ TEST(CornerBlend, ArcsWhoseRadiiDifferAtTheirEndsStillJoinContinuously) {
   }
 }
 
-TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerThePathStops) {
-  // θ follows each segment linearly in its path parameter (segment.hpp): at a blend's ends its
-  // rate steps by v · Δ(dθ/dS), here 20 rad/m (a line into an arc turning θ at different
-  // rates) or 0.43 rad/m (two lines at 40° at the same rate), which only a crawl far slower
-  // than a stop would keep within 10⁻⁵ rad/s; the path stops at the corner instead.
+/// What θ does along a plan, measured from the sampled θ alone: the largest step of its rate
+/// at a join (one-sided differences of θ over `h` just before and just after each join, less
+/// what θ's acceleration moves the rate over h) and the largest |θ̈| (the sampler's).
+struct ThetaMeasured {
+  double rate_step = 0.0;     ///< rad/s
+  double acceleration = 0.0;  ///< rad/s²
+};
+
+ThetaMeasured measure_theta(const std::vector<Segment>& plan) {
+  constexpr double h = 1e-6;  ///< s
+  ThetaMeasured m;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const Segment& s = plan[k];
+    for (double t = 0.0;; t = std::min(t + kStep, s.duration)) {
+      m.acceleration = std::max(m.acceleration, std::abs(sample(s, t).acceleration.z()));
+      if (t >= s.duration) break;
+    }
+    if (k == 0) continue;
+    const Segment& p = plan[k - 1];
+    const double before = (sample(p, p.duration).pose.z() - sample(p, p.duration - h).pose.z()) / h;
+    const double after = (sample(s, h).pose.z() - sample(s, 0.0).pose.z()) / h;
+    m.rate_step = std::max(m.rate_step, std::abs(after - before));
+  }
+  // A one-sided difference is the rate half a step inside: up to |θ̈| h / 2 off on each side.
+  m.rate_step = std::max(0.0, m.rate_step - m.acceleration * h);
+  return m;
+}
+
+/// The moves of `pieces` at `feed`, blended at their corners within `tolerance` (or, with
+/// `stop`, coming to rest at each: the path before θ could blend).
+std::vector<Segment> plan_moves(const std::vector<Programmed>& pieces, double feed,
+                                double tolerance, bool stop) {
+  std::vector<PathMove> moves;
+  for (const Programmed& p : pieces) moves.push_back({p.segment(), feed, stop ? 0.0 : tolerance});
+  return plan_continuous_path(moves, PathSettings{});
+}
+
+TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerItBlendsWithThePath) {
+  // θ's own law in a segment lets a blend carry θ from the first move's dθ/dS to the
+  // second's, so a corner where θ turns is blended like one where it does not, at the speed
+  // the angular acceleration allows through the blend.
+  constexpr double feed = 0.05, tolerance = 0.05e-3;  // F3000, P0.05
   const Eigen::Vector2d d(1.0, 0.0);
-  std::vector<Programmed> pieces{line_to(kCorner - 5e-3 * d, kCorner),
-                                 arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
-  pieces[0].theta1 = pieces[1].theta0 = 0.1;
-  pieces[1].theta1 = 0.3;
-  // Two lines at 40° turning θ at the same 10 rad/m: the blend is 4.3 % steeper in θ.
-  std::vector<Programmed> same_rate{line_to(kCorner - 5e-3 * d, kCorner),
-                                    line_to(kCorner, kCorner + 5e-3 * rotated(d, 0.698))};
-  same_rate[0].theta1 = same_rate[1].theta0 = 0.05;
-  same_rate[1].theta1 = 0.1;
-  for (const auto& case_pieces : {pieces, same_rate}) {
-    const std::vector<Segment> segments = plan(case_pieces, 0.05, 0.05e-3);
-    const Measured m = measure(segments, case_pieces, kCorner);
-    EXPECT_LE(m.corner_speed, 1e-6);
-    EXPECT_LE(m.jump, 1e-5);
-    EXPECT_GE(m.theta_low, 0.0);
-    EXPECT_LE(m.theta_high, case_pieces.back().theta1);
+  struct Case {
+    const char* what;
+    std::vector<Programmed> pieces;
+  };
+  std::vector<Case> cases;
+  // Lines of 20 mm; θ at the rates named.
+  auto lines = [&](double angle_deg, double theta_corner, double theta_end) {
+    std::vector<Programmed> p{line_to(kCorner - 20e-3 * d, kCorner),
+                              line_to(kCorner, kCorner + 20e-3 * rotated(d, angle_deg * kDegree))};
+    p[0].theta1 = p[1].theta0 = theta_corner;
+    p[1].theta1 = theta_end;
+    return p;
+  };
+  cases.push_back({"90° corner, θ at 10 then 50 rad/m", lines(90.0, 0.2, 1.2)});
+  cases.push_back({"40° corner, θ at 10 rad/m on both", lines(40.0, 0.2, 0.4)});
+  cases.push_back(
+      {"40° corner, θ at 10 then -20 rad/m (C peaks at the corner)", lines(40.0, 0.2, -0.2)});
+  std::vector<Programmed> arc{line_to(kCorner - 5e-3 * d, kCorner),
+                              arc_from(kCorner, rotated(d, 1.0), 10e-3, 0.5)};
+  arc[0].theta1 = arc[1].theta0 = 0.1;
+  arc[1].theta1 = 0.3;
+  cases.push_back({"line into an arc R10 mm at 57°, θ at 20 then 40 rad/m", arc});
+  const PathSettings settings;
+  const MachineConfig config;
+  for (const Case& c : cases) {
+    const std::vector<Segment> blended = plan_moves(c.pieces, feed, tolerance, false);
+    // For comparison only: where θ's own acceleration sets the pace (its rate reversing, or
+    // changing fivefold) stopping can be as fast.
+    const std::vector<Segment> stopped = plan_moves(c.pieces, feed, tolerance, true);
+    const Measured m = measure(blended, c.pieces, kCorner);
+    const ThetaMeasured theta = measure_theta(blended);
+    const auto [lo, hi] = std::minmax({c.pieces[0].theta0, c.pieces[0].theta1, c.pieces[1].theta1});
+    EXPECT_GT(m.corner_speed, 0.05 * feed) << c.what << ": through the corner without stopping";
+    EXPECT_LE(m.deviation, tolerance + 1e-9) << c.what;
+    EXPECT_GE(m.deviation, 0.3 * tolerance) << c.what << ": the corner is blended";
+    EXPECT_LE(m.jump, 1e-5) << c.what << ": x, y and θ, a tenth of the core's tolerance";
+    EXPECT_LE(theta.rate_step, 1e-5) << c.what << ": θ's rate from the sampled θ";
+    EXPECT_GE(m.theta_low, lo - 1e-12) << c.what;
+    EXPECT_LE(m.theta_high, hi + 1e-12) << c.what;
+    EXPECT_LE(theta.acceleration, settings.angular_acceleration * 1.001) << c.what;
+    const PlanVerdict v = check_plan(config.machine, config.control, blended);
+    EXPECT_TRUE(v.ok) << c.what << ": " << v.reason;
+    std::cout << "[measured] " << c.what << ", F3000 G64 P0.05: through the corner at "
+              << m.corner_speed * 60000.0 << " mm/min, deviation " << m.deviation * 1e3
+              << " mm, θ rate step at a join " << theta.rate_step << " rad/s (sampler " << m.jump
+              << "), θ in [" << m.theta_low << ", " << m.theta_high << "] rad, peak θ̈ "
+              << theta.acceleration << " rad/s², " << m.duration << " s against "
+              << motion_duration(stopped) << " s stopped at the corner\n";
   }
 }
 
 TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
-  // A quarter circle R20 mm of chords, C turning 0.3 rad with it (the same dθ/dS on every
-  // chord): each corner is blended, θ along each blend between its values at the cuts. A
-  // blend is shorter than the path it cuts, so its dθ/dS is higher by about φ²/12 (φ the
-  // chord's turn) than a chord's; here the blends take whole chords and meet each other at
-  // the same rate, and only the first and last joins step, held within 10⁻⁵ rad/s.
+  // A quarter circle R20 mm of chords, C turning 0.3 rad with it: each corner is blended, θ
+  // along each blend from one chord's dθ/dS to the next one's. With C at full precision the
+  // rates are the same and nothing slows; with C rounded to 0.001° (as a post-processor
+  // writes it) dθ/dS jumps by up to 0.35 rad/m from chord to chord, which the blends take
+  // within the angular acceleration: slower, but without a stop.
   constexpr double r = 20e-3, turn = 0.3, feed = 0.05;
-  for (const double chord : {0.1e-3, 0.5e-3}) {
-    const int n = static_cast<int>(std::ceil(kPi / 2.0 * r / chord));
-    const Eigen::Vector2d centre = kCorner + Eigen::Vector2d(0.0, r);
-    auto point = [&](int k) {
-      const double a = -kPi / 2.0 + kPi / 2.0 * k / n;
-      return Eigen::Vector2d(centre + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
-    };
-    std::vector<Programmed> chords;
-    for (int k = 0; k < n; ++k) {
-      Programmed c = line_to(point(k), point(k + 1));
-      c.theta0 = turn * k / n;
-      c.theta1 = turn * (k + 1) / n;
-      chords.push_back(c);
-    }
-    const std::vector<Segment> segments = plan(chords, feed, 0.02e-3);
-    const Measured m = measure(segments, chords, point(n / 2));
-    double slowest = 1e9, peak_theta_acceleration = 0.0;
-    const double total = motion_duration(segments);
-    double t0 = 0.0;
-    for (const Segment& s : segments) {
-      for (double t = 0.0; t < s.duration; t += kStep) {
-        const Setpoint sp = sample(s, t);
-        if (t0 + t > 0.25 * total && t0 + t < 0.75 * total)
-          slowest = std::min(slowest, sp.velocity.head<2>().norm());
-        peak_theta_acceleration = std::max(peak_theta_acceleration, std::abs(sp.acceleration.z()));
+  auto rounded_to_a_thousandth_degree = [](double theta) {
+    return std::round(theta * 180.0 / kPi * 1000.0) / 1000.0 * kPi / 180.0;
+  };
+  for (const double chord : {0.1e-3, 0.5e-3})
+    for (const bool rounded : {false, true}) {
+      const int n = static_cast<int>(std::ceil(kPi / 2.0 * r / chord));
+      const Eigen::Vector2d centre = kCorner + Eigen::Vector2d(0.0, r);
+      auto point = [&](int k) {
+        const double a = -kPi / 2.0 + kPi / 2.0 * k / n;
+        return Eigen::Vector2d(centre + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      };
+      std::vector<Programmed> chords;
+      for (int k = 0; k < n; ++k) {
+        Programmed c = line_to(point(k), point(k + 1));
+        c.theta0 = turn * k / n;
+        c.theta1 = turn * (k + 1) / n;
+        if (rounded) {
+          c.theta0 = rounded_to_a_thousandth_degree(c.theta0);
+          c.theta1 = rounded_to_a_thousandth_degree(c.theta1);
+        }
+        chords.push_back(c);
       }
-      t0 += s.duration;
+      const std::vector<Segment> segments = plan(chords, feed, 0.02e-3);
+      const Measured m = measure(segments, chords, point(n / 2));
+      double slowest = 1e9, peak_theta_acceleration = 0.0;
+      const double total = motion_duration(segments);
+      double t0 = 0.0;
+      for (const Segment& s : segments) {
+        for (double t = 0.0; t < s.duration; t += kStep) {
+          const Setpoint sp = sample(s, t);
+          if (t0 + t > 0.25 * total && t0 + t < 0.75 * total)
+            slowest = std::min(slowest, sp.velocity.head<2>().norm());
+          peak_theta_acceleration =
+              std::max(peak_theta_acceleration, std::abs(sp.acceleration.z()));
+        }
+        t0 += s.duration;
+      }
+      const ThetaMeasured theta = measure_theta(segments);
+      EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
+      EXPECT_LE(m.jump, 1e-5) << "x, y and θ: a tenth of what the core's plan check allows";
+      EXPECT_LE(theta.rate_step, 1e-5) << "θ's rate from the sampled θ";
+      if (rounded) {
+        EXPECT_GE(slowest, 0.2 * feed) << "no stop inside the contour";
+      } else {
+        EXPECT_GE(slowest, 0.99 * feed) << "no stop and no slowdown inside the contour";
+      }
+      EXPECT_GE(m.theta_low, 0.0);
+      EXPECT_LE(m.theta_high, chords.back().theta1 + 1e-12) << "the last C word";
+      EXPECT_LE(peak_theta_acceleration, PathSettings{}.angular_acceleration * 1.001);
+      const MachineConfig config;
+      const PlanVerdict v = check_plan(config.machine, config.control, segments);
+      EXPECT_TRUE(v.ok) << v.reason;
+      std::cout << "[measured] quarter circle R20 mm of " << n << " chords of " << chord * 1e3
+                << " mm, C turning " << turn << " rad with it"
+                << (rounded ? " (C rounded to 0.001°)" : "") << ", F3000, G64 P0.02: deviation "
+                << m.deviation * 1e3 << " mm, slowest " << slowest * 60000.0
+                << " mm/min, largest velocity step at a join " << m.jump
+                << " (m/s or rad/s), θ rate step " << theta.rate_step << " rad/s, θ in ["
+                << m.theta_low << ", " << m.theta_high << "] rad, peak θ acceleration "
+                << peak_theta_acceleration << " rad/s², " << m.duration << " s\n";
     }
-    EXPECT_LE(m.deviation, 0.02e-3 + 1e-9);
-    EXPECT_LE(m.jump, 1e-5) << "x, y and θ: a tenth of what the core's plan check allows";
-    EXPECT_GE(slowest, 0.99 * feed) << "no stop and no slowdown inside the contour";
-    EXPECT_GE(m.theta_low, 0.0);
-    EXPECT_LE(m.theta_high, turn + 1e-12);
-    EXPECT_LE(peak_theta_acceleration, PathSettings{}.angular_acceleration * 1.001);
-    const MachineConfig config;
-    const PlanVerdict v = check_plan(config.machine, config.control, segments);
-    EXPECT_TRUE(v.ok) << v.reason;
-    std::cout << "[measured] quarter circle R20 mm of " << n << " chords of " << chord * 1e3
-              << " mm, C turning " << turn << " rad with it, F3000, G64 P0.02: deviation "
-              << m.deviation * 1e3 << " mm, slowest " << slowest * 60000.0
-              << " mm/min, largest velocity step at a join " << m.jump << " (m/s or rad/s), θ in ["
-              << m.theta_low << ", " << m.theta_high << "] rad, peak θ acceleration "
-              << peak_theta_acceleration << " rad/s², " << m.duration << " s\n";
-  }
 }
 
 /// A slot with bulging ends: 40 mm lines top and bottom, arcs of R15 mm through the ends'

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,87 @@ TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFee
   EXPECT_GE(slowest, 0.90 * feed) << "no stop and no slowdown inside a smooth contour";
   EXPECT_LE(peak_force, config.machine.limits.drive_force);
   EXPECT_EQ(saturated, 0);
+}
+
+// A real corner where θ turns at different rates on the two moves (10 then 50 rad/m):
+// blended with θ carried across it by its own law, accepted by the core and run without
+// stopping, θ's rate continuous tick by tick.
+TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
+  const MachineConfig config = load_machine_config(default_config());
+  const double tolerance = 0.05e-3, feed = 0.05;  // G64 P0.05, F3000
+  const Eigen::Vector2d a(1.130, -0.550), corner(1.150, -0.550), b(1.150, -0.530);
+  const double theta_corner = 0.2, theta_end = 1.2;  // rad
+  std::ostringstream program;
+  program.precision(10);
+  program << "G17 G21 G90 G64 P0.05\nG0 X1130 Y-550 C0\nG1 F3000 X1150 Y-550 C"
+          << theta_corner * 180.0 / kPi << "\nX1150 Y-530 C" << theta_end * 180.0 / kPi << "\nM2\n";
+  const std::string shm = test::unique_shm_name();
+  auto core = test::start_core(shm, {"--config", default_config()});
+  CoreClient client = test::connect_when_up(shm);
+  ASSERT_TRUE(client.enable().accepted);
+  ASSERT_TRUE(test::wait_status(client, 2s, test::holding));
+  ProgramPlanning planning;
+  planning.path = config.path;
+  const PlannedProgram planned =
+      plan_program(parse_program(program.str()), from_wire(client.status().setpoint), planning);
+  ASSERT_TRUE(planned.ok()) << planned.error().message;
+  const CommandReply loaded = client.send_program(planned->segments);
+  ASSERT_TRUE(loaded.accepted) << loaded.message();
+  client.skip_telemetry();
+  ASSERT_TRUE(client.start_program().accepted);
+  bool moved = false;
+  const auto samples = test::collect(client, 30s, [&](const TelemetrySample& s) {
+    moved = moved || s.state == CoreState::moving;
+    return moved && s.state == CoreState::enabled;
+  });
+  ASSERT_TRUE(moved);
+  ASSERT_EQ(samples.back().state, CoreState::enabled) << "the program ran to its end";
+  EXPECT_EQ(client.status().fault, FaultCode::none) << client.status().fault_message();
+
+  // From the first sample at the first move's start (the rapid before it ends there at rest).
+  auto first = std::find_if(samples.begin(), samples.end(), [&](const TelemetrySample& s) {
+    return s.state == CoreState::moving &&
+           (Eigen::Vector2d(s.desired[0], s.desired[1]) - a).norm() < 1e-7 &&
+           std::abs(s.desired[2]) < 1e-9;
+  });
+  ASSERT_NE(first, samples.end());
+  auto distance_to_lines = [&](const Eigen::Vector2d& q) {
+    auto to_line = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1) {
+      const Eigen::Vector2d d = p1 - p0;
+      const double u = std::clamp((q - p0).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      return (q - p0 - u * d).norm();
+    };
+    return std::min(to_line(a, corner), to_line(corner, b));
+  };
+  double deviation = 0.0, corner_speed = 1e9, theta_low = 1e9, theta_high = -1e9;
+  double rate_change = 0.0;
+  for (auto it = first; it != samples.end(); ++it) {
+    const Eigen::Vector2d desired(it->desired[0], it->desired[1]);
+    deviation = std::max(deviation, distance_to_lines(desired));
+    if ((desired - corner).norm() < 1e-3)
+      corner_speed =
+          std::min(corner_speed, std::hypot(it->desired_velocity[0], it->desired_velocity[1]));
+    theta_low = std::min(theta_low, it->desired[2]);
+    theta_high = std::max(theta_high, it->desired[2]);
+    if (it != first)
+      rate_change =
+          std::max(rate_change, std::abs(it->desired_velocity[2] - (it - 1)->desired_velocity[2]));
+  }
+  const double duration = samples.back().time - first->time;
+  // θ̈ ≤ α: its rate changes by at most α times the trajectory's tick (the control period) from
+  // one tick to the next; a step at a join would be far more.
+  const double rate_bound = 1.05 * config.path.angular_acceleration * config.control.period;
+  std::cout << "[measured] 90° corner, θ at 10 then 50 rad/m, F3000 G64 P0.05, through the core: "
+            << planned->segments.size() << " segments, through the corner at "
+            << corner_speed * 60000.0 << " mm/min, setpoint within " << deviation * 1e3
+            << " mm of the programmed lines, θ in [" << theta_low << ", " << theta_high
+            << "] rad, largest change of θ's rate in a tick " << rate_change << " rad/s (bound "
+            << rate_bound << "), " << duration << " s from the first move's start to rest\n";
+  EXPECT_GT(corner_speed, 0.05 * feed) << "through the corner without stopping";
+  EXPECT_LE(deviation, tolerance + 1e-9);
+  EXPECT_GE(theta_low, -1e-9);
+  EXPECT_LE(theta_high, theta_end + 1e-9);
+  EXPECT_LE(rate_change, rate_bound) << "θ's rate continuous: no step at a join";
 }
 
 // The core's own check, not the planner's: a blended chain whose velocity steps at one join

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdint>
 #include <optional>
 
 #include "archi/program/corner_blend.hpp"
@@ -14,26 +14,39 @@ namespace {
 
 constexpr double kMinLength = 1.0e-7;     ///< m: a piece shorter than this is dropped
 constexpr double kSameTurnRate = 1.0e-6;  ///< rad/m: θ turns at the same rate on both sides
-/// rad/s: the largest step of θ's rate a blend's end may make, a tenth of what the core's plan
-/// check allows at a join (kJoinSpeedTolerance).
-constexpr double kThetaRateStep = 1.0e-5;
+/// The largest share of the angular acceleration a blend's bending of θ (v² · d²θ/dS²) may
+/// take; the rest is left to dθ/dS · v̇, the feed's acceleration.
+constexpr double kBendShare = 0.5;
+constexpr int kWindowBisections = 30;       ///< of a θ window's reach: to 10⁻⁹ of the room
 constexpr double kMinArcSweep = 1.0e-6;     ///< rad: a shorter sub-arc is cut as its chord
 constexpr double kTimeResolution = 1.0e-9;  ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
 /// polynomial misses it by less than (a / T_f) · (1e-4 s)³, under a nanometre).
 constexpr double kCornerMerge = 1.0e-4;
 
-/// The pose at distance `d` along a line or arc of length `length`.
-Pose point_at(const Segment& s, double length, double d) {
-  return pose_along(s, length > 0.0 ? std::clamp(d / length, 0.0, 1.0) : 0.0);
+/// The fraction of a line or arc of length `length` at distance `d` along it.
+double fraction_at(double length, double d) {
+  return length > 0.0 ? std::clamp(d / length, 0.0, 1.0) : 0.0;
 }
 
-/// The part of `s` from distance d0 to d1 along it.
+/// The θ law of `s` (its ends as they are) whose slopes dθ/ds are `slope_in` and `slope_out`.
+ThetaLaw with_slopes(const Segment& s, double slope_in, double slope_out) {
+  const double delta = s.end.z() - s.start.z();
+  return {slope_in - delta, slope_out - delta};
+}
+
+/// The part of `s` from distance d0 to d1 along it. θ on it is the same curve: in the part's
+/// own parameter its slopes are the whole's times the part's share of it (a linear θ stays
+/// linear as it is, without rounding).
 Segment part_of(const Segment& s, double length, double d0, double d1) {
   if (d0 <= 0.0 && d1 >= length) return s;
   Segment out = s;
-  out.start = point_at(s, length, d0);
-  out.end = point_at(s, length, d1);
+  const double f0 = fraction_at(length, d0), f1 = fraction_at(length, d1);
+  const PathDerivatives from = derivatives_along(s, f0), to = derivatives_along(s, f1);
+  out.start = from.pose;
+  out.end = to.pose;
+  if (s.theta.bend_in != 0.0 || s.theta.bend_out != 0.0)
+    out.theta = with_slopes(out, (f1 - f0) * from.first.z(), (f1 - f0) * to.first.z());
   if (s.kind == SegmentKind::arc && std::abs(arc_sweep(s)) * (d1 - d0) / length < kMinArcSweep)
     out.kind = SegmentKind::line;
   return out;
@@ -42,56 +55,101 @@ Segment part_of(const Segment& s, double length, double d0, double d1) {
 /// One piece of the blended path: a (trimmed) programmed move or a corner's blend arc.
 struct Piece {
   Segment geometry;
-  double length = 0.0;      ///< m
-  double limit = 0.0;       ///< m/s
-  bool stop_after = false;  ///< the path comes to rest at its end
+  double length = 0.0;        ///< m
+  double limit = 0.0;         ///< m/s
+  double acceleration = 0.0;  ///< m/s²: the largest |v̇| along it
+  double bending = 0.0;       ///< rad/s²: the angular acceleration θ's bend takes at `limit`
+  bool stop_after = false;    ///< the path comes to rest at its end
 };
 
 double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
 
-/// m/s: the speed at which θ's rate steps by kThetaRateStep where dθ/dS changes by
-/// `rate_step` (rad/m) at a join; infinite where it does not change.
-double theta_speed(double rate_step) {
-  return rate_step > 0.0 ? kThetaRateStep / rate_step : std::numeric_limits<double>::infinity();
-}
-
-/// Whether crossing `piece` at the θ speed for `rate_step` takes longer than stopping would:
-/// braking from its limit and starting again lose limit / a, the smoothing T_f.
-bool slower_than_a_stop(const Piece& piece, double rate_step, const PathSettings& settings) {
-  return piece.length / theta_speed(rate_step) >
-         piece.limit / settings.acceleration + settings.smoothing_time;
-}
-
-/// θ is linear in the path within each piece (segment.hpp), so where dθ/dS changes at a join
-/// θ's rate steps there by v · Δ(dθ/dS). The shorter of the two pieces is held to the speed
-/// that keeps the step within kThetaRateStep (the speed at a join is within both pieces'
-/// limits, "The feed" in docs/continuous-path.md); where crossing it that slowly would take
-/// longer than a stop, the path stops at the join instead.
-void hold_theta_rate(std::vector<Piece>& pieces, const PathSettings& settings) {
-  for (std::size_t k = 1; k < pieces.size(); ++k) {
-    Piece& before = pieces[k - 1];
-    Piece& after = pieces[k];
-    if (before.stop_after) continue;
-    const double step = std::abs(turn_rate(after.geometry, after.length) -
-                                 turn_rate(before.geometry, before.length));
-    if (!(step > 0.0)) continue;
-    Piece& shorter = before.length < after.length ? before : after;
-    if (slower_than_a_stop(shorter, step, settings)) {
-      before.stop_after = true;
-    } else {
-      shorter.limit = std::min(shorter.limit, theta_speed(step));
-    }
+/// θ across a blended corner: over a window of the path from a point on the first move to a
+/// point on the second (the blend and, where θ's rate changes, parts of the trimmed moves next
+/// to it), the cubic in S through the programmed θ at both ends of the window with the moves'
+/// own dθ/dS there (ThetaLaw), so that θ's rate is continuous wherever the window starts and
+/// ends, at any speed. Held as the θ law of a segment of the window's length whose x, y are
+/// not used.
+class ThetaWindow {
+ public:
+  ThetaWindow(double theta0, double rate0, double theta1, double rate1, double length)
+      : length_(length) {
+    curve_.start.z() = theta0;
+    curve_.end.z() = theta1;
+    curve_.theta = with_slopes(curve_, rate0 * length, rate1 * length);
   }
+
+  /// rad/m²: the largest |d²θ/dS²| along it.
+  double bend() const { return theta_bend_bound(curve_) / (length_ * length_); }
+
+  /// Whether θ stays within [lo, hi] along it: as a Bézier curve its control points are
+  /// θ₀, θ₀ + m₀/3, θ₁ − m₁/3, θ₁ (m the slopes in s), and it stays within them.
+  bool within(double lo, double hi) const {
+    const double delta = curve_.end.z() - curve_.start.z();
+    for (const double control : {curve_.start.z() + (delta + curve_.theta.bend_in) / 3.0,
+                                 curve_.end.z() - (delta + curve_.theta.bend_out) / 3.0})
+      if (control < lo || control > hi) return false;
+    return true;
+  }
+
+  double length() const { return length_; }
+
+  /// Gives `piece`, from S0 to S1 along the window, θ of the window: its ends and slopes.
+  void apply(Segment& piece, double s0, double s1) const {
+    const PathDerivatives from = derivatives_along(curve_, s0 / length_);
+    const PathDerivatives to = derivatives_along(curve_, s1 / length_);
+    piece.start.z() = from.pose.z();
+    piece.end.z() = s1 < length_ ? to.pose.z() : curve_.end.z();
+    const double share = (s1 - s0) / length_;
+    piece.theta = with_slopes(piece, share * from.first.z(), share * to.first.z());
+  }
+
+ private:
+  Segment curve_;
+  double length_;
+};
+
+/// How far into each trimmed move (at most `room`) the θ window of a corner's blend reaches:
+/// none where θ's bend along the blend alone lets the blend's speed limit through within
+/// kBendShare of α; else the least that does, or `room` where none does.
+double window_reach(const Piece& blend, double rate_before, double rate_after, double room,
+                    double angular_acceleration) {
+  auto window = [&](double w) {
+    return ThetaWindow(blend.geometry.start.z() - rate_before * w, rate_before,
+                       blend.geometry.end.z() + rate_after * w, rate_after, blend.length + 2.0 * w);
+  };
+  const double allowed = kBendShare * angular_acceleration / (blend.limit * blend.limit);
+  auto fits = [&](double w) { return window(w).bend() <= allowed; };
+  if (fits(0.0) || !(room > kMinLength)) return 0.0;
+  if (!fits(room)) return room;
+  double lo = 0.0, hi = room;
+  for (int i = 0; i < kWindowBisections; ++i) (fits(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+  return hi;
 }
 
-/// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them.
+/// A piece's speed limit with θ's bend: the angular acceleration along it is
+/// v² · d²θ/dS² + dθ/dS · v̇; the bend may take kBendShare of the limit α, and the speed is
+/// lowered to where it takes no more. Records in `bending` what it takes at that speed.
+void hold_theta_bend(Piece& piece, double angular_acceleration) {
+  const double bend = theta_bend_bound(piece.geometry) / (piece.length * piece.length);
+  if (!(bend > 0.0)) return;
+  piece.limit = std::min(piece.limit, std::sqrt(kBendShare * angular_acceleration / bend));
+  piece.bending = piece.limit * piece.limit * bend;
+}
+
+/// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them,
+/// θ carried across each blended corner by its window (ThetaWindow).
 std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings) {
   const std::size_t n = moves.size();
-  std::vector<double> length(n), trim_start(n, 0.0), trim_end(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) length[i] = path_length(moves[i].geometry);
+  std::vector<double> length(n), rate(n), trim_start(n, 0.0), trim_end(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    length[i] = path_length(moves[i].geometry);
+    rate[i] = turn_rate(moves[i].geometry, length[i]);
+  }
   struct Join {
     bool stop = true;
     std::optional<Piece> blend;
+    double reach = 0.0;  ///< m: how far θ's window reaches into both moves
   };
   std::vector<Join> joins(n);  // joins[i]: between move i and i + 1 (the last: the end)
   for (std::size_t i = 0; i + 1 < n; ++i) {
@@ -100,9 +158,8 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     if (!(moves[i].blend_tolerance > 0.0)) continue;
     const Eigen::Vector2d out = travel_direction(a, true), in = travel_direction(b, false);
     const double turn = std::atan2(out.x() * in.y() - out.y() * in.x(), out.dot(in));
-    const double rate_a = turn_rate(a, length[i]), rate_b = turn_rate(b, length[i + 1]);
     if (std::abs(turn) < kTangentAngle) {
-      joins[i].stop = std::abs(rate_a - rate_b) > kSameTurnRate;
+      joins[i].stop = std::abs(rate[i] - rate[i + 1]) > kSameTurnRate;
       continue;
     }
     const std::optional<CornerBlend> corner =
@@ -114,18 +171,38 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     blend.length = path_length(blend.geometry);  // radius · turn, as the sampler measures it
     blend.limit = std::min(
         {moves[i].feed, moves[i + 1].feed, std::sqrt(settings.acceleration * corner->radius)});
-    // A blend that θ's rate would make crawl (hold_theta_rate) is not worth it: stop there.
-    const double blend_rate = turn_rate(blend.geometry, blend.length);
-    if (slower_than_a_stop(blend,
-                           std::max(std::abs(blend_rate - rate_a), std::abs(rate_b - blend_rate)),
-                           settings))
-      continue;
     trim_end[i] = corner->cut_before;
     trim_start[i + 1] = corner->cut_after;
     joins[i].stop = false;
     joins[i].blend = blend;
   }
+  // θ's windows, each within half of the trimmed moves next to it; a corner where θ would
+  // leave the range of its two moves' C words is not blended (an exact stop instead).
+  auto trimmed = [&](std::size_t i) { return length[i] - trim_start[i] - trim_end[i]; };
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    Join& join = joins[i];
+    if (!join.blend || (rate[i] == 0.0 && rate[i + 1] == 0.0)) continue;
+    // Less kMinLength, so that the two windows on a move are cut from it apart.
+    const double room = 0.5 * std::min(trimmed(i), trimmed(i + 1)) - kMinLength;
+    join.reach =
+        window_reach(*join.blend, rate[i], rate[i + 1], room, settings.angular_acceleration);
+    const Segment& a = moves[i].geometry;
+    const Segment& b = moves[i + 1].geometry;
+    const auto [lo, hi] = std::minmax({a.start.z(), a.end.z(), b.end.z()});
+    const ThetaWindow window(join.blend->geometry.start.z() - rate[i] * join.reach, rate[i],
+                             join.blend->geometry.end.z() + rate[i + 1] * join.reach, rate[i + 1],
+                             join.blend->length + 2.0 * join.reach);
+    if (!window.within(lo, hi)) {
+      join = Join{};
+      trim_end[i] = trim_start[i + 1] = 0.0;
+    }
+  }
   std::vector<Piece> pieces;
+  // What each piece is: a move's part in the window of the corner after it (or before it),
+  // the rest of a move, a blend.
+  enum class Role : std::uint8_t { move, window_tail, window_head, blend };
+  std::vector<Role> roles;
+  std::vector<std::size_t> blend_at(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& g = moves[i].geometry;
     Piece p;
@@ -142,15 +219,53 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
       p.limit = std::min(p.limit, std::sqrt(settings.acceleration * r));
     }
     p.stop_after = joins[i].stop;
-    if (p.length > kMinLength) {
-      pieces.push_back(p);
-    } else if (!pieces.empty()) {
-      pieces.back().stop_after = pieces.back().stop_after || p.stop_after;
+    // The parts of the move in the windows of the corners before and after it.
+    const double head = i > 0 ? joins[i - 1].reach : 0.0, tail = joins[i].reach;
+    std::vector<double> at{0.0};
+    const bool has_head = head > kMinLength && head < p.length - kMinLength;
+    if (has_head) at.push_back(head);
+    const bool has_tail = tail > kMinLength && p.length - tail > at.back() + kMinLength;
+    if (has_tail) at.push_back(p.length - tail);
+    at.push_back(p.length);
+    for (std::size_t c = 0; c + 1 < at.size(); ++c) {
+      Piece part = p;
+      part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
+      part.length = path_length(part.geometry);
+      part.stop_after = c + 2 == at.size() && p.stop_after;
+      if (part.length > kMinLength) {
+        pieces.push_back(part);
+        roles.push_back(c == 0 && has_head               ? Role::window_head
+                        : c + 2 == at.size() && has_tail ? Role::window_tail
+                                                         : Role::move);
+      } else if (!pieces.empty()) {
+        pieces.back().stop_after = pieces.back().stop_after || part.stop_after;
+      }
     }
-    if (joins[i].blend) pieces.push_back(*joins[i].blend);
+    if (joins[i].blend) {
+      blend_at[i] = pieces.size();
+      pieces.push_back(*joins[i].blend);
+      roles.push_back(Role::blend);
+    }
   }
   if (!pieces.empty()) pieces.back().stop_after = true;
-  hold_theta_rate(pieces, settings);
+  // θ along each window, from the programmed θ where it starts to where it ends: the blend
+  // and the parts of the moves next to it in the window.
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    if (!joins[i].blend || (rate[i] == 0.0 && rate[i + 1] == 0.0)) continue;
+    std::size_t first = blend_at[i], last = blend_at[i] + 1;
+    if (first > 0 && roles[first - 1] == Role::window_tail) --first;
+    if (last < pieces.size() && roles[last] == Role::window_head) ++last;
+    double total = 0.0;
+    for (std::size_t k = first; k < last; ++k) total += pieces[k].length;
+    const ThetaWindow window(pieces[first].geometry.start.z(), rate[i],
+                             pieces[last - 1].geometry.end.z(), rate[i + 1], total);
+    double along = 0.0;
+    for (std::size_t k = first; k < last; ++k) {
+      window.apply(pieces[k].geometry, along, along + pieces[k].length);
+      along += pieces[k].length;
+      hold_theta_bend(pieces[k], settings.angular_acceleration);
+    }
+  }
   return pieces;
 }
 
@@ -174,17 +289,18 @@ FeedState within(const Phase& p, double u) {
           p.speed + p.acceleration * u};
 }
 
-/// The feed of pieces that come to rest only at the end: fastest under |v̇| ≤ a and each
-/// piece's limit, from rest to rest, as phases of constant acceleration.
-std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
+/// The feed of pieces that come to rest only at the end: fastest under |v̇| ≤ each piece's
+/// acceleration and each piece's limit, from rest to rest, as phases of constant acceleration.
+std::vector<Phase> feed_of(std::span<const Piece> pieces) {
   const std::size_t n = pieces.size();
   std::vector<double> join(n + 1, 0.0);  // speed at the start of piece k
   for (std::size_t k = 1; k < n; ++k) join[k] = std::min(pieces[k - 1].limit, pieces[k].limit);
-  for (std::size_t k = n; k-- > 1;)
-    join[k] = std::min(join[k], std::sqrt(join[k + 1] * join[k + 1] + 2.0 * a * pieces[k].length));
+  auto reach = [&](double from, const Piece& p) {
+    return std::sqrt(from * from + 2.0 * p.acceleration * p.length);
+  };
+  for (std::size_t k = n; k-- > 1;) join[k] = std::min(join[k], reach(join[k + 1], pieces[k]));
   for (std::size_t k = 1; k < n; ++k)
-    join[k] =
-        std::min(join[k], std::sqrt(join[k - 1] * join[k - 1] + 2.0 * a * pieces[k - 1].length));
+    join[k] = std::min(join[k], reach(join[k - 1], pieces[k - 1]));
   std::vector<Phase> phases;  // durations and accelerations; the rest is filled in below
   auto add = [&](double v0, double v1, double length, double acceleration) {
     if (length <= 0.0) return;
@@ -201,6 +317,7 @@ std::vector<Phase> feed_of(std::span<const Piece> pieces, double a) {
   };
   for (std::size_t k = 0; k < n; ++k) {
     const double u0 = join[k], u1 = join[k + 1], L = pieces[k].length;
+    const double a = pieces[k].acceleration;
     const double peak =
         std::min(pieces[k].limit, std::sqrt((2.0 * a * L + u0 * u0 + u1 * u1) / 2.0));
     const double up = std::max(0.0, (peak * peak - u0 * u0) / (2.0 * a));
@@ -271,11 +388,12 @@ class SmoothedFeed {
 };
 
 /// Lowers the limits where the moving average over `window` (s) could lift the speed above
-/// one: piece j's limit v_j also holds within v_j · window of it. The smoothed position is the
-/// average of the unsmoothed positions over the window; crossing v_j · window at v_j or less
-/// takes the whole window, so while the smoothed position is on piece j every unsmoothed
-/// speed it averages is at most v_j. First the pieces are cut where that reach ends inside
-/// them, so that only the part within it is lowered.
+/// one: piece j's limit v_j, and its acceleration, also hold within v_j · window of it. The
+/// smoothed position is the average of the unsmoothed positions over the window; crossing v_j ·
+/// window at v_j or less takes the whole window, so while the smoothed position is on piece j every
+/// unsmoothed speed it averages is at most v_j, and every acceleration it averages (the smoothed
+/// acceleration is their mean) is within piece j's. First the pieces are cut where that reach
+/// ends inside them, so that only the part within it is lowered.
 std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window) {
   const std::size_t n = pieces.size();
   std::vector<double> begin(n + 1, 0.0);
@@ -283,21 +401,29 @@ std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window)
   double fastest = 0.0;
   for (const Piece& p : pieces) fastest = std::max(fastest, p.limit);
   const double farthest = fastest * window;
-  // How far into each piece, from its start and from its end, a slower piece reaches.
+  // How far into each piece, from its start and from its end, a slower piece reaches, and
+  // (apart, so that a long reach does not carry a short one's lower speed) one of a lower
+  // acceleration.
   std::vector<Piece> cut;
   for (std::size_t k = 0; k < n; ++k) {
-    double head = 0.0, tail = 0.0;
-    for (std::size_t j = k; j-- > 0 && begin[k] - begin[j + 1] < farthest;)
-      if (pieces[j].limit < pieces[k].limit)
-        head = std::max(head, pieces[j].limit * window - (begin[k] - begin[j + 1]));
-    for (std::size_t j = k + 1; j < n && begin[j] - begin[k + 1] < farthest; ++j)
-      if (pieces[j].limit < pieces[k].limit)
-        tail = std::max(tail, pieces[j].limit * window - (begin[j] - begin[k + 1]));
+    double head = 0.0, tail = 0.0, head_a = 0.0, tail_a = 0.0;
+    for (std::size_t j = k; j-- > 0 && begin[k] - begin[j + 1] < farthest;) {
+      const double reach = pieces[j].limit * window - (begin[k] - begin[j + 1]);
+      if (pieces[j].limit < pieces[k].limit) head = std::max(head, reach);
+      if (pieces[j].acceleration < pieces[k].acceleration) head_a = std::max(head_a, reach);
+    }
+    for (std::size_t j = k + 1; j < n && begin[j] - begin[k + 1] < farthest; ++j) {
+      const double reach = pieces[j].limit * window - (begin[j] - begin[k + 1]);
+      if (pieces[j].limit < pieces[k].limit) tail = std::max(tail, reach);
+      if (pieces[j].acceleration < pieces[k].acceleration) tail_a = std::max(tail_a, reach);
+    }
     const Piece& p = pieces[k];
     std::vector<double> at{0.0};
-    if (head > kMinLength && head < p.length - kMinLength) at.push_back(head);
-    if (tail > kMinLength && p.length - tail > at.back() + kMinLength)
-      at.push_back(p.length - tail);
+    // From the start: the heads, then where the tails begin; each cut a part longer than
+    // kMinLength.
+    for (const double x : {std::min(head, head_a), std::max(head, head_a),
+                           p.length - std::max(tail, tail_a), p.length - std::min(tail, tail_a)})
+      if (x > at.back() + kMinLength && x < p.length - kMinLength) at.push_back(x);
     at.push_back(p.length);
     for (std::size_t c = 0; c + 1 < at.size(); ++c) {
       Piece part = p;
@@ -307,19 +433,23 @@ std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window)
       cut.push_back(part);
     }
   }
-  std::vector<double> from(cut.size() + 1, 0.0), limit(cut.size());
+  std::vector<double> from(cut.size() + 1, 0.0), limit(cut.size()), acceleration(cut.size());
   for (std::size_t k = 0; k < cut.size(); ++k) {
     from[k + 1] = from[k] + cut[k].length;
     limit[k] = cut[k].limit;
+    acceleration[k] = cut[k].acceleration;
   }
+  auto lower = [&](Piece& piece, std::size_t j) {
+    piece.limit = std::min(piece.limit, limit[j]);
+    piece.acceleration = std::min(piece.acceleration, acceleration[j]);
+  };
   for (std::size_t j = 0; j < cut.size(); ++j) {
     // Less the length the cuts above are exact to: a piece that starts where the reach
     // ends is not in it.
     const double reach = limit[j] * window - kMinLength;
-    for (std::size_t k = j; k-- > 0 && from[k + 1] > from[j] - reach;)
-      cut[k].limit = std::min(cut[k].limit, limit[j]);
+    for (std::size_t k = j; k-- > 0 && from[k + 1] > from[j] - reach;) lower(cut[k], j);
     for (std::size_t k = j + 1; k < cut.size() && from[k] < from[j + 1] + reach; ++k)
-      cut[k].limit = std::min(cut[k].limit, limit[j]);
+      lower(cut[k], j);
   }
   return cut;
 }
@@ -402,10 +532,13 @@ std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
   std::vector<Segment> out;
   if (moves.empty()) return out;
   std::vector<Piece> all = pieces_of(moves, settings);
-  double a = settings.acceleration;
-  for (const Piece& p : all) {
-    const double rate = std::abs(turn_rate(p.geometry, p.length));
-    if (rate > 0.0) a = std::min(a, settings.angular_acceleration / rate);
+  // Each piece's acceleration: the path's, and where θ turns dθ/dS · v̇ within what the
+  // piece's bend leaves of the angular acceleration.
+  for (Piece& p : all) {
+    p.acceleration = settings.acceleration;
+    const double rate = theta_slope_bound(p.geometry) / p.length;
+    if (rate > 0.0)
+      p.acceleration = std::min(p.acceleration, (settings.angular_acceleration - p.bending) / rate);
   }
   // Each stretch between two stops on its own, from rest to rest.
   std::size_t first = 0;
@@ -415,7 +548,7 @@ std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
                                         all.begin() + static_cast<std::ptrdiff_t>(k + 1));
     first = k + 1;
     const std::vector<Piece> stretch = lower_limits(programmed, settings.smoothing_time);
-    const SmoothedFeed feed(feed_of(stretch, a), settings.smoothing_time);
+    const SmoothedFeed feed(feed_of(stretch), settings.smoothing_time);
     for (const Segment& s : segments_of(stretch, feed)) out.push_back(s);
   }
   return out;

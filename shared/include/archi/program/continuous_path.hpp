@@ -5,20 +5,25 @@
 //
 //   1. Corners. Where two pieces (lines or arcs) meet at an angle, an arc tangent to both
 //      replaces the corner, within the tolerance P of them and using at most half of each
-//      (corner_blend.hpp); θ goes linearly along it between its values at the two cuts.
-//      θ's rate dθ/dS is constant within a piece, so at every join where it changes the
-//      shorter piece is slowed until θ's velocity steps by at most 10⁻⁵ rad/s there. Tangent
-//      joins (directions within kTangentAngle) need no blend; a near reversal, a corner no
-//      tangent arc fits and a join whose θ step would need a crawl slower than a stop are
+//      (corner_blend.hpp). Where θ turns, it is carried across the corner by its own law
+//      (ThetaLaw, segment.hpp): over a window of the blend and, if the blend alone would bend
+//      θ too sharply, the parts of the moves next to it, θ is the cubic in S from the first
+//      move's dθ/dS to the second's, so θ's rate is continuous at every join at any speed and
+//      θ stays within the range of the two moves' C words (a corner where it would not is
+//      stopped at). Tangent joins (directions within kTangentAngle) need no blend; a near
+//      reversal, a corner no tangent arc fits and a tangent join where dθ/dS changes are
 //      exact stops.
-//   2. Speed limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration
-//      across the path); where θ turns, the angular acceleration and F's share of it.
-//   3. Feed. Along the arc length S, the fastest speed with |v̇| ≤ a that stays below each
-//      piece's limit (a backward and a forward pass over the pieces), starting and ending at
-//      rest; then that speed run through a moving average over the smoothing time T_f, which
-//      makes the acceleration continuous (jerk ≤ a / T_f). The average could lift the speed
-//      above a lower limit just ahead, so each piece's limit is first lowered to the lowest
-//      limit within F·T_f of it: then the averaged speed stays below every limit.
+//   2. Limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration across
+//      the path); where θ bends, the speed at which v² · d²θ/dS² takes half the angular
+//      acceleration α; where θ turns, the acceleration along the path within what is left of
+//      α for dθ/dS · v̇.
+//   3. Feed. Along the arc length S, the fastest speed with |v̇| within each piece's
+//      acceleration that stays below each piece's limit (a backward and a forward pass over
+//      the pieces), starting and ending at rest; then that speed run through a moving average
+//      over the smoothing time T_f, which makes the acceleration continuous (jerk ≤ a / T_f). The
+//      average could lift the speed above a lower limit just ahead, so each piece's limit and
+//      acceleration are first lowered to the lowest within F·T_f of it: then the averaged speed and
+//      acceleration stay within every piece's.
 //   4. Segments. The averaged motion S(t) is a cubic between the instants where the
 //      acceleration's ramps start or end; cut at those instants and at every piece's end,
 //      each part is a Profile::path segment whose quintic law (segment.hpp) reproduces S(t)
