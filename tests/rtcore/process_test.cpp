@@ -285,11 +285,12 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);
   CoreClient observer = connect_when_up(shm);
-  // A client of version 9 speaks to the core through the raw areas.
+  // A client of the next version speaks to the core through the raw areas.
+  const std::uint32_t other = kProtocolVersion + 1;
   auto connection = CoreConnection::open(shm);
   CommandArea& command = connection->command();
   const CoreArea& core = connection->core();
-  command.client.hello_version.store(9);
+  command.client.hello_version.store(other);
   command.client.heartbeat.fetch_add(1);
   command.client.pid.store(getpid());
   command.client.token.store(connection->token());
@@ -315,13 +316,15 @@ TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   EXPECT_EQ(reply->sequence, 77u);
   EXPECT_FALSE(reply->accepted);
   EXPECT_EQ(reply->reason, RejectReason::version_mismatch);
-  EXPECT_NE(reply->message().find("announced 9"), std::string_view::npos) << reply->message();
-  ASSERT_TRUE(wait_until(2s, [&] { return observer.status().rejected_client_version == 9u; }));
+  EXPECT_NE(reply->message().find("announced " + std::to_string(other)), std::string_view::npos)
+      << reply->message();
+  ASSERT_TRUE(wait_until(2s, [&] { return observer.status().rejected_client_version == other; }));
   EXPECT_EQ(observer.status().state, CoreState::disabled);
   command.client.token.store(0);
   core_process->kill(SIGTERM);
   ASSERT_TRUE(core_process->wait(3000ms));
-  EXPECT_NE(core_process->output().find("announced protocol version 9"), std::string::npos)
+  EXPECT_NE(core_process->output().find("announced protocol version " + std::to_string(other)),
+            std::string::npos)
       << core_process->output();
 }
 
