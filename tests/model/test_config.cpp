@@ -38,6 +38,9 @@ void expect_same(const MachineConfig& a, const MachineConfig& b) {
   EXPECT_EQ(la.min_arm_angle, lb.min_arm_angle);
   EXPECT_EQ(la.max_arm_angle, lb.max_arm_angle);
   EXPECT_EQ(la.drive_body_length, lb.drive_body_length);
+  EXPECT_EQ(a.near.stroke, b.near.stroke);
+  EXPECT_EQ(a.near.arm_angle, b.near.arm_angle);
+  EXPECT_EQ(a.near.spacing, b.near.spacing);
   const ControlSettings &ca = a.control, &cb = b.control;
   EXPECT_EQ(ca.period, cb.period);
   EXPECT_EQ(ca.kp, cb.kp);
@@ -87,6 +90,8 @@ mass_kg = 3          # a whole number is a number
 stroke_m = [[0.1, 0.8], [1.2, 2.0], [0.0, 0.9], [1.3, 2.1]]
 [workspace]
 min_arm_angle_deg = 20.0
+near_stroke_mm = 35.0
+near_arm_angle_deg = 0.0
 [control]
 strategy = "two-arm"
 preload_N = 25.0
@@ -111,6 +116,8 @@ gravity = true
   // Converted from the units people type: equal up to the last bit or two.
   EXPECT_DOUBLE_EQ(c.machine.limits.min_arm_angle, radians(20.0));
   EXPECT_DOUBLE_EQ(c.control.following_error, 0.002);
+  EXPECT_DOUBLE_EQ(c.near.stroke, 0.035);
+  expected.near = {c.near.stroke, 0.0, expected.near.spacing};
   expected.machine.limits.min_arm_angle = c.machine.limits.min_arm_angle;
   expected.control.following_error = c.control.following_error;
   expect_same(c, expected);

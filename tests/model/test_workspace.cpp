@@ -136,5 +136,132 @@ TEST(Workspace, ReportsEveryViolationThatApplies) {
   EXPECT_NE(text.find("stroke"), std::string::npos) << text;
 }
 
+// The slacks, against check_workspace itself: from a pose inside, finite steps in one
+// direction until the check refuses; the slack of the limit it names is, at the last pose
+// accepted, no more than one step's change from zero, and at the first refused below zero.
+struct Walk {
+  WorkspaceSlack last_ok, refused;
+  WorkspaceCheck check;
+  int steps = 0;
+};
+Walk walk_until_refused(const Machine& m, Pose x, const Pose& step) {
+  Walk w;
+  for (; w.steps < 100000; ++w.steps) {
+    w.check = check_workspace(m, x);
+    const auto slack = workspace_slack(m, x);
+    EXPECT_TRUE(slack.has_value()) << x.transpose();
+    if (!w.check.ok()) {
+      w.refused = *slack;
+      return w;
+    }
+    w.last_ok = *slack;
+    x += step;
+  }
+  ADD_FAILURE() << "never refused";
+  return w;
+}
+
+TEST(WorkspaceSlack, StrokeSlackIsTheDistanceAlongXToTheStrokesEnd) {
+  const Machine m;
+  // A translation along x moves every drive by as much: drive 1 reaches its minimum first.
+  constexpr double kStep = 1e-5;
+  const Pose start(0.95, -0.5, kPi / 2);
+  const auto slack = workspace_slack(m, start);
+  ASSERT_TRUE(slack);
+  const Walk w = walk_until_refused(m, start, Pose(-kStep, 0.0, 0.0));
+  EXPECT_EQ(w.check.violations, bits(V::stroke)) << w.check.describe();
+  EXPECT_EQ(w.check.drive, slack->drive);
+  EXPECT_NEAR(slack->stroke, w.steps * kStep, kStep);
+  EXPECT_GE(w.last_ok.stroke, 0.0);
+  EXPECT_LT(w.refused.stroke, 0.0);
+  EXPECT_GT(slack->stroke, 0.05);  // a real distance, not a coincidence at the boundary
+}
+
+TEST(WorkspaceSlack, ArmAngleSlackReachesZeroWhereTheCheckRefusesFlatAndVerticalArms) {
+  const Machine m;
+  constexpr double kStep = 1e-5;
+  for (const double dy : {kStep, -kStep}) {  // up: the arms flatten; down: they turn vertical
+    const Pose start(1.05, -0.55, 0.3);
+    const auto slack = workspace_slack(m, start);
+    ASSERT_TRUE(slack);
+    const Walk w = walk_until_refused(m, start, Pose(0.0, dy, 0.0));
+    const V expected = dy > 0 ? V::arms_flat : V::arms_vertical;
+    EXPECT_EQ(w.check.violations, bits(expected)) << w.check.describe();
+    EXPECT_EQ(w.last_ok.arm_flat, dy > 0);
+    EXPECT_EQ(w.check.sub_robot, w.last_ok.arm / 2);
+    // One step of 10 µm turns an arm of 0.88 m by less than 2·10⁻⁵ rad here.
+    EXPECT_GE(w.last_ok.arm_angle, 0.0);
+    EXPECT_LT(w.last_ok.arm_angle, 4e-5);
+    EXPECT_LT(w.refused.arm_angle, 0.0);
+    EXPECT_GT(slack->arm_angle, radians(5.0));
+    EXPECT_EQ(near_limit(w.last_ok, WorkspaceMargin{}),
+              dy > 0 ? NearLimit::arms_flat : NearLimit::arms_vertical);
+  }
+}
+
+TEST(WorkspaceSlack, SpacingSlackReachesZeroWhereTheCheckRefusesDrivesTooClose) {
+  Machine m;
+  m.limits.drive_body_length = 0.9;  // as RefusesDrivesTooClose: the drives meet first
+  constexpr double kStep = 1e-5;
+  const Pose start(1.0, -0.6, kPi / 2);
+  const Walk w = walk_until_refused(m, start, Pose(0.0, -kStep, 0.0));
+  EXPECT_EQ(w.check.violations, bits(V::drives_too_close)) << w.check.describe();
+  EXPECT_EQ(w.check.sub_robot, w.last_ok.sub_robot);
+  EXPECT_GE(w.last_ok.spacing, 0.0);
+  EXPECT_LT(w.last_ok.spacing, 4e-5);
+  EXPECT_LT(w.refused.spacing, 0.0);
+}
+
+TEST(WorkspaceSlack, IsNegativeExactlyWhereTheCheckRefuses) {
+  Machine m;
+  m.limits.drive_body_length = 0.7;  // every kind of limit somewhere on the grid
+  int refused = 0, accepted = 0;
+  for (double theta = -kPi; theta <= kPi; theta += kPi / 6)
+    for (double x = -0.1; x <= 2.2; x += 0.023)
+      for (double y = -0.9; y <= 0.0; y += 0.017) {
+        const Pose p(x, y, theta);
+        const WorkspaceCheck check = check_workspace(m, p);
+        const auto slack = workspace_slack(m, p);
+        if (!slack) {
+          EXPECT_TRUE(check.has(V::unreachable)) << p.transpose();
+          continue;
+        }
+        EXPECT_EQ(slack->stroke < 0.0, check.has(V::stroke)) << p.transpose();
+        EXPECT_EQ(slack->spacing < 0.0, check.has(V::drives_too_close)) << p.transpose();
+        EXPECT_EQ(slack->arm_angle < 0.0, check.has(V::arms_flat) || check.has(V::arms_vertical))
+            << p.transpose();
+        ++(check.ok() ? accepted : refused);
+      }
+  EXPECT_GT(accepted, 1000);
+  EXPECT_GT(refused, 1000);
+  EXPECT_FALSE(workspace_slack(m, Pose(NAN, -0.5, 0.0)));
+  EXPECT_FALSE(workspace_slack(m, Pose(1.0, -0.95, 0.0)));  // out of the arms' reach
+}
+
+TEST(WorkspaceSlack, NearLimitIsTheOneThatUsedMostOfItsMargin) {
+  WorkspaceSlack s;
+  s.stroke = 0.015;  // 3/4 of its 20 mm margin left
+  s.drive = 1;
+  s.arm_angle = radians(2.0);  // 2/3 of its 3° left: the nearer
+  s.arm = 2;
+  s.arm_flat = true;
+  s.spacing = 0.5;
+  s.sub_robot = 0;
+  const WorkspaceMargin margin;
+  EXPECT_EQ(near_limit(s, margin), NearLimit::arms_flat);
+  s.stroke = 0.005;
+  EXPECT_EQ(near_limit(s, margin), NearLimit::stroke);
+  EXPECT_EQ(describe_near(s, NearLimit::stroke, Limits{}),
+            "drive 2 5.0 mm from the end of its stroke");
+  EXPECT_EQ(describe_near(s, NearLimit::arms_flat, Limits{}),
+            "arms of sub-robot B (drives 3, 4) 2.0° from flat (15.0°)");
+  s.stroke = s.arm_angle = s.spacing = 1.0;
+  EXPECT_EQ(near_limit(s, margin), NearLimit::none);
+  EXPECT_EQ(describe_near(s, NearLimit::none, Limits{}), "");
+  // A margin of zero marks nothing of its kind, even at the limit itself.
+  s.stroke = 0.0;
+  EXPECT_EQ(near_limit(s, WorkspaceMargin{0.0, margin.arm_angle, margin.spacing}), NearLimit::none);
+}
+
 }  // namespace
 }  // namespace archi

@@ -235,6 +235,10 @@ MachineConfig read(const toml::table& root, std::string_view source) {
   if (!(lim.min_arm_angle < lim.max_arm_angle))
     throw ConfigError(std::string(source) +
                       ": workspace.min_arm_angle_deg must be below workspace.max_arm_angle_deg");
+  WorkspaceMargin& near = c.near;
+  r.scaled("workspace.near_stroke_mm", near.stroke, 1e3, 0.0, 500.0, "mm");
+  r.angle("workspace.near_arm_angle_deg", near.arm_angle, 0.0, 45.0);
+  r.scaled("workspace.near_spacing_mm", near.spacing, 1e3, 0.0, 500.0, "mm");
 
   ControlSettings& ctl = c.control;
   r.number("control.period_s", ctl.period, 1.0e-4, 1.0e-2, "s");

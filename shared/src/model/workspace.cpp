@@ -1,6 +1,8 @@
 #include "archi/model/workspace.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include "archi/model/kinematics.hpp"
@@ -91,6 +93,94 @@ WorkspaceCheck check_workspace(const Machine& m, const Pose& x) {
     }
   }
   return check;
+}
+
+std::optional<WorkspaceSlack> workspace_slack(const Machine& m, const Pose& x) {
+  if (!x.allFinite()) return std::nullopt;
+  const Geometry& g = m.geometry;
+  const Limits& lim = m.limits;
+  WorkspaceSlack slack;
+  slack.arm_angle = std::numeric_limits<double>::infinity();
+  const ArmJoints b = arm_joints(g, x);
+  const Eigen::Vector2d joints[2] = {b.b12, b.b34};
+  for (int s = 0; s < 2; ++s) {
+    const double depth = -joints[s].y();  // as check_workspace: rails at y = 0
+    for (int i = 2 * s; i < 2 * s + 2; ++i) {
+      const double l = g.arm_length[i];
+      if (!(depth < l)) return std::nullopt;
+      const double angle = std::asin(depth / l);
+      const double to_flat = angle - lim.min_arm_angle;
+      const double to_vertical = lim.max_arm_angle - angle;
+      const double least = std::min(to_flat, to_vertical);
+      if (least < slack.arm_angle) {
+        slack.arm_angle = least;
+        slack.arm = i;
+        slack.arm_flat = to_flat <= to_vertical;
+      }
+    }
+  }
+  const auto q = inverse_kinematics(g, x);
+  if (!q) return std::nullopt;
+  slack.spacing = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < 2; ++s) {
+    const double spacing = (*q)(2 * s + 1) - (*q)(2 * s) - lim.drive_body_length;
+    if (spacing < slack.spacing) {
+      slack.spacing = spacing;
+      slack.sub_robot = s;
+    }
+  }
+  slack.stroke = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kDrives; ++i) {
+    const double to_end = std::min((*q)(i)-lim.stroke[i].min, lim.stroke[i].max - (*q)(i));
+    if (to_end < slack.stroke) {
+      slack.stroke = to_end;
+      slack.drive = i;
+    }
+  }
+  return slack;
+}
+
+NearLimit near_limit(const WorkspaceSlack& slack, const WorkspaceMargin& margin) {
+  NearLimit near = NearLimit::none;
+  double used = 1.0;  // slack / margin of the nearest so far; within the margin below 1
+  auto consider = [&](double s, double within, NearLimit limit) {
+    if (within > 0.0 && s / within < used) {
+      used = s / within;
+      near = limit;
+    }
+  };
+  consider(slack.stroke, margin.stroke, NearLimit::stroke);
+  consider(slack.arm_angle, margin.arm_angle,
+           slack.arm_flat ? NearLimit::arms_flat : NearLimit::arms_vertical);
+  consider(slack.spacing, margin.spacing, NearLimit::drives_too_close);
+  return near;
+}
+
+std::string describe_near(const WorkspaceSlack& slack, NearLimit limit, const Limits& limits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1);
+  switch (limit) {
+    case NearLimit::stroke:
+      out << "drive " << slack.drive + 1 << " " << slack.stroke * 1e3
+          << " mm from the end of its stroke";
+      break;
+    case NearLimit::arms_flat:
+      out << "arms of sub-robot " << sub_robot_name(slack.arm / 2) << " "
+          << degrees(slack.arm_angle) << "° from flat (" << degrees(limits.min_arm_angle) << "°)";
+      break;
+    case NearLimit::arms_vertical:
+      out << "arms of sub-robot " << sub_robot_name(slack.arm / 2) << " "
+          << degrees(slack.arm_angle) << "° from vertical (" << degrees(limits.max_arm_angle)
+          << "°)";
+      break;
+    case NearLimit::drives_too_close:
+      out << "drives of sub-robot " << sub_robot_name(slack.sub_robot) << " " << slack.spacing * 1e3
+          << " mm from their body length";
+      break;
+    case NearLimit::none:
+      break;
+  }
+  return out.str();
 }
 
 }  // namespace archi

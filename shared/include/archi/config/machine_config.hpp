@@ -13,6 +13,7 @@
 #include "archi/config/plant_settings.hpp"
 #include "archi/config/safety_settings.hpp"
 #include "archi/model/machine.hpp"
+#include "archi/model/workspace.hpp"
 
 namespace archi {
 
@@ -24,6 +25,7 @@ struct MachineConfig {
   HomingSettings homing;      ///< [homing]: for plants with incremental encoders
   PathSettings path;          ///< [motion]: how programs join feed moves (G64 / G61)
   SafetySettings safety;      ///< [safety]: the degraded stop on three drives
+  WorkspaceMargin near;       ///< [workspace] near_*: how near a limit the console marks a path
 };
 
 /// A configuration that cannot be used: says which file, which key and what is wrong.

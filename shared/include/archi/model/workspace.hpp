@@ -1,6 +1,7 @@
 #pragma once
 // Is a pose one the machine may be at? docs/model.md "Singular or forbidden".
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "archi/model/machine.hpp"
@@ -35,5 +36,40 @@ struct WorkspaceCheck {
 
 /// Checks a pose against strokes, singularity margins and drive spacing. Real-time safe.
 WorkspaceCheck check_workspace(const Machine& m, const Pose& x);
+
+/// How far a reachable pose is from each limit check_workspace applies: the smallest slack of
+/// each kind, negative beyond the limit (a slack below zero is exactly a refusal).
+struct WorkspaceSlack {
+  double stroke = 0.0;     ///< m: the drive nearest an end of its stroke
+  int drive = -1;          ///< that drive (0..3)
+  double arm_angle = 0.0;  ///< rad: the arm nearest the minimum or the maximum arm angle
+  int arm = -1;            ///< that arm (0..3; arms 0, 1 are sub-robot A's)
+  bool arm_flat = false;   ///< its nearest limit is the minimum angle (else the maximum)
+  double spacing = 0.0;    ///< m: two drives of one sub-robot beyond their body length
+  int sub_robot = -1;      ///< that sub-robot (0 = A, 1 = B)
+};
+
+/// The slacks of `x`; nothing for a pose that is not finite or that the arms cannot reach
+/// (no arm angle, no drive position). Real-time safe.
+std::optional<WorkspaceSlack> workspace_slack(const Machine& m, const Pose& x);
+
+/// How near a limit a pose counts as near it, per kind ([workspace] near_stroke_mm,
+/// near_arm_angle_deg, near_spacing_mm): the console marks the path within it.
+struct WorkspaceMargin {
+  double stroke = 0.02;             ///< m
+  double arm_angle = radians(3.0);  ///< rad
+  double spacing = 0.02;            ///< m
+};
+
+/// The limit a pose is near, by `margin`: of the slacks within their margin the one that has
+/// used most of it (smallest slack / margin). What may be near, named as check_workspace names
+/// a violation.
+enum class NearLimit : std::uint8_t { none, stroke, arms_flat, arms_vertical, drives_too_close };
+NearLimit near_limit(const WorkspaceSlack& slack, const WorkspaceMargin& margin);
+
+/// "drive 2 12.3 mm from the end of its stroke", "arms of sub-robot A (drives 1, 2) 2.1° from
+/// flat (15.0°)", "drives of sub-robot B (drives 3, 4) 8.0 mm from their body length": the near
+/// limit and its slack, for an operator (allocates). Empty for NearLimit::none.
+std::string describe_near(const WorkspaceSlack& slack, NearLimit limit, const Limits& limits);
 
 }  // namespace archi
