@@ -13,6 +13,7 @@ add_library(archi_console_ui STATIC
   feed_limits.cpp
   feed_along_path.cpp
   program_feed_limits.cpp
+  path_margins.cpp
   program_feed_plot.cpp
   mechanism_view.cpp
   machine_link.cpp

@@ -76,7 +76,7 @@ MainWindow::MainWindow(const MachineConfig& config, MachineLink& link, QWidget* 
   control_tabs_->setMinimumWidth(360);
   control_tabs_->setMaximumWidth(460);
 
-  mechanism_ = new MechanismView(config.machine);
+  mechanism_ = new MechanismView(config.machine, config.near);
   gauges_ = new ForceGauges(force_limit);
   plots_ = new LivePlots(force_limit, config.control.period);
   record_ = new QPushButton("● Record CSV…");

@@ -4,6 +4,7 @@
 #include <QPainter>
 #include <QPainterPath>
 #include <QToolButton>
+#include <QToolTip>
 #include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,9 @@ constexpr double kLeft = -0.12, kRight = 2.22, kBottom = -0.98, kTop = 0.16;
 constexpr double kDriveWidth = 0.07, kDriveHeight = 0.04;  // drawn size of a carriage (m)
 
 constexpr double kMaxZoom = 60.0;
+const char* const kHelp =
+    "Wheel: zoom; drag: pan; double-click: whole machine; click the program's path: its line "
+    "in the program";
 constexpr double kPickRadius_px = 8.0;
 
 QColor rapid_color() { return QColor(90, 110, 150); }
@@ -78,9 +82,10 @@ double distance_to_segment(const QPointF& p, const QPointF& a, const QPointF& b)
 
 }  // namespace
 
-MechanismView::MechanismView(const Machine& machine, QWidget* parent)
+MechanismView::MechanismView(const Machine& machine, const WorkspaceMargin& near, QWidget* parent)
     : QWidget(parent),
       machine_(machine),
+      near_(near),
       workspace_(machine, QRectF(QPointF(kLeft, kBottom), QPointF(kRight, 0.0)), 0.006),
       measured_(kPaperMoveStart),
       desired_(kPaperMoveStart),
@@ -102,9 +107,36 @@ MechanismView::MechanismView(const Machine& machine, QWidget* parent)
   fit_->setToolTip("Zoom onto the loaded program's path");
   fit_->hide();
   connect(fit_, &QToolButton::clicked, this, &MechanismView::fit_program);
-  setToolTip(
-      "Wheel: zoom; drag: pan; double-click: whole machine; click the program's "
-      "path: its line in the program");
+}
+
+QString MechanismView::tooltip_at(const QPointF& at) const {
+  const QTransform w = world_to_widget();
+  for (const auto* near : {&plot_.near, &path_near_})
+    for (const NearStretch& s : *near)
+      for (const Pose& x : s.points)
+        if (QLineF(w.map(QPointF(x.x(), x.y())), at).length() <= kPickRadius_px)
+          return QString("Within the workspace margin: %1%2")
+              .arg(s.what, s.line > 0 ? QString(" (nearest at line %1)").arg(s.line) : QString());
+  return kHelp;
+}
+
+bool MechanismView::event(QEvent* event) {
+  if (event->type() == QEvent::ToolTip) {
+    const auto* help = static_cast<QHelpEvent*>(event);
+    QToolTip::showText(help->globalPos(), tooltip_at(help->pos()), this);
+    return true;
+  }
+  return QWidget::event(event);
+}
+
+QString MechanismView::near_text() const {
+  const NearStretch* nearest_program = nearest(plot_.near);
+  const NearStretch* nearest_path = nearest(path_near_);
+  const NearStretch* n = nearest_program;
+  if (!n || (nearest_path && nearest_path->used > n->used)) n = nearest_path;
+  if (!n) return {};
+  return QString("nearest: %1%2")
+      .arg(n->what, n->line > 0 ? QString(" (line %1)").arg(n->line) : QString());
 }
 
 void MechanismView::show_program(Backplot backplot) {
@@ -293,13 +325,17 @@ void MechanismView::show_no_state() {
 }
 
 void MechanismView::show_path(std::vector<Pose> path, std::vector<FeedLimit> limits) {
+  if (path == path_ && limits == path_limits_) return;  // as drawn: nothing to redraw
   path_runs_ = limits.size() == path.size() ? limit_runs(limits) : std::vector<LimitRun>{};
+  path_near_ = near_stretches(machine_, near_, path);
   path_ = std::move(path);
+  path_limits_ = std::move(limits);
   backplot_dirty_ = true;
   update();
 }
 
 void MechanismView::show_target(std::optional<Pose> target, bool allowed) {
+  if (target == target_ && allowed == target_allowed_) return;
   target_ = target;
   target_allowed_ = allowed;
   update();
@@ -438,6 +474,8 @@ void MechanismView::refresh_backplot(const QTransform& w) {
   // the last one kept are dropped (a long program at the whole machine's scale). At the
   // time-optimal feed the limits' colours stand for the first two, the run part over them.
   const bool by_limit = !program_runs_.empty();
+  draw_near(p, w, plot_.near);  // under the path: its own colour stays visible over the band
+  if (path_.size() > 1) draw_near(p, w, path_near_);
   if (by_limit) draw_program_limits(p, w);
   for (int pass = by_limit ? 2 : 0; pass < 4; ++pass) {
     const bool rapid = pass % 2 == 0;
@@ -468,6 +506,12 @@ void MechanismView::refresh_backplot(const QTransform& w) {
   }
   // The planned move's path: dashed, which is slow to stroke, so drawn here and not per frame.
   if (path_.size() > 1) draw_planned_path(p, w);
+  const QString near = near_text();
+  if (!near.isEmpty()) {
+    const int rows = (path_runs_.empty() ? 0 : 1) + (program_runs_.empty() ? 0 : 1);
+    draw_limit_legend(p, QPointF(34, height() - 44 - 18 * rows),
+                      "within the workspace margin:", {{near_limit_color(), near}});
+  }
   if (plot_.refused_segment >= 0 &&
       static_cast<std::size_t>(plot_.refused_segment) < plot_.segments.size()) {
     draw_line_path(p, w,
@@ -477,6 +521,19 @@ void MechanismView::refresh_backplot(const QTransform& w) {
     p.setPen(QPen(limit_color(), 2.5));
     p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
     p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
+  }
+}
+
+void MechanismView::draw_near(QPainter& p, const QTransform& w,
+                              const std::vector<NearStretch>& near) const {
+  p.setPen(QPen(near_limit_color(), 11.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
+  for (const NearStretch& s : near) {
+    QPainterPath path;
+    path.moveTo(w.map(QPointF(s.points.front().x(), s.points.front().y())));
+    for (std::size_t i = 1; i < s.points.size(); ++i)
+      path.lineTo(w.map(QPointF(s.points[i].x(), s.points[i].y())));
+    if (s.points.size() == 1) path.lineTo(path.currentPosition());  // a dot, of the band's width
+    p.drawPath(path);
   }
 }
 

@@ -5,7 +5,10 @@
 // program (G0 dashed, feeds solid, arcs as arcs, the part already run in green, the line
 // picked in the program view in orange). A planned fastest move's path, and a program planned
 // at the time-optimal feed, are coloured by what bounds the feed (palette.hpp:
-// feed_limit_color), with a legend (the program's with each limit's share of its path). Wheel
+// feed_limit_color), with a legend (the program's with each limit's share of its path). Where
+// the path (the program's or the move's) passes within the configuration's margin of a
+// workspace limit ([workspace] near_*) it is drawn over a magenta band, with a legend row that
+// names the nearest limit and a tooltip over the band that names it there. Wheel
 // zooms about the cursor, a drag pans, a double click or the ⌂ button resets; a click on the
 // path picks its program line.
 #include <QElapsedTimer>
@@ -21,6 +24,7 @@
 #include "archi/trajectory/feed_constraints.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_limits.hpp"
+#include "path_margins.hpp"
 #include "program_feed_limits.hpp"
 #include "workspace_map.hpp"
 
@@ -41,12 +45,16 @@ struct Backplot {
   /// (the programmed feed): rapid and feed colours. The part run is then grey, not green:
   /// green is the programmed feed's colour.
   ProgramFeedLimits limits;
+  /// Where the path passes within the workspace margin (near_stretches of `segments`).
+  std::vector<NearStretch> near;
 };
 
 class MechanismView : public QWidget {
   Q_OBJECT
  public:
-  explicit MechanismView(const Machine& machine, QWidget* parent = nullptr);
+  /// `near`: how near a workspace limit the path is marked.
+  explicit MechanismView(const Machine& machine, const WorkspaceMargin& near = {},
+                         QWidget* parent = nullptr);
 
   /// The live state: measured pose, encoder positions, desired pose.
   void show_state(const Pose& measured, const DrivePositions& q, const Pose& desired);
@@ -62,6 +70,13 @@ class MechanismView : public QWidget {
   const std::vector<LimitRun>& program_limit_runs() const { return program_runs_; }
   /// The legend's words for them ("bound by the drive force over 40 % of the path, …").
   QString program_limit_text() const { return program_limit_text_; }
+  /// Where the program's path and the move's pass within the workspace margin.
+  const std::vector<NearStretch>& program_near() const { return plot_.near; }
+  const std::vector<NearStretch>& path_near() const { return path_near_; }
+  /// The margin legend's words: the nearest limit, or empty when nothing is near.
+  QString near_text() const;
+  /// The tooltip at `widget_point`: the limit near there on the path, or the view's help.
+  QString tooltip_at(const QPointF& widget_point) const;
   /// The planner's target and whether it is allowed; nothing to clear.
   void show_target(std::optional<Pose> target, bool allowed);
 
@@ -92,6 +107,7 @@ class MechanismView : public QWidget {
   QSize minimumSizeHint() const override { return {400, 220}; }
 
  protected:
+  bool event(QEvent* event) override;
   void paintEvent(QPaintEvent*) override;
   void wheelEvent(QWheelEvent* event) override;
   void mousePressEvent(QMouseEvent* event) override;
@@ -113,6 +129,8 @@ class MechanismView : public QWidget {
   void draw_planned_path(QPainter& p, const QTransform& w) const;
   /// The program's path coloured by what bounds its feed, and the legend with the shares.
   void draw_program_limits(QPainter& p, const QTransform& w) const;
+  /// The stretches within the workspace margin, as a band under the path.
+  void draw_near(QPainter& p, const QTransform& w, const std::vector<NearStretch>& near) const;
   /// One legend row at `at` (widget pixels): a title, then a line of colour per entry.
   void draw_limit_legend(QPainter& p, QPointF at, const QString& title,
                          const std::vector<std::pair<QColor, QString>>& entries) const;
@@ -127,6 +145,7 @@ class MechanismView : public QWidget {
   void refresh_backdrop(const QTransform& w);
 
   Machine machine_;
+  WorkspaceMargin near_;
   WorkspaceMap workspace_;
   QElapsedTimer workspace_clock_;
   QImage backdrop_;
@@ -136,6 +155,8 @@ class MechanismView : public QWidget {
   bool live_ = false;
   std::vector<Pose> path_;
   std::vector<LimitRun> path_runs_;
+  std::vector<FeedLimit> path_limits_;
+  std::vector<NearStretch> path_near_;
   std::vector<LimitRun> program_runs_;
   std::array<double, kFeedLimits> program_shares_{};
   QString program_limit_text_;

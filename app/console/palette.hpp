@@ -24,6 +24,8 @@ inline QColor strategy_color(int strategy) {
   return colors[strategy % 3];
 }
 inline QColor limit_color() { return QColor(190, 0, 0); }
+/// The planned path within a workspace margin (path_margins.hpp): a band under the path.
+inline QColor near_limit_color() { return QColor(230, 0, 180); }
 /// What bounds a fastest move's feed at a point of its path (mechanism view, Move tab).
 inline QColor feed_limit_color(FeedLimit limit) {
   switch (limit) {

@@ -169,6 +169,7 @@ void describe_feed(ProgramCheck& check, const Program& program, const MachineCon
   check.feed = feed_along_path(program, check.segments, program_planning(config, offsets));
   check.limits =
       check.time_optimal ? program_feed_limits(program, check.runs) : ProgramFeedLimits{};
+  check.near = near_stretches(config.machine, config.near, check.segments);
 }
 
 ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
@@ -483,6 +484,7 @@ void ProgramPanel::on_checked() {
       plot.refused_pose = c.verdict.pose;
     }
     plot.limits = c.limits;
+    plot.near = c.near;
     emit backplotChanged(plot);
   }
   feed_plot_->show_feed(c.feed, c.time_optimal, c.limits);
@@ -493,8 +495,9 @@ void ProgramPanel::on_checked() {
   }
   view_->show_error(0, 0);
   error_.clear();
+  const NearStretch* near = nearest(c.near);
   show_ok(QString("Ready%1: %2 segments, %3 s%7 from %4; peak drive speed %5 m/s, force %6 N "
-                  "(predicted)%8.")
+                  "(predicted)%8%9.")
               .arg(from_line_text())
               .arg(c.segments.size())
               .arg(c.duration_s, 0, 'f', 2)
@@ -504,7 +507,11 @@ void ProgramPanel::on_checked() {
               .arg(c.time_optimal ? " at the time-optimal feed" : "")
               .arg(c.limits.empty()
                        ? QString()
-                       : "; the feed is " + describe_limit_shares(length_limit_shares(c.limits))));
+                       : "; the feed is " + describe_limit_shares(length_limit_shares(c.limits)))
+              .arg(near ? QString("; within the workspace margin at line %1: %2")
+                              .arg(near->line)
+                              .arg(near->what)
+                        : QString()));
   checked_start_ = from;
   checked_ = std::move(c);
   update_buttons();

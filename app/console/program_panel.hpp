@@ -24,6 +24,7 @@
 #include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_along_path.hpp"
+#include "path_margins.hpp"
 #include "program_feed_limits.hpp"
 
 class QCheckBox;
@@ -49,10 +50,11 @@ struct ProgramCheck {
   std::vector<bool> rapid;        ///< per segment: from a G0 line
   double duration_s = 0.0;
   PlanVerdict verdict;
-  bool time_optimal = false;  ///< planned at the time-optimal feed
-  std::vector<FeedRun> runs;  ///< then: the feed plans it was made from
-  FeedAlongPath feed;         ///< programmed and planned feed along the path (describe_feed)
-  ProgramFeedLimits limits;   ///< time-optimal: what binds along the path (describe_feed)
+  bool time_optimal = false;      ///< planned at the time-optimal feed
+  std::vector<FeedRun> runs;      ///< then: the feed plans it was made from
+  FeedAlongPath feed;             ///< programmed and planned feed along the path (describe_feed)
+  ProgramFeedLimits limits;       ///< time-optimal: what binds along the path (describe_feed)
+  std::vector<NearStretch> near;  ///< where the path passes within the workspace margin (likewise)
 };
 
 /// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
@@ -64,7 +66,8 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
                             const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
 
 /// Adds to `check` (of `program`, made by plan_and_check) what the Program tab draws of it: the
-/// feed along its path and, at the time-optimal feed, what bounds it where.
+/// feed along its path, at the time-optimal feed what bounds it where, and where the path
+/// passes within the configuration's margin of a workspace limit.
 void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
                    const WorkOffsets& offsets = {});
 

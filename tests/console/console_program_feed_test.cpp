@@ -29,6 +29,7 @@
 #include "console_widgets.hpp"
 #include "feed_limits.hpp"
 #include "mechanism_view.hpp"
+#include "palette.hpp"
 #include "program_feed_plot.hpp"
 #include "program_panel.hpp"
 #include "qt_test_app.hpp"
@@ -288,6 +289,73 @@ TEST(ProgramFeed, TheBackplotIsColouredByThePlansLimits) {
   }
   const auto shares = length_limit_shares(limits);
   for (std::size_t l = 0; l < kFeedLimits; ++l) EXPECT_NEAR(strip_share[l], shares[l], 1e-3) << l;
+}
+
+// Out to 11 mm from the start of drive 1's stroke and back: at y = −500 mm, θ = 0, drive 1
+// is at q1 = x − d − √(L² − 0.5²), 0 at x = 779.2 mm; the shipped margin is 20 mm.
+constexpr const char* kPastAStrokeEnd =
+    "G17 G21 G90 G61\n"
+    "G1 X1000 Y-500 C0 F3000\n"
+    "G1 X790 Y-500 F3000\n"
+    "G1 X1000 Y-500 F3000\n"
+    "G1 X1200 Y-600 F3000\n"
+    "M2\n";
+
+TEST(ProgramFeed, TheBackplotMarksWhereThePathPassesWithinTheWorkspaceMargin) {
+  qt_app();
+  const MachineConfig config = load_machine_config(kShippedConfig);
+  ASSERT_EQ(config.near.stroke, 0.020);
+  const double q1_zero = config.machine.geometry.half_width +
+                         std::sqrt(std::pow(config.machine.geometry.arm_length[0], 2) - 0.25);
+  for (const bool time_optimal : {false, true}) {
+    SCOPED_TRACE(time_optimal ? "time-optimal feed" : "programmed feed");
+    Tab tab(config);
+    tab.time_optimal(time_optimal);
+    ASSERT_TRUE(tab.panel.load_text(kPastAStrokeEnd, "past-a-stroke-end.ngc"));
+    ASSERT_TRUE(tab.checked());
+    ASSERT_TRUE(tab.panel.error_text().isEmpty()) << tab.panel.error_text().toStdString();
+
+    // One stretch, out to the turn and back, bound by drive 1's stroke, nowhere else.
+    const std::vector<NearStretch>& near = tab.view.program_near();
+    ASSERT_EQ(near.size(), 1u);
+    const NearStretch& s = near.front();
+    EXPECT_EQ(s.limit, NearLimit::stroke);
+    EXPECT_EQ(s.line, 3);
+    EXPECT_NEAR(s.used, 1.0 - (0.790 - q1_zero) / 0.020, 1e-6);
+    for (const Pose& x : s.points) {
+      EXPECT_LT(x.x(), q1_zero + 0.020 + 0.0011) << "beyond the margin and one step";
+      EXPECT_NEAR(x.y(), -0.5, 1e-9);
+    }
+    EXPECT_TRUE(tab.view.near_text().contains("drive 1 10.8 mm from the end of its stroke"))
+        << tab.view.near_text().toStdString();
+    EXPECT_TRUE(tab.panel.status_text().contains("within the workspace margin at line 3"))
+        << tab.panel.status_text().toStdString();
+
+    // On the drawing: the margin's colour around those points, none elsewhere on the path.
+    tab.view.resize(1000, 520);
+    tab.view.fit_program();
+    const QImage image = tab.view.grab().toImage();
+    std::vector<QPointF> at;
+    for (const Pose& x : s.points) at.push_back(tab.view.to_widget(x.head<2>()));
+    QRectF around;  // the whole program's path on the drawing
+    for (const Pose& x : {Pose(0.95, -0.5, 0.0), Pose(0.79, -0.5, 0.0), Pose(1.2, -0.6, 0.0)})
+      around |= QRectF(tab.view.to_widget(x.head<2>()), QSizeF(1, 1));
+    around.adjust(-12, -12, 12, 12);
+    int marked = 0, astray = 0;
+    for (int py = static_cast<int>(around.top()); py < around.bottom(); ++py)
+      for (int px = static_cast<int>(around.left()); px < around.right(); ++px) {
+        if (QColor(image.pixel(px, py)) != near_limit_color()) continue;
+        double d = 1e9;
+        for (const QPointF& p : at) d = std::min(d, QLineF(p, QPointF(px, py)).length());
+        ++(d <= 8.0 ? marked : astray);
+      }
+    EXPECT_GT(marked, 40) << "the stretch is drawn in the margin's colour";
+    EXPECT_EQ(astray, 0) << "and nothing else is";
+    EXPECT_TRUE(tab.view.tooltip_at(at[at.size() / 2]).contains("drive 1"))
+        << tab.view.tooltip_at(at[at.size() / 2]).toStdString();
+    EXPECT_FALSE(tab.view.tooltip_at(tab.view.to_widget(Eigen::Vector2d(1.1, -0.55)))
+                     .contains("workspace margin"));
+  }
 }
 
 // The plans the backplot draws (FastestProgram::runs) are those the motion was made from:
