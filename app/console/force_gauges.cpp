@@ -56,7 +56,20 @@ ForceGauges::ForceGauges(double force_limit_N, QWidget* parent) : QWidget(parent
 
 void ForceGauges::show_forces(const std::array<double, 4>& force_N) {
   for (int d = 0; d < 4; ++d) {
-    thermo_[d]->setValue(std::abs(force_N[d]));
+    QwtThermo* t = thermo_[d];
+    // The level to a pixel of the pipe (QwtThermo repaints on any change of its value); the
+    // pipe is shorter than the widget, so a pixel of the widget is finer than one of the pipe.
+    const double range = t->upperBound() - t->lowerBound();
+    const double per_pixel = range / std::max(1, t->height());
+    const double force = std::abs(force_N[d]);
+    double level = std::round(force / per_pixel) * per_pixel;
+    // Never on the wrong side of the alarm level for the sake of a pixel.
+    const double alarm = t->alarmLevel();
+    level = force >= alarm ? std::max(level, alarm) : std::min(level, std::nextafter(alarm, 0.0));
+    if (level != t->value()) {
+      t->setValue(level);
+      ++pipe_changes_;
+    }
     const QString magnitude = fixed(std::abs(force_N[d]), 0);
     value_[d]->setText(magnitude == "0" ? magnitude : (force_N[d] < 0 ? "−" : "+") + magnitude);
   }

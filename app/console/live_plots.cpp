@@ -70,9 +70,8 @@ LivePlots::LivePlots(double force_limit_N, double period_s, QWidget* parent)
   timer_ = new QTimer(this);
   timer_->setInterval(30);
   connect(timer_, &QTimer::timeout, this, [this] {
-    if (dirty_ && !paused_ && isVisible()) redraw();
-  });
-  timer_->start();
+    if (dirty_ && !paused_) redraw();
+  });  // started while shown: no wake-ups behind the comparison tab
   connect(window_, &QDoubleSpinBox::valueChanged, this, [this] {
     dirty_ = true;
     redraw();
@@ -83,6 +82,16 @@ LivePlots::LivePlots(double force_limit_N, double period_s, QWidget* parent)
 }
 
 LivePlots::~LivePlots() = default;
+
+void LivePlots::showEvent(QShowEvent* event) {
+  timer_->start();
+  QWidget::showEvent(event);
+}
+
+void LivePlots::hideEvent(QHideEvent* event) {
+  timer_->stop();
+  QWidget::hideEvent(event);
+}
 
 void LivePlots::append(const PlotSample& s) {
   history_.append(s);

@@ -48,6 +48,10 @@ class LivePlots : public QWidget {
   /// Puts `w` in the row of controls above the plots (after Pause).
   void add_control(QWidget* w);
 
+ protected:
+  void showEvent(QShowEvent* event) override;
+  void hideEvent(QHideEvent* event) override;
+
  private:
   void apply_pause(bool paused);
   void redraw_chart(StripChart* chart);

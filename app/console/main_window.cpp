@@ -367,6 +367,8 @@ void MainWindow::refresh_views() {
   mechanism_->show_state(from_wire(s.measured), from_wire(s.drive_position), from_wire(s.desired));
   program_->show_motion(s.feed, std::hypot(s.desired_velocity[0], s.desired_velocity[1]),
                         link_.status().spindle_on, link_.status().spindle_rpm);
+  // At the display rate, not each status (100 a second): its pose changes with every one.
+  if (link_.connected()) work_offsets_->show_status(link_.status());
 }
 
 void MainWindow::on_status() {
@@ -376,7 +378,6 @@ void MainWindow::on_status() {
   planner_->set_strategy(s.strategy, s.preload);
   program_->set_strategy(s.strategy, s.preload);
   program_->set_work_offsets(s.work_offsets);
-  work_offsets_->show_status(s);
   program_->show_progress(s.program_line, s.program);
   program_->show_queue(s);
   program_->show_feed_limit(s.feed_limit);

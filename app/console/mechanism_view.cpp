@@ -72,6 +72,13 @@ std::vector<LimitRun> limit_and_rapid_runs(const ProgramFeedLimits& l) {
   return runs;
 }
 
+/// Some point of `a` is half a pixel or more from where it is in `b`.
+bool moved_half_a_pixel(const std::vector<QPointF>& a, const std::vector<QPointF>& b) {
+  if (a.size() != b.size()) return true;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::max(std::abs(a[i].x() - b[i].x()), std::abs(a[i].y() - b[i].y())) >= 0.5) return true;
+  return false;
+}
 double distance_to_segment(const QPointF& p, const QPointF& a, const QPointF& b) {
   const QPointF ab = b - a;
   const double len2 = QPointF::dotProduct(ab, ab);
@@ -312,17 +319,59 @@ void MechanismView::mouseReleaseEvent(QMouseEvent* event) {
 void MechanismView::mouseDoubleClickEvent(QMouseEvent*) { reset_view(); }
 
 void MechanismView::show_state(const Pose& measured, const DrivePositions& q, const Pose& desired) {
+  const bool was_live = live_;
   measured_ = measured;
   q_ = q;
   desired_ = desired;
   live_ = true;
-  update();
+  std::vector<QPointF> at = state_drawn_at();
+  QString text = readout();
+  // The workspace map follows θ (refresh_backdrop): a turn repaints the whole view.
+  if (!was_live || moved_half_a_pixel(at, drawn_at_)) {
+    drawn_at_ = std::move(at);
+    drawn_readout_ = std::move(text);
+    ++state_repaints_;
+    update();
+  } else if (text != drawn_readout_) {
+    drawn_readout_ = std::move(text);
+    ++readout_repaints_;
+    update(readout_band());
+  }
 }
 
 void MechanismView::show_no_state() {
   live_ = false;
+  drawn_at_.clear();
   update();
 }
+
+std::vector<QPointF> MechanismView::state_drawn_at() const {
+  const QTransform w = world_to_widget();
+  std::vector<QPointF> at;
+  at.reserve(16);
+  auto add = [&](double x, double y) { at.push_back(w.map(QPointF(x, y))); };
+  for (const Pose* x : {&measured_, &desired_}) {
+    const ArmJoints b = arm_joints(machine_.geometry, *x);
+    add(b.b12.x(), b.b12.y());
+    add(b.b34.x(), b.b34.y());
+    add(x->x(), x->y());
+    add(x->x() - 0.05 * std::sin(x->z()), x->y() + 0.05 * std::cos(x->z()));  // the angle mark
+  }
+  for (int d = 0; d < kDrives; ++d) add(q_[d], 0.0);
+  // Not pixels: whether the desired nacelle is drawn (only while the measured one lags it
+  // visibly), and θ in degrees, which the workspace map follows.
+  at.emplace_back((desired_ - measured_).head<2>().norm() > 0.002 ? 1.0 : 0.0,
+                  degrees(measured_.z()));
+  return at;
+}
+
+QString MechanismView::readout() const {
+  return QString("x %1 mm   y %2 mm   θ %3°%4")
+      .arg(fixed(measured_.x() * 1000.0, 1), fixed(measured_.y() * 1000.0, 1),
+           fixed(degrees(measured_.z()), 1), live_ ? "" : "   (no live data)");
+}
+
+QRect MechanismView::readout_band() const { return QRect(8, 2, width() / 2, 20); }
 
 void MechanismView::show_path(std::vector<Pose> path, std::vector<FeedLimit> limits) {
   if (path == path_ && limits == path_limits_) return;  // as drawn: nothing to redraw
@@ -370,7 +419,7 @@ void MechanismView::draw_nacelle(QPainter& p, const QTransform& w, const Pose& x
   p.drawEllipse(c, 4, 4);
 }
 
-void MechanismView::refresh_backdrop(const QTransform& w) {
+bool MechanismView::refresh_backdrop(const QTransform& w) {
   // The map at most every 1.2 s while θ sweeps: every 0.4 s it took ~10 % of the console's
   // CPU following moves (perf), for a shaded area that moves little in 0.4 s.
   constexpr qint64 kMinInterval_ms = 1200;
@@ -383,9 +432,10 @@ void MechanismView::refresh_backdrop(const QTransform& w) {
       changed = true;
     }
   }
-  if (!changed) return;
+  if (!changed) return false;
 
-  backdrop_ = QImage(size(), QImage::Format_ARGB32_Premultiplied);
+  // Opaque (and so is composed_, a copy of it): each frame copies it rather than blends it.
+  backdrop_ = QImage(size(), QImage::Format_RGB32);
   backdrop_.fill(palette().color(QPalette::Base));
   QPainter p(&backdrop_);
   p.setRenderHint(QPainter::Antialiasing);
@@ -448,19 +498,21 @@ void MechanismView::refresh_backdrop(const QTransform& w) {
   p.drawText(QRectF(8, 2, width() - 16, 20), Qt::AlignRight | Qt::AlignVCenter,
              QString("green: where the centre may go at θ = %1°")
                  .arg(fixed(degrees(workspace_.theta()), 0)));
+  return true;
 }
 
-void MechanismView::refresh_backplot(const QTransform& w) {
+bool MechanismView::refresh_backplot(const QTransform& w) {
   constexpr qint64 kMinInterval_ms = 250;
   if (plot_.segments.empty() && path_.size() < 2) {
+    const bool had = !backplot_image_.isNull();
     backplot_image_ = QImage();
-    return;
+    return had;
   }
   const bool progressed =
       done_ != backplot_done_ &&
       (!backplot_clock_.isValid() || backplot_clock_.elapsed() >= kMinInterval_ms ||
        done_ == plot_.segments.size() || done_ == 0);
-  if (!backplot_dirty_ && backplot_image_.size() == size() && !progressed) return;
+  if (!backplot_dirty_ && backplot_image_.size() == size() && !progressed) return false;
   backplot_dirty_ = false;
   backplot_done_ = done_;
   backplot_clock_.start();
@@ -522,6 +574,7 @@ void MechanismView::refresh_backplot(const QTransform& w) {
     p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
     p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
   }
+  return true;
 }
 
 void MechanismView::draw_near(QPainter& p, const QTransform& w,
@@ -645,13 +698,16 @@ void MechanismView::draw_line_path(QPainter& p, const QTransform& w, int line,
   p.drawPath(path);
 }
 
-void MechanismView::paintEvent(QPaintEvent*) {
+void MechanismView::paintEvent(QPaintEvent* event) {
   const QTransform w = world_to_widget();
-  refresh_backdrop(w);  // grid, workspace, rails: redrawn only when they change
-  refresh_backplot(w);  // the program's path: likewise
+  const bool backdrop = refresh_backdrop(w);  // grid, workspace, rails: when they change
+  const bool backplot = refresh_backplot(w);  // the program's path: likewise
+  if (backdrop || backplot || composed_.size() != size()) {
+    composed_ = backdrop_.copy();
+    if (!backplot_image_.isNull()) QPainter(&composed_).drawImage(0, 0, backplot_image_);
+  }
   QPainter p(this);
-  p.drawImage(0, 0, backdrop_);
-  if (!backplot_image_.isNull()) p.drawImage(0, 0, backplot_image_);
+  p.drawImage(event->rect(), composed_, event->rect());
   p.setRenderHint(QPainter::Antialiasing);
   QFont small = font();
   small.setPointSize(8);
@@ -700,12 +756,7 @@ void MechanismView::paintEvent(QPaintEvent*) {
   QFont text = font();
   text.setPointSize(10);
   p.setFont(text);
-  const QRectF band(8, 2, width() - 16, 20);
-  const QString readout =
-      QString("x %1 mm   y %2 mm   θ %3°%4")
-          .arg(fixed(measured_.x() * 1000.0, 1), fixed(measured_.y() * 1000.0, 1),
-               fixed(degrees(measured_.z()), 1), live_ ? "" : "   (no live data)");
-  p.drawText(band, Qt::AlignLeft | Qt::AlignVCenter, readout);
+  p.drawText(readout_band(), Qt::AlignLeft | Qt::AlignVCenter, readout());
 }
 
 }  // namespace archi::console

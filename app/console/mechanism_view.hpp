@@ -15,6 +15,7 @@
 #include <QImage>
 #include <QWidget>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -56,8 +57,12 @@ class MechanismView : public QWidget {
   explicit MechanismView(const Machine& machine, const WorkspaceMargin& near = {},
                          QWidget* parent = nullptr);
 
-  /// The live state: measured pose, encoder positions, desired pose.
+  /// The live state: measured pose, encoder positions, desired pose. Repaints only what moved
+  /// by half a pixel or more (the readout alone if only its figures changed).
   void show_state(const Pose& measured, const DrivePositions& q, const Pose& desired);
+  /// Repaints asked for by show_state: of the whole view, and of the readout alone.
+  std::uint64_t state_repaints() const { return state_repaints_; }
+  std::uint64_t readout_repaints() const { return readout_repaints_; }
   /// Nothing live (no core): the nacelle is drawn greyed at its last pose.
   void show_no_state();
   /// The planned path of the nacelle's centre (poses in m, rad); empty to clear. `limits`, one
@@ -122,8 +127,8 @@ class MechanismView : public QWidget {
 
  private:
   /// The backplot layer (the program's path), drawn again only when it changes: size, zoom,
-  /// pan, program, the part run (at most 4 times a second).
-  void refresh_backplot(const QTransform& w);
+  /// pan, program, the part run (at most 4 times a second). Whether it changed.
+  bool refresh_backplot(const QTransform& w);
   void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
   /// The planned move's path: dashed, or in coloured runs with their legend.
   void draw_planned_path(QPainter& p, const QTransform& w) const;
@@ -135,14 +140,18 @@ class MechanismView : public QWidget {
   void draw_limit_legend(QPainter& p, QPointF at, const QString& title,
                          const std::vector<std::pair<QColor, QString>>& entries) const;
   void view_changed();
+  /// Where the live state is drawn (widget pixels): what show_state compares.
+  std::vector<QPointF> state_drawn_at() const;
+  QString readout() const;
+  QRect readout_band() const;
   QTransform world_to_widget() const;
   void draw_nacelle(QPainter& p, const QTransform& w, const Pose& x, const QColor& color,
                     bool solid) const;
 
   /// What does not move (grid, workspace shading, rails, strokes), drawn once into an image:
   /// again when the size changes, or when θ moved and the workspace map was recomputed (at
-  /// most a few times a second: θ sweeps fast during a move).
-  void refresh_backdrop(const QTransform& w);
+  /// most a few times a second: θ sweeps fast during a move). Whether it changed.
+  bool refresh_backdrop(const QTransform& w);
 
   Machine machine_;
   WorkspaceMargin near_;
@@ -153,6 +162,9 @@ class MechanismView : public QWidget {
   Pose desired_;
   DrivePositions q_;
   bool live_ = false;
+  std::vector<QPointF> drawn_at_;  ///< state_drawn_at() when the view was last asked to repaint
+  QString drawn_readout_;
+  std::uint64_t state_repaints_ = 0, readout_repaints_ = 0;
   std::vector<Pose> path_;
   std::vector<LimitRun> path_runs_;
   std::vector<FeedLimit> path_limits_;
@@ -169,6 +181,9 @@ class MechanismView : public QWidget {
   bool was_running_ = false;
   int highlighted_line_ = 0;
   QImage backplot_image_;
+  /// The backdrop with the backplot layer over it: each frame copies the part repainted of
+  /// one opaque image rather than blend a transparent layer the size of the view.
+  QImage composed_;
   bool backplot_dirty_ = true;
   std::size_t backplot_done_ = 0;  ///< done_ when the layer was drawn
   QElapsedTimer backplot_clock_;

@@ -145,6 +145,17 @@ Pose MovePlanner::target() const {
   return Pose(x_->value() / 1000.0, y_->value() / 1000.0, radians(theta_->value()));
 }
 
+bool MovePlanner::Inputs::operator==(const Inputs& o) const {
+  return start == o.start && goal == o.goal && duration_s == o.duration_s && profile == o.profile &&
+         fastest == o.fastest && strategy == o.strategy && preload_N == o.preload_N;
+}
+
+const MovePlanner::Checked* MovePlanner::remembered(const Inputs& inputs) const {
+  for (const auto& [known, result] : remembered_)
+    if (known == inputs) return &result;
+  return nullptr;
+}
+
 void MovePlanner::set_start(const Pose& setpoint) {
   if ((setpoint - start_).cwiseAbs().maxCoeff() < 1e-7) return;
   start_ = setpoint;
@@ -231,6 +242,17 @@ void MovePlanner::revalidate() {
   for (int i = 0; i <= kPreviewPoints; ++i)
     path.push_back(sample(segment, segment.duration * i / kPreviewPoints).pose);
 
+  Check check{{start_, goal, segment.duration, profile, fastest, config_.control.strategy,
+               config_.control.preload},
+              generation_,
+              segment,
+              fastest,
+              goal,
+              std::move(path)};
+  if (const Checked* known = remembered(check.inputs)) {
+    show_checked(check, *known);  // checked before: the same verdict, at once
+    return;
+  }
   // The whole path against workspace, drive speeds and forces: in the background.
   checking_ = true;
   verdict_->setText(fastest ? QString("Planning the fastest motion along the path within the "
@@ -239,8 +261,7 @@ void MovePlanner::revalidate() {
                                       "speeds and forces…")
                                   .arg(segment.duration, 0, 'f', 3));
   go_->setEnabled(false);
-  emit previewChanged(path, {}, goal, false);
-  Check check{generation_, segment, fastest, goal, std::move(path)};
+  emit previewChanged(check.path, {}, goal, false);
   if (watcher_.isRunning()) {
     queued_ = std::move(check);  // started when the running one ends
   } else {
@@ -250,6 +271,7 @@ void MovePlanner::revalidate() {
 
 void MovePlanner::launch(Check check) {
   running_ = std::move(check);
+  ++checks_run_;
   watcher_.setFuture(QtConcurrent::run([machine = config_.machine, control = config_.control,
                                         smoothing = config_.path.smoothing_time,
                                         segment = running_.segment, fastest = running_.fastest] {
@@ -278,14 +300,20 @@ void MovePlanner::refuse(const QString& why, const std::vector<Pose>& path, cons
 
 void MovePlanner::on_checked() {
   const Checked result = watcher_.result();
-  const PlanVerdict& v = result.verdict;
   const Check done = std::move(running_);
+  remembered_.emplace_front(done.inputs, result);
+  if (remembered_.size() > kRemembered) remembered_.pop_back();
   if (queued_) {
     launch(std::move(*queued_));
     queued_.reset();
   }
+  show_checked(done, result);
+}
+
+void MovePlanner::show_checked(const Check& done, const Checked& result) {
   if (done.generation != generation_) return;  // what is typed has changed since
   checking_ = false;
+  const PlanVerdict& v = result.verdict;
   const Segment& segment = done.segment;
   if (!result.feed_error.empty()) {
     refuse("no feed can follow this path: " + qt_text(result.feed_error), done.path, done.goal);

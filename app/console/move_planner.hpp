@@ -4,10 +4,13 @@
 // whole path against workspace, drive speeds and forces, exactly as the core will check it)
 // and previewed before Go. The path check, or the fastest motion's planning
 // (motion/fastest_motion.hpp), runs in the background (a 600 s move takes the check over a
-// second): Go waits for it, and a result is shown only if it still matches what is typed.
+// second): Go waits for it, and a result is shown only if it still matches what is typed. The
+// verdicts of the last few inputs are kept: the machine at rest again where it was before (a
+// move back and forth) is not checked again.
 #include <QFutureWatcher>
 #include <QWidget>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +63,8 @@ class MovePlanner : public QWidget {
   QString verdict() const;
   /// The path check of what is typed is still running.
   bool checking() const { return checking_; }
+  /// Checks run in the background so far (one per input not checked before).
+  std::uint64_t checks_run() const { return checks_run_; }
   QPushButton* go_button() const { return go_; }
   void set_commands_enabled(bool on);
 
@@ -74,7 +79,18 @@ class MovePlanner : public QWidget {
   void checked();
 
  private:
+  /// What a check's verdict depends on.
+  struct Inputs {
+    Pose start, goal;
+    double duration_s = 0.0;
+    Profile profile = Profile::sine_ramp;
+    bool fastest = false;
+    Strategy strategy = Strategy::min_infinity;
+    double preload_N = 0.0;
+    bool operator==(const Inputs& o) const;
+  };
   struct Check {
+    Inputs inputs;
     std::uint64_t generation = 0;
     Segment segment;  ///< the move; for a fastest one, its path (duration and law ignored)
     bool fastest = false;
@@ -91,6 +107,10 @@ class MovePlanner : public QWidget {
   void revalidate();
   void launch(Check check);
   void on_checked();
+  /// Shows `result`, the verdict on `done`, if what is typed is still what was checked.
+  void show_checked(const Check& done, const Checked& result);
+  /// The verdict kept for `inputs`, or nullptr.
+  const Checked* remembered(const Inputs& inputs) const;
   void accept_fastest(const Check& done, const FastestMotion& motion);
   void refuse(const QString& why, const std::vector<Pose>& path, const Pose& goal);
   Pose target() const;
@@ -103,6 +123,9 @@ class MovePlanner : public QWidget {
   bool checking_ = false;
   Check running_;                ///< the check in the background
   std::optional<Check> queued_;  ///< the newest one asked for while another ran
+  static constexpr std::size_t kRemembered = 4;
+  std::deque<std::pair<Inputs, Checked>> remembered_;  ///< the newest first
+  std::uint64_t checks_run_ = 0;
   QFutureWatcher<Checked> watcher_;
   QDoubleSpinBox* x_ = nullptr;
   QDoubleSpinBox* y_ = nullptr;

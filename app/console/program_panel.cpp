@@ -423,10 +423,34 @@ bool ProgramPanel::load_text(const QString& text, const QString& name) {
   return finish_load(read_and_parse({}, std::move(utf8), never, permille));
 }
 
+bool ProgramPanel::Inputs::operator==(const Inputs& o) const {
+  return program == o.program && from_line == o.from_line && start == o.start &&
+         strategy == o.strategy && preload_N == o.preload_N && feed == o.feed &&
+         offsets == o.offsets;
+}
+
+ProgramPanel::Inputs ProgramPanel::inputs() const {
+  return {program_generation_,
+          from_line_,
+          start_,
+          config_.control.strategy,
+          config_.control.preload,
+          config_.path.feed_planning,
+          offsets_};
+}
+
 void ProgramPanel::recheck() {
   checked_.reset();
   if (!parsed_) return;
   ++generation_;
+  const Inputs now = inputs();
+  for (const auto& [known, result] : remembered_) {
+    if (!(known == now)) continue;
+    if (wanted_generation_) wanted_generation_->store(generation_);  // one under way is stale
+    queued_ = false;
+    show_checked(result, start_);  // checked before: the same result, at once
+    return;
+  }
   checking_ = true;
   status_->setText(QString("Checking the program%1 from %2 against the workspace, drive speeds "
                            "and forces…")
@@ -446,6 +470,8 @@ void ProgramPanel::recheck() {
 void ProgramPanel::start_check() {
   if (!wanted_generation_) wanted_generation_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   wanted_generation_->store(generation_);
+  running_inputs_ = inputs();
+  ++checks_run_;
   auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
               offsets = offsets_, wanted = wanted_generation_, mine = generation_] {
     return check_from_line(*program, line, start, config, offsets, Drawn::yes,
@@ -465,6 +491,7 @@ void ProgramPanel::on_checked() {
   ProgramCheck c = watcher_.result();
   const std::uint64_t done = running_generation_;
   const Pose from = running_start_;
+  const Inputs checked_inputs = running_inputs_;
   if (queued_) {
     queued_ = false;
     if (parsed_) {
@@ -474,6 +501,14 @@ void ProgramPanel::on_checked() {
     }
   }
   if (done != generation_) return;  // the program, its start or the strategy changed since
+  if (c.segments.size() <= kRememberedSegments) {  // not cancelled: it is of generation_
+    remembered_.emplace_front(checked_inputs, c);
+    if (remembered_.size() > 2) remembered_.pop_back();
+  }
+  show_checked(std::move(c), from);
+}
+
+void ProgramPanel::show_checked(ProgramCheck c, const Pose& from) {
   checking_ = false;
   {
     Backplot plot;

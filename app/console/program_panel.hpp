@@ -11,6 +11,7 @@
 #include <QWidget>
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -150,6 +151,10 @@ class ProgramPanel : public QWidget {
   QPushButton* resume_button() const { return resume_; }
   QPushButton* stop_button() const { return stop_; }
   QPushButton* run_from_button() const { return run_from_; }
+  /// Checks run in the background so far: one per input not checked before (the results
+  /// of the last two, of programs up to kRememberedSegments, are kept and shown at once).
+  std::uint64_t checks_run() const { return checks_run_; }
+  static constexpr std::size_t kRememberedSegments = 20000;
 
  signals:
   void startRequested();
@@ -175,6 +180,20 @@ class ProgramPanel : public QWidget {
   /// Runs the check of generation_ from start_ (cancelled once generation_ moves on).
   void start_check();
   void on_checked();
+  /// Shows the check of the loaded program from `from`.
+  void show_checked(ProgramCheck c, const Pose& from);
+  /// What a check's result depends on.
+  struct Inputs {
+    std::uint64_t program = 0;  ///< program_generation_
+    int from_line = 0;
+    Pose start;
+    Strategy strategy = Strategy::min_infinity;
+    double preload_N = 0.0;
+    FeedPlanning feed = FeedPlanning::programmed;
+    WorkOffsets offsets;
+    bool operator==(const Inputs& o) const;
+  };
+  Inputs inputs() const;
   /// Forgets the loaded program and any load or check under way; a new one is coming.
   void begin_load(const QString& name);
   bool finish_load(LoadedProgram loaded);
@@ -197,6 +216,9 @@ class ProgramPanel : public QWidget {
   std::uint64_t generation_ = 0;  ///< of program, start and strategy; older checks are stale
   std::uint64_t running_generation_ = 0;
   Pose running_start_;
+  Inputs running_inputs_;
+  std::deque<std::pair<Inputs, ProgramCheck>> remembered_;  ///< the newest first, at most 2
+  std::uint64_t checks_run_ = 0;
   bool checking_ = false;
   bool queued_ = false;                  ///< a newer check is wanted when the running one ends
   std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok

@@ -15,6 +15,14 @@ WorkspaceMap::WorkspaceMap(const Machine& machine, const QRectF& region, double 
 
 bool WorkspaceMap::update(double theta_rad, double tolerance_rad) {
   if (valid() && std::abs(theta_rad - theta_) <= tolerance_rad) return false;
+  for (const Kept& k : kept_) {
+    if (std::abs(theta_rad - k.theta) > tolerance_rad) continue;
+    theta_ = k.theta;
+    allowed_ = k.allowed;
+    image_ = k.image;
+    return true;
+  }
+  ++computed_;
   theta_ = theta_rad;
   allowed_.assign(static_cast<std::size_t>(columns_ * rows_), false);
   auto at = [this](int c, int r) { return static_cast<std::size_t>(r * columns_ + c); };
@@ -38,6 +46,8 @@ bool WorkspaceMap::update(double theta_rad, double tolerance_rad) {
       image_.setPixel(c, r, border ? edge : inside);
     }
   }
+  kept_.push_front({theta_, allowed_, image_});
+  if (kept_.size() > kKept) kept_.pop_back();
   return true;
 }
 

@@ -7,6 +7,7 @@ find_package(Qt6 REQUIRED COMPONENTS Gui Test)
 
 archi_add_test(archi_console_unit_tests
   SOURCES decimation_test.cpp workspace_map_test.cpp live_plots_test.cpp path_margins_test.cpp
+          repaint_test.cpp
   LIBS archi_console_ui
   PROPERTIES ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 

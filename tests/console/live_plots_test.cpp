@@ -12,6 +12,7 @@
 
 #include <QCoreApplication>
 #include <QImage>
+#include <QTimer>
 #include <cmath>
 #include <map>
 
@@ -29,6 +30,30 @@ void feed(LivePlots& plots, double from_s, double to_s, double dt) {
     s.error_x_mm = 0.1 * std::cos(t);
     plots.append(s);
   }
+}
+
+// Behind another tab (its page hidden) the plots' frame timer stops: no wake-ups, no frames.
+TEST(LivePlots, ItsFrameTimerRunsOnlyWhileItIsShown) {
+  testing::qt_app();
+  const double dt = 0.0005;
+  QWidget page;
+  auto* plots = new LivePlots(750.0, dt, &page);
+  page.resize(800, 500);
+  const QList<QTimer*> timers = plots->findChildren<QTimer*>(Qt::FindDirectChildrenOnly);
+  ASSERT_EQ(timers.size(), 1);
+  QTimer* frames = timers.front();
+  EXPECT_FALSE(frames->isActive()) << "never shown";
+  page.show();
+  EXPECT_TRUE(frames->isActive());
+  page.hide();
+  EXPECT_FALSE(frames->isActive());
+  const std::uint64_t redraws = plots->redraws();
+  feed(*plots, 0.0, 1.0, dt);
+  testing::wait_until([] { return false; }, 100);
+  EXPECT_EQ(plots->redraws(), redraws);
+  page.show();
+  EXPECT_TRUE(frames->isActive());
+  EXPECT_TRUE(testing::wait_until([&] { return plots->redraws() > redraws; }, 2000));
 }
 
 TEST(LivePlots, FollowsTheNewestSamplesOverItsWindow) {

@@ -49,6 +49,37 @@ TEST(WorkspaceMap, RecomputesOnlyWhenTheAngleMoved) {
   EXPECT_EQ(map.image().height(), 45);
 }
 
+// Back and forth between two angles (the paper's move followed again and again): each end
+// is mapped once, and the map taken again is the one a new map of that angle makes.
+TEST(WorkspaceMap, AnAngleMappedBeforeIsNotMappedAgain) {
+  const Machine m;
+  const QRectF region(QPointF(0.0, -0.9), QPointF(2.0, 0.0));
+  WorkspaceMap map(m, region, 0.02);
+  auto same_as_a_new_map = [&](double theta) {
+    WorkspaceMap fresh(m, region, 0.02);
+    fresh.update(theta, 0.0);
+    if (map.image() != fresh.image()) return false;
+    for (double x = 0.01; x < 2.0; x += 0.02)
+      for (double y = -0.89; y < 0.0; y += 0.02)
+        if (map.allowed(x, y) != fresh.allowed(x, y)) return false;
+    return true;
+  };
+  ASSERT_TRUE(map.update(radians(90.0), radians(0.5)));
+  ASSERT_TRUE(map.update(0.0, radians(0.5)));
+  EXPECT_EQ(map.computed(), 2u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(map.update(radians(90.2), radians(0.5)));
+    EXPECT_NEAR(map.theta(), radians(90.0), 1e-12);
+    EXPECT_TRUE(same_as_a_new_map(radians(90.0)));
+    EXPECT_TRUE(map.update(radians(-0.3), radians(0.5)));
+    EXPECT_TRUE(same_as_a_new_map(0.0));
+  }
+  EXPECT_EQ(map.computed(), 2u);
+  EXPECT_TRUE(map.update(radians(45.0), radians(0.5)));
+  EXPECT_EQ(map.computed(), 3u);
+  EXPECT_TRUE(same_as_a_new_map(radians(45.0)));
+}
+
 TEST(WorkspaceMap, ThePapersMoveEndsAreInsideAndFlatArmsAreNot) {
   const Machine m;
   WorkspaceMap map(m, QRectF(QPointF(-0.1, -0.95), QPointF(2.2, 0.0)), 0.005);
