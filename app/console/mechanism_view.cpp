@@ -581,10 +581,17 @@ void MechanismView::draw_near(QPainter& p, const QTransform& w,
                               const std::vector<NearStretch>& near) const {
   p.setPen(QPen(near_limit_color(), 11.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin));
   for (const NearStretch& s : near) {
+    // A stretch is sampled every millimetre: points closer than half a pixel to the last one
+    // kept are dropped, or a long one (a program of many turns) takes the event loop for long.
     QPainterPath path;
-    path.moveTo(w.map(QPointF(s.points.front().x(), s.points.front().y())));
-    for (std::size_t i = 1; i < s.points.size(); ++i)
-      path.lineTo(w.map(QPointF(s.points[i].x(), s.points[i].y())));
+    QPointF last = w.map(QPointF(s.points.front().x(), s.points.front().y()));
+    path.moveTo(last);
+    for (std::size_t i = 1; i < s.points.size(); ++i) {
+      const QPointF b = w.map(QPointF(s.points[i].x(), s.points[i].y()));
+      if ((b - last).manhattanLength() < 0.5 && i + 1 < s.points.size()) continue;
+      path.lineTo(b);
+      last = b;
+    }
     if (s.points.size() == 1) path.lineTo(path.currentPosition());  // a dot, of the band's width
     p.drawPath(path);
   }
