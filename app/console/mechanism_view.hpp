@@ -5,13 +5,17 @@
 // program (G0 dashed, feeds solid, arcs as arcs, the part already run in green, the line
 // picked in the program view in orange). A planned fastest move's path, and a program planned
 // at the time-optimal feed, are coloured by what bounds the feed (palette.hpp:
-// feed_limit_color), with a legend (the program's with each limit's share of its path). Wheel
+// feed_limit_color), with a legend (the program's with each limit's share of its path). Where
+// the path (the program's or the move's) passes within the configuration's margin of a
+// workspace limit ([workspace] near_*) it is drawn over a magenta band, with a legend row that
+// names the nearest limit and a tooltip over the band that names it there. Wheel
 // zooms about the cursor, a drag pans, a double click or the ⌂ button resets; a click on the
 // path picks its program line.
 #include <QElapsedTimer>
 #include <QImage>
 #include <QWidget>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -21,6 +25,7 @@
 #include "archi/trajectory/feed_constraints.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_limits.hpp"
+#include "path_margins.hpp"
 #include "program_feed_limits.hpp"
 #include "workspace_map.hpp"
 
@@ -41,15 +46,23 @@ struct Backplot {
   /// (the programmed feed): rapid and feed colours. The part run is then grey, not green:
   /// green is the programmed feed's colour.
   ProgramFeedLimits limits;
+  /// Where the path passes within the workspace margin (near_stretches of `segments`).
+  std::vector<NearStretch> near;
 };
 
 class MechanismView : public QWidget {
   Q_OBJECT
  public:
-  explicit MechanismView(const Machine& machine, QWidget* parent = nullptr);
+  /// `near`: how near a workspace limit the path is marked.
+  explicit MechanismView(const Machine& machine, const WorkspaceMargin& near = {},
+                         QWidget* parent = nullptr);
 
-  /// The live state: measured pose, encoder positions, desired pose.
+  /// The live state: measured pose, encoder positions, desired pose. Repaints only what moved
+  /// by half a pixel or more (the readout alone if only its figures changed).
   void show_state(const Pose& measured, const DrivePositions& q, const Pose& desired);
+  /// Repaints asked for by show_state: of the whole view, and of the readout alone.
+  std::uint64_t state_repaints() const { return state_repaints_; }
+  std::uint64_t readout_repaints() const { return readout_repaints_; }
   /// Nothing live (no core): the nacelle is drawn greyed at its last pose.
   void show_no_state();
   /// The planned path of the nacelle's centre (poses in m, rad); empty to clear. `limits`, one
@@ -62,6 +75,13 @@ class MechanismView : public QWidget {
   const std::vector<LimitRun>& program_limit_runs() const { return program_runs_; }
   /// The legend's words for them ("bound by the drive force over 40 % of the path, …").
   QString program_limit_text() const { return program_limit_text_; }
+  /// Where the program's path and the move's pass within the workspace margin.
+  const std::vector<NearStretch>& program_near() const { return plot_.near; }
+  const std::vector<NearStretch>& path_near() const { return path_near_; }
+  /// The margin legend's words: the nearest limit, or empty when nothing is near.
+  QString near_text() const;
+  /// The tooltip at `widget_point`: the limit near there on the path, or the view's help.
+  QString tooltip_at(const QPointF& widget_point) const;
   /// The planner's target and whether it is allowed; nothing to clear.
   void show_target(std::optional<Pose> target, bool allowed);
 
@@ -92,6 +112,7 @@ class MechanismView : public QWidget {
   QSize minimumSizeHint() const override { return {400, 220}; }
 
  protected:
+  bool event(QEvent* event) override;
   void paintEvent(QPaintEvent*) override;
   void wheelEvent(QWheelEvent* event) override;
   void mousePressEvent(QMouseEvent* event) override;
@@ -106,27 +127,34 @@ class MechanismView : public QWidget {
 
  private:
   /// The backplot layer (the program's path), drawn again only when it changes: size, zoom,
-  /// pan, program, the part run (at most 4 times a second).
-  void refresh_backplot(const QTransform& w);
+  /// pan, program, the part run (at most 4 times a second). Whether it changed.
+  bool refresh_backplot(const QTransform& w);
   void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
   /// The planned move's path: dashed, or in coloured runs with their legend.
   void draw_planned_path(QPainter& p, const QTransform& w) const;
   /// The program's path coloured by what bounds its feed, and the legend with the shares.
   void draw_program_limits(QPainter& p, const QTransform& w) const;
+  /// The stretches within the workspace margin, as a band under the path.
+  void draw_near(QPainter& p, const QTransform& w, const std::vector<NearStretch>& near) const;
   /// One legend row at `at` (widget pixels): a title, then a line of colour per entry.
   void draw_limit_legend(QPainter& p, QPointF at, const QString& title,
                          const std::vector<std::pair<QColor, QString>>& entries) const;
   void view_changed();
+  /// Where the live state is drawn (widget pixels): what show_state compares.
+  std::vector<QPointF> state_drawn_at() const;
+  QString readout() const;
+  QRect readout_band() const;
   QTransform world_to_widget() const;
   void draw_nacelle(QPainter& p, const QTransform& w, const Pose& x, const QColor& color,
                     bool solid) const;
 
   /// What does not move (grid, workspace shading, rails, strokes), drawn once into an image:
   /// again when the size changes, or when θ moved and the workspace map was recomputed (at
-  /// most a few times a second: θ sweeps fast during a move).
-  void refresh_backdrop(const QTransform& w);
+  /// most a few times a second: θ sweeps fast during a move). Whether it changed.
+  bool refresh_backdrop(const QTransform& w);
 
   Machine machine_;
+  WorkspaceMargin near_;
   WorkspaceMap workspace_;
   QElapsedTimer workspace_clock_;
   QImage backdrop_;
@@ -134,8 +162,13 @@ class MechanismView : public QWidget {
   Pose desired_;
   DrivePositions q_;
   bool live_ = false;
+  std::vector<QPointF> drawn_at_;  ///< state_drawn_at() when the view was last asked to repaint
+  QString drawn_readout_;
+  std::uint64_t state_repaints_ = 0, readout_repaints_ = 0;
   std::vector<Pose> path_;
   std::vector<LimitRun> path_runs_;
+  std::vector<FeedLimit> path_limits_;
+  std::vector<NearStretch> path_near_;
   std::vector<LimitRun> program_runs_;
   std::array<double, kFeedLimits> program_shares_{};
   QString program_limit_text_;
@@ -148,6 +181,9 @@ class MechanismView : public QWidget {
   bool was_running_ = false;
   int highlighted_line_ = 0;
   QImage backplot_image_;
+  /// The backdrop with the backplot layer over it: each frame copies the part repainted of
+  /// one opaque image rather than blend a transparent layer the size of the view.
+  QImage composed_;
   bool backplot_dirty_ = true;
   std::size_t backplot_done_ = 0;  ///< done_ when the layer was drawn
   QElapsedTimer backplot_clock_;

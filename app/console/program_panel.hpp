@@ -11,6 +11,7 @@
 #include <QWidget>
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -24,6 +25,7 @@
 #include "archi/protocol/work_offsets.hpp"
 #include "archi/trajectory/segment.hpp"
 #include "feed_along_path.hpp"
+#include "path_margins.hpp"
 #include "program_feed_limits.hpp"
 
 class QCheckBox;
@@ -49,10 +51,11 @@ struct ProgramCheck {
   std::vector<bool> rapid;        ///< per segment: from a G0 line
   double duration_s = 0.0;
   PlanVerdict verdict;
-  bool time_optimal = false;  ///< planned at the time-optimal feed
-  std::vector<FeedRun> runs;  ///< then: the feed plans it was made from
-  FeedAlongPath feed;         ///< programmed and planned feed along the path (describe_feed)
-  ProgramFeedLimits limits;   ///< time-optimal: what binds along the path (describe_feed)
+  bool time_optimal = false;      ///< planned at the time-optimal feed
+  std::vector<FeedRun> runs;      ///< then: the feed plans it was made from
+  FeedAlongPath feed;             ///< programmed and planned feed along the path (describe_feed)
+  ProgramFeedLimits limits;       ///< time-optimal: what binds along the path (describe_feed)
+  std::vector<NearStretch> near;  ///< where the path passes within the workspace margin (likewise)
 };
 
 /// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
@@ -64,7 +67,8 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
                             const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
 
 /// Adds to `check` (of `program`, made by plan_and_check) what the Program tab draws of it: the
-/// feed along its path and, at the time-optimal feed, what bounds it where.
+/// feed along its path, at the time-optimal feed what bounds it where, and where the path
+/// passes within the configuration's margin of a workspace limit.
 void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
                    const WorkOffsets& offsets = {});
 
@@ -147,6 +151,10 @@ class ProgramPanel : public QWidget {
   QPushButton* resume_button() const { return resume_; }
   QPushButton* stop_button() const { return stop_; }
   QPushButton* run_from_button() const { return run_from_; }
+  /// Checks run in the background so far: one per input not checked before (the results
+  /// of the last two, of programs up to kRememberedSegments, are kept and shown at once).
+  std::uint64_t checks_run() const { return checks_run_; }
+  static constexpr std::size_t kRememberedSegments = 20000;
 
  signals:
   void startRequested();
@@ -172,6 +180,20 @@ class ProgramPanel : public QWidget {
   /// Runs the check of generation_ from start_ (cancelled once generation_ moves on).
   void start_check();
   void on_checked();
+  /// Shows the check of the loaded program from `from`.
+  void show_checked(ProgramCheck c, const Pose& from);
+  /// What a check's result depends on.
+  struct Inputs {
+    std::uint64_t program = 0;  ///< program_generation_
+    int from_line = 0;
+    Pose start;
+    Strategy strategy = Strategy::min_infinity;
+    double preload_N = 0.0;
+    FeedPlanning feed = FeedPlanning::programmed;
+    WorkOffsets offsets;
+    bool operator==(const Inputs& o) const;
+  };
+  Inputs inputs() const;
   /// Forgets the loaded program and any load or check under way; a new one is coming.
   void begin_load(const QString& name);
   bool finish_load(LoadedProgram loaded);
@@ -194,6 +216,9 @@ class ProgramPanel : public QWidget {
   std::uint64_t generation_ = 0;  ///< of program, start and strategy; older checks are stale
   std::uint64_t running_generation_ = 0;
   Pose running_start_;
+  Inputs running_inputs_;
+  std::deque<std::pair<Inputs, ProgramCheck>> remembered_;  ///< the newest first, at most 2
+  std::uint64_t checks_run_ = 0;
   bool checking_ = false;
   bool queued_ = false;                  ///< a newer check is wanted when the running one ends
   std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok
