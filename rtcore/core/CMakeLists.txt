@@ -4,6 +4,7 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
 # The loop and its state machine, as a library so that the tests drive it tick by tick.
 add_library(archi_core STATIC
+  client_watch.cpp
   command_check.cpp
   core.cpp
   core_commands.cpp
@@ -13,6 +14,7 @@ add_library(archi_core STATIC
   loop_statistics.cpp
   planner.cpp
   realtime.cpp
+  supervisor.cpp
   work_offset_store.cpp
 )
 target_include_directories(archi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

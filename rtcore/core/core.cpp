@@ -15,8 +15,7 @@ namespace archi {
 
 namespace {
 
-constexpr int kStatusEvery = 20;          ///< ticks between status snapshots (100 Hz)
-constexpr double kRestFilterTime = 0.01;  ///< s: low-pass of the nacelle speed for "at rest"
+constexpr int kStatusEvery = 20;  ///< ticks between status snapshots (100 Hz)
 
 }  // namespace
 
@@ -29,7 +28,9 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       planner_(planner),
       log_(log),
       controller_(config.machine, config.control),
-      jog_(settings.jog) {
+      jog_(settings.jog),
+      supervisor_(config_, settings_),
+      client_watch_(shared, log, settings.console_timeout) {
   drives_.set_enabled(false);
   drives_.write(DriveForces::Zero());
   const DriveReadout in = drives_.read();
@@ -39,10 +40,8 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   controller_.reset(pose);
   step_.pose_valid = start.has_value();
   step_.measured = pose;
-  q_history_.fill(in.position);
   setpoint_ = Setpoint{pose, PoseRate::Zero(), PoseRate::Zero()};
   hold_ = pose;
-  estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
   copy_text(work_offsets_text_, "not kept: this core has no state file");
   homed_ = settings_.start_homed;
@@ -123,14 +122,11 @@ void Core::tick(const TickTiming& timing) {
 
 void Core::watch_period(const TickTiming& timing) {
   // After a late tick the encoder window spans a gap of another length: start it again.
-  if (timing.overrun) q_count_ = 0;
-  const double gap = static_cast<double>(timing.period_ns) * 1e-9;
-  if (!drives_enabled_ || tick_ == 0 || gap <= settings_.stall_limit) return;
+  if (timing.overrun) supervisor_.restart_speed_window();
+  if (!drives_enabled_ || tick_ == 0) return;
   Text t;
-  t << "loop stalled: ";
-  t.fixed(gap * 1e3, 1) << " ms between two ticks (limit ";
-  t.fixed(settings_.stall_limit * 1e3, 1)
-      << " ms) with the drives on; controlled stop, then drives off";
+  const double gap = static_cast<double>(timing.period_ns) * 1e-9;
+  if (supervisor_.check_gap(gap, t) == FaultCode::none) return;
   log(t.view());
   begin_stop(StopReason::loop_stalled, FaultCode::loop_stalled, t.view());
 }
@@ -157,89 +153,13 @@ void Core::shutdown() {
 // ---------------------------------------------------------------- watching ---
 
 void Core::watch_client() {
-  ClientSlot& client = shared_.command.client;
-  const std::uint64_t token = client.token.load(std::memory_order_acquire);
-  const std::uint64_t beat = client.heartbeat.load(std::memory_order_acquire);
-  if (token != client_token_) {
-    const std::int32_t previous = client_pid_;
-    const bool had_holder = client_token_ != 0;
-    const std::int32_t pid = shared_.core.connections.pid_of(token);  // 0: no such connection
-    const bool handed_over = client.handover.load(std::memory_order_acquire) != 0;
-    // What the previous holder queued is not the new holder's: dropped, then the new holder
-    // is told it is served (it sends nothing before).
-    shared_.command.commands.discard();
-    shared_.core.header.holder_token.store(token, std::memory_order_release);
-    Text t;
-    if (token == 0)
-      t << "client pid " << previous
-        << (handed_over ? " handed the motion over and detached" : " detached");
-    else if (pid == 0)
-      t << "a client with no open connection (pid " << client.pid.load(std::memory_order_relaxed)
-        << " by its own word) holds the command channel";
-    else
-      t << "client pid " << pid << " holds the command channel";
-    log(t.view());
-    client_token_ = token;
-    client_pid_ = pid;
-    client_version_ = kProtocolVersion;
-    client_beat_ = beat;
-    client_beat_changed_ns_ = now_ns_;
-    console_lost_reported_ = false;
-    status_dirty_ = true;
-    // The commanding client went (cleanly or replaced after dying) while the machine moves:
-    // nobody watches that motion any more, unless it was explicitly handed over.
-    const bool motion = state_ == CoreState::jogging || state_ == CoreState::moving;
-    if (had_holder && motion && !(token == 0 && handed_over)) {
-      console_lost_reported_ = true;
-      Text why;
-      why << "console lost: client pid " << previous << " released the command channel while "
-          << state_name(state_) << " without handing the motion over";
-      log(why.view());
-      begin_stop(StopReason::console_lost, FaultCode::console_lost, why.view());
-    }
-  }
-  const std::int32_t pid = client_pid_;
-  if (client_token_ == 0) return;
-  const std::uint32_t version = client.hello_version.load(std::memory_order_acquire);
-  if (version != client_version_) {
-    client_version_ = version;
-    if (version != kProtocolVersion) {
-      rejected_client_version_ = version;
-      Text t;
-      t << "client pid " << pid << " announced protocol version " << version
-        << ", this core speaks " << kProtocolVersion << ": its commands are rejected";
-      log(t.view());
-    }
-    status_dirty_ = true;
-  }
-  // The heartbeat is judged on this core's clock: when the holder's counter last changed.
-  if (beat != client_beat_) {
-    client_beat_ = beat;
-    client_beat_changed_ns_ = now_ns_;
-  }
-  const double age = static_cast<double>(now_ns_ - client_beat_changed_ns_) * 1e-9;
-  if (age <= settings_.console_timeout) {
-    console_lost_reported_ = false;
-    return;
-  }
-  if (console_lost_reported_) return;
-  if (state_ == CoreState::jogging || state_ == CoreState::moving) {
-    console_lost_reported_ = true;
-    Text t;
-    t << "console lost: no heartbeat from client pid " << pid << " for ";
-    t.fixed(age * 1000.0, 0) << " ms while " << state_name(state_);
-    log(t.view());
-    begin_stop(StopReason::console_lost, FaultCode::console_lost, t.view());
-  }
+  const ClientWatch::Findings found = client_watch_.watch(now_ns_, state_);
+  if (found.changed) status_dirty_ = true;
+  if (found.lost) begin_stop(StopReason::console_lost, FaultCode::console_lost, found.why.view());
 }
 
 void Core::poll_estop() {
-  const std::uint64_t requests =
-      shared_.command.client.estop_requests.load(std::memory_order_acquire);
-  if (requests == estop_seen_) return;
-  estop_seen_ = requests;
-  log("e-stop requested");
-  begin_stop(StopReason::estop);
+  if (client_watch_.estop_requested(now_ns_)) begin_stop(StopReason::estop);
 }
 
 // ------------------------------------------------------------------ motion ---
@@ -465,11 +385,6 @@ void Core::hold_at(const Pose& pose) {
   source_ = Source::hold;
 }
 
-bool Core::at_rest() const {
-  return rest_filter_speed_ < settings_.rest_speed &&
-         rest_filter_angular_ < settings_.rest_angular_speed;
-}
-
 // ------------------------------------------------------------------ homing ---
 
 void Core::end_homing(std::string_view text) {
@@ -519,7 +434,7 @@ void Core::advance_homing() {
       return;
     }
     case Homing::settling: {
-      if (state_ != CoreState::enabled || !at_rest()) return;
+      if (state_ != CoreState::enabled || !supervisor_.at_rest()) return;
       // The references were taken on the raw readings: the correction maps raw to true.
       for (int i = 0; i < kDrives; ++i)
         home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
@@ -539,8 +454,7 @@ void Core::advance_homing() {
       controller_.reset(*pose);
       step_.measured = *pose;
       step_.pose_valid = true;
-      q_history_.fill(readout_.position);
-      q_count_ = 0;
+      supervisor_.restart_speed_window();
       hold_at(*pose);
       setpoint_ = Setpoint{*pose, PoseRate::Zero(), PoseRate::Zero()};
       const double distance = std::hypot(safe.x() - pose->x(), safe.y() - pose->y());
@@ -575,68 +489,20 @@ void Core::advance_homing() {
 // ------------------------------------------------------------- supervision ---
 
 void Core::supervise(const DriveReadout& in, double dt) {
-  // Drive speeds from the encoders over four ticks (≈ 0.5 mm/s of quantisation noise).
-  for (std::size_t i = q_history_.size() - 1; i > 0; --i) {
-    q_history_[i] = q_history_[i - 1];
-    dt_history_[i] = dt_history_[i - 1];
-  }
-  q_history_[0] = in.position;
-  dt_history_[0] = dt;
-  q_count_ = std::min<int>(q_count_ + 1, static_cast<int>(q_history_.size()));
-
-  const double alpha = dt / (kRestFilterTime + dt);
-  const PoseRate v = step_.pose_valid ? step_.measured_velocity : PoseRate::Zero();
-  rest_filter_speed_ += alpha * (std::hypot(v.x(), v.y()) - rest_filter_speed_);
-  rest_filter_angular_ += alpha * (std::abs(v.z()) - rest_filter_angular_);
-  if (stop_reason_ == StopReason::degraded) degraded_travel_ += std::hypot(v.x(), v.y()) * dt;
-
+  supervisor_.observe(in.position, step_, dt);
+  if (stop_reason_ == StopReason::degraded && step_.pose_valid)
+    degraded_travel_ += std::hypot(step_.measured_velocity.x(), step_.measured_velocity.y()) * dt;
   if (drives_enabled_) {
-    const ControlSettings& c = config_.control;
     Text t;
-    // watch_drives() has cut the drives for any drive fault but the degraded stop's own.
-    if (!in.ok && !(degraded_drive_ >= 0 && in.failed_drives == (1u << degraded_drive_))) {
-      t << "drive backend fault (bits " << in.faults << "): drives cut";
-      latch(FaultCode::drive_fault, t.view());
-    } else if (!step_.pose_valid) {
-      latch(FaultCode::pose_lost,
-            "the forward model found no pose for the encoder readings: drives cut");
-    } else if (const WorkspaceCheck w = check_workspace(config_.machine, step_.measured);
-               w.has(WorkspaceViolation::stroke) || w.has(WorkspaceViolation::unreachable)) {
-      t << "the nacelle left the workspace (";
-      describe_violation(w, t);
-      t << "): drives cut";
-      latch(FaultCode::workspace, t.view());
-    } else if (std::abs(step_.error.x()) > c.following_error ||
-               std::abs(step_.error.y()) > c.following_error ||
-               std::abs(step_.error.z()) > c.following_error_theta) {
-      t << "following error (";
-      t.fixed(step_.error.x() * 1000.0, 2) << " mm, ";
-      t.fixed(step_.error.y() * 1000.0, 2) << " mm, ";
-      t.fixed(degrees(step_.error.z()), 2) << " deg) above (";
-      t.fixed(c.following_error * 1000.0, 1) << " mm, ";
-      t.fixed(degrees(c.following_error_theta), 1) << " deg): drives cut";
-      latch(FaultCode::following_error, t.view());
-    } else if (q_count_ == static_cast<int>(q_history_.size())) {
-      const double window = dt_history_[0] + dt_history_[1] + dt_history_[2] + dt_history_[3];
-      for (int i = 0; i < kDrives; ++i) {
-        if (i == degraded_drive_) continue;  // its encoder may be the one lost
-        const double speed = std::abs(q_history_[0][i] - q_history_[4][i]) / window;
-        if (speed > config_.machine.limits.drive_speed) {
-          t << "drive " << (i + 1) << " at ";
-          t.fixed(speed, 2) << " m/s, above its limit of ";
-          t.fixed(config_.machine.limits.drive_speed, 2) << " m/s: drives cut";
-          latch(FaultCode::drive_overspeed, t.view());
-          break;
-        }
-      }
-    }
+    if (const FaultCode f = supervisor_.check(in, step_, degraded_drive_, t); f != FaultCode::none)
+      latch(f, t.view());
   }
 
   if (state_ == CoreState::stopping) {
     const bool source_still = source_ == Source::hold || source_ == Source::measured ||
                               (source_ == Source::jog && jog_.at_rest()) ||
                               (source_ == Source::trajectory && trajectory_.feed == 0.0);
-    if (source_still && at_rest()) {
+    if (source_still && supervisor_.at_rest()) {
       finish_stop();
     } else if (now_ - stop_started_ > settings_.stop_timeout) {
       log("controlled stop not at rest in time: drives cut");
@@ -740,7 +606,7 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.measured = to_wire(step_.measured);
   s.measured_velocity = to_wire(step_.measured_velocity);
   s.error = to_wire(step_.error);
-  s.drive_position = to_wire(q_history_[0]);
+  s.drive_position = to_wire(supervisor_.position());
   s.drive_force = to_wire(written_);
   s.wrench = to_wire(step_.wrench);
   s.internal_force = step_.distribution.internal;
@@ -753,7 +619,7 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   if (jog_at_boundary_) flags |= kJogAtBoundary;
   if (timing.overrun) flags |= kOverrun;
   if (realtime_) flags |= kRealtime;
-  if (client_token_ != 0) flags |= kClientAttached;
+  if (client_watch_.holder() != 0) flags |= kClientAttached;
   if (spindle_on_) flags |= kSpindleOn;
   s.flags = flags;
   s.state = state_;
@@ -816,8 +682,8 @@ void Core::publish_status() {
   st.telemetry_published = shared_.core.telemetry.published();
   st.commands_accepted = accepted_;
   st.commands_rejected = rejected_;
-  st.client_pid = client_pid_;
-  st.rejected_client_version = rejected_client_version_;
+  st.client_pid = client_watch_.pid();
+  st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;
   st.homed = homed_;
   st.homing = static_cast<std::uint8_t>(homing_);

@@ -22,6 +22,7 @@
 #include "archi/plant/drive_io.hpp"
 #include "archi/protocol/layout.hpp"
 #include "archi/trajectory/jog.hpp"
+#include "client_watch.hpp"
 #include "core_settings.hpp"
 #include "fixed_text.hpp"
 #include "log_ring.hpp"
@@ -29,6 +30,7 @@
 #include "planner.hpp"
 #include "realtime.hpp"
 #include "segment_window.hpp"
+#include "supervisor.hpp"
 #include "work_offset_store.hpp"
 
 namespace archi {
@@ -251,7 +253,6 @@ class Core {
   /// on; a stop, a fault or the program's end turn it off), to the drives and the status.
   /// Real-time.
   void update_spindle();
-  bool at_rest() const;
   void log(std::string_view text);
   void publish(const TickTiming& timing, std::int64_t compute_ns);
   void publish_status();
@@ -264,6 +265,8 @@ class Core {
   LogRing& log_;
   CartesianController controller_;
   Jog jog_;
+  Supervisor supervisor_;     ///< the limits, the loop's period, "at rest"
+  ClientWatch client_watch_;  ///< the command channel's holder, its heartbeat, e-stop requests
 
   CoreState state_ = CoreState::disabled;
   FaultCode fault_ = FaultCode::none;
@@ -341,21 +344,6 @@ class Core {
   // Measurements.
   ControlStep step_;
   DriveForces written_ = DriveForces::Zero();
-  std::array<DrivePositions, 5> q_history_{};  ///< encoder positions of the last 5 ticks
-  std::array<double, 5> dt_history_{};         ///< and the periods that ended at them (s)
-  int q_count_ = 0;
-  double rest_filter_speed_ = 0.0;    ///< low-passed nacelle speed (m/s)
-  double rest_filter_angular_ = 0.0;  ///< rad/s
-
-  // Client watch.
-  std::uint64_t client_token_ = 0;  ///< the holder's connection token, 0 if none
-  std::int32_t client_pid_ = 0;     ///< its pid as the kernel gave it to the core, 0 if unknown
-  std::uint32_t client_version_ = kProtocolVersion;
-  std::uint32_t rejected_client_version_ = 0;
-  std::uint64_t client_beat_ = 0;            ///< the holder's heartbeat counter, last seen
-  std::int64_t client_beat_changed_ns_ = 0;  ///< core clock when it last changed
-  std::uint64_t estop_seen_ = 0;
-  bool console_lost_reported_ = false;
 
   bool spindle_on_ = false;
   double spindle_rpm_ = 0.0;

@@ -34,7 +34,7 @@ void work_system_text(FixedText<N>& t, int system) {
 
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
                  std::string_view text) {
-  reply_to(client_token_, sequence, accepted, reason, text);
+  reply_to(client_watch_.holder(), sequence, accepted, reason, text);
 }
 
 void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, RejectReason reason,
@@ -73,9 +73,9 @@ void Core::handle(const Command& c) {
           "checksum mismatch: the record was damaged or written by another build; send it again");
     return;
   }
-  if (client_version_ != kProtocolVersion) {
+  if (client_watch_.version() != kProtocolVersion) {
     why << "this core speaks protocol version " << kProtocolVersion << ", the client announced "
-        << client_version_ << ": use a client from the same build";
+        << client_watch_.version() << ": use a client from the same build";
     reply(c.sequence, false, RejectReason::version_mismatch, why.view());
     return;
   }
@@ -190,7 +190,7 @@ void Core::on_enable(const Command& c) {
   }
   controller_.reset(step_.measured);
   hold_at(step_.measured);
-  q_count_ = 0;  // drive speeds from readings taken with the drives on only
+  supervisor_.restart_speed_window();  // drive speeds from readings with the drives on only
   drives_.set_enabled(true);
   drives_enabled_ = true;
   state_ = CoreState::enabled;
@@ -230,7 +230,7 @@ void Core::on_reset(const Command& c) {
     reply(c.sequence, true, RejectReason::none, "no fault latched");
     return;
   }
-  if (state_ == CoreState::stopping || !at_rest()) {
+  if (state_ == CoreState::stopping || !supervisor_.at_rest()) {
     reply(c.sequence, false, RejectReason::not_at_rest,
           "the machine is still moving: reset once it is at rest");
     return;
@@ -430,7 +430,7 @@ Core::MotionContext Core::context() const {
   m.preload = controller_.preload();
   m.kp = controller_.settings().kp;
   m.kd = controller_.settings().kd;
-  m.holder = client_token_;
+  m.holder = client_watch_.holder();
   return m;
 }
 
@@ -767,7 +767,8 @@ void Core::on_strategy(const Command& c) {
   if (state_ != CoreState::moving || same) {
     // At rest, holding or jogging: the motion to come is checked under the new strategy when
     // it is asked for; a jog's forces are limited by the controller.
-    change_strategy(client_token_, c.sequence, c.strategy, c.value, same ? "(unchanged)" : "");
+    change_strategy(client_watch_.holder(), c.sequence, c.strategy, c.value,
+                    same ? "(unchanged)" : "");
     return;
   }
   // During a move or a program: a new context, checked before it is taken. The rest of the
