@@ -3,21 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "archi/model/kinematics.hpp"
 #include "archi/model/workspace.hpp"
 #include "archi/trajectory/sample.hpp"
-#include "command_check.hpp"
 #include "drive_guard.hpp"
 
 namespace archi {
-
-namespace {
-
-constexpr int kStatusEvery = 20;  ///< ticks between status snapshots (100 Hz)
-
-}  // namespace
 
 Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Planner& planner,
            LogRing& log, const CoreSettings& settings)
@@ -30,7 +22,8 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       controller_(config.machine, config.control),
       jog_(settings.jog),
       supervisor_(config_, settings_),
-      client_watch_(shared, log, settings.console_timeout) {
+      client_watch_(shared, log, settings.console_timeout),
+      publisher_(shared.core) {
   drives_.set_enabled(false);
   drives_.write(DriveForces::Zero());
   const DriveReadout in = drives_.read();
@@ -52,7 +45,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
 void Core::set_realtime(const RealtimeSetup& setup) {
   realtime_ = setup.realtime();
   copy_text(realtime_text_, setup.description);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
@@ -60,7 +53,7 @@ void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
   work_offsets_ = table;
   offset_store_ = store;
   copy_text(work_offsets_text_, note);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::log(std::string_view text) { log_.post(text, now_ns_); }
@@ -147,14 +140,14 @@ void Core::shutdown() {
   drives_.write(DriveForces::Zero());
   if (state_ != CoreState::fault) state_ = CoreState::disabled;
   source_ = Source::measured;
-  publish_status();
+  publisher_.publish_status([this](StatusSnapshot& st) { fill_status(st); });
 }
 
 // ---------------------------------------------------------------- watching ---
 
 void Core::watch_client() {
   const ClientWatch::Findings found = client_watch_.watch(now_ns_, state_);
-  if (found.changed) status_dirty_ = true;
+  if (found.changed) publisher_.status_changed();
   if (found.lost) begin_stop(StopReason::console_lost, FaultCode::console_lost, found.why.view());
 }
 
@@ -198,7 +191,7 @@ Setpoint Core::advance_jog(double dt) {
   if (jog_.at_rest() && state_ == CoreState::jogging) {
     state_ = CoreState::enabled;
     hold_at(s.pose);
-    status_dirty_ = true;
+    publisher_.status_changed();
   }
   return s;
 }
@@ -290,7 +283,7 @@ double Core::feed_ramp_rate(double dt) {
     tr.stop_at = tr.block_end;
     tr.feed_target = 0.0;
     program_state_ = ProgramState::paused;
-    status_dirty_ = true;
+    publisher_.status_changed();
     log("single block: pausing at the end of its block");
   }
   // Past it by a fraction of a tick's travel once the feed is nearly 0: the rest at full rate.
@@ -312,7 +305,7 @@ double Core::starvation_ramp(double dt, double rate) {
     if (rest > next * next / (2.0 * rate) + 2.0 * next * dt) return 0.0;
     tr.starving = true;
     ++starved_;
-    status_dirty_ = true;
+    publisher_.status_changed();
     log("program queue ran dry: holding at the end of the checked segments until more arrive");
   }
   tr.feed_target = 0.0;
@@ -348,7 +341,7 @@ Setpoint Core::advance_trajectory(double dt) {
       if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
     }
     hold_at(end);
-    status_dirty_ = true;
+    publisher_.status_changed();
     return Setpoint{end, PoseRate::Zero(), PoseRate::Zero()};
   }
   // Trajectory time runs at the feed f: ẋ = f·x'(τ), ẍ = f²·x''(τ) + ḟ·x'(τ).
@@ -369,7 +362,7 @@ void Core::update_spindle() {
   spindle_on_ = on;
   spindle_rpm_ = rpm;
   drives_.set_spindle(on);
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   if (on) {
     t << "spindle on (M3 S";
@@ -391,7 +384,7 @@ void Core::end_homing(std::string_view text) {
   homing_ = Homing::idle;
   copy_text(homing_text_, text);
   log(text);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::advance_homing() {
@@ -417,7 +410,7 @@ void Core::advance_homing() {
         jog_.stop();
         homing_ = Homing::settling;
         copy_text(homing_text_, "homing: all references found, settling");
-        status_dirty_ = true;
+        publisher_.status_changed();
         return;
       }
       Text t;
@@ -476,7 +469,7 @@ void Core::advance_homing() {
         t << "to the safe pose";
         copy_text(homing_text_, t.view());
         log(t.view());
-        status_dirty_ = true;
+        publisher_.status_changed();
       } else {
         t << "planner busy: move to the safe pose";
         end_homing(t.view());
@@ -528,7 +521,7 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
   if (homing_ != Homing::idle)
     end_homing(homed_ ? "homed; the move to the safe pose was stopped"
                       : "homing stopped: not homed");
-  status_dirty_ = true;
+  publisher_.status_changed();
   switch (state_) {
     case CoreState::disabled:
     case CoreState::fault:
@@ -569,7 +562,7 @@ void Core::finish_stop(bool rested) {
   }
   end_program_run();
   stop_reason_ = StopReason::none;
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::latch(FaultCode fault, std::string_view text) {
@@ -591,15 +584,14 @@ void Core::latch(FaultCode fault, std::string_view text) {
   source_ = Source::measured;
   stop_reason_ = StopReason::none;
   end_program_run();
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 // ---------------------------------------------------------------- publish ---
 
 void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
-  TelemetrySample& s = sample_;
+  TelemetrySample s;
   s.tick = tick_;
-  s.time_ns = timing.wake_ns;
   s.time = now_;
   s.desired = to_wire(setpoint_.pose);
   s.desired_velocity = to_wire(setpoint_.velocity);
@@ -617,7 +609,6 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   if (step_.distribution.wrench_infeasible) flags |= kWrenchInfeasible;
   if (!step_.pose_valid) flags |= kPoseInvalid;
   if (jog_at_boundary_) flags |= kJogAtBoundary;
-  if (timing.overrun) flags |= kOverrun;
   if (realtime_) flags |= kRealtime;
   if (client_watch_.holder() != 0) flags |= kClientAttached;
   if (spindle_on_) flags |= kSpindleOn;
@@ -628,22 +619,10 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
                        ? trajectory_.segments[trajectory_.running_segment()].source_line
                        : -1;
-  s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(
-      timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.compute_ns = static_cast<std::uint32_t>(
-      std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.period_ns = static_cast<std::uint32_t>(
-      std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  shared_.core.telemetry.publish(s);
-
-  if (status_dirty_ || tick_ % kStatusEvery == 0) publish_status();
-  if (tick_ == 0) shared_.core.header.ready.store(1, std::memory_order_release);
+  publisher_.publish(s, timing, compute_ns, [this](StatusSnapshot& st) { fill_status(st); });
 }
 
-void Core::publish_status() {
-  StatusSnapshot& st = status_;
-  st.protocol_version = kProtocolVersion;
-  st.core_pid = shared_.core.header.core_pid;
+void Core::fill_status(StatusSnapshot& st) const {
   st.tick = tick_;
   st.uptime = now_;
   st.state = state_;
@@ -679,7 +658,6 @@ void Core::publish_status() {
   st.program_segment = running ? trajectory_.running_segment() : -1;
   st.program_line = running ? trajectory_.segments[trajectory_.running_segment()].source_line : -1;
   st.loop = stats_.summary();
-  st.telemetry_published = shared_.core.telemetry.published();
   st.commands_accepted = accepted_;
   st.commands_rejected = rejected_;
   st.client_pid = client_watch_.pid();
@@ -708,8 +686,6 @@ void Core::publish_status() {
               "are lost when the core stops");
   else
     std::memcpy(st.work_offsets_text, work_offsets_text_, sizeof st.work_offsets_text);
-  shared_.core.status.store(st);
-  status_dirty_ = false;
 }
 
 }  // namespace archi

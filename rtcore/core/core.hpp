@@ -28,20 +28,14 @@
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
 #include "planner.hpp"
+#include "publisher.hpp"
 #include "realtime.hpp"
 #include "segment_window.hpp"
 #include "supervisor.hpp"
+#include "tick_timing.hpp"
 #include "work_offset_store.hpp"
 
 namespace archi {
-
-/// When one tick woke and how (CLOCK_MONOTONIC, ns).
-struct TickTiming {
-  std::int64_t wake_ns = 0;          ///< when the tick started
-  std::int64_t wake_latency_ns = 0;  ///< wake_ns minus the grid instant it was due at
-  std::int64_t period_ns = 0;        ///< since the previous tick's wake-up, 0 on the first
-  bool overrun = false;              ///< grid instants were missed before this one
-};
 
 inline constexpr int kCommandsPerTick = 8;  ///< commands read per tick at most
 
@@ -79,7 +73,7 @@ class Core {
   FaultCode fault() const { return fault_; }
   std::uint64_t ticks() const { return tick_; }
   const LoopStatistics& statistics() const { return stats_; }
-  const TelemetrySample& last_sample() const { return sample_; }
+  const TelemetrySample& last_sample() const { return publisher_.last_sample(); }
   bool realtime() const { return realtime_; }
 
  private:
@@ -254,8 +248,10 @@ class Core {
   /// Real-time.
   void update_spindle();
   void log(std::string_view text);
+  /// This tick's telemetry sample, and the status when due (publisher_). Real-time.
   void publish(const TickTiming& timing, std::int64_t compute_ns);
-  void publish_status();
+  /// The status's fields from the core's state and its parts'. Real-time.
+  void fill_status(StatusSnapshot& st) const;
 
   MachineConfig config_;
   CoreSettings settings_;
@@ -353,13 +349,11 @@ class Core {
   WorkOffsetStore* offset_store_ = nullptr;
   char work_offsets_text_[kTextCapacity] = {};
 
-  // Counters and published records.
+  // Counters and what is published.
   std::uint64_t accepted_ = 0;
   std::uint64_t rejected_ = 0;
   LoopStatistics stats_;
-  TelemetrySample sample_;
-  StatusSnapshot status_;
-  bool status_dirty_ = true;
+  Publisher publisher_;  ///< telemetry every tick, the status when due
 };
 
 }  // namespace archi

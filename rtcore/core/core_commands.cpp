@@ -48,7 +48,7 @@ void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, 
     ++accepted_;
   else
     ++rejected_;
-  status_dirty_ = true;
+  publisher_.status_changed();
   // Tagged with the token of the holder that sent the command: every client sees every reply,
   // only that holder takes it. A plan check's answer goes to the holder that asked for it,
   // even if another holder has taken the channel meanwhile (answer_plan).
@@ -125,7 +125,7 @@ void Core::handle(const Command& c) {
       return;
     case CommandKind::single_block:
       single_block_ = c.value == 1.0;
-      status_dirty_ = true;
+      publisher_.status_changed();
       reply(c.sequence, true, RejectReason::none,
             single_block_ ? "single block: a program pauses at the end of each block (Resume runs "
                             "the next)"
@@ -298,7 +298,7 @@ void Core::on_work_offset(const Command& c) {
     t << "; program unloaded (planned with the old offsets): load it again";
   }
   if (offset_store_) offset_store_->publish(work_offsets_);
-  status_dirty_ = true;
+  publisher_.status_changed();
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
 }
@@ -356,7 +356,7 @@ void Core::on_home(const Command& c) {
   t.fixed(speed * 1000.0, 1) << " mm/s until the home references";
   copy_text(homing_text_, t.view());
   log(t.view());
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
@@ -396,7 +396,7 @@ void Core::on_jog(const Command& c) {
     jog_.command(v);
   }
   jog_lease_end_ = now_ + c.lease;
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, v.isZero(0.0) ? "jog stopping" : "jogging");
 }
 
@@ -513,7 +513,7 @@ void Core::take_plan_results() {
         program_checked_ = program_count_;
         program_more_ = r->open_end;
       }
-      status_dirty_ = true;
+      publisher_.status_changed();
       answer_plan(true, RejectReason::none, text_of(r->text));
       return;
     }
@@ -612,7 +612,7 @@ void Core::on_program(const Command& c) {
       program_motion_ += c.segment.duration;
       program_[static_cast<std::size_t>(program_count_) % kProgramCapacity] = from_wire(c.segment);
       ++program_count_;
-      status_dirty_ = true;
+      publisher_.status_changed();
       t << "segment " << program_count_;
       reply(c.sequence, true, RejectReason::none, t.view());
       return;
@@ -737,7 +737,7 @@ void Core::on_feed(const Command& c) {
   feed_override_ = c.value;
   const bool following = state_ == CoreState::moving && program_state_ != ProgramState::paused;
   if (following) trajectory_.feed_target = granted_feed();
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   t << "feed override ";
   t.fixed(c.value * 100.0, 0) << " %";
@@ -825,7 +825,7 @@ void Core::finish_strategy_change(const PlanResult& r) {
 void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy,
                            double preload, std::string_view how) {
   controller_.select_strategy(strategy, preload);
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   t << "strategy " << strategy_name(strategy) << ", preload ";
   t.fixed(preload, 1) << " N";
@@ -846,7 +846,7 @@ void Core::on_gains(const Command& c) {
     return;
   }
   controller_.set_gains(c.kp, c.kd);
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, "gains set");
 }
 

@@ -42,7 +42,7 @@ void Core::watch_drives(double dt) {
     t << "not homed: the encoder of drive " << (std::countr_zero(unsigned{in.encoder_lost}) + 1)
       << " was lost; run home";
     copy_text(homing_text_, t.view());
-    status_dirty_ = true;
+    publisher_.status_changed();
   }
   if (in.ok || !drives_enabled_) return;
   Text t;
