@@ -15,6 +15,7 @@ add_library(archi_core STATIC
   planner.cpp
   realtime.cpp
   supervisor.cpp
+  trajectory_follower.cpp
   work_offset_store.cpp
 )
 target_include_directories(archi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

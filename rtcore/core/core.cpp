@@ -6,7 +6,6 @@
 
 #include "archi/model/kinematics.hpp"
 #include "archi/model/workspace.hpp"
-#include "archi/trajectory/sample.hpp"
 #include "drive_guard.hpp"
 
 namespace archi {
@@ -197,37 +196,22 @@ Setpoint Core::advance_jog(double dt) {
 }
 
 void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
-  trajectory_ = Trajectory{
-      .segments = segments, .count = count, .program = program, .feed_limit = feed_limit};
-  trajectory_.feed = trajectory_.feed_target = granted_feed();
-  trajectory_.streaming = program && program_more_;
-  for (int i = 1; i < count; ++i) trajectory_.checked_rest += segments[i].duration;
-  trajectory_.find_block();
+  trajectory_ = TrajectoryFollower(segments, count, program, feed_limit,
+                                   std::min(feed_override_, feed_limit), program && program_more_);
 }
 
 void Core::extend_program(int checked, double feed_limit, bool more) {
-  Trajectory& tr = trajectory_;
+  TrajectoryFollower& tr = trajectory_;
   const bool running =
       source_ == Source::trajectory && tr.program &&
       (program_state_ == ProgramState::running || program_state_ == ProgramState::paused);
   program_feed_limit_ = std::min(program_feed_limit_, feed_limit);
   program_checked_ = checked;
   program_more_ = more;
-  if (running) {
-    for (int i = tr.count; i < checked; ++i) tr.checked_rest += tr.segments[i].duration;
-    tr.count = checked;
-    tr.streaming = more;
-    // Lowered where the batch needs it: the feed ramps down before the batch, since the
-    // trajectory was at least a stopping ramp away from the end of what was checked.
-    tr.feed_limit = std::min(tr.feed_limit, feed_limit);
-    if (tr.feed_target > granted_feed()) tr.feed_target = granted_feed();
-    if (tr.starving) {
-      tr.starving = false;
-      if (state_ == CoreState::moving && program_state_ == ProgramState::running)
-        tr.feed_target = granted_feed();
-      log("program queue refilled: resuming");
-    }
-    tr.find_block();
+  if (running && tr.extend(checked, feed_limit, more, feed_override_)) {
+    if (state_ == CoreState::moving && program_state_ == ProgramState::running)
+      tr.feed_target = granted_feed();
+    log("program queue refilled: resuming");
   }
 }
 
@@ -253,26 +237,23 @@ int Core::oldest_kept_segment() const {
   return oldest;
 }
 
-void Core::Trajectory::find_block() {
-  if (index >= count) return;
-  const int line = segments[index].source_line;
-  block_end = index + 1;
-  block_rest = 0.0;
-  while (block_end < count && segments[block_end].source_line == line)
-    block_rest += segments[block_end++].duration;
-}
-
 // Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
 // so the ramp starts once the block's rest R is within f²/(2·rate) (and one tick), at
 // r = f²/(2R) ≤ rate, the rate the plan check covered; r is recomputed every tick. The last
 // block ends at rest anyway. A streamed program that runs dry holds the same way at the end
 // of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
-  Trajectory& tr = trajectory_;
+  TrajectoryFollower& tr = trajectory_;
   if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
   const double rate = config_.control.feed_ramp_rate();
   if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
-  const double starving = starvation_ramp(dt, rate);
+  bool ran_dry = false;
+  const double starving = tr.starvation_ramp(dt, rate, ran_dry);
+  if (ran_dry) {
+    ++starved_;
+    publisher_.status_changed();
+    log("program queue ran dry: holding at the end of the checked segments until more arrive");
+  }
   const double f = tr.feed;
   if (!tr.block_stop) {
     if (!single_block_ || !tr.program || program_state_ != ProgramState::running ||
@@ -292,67 +273,23 @@ double Core::feed_ramp_rate(double dt) {
   return std::max(block, starving);
 }
 
-double Core::starvation_ramp(double dt, double rate) {
-  Trajectory& tr = trajectory_;
-  if (!tr.streaming || tr.index >= tr.count) return 0.0;
-  const double f = tr.feed;
-  const double rest = tr.to_checked_end();
-  if (!tr.starving) {
-    // Judged for the next tick, with the feed still rising at the full rate (a resume just
-    // before): where the ramp starts, f²/(2·rest) is then at most the rate, so it comes to rest
-    // at the end of what was checked, never beyond it.
-    const double next = f + rate * dt;
-    if (rest > next * next / (2.0 * rate) + 2.0 * next * dt) return 0.0;
-    tr.starving = true;
-    ++starved_;
-    publisher_.status_changed();
-    log("program queue ran dry: holding at the end of the checked segments until more arrive");
-  }
-  tr.feed_target = 0.0;
-  return rest > 0.0 ? std::min(rate, f * f / (2.0 * rest)) : rate;
-}
-
 Setpoint Core::advance_trajectory(double dt) {
-  Trajectory& tr = trajectory_;
-  const double f0 = tr.feed;
-  const double ramp = dt * feed_ramp_rate(dt);
-  tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
-  const double feed_rate = (tr.feed - f0) / dt;
-  tr.t += 0.5 * (f0 + tr.feed) * dt;
-  while (tr.index < tr.count && tr.t >= tr.segments[tr.index].duration) {
-    if (tr.streaming && tr.index + 1 == tr.count) {
-      // Starved, the last fraction of a tick's travel: held at the end of what was checked.
-      tr.t = tr.segments[tr.index].duration;
-      tr.feed = 0.0;
-      break;
-    }
-    tr.t -= tr.segments[tr.index].duration;
-    ++tr.index;
-    if (tr.index < tr.count) tr.checked_rest -= tr.segments[tr.index].duration;
-    tr.find_block();
+  TrajectoryFollower& tr = trajectory_;
+  const Setpoint s = tr.advance(dt, feed_ramp_rate(dt));
+  if (!tr.done()) return s;
+  if (state_ == CoreState::moving) {
+    state_ = CoreState::enabled;
+    if (tr.program) end_program_run();
+    log(tr.program ? "program done" : "move done");
+    if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
   }
-  if (tr.index >= tr.count) {  // done: at rest at the last segment's end
-    const Segment& last = tr.segments[tr.count - 1];
-    const Pose end = sample(last, last.duration).pose;
-    if (state_ == CoreState::moving) {
-      state_ = CoreState::enabled;
-      if (tr.program) end_program_run();
-      log(tr.program ? "program done" : "move done");
-      if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
-    }
-    hold_at(end);
-    publisher_.status_changed();
-    return Setpoint{end, PoseRate::Zero(), PoseRate::Zero()};
-  }
-  // Trajectory time runs at the feed f: ẋ = f·x'(τ), ẍ = f²·x''(τ) + ḟ·x'(τ).
-  Setpoint s = sample(tr.segments[tr.index], tr.t);
-  s.acceleration = s.acceleration * (tr.feed * tr.feed) + s.velocity * feed_rate;
-  s.velocity *= tr.feed;
+  hold_at(s.pose);
+  publisher_.status_changed();
   return s;
 }
 
 void Core::update_spindle() {
-  const Trajectory& tr = trajectory_;
+  const TrajectoryFollower& tr = trajectory_;
   const bool running = state_ == CoreState::moving && source_ == Source::trajectory && tr.program &&
                        tr.index < tr.count && drives_enabled_;
   const Segment* segment = running ? &tr.segments[tr.index] : nullptr;

@@ -5,6 +5,11 @@
 //   (forward model, PD, force distribution, force limit) → supervision (faults, stops)
 //   → write drives → telemetry and status
 //
+// The parts of the tick that can be judged alone are Core's members, each in its own header:
+// Supervisor (limits, loop stall, at rest), ClientWatch (the command channel's holder, lost
+// console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
+// (telemetry and status). Core orchestrates them and keeps the states, stops and commands.
+//
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
 // (workspace, drive speed, predicted force, also under any feed change) before it starts,
@@ -33,6 +38,7 @@
 #include "segment_window.hpp"
 #include "supervisor.hpp"
 #include "tick_timing.hpp"
+#include "trajectory_follower.hpp"
 #include "work_offset_store.hpp"
 
 namespace archi {
@@ -102,43 +108,6 @@ class Core {
   /// Where this tick's setpoint comes from.
   enum class Source : std::uint8_t { measured, hold, jog, trajectory };
 
-  /// A move or program being followed: segments, where along them, and the feed.
-  struct Trajectory {
-    SegmentWindow segments;
-    int count = 0;  ///< segments checked: the motion runs to the end of segments[count − 1]
-    int index = 0;
-    double t = 0.0;     ///< s into segments[index] (trajectory time)
-    double feed = 1.0;  ///< current rate of trajectory time
-    double feed_target = 1.0;
-    bool program = false;
-    double feed_limit = 1.0;  ///< the highest feed its plan check covered (PlanResult)
-    // A streamed program: more segments are to come after segments[count − 1]. The duration
-    // of the checked segments after segments[index]; starving: the feed ramps to 0 by the end
-    // of what is checked, where it holds until the next batch is (starved_ counts these).
-    bool streaming = false;
-    double checked_rest = 0.0;
-    bool starving = false;
-    // The block (source line) segments[index] belongs to: the first segment after it, and the
-    // duration of its segments after segments[index].
-    int block_end = 0;
-    double block_rest = 0.0;
-    bool block_stop = false;      ///< single block: ramping to rest at stop_at, or there
-    int stop_at = -1;             ///< single block: the block end it stops at
-    int released_block_end = -1;  ///< single block: resumed at this block end, run past it
-    /// After index changed: block_end and block_rest. Real-time (the segments of one block).
-    void find_block();
-    /// The segment an operator sees running: a single block stop that came to rest exactly
-    /// where its block ends (index already past it) is still after that block.
-    [[nodiscard]] int running_segment() const {
-      return block_stop && index >= stop_at && stop_at > 0 ? stop_at - 1 : index;
-    }
-    /// Trajectory time to the end of the block (s).
-    [[nodiscard]] double to_block_end() const { return segments[index].duration - t + block_rest; }
-    /// Trajectory time to the end of the checked segments (s).
-    [[nodiscard]] double to_checked_end() const {
-      return segments[index].duration - t + checked_rest;
-    }
-  };
   /// The feed the operator asked for, within what the running motion's check covered.
   [[nodiscard]] double granted_feed() const {
     return std::min(feed_override_, trajectory_.feed_limit);
@@ -203,10 +172,6 @@ class Core {
   Setpoint advance(double dt);
   /// Follows `count` checked segments from their start, at the granted feed. Real-time.
   void start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit);
-  /// The feed's ramp to a hold at the end of a streamed program's checked segments, once it is
-  /// within the distance the ramp needs: the ramp rate (1/s) it takes, or 0 when the program
-  /// is not starving. Real-time.
-  double starvation_ramp(double dt, double rate);
   /// A streamed batch passed its check: the program may go on to segment `checked` − 1, at
   /// most at `feed_limit`, and `more` follow. Real-time.
   void extend_program(int checked, double feed_limit, bool more);
@@ -287,8 +252,8 @@ class Core {
   Pose hold_ = Pose::Zero();    ///< enabled: where the machine holds
   double jog_lease_end_ = 0.0;  ///< s, core time
   bool jog_at_boundary_ = false;
-  Trajectory trajectory_;
-  std::uint64_t motion_ = 0;  ///< counts the moves and programs started: which one runs
+  TrajectoryFollower trajectory_;  ///< the move or program being followed
+  std::uint64_t motion_ = 0;       ///< counts the moves and programs started: which one runs
   Segment move_segment_;
   // The program: a ring of kProgramCapacity segments (SegmentWindow). A program longer than
   // the ring streams: it is committed in batches, each checked against the end of the one
@@ -297,7 +262,7 @@ class Core {
   int program_count_ = 0;      ///< segments received since program_begin
   int program_checked_ = 0;    ///< of these, checked (the rest is the batch being loaded)
   bool program_more_ = false;  ///< the last commit said more segments follow
-  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since start)
+  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since it started)
   ProgramState program_state_ = ProgramState::empty;
   double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
   int plan_window_first_ = 0;      ///< the pending check's first segment (kept while it runs)

@@ -79,7 +79,7 @@ bool Core::begin_degraded_stop(int failed, double dt, Text& why) {
     if (state_ == CoreState::jogging) {
       stop = check_jog_stop(config_.machine, failed, least, jog_, dt);
     } else {
-      const Trajectory& tr = trajectory_;
+      const TrajectoryFollower& tr = trajectory_;
       for (const double fraction : kRampFractions) {
         rate = fraction * config_.control.feed_ramp_rate();
         stop = check_trajectory_stop(config_.machine, failed, least, tr.segments, tr.count,
