@@ -275,7 +275,7 @@ double Core::feed_ramp_rate(double dt) {
 
 Setpoint Core::advance_trajectory(double dt) {
   TrajectoryFollower& tr = trajectory_;
-  const Setpoint s = tr.advance(dt, feed_ramp_rate(dt));
+  Setpoint s = tr.advance(dt, feed_ramp_rate(dt));
   if (!tr.done()) return s;
   if (state_ == CoreState::moving) {
     state_ = CoreState::enabled;

@@ -1,8 +1,9 @@
 // The loop allocates nothing: every heap allocation of this test binary goes through the
 // malloc family below, which counts the ones made on the loop's thread while armed. The core
-// then runs ticks with every kind of command — accepted and refused, moves, jog, program,
-// e-stop, reset — against the simulated plant. The planner runs on its own (unarmed) thread,
-// as in archi-rtcore.
+// then runs ticks with every kind of command — accepted and refused, moves, jog, programs (one
+// streamed, which runs dry), e-stop, reset — against the simulated plant, through each part of
+// its tick (supervisor, client watch, trajectory follower, publisher). The planner runs on its
+// own (unarmed) thread, as in archi-rtcore.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -120,6 +121,18 @@ TEST(AllocationFree, TicksAllocateNothingWhateverTheyAreTold) {
     h.ticks(600);  // lease runs out, the jog ends
     all_answered &= h.accepted(Command::move(kPaperEnd, 0.3, Profile::quintic));
     h.ticks(800);
+    // A streamed program that runs dry: it holds at the end of its first batch, then the
+    // second batch resumes it and it ends.
+    all_answered &= h.accepted(Command::make(CommandKind::program_begin));
+    all_answered &= h.accepted(Command::program_segment(a));
+    all_answered &= h.accepted(Command::program_commit(true));
+    all_answered &= h.accepted(Command::make(CommandKind::program_start));
+    h.ticks(900);
+    all_answered &= h.shared->status.load().program_starved == 1;
+    all_answered &= h.accepted(Command::program_segment(b));
+    all_answered &= h.accepted(Command::program_commit(false));
+    h.ticks(900);
+    all_answered &= h.core->state() == CoreState::enabled;
     all_answered &= h.accepted(Command::make(CommandKind::program_begin));
     all_answered &= h.accepted(Command::program_segment(a));
     all_answered &= h.accepted(Command::program_segment(b));
