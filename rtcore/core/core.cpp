@@ -3,22 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "archi/model/kinematics.hpp"
 #include "archi/model/workspace.hpp"
-#include "archi/trajectory/sample.hpp"
-#include "command_check.hpp"
 #include "drive_guard.hpp"
 
 namespace archi {
-
-namespace {
-
-constexpr int kStatusEvery = 20;          ///< ticks between status snapshots (100 Hz)
-constexpr double kRestFilterTime = 0.01;  ///< s: low-pass of the nacelle speed for "at rest"
-
-}  // namespace
 
 Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Planner& planner,
            LogRing& log, const CoreSettings& settings)
@@ -29,7 +19,10 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       planner_(planner),
       log_(log),
       controller_(config.machine, config.control),
-      jog_(settings.jog) {
+      jog_(settings.jog),
+      supervisor_(config_, settings_),
+      client_watch_(shared, log, settings.console_timeout),
+      publisher_(shared.core) {
   drives_.set_enabled(false);
   drives_.write(DriveForces::Zero());
   const DriveReadout in = drives_.read();
@@ -39,10 +32,8 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   controller_.reset(pose);
   step_.pose_valid = start.has_value();
   step_.measured = pose;
-  q_history_.fill(in.position);
   setpoint_ = Setpoint{pose, PoseRate::Zero(), PoseRate::Zero()};
   hold_ = pose;
-  estop_seen_ = shared_.command.client.estop_requests.load(std::memory_order_acquire);
   copy_text(realtime_text_, "not real-time: set-up not done");
   copy_text(work_offsets_text_, "not kept: this core has no state file");
   homed_ = settings_.start_homed;
@@ -53,7 +44,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
 void Core::set_realtime(const RealtimeSetup& setup) {
   realtime_ = setup.realtime();
   copy_text(realtime_text_, setup.description);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
@@ -61,7 +52,7 @@ void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
   work_offsets_ = table;
   offset_store_ = store;
   copy_text(work_offsets_text_, note);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::log(std::string_view text) { log_.post(text, now_ns_); }
@@ -123,14 +114,11 @@ void Core::tick(const TickTiming& timing) {
 
 void Core::watch_period(const TickTiming& timing) {
   // After a late tick the encoder window spans a gap of another length: start it again.
-  if (timing.overrun) q_count_ = 0;
-  const double gap = static_cast<double>(timing.period_ns) * 1e-9;
-  if (!drives_enabled_ || tick_ == 0 || gap <= settings_.stall_limit) return;
+  if (timing.overrun) supervisor_.restart_speed_window();
+  if (!drives_enabled_ || tick_ == 0) return;
   Text t;
-  t << "loop stalled: ";
-  t.fixed(gap * 1e3, 1) << " ms between two ticks (limit ";
-  t.fixed(settings_.stall_limit * 1e3, 1)
-      << " ms) with the drives on; controlled stop, then drives off";
+  const double gap = static_cast<double>(timing.period_ns) * 1e-9;
+  if (supervisor_.check_gap(gap, t) == FaultCode::none) return;
   log(t.view());
   begin_stop(StopReason::loop_stalled, FaultCode::loop_stalled, t.view());
 }
@@ -151,95 +139,19 @@ void Core::shutdown() {
   drives_.write(DriveForces::Zero());
   if (state_ != CoreState::fault) state_ = CoreState::disabled;
   source_ = Source::measured;
-  publish_status();
+  publisher_.publish_status([this](StatusSnapshot& st) { fill_status(st); });
 }
 
 // ---------------------------------------------------------------- watching ---
 
 void Core::watch_client() {
-  ClientSlot& client = shared_.command.client;
-  const std::uint64_t token = client.token.load(std::memory_order_acquire);
-  const std::uint64_t beat = client.heartbeat.load(std::memory_order_acquire);
-  if (token != client_token_) {
-    const std::int32_t previous = client_pid_;
-    const bool had_holder = client_token_ != 0;
-    const std::int32_t pid = shared_.core.connections.pid_of(token);  // 0: no such connection
-    const bool handed_over = client.handover.load(std::memory_order_acquire) != 0;
-    // What the previous holder queued is not the new holder's: dropped, then the new holder
-    // is told it is served (it sends nothing before).
-    shared_.command.commands.discard();
-    shared_.core.header.holder_token.store(token, std::memory_order_release);
-    Text t;
-    if (token == 0)
-      t << "client pid " << previous
-        << (handed_over ? " handed the motion over and detached" : " detached");
-    else if (pid == 0)
-      t << "a client with no open connection (pid " << client.pid.load(std::memory_order_relaxed)
-        << " by its own word) holds the command channel";
-    else
-      t << "client pid " << pid << " holds the command channel";
-    log(t.view());
-    client_token_ = token;
-    client_pid_ = pid;
-    client_version_ = kProtocolVersion;
-    client_beat_ = beat;
-    client_beat_changed_ns_ = now_ns_;
-    console_lost_reported_ = false;
-    status_dirty_ = true;
-    // The commanding client went (cleanly or replaced after dying) while the machine moves:
-    // nobody watches that motion any more, unless it was explicitly handed over.
-    const bool motion = state_ == CoreState::jogging || state_ == CoreState::moving;
-    if (had_holder && motion && !(token == 0 && handed_over)) {
-      console_lost_reported_ = true;
-      Text why;
-      why << "console lost: client pid " << previous << " released the command channel while "
-          << state_name(state_) << " without handing the motion over";
-      log(why.view());
-      begin_stop(StopReason::console_lost, FaultCode::console_lost, why.view());
-    }
-  }
-  const std::int32_t pid = client_pid_;
-  if (client_token_ == 0) return;
-  const std::uint32_t version = client.hello_version.load(std::memory_order_acquire);
-  if (version != client_version_) {
-    client_version_ = version;
-    if (version != kProtocolVersion) {
-      rejected_client_version_ = version;
-      Text t;
-      t << "client pid " << pid << " announced protocol version " << version
-        << ", this core speaks " << kProtocolVersion << ": its commands are rejected";
-      log(t.view());
-    }
-    status_dirty_ = true;
-  }
-  // The heartbeat is judged on this core's clock: when the holder's counter last changed.
-  if (beat != client_beat_) {
-    client_beat_ = beat;
-    client_beat_changed_ns_ = now_ns_;
-  }
-  const double age = static_cast<double>(now_ns_ - client_beat_changed_ns_) * 1e-9;
-  if (age <= settings_.console_timeout) {
-    console_lost_reported_ = false;
-    return;
-  }
-  if (console_lost_reported_) return;
-  if (state_ == CoreState::jogging || state_ == CoreState::moving) {
-    console_lost_reported_ = true;
-    Text t;
-    t << "console lost: no heartbeat from client pid " << pid << " for ";
-    t.fixed(age * 1000.0, 0) << " ms while " << state_name(state_);
-    log(t.view());
-    begin_stop(StopReason::console_lost, FaultCode::console_lost, t.view());
-  }
+  const ClientWatch::Findings found = client_watch_.watch(now_ns_, state_);
+  if (found.changed) publisher_.status_changed();
+  if (found.lost) begin_stop(StopReason::console_lost, FaultCode::console_lost, found.why.view());
 }
 
 void Core::poll_estop() {
-  const std::uint64_t requests =
-      shared_.command.client.estop_requests.load(std::memory_order_acquire);
-  if (requests == estop_seen_) return;
-  estop_seen_ = requests;
-  log("e-stop requested");
-  begin_stop(StopReason::estop);
+  if (client_watch_.estop_requested(now_ns_)) begin_stop(StopReason::estop);
 }
 
 // ------------------------------------------------------------------ motion ---
@@ -278,43 +190,28 @@ Setpoint Core::advance_jog(double dt) {
   if (jog_.at_rest() && state_ == CoreState::jogging) {
     state_ = CoreState::enabled;
     hold_at(s.pose);
-    status_dirty_ = true;
+    publisher_.status_changed();
   }
   return s;
 }
 
 void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
-  trajectory_ = Trajectory{
-      .segments = segments, .count = count, .program = program, .feed_limit = feed_limit};
-  trajectory_.feed = trajectory_.feed_target = granted_feed();
-  trajectory_.streaming = program && program_more_;
-  for (int i = 1; i < count; ++i) trajectory_.checked_rest += segments[i].duration;
-  trajectory_.find_block();
+  trajectory_ = TrajectoryFollower(segments, count, program, feed_limit,
+                                   std::min(feed_override_, feed_limit), program && program_more_);
 }
 
 void Core::extend_program(int checked, double feed_limit, bool more) {
-  Trajectory& tr = trajectory_;
+  TrajectoryFollower& tr = trajectory_;
   const bool running =
       source_ == Source::trajectory && tr.program &&
       (program_state_ == ProgramState::running || program_state_ == ProgramState::paused);
   program_feed_limit_ = std::min(program_feed_limit_, feed_limit);
   program_checked_ = checked;
   program_more_ = more;
-  if (running) {
-    for (int i = tr.count; i < checked; ++i) tr.checked_rest += tr.segments[i].duration;
-    tr.count = checked;
-    tr.streaming = more;
-    // Lowered where the batch needs it: the feed ramps down before the batch, since the
-    // trajectory was at least a stopping ramp away from the end of what was checked.
-    tr.feed_limit = std::min(tr.feed_limit, feed_limit);
-    if (tr.feed_target > granted_feed()) tr.feed_target = granted_feed();
-    if (tr.starving) {
-      tr.starving = false;
-      if (state_ == CoreState::moving && program_state_ == ProgramState::running)
-        tr.feed_target = granted_feed();
-      log("program queue refilled: resuming");
-    }
-    tr.find_block();
+  if (running && tr.extend(checked, feed_limit, more, feed_override_)) {
+    if (state_ == CoreState::moving && program_state_ == ProgramState::running)
+      tr.feed_target = granted_feed();
+    log("program queue refilled: resuming");
   }
 }
 
@@ -340,26 +237,23 @@ int Core::oldest_kept_segment() const {
   return oldest;
 }
 
-void Core::Trajectory::find_block() {
-  if (index >= count) return;
-  const int line = segments[index].source_line;
-  block_end = index + 1;
-  block_rest = 0.0;
-  while (block_end < count && segments[block_end].source_line == line)
-    block_rest += segments[block_end++].duration;
-}
-
 // Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
 // so the ramp starts once the block's rest R is within f²/(2·rate) (and one tick), at
 // r = f²/(2R) ≤ rate, the rate the plan check covered; r is recomputed every tick. The last
 // block ends at rest anyway. A streamed program that runs dry holds the same way at the end
 // of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
-  Trajectory& tr = trajectory_;
+  TrajectoryFollower& tr = trajectory_;
   if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
   const double rate = config_.control.feed_ramp_rate();
   if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
-  const double starving = starvation_ramp(dt, rate);
+  bool ran_dry = false;
+  const double starving = tr.starvation_ramp(dt, rate, ran_dry);
+  if (ran_dry) {
+    ++starved_;
+    publisher_.status_changed();
+    log("program queue ran dry: holding at the end of the checked segments until more arrive");
+  }
   const double f = tr.feed;
   if (!tr.block_stop) {
     if (!single_block_ || !tr.program || program_state_ != ProgramState::running ||
@@ -370,7 +264,7 @@ double Core::feed_ramp_rate(double dt) {
     tr.stop_at = tr.block_end;
     tr.feed_target = 0.0;
     program_state_ = ProgramState::paused;
-    status_dirty_ = true;
+    publisher_.status_changed();
     log("single block: pausing at the end of its block");
   }
   // Past it by a fraction of a tick's travel once the feed is nearly 0: the rest at full rate.
@@ -379,67 +273,23 @@ double Core::feed_ramp_rate(double dt) {
   return std::max(block, starving);
 }
 
-double Core::starvation_ramp(double dt, double rate) {
-  Trajectory& tr = trajectory_;
-  if (!tr.streaming || tr.index >= tr.count) return 0.0;
-  const double f = tr.feed;
-  const double rest = tr.to_checked_end();
-  if (!tr.starving) {
-    // Judged for the next tick, with the feed still rising at the full rate (a resume just
-    // before): where the ramp starts, f²/(2·rest) is then at most the rate, so it comes to rest
-    // at the end of what was checked, never beyond it.
-    const double next = f + rate * dt;
-    if (rest > next * next / (2.0 * rate) + 2.0 * next * dt) return 0.0;
-    tr.starving = true;
-    ++starved_;
-    status_dirty_ = true;
-    log("program queue ran dry: holding at the end of the checked segments until more arrive");
-  }
-  tr.feed_target = 0.0;
-  return rest > 0.0 ? std::min(rate, f * f / (2.0 * rest)) : rate;
-}
-
 Setpoint Core::advance_trajectory(double dt) {
-  Trajectory& tr = trajectory_;
-  const double f0 = tr.feed;
-  const double ramp = dt * feed_ramp_rate(dt);
-  tr.feed = f0 + std::clamp(tr.feed_target - f0, -ramp, ramp);
-  const double feed_rate = (tr.feed - f0) / dt;
-  tr.t += 0.5 * (f0 + tr.feed) * dt;
-  while (tr.index < tr.count && tr.t >= tr.segments[tr.index].duration) {
-    if (tr.streaming && tr.index + 1 == tr.count) {
-      // Starved, the last fraction of a tick's travel: held at the end of what was checked.
-      tr.t = tr.segments[tr.index].duration;
-      tr.feed = 0.0;
-      break;
-    }
-    tr.t -= tr.segments[tr.index].duration;
-    ++tr.index;
-    if (tr.index < tr.count) tr.checked_rest -= tr.segments[tr.index].duration;
-    tr.find_block();
+  TrajectoryFollower& tr = trajectory_;
+  Setpoint s = tr.advance(dt, feed_ramp_rate(dt));
+  if (!tr.done()) return s;
+  if (state_ == CoreState::moving) {
+    state_ = CoreState::enabled;
+    if (tr.program) end_program_run();
+    log(tr.program ? "program done" : "move done");
+    if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
   }
-  if (tr.index >= tr.count) {  // done: at rest at the last segment's end
-    const Segment& last = tr.segments[tr.count - 1];
-    const Pose end = sample(last, last.duration).pose;
-    if (state_ == CoreState::moving) {
-      state_ = CoreState::enabled;
-      if (tr.program) end_program_run();
-      log(tr.program ? "program done" : "move done");
-      if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
-    }
-    hold_at(end);
-    status_dirty_ = true;
-    return Setpoint{end, PoseRate::Zero(), PoseRate::Zero()};
-  }
-  // Trajectory time runs at the feed f: ẋ = f·x'(τ), ẍ = f²·x''(τ) + ḟ·x'(τ).
-  Setpoint s = sample(tr.segments[tr.index], tr.t);
-  s.acceleration = s.acceleration * (tr.feed * tr.feed) + s.velocity * feed_rate;
-  s.velocity *= tr.feed;
+  hold_at(s.pose);
+  publisher_.status_changed();
   return s;
 }
 
 void Core::update_spindle() {
-  const Trajectory& tr = trajectory_;
+  const TrajectoryFollower& tr = trajectory_;
   const bool running = state_ == CoreState::moving && source_ == Source::trajectory && tr.program &&
                        tr.index < tr.count && drives_enabled_;
   const Segment* segment = running ? &tr.segments[tr.index] : nullptr;
@@ -449,7 +299,7 @@ void Core::update_spindle() {
   spindle_on_ = on;
   spindle_rpm_ = rpm;
   drives_.set_spindle(on);
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   if (on) {
     t << "spindle on (M3 S";
@@ -465,18 +315,13 @@ void Core::hold_at(const Pose& pose) {
   source_ = Source::hold;
 }
 
-bool Core::at_rest() const {
-  return rest_filter_speed_ < settings_.rest_speed &&
-         rest_filter_angular_ < settings_.rest_angular_speed;
-}
-
 // ------------------------------------------------------------------ homing ---
 
 void Core::end_homing(std::string_view text) {
   homing_ = Homing::idle;
   copy_text(homing_text_, text);
   log(text);
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::advance_homing() {
@@ -502,7 +347,7 @@ void Core::advance_homing() {
         jog_.stop();
         homing_ = Homing::settling;
         copy_text(homing_text_, "homing: all references found, settling");
-        status_dirty_ = true;
+        publisher_.status_changed();
         return;
       }
       Text t;
@@ -519,7 +364,7 @@ void Core::advance_homing() {
       return;
     }
     case Homing::settling: {
-      if (state_ != CoreState::enabled || !at_rest()) return;
+      if (state_ != CoreState::enabled || !supervisor_.at_rest()) return;
       // The references were taken on the raw readings: the correction maps raw to true.
       for (int i = 0; i < kDrives; ++i)
         home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
@@ -539,8 +384,7 @@ void Core::advance_homing() {
       controller_.reset(*pose);
       step_.measured = *pose;
       step_.pose_valid = true;
-      q_history_.fill(readout_.position);
-      q_count_ = 0;
+      supervisor_.restart_speed_window();
       hold_at(*pose);
       setpoint_ = Setpoint{*pose, PoseRate::Zero(), PoseRate::Zero()};
       const double distance = std::hypot(safe.x() - pose->x(), safe.y() - pose->y());
@@ -562,7 +406,7 @@ void Core::advance_homing() {
         t << "to the safe pose";
         copy_text(homing_text_, t.view());
         log(t.view());
-        status_dirty_ = true;
+        publisher_.status_changed();
       } else {
         t << "planner busy: move to the safe pose";
         end_homing(t.view());
@@ -575,68 +419,20 @@ void Core::advance_homing() {
 // ------------------------------------------------------------- supervision ---
 
 void Core::supervise(const DriveReadout& in, double dt) {
-  // Drive speeds from the encoders over four ticks (≈ 0.5 mm/s of quantisation noise).
-  for (std::size_t i = q_history_.size() - 1; i > 0; --i) {
-    q_history_[i] = q_history_[i - 1];
-    dt_history_[i] = dt_history_[i - 1];
-  }
-  q_history_[0] = in.position;
-  dt_history_[0] = dt;
-  q_count_ = std::min<int>(q_count_ + 1, static_cast<int>(q_history_.size()));
-
-  const double alpha = dt / (kRestFilterTime + dt);
-  const PoseRate v = step_.pose_valid ? step_.measured_velocity : PoseRate::Zero();
-  rest_filter_speed_ += alpha * (std::hypot(v.x(), v.y()) - rest_filter_speed_);
-  rest_filter_angular_ += alpha * (std::abs(v.z()) - rest_filter_angular_);
-  if (stop_reason_ == StopReason::degraded) degraded_travel_ += std::hypot(v.x(), v.y()) * dt;
-
+  supervisor_.observe(in.position, step_, dt);
+  if (stop_reason_ == StopReason::degraded && step_.pose_valid)
+    degraded_travel_ += std::hypot(step_.measured_velocity.x(), step_.measured_velocity.y()) * dt;
   if (drives_enabled_) {
-    const ControlSettings& c = config_.control;
     Text t;
-    // watch_drives() has cut the drives for any drive fault but the degraded stop's own.
-    if (!in.ok && !(degraded_drive_ >= 0 && in.failed_drives == (1u << degraded_drive_))) {
-      t << "drive backend fault (bits " << in.faults << "): drives cut";
-      latch(FaultCode::drive_fault, t.view());
-    } else if (!step_.pose_valid) {
-      latch(FaultCode::pose_lost,
-            "the forward model found no pose for the encoder readings: drives cut");
-    } else if (const WorkspaceCheck w = check_workspace(config_.machine, step_.measured);
-               w.has(WorkspaceViolation::stroke) || w.has(WorkspaceViolation::unreachable)) {
-      t << "the nacelle left the workspace (";
-      describe_violation(w, t);
-      t << "): drives cut";
-      latch(FaultCode::workspace, t.view());
-    } else if (std::abs(step_.error.x()) > c.following_error ||
-               std::abs(step_.error.y()) > c.following_error ||
-               std::abs(step_.error.z()) > c.following_error_theta) {
-      t << "following error (";
-      t.fixed(step_.error.x() * 1000.0, 2) << " mm, ";
-      t.fixed(step_.error.y() * 1000.0, 2) << " mm, ";
-      t.fixed(degrees(step_.error.z()), 2) << " deg) above (";
-      t.fixed(c.following_error * 1000.0, 1) << " mm, ";
-      t.fixed(degrees(c.following_error_theta), 1) << " deg): drives cut";
-      latch(FaultCode::following_error, t.view());
-    } else if (q_count_ == static_cast<int>(q_history_.size())) {
-      const double window = dt_history_[0] + dt_history_[1] + dt_history_[2] + dt_history_[3];
-      for (int i = 0; i < kDrives; ++i) {
-        if (i == degraded_drive_) continue;  // its encoder may be the one lost
-        const double speed = std::abs(q_history_[0][i] - q_history_[4][i]) / window;
-        if (speed > config_.machine.limits.drive_speed) {
-          t << "drive " << (i + 1) << " at ";
-          t.fixed(speed, 2) << " m/s, above its limit of ";
-          t.fixed(config_.machine.limits.drive_speed, 2) << " m/s: drives cut";
-          latch(FaultCode::drive_overspeed, t.view());
-          break;
-        }
-      }
-    }
+    if (const FaultCode f = supervisor_.check(in, step_, degraded_drive_, t); f != FaultCode::none)
+      latch(f, t.view());
   }
 
   if (state_ == CoreState::stopping) {
     const bool source_still = source_ == Source::hold || source_ == Source::measured ||
                               (source_ == Source::jog && jog_.at_rest()) ||
                               (source_ == Source::trajectory && trajectory_.feed == 0.0);
-    if (source_still && at_rest()) {
+    if (source_still && supervisor_.at_rest()) {
       finish_stop();
     } else if (now_ - stop_started_ > settings_.stop_timeout) {
       log("controlled stop not at rest in time: drives cut");
@@ -662,7 +458,7 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
   if (homing_ != Homing::idle)
     end_homing(homed_ ? "homed; the move to the safe pose was stopped"
                       : "homing stopped: not homed");
-  status_dirty_ = true;
+  publisher_.status_changed();
   switch (state_) {
     case CoreState::disabled:
     case CoreState::fault:
@@ -703,7 +499,7 @@ void Core::finish_stop(bool rested) {
   }
   end_program_run();
   stop_reason_ = StopReason::none;
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 void Core::latch(FaultCode fault, std::string_view text) {
@@ -725,22 +521,21 @@ void Core::latch(FaultCode fault, std::string_view text) {
   source_ = Source::measured;
   stop_reason_ = StopReason::none;
   end_program_run();
-  status_dirty_ = true;
+  publisher_.status_changed();
 }
 
 // ---------------------------------------------------------------- publish ---
 
 void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
-  TelemetrySample& s = sample_;
+  TelemetrySample s;
   s.tick = tick_;
-  s.time_ns = timing.wake_ns;
   s.time = now_;
   s.desired = to_wire(setpoint_.pose);
   s.desired_velocity = to_wire(setpoint_.velocity);
   s.measured = to_wire(step_.measured);
   s.measured_velocity = to_wire(step_.measured_velocity);
   s.error = to_wire(step_.error);
-  s.drive_position = to_wire(q_history_[0]);
+  s.drive_position = to_wire(supervisor_.position());
   s.drive_force = to_wire(written_);
   s.wrench = to_wire(step_.wrench);
   s.internal_force = step_.distribution.internal;
@@ -751,9 +546,8 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   if (step_.distribution.wrench_infeasible) flags |= kWrenchInfeasible;
   if (!step_.pose_valid) flags |= kPoseInvalid;
   if (jog_at_boundary_) flags |= kJogAtBoundary;
-  if (timing.overrun) flags |= kOverrun;
   if (realtime_) flags |= kRealtime;
-  if (client_token_ != 0) flags |= kClientAttached;
+  if (client_watch_.holder() != 0) flags |= kClientAttached;
   if (spindle_on_) flags |= kSpindleOn;
   s.flags = flags;
   s.state = state_;
@@ -762,22 +556,10 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
                        ? trajectory_.segments[trajectory_.running_segment()].source_line
                        : -1;
-  s.wake_latency_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(
-      timing.wake_latency_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.compute_ns = static_cast<std::uint32_t>(
-      std::clamp<std::int64_t>(compute_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  s.period_ns = static_cast<std::uint32_t>(
-      std::clamp<std::int64_t>(timing.period_ns, 0, std::numeric_limits<std::int32_t>::max()));
-  shared_.core.telemetry.publish(s);
-
-  if (status_dirty_ || tick_ % kStatusEvery == 0) publish_status();
-  if (tick_ == 0) shared_.core.header.ready.store(1, std::memory_order_release);
+  publisher_.publish(s, timing, compute_ns, [this](StatusSnapshot& st) { fill_status(st); });
 }
 
-void Core::publish_status() {
-  StatusSnapshot& st = status_;
-  st.protocol_version = kProtocolVersion;
-  st.core_pid = shared_.core.header.core_pid;
+void Core::fill_status(StatusSnapshot& st) const {
   st.tick = tick_;
   st.uptime = now_;
   st.state = state_;
@@ -813,11 +595,10 @@ void Core::publish_status() {
   st.program_segment = running ? trajectory_.running_segment() : -1;
   st.program_line = running ? trajectory_.segments[trajectory_.running_segment()].source_line : -1;
   st.loop = stats_.summary();
-  st.telemetry_published = shared_.core.telemetry.published();
   st.commands_accepted = accepted_;
   st.commands_rejected = rejected_;
-  st.client_pid = client_pid_;
-  st.rejected_client_version = rejected_client_version_;
+  st.client_pid = client_watch_.pid();
+  st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;
   st.homed = homed_;
   st.homing = static_cast<std::uint8_t>(homing_);
@@ -842,8 +623,6 @@ void Core::publish_status() {
               "are lost when the core stops");
   else
     std::memcpy(st.work_offsets_text, work_offsets_text_, sizeof st.work_offsets_text);
-  shared_.core.status.store(st);
-  status_dirty_ = false;
 }
 
 }  // namespace archi

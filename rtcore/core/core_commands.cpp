@@ -34,7 +34,7 @@ void work_system_text(FixedText<N>& t, int system) {
 
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
                  std::string_view text) {
-  reply_to(client_token_, sequence, accepted, reason, text);
+  reply_to(client_watch_.holder(), sequence, accepted, reason, text);
 }
 
 void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, RejectReason reason,
@@ -48,7 +48,7 @@ void Core::reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, 
     ++accepted_;
   else
     ++rejected_;
-  status_dirty_ = true;
+  publisher_.status_changed();
   // Tagged with the token of the holder that sent the command: every client sees every reply,
   // only that holder takes it. A plan check's answer goes to the holder that asked for it,
   // even if another holder has taken the channel meanwhile (answer_plan).
@@ -73,9 +73,9 @@ void Core::handle(const Command& c) {
           "checksum mismatch: the record was damaged or written by another build; send it again");
     return;
   }
-  if (client_version_ != kProtocolVersion) {
+  if (client_watch_.version() != kProtocolVersion) {
     why << "this core speaks protocol version " << kProtocolVersion << ", the client announced "
-        << client_version_ << ": use a client from the same build";
+        << client_watch_.version() << ": use a client from the same build";
     reply(c.sequence, false, RejectReason::version_mismatch, why.view());
     return;
   }
@@ -125,7 +125,7 @@ void Core::handle(const Command& c) {
       return;
     case CommandKind::single_block:
       single_block_ = c.value == 1.0;
-      status_dirty_ = true;
+      publisher_.status_changed();
       reply(c.sequence, true, RejectReason::none,
             single_block_ ? "single block: a program pauses at the end of each block (Resume runs "
                             "the next)"
@@ -190,7 +190,7 @@ void Core::on_enable(const Command& c) {
   }
   controller_.reset(step_.measured);
   hold_at(step_.measured);
-  q_count_ = 0;  // drive speeds from readings taken with the drives on only
+  supervisor_.restart_speed_window();  // drive speeds from readings with the drives on only
   drives_.set_enabled(true);
   drives_enabled_ = true;
   state_ = CoreState::enabled;
@@ -230,7 +230,7 @@ void Core::on_reset(const Command& c) {
     reply(c.sequence, true, RejectReason::none, "no fault latched");
     return;
   }
-  if (state_ == CoreState::stopping || !at_rest()) {
+  if (state_ == CoreState::stopping || !supervisor_.at_rest()) {
     reply(c.sequence, false, RejectReason::not_at_rest,
           "the machine is still moving: reset once it is at rest");
     return;
@@ -298,7 +298,7 @@ void Core::on_work_offset(const Command& c) {
     t << "; program unloaded (planned with the old offsets): load it again";
   }
   if (offset_store_) offset_store_->publish(work_offsets_);
-  status_dirty_ = true;
+  publisher_.status_changed();
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
 }
@@ -356,7 +356,7 @@ void Core::on_home(const Command& c) {
   t.fixed(speed * 1000.0, 1) << " mm/s until the home references";
   copy_text(homing_text_, t.view());
   log(t.view());
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
@@ -396,7 +396,7 @@ void Core::on_jog(const Command& c) {
     jog_.command(v);
   }
   jog_lease_end_ = now_ + c.lease;
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, v.isZero(0.0) ? "jog stopping" : "jogging");
 }
 
@@ -430,7 +430,7 @@ Core::MotionContext Core::context() const {
   m.preload = controller_.preload();
   m.kp = controller_.settings().kp;
   m.kd = controller_.settings().kd;
-  m.holder = client_token_;
+  m.holder = client_watch_.holder();
   return m;
 }
 
@@ -513,7 +513,7 @@ void Core::take_plan_results() {
         program_checked_ = program_count_;
         program_more_ = r->open_end;
       }
-      status_dirty_ = true;
+      publisher_.status_changed();
       answer_plan(true, RejectReason::none, text_of(r->text));
       return;
     }
@@ -612,7 +612,7 @@ void Core::on_program(const Command& c) {
       program_motion_ += c.segment.duration;
       program_[static_cast<std::size_t>(program_count_) % kProgramCapacity] = from_wire(c.segment);
       ++program_count_;
-      status_dirty_ = true;
+      publisher_.status_changed();
       t << "segment " << program_count_;
       reply(c.sequence, true, RejectReason::none, t.view());
       return;
@@ -737,7 +737,7 @@ void Core::on_feed(const Command& c) {
   feed_override_ = c.value;
   const bool following = state_ == CoreState::moving && program_state_ != ProgramState::paused;
   if (following) trajectory_.feed_target = granted_feed();
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   t << "feed override ";
   t.fixed(c.value * 100.0, 0) << " %";
@@ -767,7 +767,8 @@ void Core::on_strategy(const Command& c) {
   if (state_ != CoreState::moving || same) {
     // At rest, holding or jogging: the motion to come is checked under the new strategy when
     // it is asked for; a jog's forces are limited by the controller.
-    change_strategy(client_token_, c.sequence, c.strategy, c.value, same ? "(unchanged)" : "");
+    change_strategy(client_watch_.holder(), c.sequence, c.strategy, c.value,
+                    same ? "(unchanged)" : "");
     return;
   }
   // During a move or a program: a new context, checked before it is taken. The rest of the
@@ -824,7 +825,7 @@ void Core::finish_strategy_change(const PlanResult& r) {
 void Core::change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy,
                            double preload, std::string_view how) {
   controller_.select_strategy(strategy, preload);
-  status_dirty_ = true;
+  publisher_.status_changed();
   Text t;
   t << "strategy " << strategy_name(strategy) << ", preload ";
   t.fixed(preload, 1) << " N";
@@ -845,7 +846,7 @@ void Core::on_gains(const Command& c) {
     return;
   }
   controller_.set_gains(c.kp, c.kd);
-  status_dirty_ = true;
+  publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, "gains set");
 }
 
