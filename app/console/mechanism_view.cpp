@@ -512,7 +512,27 @@ bool MechanismView::refresh_backplot(const QTransform& w) {
       done_ != backplot_done_ &&
       (!backplot_clock_.isValid() || backplot_clock_.elapsed() >= kMinInterval_ms ||
        done_ == plot_.segments.size() || done_ == 0);
-  if (!backplot_dirty_ && backplot_image_.size() == size() && !progressed) return false;
+  const bool same_layer = !backplot_dirty_ && backplot_image_.size() == size();
+  if (same_layer && !progressed) return false;
+  const bool by_limit = !program_runs_.empty();
+  const auto rapid_at = [&](std::size_t k) {
+    return plot_.rapid.begin() + static_cast<std::ptrdiff_t>(k);
+  };
+  if (same_layer && done_ > backplot_done_ &&
+      std::find(rapid_at(backplot_done_), rapid_at(done_), true) == rapid_at(done_)) {
+    // Only more feed moves have run: they are stroked over the layer in the colour of the
+    // part run, which covers them as drawing the whole layer again would, at a cost that
+    // grows with what ran since, not with the program (drawn whole, a program of 10⁵
+    // segments is stroked 4 times a second). A rapid run draws the whole layer: its dashes
+    // would not cover.
+    QPainter p(&backplot_image_);
+    p.setRenderHint(QPainter::Antialiasing, points_.size() < 200000);
+    stroke_segments(p, w, backplot_done_, done_, /*rapid=*/false, /*run=*/true, by_limit);
+    backplot_done_ = done_;
+    backplot_clock_.start();
+    return true;
+  }
+  ++backplot_draws_;
   backplot_dirty_ = false;
   backplot_done_ = done_;
   backplot_clock_.start();
@@ -522,39 +542,15 @@ bool MechanismView::refresh_backplot(const QTransform& w) {
   // A long program is many short pieces: antialiasing only while it is cheap.
   p.setRenderHint(QPainter::Antialiasing, points_.size() < 200000);
   p.setBrush(Qt::NoBrush);
-  // Four strokes: rapid and feed, not yet run and run; points closer than half a pixel to
-  // the last one kept are dropped (a long program at the whole machine's scale). At the
-  // time-optimal feed the limits' colours stand for the first two, the run part over them.
-  const bool by_limit = !program_runs_.empty();
+  // Four strokes: rapid and feed, not yet run and run. At the time-optimal feed the limits'
+  // colours stand for the first two, the run part over them.
   draw_near(p, w, plot_.near);  // under the path: its own colour stays visible over the band
   if (path_.size() > 1) draw_near(p, w, path_near_);
   if (by_limit) draw_program_limits(p, w);
   for (int pass = by_limit ? 2 : 0; pass < 4; ++pass) {
-    const bool rapid = pass % 2 == 0;
     const bool run = pass >= 2;
-    QPainterPath path;
-    QPointF last(-1e9, -1e9);
-    const std::size_t from = run ? 0 : done_;
-    const std::size_t to = run ? done_ : plot_.segments.size();
-    for (std::size_t k = from; k < to; ++k) {
-      if (plot_.rapid[k] != rapid) continue;
-      const QPointF a = w.map(points_[first_point_[k]]);
-      if ((a - last).manhattanLength() > 0.5) path.moveTo(a);
-      last = a;
-      for (std::size_t i = first_point_[k] + 1; i < first_point_[k + 1]; ++i) {
-        const QPointF b = w.map(points_[i]);
-        if ((b - last).manhattanLength() < 0.5 && i + 1 < first_point_[k + 1]) continue;
-        path.lineTo(b);
-        last = b;
-      }
-    }
-    QPen pen(run     ? (by_limit ? run_over_limits_color() : run_color())
-             : rapid ? rapid_color()
-                     : feed_color(),
-             (rapid ? 1.2 : 2.0) + (by_limit ? 1.0 : 0.0), rapid ? Qt::DashLine : Qt::SolidLine,
-             Qt::RoundCap, Qt::RoundJoin);
-    p.setPen(pen);
-    p.drawPath(path);
+    stroke_segments(p, w, run ? 0 : done_, run ? done_ : plot_.segments.size(), pass % 2 == 0, run,
+                    by_limit);
   }
   // The planned move's path: dashed, which is slow to stroke, so drawn here and not per frame.
   if (path_.size() > 1) draw_planned_path(p, w);
@@ -575,6 +571,34 @@ bool MechanismView::refresh_backplot(const QTransform& w) {
     p.drawLine(c + QPointF(-7, 7), c + QPointF(7, -7));
   }
   return true;
+}
+
+void MechanismView::stroke_segments(QPainter& p, const QTransform& w, std::size_t from,
+                                    std::size_t to, bool rapid, bool run, bool by_limit) const {
+  // Points closer than half a pixel to the last one kept are dropped (a long program at the
+  // whole machine's scale).
+  QPainterPath path;
+  QPointF last(-1e9, -1e9);
+  for (std::size_t k = from; k < to; ++k) {
+    if (plot_.rapid[k] != rapid) continue;
+    const QPointF a = w.map(points_[first_point_[k]]);
+    if ((a - last).manhattanLength() > 0.5) path.moveTo(a);
+    last = a;
+    for (std::size_t i = first_point_[k] + 1; i < first_point_[k + 1]; ++i) {
+      const QPointF b = w.map(points_[i]);
+      if ((b - last).manhattanLength() < 0.5 && i + 1 < first_point_[k + 1]) continue;
+      path.lineTo(b);
+      last = b;
+    }
+  }
+  QPen pen(run     ? (by_limit ? run_over_limits_color() : run_color())
+           : rapid ? rapid_color()
+                   : feed_color(),
+           (rapid ? 1.2 : 2.0) + (by_limit ? 1.0 : 0.0), rapid ? Qt::DashLine : Qt::SolidLine,
+           Qt::RoundCap, Qt::RoundJoin);
+  p.setPen(pen);
+  p.setBrush(Qt::NoBrush);
+  p.drawPath(path);
 }
 
 void MechanismView::draw_near(QPainter& p, const QTransform& w,

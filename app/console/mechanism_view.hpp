@@ -63,6 +63,9 @@ class MechanismView : public QWidget {
   /// Repaints asked for by show_state: of the whole view, and of the readout alone.
   std::uint64_t state_repaints() const { return state_repaints_; }
   std::uint64_t readout_repaints() const { return readout_repaints_; }
+  /// Times the backplot layer was drawn whole (as the program runs, only the part newly run
+  /// is drawn over it).
+  std::uint64_t backplot_draws() const { return backplot_draws_; }
   /// Nothing live (no core): the nacelle is drawn greyed at its last pose.
   void show_no_state();
   /// The planned path of the nacelle's centre (poses in m, rad); empty to clear. `limits`, one
@@ -129,6 +132,9 @@ class MechanismView : public QWidget {
   /// The backplot layer (the program's path), drawn again only when it changes: size, zoom,
   /// pan, program, the part run (at most 4 times a second). Whether it changed.
   bool refresh_backplot(const QTransform& w);
+  /// Strokes segments [from, to) of the program, its rapids or its feeds, not yet run or run.
+  void stroke_segments(QPainter& p, const QTransform& w, std::size_t from, std::size_t to,
+                       bool rapid, bool run, bool by_limit) const;
   void draw_line_path(QPainter& p, const QTransform& w, int line, const QPen& pen) const;
   /// The planned move's path: dashed, or in coloured runs with their legend.
   void draw_planned_path(QPainter& p, const QTransform& w) const;
@@ -186,6 +192,7 @@ class MechanismView : public QWidget {
   QImage composed_;
   bool backplot_dirty_ = true;
   std::size_t backplot_done_ = 0;  ///< done_ when the layer was drawn
+  std::uint64_t backplot_draws_ = 0;
   QElapsedTimer backplot_clock_;
   // Zoom and pan: the world point at the centre of the drawing, and the scale over the fit.
   double zoom_ = 1.0;

@@ -25,16 +25,21 @@ target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Thr
 # Where archi-rtcore finds archi-rtcore-comedi-sim when installed (else: beside itself).
 set(ARCHI_LIBEXEC_DIR ${CMAKE_INSTALL_FULL_LIBEXECDIR}/archi)
 
-add_executable(archi-rtcore main.cpp options.cpp)
+# The command line, compiled once for both executables below.
+add_library(archi_rtcore_options OBJECT options.cpp)
+target_link_libraries(archi_rtcore_options PUBLIC archi_core PRIVATE Boost::program_options
+                      archi_warnings)
+
+add_executable(archi-rtcore main.cpp)
 target_compile_definitions(archi-rtcore PRIVATE ARCHI_LIBEXEC_DIR="${ARCHI_LIBEXEC_DIR}")
-target_link_libraries(archi-rtcore PRIVATE archi_core archi_comedi_backend PkgConfig::COMEDILIB
+target_link_libraries(archi-rtcore PRIVATE archi_core archi_rtcore_options archi_comedi_backend PkgConfig::COMEDILIB
                       Boost::program_options archi_warnings)
 install(TARGETS archi-rtcore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT rtcore)
 
 # Linking the OBJECT library archi_comedi_backend adds its objects (compiled once) to each.
 # The same core and the same backend objects, with the simulated board in place of libcomedi.
-add_executable(archi-rtcore-comedi-sim main.cpp options.cpp)
+add_executable(archi-rtcore-comedi-sim main.cpp)
 target_compile_definitions(archi-rtcore-comedi-sim PRIVATE ARCHI_COMEDI_SIM=1 ARCHI_LIBEXEC_DIR="${ARCHI_LIBEXEC_DIR}")
-target_link_libraries(archi-rtcore-comedi-sim PRIVATE archi_core archi_comedi_backend archi_sim_board
+target_link_libraries(archi-rtcore-comedi-sim PRIVATE archi_core archi_rtcore_options archi_comedi_backend archi_sim_board
                       Boost::program_options archi_warnings)
 install(TARGETS archi-rtcore-comedi-sim RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/archi COMPONENT rtcore)

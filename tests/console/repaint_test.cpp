@@ -2,7 +2,8 @@
 // do not check a move or a program they checked before (the machine at rest back where it
 // was), the workspace map does not map an angle again (workspace_map_test), a force gauge does
 // not repaint for a change below its pipe's pixel, the mechanism view does not repaint for a
-// pose that moved less than half a pixel. Each counted where it happens (no timing).
+// pose that moved less than half a pixel, nor draw its whole backplot again as a program runs.
+// Each counted where it happens (no timing).
 #include <qwt_thermo.h>
 
 #include <QEvent>
@@ -166,6 +167,67 @@ TEST(Light, TheMechanismViewRepaintsOnlyWhatMovedByHalfAPixel) {
   // 3 mm from where it was drawn: the whole view.
   state(kPaperMoveStart + Pose(0.003, 0.0, 0.0));
   EXPECT_EQ(view.state_repaints(), whole + 1);
+}
+
+TEST(Light, AsAProgramRunsTheBackplotDrawsOnlyThePartNewlyRun) {
+  qt_app();
+  const Machine m;
+  MechanismView view(m);
+  view.resize(760, 420);
+  view.show();
+  // Two turns of a circle R0.1 m about the paper's start, 400 chords, one program line each:
+  // the second turn runs over the first, as a long program's passes do.
+  Backplot plot;
+  const Eigen::Vector2d c(kPaperMoveStart.x(), kPaperMoveStart.y());
+  auto on_circle = [&](int k) {
+    const double a = 2.0 * kPi * k / 200.0;
+    return Pose(c.x() + 0.1 * std::cos(a), c.y() + 0.1 * std::sin(a), kPaperMoveStart.z());
+  };
+  for (int k = 0; k < 400; ++k) {
+    Segment s;
+    s.start = on_circle(k);
+    s.end = on_circle(k + 1);
+    s.duration = 0.01;
+    s.source_line = k + 1;
+    plot.segments.push_back(s);
+  }
+  view.show_program(plot);
+  view.fit_program();
+  auto settle = [] { wait_until([] { return false; }, 300); };  // past the 250 ms between draws
+  settle();
+  const QImage not_run = view.grab().toImage();
+  const std::uint64_t draws = view.backplot_draws();
+  for (int line = 50; line <= 350; line += 60) {
+    view.show_program_progress(line, true);
+    settle();
+  }
+  EXPECT_EQ(view.backplot_draws(), draws) << "the whole backplot was drawn again as it ran";
+  const QImage ran = view.grab().toImage();
+  // The same progress drawn whole (a resize draws the layer again) looks the same.
+  view.resize(761, 420);
+  settle();
+  view.resize(760, 420);
+  settle();
+  const QImage whole = view.grab().toImage();
+  EXPECT_GT(view.backplot_draws(), draws);
+  ASSERT_EQ(ran.size(), whole.size());
+  // Pixels whose colours are further apart than a quarter of the way from the feed's blue
+  // to the part run's green: an antialiased edge drawn twice is not counted, a stroke is.
+  auto pixels_apart = [](const QImage& a, const QImage& b) {
+    int n = 0;
+    for (int y = 0; y < a.height(); ++y) {
+      for (int x = 0; x < a.width(); ++x) {
+        const QColor p = a.pixelColor(x, y), q = b.pixelColor(x, y);
+        const int dr = p.red() - q.red(), dg = p.green() - q.green(), db = p.blue() - q.blue();
+        n += dr * dr + dg * dg + db * db > 90 * 90;
+      }
+    }
+    return n;
+  };
+  const int run_drawn = pixels_apart(not_run, whole);
+  const int differ = pixels_apart(ran, whole);
+  EXPECT_GT(run_drawn, 200) << "the part run is drawn in its own colour";
+  EXPECT_LT(differ, run_drawn / 20) << "the part run, drawn piece by piece, is not as drawn whole";
 }
 
 }  // namespace
