@@ -23,34 +23,44 @@ using namespace std::chrono_literals;
 
 std::string default_config() { return ARCHI_SOURCE_DIR "/resources/archi.toml"; }
 
-TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFeed) {
-  const MachineConfig config = load_machine_config(default_config());
-  const auto points = test::contour(50.0, 0.1, false);
-  const double feed_mm_per_min = 12000.0, tolerance_mm = 0.02;
-  const double feed = feed_mm_per_min / 60000.0;
+/// Starts a core, plans `program` from where it holds with `config`'s path settings, runs it
+/// to its end without a fault and gives its telemetry and how many segments the plan had.
+void run_through_core(const MachineConfig& config, const std::string& program,
+                      std::vector<TelemetrySample>& samples, std::size_t& segments) {
   const std::string shm = test::unique_shm_name();
   auto core = test::start_core(shm, {"--config", default_config()});
   CoreClient client = test::connect_when_up(shm);
   ASSERT_TRUE(client.enable().accepted);
   ASSERT_TRUE(test::wait_status(client, 2s, test::holding));
-  const Pose start = from_wire(client.status().setpoint);
   ProgramPlanning planning;
   planning.path = config.path;
-  const PlannedProgram planned = plan_program(
-      parse_program(test::program_of(points, feed_mm_per_min, "G64 P0.02")), start, planning);
+  const PlannedProgram planned =
+      plan_program(parse_program(program), from_wire(client.status().setpoint), planning);
   ASSERT_TRUE(planned.ok()) << planned.error().message;
+  segments = planned->segments.size();
   const CommandReply loaded = client.send_program(planned->segments);
   ASSERT_TRUE(loaded.accepted) << loaded.message();
   client.skip_telemetry();
   ASSERT_TRUE(client.start_program().accepted);
   bool moved = false;
-  const auto samples = test::collect(client, 30s, [&](const TelemetrySample& s) {
+  samples = test::collect(client, 30s, [&](const TelemetrySample& s) {
     moved = moved || s.state == CoreState::moving;
     return moved && s.state == CoreState::enabled;
   });
   ASSERT_TRUE(moved);
   ASSERT_EQ(samples.back().state, CoreState::enabled) << "the program ran to its end";
   EXPECT_EQ(client.status().fault, FaultCode::none) << client.status().fault_message();
+}
+
+TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFeed) {
+  const MachineConfig config = load_machine_config(default_config());
+  const auto points = test::contour(50.0, 0.1, false);
+  const double feed_mm_per_min = 12000.0, tolerance_mm = 0.02;
+  const double feed = feed_mm_per_min / 60000.0;
+  std::vector<TelemetrySample> samples;
+  std::size_t segments = 0;
+  ASSERT_NO_FATAL_FAILURE(run_through_core(
+      config, test::program_of(points, feed_mm_per_min, "G64 P0.02"), samples, segments));
 
   // The contour part: from the first sample on the contour's first point to the end.
   const Eigen::Vector2d first = points.front();
@@ -81,7 +91,7 @@ TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFee
   }
   const double mean = distance / inside;
   std::cout << "[measured] circle R50 mm of " << points.size() - 1 << " chords of 0.1 mm, F"
-            << feed_mm_per_min << " G64 P" << tolerance_mm << ", " << planned->segments.size()
+            << feed_mm_per_min << " G64 P" << tolerance_mm << ", " << segments
             << " segments through the core: setpoint within " << deviation * 1e3
             << " mm of the polyline, tracking error up to " << tracking * 1e3 << " mm, feed "
             << mean / feed * 100.0 << " % of F on average and " << slowest / feed * 100.0
@@ -106,28 +116,9 @@ TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
   program.precision(10);
   program << "G17 G21 G90 G64 P0.05\nG0 X1130 Y-550 C0\nG1 F3000 X1150 Y-550 C"
           << theta_corner * 180.0 / kPi << "\nX1150 Y-530 C" << theta_end * 180.0 / kPi << "\nM2\n";
-  const std::string shm = test::unique_shm_name();
-  auto core = test::start_core(shm, {"--config", default_config()});
-  CoreClient client = test::connect_when_up(shm);
-  ASSERT_TRUE(client.enable().accepted);
-  ASSERT_TRUE(test::wait_status(client, 2s, test::holding));
-  ProgramPlanning planning;
-  planning.path = config.path;
-  const PlannedProgram planned =
-      plan_program(parse_program(program.str()), from_wire(client.status().setpoint), planning);
-  ASSERT_TRUE(planned.ok()) << planned.error().message;
-  const CommandReply loaded = client.send_program(planned->segments);
-  ASSERT_TRUE(loaded.accepted) << loaded.message();
-  client.skip_telemetry();
-  ASSERT_TRUE(client.start_program().accepted);
-  bool moved = false;
-  const auto samples = test::collect(client, 30s, [&](const TelemetrySample& s) {
-    moved = moved || s.state == CoreState::moving;
-    return moved && s.state == CoreState::enabled;
-  });
-  ASSERT_TRUE(moved);
-  ASSERT_EQ(samples.back().state, CoreState::enabled) << "the program ran to its end";
-  EXPECT_EQ(client.status().fault, FaultCode::none) << client.status().fault_message();
+  std::vector<TelemetrySample> samples;
+  std::size_t segments = 0;
+  ASSERT_NO_FATAL_FAILURE(run_through_core(config, program.str(), samples, segments));
 
   // From the first sample at the first move's start (the rapid before it ends there at rest).
   auto first = std::find_if(samples.begin(), samples.end(), [&](const TelemetrySample& s) {
@@ -163,8 +154,8 @@ TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
   // one tick to the next; a step at a join would be far more.
   const double rate_bound = 1.05 * config.path.angular_acceleration * config.control.period;
   std::cout << "[measured] 90° corner, θ at 10 then 50 rad/m, F3000 G64 P0.05, through the core: "
-            << planned->segments.size() << " segments, through the corner at "
-            << corner_speed * 60000.0 << " mm/min, setpoint within " << deviation * 1e3
+            << segments << " segments, through the corner at " << corner_speed * 60000.0
+            << " mm/min, setpoint within " << deviation * 1e3
             << " mm of the programmed lines, θ in [" << theta_low << ", " << theta_high
             << "] rad, largest change of θ's rate in a tick " << rate_change << " rad/s (bound "
             << rate_bound << "), " << duration << " s from the first move's start to rest\n";
