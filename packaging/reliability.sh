@@ -1,9 +1,6 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite (which already runs tests/reliability):
 #
-#   packaging/reliability.sh build           builds the trees of the runs below (asan, tsan,
-#                                            fuzz), so that CI can build them while it runs
-#                                            other steps; each run below builds what it lacks
 #   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan) and tsan
 #                                            (ThreadSanitizer), both without the GUI
 #   packaging/reliability.sh fuzz [SECONDS]  preset fuzz; each libFuzzer target SECONDS (30)
@@ -34,15 +31,6 @@ build_tsan() {
 build_fuzz() {
   cmake --preset fuzz > /dev/null
   cmake --build --preset fuzz --target fuzz_config fuzz_command fuzz_gcode
-}
-
-build_all() {
-  step "build: asan (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
-  build_asan
-  step "build: tsan (ThreadSanitizer, the tests labelled threads and process)"
-  build_tsan
-  step "build: fuzz (libFuzzer targets, clang)"
-  build_fuzz
 }
 
 sanitizers() {
@@ -98,7 +86,6 @@ timed() {  # timed NAME COMMAND...: runs it, records "NAME ok|FAILED in Ns"
 }
 
 case ${1:-} in
-  build) build_all ;;
   sanitizers) shift; sanitizers "$@" ;;
   fuzz) fuzz "${2:-30}" ;;
   soak) soak "${2:-120}" ;;
@@ -112,5 +99,5 @@ case ${1:-} in
     for line in "${SUMMARY[@]}"; do step "  $line"; done
     exit $rc
     ;;
-  *) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac
