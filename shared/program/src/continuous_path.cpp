@@ -62,6 +62,20 @@ struct Piece {
   bool stop_after = false;    ///< the path comes to rest at its end
 };
 
+/// Piece `p` cut at the distances `at` along it (0, …, its length): the parts in order, the
+/// last one stopping where `p` stops.
+std::vector<Piece> cut_at(const Piece& p, const std::vector<double>& at) {
+  std::vector<Piece> parts;
+  for (std::size_t c = 0; c + 1 < at.size(); ++c) {
+    Piece part = p;
+    part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
+    part.length = path_length(part.geometry);
+    part.stop_after = c + 2 == at.size() && p.stop_after;
+    parts.push_back(part);
+  }
+  return parts;
+}
+
 double turn_rate(const Segment& s, double length) { return (s.end.z() - s.start.z()) / length; }
 
 /// θ across a blended corner: over a window of the path from a point on the first move to a
@@ -227,16 +241,14 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const bool has_tail = tail > kMinLength && p.length - tail > at.back() + kMinLength;
     if (has_tail) at.push_back(p.length - tail);
     at.push_back(p.length);
-    for (std::size_t c = 0; c + 1 < at.size(); ++c) {
-      Piece part = p;
-      part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
-      part.length = path_length(part.geometry);
-      part.stop_after = c + 2 == at.size() && p.stop_after;
+    const std::vector<Piece> parts = cut_at(p, at);
+    for (std::size_t c = 0; c < parts.size(); ++c) {
+      const Piece& part = parts[c];
       if (part.length > kMinLength) {
         pieces.push_back(part);
-        roles.push_back(c == 0 && has_head               ? Role::window_head
-                        : c + 2 == at.size() && has_tail ? Role::window_tail
-                                                         : Role::move);
+        roles.push_back(c == 0 && has_head                  ? Role::window_head
+                        : c + 1 == parts.size() && has_tail ? Role::window_tail
+                                                            : Role::move);
       } else if (!pieces.empty()) {
         pieces.back().stop_after = pieces.back().stop_after || part.stop_after;
       }
@@ -425,13 +437,7 @@ std::vector<Piece> lower_limits(const std::vector<Piece>& pieces, double window)
                            p.length - std::max(tail, tail_a), p.length - std::min(tail, tail_a)})
       if (x > at.back() + kMinLength && x < p.length - kMinLength) at.push_back(x);
     at.push_back(p.length);
-    for (std::size_t c = 0; c + 1 < at.size(); ++c) {
-      Piece part = p;
-      part.geometry = part_of(p.geometry, p.length, at[c], at[c + 1]);
-      part.length = path_length(part.geometry);
-      part.stop_after = c + 2 == at.size() && p.stop_after;
-      cut.push_back(part);
-    }
+    for (const Piece& part : cut_at(p, at)) cut.push_back(part);
   }
   std::vector<double> from(cut.size() + 1, 0.0), limit(cut.size()), acceleration(cut.size());
   for (std::size_t k = 0; k < cut.size(); ++k) {
