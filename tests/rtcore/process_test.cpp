@@ -281,6 +281,20 @@ TEST(RtcoreProcess, NameOfAGoneCoreIsFreeAtOnceAndClientsAreToldToStartOne) {
   EXPECT_TRUE(client.ping().accepted);
 }
 
+TEST(RtcoreProcess, AHolderThatAnswersNothingAndLetsGoWithinTwoSecondsIsWaitedFor) {
+  // A core killed with SIGKILL holds its name until the kernel has closed its files, and
+  // answers nothing meanwhile: its successor, started at once, waits for the name.
+  const std::string shm = unique_shm_name();
+  std::optional<test::FakeCore> dying(std::in_place, shm, std::vector<unsigned char>{});
+  auto core = start_core(shm);
+  std::this_thread::sleep_for(800ms);
+  EXPECT_TRUE(core->running()) << "refused a holder that answers nothing at once:\n"
+                               << core->output();
+  dying.reset();
+  CoreClient client = connect_when_up(shm);
+  EXPECT_EQ(client.status().core_pid, core->pid());
+}
+
 TEST(RtcoreProcess, ClientAnnouncingAnotherVersionIsRefusedAndRecorded) {
   const std::string shm = unique_shm_name();
   auto core_process = start_core(shm);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
@@ -208,36 +209,46 @@ std::string process_name(int pid) {
   return comm;
 }
 
-/// The name is taken: who holds it (its pid, through a connection and SO_PEERCRED) and
-/// whether it is an ARCHI core (its hello).
-[[noreturn]] void refuse_second_core(const std::string& name) {
-  const std::string where = "machine '" + name + "' (" + core_socket_display_name(name) + ")";
+/// Who holds the name: its pid (through a connection and SO_PEERCRED) and what it answered.
+struct NameHolder {
   int pid = 0;
+  ssize_t answered = 0;  ///< bytes of its hello; 0 or less: it answered nothing
+  CoreHello hello{};
+};
+
+NameHolder probe_holder(const std::string& name) {
+  NameHolder holder;
   UniqueFd probe(socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0));
   const SocketAddress address(core_socket_name(name));
-  CoreHello hello{};
-  ssize_t got = 0;
   if (probe && connect(probe.get(), address.get(), address.length()) == 0) {
     ucred peer{};
     socklen_t length = sizeof peer;
-    if (getsockopt(probe.get(), SOL_SOCKET, SO_PEERCRED, &peer, &length) == 0) pid = peer.pid;
+    if (getsockopt(probe.get(), SOL_SOCKET, SO_PEERCRED, &peer, &length) == 0)
+      holder.pid = peer.pid;
     pollfd p{probe.get(), POLLIN, 0};
     if (poll(&p, 1, 500) == 1) {
       // MSG_TRUNC: a longer hello of another build; descriptors it sends are closed with the
       // control buffer left out (the kernel discards them).
-      got = recv(probe.get(), &hello, sizeof hello, MSG_DONTWAIT);
+      holder.answered = recv(probe.get(), &holder.hello, sizeof holder.hello, MSG_DONTWAIT);
     }
   }
+  return holder;
+}
+
+/// The name is taken: say by whom, whether it is an ARCHI core (its hello), and what to do.
+[[noreturn]] void refuse_second_core(const std::string& name, const NameHolder& holder) {
+  const std::string where = "machine '" + name + "' (" + core_socket_display_name(name) + ")";
+  const int pid = holder.pid;
   if (pid <= 0) {
     throw ProtocolError("another process holds " + where +
                         ": stop it first, or start this core with another --shm-name");
   }
-  const bool archi = got >= 16 && hello.magic == kHelloMagic;
+  const bool archi = holder.answered >= 16 && holder.hello.magic == kHelloMagic;
   std::string who;
   if (archi) {
     who = "another archi-rtcore (pid " + std::to_string(pid) + ")";
-    if (hello.protocol_version != kProtocolVersion)
-      who += " speaking protocol version " + std::to_string(hello.protocol_version) +
+    if (holder.hello.protocol_version != kProtocolVersion)
+      who += " speaking protocol version " + std::to_string(holder.hello.protocol_version) +
              " (this core speaks version " + std::to_string(kProtocolVersion) + ")";
   } else {
     const std::string comm = process_name(pid);
@@ -248,6 +259,11 @@ std::string process_name(int pid) {
                       ": stop it first (systemctl stop archi-rtcore, or kill " +
                       std::to_string(pid) + "), or start this core with another --shm-name");
 }
+
+/// How long a holder that answers nothing is given to let go of the name: a killed core's
+/// socket stays bound until the kernel has closed all its files, which on a loaded machine
+/// takes a while after SIGKILL, and its successor is started at once.
+constexpr auto kHolderExitGrace = std::chrono::seconds(2);
 
 }  // namespace
 
@@ -260,10 +276,17 @@ std::unique_ptr<CoreEndpoint> CoreEndpoint::open(const std::string& name) {
     throw ProtocolError(std::string("cannot create the core's socket: ") +
                         std::generic_category().message(errno));
   const SocketAddress address(core_socket_name(name));
-  if (bind(listener.get(), address.get(), address.length()) != 0) {
-    if (errno == EADDRINUSE) refuse_second_core(name);
-    throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " +
-                        std::generic_category().message(errno));
+  const auto grace_ends = std::chrono::steady_clock::now() + kHolderExitGrace;
+  while (bind(listener.get(), address.get(), address.length()) != 0) {
+    if (errno != EADDRINUSE)
+      throw ProtocolError("cannot take " + core_socket_display_name(name) + ": " +
+                          std::generic_category().message(errno));
+    const NameHolder holder = probe_holder(name);
+    // A holder that answers (an ARCHI core or not) is alive; one that answers nothing may be
+    // a core dying: try again until it has let go or the grace is over.
+    if (holder.answered > 0 || std::chrono::steady_clock::now() >= grace_ends)
+      refuse_second_core(name, holder);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (listen(listener.get(), 64) != 0)
     throw ProtocolError(std::string("cannot listen on the core's socket: ") +
