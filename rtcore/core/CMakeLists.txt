@@ -6,12 +6,15 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 add_library(archi_core STATIC
   client_watch.cpp
   command_check.cpp
+  command_gate.cpp
+  command_replies.cpp
   core.cpp
   core_commands.cpp
   core_degraded.cpp
   degraded_stop.cpp
   loop_runner.cpp
   loop_statistics.cpp
+  plan_exchange.cpp
   planner.cpp
   realtime.cpp
   supervisor.cpp

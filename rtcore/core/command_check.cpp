@@ -234,4 +234,11 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
   }
 }
 
+void pose_text(MessageText& t, const Pose& x) {
+  t << "(";
+  t.fixed(x.x() * 1000.0, 1) << " mm, ";
+  t.fixed(x.y() * 1000.0, 1) << " mm, ";
+  t.fixed(degrees(x.z()), 2) << " deg)";
+}
+
 }  // namespace archi

@@ -17,4 +17,7 @@ RejectReason check_fields(const Command& c, const Machine& machine, const CoreSe
 /// Names the first workspace violation of `check` in `why` (without allocating). Real-time.
 void describe_violation(const WorkspaceCheck& check, MessageText& why);
 
+/// "(950.0 mm, -500.0 mm, 90.00 deg)": `x` in the units an operator reads. Real-time.
+void pose_text(MessageText& t, const Pose& x);
+
 }  // namespace archi

@@ -22,7 +22,10 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       jog_(settings.jog),
       supervisor_(config_, settings_),
       client_watch_(shared, log, settings.console_timeout),
-      publisher_(shared.core) {
+      publisher_(shared.core),
+      replies_(shared.core, publisher_),
+      plans_(planner, replies_, config_.control),
+      gate_(config_, settings_) {
   drives_.set_enabled(false);
   drives_.write(DriveForces::Zero());
   const DriveReadout in = drives_.read();
@@ -233,7 +236,7 @@ int Core::oldest_kept_segment() const {
       (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) &&
       source_ == Source::trajectory && trajectory_.program;
   int oldest = running ? trajectory_.index : 0;
-  if (plan_pending_) oldest = std::min(oldest, plan_window_first_);
+  if (plans_.pending()) oldest = std::min(oldest, plans_.asked().first);
   return oldest;
 }
 
@@ -400,8 +403,7 @@ void Core::advance_homing() {
       t << "homed (corrections ";
       for (int i = 0; i < kDrives; ++i)
         t.fixed(home_correction_[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
-      if (submit_plan(r, controller_.strategy(), controller_.preload())) {
-        plan_from_ = hold_;
+      if (plans_.submit(r, asked_now())) {
         homing_ = Homing::to_safe_pose;
         t << "to the safe pose";
         copy_text(homing_text_, t.view());
@@ -595,8 +597,8 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.program_segment = running ? trajectory_.running_segment() : -1;
   st.program_line = running ? trajectory_.segments[trajectory_.running_segment()].source_line : -1;
   st.loop = stats_.summary();
-  st.commands_accepted = accepted_;
-  st.commands_rejected = rejected_;
+  st.commands_accepted = replies_.accepted();
+  st.commands_rejected = replies_.rejected();
   st.client_pid = client_watch_.pid();
   st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;

@@ -8,7 +8,9 @@
 // The parts of the tick that can be judged alone are Core's members, each in its own header:
 // Supervisor (limits, loop stall, at rest), ClientWatch (the command channel's holder, lost
 // console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
-// (telemetry and status). Core orchestrates them and keeps the states, stops and commands.
+// (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
+// plan checks on the planner thread), CommandReplies (the answers). Core orchestrates them
+// and keeps the states, stops and what each admitted command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -28,10 +30,13 @@
 #include "archi/protocol/layout.hpp"
 #include "archi/trajectory/jog.hpp"
 #include "client_watch.hpp"
+#include "command_gate.hpp"
+#include "command_replies.hpp"
 #include "core_settings.hpp"
 #include "fixed_text.hpp"
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
+#include "plan_exchange.hpp"
 #include "planner.hpp"
 #include "publisher.hpp"
 #include "realtime.hpp"
@@ -95,16 +100,6 @@ class Core {
     degraded  ///< a drive failed: on the three others, then drives off (drive_fault latched)
   };
 
-  /// What a plan check depends on besides the motion: a result starts motion, or changes the
-  /// strategy of a running one, only if this is still what it was when the check was asked for.
-  struct MotionContext {
-    Strategy strategy = Strategy::min_infinity;
-    double preload = 0.0;
-    std::array<double, 3> kp{};
-    std::array<double, 3> kd{};
-    std::uint64_t holder = 0;  ///< the command channel holder's connection token
-    bool operator==(const MotionContext&) const = default;
-  };
   /// Where this tick's setpoint comes from.
   enum class Source : std::uint8_t { measured, hold, jog, trajectory };
 
@@ -115,51 +110,40 @@ class Core {
 
   using Text = MessageText;
 
-  // Commands (core_commands.cpp).
+  // Commands (core_commands.cpp): gate_ admits each one whole, then it takes effect here.
   void read_commands();
   void handle(const Command& c);
-  /// Answers a command of the current holder.
+  /// The machine as gate_ judges a command against it. Real-time.
+  [[nodiscard]] MachineView machine_view() const;
+  /// Answers a command of the current holder. Real-time.
   void reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text);
-  /// Answers a command of the holder with connection `token`.
-  void reply_to(std::uint64_t token, std::uint32_t sequence, bool accepted, RejectReason reason,
-                std::string_view text);
-  /// Answers the pending plan check's command, to the holder that sent it.
-  void answer_plan(bool accepted, RejectReason reason, std::string_view text) {
-    reply_to(plan_context_.holder, plan_sequence_, accepted, reason, text);
-  }
   void take_plan_results();
   /// The verdict on the rest of the motion under a strategy asked for during it. Real-time.
   void finish_strategy_change(const PlanResult& r);
-  /// Selects the strategy now (blended over strategy_blend_s) and answers `sequence` of
-  /// `holder`; `how` ends the reply ("at rest", "during the move; ..."). Real-time.
-  void change_strategy(std::uint64_t holder, std::uint32_t sequence, Strategy strategy,
-                       double preload, std::string_view how);
-  /// Hands a move, a program or the rest of a motion to the planner thread, checked under
-  /// `strategy` and `preload` (the current ones but for a strategy change) and the current
-  /// context otherwise; rejects the command if the planner is busy. Real-time.
-  bool submit_plan(PlanRequest request, Strategy strategy, double preload);
-  /// A stop came while a check is pending: its command is answered now, and the planner told
-  /// to stop checking. Real-time.
+  /// Selects the strategy now (blended over strategy_blend_s); the reply's text, which `how`
+  /// ends ("at rest", "during the move; ..."). Real-time.
+  Text change_strategy(Strategy strategy, double preload, std::string_view how);
+  /// A check asked for now: in the current context, under the current strategy and preload,
+  /// from where the machine holds. Real-time.
+  [[nodiscard]] PlanExchange::Asked asked_now() const;
+  /// A stop came while a check is pending: its command is answered now, a program batch being
+  /// checked is dropped, and the planner told to stop checking. Real-time.
   void cancel_plan(std::string_view why);
-  MotionContext context() const;
-  /// What differs between `then` and now, for a refusal.
-  void describe_change(const MotionContext& then, Text& t) const;
-  bool reject_in_fault(const Command& c);
+  [[nodiscard]] MotionContext context() const;
   void on_enable(const Command& c);
   void on_disable(const Command& c);
   void on_reset(const Command& c);
   void on_jog(const Command& c);
+  /// Hands the move to the planner; it starts in take_plan_results. Real-time.
   void on_move(const Command& c);
   void on_program(const Command& c);
-  void on_strategy(const Command& c);
-  void on_gains(const Command& c);
+  /// Now (`a` proceeds: its text ends the reply), or after the rest of the motion is checked.
+  void on_strategy(const Command& c, const Admission& a);
   void on_feed(const Command& c);
   void on_home(const Command& c);
-  /// set_work_offset, select_work_offset: at rest only; unloads a program planned with the old
-  /// table. Real-time.
+  /// set_work_offset, select_work_offset: unloads a program planned with the old table.
+  /// Real-time.
   void on_work_offset(const Command& c);
-  /// Refuses `c` with not_homed if the positions are not referenced. Real-time.
-  bool reject_not_homed(const Command& c);
 
   // Motion and supervision (core.cpp).
   /// The homing sequence's step this tick (seek the switches, settle, set the positions,
@@ -265,24 +249,10 @@ class Core {
   std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since it started)
   ProgramState program_state_ = ProgramState::empty;
   double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
-  int plan_window_first_ = 0;      ///< the pending check's first segment (kept while it runs)
   MotionContext program_context_;  ///< what the committed program was checked in
   double feed_override_ = 1.0;
   bool single_block_ = false;
   double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
-
-  // Outstanding plan check: pending until its result comes back, even when answered early.
-  bool plan_pending_ = false;
-  bool plan_answered_ = false;  ///< cancelled: its command has had its reply
-  std::uint64_t plan_ticket_ = 0;
-  std::uint32_t plan_sequence_ = 0;
-  CommandKind plan_kind_ = CommandKind::move;
-  MotionContext plan_context_;
-  Pose plan_from_ = Pose::Zero();
-  // A strategy change checked against the rest of a motion: which motion, and the change.
-  std::uint64_t plan_motion_ = 0;
-  Strategy plan_strategy_ = Strategy::min_infinity;
-  double plan_preload_ = 0.0;
 
   // Homing: positions are raw + home_correction_.
   enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
@@ -314,11 +284,12 @@ class Core {
   WorkOffsetStore* offset_store_ = nullptr;
   char work_offsets_text_[kTextCapacity] = {};
 
-  // Counters and what is published.
-  std::uint64_t accepted_ = 0;
-  std::uint64_t rejected_ = 0;
+  // What is published, and the commands' parts.
   LoopStatistics stats_;
-  Publisher publisher_;  ///< telemetry every tick, the status when due
+  Publisher publisher_;     ///< telemetry every tick, the status when due
+  CommandReplies replies_;  ///< every reply, tagged with its holder's token, counted
+  PlanExchange plans_;      ///< the outstanding plan check
+  CommandGate gate_;        ///< whether a command may take effect
 };
 
 }  // namespace archi
