@@ -1,19 +1,19 @@
 #include "feed_along_path.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstddef>
 
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/profile.hpp"
 #include "archi/trajectory/sample.hpp"
+#include "column_extremes.hpp"
 
 namespace archi::console {
 namespace {
 
-/// Points in path order reduced to the first, smallest, largest and last of each column, in
-/// their order: a line through them covers the pixels a line through all of them would.
+/// Points in path order reduced over equal columns of the path length to the first,
+/// smallest, largest and last of each column, appended to a curve.
 class ColumnReducer {
  public:
   ColumnReducer(double length_mm, int columns, FeedCurve& out)
@@ -25,38 +25,23 @@ class ColumnReducer {
     const int column = std::clamp(static_cast<int>(x / width_), 0, columns_ - 1);
     if (column != column_) flush();
     column_ = column;
-    const Point p{x, feed, next_++};
-    if (count_ == 0) first_ = min_ = max_ = p;
-    if (feed < min_.feed) min_ = p;
-    if (feed > max_.feed) max_ = p;
-    last_ = p;
-    ++count_;
+    extremes_.add(next_++, x, feed);
   }
 
   void flush() {
-    if (count_ == 0) return;
-    std::array<Point, 4> kept{first_, min_, max_, last_};
-    std::sort(kept.begin(), kept.end(),
-              [](const Point& a, const Point& b) { return a.order < b.order; });
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-      if (i > 0 && kept[i].order == kept[i - 1].order) continue;
-      out_.path_mm.push_back(kept[i].x);
-      out_.feed_mm_min.push_back(kept[i].feed);
-    }
-    count_ = 0;
+    extremes_.flush([this](double x, double feed) {
+      out_.path_mm.push_back(x);
+      out_.feed_mm_min.push_back(feed);
+    });
   }
 
  private:
-  struct Point {
-    double x = 0.0, feed = 0.0;
-    std::size_t order = 0;
-  };
   double width_;
   int columns_;
   FeedCurve& out_;
   int column_ = -1;
-  std::size_t count_ = 0, next_ = 0;
-  Point first_, min_, max_, last_;
+  std::size_t next_ = 0;
+  ColumnExtremes extremes_;
 };
 
 /// mm/min that the segment's line asks: F × override, the rapid speed on G0; 0 for none.

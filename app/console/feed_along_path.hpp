@@ -5,7 +5,7 @@
 // will run (|velocity| of C of the planned setpoint). Where the second is below the first, the
 // machine slows: a corner, an exact stop, a drive limit. Moves that only turn (and dwells) have
 // no length here. Reduced for drawing to at most four points per column (first, smallest,
-// largest, last: min_max_decimation.hpp's rule), so 10⁵ segments draw as fast as ten.
+// largest, last: column_extremes.hpp), so 10⁵ segments draw as fast as ten.
 #include <functional>
 #include <optional>
 #include <span>

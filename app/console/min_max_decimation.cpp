@@ -4,14 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include "column_extremes.hpp"
+
 namespace archi::console {
 namespace {
-
-struct Point {
-  std::size_t order;  // index in the ring, for time order
-  double t;
-  double v;
-};
 
 /// Decimates ring samples [begin, end) onto the columns of [t0, t1], appending to `out`.
 void decimate_into(const SampleRing& ring, Channel channel, double t0, double t1, int columns,
@@ -22,37 +18,29 @@ void decimate_into(const SampleRing& ring, Channel channel, double t0, double t1
   const double per_column = static_cast<double>(columns) / (t1 - t0);
   const double column_width = (t1 - t0) / static_cast<double>(columns);
 
-  Point first{}, lo{}, hi{}, last{};
+  // A point already in `out` (the last one, decimated again by append_min_max) is not repeated.
+  auto emit = [&](double t, double v) {
+    if (!out.t.empty() && out.t.back() == t) return;
+    out.t.push_back(t);
+    out.v.push_back(v);
+  };
+  ColumnExtremes column;
   double boundary = -std::numeric_limits<double>::infinity();  // end of the current column
-  auto emit = [&](const Point& p) {
-    if (!out.t.empty() && out.t.back() == p.t) return;
-    out.t.push_back(p.t);
-    out.v.push_back(p.v);
-  };
-  auto flush = [&] {
-    Point c[4] = {first, lo, hi, last};
-    std::sort(c, c + 4, [](const Point& a, const Point& b) { return a.order < b.order; });
-    for (const Point& p : c) emit(p);
-  };
-  bool open = false;
   std::size_t k = ring.slot(begin);
   for (std::size_t i = begin; i < end; ++i, k = k + 1 == capacity ? 0 : k + 1) {
-    const Point p{i, times[k], values[k]};
-    if (p.t >= t0 && p.t <= t1) {
-      out.min = std::min(out.min, p.v);
-      out.max = std::max(out.max, p.v);
+    const double t = times[k];
+    const double v = values[k];
+    if (t >= t0 && t <= t1) {
+      out.min = std::min(out.min, v);
+      out.max = std::max(out.max, v);
     }
-    if (!open || p.t >= boundary) {  // a new column (the division only once per column)
-      if (open) flush();
-      open = true;
-      boundary = t0 + (std::floor((p.t - t0) * per_column) + 1.0) * column_width;
-      first = lo = hi = p;
+    if (!column.open() || t >= boundary) {  // a new column (the division only once per column)
+      column.flush(emit);
+      boundary = t0 + (std::floor((t - t0) * per_column) + 1.0) * column_width;
     }
-    if (p.v < lo.v) lo = p;
-    if (p.v > hi.v) hi = p;
-    last = p;
+    column.add(i, t, v);
   }
-  if (open) flush();
+  column.flush(emit);
 }
 
 }  // namespace

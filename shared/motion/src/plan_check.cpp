@@ -152,18 +152,15 @@ class Predictor {
     const std::optional<Jacobian> jm = jacobian(machine_.geometry, sp.pose);
     if (!jm) return out;
     const DriveVelocities qd = *jm * sp.velocity;
-    const PoseRate zero = PoseRate::Zero();
-    const Wrench g = *inverse_dynamics(machine_, sp.pose, zero, zero);
-    const Wrench w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - g;
-    const Wrench w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - g;
+    const FeedWrenches w = feed_wrenches(sp);
     const DriveForces full = friction(machine_.inertia, DriveVelocities(feed_limit_ * qd));
-    out.programmed = least_peak(*jm, w1 + g, friction(machine_.inertia, qd));
+    out.programmed = least_peak(*jm, w.w1 + w.g, friction(machine_.inertia, qd));
     const double f2 = feed_limit_ * feed_limit_;
     for (const double s : {0.0, f2})
       for (const double rate : {-ramp_rate_, ramp_rate_}) {
-        const Wrench w = s * w1 + rate * w2 + g;
-        out.feed_change = std::max(
-            {out.feed_change, least_peak(*jm, w, DriveForces::Zero()), least_peak(*jm, w, full)});
+        const Wrench wrench = s * w.w1 + rate * w.w2 + w.g;
+        out.feed_change = std::max({out.feed_change, least_peak(*jm, wrench, DriveForces::Zero()),
+                                    least_peak(*jm, wrench, full)});
       }
     return out;
   }
@@ -178,15 +175,29 @@ class Predictor {
         .maxCoeff();
   }
 
+  // The nacelle wrench at `sp` as a function of the feed: W = f²·W₁ + ḟ·W₂ + G, with
+  // W₁ = M x'' + h(x, x') the programmed wrench without gravity and W₂ = M x' (see ramp_at).
+  struct FeedWrenches {
+    Wrench g = Wrench::Zero(), w1 = Wrench::Zero(), w2 = Wrench::Zero();
+  };
+  FeedWrenches feed_wrenches(const Setpoint& sp) const {
+    const PoseRate zero = PoseRate::Zero();
+    FeedWrenches w;
+    w.g = *inverse_dynamics(machine_, sp.pose, zero, zero);
+    w.w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - w.g;
+    w.w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - w.g;
+    return w;
+  }
+
   // The terms of the feed-change bound at `sp` that do not depend on f_max (ramp_at).
   void prepare_ramp(const Setpoint& sp, const Jacobian& jm, const DriveVelocities& qd) {
-    const PoseRate zero = PoseRate::Zero();
     RampTerms& r = ramp_;
     r.pose = sp.pose;
     r.qd = qd;
-    r.g = *inverse_dynamics(machine_, sp.pose, zero, zero);
-    r.w1 = *inverse_dynamics(machine_, sp.pose, sp.velocity, sp.acceleration) - r.g;
-    r.w2 = *inverse_dynamics(machine_, sp.pose, zero, sp.velocity) - r.g;
+    const FeedWrenches w = feed_wrenches(sp);
+    r.g = w.g;
+    r.w1 = w.w1;
+    r.w2 = w.w2;
     r.k = null_vector(jm);
     // F̄ is linear in the wrench: three minimum-norm solutions serve every corner.
     r.fbar1 = ForceDistribution::min_euclidean(jm, r.w1);
