@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# ARCHI's reliability runs, beyond the CI suite (which already runs tests/reliability):
+# ARCHI's reliability runs, beyond the CI suite's optimised build:
 #
-#   packaging/reliability.sh sanitizers      presets asan (ASan + UBSan) and tsan
-#                                            (ThreadSanitizer), both without the GUI
-#   packaging/reliability.sh fuzz [SECONDS]  preset fuzz; each libFuzzer target SECONDS (30)
-#   packaging/reliability.sh soak [SECONDS]  archi-soak for SECONDS (120), build/reliability
-#   packaging/reliability.sh all             sanitizers + fuzz 30 + soak 120, with a summary
+#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) on
+#                                             the labels unit, threads and reliability; preset
+#                                             tsan (ThreadSanitizer) on threads and reliability
+#   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan,
+#                                             threads, process and reliability under TSan
+#   packaging/reliability.sh fuzz [SECONDS]   preset fuzz (clang): each libFuzzer target
+#                                             SECONDS (30)
+#   packaging/reliability.sh soak [SECONDS]   archi-soak for SECONDS (120), build/reliability
+#   packaging/reliability.sh all              sanitizers-full + fuzz 30 + soak 120, a summary
 #
 # Any finding fails the run (exit non-zero). Extra arguments after `sanitizers` go to ctest.
 set -euo pipefail
@@ -17,16 +21,19 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
-# The sanitizer options are in the test presets (CMakePresets.json). ASan + UBSan run the
-# whole suite without the GUI; TSan only the tests with more than one thread or process
-# (labels `threads` and `process`): the single-threaded maths has no race for it to find.
-build_asan() {
+# The sanitizer options are in the test presets (CMakePresets.json). The single-threaded maths
+# has no race for TSan to find, so TSan never runs the `unit` label. CI runs the real processes
+# under the sanitizers only for the `reliability` label (faults, bad input, ownership, stopping,
+# strategy changes, a 30 s soak of random programs, moves and e-stops): the other real-process
+# tests run the same core code on ordinary paths and took 14 of CI's 47 minutes under both
+# sanitizers. `sanitizers-full` runs them all, before a release.
+build_asan() {  # build_asan TARGET...
   cmake --preset asan > /dev/null
-  cmake --build --preset asan
+  cmake --build --preset asan --target "$@"
 }
-build_tsan() {
+build_tsan() {  # build_tsan TARGET...
   cmake --preset tsan > /dev/null
-  cmake --build --preset tsan --target archi_tests_threads archi_tests_process
+  cmake --build --preset tsan --target "$@"
 }
 build_fuzz() {
   cmake --preset fuzz > /dev/null
@@ -34,12 +41,23 @@ build_fuzz() {
 }
 
 sanitizers() {
+  step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels unit, threads, reliability)"
+  build_asan archi_tests_unit archi_tests_threads archi_tests_reliability
+  step "asan: test the labels unit, threads and reliability"
+  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads|reliability)$' "$@"
+  step "tsan: build (ThreadSanitizer; labels threads, reliability)"
+  build_tsan archi_tests_threads archi_tests_reliability
+  step "tsan: test the labels threads and reliability"
+  ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|reliability)$' "$@"
+}
+
+sanitizers_full() {
   step "asan: build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
-  build_asan
+  build_asan all
   ctest --preset asan --output-on-failure --no-tests=error -j2 "$@"   # process tests: RUN_SERIAL
-  step "tsan: build, test (ThreadSanitizer, the tests labelled threads and process)"
-  build_tsan
-  ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process)$' "$@"
+  step "tsan: build, test (ThreadSanitizer, the labels threads, process and reliability)"
+  build_tsan archi_tests_threads archi_tests_process archi_tests_reliability
+  ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process|reliability)$' "$@"
 }
 
 fuzz() {
@@ -87,17 +105,18 @@ timed() {  # timed NAME COMMAND...: runs it, records "NAME ok|FAILED in Ns"
 
 case ${1:-} in
   sanitizers) shift; sanitizers "$@" ;;
+  sanitizers-full) shift; sanitizers_full "$@" ;;
   fuzz) fuzz "${2:-30}" ;;
   soak) soak "${2:-120}" ;;
   all)
     SUMMARY=()
     rc=0
-    timed sanitizers sanitizers || rc=1
+    timed sanitizers sanitizers_full || rc=1
     timed fuzz fuzz 30 || rc=1
     timed soak soak 120 || rc=1
     step "summary ($(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
     for line in "${SUMMARY[@]}"; do step "  $line"; done
     exit $rc
     ;;
-  *) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
+  *) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac

@@ -6,14 +6,14 @@
 #   1. dependencies, layout, layers       packaging/setup-deps.sh, clang-format, lint.sh layers
 #   2. build, warnings as errors          CMake preset ci
 #   3. unit tests, 2 at a time; tidy     ctest labels `unit` and `threads`; clang-tidy
-#   4. real processes, one at a time      label `process` (core, archi-ctl, fault matrix)
+#   4. real processes, one at a time      labels `process` and `reliability` (core, archi-ctl,
+#                                         fault matrix)
 #   5. the console against a real core    label `console`
 #   6. Debian packages, soak              cpack, lintian, install and start; archi-soak 60 s
 #   7. fuzzers                            libFuzzer 20 s per parser
-#   8. sanitizers                         ASan + UBSan on the suite without the GUI
-#                                         (UBSan on the product; the test sources at -O1
-#                                         with ASan only), TSan on the tests with threads
-#                                         or processes (labels `threads` and `process`)
+#   8. sanitizers                         ASan + UBSan (UBSan on the product; the test sources
+#                                         at -O1 with ASan only) on the labels unit, threads and
+#                                         reliability; TSan on threads and reliability
 #
 # Nothing builds beside the steps that run the core: on these virtual machines a compiler at
 # nice 19 still costs the SCHED_FIFO loop grid instants (a recording test counted 6,970 ticks
@@ -66,9 +66,9 @@ step "layers (shared/ includes what it links)" bash packaging/lint.sh layers
 step "build (preset ci, warnings as errors)" configure_and_build
 step "unit tests (labels unit, threads)" run_ctest -L '^(unit|threads)$' -j2 "$@"
 step "every test has a label" bash -c \
-  '! ctest --test-dir build/ci -N -LE "^(unit|threads|process|console)$" | grep -E "^ *Test +#"'
+  '! ctest --test-dir build/ci -N -LE "^(unit|threads|process|reliability|console)$" | grep -E "^ *Test +#"'
 step "clang-tidy (shared/*/src, rtcore)" bash packaging/lint.sh tidy build/ci
-step "real processes (label process)" run_ctest -L process "$@"
+step "real processes (labels process, reliability)" run_ctest -L '^(process|reliability)$' "$@"
 if [[ -n $(ctest --preset ci -N -L console | grep -E '^ *Test +#') ]]; then
   step "console against a real core (label console)" run_ctest -L console "$@"
 fi

@@ -4,12 +4,14 @@ include(GoogleTest)
 
 # Every test carries one CTest label, so that CI (packaging/test.sh) runs the quick suite
 # first and each sanitizer only where it can find something:
-#   unit      one thread, no process of ours started (the default)
-#   threads   in one process, with threads: the protocol, the core tick by tick
-#   process   real archi-rtcore / archi-ctl processes, run one at a time
-#   console   the console's window against a real core
-# unit and threads run in parallel; ThreadSanitizer runs threads and process. A target
-# archi_tests_<label> builds the tests of one label with the programs they start.
+#   unit         one thread, no process of ours started (the default)
+#   threads      in one process, with threads: the protocol, the core tick by tick
+#   process      real archi-rtcore / archi-ctl processes, run one at a time
+#   reliability  real processes too: faults, bad input, ownership, stopping, the soak; the
+#                ones CI also runs under each sanitizer (packaging/reliability.sh)
+#   console      the console's window against a real core
+# unit and threads run in parallel. A target archi_tests_<label> builds the tests of one
+# label with the programs they start.
 set_property(GLOBAL PROPERTY ARCHI_TEST_LABELS "")
 
 # The compile options of every test source. In a sanitizer build the product (the libraries,

@@ -1,25 +1,27 @@
-# Reliability: the fault matrix and bad input against real archi-rtcore processes (CI), and
-# archi-soak, a bounded endurance run (packaging/reliability.sh soak SECONDS), not in ctest.
+# Reliability: the fault matrix, bad input, ownership, stopping and strategy changes against
+# real archi-rtcore processes (label `reliability`: real processes, and in CI under each
+# sanitizer too), and archi-soak, a bounded endurance run (packaging/reliability.sh soak
+# SECONDS; in ctest only under a sanitizer).
 archi_add_test(reliability_fault_test SOURCES fault_matrix_test.cpp LIBS archi_protocol archi_motion archi_model
-               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+               LABEL reliability PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 target_include_directories(reliability_fault_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_fault_test archi-rtcore)
 archi_add_test(reliability_bad_input_test SOURCES bad_input_test.cpp LIBS archi_protocol archi_motion archi_model
-               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+               LABEL reliability PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_bad_input_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_bad_input_test archi-rtcore)
 archi_add_test(reliability_ownership_test SOURCES ownership_test.cpp LIBS archi_protocol archi_motion archi_model
-               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+               LABEL reliability PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_ownership_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_ownership_test archi-rtcore)
 
 archi_add_test(reliability_stop_test SOURCES stop_test.cpp LIBS archi_protocol archi_motion archi_model
-               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+               LABEL reliability PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_stop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_stop_test archi-rtcore archi-ctl)
 
 archi_add_test(reliability_strategy_test SOURCES strategy_change_test.cpp fastest_move_test.cpp LIBS archi_protocol archi_motion archi_model
-               LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+               LABEL reliability PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 target_include_directories(reliability_strategy_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/rtcore)
 add_dependencies(reliability_strategy_test archi-rtcore archi-ctl)
 
@@ -31,7 +33,7 @@ target_link_libraries(archi-soak PRIVATE archi_program archi_protocol archi_moti
 target_compile_definitions(archi-soak PRIVATE ARCHI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               ARCHI_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(archi-soak archi-rtcore)
-archi_label_target(archi-soak process)
+archi_label_target(archi-soak reliability)
 
 # In a sanitizer build, one canary per sanitizer commits the defect it exists to find; each
 # test passes only when the sanitizer reports it under the options of the test preset.
@@ -68,5 +70,5 @@ if(ARCHI_SANITIZE)
   # client instrumented (CI runs the full 120 s soak on the optimised build).
   add_test(NAME Soak.ThirtySecondsUnderTheSanitizer COMMAND archi-soak --seconds 30)
   set_tests_properties(Soak.ThirtySecondsUnderTheSanitizer PROPERTIES RUN_SERIAL TRUE TIMEOUT 180
-                       LABELS process)
+                       LABELS reliability)
 endif()
