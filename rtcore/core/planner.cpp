@@ -100,17 +100,9 @@ PlanResult Planner::check(const PlanRequest& r) const {
       options.highest_feed = kMaxFeedOverride;
       verdict = check_plan(machine_, r.control, segment, options);
       summary = "move to " + describe_pose(segment.end);
-    } else if (r.kind == CommandKind::select_strategy) {
-      chain = segments_of(r);
-      options.start_time = r.start_time;
-      options.feed_limit = r.feed_limit;
-      options.open_end = r.open_end;
-      options.first_number = r.first + 1;
-      verdict = check_plan(machine_, r.control, chain, options);
-      summary =
-          "the rest of the motion checked under " + std::string(strategy_name(r.control.strategy));
     } else {
-      if (r.count <= 0) {
+      const bool strategy_change = r.kind == CommandKind::select_strategy;
+      if (!strategy_change && r.count <= 0) {
         out.reason = RejectReason::program_invalid;
         copy_text(out.text, "the program is empty: send its segments before program_commit");
         return out;
@@ -119,15 +111,24 @@ PlanResult Planner::check(const PlanRequest& r) const {
       // its end is sampled again, where the batch must join it.
       chain = segments_of(r);
       options.start_time = r.start_time;
-      options.highest_feed = r.feed_limit;
       options.open_end = r.open_end;
       options.first_number = r.first + 1;
+      // The rest of a running motion must pass at the feed limit it runs under; a program is
+      // checked up to it, finding the highest feed it passes at.
+      if (strategy_change)
+        options.feed_limit = r.feed_limit;
+      else
+        options.highest_feed = r.feed_limit;
       verdict = check_plan(machine_, r.control, chain, options);
       const int from = r.first > 0 ? r.first + 2 : 1;
-      summary = r.first > 0 ? "segments " + std::to_string(from) + "–" +
-                                  std::to_string(r.first + r.count) + " checked"
-                            : "program of " + std::to_string(r.count) + " segments checked" +
-                                  (r.open_end ? " (more to come)" : "");
+      if (strategy_change)
+        summary = "the rest of the motion checked under " +
+                  std::string(strategy_name(r.control.strategy));
+      else
+        summary = r.first > 0 ? "segments " + std::to_string(from) + "–" +
+                                    std::to_string(r.first + r.count) + " checked"
+                              : "program of " + std::to_string(r.count) + " segments checked" +
+                                    (r.open_end ? " (more to come)" : "");
     }
   } catch (const PathError& e) {
     out.reason =
