@@ -32,6 +32,15 @@ struct PlanExchangeTest : ::testing::Test {
     r.duration = kPaperMoveDuration;
     return r;
   }
+  /// A strategy change (command 9) checked against the rest of `move`, the whole of it.
+  static PlanRequest strategy_change(const Segment& move) {
+    PlanRequest r;
+    r.sequence = 9;
+    r.kind = CommandKind::select_strategy;
+    r.segments = SegmentWindow{&move, 1};
+    r.count = 1;
+    return r;
+  }
   static PlanExchange::Asked asked_by(std::uint64_t holder) {
     PlanExchange::Asked a;
     a.context.holder = holder;
@@ -118,11 +127,7 @@ TEST_F(PlanExchangeTest, ACancelledCheckIsAnsweredAtOnceAndOnlyOnceAndItsLateVer
 TEST_F(PlanExchangeTest,
        AStrategyChangeCheckedAgainstTheRestOfAMoveKeepsWhatWasAskedUntilItsVerdict) {
   const Segment move = line_segment(kPaperMoveStart, kPaperMoveEnd, 1.0);
-  PlanRequest r;
-  r.sequence = 9;
-  r.kind = CommandKind::select_strategy;
-  r.segments = SegmentWindow{&move, 1};
-  r.count = 1;
+  PlanRequest r = strategy_change(move);
   r.start_time = 0.5;
   PlanExchange::Asked asked = asked_by(kHolder);
   asked.strategy = Strategy::two_arm;
@@ -141,12 +146,7 @@ TEST_F(PlanExchangeTest,
 
 TEST_F(PlanExchangeTest, ACancelledStrategyChangeSaysTheStrategyIsUnchanged) {
   const Segment move = line_segment(kPaperMoveStart, kPaperMoveEnd, 1.0);
-  PlanRequest r;
-  r.sequence = 9;
-  r.kind = CommandKind::select_strategy;
-  r.segments = SegmentWindow{&move, 1};
-  r.count = 1;
-  ASSERT_TRUE(plans.submit(r, asked_by(kHolder)));
+  ASSERT_TRUE(plans.submit(strategy_change(move), asked_by(kHolder)));
   ASSERT_TRUE(plans.cancel("cancelled: a fault cut the drives"));
   const std::vector<ReplyRecord> sent = replies_sent();
   ASSERT_EQ(sent.size(), 1u);
