@@ -270,9 +270,11 @@ TEST(Stopping, AnEstopCancelsThePlanCheckOfALongMove) {
             << seconds_between(sent, answered) * 1e3 << " ms after the move was sent)\n";
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, RejectReason::plan_cancelled) << r.message();
-  const StatusSnapshot st = stopper.status();
-  EXPECT_EQ(st.fault, FaultCode::estop);
-  EXPECT_NE(st.state, CoreState::moving);
+  // The reply is written during the tick, the status at its end: wait for that status.
+  EXPECT_TRUE(wait_status(stopper, 1s,
+                          [](const StatusSnapshot& s) { return s.fault == FaultCode::estop; }))
+      << "fault " << fault_name(stopper.status().fault);
+  EXPECT_NE(stopper.status().state, CoreState::moving);
 }
 
 // ----------------------------------------------------------------- stalls ---
