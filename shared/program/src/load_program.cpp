@@ -3,10 +3,12 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <system_error>
 
 #include "archi/program/parse_program.hpp"
+#include "archi/program/program_source.hpp"
 
 namespace archi {
 namespace {
@@ -17,27 +19,68 @@ ProgramError file_error(const std::filesystem::path& file, const std::string& wh
   return ProgramError{0, 0, "cannot read the program '" + file.string() + "': " + what};
 }
 
-}  // namespace
-
-ParsedProgram load_program(const std::filesystem::path& file) {
+/// The file open for reading, or why it cannot be; `size` its length in bytes.
+ProgramResult<std::ifstream> open_program(const std::filesystem::path& file, std::uintmax_t& size) {
   std::error_code ec;
   const auto status = std::filesystem::status(file, ec);
   if (ec || !std::filesystem::exists(status))
     return file_error(file, "no such file; check the path");
   if (!std::filesystem::is_regular_file(status))
     return file_error(file, "it is not a regular file; give the path of a .ngc program");
-  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  size = std::filesystem::file_size(file, ec);
   if (ec) return file_error(file, ec.message());
-  if (size > kMaxProgramBytes)
-    return file_error(file,
-                      "it is larger than 16 MiB, too large to be a program for this "
-                      "machine; check that it is the right file");
   std::ifstream in(file, std::ios::binary);
   if (!in)
     return file_error(file, std::generic_category().message(errno) + "; check its permissions");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return file_error(file, std::generic_category().message(errno));
+  return in;
+}
+
+}  // namespace
+
+ParsedProgram load_program(const std::filesystem::path& file) {
+  std::uintmax_t size = 0;
+  ProgramResult<std::ifstream> in = open_program(file, size);
+  if (!in) return in.error();
+  if (size > kMaxProgramBytes)
+    return file_error(file,
+                      "it is larger than 16 MiB, too large to load whole; check that it is the "
+                      "right file (archi-ctl run reads a program of any length line by line)");
+  std::string text((std::istreambuf_iterator<char>(in.value())), std::istreambuf_iterator<char>());
+  if (in.value().bad()) return file_error(file, std::generic_category().message(errno));
   return parse_program(text);
+}
+
+BlockSource blocks_of(const Program& program) {
+  return [&program, next = std::size_t{0}]() mutable -> ProgramResult<std::optional<Block>> {
+    if (next == program.blocks.size()) return std::optional<Block>{};
+    return std::optional<Block>{program.blocks[next++]};
+  };
+}
+
+ProgramResult<BlockSource> read_blocks(const std::filesystem::path& file) {
+  std::uintmax_t size = 0;
+  ProgramResult<std::ifstream> opened = open_program(file, size);
+  if (!opened) return opened.error();
+  struct Reading {
+    std::ifstream in;
+    ProgramReader reader;
+    std::string line;
+    bool finished = false;
+  };
+  // Shared: a BlockSource is copyable, a stream is not.
+  auto reading = std::make_shared<Reading>();
+  reading->in = std::move(opened).value();
+  return BlockSource([reading, file]() -> ProgramResult<std::optional<Block>> {
+    Reading& r = *reading;
+    while (!r.finished && std::getline(r.in, r.line)) {
+      ProgramResult<std::optional<Block>> block = r.reader.read_line(r.line);
+      if (!block || *block) return block;
+    }
+    if (r.in.bad()) return file_error(file, std::generic_category().message(errno));
+    r.finished = true;
+    if (auto e = r.reader.finish()) return *e;
+    return std::optional<Block>{};
+  });
 }
 
 }  // namespace archi

@@ -1,6 +1,7 @@
 #include "archi/program/parse_program.hpp"
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "line_words.hpp"
@@ -17,8 +18,10 @@ constexpr std::string_view kGCodes =
 
 std::string motion_name(Motion m) { return "G" + std::to_string(static_cast<int>(m)); }
 
+}  // namespace
+
 /// The modal state carried from line to line.
-struct Modal {
+struct ProgramReader::ModalState {
   std::optional<Motion> motion;
   Distance distance = Distance::absolute;
   std::optional<double> feed_mm_per_min;
@@ -29,6 +32,10 @@ struct Modal {
   Spindle spindle = Spindle::off;
   std::optional<double> spindle_rpm;  ///< S in force; none before the first S
 };
+
+namespace {
+
+using Modal = ProgramReader::ModalState;
 
 class BlockReader {
  public:
@@ -441,46 +448,59 @@ std::optional<ProgramError> BlockReader::check(Block& b) {
 
 }  // namespace
 
+ProgramReader::ProgramReader() : modal_(std::make_unique<ModalState>()) {}
+ProgramReader::~ProgramReader() = default;
+ProgramReader::ProgramReader(ProgramReader&&) noexcept = default;
+ProgramReader& ProgramReader::operator=(ProgramReader&&) noexcept = default;
+
+ProgramResult<std::optional<Block>> ProgramReader::read_line(std::string_view text) {
+  ++line_;
+  auto words = program_detail::read_words(text, line_);
+  if (!words) return words.error();
+  if (words->words.empty()) return std::optional<Block>{};
+  auto block = BlockReader(line_, *modal_).read(*words);
+  if (!block) return block.error();
+  moves_ = moves_ || block->moves();
+  last_line_ = block->line;
+  last_column_ = block->column;
+  return std::optional<Block>{std::move(block).value()};
+}
+
+std::optional<ProgramError> ProgramReader::finish() const {
+  if (last_line_ == 0)
+    return ProgramError{1, 1,
+                        "the program is empty: write its moves (G0, G1, G2, G3) and end "
+                        "it with M2"};
+  if (!moves_)
+    return ProgramError{last_line_, last_column_,
+                        "the program moves nothing: it needs at least one G0, G1, G2 or G3 with "
+                        "X, Y or C"};
+  if (modal_->end_line == 0)
+    return ProgramError{last_line_, last_column_,
+                        "the program has no end: add M2 (or M30) on a line after the last block; "
+                        "a program without one may have been cut short"};
+  return std::nullopt;
+}
+
 ParsedProgram parse_program(std::string_view text) { return parse_program(text, {}); }
 
 ParsedProgram parse_program(std::string_view text, const std::function<bool(int line)>& progress) {
   constexpr int kProgressLines = 4096;
   Program program;
-  Modal modal;
-  bool moves = false;
-  int line = 0;
+  ProgramReader reader;
   std::size_t begin = 0;
   while (begin <= text.size()) {
     std::size_t end = text.find('\n', begin);
     if (end == std::string_view::npos) end = text.size();
-    const std::string_view content = text.substr(begin, end - begin);
-    ++line;
-    if (progress && line % kProgressLines == 0 && !progress(line))
-      return ProgramError{line, 0, "parsing cancelled"};
-    auto words = program_detail::read_words(content, line);
-    if (!words) return words.error();
-    if (!words->words.empty()) {
-      auto block = BlockReader(line, modal).read(*words);
-      if (!block) return block.error();
-      moves = moves || block->moves();
-      program.blocks.push_back(std::move(block).value());
-    }
+    if (progress && (reader.line() + 1) % kProgressLines == 0 && !progress(reader.line() + 1))
+      return ProgramError{reader.line() + 1, 0, "parsing cancelled"};
+    auto block = reader.read_line(text.substr(begin, end - begin));
+    if (!block) return block.error();
+    if (*block) program.blocks.push_back(std::move(**block));
     if (end == text.size()) break;
     begin = end + 1;
   }
-  if (program.blocks.empty())
-    return ProgramError{1, 1,
-                        "the program is empty: write its moves (G0, G1, G2, G3) and end "
-                        "it with M2"};
-  const Block& last = program.blocks.back();
-  if (!moves)
-    return ProgramError{last.line, last.column,
-                        "the program moves nothing: it needs at least one G0, G1, G2 or G3 with "
-                        "X, Y or C"};
-  if (modal.end_line == 0)
-    return ProgramError{last.line, last.column,
-                        "the program has no end: add M2 (or M30) on a line after the last block; "
-                        "a program without one may have been cut short"};
+  if (auto e = reader.finish()) return *e;
   return program;
 }
 

@@ -40,7 +40,8 @@ ProgramError option_error(const std::string& message) {
   return ProgramError{0, 0, "planning options: " + message};
 }
 
-std::optional<ProgramError> check_options(const Pose& start, const ProgramPlanning& o) {
+std::optional<ProgramError> check_options(const PlanJunction& from, const ProgramPlanning& o) {
+  const Pose& start = from.at;
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!start.allFinite()) return option_error("the start pose is not finite (NaN or infinite)");
   if (!positive(o.rapid_speed))
@@ -53,10 +54,12 @@ std::optional<ProgramError> check_options(const Pose& start, const ProgramPlanni
     return option_error("the feed override must be above 0 (1.0 is 100 %), not " +
                         number(o.feed_override));
   if (o.max_segments == 0) return option_error("the segment limit must be at least 1");
-  if (!valid_work_system(o.work_offsets.active))
+  if (!from.programmed.allFinite())
+    return option_error("the programmed pose is not finite (NaN or infinite)");
+  if (!valid_work_system(from.work_offsets.active))
     return option_error("the active work system must be 1..6 (G54..G59), not " +
-                        std::to_string(o.work_offsets.active));
-  if (!o.work_offsets.shift().allFinite())
+                        std::to_string(from.work_offsets.active));
+  if (!from.work_offsets.shift().allFinite())
     return option_error("a work offset is not finite (NaN or infinite)");
   if (peak_to_average_speed(o.profile) == 0.0)
     return option_error("unknown profile " + std::to_string(static_cast<int>(o.profile)) +
@@ -66,16 +69,18 @@ std::optional<ProgramError> check_options(const Pose& start, const ProgramPlanni
 
 class Planner {
  public:
-  Planner(const Pose& start, const ProgramPlanning& options)
+  Planner(const PlanJunction& from, const ProgramPlanning& options)
       : options_(options),
         k_(peak_to_average_speed(options.profile)),
-        offsets_(options.work_offsets),
-        programmed_(start - offsets_.shift()),
-        at_(start) {}
+        offsets_(from.work_offsets),
+        programmed_(from.programmed),
+        at_(from.at) {}
 
   std::optional<ProgramError> run(const Block& b);
   /// Plans the feed moves not yet planned (before anything else moves, and at the end).
   std::optional<ProgramError> flush();
+  /// Where the blocks run so far leave the planner.
+  PlanJunction junction() const { return {at_, programmed_, offsets_}; }
   PlannedMotion result() && {
     motion_.end = at_;
     motion_.work_offsets = offsets_;
@@ -329,16 +334,34 @@ double peak_to_average_speed(Profile profile) {
   return 0.0;
 }
 
-PlannedProgram plan_program(const Program& program, const Pose& start,
-                            const ProgramPlanning& options) {
-  if (auto e = check_options(start, options)) return *e;
-  Planner planner(start, options);
-  for (const Block& b : program.blocks) {
+PlanJunction start_junction(const Pose& start, const WorkOffsets& offsets) {
+  return {start, start - offsets.shift(), offsets};
+}
+
+ProgramResult<PlannedPart> plan_program_part(std::span<const Block> blocks,
+                                             const PlanJunction& from,
+                                             const ProgramPlanning& options) {
+  if (auto e = check_options(from, options)) return *e;
+  Planner planner(from, options);
+  PlannedPart part;
+  part.junctions.reserve(blocks.size() + 1);
+  for (const Block& b : blocks) {
+    part.junctions.push_back(planner.junction());
     if (auto e = planner.run(b)) return *e;
     if (b.program_end) break;
   }
+  part.junctions.push_back(planner.junction());
   if (auto e = planner.flush()) return *e;
-  return std::move(planner).result();
+  part.motion = std::move(planner).result();
+  return part;
+}
+
+PlannedProgram plan_program(const Program& program, const Pose& start,
+                            const ProgramPlanning& options) {
+  ProgramResult<PlannedPart> part =
+      plan_program_part(program.blocks, start_junction(start, options.work_offsets), options);
+  if (!part) return part.error();
+  return std::move(std::move(part).value().motion);
 }
 
 PlannedProgram plan_program(const ParsedProgram& parsed, const Pose& start,

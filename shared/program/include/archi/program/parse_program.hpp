@@ -43,6 +43,8 @@
 // beyond ±1e6 in its unit (mm, °, mm/min, s) is refused as absurd.
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string_view>
 
 #include "archi/program/block.hpp"
@@ -54,6 +56,32 @@ using ParsedProgram = ProgramResult<Program>;
 
 /// Largest magnitude accepted for any number (mm, degrees, mm/min, seconds).
 inline constexpr double kProgramValueLimit = 1.0e6;
+
+/// A program read one line at a time, as parse_program reads it (the modal state carried from
+/// line to line, the same checks): a file of any length without holding its blocks.
+class ProgramReader {
+ public:
+  struct ModalState;  ///< what a line leaves to the next (motion, distance, feed, ...)
+
+  ProgramReader();
+  ~ProgramReader();
+  ProgramReader(ProgramReader&&) noexcept;
+  ProgramReader& operator=(ProgramReader&&) noexcept;
+
+  /// The next line's block (its text without the newline): none for a comment or a blank
+  /// line, or the line's error.
+  ProgramResult<std::optional<Block>> read_line(std::string_view text);
+  /// After the last line: what is wrong with the program as a whole (empty, moves nothing, no
+  /// M2), on its last block; nullopt when it is whole.
+  std::optional<ProgramError> finish() const;
+  int line() const { return line_; }  ///< lines read
+
+ private:
+  std::unique_ptr<ModalState> modal_;
+  int line_ = 0;
+  int last_line_ = 0, last_column_ = 0;  ///< of the last block read
+  bool moves_ = false;                   ///< a block read moves the machine
+};
 
 /// Parses a program; the first error stops it and names its line and column.
 ParsedProgram parse_program(std::string_view text);

@@ -26,6 +26,7 @@
 // segment is in machine coordinates: machine = program + system + G92 (work_offsets.hpp).
 #include <cstddef>
 #include <map>
+#include <span>
 #include <vector>
 
 #include "archi/config/path_settings.hpp"
@@ -75,6 +76,33 @@ inline constexpr double kArcRadiusTolerance_relative = 0.001;
 
 /// Peak speed over average speed of a profile: the k of the durations above.
 double peak_to_average_speed(Profile profile);
+
+/// The planner between two blocks: what the blocks before leave behind.
+struct PlanJunction {
+  Pose at = Pose::Zero();  ///< machine pose the last move ends at (programmed, before blending)
+  /// Where the program says the nacelle is, in program coordinates (G91 adds to it): `at`
+  /// less the work offsets, within 1 nm (a shorter move adds no segment).
+  Pose programmed = Pose::Zero();
+  WorkOffsets work_offsets{};  ///< the table, with the program's G54..G59 and G92 in force
+};
+
+/// Before a program's first block: at `start` (machine coordinates) in `offsets`.
+PlanJunction start_junction(const Pose& start, const WorkOffsets& offsets);
+
+/// Some of a program's blocks, planned.
+struct PlannedPart {
+  PlannedMotion motion;
+  /// Before each block planned and after the last (one more than the blocks): where to plan
+  /// the rest from.
+  std::vector<PlanJunction> junctions;
+};
+
+/// Plans `blocks` (consecutive blocks of a program) from `from`, at rest at both ends, as
+/// plan_program plans them within the whole program: `from` replaces the start pose and
+/// options.work_offsets. Up to the first M2 / M30.
+ProgramResult<PlannedPart> plan_program_part(std::span<const Block> blocks,
+                                             const PlanJunction& from,
+                                             const ProgramPlanning& options);
 
 /// Plans `program` from the nacelle pose `start`. Errors name the program line (line 0 for
 /// invalid options or start pose).
