@@ -6,7 +6,6 @@
 #include <charconv>
 #include <chrono>
 #include <csignal>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <string>
@@ -14,13 +13,15 @@
 #include <vector>
 
 #include "archi/program/fastest_program.hpp"
+#include "archi/program/plan_in_windows.hpp"
 #include "archi/program/plan_program.hpp"
-#include "archi/program/plan_within_limits.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "archi/protocol/layout.hpp"
 #include "archi/protocol/program_feed.hpp"
 #include "ctl_errors.hpp"
 #include "motion_wait.hpp"
+#include "planned_segments.hpp"
+#include "program_text.hpp"
 #include "report.hpp"
 #include "run_progress.hpp"
 
@@ -63,13 +64,6 @@ class InterruptFlag {
   struct sigaction previous_ {};
 };
 
-std::vector<std::string> read_lines(const std::filesystem::path& file) {
-  std::vector<std::string> lines;
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
 /// The 1-based segment a plan-check refusal names ("..., segment 12 at 0.031 s: ..."), or 0.
 int named_segment(std::string_view text) {
   constexpr std::string_view kWord = "segment ";
@@ -82,7 +76,7 @@ int named_segment(std::string_view text) {
 }
 
 /// "line 30 [N30 G1 X1187.998 ...]", or "its start" before any line was seen running.
-std::string line_named(const RunProgress& progress, int line) {
+std::string line_named(RunProgress& progress, int line) {
   if (line < 1) return "its start";
   return "line " + std::to_string(line) + " [" + progress.line_text(line) + "]";
 }
@@ -93,12 +87,11 @@ int refused(const std::filesystem::path& file, const ProgramError& e) {
 }
 
 /// The core's refusal of a command of the run, with the program line it names, if any.
-int refused(const CommandReply& r, const char* what, const RunProgress& progress,
-            const PlannedMotion& motion) {
+int refused(const CommandReply& r, const char* what, RunProgress& progress) {
   std::cerr << "archi-ctl: " << what << " refused (" << reject_reason_name(r.reason) << ")";
   const int segment = named_segment(r.message());
-  if (segment >= 1 && static_cast<std::size_t>(segment) <= motion.segments.size())
-    std::cerr << " at " << line_named(progress, motion.segments[segment - 1].source_line);
+  const int line = segment >= 1 ? progress.line_of_segment(segment - 1) : -1;
+  if (line >= 0) std::cerr << " at " << line_named(progress, line);
   std::cerr << ": " << r.message() << "\n";
   return kRefused;
 }
@@ -128,7 +121,7 @@ class LiveLine {
 };
 
 /// Ctrl-C during the run: stop along the path, wait for rest.
-int stop_on_interrupt(CoreClient& core, const RunProgress& progress) {
+int stop_on_interrupt(CoreClient& core, RunProgress& progress) {
   std::cout << "interrupted at " << line_named(progress, progress.line())
             << ": stopping the program along its path\n";
   const CommandReply r = core.stop_program();
@@ -138,8 +131,9 @@ int stop_on_interrupt(CoreClient& core, const RunProgress& progress) {
 }
 
 /// Follows the started program until it ends, faults, is stopped or interrupted.
-int follow(CoreClient& core, ProgramFeed& feed, RunProgress& progress,
-           const InterruptFlag& interrupt, const Pose& end, std::uint64_t started_at) {
+int follow(CoreClient& core, ProgramFeed& feed, const PlannedSegments* planned,
+           RunProgress& progress, const InterruptFlag& interrupt, const Pose& end,
+           std::uint64_t started_at) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -169,9 +163,13 @@ int follow(CoreClient& core, ProgramFeed& feed, RunProgress& progress,
     progress.observe(s);
     if (const auto topped = feed.top_up(core, s); topped && !topped->accepted) {
       live.clear();
-      std::cerr << "archi-ctl: the core refused the program's next part ("
-                << reject_reason_name(topped->reason) << "): " << topped->message()
-                << "; stopping it along its path\n";
+      if (const auto e = planned ? planned->error() : std::nullopt)
+        std::cerr << "archi-ctl: the program's next part could not be planned (" << to_string(*e)
+                  << "; was the file changed while it ran?); stopping it along its path\n";
+      else
+        std::cerr << "archi-ctl: the core refused the program's next part ("
+                  << reject_reason_name(topped->reason) << "): " << topped->message()
+                  << "; stopping it along its path\n";
       const CommandReply stop = core.stop_program();
       if (!stop.accepted) std::cerr << "stop: " << stop.message() << "\n";
       wait_for_rest(core, 10.0);
@@ -206,72 +204,57 @@ int follow(CoreClient& core, ProgramFeed& feed, RunProgress& progress,
   }
 }
 
-}  // namespace
-
-int run_program(CoreClient& core, const RunRequest& request) {
-  const ParsedProgram parsed = load_program(request.file);
-  if (!parsed) return refused(request.file, parsed.error());
-  // In the core's work coordinates, within the drives' limits as the core will check them (its
-  // strategy and preload).
-  const StatusSnapshot status = core.status();
-  const Pose start = from_wire(status.setpoint);
-  ProgramResult<Program> program = *parsed;
-  if (request.from_line) {
+/// The program's blocks as run: from the file line by line, or (from a chosen line) those of
+/// program_from_line, parsed whole into `whole`.
+ProgramResult<BlockSource> blocks_to_run(const RunRequest& request, const Pose& start,
+                                         const WorkOffsets& offsets,
+                                         std::optional<Program>& whole) {
+  if (!request.from_line) return read_blocks(request.file);
+  if (!whole) {
+    const ParsedProgram parsed = load_program(request.file);
+    if (!parsed) return parsed.error();
     ProgramResult<ProgramFromLine> from =
-        program_from_line(*parsed, *request.from_line, start, status.work_offsets);
-    if (!from) return refused(request.file, from.error());
-    program = std::move(from).value().program;
+        program_from_line(*parsed, *request.from_line, start, offsets);
+    if (!from) return from.error();
+    whole = std::move(from).value().program;
   }
-  if (!program) return refused(request.file, program.error());
-  ProgramPlanning planning;
-  planning.path = request.config.path;
-  planning.work_offsets = status.work_offsets;
-  ControlSettings control = request.config.control;
-  control.strategy = status.strategy;
-  control.preload = status.preload;
-  const bool fastest = request.config.path.feed_planning == FeedPlanning::time_optimal;
-  PlannedProgram planned = ProgramError{};
-  if (fastest) {
-    const FastestProgram f =
-        fastest_program(*program, start, planning, request.config.machine, control);
-    if (f.planned && !f.verdict.ok) {
-      std::cerr << "archi-ctl: " << request.file.string()
-                << ": no time-optimal feed passes the plan check: " << f.verdict.reason << "\n";
-      return kRefused;
-    }
-    planned = f.planned;
-  } else {
-    planned =
-        plan_within_limits(*program, start, planning, request.config.machine, control).planned;
-  }
-  if (!planned) return refused(request.file, planned.error());
-  const PlannedMotion& motion = *planned;
-  RunProgress progress(motion, read_lines(request.file));
+  return blocks_of(*whole);
+}
 
-  ProgramFeed feed(motion.segments);
+/// A plan the core is to run, however it was made.
+struct RunPlan {
+  std::size_t segments = 0;
+  double duration = 0.0;  ///< s at 100 % feed
+  Pose end = Pose::Zero();
+  bool fastest = false;
+};
+
+/// Loads, starts and follows a planned program.
+int run_planned(CoreClient& core, const RunRequest& request, const RunPlan& plan, ProgramFeed& feed,
+                const PlannedSegments* planned, RunProgress& progress) {
   if (feed.streams() && !request.wait) {
-    std::cerr << "archi-ctl: " << request.file.string() << ": " << motion.segments.size()
+    std::cerr << "archi-ctl: " << request.file.string() << ": " << plan.segments
               << " segments, more than the core's queue of " << kProgramCapacity
               << ": archi-ctl streams it while it runs, so run it without --no-wait\n";
     return kRefused;
   }
   const InterruptFlag interrupt;
   const CommandReply loaded = feed.load(core);
-  if (!loaded.accepted) return refused(loaded, "program", progress, motion);
+  if (!loaded.accepted) return refused(loaded, "program", progress);
   if (interrupt.raised()) {
     std::cout << "interrupted before the start: the program is loaded, nothing moved\n";
     return kInterrupted;
   }
   const CommandReply override = core.set_feed_override(request.feed_override);
-  if (!override.accepted) return refused(override, "feed override", progress, motion);
+  if (!override.accepted) return refused(override, "feed override", progress);
   core.skip_telemetry();
   const std::uint64_t sent_at = core.status().tick;
   const CommandReply started = core.start_program();
-  if (!started.accepted) return refused(started, "start", progress, motion);
+  if (!started.accepted) return refused(started, "start", progress);
   std::cout << std::fixed << std::setprecision(1) << "running " << request.file.string()
             << (request.from_line ? " from line " + std::to_string(*request.from_line) : "") << ": "
-            << motion.segments.size() << " segments, " << motion.duration() << " s at 100 % "
-            << (fastest ? "of the time-optimal feed" : "feed") << ", feed override "
+            << plan.segments << " segments, " << plan.duration << " s at 100 % "
+            << (plan.fastest ? "of the time-optimal feed" : "feed") << ", feed override "
             << 100.0 * request.feed_override << " %";
   if (const double limit = granted_feed_limit(core); limit < request.feed_override)
     std::cout << ", run at " << 100.0 * limit << " % (the most its plan check covered)";
@@ -280,7 +263,70 @@ int run_program(CoreClient& core, const RunRequest& request) {
     std::cout << "started: the core runs it to its end (--no-wait)\n";
     return 0;
   }
-  return follow(core, feed, progress, interrupt, motion.end, sent_at);
+  return follow(core, feed, planned, progress, interrupt, plan.end, sent_at);
+}
+
+}  // namespace
+
+int run_program(CoreClient& core, const RunRequest& request) {
+  // In the core's work coordinates, within the drives' limits as the core will check them (its
+  // strategy and preload).
+  const StatusSnapshot status = core.status();
+  const Pose start = from_wire(status.setpoint);
+  ProgramPlanning planning;
+  planning.path = request.config.path;
+  planning.work_offsets = status.work_offsets;
+  ControlSettings control = request.config.control;
+  control.strategy = status.strategy;
+  control.preload = status.preload;
+  std::optional<Program> whole;
+  if (request.config.path.feed_planning == FeedPlanning::time_optimal) {
+    // Planned whole: the time-optimal feed plans each run between two stops as one.
+    if (!request.from_line) {
+      const ParsedProgram parsed = load_program(request.file);
+      if (!parsed) return refused(request.file, parsed.error());
+      whole = parsed.value();
+    } else if (auto source = blocks_to_run(request, start, status.work_offsets, whole); !source) {
+      return refused(request.file, source.error());
+    }
+    const FastestProgram f =
+        fastest_program(*whole, start, planning, request.config.machine, control);
+    if (f.planned && !f.verdict.ok) {
+      std::cerr << "archi-ctl: " << request.file.string()
+                << ": no time-optimal feed passes the plan check: " << f.verdict.reason << "\n";
+      return kRefused;
+    }
+    if (!f.planned) return refused(request.file, f.planned.error());
+    const PlannedMotion& motion = *f.planned;
+    const RunPlan plan{motion.segments.size(), motion.duration(), motion.end, true};
+    RunProgress progress(plan.segments, plan.duration, ctl::ProgramText(request.file));
+    progress.sent(motion.segments);
+    ProgramFeed feed(motion.segments);
+    return run_planned(core, request, plan, feed, nullptr, progress);
+  }
+  // Planned in windows (plan_in_windows.hpp), within the drives' limits: once through to the
+  // end before anything moves (its errors, its length, time and end), then again while it runs.
+  const LimitCheck limits{request.config.machine, control, {}};
+  auto planner = [&]() -> ProgramResult<WindowedPlanner> {
+    ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets, whole);
+    if (!source) return source.error();
+    return WindowedPlanner(std::move(source).value(), start, planning, limits);
+  };
+  RunPlan plan;
+  {
+    ProgramResult<WindowedPlanner> first = planner();
+    if (!first) return refused(request.file, first.error());
+    while (!first->done())
+      if (const auto part = first.value().next(); !part) return refused(request.file, part.error());
+    plan = {first->committed(), first->duration(), first->end(), false};
+  }
+  ProgramResult<WindowedPlanner> again = planner();
+  if (!again) return refused(request.file, again.error());
+  RunProgress progress(plan.segments, plan.duration, ctl::ProgramText(request.file));
+  PlannedSegments segments(std::move(again).value(), plan.segments,
+                           [&](std::span<const Segment> part) { progress.sent(part); });
+  ProgramFeed feed(segments);
+  return run_planned(core, request, plan, feed, &segments, progress);
 }
 
 }  // namespace archi::ctl

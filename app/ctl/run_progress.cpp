@@ -6,14 +6,21 @@
 
 namespace archi {
 
-RunProgress::RunProgress(const PlannedMotion& motion, std::vector<std::string> lines)
-    : lines_(std::move(lines)) {
-  starts_.reserve(motion.segments.size() + 1);
-  for (const Segment& s : motion.segments) {
-    starts_.push_back(total_s_);
-    total_s_ += s.duration;
+RunProgress::RunProgress(std::size_t segments, double total_s, ctl::ProgramText text)
+    : segments_(segments), text_(std::move(text)), total_s_(total_s) {}
+
+void RunProgress::sent(std::span<const Segment> segments) {
+  if (!sent_.empty()) sent_.pop_back();  // the end of the last, now the start of the next
+  for (const Segment& s : segments) {
+    sent_.push_back({sent_s_, s.source_line});
+    sent_s_ += s.duration;
   }
-  starts_.push_back(total_s_);
+  sent_.push_back({sent_s_, -1});
+}
+
+int RunProgress::line_of_segment(std::size_t index) const {
+  if (index < first_ || index + 1 >= first_ + sent_.size()) return -1;
+  return sent_[index - first_].line;
 }
 
 void RunProgress::advance(std::span<const TelemetrySample> samples, double period_s) {
@@ -26,18 +33,18 @@ void RunProgress::observe(const StatusSnapshot& status) {
   streams_ = streams_ || status.program_more;
   starved_ = status.program_starved;
   if (status.program_segment >= 0) queued_ = status.program_checked - status.program_segment;
-  if (status.program_segment < 0 ||
-      static_cast<std::size_t>(status.program_segment) + 1 >= starts_.size())
-    return;
+  if (status.program_segment < 0) return;
+  const auto k = static_cast<std::size_t>(status.program_segment);
+  if (k < first_ || k + 1 >= first_ + sent_.size()) return;
   segment_ = status.program_segment;
   line_ = status.program_line;
-  const auto k = static_cast<std::size_t>(segment_);
-  program_s_ = std::clamp(program_s_, starts_[k], starts_[k + 1]);
+  sent_.erase(sent_.begin(), sent_.begin() + static_cast<std::ptrdiff_t>(k - first_));
+  first_ = k;
+  program_s_ = std::clamp(program_s_, sent_[0].start_s, sent_[1].start_s);
 }
 
-std::string RunProgress::line_text(int line, std::size_t width) const {
-  if (line < 1 || static_cast<std::size_t>(line) > lines_.size()) return {};
-  std::string text = lines_[static_cast<std::size_t>(line) - 1];
+std::string RunProgress::line_text(int line, std::size_t width) {
+  std::string text = text_.line(line);
   const auto first = text.find_first_not_of(" \t");
   const auto last = text.find_last_not_of(" \t\r");
   text = first == std::string::npos ? std::string() : text.substr(first, last - first + 1);
@@ -48,11 +55,11 @@ std::string RunProgress::line_text(int line, std::size_t width) const {
   return text;
 }
 
-std::string RunProgress::summary(double elapsed_s) const {
+std::string RunProgress::summary(double elapsed_s) {
   const double percent = total_s_ > 0.0 ? 100.0 * program_s_ / total_s_ : 100.0;
   char numbers[160];
   std::snprintf(numbers, sizeof numbers, "segment %d/%zu  %.1f %% of %.1f s  elapsed %.1f s",
-                segment_ + 1, starts_.size() - 1, percent, total_s_, elapsed_s);
+                segment_ + 1, segments_, percent, total_s_, elapsed_s);
   std::string text = numbers;
   if (streams_) {
     std::snprintf(numbers, sizeof numbers, "  queue %d  held %u×", queued_, starved_);

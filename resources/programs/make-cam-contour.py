@@ -7,7 +7,13 @@ cut into G1 chords the way CAM does: each chord as long as a chord tolerance all
 local curvature (sagitta = l^2 / (8 rho)), kept between 0.05 and 0.2 mm.
 
     python3 resources/programs/make-cam-contour.py > resources/programs/cam-contour.ngc
+
+With --rounds N the contour is cut N times over without a stop (a long program for the
+client's memory and throughput: N = 1000 is about 10^6 lines):
+
+    python3 resources/programs/make-cam-contour.py --rounds 1000 > /tmp/cam-contour-1e6.ngc
 """
+import argparse
 import math
 
 CX, CY = 1150.0, -550.0  # mm: the workspace centre of the default machine
@@ -57,6 +63,9 @@ def chords():
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=1, help="times round the contour")
+    rounds = parser.parse_args().rounds
     points = [(round(x, 3), round(y, 3)) for x, y in chords()]  # as written
     lengths = [math.dist(a, b) for a, b in zip(points, points[1:])]
     print("%")
@@ -73,7 +82,7 @@ def main():
     n += 10
     x, y = points[1]
     print(f"N{n} G1 X{x:.3f} Y{y:.3f} F{FEED}")
-    for x, y in points[2:]:
+    for x, y in points[2:] + points[1:] * (rounds - 1):
         n += 10
         print(f"N{n} X{x:.3f} Y{y:.3f}")
     n += 10

@@ -18,6 +18,15 @@ if(TARGET archi_program)
   target_sources(archi-bench PRIVATE program_bench.cpp)
   target_link_libraries(archi-bench PRIVATE archi_program)
   target_include_directories(archi-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/program)
+
+  # archi-plan-memory: archi-ctl run's client-side planning of a program file, its peak memory
+  # and time (windowed, or --whole as before). Development tooling, not shipped.
+  add_executable(archi-plan-memory plan_memory.cpp)
+  target_link_libraries(archi-plan-memory PRIVATE archi_program archi_warnings)
+  add_test(NAME archi-plan-memory.smoke
+           COMMAND archi-plan-memory ${PROJECT_SOURCE_DIR}/resources/programs/cam-contour.ngc)
+  set_tests_properties(archi-plan-memory.smoke PROPERTIES LABELS unit)
+  archi_label_target(archi-plan-memory unit)
 endif()
 
 add_test(NAME archi-bench.smoke

@@ -1,7 +1,7 @@
 // archi-bench, program part: the continuous-path planner's throughput on the densest contour
 // issue #13 names (chords of 0.05 mm), against the rate the core consumes them at 12 m/min
 // (0.2 m/s / 0.05 mm = 4000 chords per second), the plan check of the blended result, and the
-// same contour at the time-optimal feed.
+// same contour at the time-optimal feed; and planned in windows (archi-ctl run's planning).
 // Run: archi-bench --benchmark_filter='Contour'.
 #include <benchmark/benchmark.h>
 
@@ -10,6 +10,7 @@
 #include "archi/config/machine_config.hpp"
 #include "archi/motion/plan_check.hpp"
 #include "archi/program/fastest_program.hpp"
+#include "archi/program/plan_in_windows.hpp"
 #include "archi/program/plan_program.hpp"
 #include "contour_program.hpp"
 
@@ -46,6 +47,28 @@ void BM_PlanDenseContour(benchmark::State& state) {
       benchmark::Counter(chords / kConsumed, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PlanDenseContour)->Unit(benchmark::kMillisecond);
+
+// The same contour planned in windows (plan_in_windows.hpp: each window planned with its
+// lead-in and look-ahead, so more than once per chord) without the plan check.
+void BM_PlanDenseContourInWindows(benchmark::State& state) {
+  const Program& program = dense_contour();
+  std::size_t segments = 0, windows = 0;
+  for (auto _ : state) {
+    WindowedPlanner planner(blocks_of(program), Pose(1.15, -0.55, 0.0), ProgramPlanning{},
+                            std::nullopt);
+    while (!planner.done()) benchmark::DoNotOptimize(planner.next().ok());
+    segments = planner.committed();
+    windows = planner.windows();
+  }
+  const auto chords = static_cast<double>(program.blocks.size() - 3);
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["windows"] = static_cast<double>(windows);
+  state.counters["x_consumption"] =
+      benchmark::Counter(chords / kConsumed, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PlanDenseContourInWindows)->Unit(benchmark::kMillisecond);
 
 // The core's plan check of the same blended contour (what program_commit waits for).
 void BM_PlanCheckDenseContour(benchmark::State& state) {

@@ -39,9 +39,10 @@
 
 namespace archi {
 
-/// Segments a program may plan into: the client holds them all (planning peaks near 2 kB a
-/// segment), the core only kProgramCapacity at a time (the rest streams,
-/// protocol/program_feed.hpp).
+/// Segments plan_program may plan a program into: it holds them all (planning peaks near 2 kB
+/// a segment), the core only kProgramCapacity at a time (the rest streams,
+/// protocol/program_feed.hpp). Planned in windows (plan_in_windows.hpp, archi-ctl run) a
+/// program has no such cap.
 inline constexpr std::size_t kMaxPlannedSegments = std::size_t{1} << 22;
 
 struct ProgramPlanning {

@@ -8,6 +8,7 @@
 // next batch is, counting it in StatusSnapshot::program_starved: a slow client slows the
 // program, it never faults it.
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -20,33 +21,51 @@ namespace archi {
 /// Segments a streamed program is sent in once it runs (an eighth of the core's queue).
 inline constexpr std::size_t kStreamBatch = kProgramCapacity / 8;
 
+/// A program's segments, in order, for a feed to send: planned whole beforehand, or planned a
+/// part at a time as they are asked for.
+class SegmentSource {
+ public:
+  virtual ~SegmentSource() = default;
+  /// Segments in the whole program, known before the first is sent.
+  [[nodiscard]] virtual std::size_t size() const = 0;
+  /// How many from `first` on it gives now without waiting to plan them.
+  [[nodiscard]] virtual std::size_t ready(std::size_t first) const = 0;
+  /// Segments [first, first + n) (within size()), valid until the next call; fewer, or none,
+  /// where the source cannot give them (it says why itself).
+  virtual std::span<const Segment> take(std::size_t first, std::size_t n) = 0;
+};
+
 class ProgramFeed {
  public:
   /// `program` must outlive the feed.
   explicit ProgramFeed(std::span<const Segment> program, std::size_t batch = kStreamBatch);
+  /// The segments `source` gives, in order; it must outlive the feed.
+  explicit ProgramFeed(SegmentSource& source, std::size_t batch = kStreamBatch);
 
   /// program_begin, the first part (all of it if it fits the core) and its commit: the first
   /// refusal, or the commit's reply.
   CommandReply load(CoreClient& core);
 
   /// While the program runs (call every few tens of ms): sends and commits the next batch if
-  /// the core, by `status`, has room for it; nothing otherwise. The batch's reply when one was
-  /// sent. After a refusal nothing more is sent: the program holds at the end of what the core
-  /// checked, and the caller stops it.
+  /// the core, by `status`, has room for it and the source has it ready; nothing otherwise. The
+  /// batch's reply when one was sent. After a refusal nothing more is sent: the program holds at
+  /// the end of what the core checked, and the caller stops it.
   std::optional<CommandReply> top_up(CoreClient& core, const StatusSnapshot& status);
 
   /// Longer than the core holds: it needs top_up() calls while it runs.
-  [[nodiscard]] bool streams() const { return program_.size() > kProgramCapacity; }
+  [[nodiscard]] bool streams() const { return source_->size() > kProgramCapacity; }
   /// Every segment sent and committed.
-  [[nodiscard]] bool complete() const { return committed_ == program_.size(); }
+  [[nodiscard]] bool complete() const { return committed_ == source_->size(); }
   [[nodiscard]] std::size_t committed() const { return committed_; }
   [[nodiscard]] std::size_t batches() const { return batches_; }
 
  private:
-  /// Sends segments [committed_, committed_ + n) and commits them.
+  /// Sends segments [committed_, committed_ + n) and commits them; a source that cannot give
+  /// them all is a refusal.
   CommandReply send_part(CoreClient& core, std::size_t n);
 
-  std::span<const Segment> program_;
+  std::unique_ptr<SegmentSource> whole_;  ///< a program planned whole, as a source
+  SegmentSource* source_;
   std::size_t batch_;
   std::size_t committed_ = 0;
   std::size_t batches_ = 0;

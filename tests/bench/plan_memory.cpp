@@ -1,0 +1,79 @@
+// archi-plan-memory: the peak memory (VmHWM) and time of archi-ctl run's client-side planning
+// of a program file: read line by line and planned in windows within the default machine's
+// limits (plan_in_windows.hpp), the segments counted and dropped, as archi-ctl's first pass
+// does; or, with --whole, parsed whole and planned whole (plan_within_limits.hpp), as before.
+// Development tooling, not a test: generate the programs with
+//   python3 resources/programs/make-cam-contour.py --rounds 1000 > /tmp/cam-1e6.ngc
+// and run: archi-plan-memory /tmp/cam-1e6.ngc [--whole]
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <string_view>
+
+#include "archi/config/machine_config.hpp"
+#include "archi/program/plan_in_windows.hpp"
+#include "archi/program/plan_within_limits.hpp"
+
+namespace {
+
+/// kB: the process's peak resident set (VmHWM in /proc/self/status).
+long peak_resident_kb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+int fail(const archi::ProgramError& e) {
+  std::cerr << "archi-plan-memory: " << archi::to_string(e) << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace archi;
+  if (argc < 2 || (argc == 3 && std::string_view(argv[2]) != "--whole") || argc > 3) {
+    std::cerr << "usage: archi-plan-memory PROGRAM.ngc [--whole]\n";
+    return 2;
+  }
+  const bool whole = argc == 3;
+  const MachineConfig config;
+  ProgramPlanning planning;
+  planning.path = config.path;
+  const Pose start(1.15, -0.55, 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t segments = 0, windows = 0, blocks = 0;
+  bool ok = true;
+  if (whole) {
+    const ParsedProgram program = load_program(argv[1]);
+    if (!program) return fail(program.error());
+    blocks = program->blocks.size();
+    const LimitedPlan plan =
+        plan_within_limits(*program, start, planning, config.machine, config.control);
+    if (!plan.planned) return fail(plan.planned.error());
+    segments = plan.planned->segments.size();
+    ok = plan.verdict.ok;
+  } else {
+    ProgramResult<BlockSource> source = read_blocks(argv[1]);
+    if (!source) return fail(source.error());
+    WindowedPlanner planner(std::move(source).value(), start, planning,
+                            LimitCheck{config.machine, config.control, {}});
+    while (!planner.done())
+      if (const auto part = planner.next(); !part) return fail(part.error());
+    segments = planner.committed();
+    windows = planner.windows();
+    blocks = planner.most_blocks();
+    ok = planner.verdict().ok;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s %s: %zu segments%s, %zu %s, plan check %s, %.1f s, peak RSS %.1f MB\n",
+              whole ? "whole" : "windowed", argv[1], segments,
+              whole ? "" : (" in " + std::to_string(windows) + " windows").c_str(), blocks,
+              whole ? "blocks" : "blocks held at most", ok ? "passed" : "refused", seconds,
+              static_cast<double>(peak_resident_kb()) / 1024.0);
+  return 0;
+}
