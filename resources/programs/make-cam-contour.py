@@ -75,20 +75,22 @@ def main():
           f"tolerance {TOLERANCE * 1000:g} um, {sum(lengths):.1f} mm around)")
     print("(F is the feed along the path, mm/min; the corners blend within the configured tolerance.)")
     n = 10
-    print(f"N{n} G17 G21 G40 G49 G80 G90 G94")
+    # Line numbers N stay within the parser's ±10^6: a long program has none.
+    N = (lambda n: f"N{n} ") if rounds == 1 else (lambda n: "")
+    print(f"{N(n)}G17 G21 G40 G49 G80 G90 G94")
     n += 10
     x, y = points[0]
-    print(f"N{n} G0 X{x:.3f} Y{y:.3f} C0 (start of the contour)")
+    print(f"{N(n)}G0 X{x:.3f} Y{y:.3f} C0 (start of the contour)")
     n += 10
     x, y = points[1]
-    print(f"N{n} G1 X{x:.3f} Y{y:.3f} F{FEED}")
+    print(f"{N(n)}G1 X{x:.3f} Y{y:.3f} F{FEED}")
     for x, y in points[2:] + points[1:] * (rounds - 1):
         n += 10
-        print(f"N{n} X{x:.3f} Y{y:.3f}")
+        print(f"{N(n)}X{x:.3f} Y{y:.3f}")
     n += 10
-    print(f"N{n} G0 X{CX:.0f} Y{CY:.0f} (back to the centre)")
+    print(f"{N(n)}G0 X{CX:.0f} Y{CY:.0f} (back to the centre)")
     n += 10
-    print(f"N{n} M2")
+    print(f"{N(n)}M2")
     print("%")
 
 

@@ -496,7 +496,7 @@ ParsedProgram parse_program(std::string_view text, const std::function<bool(int 
       return ProgramError{reader.line() + 1, 0, "parsing cancelled"};
     auto block = reader.read_line(text.substr(begin, end - begin));
     if (!block) return block.error();
-    if (*block) program.blocks.push_back(std::move(**block));
+    if (*block) program.blocks.push_back(**block);
     if (end == text.size()) break;
     begin = end + 1;
   }

@@ -35,6 +35,7 @@ WindowedPlanner::WindowedPlanner(BlockSource source, const Pose& start, ProgramP
       limits_(std::move(limits)),
       sizes_(sizes),
       first_(start_junction(start, planning_.work_offsets)),
+      look_ahead_(std::max<std::size_t>(sizes.context_blocks, 1)),
       end_(start),
       offsets_(planning_.work_offsets) {
   sizes_.committed_blocks = std::max<std::size_t>(sizes_.committed_blocks, 1);
@@ -48,7 +49,7 @@ std::optional<ProgramError> WindowedPlanner::read_until(std::size_t count) {
       source_done_ = true;
       break;
     }
-    blocks_.push_back(std::move(**block));
+    blocks_.push_back(**block);
     source_done_ = blocks_.back().program_end;
   }
   most_blocks_ = std::max(most_blocks_, blocks_.size());
@@ -143,11 +144,10 @@ ProgramResult<PlannedPart> WindowedPlanner::plan_window(ProgramResult<PlannedPar
 ProgramResult<std::span<const Segment>> WindowedPlanner::next() {
   out_.clear();
   if (done_) return std::span<const Segment>(out_);
-  std::size_t ahead = sizes_.committed_blocks + sizes_.context_blocks;
   std::size_t commit_end = 0;
   ProgramResult<PlannedPart> part = ProgramError{};
   for (;;) {
-    if (auto e = read_until(commit_from_ + ahead)) return *e;
+    if (auto e = read_until(commit_from_ + sizes_.committed_blocks + look_ahead_)) return *e;
     part = plan_program_part(blocks_, first_, planning_);
     if (!part) return part.error();
     if (source_done_) {  // the window holds the program's end: all of it is committed
@@ -159,7 +159,7 @@ ProgramResult<std::span<const Segment>> WindowedPlanner::next() {
     if (blocks_.size() - commit_end >= sizes_.context_blocks &&
         d.back() - d[commit_end] >= context_distance(*part))
       break;
-    ahead *= 2;
+    look_ahead_ *= 2;
   }
   std::size_t first = 0, last = 0;
   part = plan_window(std::move(part), commit_end, first, last);
