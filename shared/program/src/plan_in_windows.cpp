@@ -15,8 +15,9 @@ constexpr double kMetresPerMinute = 60000.0;  ///< mm/min in m/s
 /// and how much steeper θ may turn in a corner's window than along the moves next to it.
 constexpr double kBendShare = 0.5;
 constexpr double kWindowSlope = 2.0;
-constexpr double kContextMargin = 2.0;  ///< both reaches taken this many times over
-constexpr double kMinLength = 1.0e-9;   ///< m: less XY motion than this is a turn alone
+constexpr double kContextMargin = 2.0;    ///< both reaches taken this many times over
+constexpr double kMinLength = 1.0e-9;     ///< m: less XY motion than this is a turn alone
+constexpr double kLookAheadSlack = 1.25;  ///< blocks read beyond what the mean length asks
 
 /// m: the chord distance along the programmed points from junction 0 to each junction.
 std::vector<double> distances(const std::vector<PlanJunction>& junctions) {
@@ -156,10 +157,15 @@ ProgramResult<std::span<const Segment>> WindowedPlanner::next() {
     }
     commit_end = std::min(commit_from_ + sizes_.committed_blocks, blocks_.size());
     const std::vector<double> d = distances(part->junctions);
-    if (blocks_.size() - commit_end >= sizes_.context_blocks &&
-        d.back() - d[commit_end] >= context_distance(*part))
+    const double reach = context_distance(*part);
+    if (blocks_.size() - commit_end >= sizes_.context_blocks && d.back() - d[commit_end] >= reach)
       break;
-    look_ahead_ *= 2;
+    // At least twice as many, and as many as the window's mean block length asks for.
+    const double per_block = d.back() / static_cast<double>(blocks_.size());
+    look_ahead_ =
+        std::max(2 * look_ahead_,
+                 per_block > 0.0 ? static_cast<std::size_t>(kLookAheadSlack * reach / per_block) + 1
+                                 : std::size_t{0});
   }
   std::size_t first = 0, last = 0;
   part = plan_window(std::move(part), commit_end, first, last);

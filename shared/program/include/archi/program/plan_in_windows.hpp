@@ -92,8 +92,9 @@ class WindowedPlanner {
   std::vector<Block> blocks_;    ///< the window's, from its lead-in on
   PlanJunction first_;           ///< where blocks_.front() starts
   std::size_t commit_from_ = 0;  ///< index in blocks_ of the first block not yet committed
-  /// Blocks read beyond the committed ones: doubled while they reach less than the context
-  /// distance, then kept for the windows after.
+  /// Blocks read beyond the committed ones: raised while they reach less than the context
+  /// distance (to what the window's mean block length asks for), then kept for the windows
+  /// after.
   std::size_t look_ahead_ = 1;
   bool source_done_ = false;
   bool done_ = false;
