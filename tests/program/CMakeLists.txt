@@ -4,3 +4,9 @@ archi_add_test(archi_program_tests
           run_from_line_test.cpp work_offsets_test.cpp fastest_program_test.cpp
           corner_blend_test.cpp plan_in_windows_test.cpp
   LIBS archi_program archi_model archi_motion)
+
+# archi-ctl run's planning thread, alone.
+archi_add_test(archi_planned_segments_test
+  SOURCES planned_segments_test.cpp ${PROJECT_SOURCE_DIR}/app/ctl/planned_segments.cpp
+  LIBS archi_program archi_protocol LABEL threads)
+target_include_directories(archi_planned_segments_test PRIVATE ${PROJECT_SOURCE_DIR}/app/ctl)
