@@ -271,8 +271,8 @@ TEST(Stopping, AnEstopCancelsThePlanCheckOfALongMove) {
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.reason, RejectReason::plan_cancelled) << r.message();
   // The reply is written during the tick, the status at its end: wait for that status.
-  EXPECT_TRUE(wait_status(stopper, 1s,
-                          [](const StatusSnapshot& s) { return s.fault == FaultCode::estop; }))
+  EXPECT_TRUE(
+      wait_status(stopper, 1s, [](const StatusSnapshot& s) { return s.fault == FaultCode::estop; }))
       << "fault " << fault_name(stopper.status().fault);
   EXPECT_NE(stopper.status().state, CoreState::moving);
 }
