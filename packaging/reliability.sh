@@ -43,8 +43,9 @@ build_fuzz() {
 sanitizers() {
   step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels unit, threads, reliability)"
   build_asan archi_tests_unit archi_tests_threads archi_tests_reliability
-  step "asan: test the labels unit, threads and reliability"
-  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads|reliability)$' "$@"
+  step "asan: test the labels unit and threads, then reliability (preset asan-realtime)"
+  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads)$' "$@"
+  ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^reliability$' "$@"
   step "tsan: build (ThreadSanitizer; labels threads, reliability)"
   build_tsan archi_tests_threads archi_tests_reliability
   step "tsan: test the labels threads and reliability"
@@ -54,7 +55,8 @@ sanitizers() {
 sanitizers_full() {
   step "asan: build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
   build_asan all
-  ctest --preset asan --output-on-failure --no-tests=error -j2 "$@"   # process tests: RUN_SERIAL
+  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads)$' "$@"
+  ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^(process|reliability)$' "$@"
   step "tsan: build, test (ThreadSanitizer, the labels threads, process and reliability)"
   build_tsan archi_tests_threads archi_tests_process archi_tests_reliability
   ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process|reliability)$' "$@"
