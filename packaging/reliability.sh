@@ -27,38 +27,31 @@ export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 # strategy changes, a 30 s soak of random programs, moves and e-stops): the other real-process
 # tests run the same core code on ordinary paths and took 14 of CI's 47 minutes under both
 # sanitizers. `sanitizers-full` runs them all, before a release.
-build_asan() {  # build_asan TARGET...
-  cmake --preset asan > /dev/null
-  cmake --build --preset asan --target "$@"
-}
-build_tsan() {  # build_tsan TARGET...
-  cmake --preset tsan > /dev/null
-  cmake --build --preset tsan --target "$@"
-}
-build_fuzz() {
-  cmake --preset fuzz > /dev/null
-  cmake --build --preset fuzz --target fuzz_config fuzz_command fuzz_gcode
+build() {  # build PRESET TARGET...: configures the preset's tree and builds the targets
+  local preset=$1; shift
+  cmake --preset "$preset" > /dev/null
+  cmake --build --preset "$preset" --target "$@"
 }
 
 sanitizers() {
   step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels unit, threads, reliability)"
-  build_asan archi_tests_unit archi_tests_threads archi_tests_reliability
+  build asan archi_tests_unit archi_tests_threads archi_tests_reliability
   step "asan: test the labels unit and threads, then reliability (preset asan-realtime)"
   ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads)$' "$@"
   ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^reliability$' "$@"
   step "tsan: build (ThreadSanitizer; labels threads, reliability)"
-  build_tsan archi_tests_threads archi_tests_reliability
+  build tsan archi_tests_threads archi_tests_reliability
   step "tsan: test the labels threads and reliability"
   ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|reliability)$' "$@"
 }
 
 sanitizers_full() {
   step "asan: build, test (AddressSanitizer + UndefinedBehaviorSanitizer, no GUI)"
-  build_asan all
+  build asan all
   ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads)$' "$@"
   ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^(process|reliability)$' "$@"
   step "tsan: build, test (ThreadSanitizer, the labels threads, process and reliability)"
-  build_tsan archi_tests_threads archi_tests_process archi_tests_reliability
+  build tsan archi_tests_threads archi_tests_process archi_tests_reliability
   ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|process|reliability)$' "$@"
 }
 
@@ -66,7 +59,7 @@ fuzz() {
   local seconds=${1:-30}
   [[ $seconds =~ ^[0-9]+$ ]] || die "fuzz SECONDS must be a whole number, got '$seconds'"
   step "fuzz: build (preset fuzz, clang)"
-  build_fuzz
+  build fuzz fuzz_config fuzz_command fuzz_gcode
   local failed=0
   for name in config command gcode; do
     local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
