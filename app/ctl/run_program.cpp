@@ -204,21 +204,16 @@ int follow(CoreClient& core, ProgramFeed& feed, const PlannedSegments* planned,
   }
 }
 
-/// The program's blocks as run: from the file line by line, or (from a chosen line) those of
-/// program_from_line, parsed whole into `whole`.
+/// The program's blocks as run, read from the file line by line: all of them, or those of
+/// blocks_from_line from a chosen line.
 ProgramResult<BlockSource> blocks_to_run(const RunRequest& request, const Pose& start,
-                                         const WorkOffsets& offsets,
-                                         std::optional<Program>& whole) {
-  if (!request.from_line) return read_blocks(request.file);
-  if (!whole) {
-    const ParsedProgram parsed = load_program(request.file);
-    if (!parsed) return parsed.error();
-    ProgramResult<ProgramFromLine> from =
-        program_from_line(*parsed, *request.from_line, start, offsets);
-    if (!from) return from.error();
-    whole = std::move(from).value().program;
-  }
-  return blocks_of(*whole);
+                                         const WorkOffsets& offsets) {
+  ProgramResult<BlockSource> file = read_blocks(request.file);
+  if (!file || !request.from_line) return file;
+  ProgramResult<BlocksFromLine> from =
+      blocks_from_line(std::move(file).value(), *request.from_line, start, offsets);
+  if (!from) return from.error();
+  return std::move(from).value().blocks;
 }
 
 /// A plan the core is to run, however it was made.
@@ -279,18 +274,19 @@ int run_program(CoreClient& core, const RunRequest& request) {
   ControlSettings control = request.config.control;
   control.strategy = status.strategy;
   control.preload = status.preload;
-  std::optional<Program> whole;
   if (request.config.path.feed_planning == FeedPlanning::time_optimal) {
     // Planned whole: the time-optimal feed plans each run between two stops as one.
-    if (!request.from_line) {
-      const ParsedProgram parsed = load_program(request.file);
-      if (!parsed) return refused(request.file, parsed.error());
-      whole = parsed.value();
-    } else if (auto source = blocks_to_run(request, start, status.work_offsets, whole); !source) {
-      return refused(request.file, source.error());
+    const ParsedProgram parsed = load_program(request.file);
+    if (!parsed) return refused(request.file, parsed.error());
+    Program whole = parsed.value();
+    if (request.from_line) {
+      ProgramResult<ProgramFromLine> from =
+          program_from_line(whole, *request.from_line, start, status.work_offsets);
+      if (!from) return refused(request.file, from.error());
+      whole = std::move(from).value().program;
     }
     const FastestProgram f =
-        fastest_program(*whole, start, planning, request.config.machine, control);
+        fastest_program(whole, start, planning, request.config.machine, control);
     if (f.planned && !f.verdict.ok) {
       std::cerr << "archi-ctl: " << request.file.string()
                 << ": no time-optimal feed passes the plan check: " << f.verdict.reason << "\n";
@@ -308,7 +304,7 @@ int run_program(CoreClient& core, const RunRequest& request) {
   // end before anything moves (its errors, its length, time and end), then again while it runs.
   const LimitCheck limits{request.config.machine, control, {}};
   auto planner = [&]() -> ProgramResult<WindowedPlanner> {
-    ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets, whole);
+    ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets);
     if (!source) return source.error();
     return WindowedPlanner(std::move(source).value(), start, planning, limits);
   };

@@ -1,6 +1,7 @@
 // Running a program from a chosen line: the planned segments from that line on are those of
 // the whole program from that line on (the whole program's plan is the reference), after one
-// rapid approach; lines that cannot be chosen are refused with the line to choose instead.
+// rapid approach, also with the earlier lines planned a few blocks at a time as a program of
+// any length is; lines that cannot be chosen are refused with the line to choose instead.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "archi/program/plan_program.hpp"
+#include "archi/program/program_source.hpp"
 #include "archi/program/run_from_line.hpp"
 
 namespace archi {
@@ -66,38 +68,54 @@ void expect_same_segment(const Segment& got, const Segment& want) {
   }
 }
 
+/// The earlier lines planned `part` blocks at a time (blocks_from_line), as for a program
+/// read line by line; kEarlierLinesPart is more than any program here has, i.e. whole.
+constexpr std::size_t kParts[] = {1, 2, 3, kEarlierLinesPart};
+
+ProgramResult<ProgramFromLine> from_line_in_parts(const Program& whole, int line, const Pose& start,
+                                                  const WorkOffsets& offsets, std::size_t part) {
+  ProgramResult<BlocksFromLine> from =
+      blocks_from_line(blocks_of(whole), line, start, offsets, part);
+  if (!from) return from.error();
+  ProgramResult<Program> blocks = all_blocks(from.value().blocks);
+  if (!blocks) return blocks.error();
+  return ProgramFromLine{std::move(blocks).value(), from->line_start};
+}
+
 /// From every line that moves or dwells, from two start poses: the approach, then exactly
 /// the whole program's segments of that line and the later ones.
 TEST(RunFromLine, PlansAsTheWholeProgramFromThatLineOn) {
   const Program whole = parse_ok(kProgram);
-  for (const Pose& start : {kHome, Pose(1.10, -0.60, 0.5)}) {
-    const PlannedMotion reference = plan_ok(whole, start);
-    for (const int line : {4, 5, 6, 7, 10, 11, 12, 13, 14, 15}) {
-      SCOPED_TRACE("from line " + std::to_string(line));
-      const ProgramResult<ProgramFromLine> from = program_from_line(whole, line, start, {});
-      ASSERT_TRUE(from.ok()) << to_string(from.error());
-      const PlannedMotion planned = plan_ok(from->program, start);
-      const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
-                                      [&](const Segment& s) { return s.source_line >= line; });
-      ASSERT_NE(first, reference.segments.end());
-      const std::vector<Segment> rest(first, reference.segments.end());
-      // Line 4 is the first that moves: the machine is already where it starts.
-      const std::size_t approaches = (rest.front().start - start).norm() > 1e-9 ? 1 : 0;
-      EXPECT_EQ(approaches, line == 4 ? 0u : 1u);
-      ASSERT_EQ(planned.segments.size(), rest.size() + approaches);
-      if (approaches == 1) {
-        const Segment& approach = planned.segments.front();
-        EXPECT_EQ(approach.kind, SegmentKind::line);
-        EXPECT_EQ(approach.source_line, line) << "the approach is reported on the chosen line";
-        EXPECT_LT((approach.start - start).norm(), 1e-12);
-        EXPECT_LT((approach.end - rest.front().start).norm(), 1e-9);
+  for (const std::size_t part : kParts)
+    for (const Pose& start : {kHome, Pose(1.10, -0.60, 0.5)}) {
+      const PlannedMotion reference = plan_ok(whole, start);
+      for (const int line : {4, 5, 6, 7, 10, 11, 12, 13, 14, 15}) {
+        SCOPED_TRACE("from line " + std::to_string(line) + ", parts of " + std::to_string(part));
+        const ProgramResult<ProgramFromLine> from =
+            from_line_in_parts(whole, line, start, {}, part);
+        ASSERT_TRUE(from.ok()) << to_string(from.error());
+        const PlannedMotion planned = plan_ok(from->program, start);
+        const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
+                                        [&](const Segment& s) { return s.source_line >= line; });
+        ASSERT_NE(first, reference.segments.end());
+        const std::vector<Segment> rest(first, reference.segments.end());
+        // Line 4 is the first that moves: the machine is already where it starts.
+        const std::size_t approaches = (rest.front().start - start).norm() > 1e-9 ? 1 : 0;
+        EXPECT_EQ(approaches, line == 4 ? 0u : 1u);
+        ASSERT_EQ(planned.segments.size(), rest.size() + approaches);
+        if (approaches == 1) {
+          const Segment& approach = planned.segments.front();
+          EXPECT_EQ(approach.kind, SegmentKind::line);
+          EXPECT_EQ(approach.source_line, line) << "the approach is reported on the chosen line";
+          EXPECT_LT((approach.start - start).norm(), 1e-12);
+          EXPECT_LT((approach.end - rest.front().start).norm(), 1e-9);
+        }
+        EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
+        for (std::size_t k = 0; k < rest.size(); ++k)
+          expect_same_segment(planned.segments[k + approaches], rest[k]);
+        EXPECT_LT((planned.end - reference.end).norm(), 1e-12);
       }
-      EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
-      for (std::size_t k = 0; k < rest.size(); ++k)
-        expect_same_segment(planned.segments[k + approaches], rest[k]);
-      EXPECT_LT((planned.end - reference.end).norm(), 1e-12);
     }
-  }
 }
 
 /// Planned with exact stops in the work coordinates `offsets`.
@@ -131,28 +149,30 @@ TEST(RunFromLine, TheEarlierLinesWorkCoordinatesAreInForce) {
   table.g92 = {0.002, -0.001, radians(1.0)};
   table.active = 1;
   const Program whole = parse_ok(kOffsetProgram);
-  for (const Pose& start : {kHome, Pose(1.12, -0.57, 0.2)}) {
-    const PlannedMotion reference = plan_ok(whole, start, table);
-    for (const int line : {3, 5, 6, 8, 9, 10}) {
-      SCOPED_TRACE("from line " + std::to_string(line));
-      const ProgramResult<ProgramFromLine> from = program_from_line(whole, line, start, table);
-      ASSERT_TRUE(from.ok()) << to_string(from.error());
-      const PlannedMotion planned = plan_ok(from->program, start, table);
-      const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
-                                      [&](const Segment& s) { return s.source_line >= line; });
-      ASSERT_NE(first, reference.segments.end());
-      const std::vector<Segment> rest(first, reference.segments.end());
-      EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
-      ASSERT_EQ(planned.segments.size(), rest.size() + 1);
-      EXPECT_LT((planned.segments.front().start - start).norm(), 1e-12);
-      EXPECT_LT((planned.segments.front().end - rest.front().start).norm(), 1e-9);
-      for (std::size_t k = 0; k < rest.size(); ++k)
-        expect_same_segment(planned.segments[k + 1], rest[k]);
-      EXPECT_LT((planned.end - reference.end).norm(), 1e-9);
-      EXPECT_EQ(planned.work_offsets.active, reference.work_offsets.active);
-      EXPECT_LT((planned.work_offsets.shift() - reference.work_offsets.shift()).norm(), 1e-12);
+  for (const std::size_t part : kParts)
+    for (const Pose& start : {kHome, Pose(1.12, -0.57, 0.2)}) {
+      const PlannedMotion reference = plan_ok(whole, start, table);
+      for (const int line : {3, 5, 6, 8, 9, 10}) {
+        SCOPED_TRACE("from line " + std::to_string(line) + ", parts of " + std::to_string(part));
+        const ProgramResult<ProgramFromLine> from =
+            from_line_in_parts(whole, line, start, table, part);
+        ASSERT_TRUE(from.ok()) << to_string(from.error());
+        const PlannedMotion planned = plan_ok(from->program, start, table);
+        const auto first = std::find_if(reference.segments.begin(), reference.segments.end(),
+                                        [&](const Segment& s) { return s.source_line >= line; });
+        ASSERT_NE(first, reference.segments.end());
+        const std::vector<Segment> rest(first, reference.segments.end());
+        EXPECT_LT((from->line_start - rest.front().start).norm(), 1e-9);
+        ASSERT_EQ(planned.segments.size(), rest.size() + 1);
+        EXPECT_LT((planned.segments.front().start - start).norm(), 1e-12);
+        EXPECT_LT((planned.segments.front().end - rest.front().start).norm(), 1e-9);
+        for (std::size_t k = 0; k < rest.size(); ++k)
+          expect_same_segment(planned.segments[k + 1], rest[k]);
+        EXPECT_LT((planned.end - reference.end).norm(), 1e-9);
+        EXPECT_EQ(planned.work_offsets.active, reference.work_offsets.active);
+        EXPECT_LT((planned.work_offsets.shift() - reference.work_offsets.shift()).norm(), 1e-12);
+      }
     }
-  }
 }
 
 TEST(RunFromLine, TheApproachIsARapid) {
@@ -215,13 +235,40 @@ TEST(RunFromLine, RefusesLinesThatCannotBeChosen) {
   EXPECT_NE(refusal(whole, 16).find("cannot run the program from this line"), std::string::npos);
 }
 
+// A long program, read one block at a time: blocks_from_line reads it only up to the chosen
+// line, and the rest as it is asked for, the earlier lines planned in parts.
+TEST(RunFromLine, AProgramReadBlockByBlockIsReadOnlyUpToTheChosenLine) {
+  const int kLines = 20000, kChosen = 15001;
+  const Program zig_zag = parse_ok("G1 X1150.1 Y-550 F3000\nG1 X1150 Y-549.9\nM2\n");
+  int read = 0;
+  BlockSource source = [&]() -> ProgramResult<std::optional<Block>> {
+    if (read == kLines) return std::optional<Block>{};
+    Block b = zig_zag.blocks[read % 2];  // chords of 0.1 and 0.14 mm, one a line
+    b.line = ++read;
+    return std::optional<Block>{b};
+  };
+  ProgramResult<BlocksFromLine> from = blocks_from_line(source, kChosen, kHome, {}, 1000);
+  ASSERT_TRUE(from.ok()) << to_string(from.error());
+  EXPECT_EQ(read, kChosen) << "read beyond the chosen line before it was asked for";
+  EXPECT_LT((from->line_start - Pose(1.1500, -0.5499, 0.0)).norm(), 1e-12)
+      << "line 15000 (even) ends at X1150 Y-549.9";
+  const ProgramResult<Program> rest = all_blocks(from.value().blocks);
+  ASSERT_TRUE(rest.ok()) << to_string(rest.error());
+  EXPECT_EQ(read, kLines);
+  ASSERT_EQ(rest->blocks.size(), std::size_t(kLines - kChosen + 1 + 2)) << "mode, approach, rest";
+  EXPECT_EQ(rest->blocks[2].line, kChosen);
+  EXPECT_EQ(rest->blocks.back().line, kLines);
+}
+
 TEST(RunFromLine, AnEarlierLineThatDoesNotPlanIsReportedOnItsLine) {
   // Line 2's arc has radii 5 and 8 mm: the whole program does not plan, nor any part after it.
   const Program p = parse_ok("G0 X1150 Y-550\nG2 X1160 Y-547 I5 J0 F600\nG1 X1140\nM2\n");
-  const ProgramResult<ProgramFromLine> from = program_from_line(p, 3, kHome, {});
-  ASSERT_FALSE(from.ok());
-  EXPECT_EQ(from.error().line, 2);
-  EXPECT_NE(from.error().message.find("radius"), std::string::npos) << from.error().message;
+  for (const std::size_t part : kParts) {
+    const ProgramResult<ProgramFromLine> from = from_line_in_parts(p, 3, kHome, {}, part);
+    ASSERT_FALSE(from.ok());
+    EXPECT_EQ(from.error().line, 2);
+    EXPECT_NE(from.error().message.find("radius"), std::string::npos) << from.error().message;
+  }
 }
 
 TEST(RunFromLine, AModeOnlyLineIsAStart) {

@@ -57,6 +57,16 @@ BlockSource blocks_of(const Program& program) {
   };
 }
 
+ProgramResult<Program> all_blocks(BlockSource source) {
+  Program program;
+  for (;;) {
+    ProgramResult<std::optional<Block>> b = source();
+    if (!b) return b.error();
+    if (!*b) return program;
+    program.blocks.push_back(std::move(b).value().value());
+  }
+}
+
 ProgramResult<BlockSource> read_blocks(const std::filesystem::path& file) {
   std::uintmax_t size = 0;
   ProgramResult<std::ifstream> opened = open_program(file, size);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,13 +17,6 @@ constexpr double kMmPerMetre = 1000.0;
 /// A refused line, as a whole (column 1).
 ProgramError refusal(int line, const std::string& message) {
   return ProgramError{line, 1, "cannot run the program from this line: " + message};
-}
-
-/// The first block after index `from` that moves the machine, or none.
-const Block* next_move(const Program& program, std::size_t from) {
-  for (std::size_t k = from; k < program.blocks.size(); ++k)
-    if (program.blocks[k].moves()) return &program.blocks[k];
-  return nullptr;
 }
 
 /// A mode block on the chosen line that turns the work coordinates `from` into `to`: selects
@@ -62,51 +56,118 @@ Block approach(const Block& chosen, const Pose& to) {
   return b;
 }
 
+/// Where the earlier lines leave the machine: planned a part at a time, each from where the
+/// one before ended, up to the first M2 / M30 (as plan_program plans them).
+class EarlierLines {
+ public:
+  EarlierLines(const Pose& start, const WorkOffsets& offsets, std::size_t part)
+      : reached_(start_junction(start, offsets)), part_(part) {
+    unlimited_.max_segments = std::numeric_limits<std::size_t>::max();
+    blocks_.reserve(part_);
+  }
+
+  /// The next earlier block; the error of the part it completes, if that does not plan.
+  std::optional<ProgramError> add(const Block& b) {
+    if (ended_) return std::nullopt;
+    blocks_.push_back(b);
+    ended_ = b.program_end;
+    return blocks_.size() < part_ && !ended_ ? std::nullopt : plan();
+  }
+
+  /// Where they end: the pose and the work coordinates in force.
+  ProgramResult<PlanJunction> reached() {
+    if (std::optional<ProgramError> error = plan()) return *error;
+    return reached_;
+  }
+
+ private:
+  std::optional<ProgramError> plan() {
+    if (blocks_.empty()) return std::nullopt;
+    ProgramResult<PlannedPart> planned = plan_program_part(blocks_, reached_, unlimited_);
+    if (!planned) return planned.error();
+    reached_ = planned->junctions.back();
+    blocks_.clear();
+    return std::nullopt;
+  }
+
+  PlanJunction reached_;
+  std::size_t part_;
+  ProgramPlanning unlimited_;
+  std::vector<Block> blocks_;
+  bool ended_ = false;
+};
+
+/// The next block of `source` that moves the machine after `from`, or none (or the error).
+ProgramResult<std::optional<Block>> next_move(BlockSource& source, const Block& from) {
+  if (from.moves()) return std::optional<Block>(from);
+  for (;;) {
+    ProgramResult<std::optional<Block>> b = source();
+    if (!b || !*b || (*b)->moves()) return b;
+  }
+}
+
 }  // namespace
+
+ProgramResult<BlocksFromLine> blocks_from_line(BlockSource source, int line, const Pose& start,
+                                               const WorkOffsets& offsets, std::size_t part) {
+  EarlierLines earlier(start, offsets, std::max<std::size_t>(part, 1));
+  std::optional<Block> first, last, chosen;
+  for (;;) {
+    ProgramResult<std::optional<Block>> b = source();
+    if (!b) return b.error();
+    if (!*b) break;
+    if (!first) first = **b;
+    if ((*b)->line >= line) {
+      chosen = **b;
+      break;
+    }
+    if (std::optional<ProgramError> error = earlier.add(**b)) return *error;
+    last = **b;
+  }
+  if (!first) return refusal(line, "the program is empty");
+  if (line < 1)
+    return refusal(line, "lines are numbered from 1; the program's first block is on line " +
+                             std::to_string(first->line));
+  if (!chosen)
+    return refusal(line, last->program_end
+                             ? "it is after the program's end (M2/M30 on line " +
+                                   std::to_string(last->line) + "); nothing runs from there"
+                             : "the program's last block is on line " + std::to_string(last->line));
+  if (chosen->line != line) {
+    const ProgramResult<std::optional<Block>> next = next_move(source, *chosen);
+    if (!next) return next.error();
+    return refusal(line, *next ? "it holds no block (a comment or a blank line); the next line "
+                                 "that moves is line " +
+                                     std::to_string((*next)->line)
+                               : "it holds no block (a comment or a blank line), and no line "
+                                 "after it moves");
+  }
+  if (chosen->program_end && !chosen->moves())
+    return refusal(line, "it is the program's end (M2/M30): nothing runs from it");
+
+  const ProgramResult<PlanJunction> reached = earlier.reached();
+  if (!reached) return reached.error();
+  const WorkOffsets& frame = reached->work_offsets;
+  std::vector<Block> ahead{work_coordinates(*chosen, offsets, frame, start),
+                           approach(*chosen, reached->at - frame.shift()), *chosen};
+  BlocksFromLine from;
+  from.line_start = reached->at;
+  from.blocks = [ahead = std::move(ahead), next = std::size_t{0},
+                 source = std::move(source)]() mutable -> ProgramResult<std::optional<Block>> {
+    if (next < ahead.size()) return std::optional<Block>(ahead[next++]);
+    return source();
+  };
+  return from;
+}
 
 ProgramResult<ProgramFromLine> program_from_line(const Program& program, int line,
                                                  const Pose& start, const WorkOffsets& offsets) {
-  if (program.blocks.empty()) return refusal(line, "the program is empty");
-  const Block& last = program.blocks.back();
-  if (line < 1)
-    return refusal(line, "lines are numbered from 1; the program's first block is on line " +
-                             std::to_string(program.blocks.front().line));
-  const auto it = std::find_if(program.blocks.begin(), program.blocks.end(),
-                               [&](const Block& b) { return b.line >= line; });
-  if (it == program.blocks.end())
-    return refusal(line, last.program_end
-                             ? "it is after the program's end (M2/M30 on line " +
-                                   std::to_string(last.line) + "); nothing runs from there"
-                             : "the program's last block is on line " + std::to_string(last.line));
-  const auto index = static_cast<std::size_t>(it - program.blocks.begin());
-  if (it->line != line) {
-    const Block* next = next_move(program, index);
-    return refusal(line, next ? "it holds no block (a comment or a blank line); the next line "
-                                "that moves is line " +
-                                    std::to_string(next->line)
-                              : "it holds no block (a comment or a blank line), and no line "
-                                "after it moves");
-  }
-  if (it->program_end && !it->moves())
-    return refusal(line, "it is the program's end (M2/M30): nothing runs from it");
-
-  Program before;
-  before.blocks.assign(program.blocks.begin(), it);
-  ProgramPlanning unlimited;
-  unlimited.max_segments = std::numeric_limits<std::size_t>::max();
-  unlimited.work_offsets = offsets;
-  const PlannedProgram reached = plan_program(before, start, unlimited);
-  if (!reached) return reached.error();
-  const WorkOffsets& frame = reached->work_offsets;
-
-  ProgramFromLine from;
-  from.line_start = reached->end;
-  std::vector<Block>& blocks = from.program.blocks;
-  blocks.reserve(program.blocks.size() - index + 2);
-  blocks.push_back(work_coordinates(*it, offsets, frame, start));
-  blocks.push_back(approach(*it, reached->end - frame.shift()));
-  blocks.insert(blocks.end(), it, program.blocks.end());
-  return from;
+  ProgramResult<BlocksFromLine> from = blocks_from_line(blocks_of(program), line, start, offsets);
+  if (!from) return from.error();
+  BlocksFromLine& streamed = from.value();
+  ProgramResult<Program> blocks = all_blocks(std::move(streamed.blocks));
+  if (!blocks) return blocks.error();
+  return ProgramFromLine{std::move(blocks).value(), streamed.line_start};
 }
 
 }  // namespace archi

@@ -14,9 +14,16 @@
 // shift. A mode block in front of the approach selects that system and sets that shift
 // (G92 at the start pose, or G92.1), so the approach and the lines after it are in the frame
 // the whole program would be in.
+//
+// A program of any length is run from a line as it is read (blocks_from_line): the earlier
+// lines are planned a part at a time, each from where the one before ended, and the blocks
+// from the chosen line on are read only as they are asked for.
+#include <cstddef>
+
 #include "archi/model/pose.hpp"
 #include "archi/program/block.hpp"
 #include "archi/program/program_error.hpp"
+#include "archi/program/program_source.hpp"
 #include "archi/protocol/work_offsets.hpp"
 
 namespace archi {
@@ -37,5 +44,22 @@ struct ProgramFromLine {
 /// earlier lines that do not plan (their error, on its line).
 ProgramResult<ProgramFromLine> program_from_line(const Program& program, int line,
                                                  const Pose& start, const WorkOffsets& offsets);
+
+/// The earlier lines are planned in parts of this many blocks: what blocks_from_line holds.
+inline constexpr std::size_t kEarlierLinesPart = 2048;
+
+struct BlocksFromLine {
+  /// The mode block, the approach, then the program's blocks from the chosen line on, read
+  /// from the program's source as they are asked for.
+  BlockSource blocks;
+  Pose line_start = Pose::Zero();  ///< as ProgramFromLine::line_start
+};
+
+/// program_from_line of the program `source` yields, read up to the chosen line (and, for a
+/// line without a block, on to the next line that moves); the earlier lines planned `part`
+/// blocks at a time. The same refusals, on the same lines.
+ProgramResult<BlocksFromLine> blocks_from_line(BlockSource source, int line, const Pose& start,
+                                               const WorkOffsets& offsets,
+                                               std::size_t part = kEarlierLinesPart);
 
 }  // namespace archi
