@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite's optimised build:
 #
-#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) on
-#                                             the labels unit, threads and reliability; preset
-#                                             tsan (ThreadSanitizer) on threads and reliability
-#   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan,
-#                                             threads, process and reliability under TSan
+#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) and
+#                                             preset tsan (ThreadSanitizer), each on the labels
+#                                             threads and reliability
+#   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan
+#                                             (unit too), threads, process and reliability
+#                                             under TSan
 #   packaging/reliability.sh fuzz [SECONDS]   preset fuzz (clang): each libFuzzer target
 #                                             SECONDS (30)
 #   packaging/reliability.sh soak [SECONDS]   archi-soak for SECONDS (120), build/reliability
@@ -22,11 +23,14 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
 # The sanitizer options are in the test presets (CMakePresets.json). The single-threaded maths
-# has no race for TSan to find, so TSan never runs the `unit` label. CI runs the real processes
-# under the sanitizers only for the `reliability` label (faults, bad input, ownership, stopping,
-# strategy changes, a 30 s soak of random programs, moves and e-stops): the other real-process
-# tests run the same core code on ordinary paths and took 14 of CI's 47 minutes under both
-# sanitizers. `sanitizers-full` runs them all, before a release.
+# has no race for TSan to find, so TSan never runs the `unit` label. CI runs both sanitizers on
+# the labels threads (the protocol, the core tick by tick, the planning thread) and reliability
+# (real processes: faults, bad input, ownership, stopping, strategy changes, a 30 s soak of
+# random programs, moves and e-stops), where the product's code meets what it does not expect.
+# The `unit` label (the maths and parsers one call at a time; the parsers are fuzzed under ASan
+# too) took 4 of CI's 58 minutes under ASan, its build as long again, and the `process` label
+# runs the core on ordinary paths (14 minutes under both): `sanitizers-full` runs them all,
+# before a release.
 build() {  # build PRESET TARGET...: configures the preset's tree and builds the targets
   local preset=$1; shift
   cmake --preset "$preset" > /dev/null
@@ -34,10 +38,10 @@ build() {  # build PRESET TARGET...: configures the preset's tree and builds the
 }
 
 sanitizers() {
-  step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels unit, threads, reliability)"
-  build asan archi_tests_unit archi_tests_threads archi_tests_reliability
-  step "asan: test the labels unit and threads, then reliability (preset asan-realtime)"
-  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^(unit|threads)$' "$@"
+  step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels threads, reliability)"
+  build asan archi_tests_threads archi_tests_reliability
+  step "asan: test the label threads, then reliability (preset asan-realtime)"
+  ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^threads$' "$@"
   ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^reliability$' "$@"
   step "tsan: build (ThreadSanitizer; labels threads, reliability)"
   build tsan archi_tests_threads archi_tests_reliability
@@ -60,17 +64,22 @@ fuzz() {
   [[ $seconds =~ ^[0-9]+$ ]] || die "fuzz SECONDS must be a whole number, got '$seconds'"
   step "fuzz: build (preset fuzz, clang)"
   build fuzz fuzz_config fuzz_command fuzz_gcode
-  local failed=0
+  # The three run side by side (each is one process), so the step takes SECONDS, not 3×.
+  local name pids=()
   for name in config command gcode; do
     local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
-    local artifacts="$ROOT/build/fuzz/artifacts-$name/"
-    mkdir -p "$work" "$artifacts"
+    mkdir -p "$work" "$ROOT/build/fuzz/artifacts-$name/"
     step "fuzz_$name for ${seconds} s (seeds tests/fuzz/corpus/$name)"
-    if ! "$ROOT/build/fuzz/bin/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 \
-           -artifact_prefix="$artifacts" "$work" "$ROOT/tests/fuzz/corpus/$name" \
-           > "$ROOT/build/fuzz/fuzz_$name.log" 2>&1; then
+    "$ROOT/build/fuzz/bin/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 \
+      -artifact_prefix="$ROOT/build/fuzz/artifacts-$name/" "$work" "$ROOT/tests/fuzz/corpus/$name" \
+      > "$ROOT/build/fuzz/fuzz_$name.log" 2>&1 &
+    pids+=($!)
+  done
+  local failed=0 i=0
+  for name in config command gcode; do
+    if ! wait "${pids[i++]}"; then
       tail -n 40 "$ROOT/build/fuzz/fuzz_$name.log" >&2
-      step "fuzz_$name FAILED: reproducer in $artifacts"
+      step "fuzz_$name FAILED: reproducer in $ROOT/build/fuzz/artifacts-$name/"
       failed=1
     else
       grep -E '^stat::number_of_executed_units|^stat::peak_rss' "$ROOT/build/fuzz/fuzz_$name.log" |
