@@ -2,10 +2,15 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 
+# The first gate on every command record, alone so that its fuzzer builds nothing else.
+add_library(archi_command_check STATIC command_check.cpp)
+target_include_directories(archi_command_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(archi_command_check PUBLIC archi_protocol archi_model
+                      PRIVATE archi_warnings)
+
 # The loop and its state machine, as a library so that the tests drive it tick by tick.
 add_library(archi_core STATIC
   client_watch.cpp
-  command_check.cpp
   command_gate.cpp
   command_replies.cpp
   core.cpp
@@ -22,7 +27,7 @@ add_library(archi_core STATIC
   work_offset_store.cpp
 )
 target_include_directories(archi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(archi_core PUBLIC archi_protocol archi_motion Threads::Threads
+target_link_libraries(archi_core PUBLIC archi_command_check archi_protocol archi_motion Threads::Threads
                       PRIVATE PkgConfig::TOMLPP archi_warnings)
 
 # Where archi-rtcore finds archi-rtcore-comedi-sim when installed (else: beside itself).

@@ -12,5 +12,5 @@ function(archi_add_fuzzer name source)
 endfunction()
 
 archi_add_fuzzer(fuzz_config fuzz_config.cpp archi_config)
-archi_add_fuzzer(fuzz_command fuzz_command.cpp archi_core)
+archi_add_fuzzer(fuzz_command fuzz_command.cpp archi_command_check)
 archi_add_fuzzer(fuzz_gcode fuzz_gcode.cpp archi_program)
