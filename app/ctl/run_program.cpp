@@ -8,6 +8,8 @@
 #include <csignal>
 #include <iomanip>
 #include <iostream>
+#include <span>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -312,8 +314,25 @@ int run_program(CoreClient& core, const RunRequest& request) {
   {
     ProgramResult<WindowedPlanner> first = planner();
     if (!first) return refused(request.file, first.error());
-    while (!first->done())
-      if (const auto part = first.value().next(); !part) return refused(request.file, part.error());
+    // A long program takes a while (about 100 s for 10⁶ lines): how far it has come.
+    LiveLine live(isatty(STDOUT_FILENO) == 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!first->done()) {
+      const ProgramResult<std::span<const Segment>> part = first.value().next();
+      if (!part) {
+        live.clear();
+        return refused(request.file, part.error());
+      }
+      if (part->empty()) continue;
+      std::ostringstream checking;
+      checking << std::fixed << std::setprecision(1) << "checking " << request.file.string()
+               << ": line " << part->back().source_line << ", " << first->committed()
+               << " segments, " << first->duration() << " s of motion, "
+               << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+               << " s so far";
+      live.show(checking.str());
+    }
+    live.clear();
     plan = {first->committed(), first->duration(), first->end(), false};
   }
   ProgramResult<WindowedPlanner> again = planner();
