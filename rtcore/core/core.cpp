@@ -77,7 +77,7 @@ void Core::tick(const TickTiming& timing) {
 
   readout_ = drives_.read();
   raw_position_ = readout_.position;
-  readout_.position += home_correction_;
+  readout_.position = home_.corrected(raw_position_);
   // The external chain removed the power: the drives are cut this tick (no ramp is possible).
   if (readout_.estop && (drives_enabled_ || state_ != CoreState::fault)) {
     latch(FaultCode::estop, "external e-stop chain open: drives off; close the chain, then reset");
@@ -335,18 +335,9 @@ void Core::advance_homing() {
       return;
     case Homing::seeking: {
       jog_lease_end_ = now_ + 1.0;  // the core renews its own search
-      for (int i = 0; i < kDrives; ++i) {
-        const auto bit = static_cast<std::uint8_t>(1u << i);
-        if (home_seen_ & bit) continue;
-        if (readout_.home_active & bit) home_switch_seen_ |= bit;
-        // The reference is the switch's edge, or the first index pulse after it where wired.
-        const bool index = (readout_.index_wired & bit) != 0;
-        if ((home_switch_seen_ & bit) && (!index || (readout_.index_active & bit))) {
-          home_seen_ |= bit;
-          home_edge_[i] = raw_position_[i];
-        }
-      }
-      if (home_seen_ == 0xF) {
+      DriveReadout raw = readout_;
+      raw.position = raw_position_;
+      if (home_.observe(raw)) {
         jog_.stop();
         homing_ = Homing::settling;
         copy_text(homing_text_, "homing: all references found, settling");
@@ -356,8 +347,7 @@ void Core::advance_homing() {
       Text t;
       if (jog_at_boundary_ || std::abs(step_.measured.x() - homing_start_x_) > h.travel) {
         t << "homing failed: no home reference on drive(s)";
-        for (int i = 0; i < kDrives; ++i)
-          if (!(home_seen_ & (1u << i))) t << " " << (i + 1);
+        home_.name_missing(t);
         t << " within ";
         t.fixed(jog_at_boundary_ ? std::abs(step_.measured.x() - homing_start_x_) : h.travel, 3)
             << " m of travel" << (jog_at_boundary_ ? " (workspace boundary)" : "") << "; not homed";
@@ -369,14 +359,13 @@ void Core::advance_homing() {
     case Homing::settling: {
       if (state_ != CoreState::enabled || !supervisor_.at_rest()) return;
       // The references were taken on the raw readings: the correction maps raw to true.
-      for (int i = 0; i < kDrives; ++i)
-        home_correction_[i] = h.switch_position[static_cast<std::size_t>(i)] - home_edge_[i];
-      readout_.position = raw_position_ + home_correction_;
+      home_.take(h.switch_position);
+      readout_.position = home_.corrected(raw_position_);
       const Pose safe(h.safe_pose[0], h.safe_pose[1], h.safe_pose[2]);
       const std::optional<Pose> pose =
           forward_kinematics(config_.machine.geometry, readout_.position, safe);
       if (!pose || !check_workspace(config_.machine, *pose).ok()) {
-        home_correction_ = DrivePositions::Zero();
+        home_.forget();
         readout_.position = raw_position_;
         end_homing(
             "homing failed: the references give no pose inside the workspace (check "
@@ -402,7 +391,7 @@ void Core::advance_homing() {
       Text t;
       t << "homed (corrections ";
       for (int i = 0; i < kDrives; ++i)
-        t.fixed(home_correction_[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
+        t.fixed(home_.correction()[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
       if (plans_.submit(r, asked_now())) {
         homing_ = Homing::to_safe_pose;
         t << "to the safe pose";

@@ -9,7 +9,8 @@
 // Supervisor (limits, loop stall, at rest), ClientWatch (the command channel's holder, lost
 // console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
 // (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
-// plan checks on the planner thread), CommandReplies (the answers). Core orchestrates them
+// plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
+// homing search has found). Core orchestrates them
 // and keeps the states, stops and what each admitted command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
@@ -34,6 +35,7 @@
 #include "command_replies.hpp"
 #include "core_settings.hpp"
 #include "fixed_text.hpp"
+#include "home_references.hpp"
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
 #include "plan_exchange.hpp"
@@ -254,15 +256,12 @@ class Core {
   bool single_block_ = false;
   double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
 
-  // Homing: positions are raw + home_correction_.
+  // Homing: positions are home_.corrected(raw).
   enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
   bool homed_ = true;
   Homing homing_ = Homing::idle;
   DrivePositions raw_position_ = DrivePositions::Zero();  ///< this tick's, as the backend read it
-  DrivePositions home_correction_ = DrivePositions::Zero();
-  DrivePositions home_edge_ = DrivePositions::Zero();  ///< raw positions at the references
-  std::uint8_t home_switch_seen_ = 0;
-  std::uint8_t home_seen_ = 0;
+  HomeReferences home_;  ///< the references found, the correction from raw positions
   double homing_start_x_ = 0.0;
   char homing_text_[kTextCapacity] = {};
 

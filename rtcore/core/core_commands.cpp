@@ -199,8 +199,7 @@ void Core::on_home(const Command& c) {
   // (still unknown) pose, so y and θ do not change while the references are searched.
   const double speed = config_.homing.speed;
   homed_ = false;
-  home_seen_ = 0;
-  home_switch_seen_ = 0;
+  home_.clear();
   homing_start_x_ = step_.measured.x();
   jog_.reset(hold_);
   state_ = CoreState::jogging;
