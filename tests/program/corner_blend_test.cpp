@@ -284,12 +284,14 @@ ThetaMeasured measure_theta(const std::vector<Segment>& plan) {
 }
 
 /// The moves of `pieces` at `feed`, blended at their corners within `tolerance` (or, with
-/// `stop`, coming to rest at each: the path before θ could blend).
+/// `stop`, coming to rest at each: the path before θ could blend), each corner passed as
+/// `choice` says.
 std::vector<Segment> plan_moves(const std::vector<Programmed>& pieces, double feed,
-                                double tolerance, bool stop) {
+                                double tolerance, bool stop,
+                                CornerChoice choice = CornerChoice::faster) {
   std::vector<PathMove> moves;
   for (const Programmed& p : pieces) moves.push_back({p.segment(), feed, stop ? 0.0 : tolerance});
-  return plan_continuous_path(moves, PathSettings{});
+  return plan_continuous_path(moves, PathSettings{}, choice);
 }
 
 TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerItBlendsWithThePath) {
@@ -323,9 +325,12 @@ TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerItBlendsWithThePath) {
   const PathSettings settings;
   const MachineConfig config;
   for (const Case& c : cases) {
-    const std::vector<Segment> blended = plan_moves(c.pieces, feed, tolerance, false);
+    // The blend itself, even where stopping would be faster (CornerBlend.
+    // EachCornerIsBlendedOrStoppedAtWhicheverIsFaster).
+    const std::vector<Segment> blended =
+        plan_moves(c.pieces, feed, tolerance, false, CornerChoice::blend);
     // For comparison only: where θ's own acceleration sets the pace (its rate reversing, or
-    // changing fivefold) stopping can be as fast.
+    // changing fivefold) stopping can be faster.
     const std::vector<Segment> stopped = plan_moves(c.pieces, feed, tolerance, true);
     const Measured m = measure(blended, c.pieces, kCorner);
     const ThetaMeasured theta = measure_theta(blended);
@@ -347,6 +352,72 @@ TEST(CornerBlend, WhereThetaTurnsAcrossARealCornerItBlendsWithThePath) {
               << theta.acceleration << " rad/s², " << m.duration << " s against "
               << motion_duration(stopped) << " s stopped at the corner\n";
   }
+}
+
+TEST(CornerBlend, EachCornerIsBlendedOrStoppedAtWhicheverIsFaster) {
+  // Where θ's window reaches into the moves, the planner times the corner both ways; the plan
+  // it chooses is never slower than the blend or the stop, each planned on its own here.
+  constexpr double feed = 0.05, tolerance = 0.05e-3;  // F3000, P0.05
+  const Eigen::Vector2d d(1.0, 0.0);
+  auto lines = [&](double angle_deg, double rate_before, double rate_after) {
+    std::vector<Programmed> p{line_to(kCorner - 20e-3 * d, kCorner),
+                              line_to(kCorner, kCorner + 20e-3 * rotated(d, angle_deg * kDegree))};
+    p[0].theta1 = p[1].theta0 = 20e-3 * rate_before;
+    p[1].theta1 = p[1].theta0 + 20e-3 * rate_after;
+    return p;
+  };
+  struct Case {
+    double angle, before, after;  ///< °, rad/m, rad/m
+  };
+  int blended_chosen = 0, stopped_chosen = 0;
+  const MachineConfig config;
+  for (const Case c : {Case{90, 10, 50}, Case{90, 10, 20}, Case{90, 10, 10}, Case{40, 10, -20},
+                       Case{40, 10, 30}, Case{40, 20, 20}, Case{120, 10, 50}, Case{20, 50, -50}}) {
+    const std::vector<Programmed> pieces = lines(c.angle, c.before, c.after);
+    const std::vector<Segment> chosen = plan_moves(pieces, feed, tolerance, false);
+    const double blended =
+        motion_duration(plan_moves(pieces, feed, tolerance, false, CornerChoice::blend));
+    const double stopped = motion_duration(plan_moves(pieces, feed, tolerance, true));
+    const double time = motion_duration(chosen);
+    const Measured m = measure(chosen, pieces, kCorner);
+    const bool stops = m.corner_speed < 1e-6;
+    (stops ? stopped_chosen : blended_chosen) += 1;
+    std::ostringstream what;
+    what << c.angle << "° corner, θ at " << c.before << " then " << c.after << " rad/m";
+    EXPECT_LE(time, std::min(blended, stopped) + 1e-12) << what.str();
+    EXPECT_LE(m.deviation, tolerance + 1e-9) << what.str();
+    EXPECT_LE(m.jump, 1e-5) << what.str();
+    EXPECT_LE(measure_theta(chosen).rate_step, 1e-5) << what.str();
+    const PlanVerdict v = check_plan(config.machine, config.control, chosen);
+    EXPECT_TRUE(v.ok) << what.str() << ": " << v.reason;
+    std::cout << "[measured] " << what.str()
+              << ", F3000 G64 P0.05: " << (stops ? "stopped" : "blended") << ", " << time
+              << " s; blended " << blended << " s, stopped " << stopped << " s\n";
+  }
+  EXPECT_GT(blended_chosen, 0);
+  EXPECT_GT(stopped_chosen, 0) << "where θ's acceleration sets the pace a stop can be faster";
+  // A zigzag of 20 mm lines turning 40° and 90° in turn, θ at 10, 30, 50, 10, … rad/m: each
+  // corner chosen on its two moves alone, the whole against blending or stopping at all.
+  std::vector<Programmed> zigzag;
+  Eigen::Vector2d at = kCorner, direction = d;
+  double theta = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    Programmed line = line_to(at, at + 20e-3 * direction);
+    line.theta0 = theta;
+    theta += 20e-3 * (10.0 + 20.0 * (k % 3));
+    line.theta1 = theta;
+    zigzag.push_back(line);
+    at = line.b;
+    direction = rotated(direction, (k % 2 == 0 ? 40.0 : -90.0) * kDegree);
+  }
+  const double chosen = motion_duration(plan_moves(zigzag, feed, tolerance, false));
+  const double blended =
+      motion_duration(plan_moves(zigzag, feed, tolerance, false, CornerChoice::blend));
+  const double stopped = motion_duration(plan_moves(zigzag, feed, tolerance, true));
+  EXPECT_LE(chosen, std::min(blended, stopped) + 1e-12);
+  std::cout << "[measured] zigzag of 8 lines of 20 mm (40° and 90° corners), θ at 10 / 30 / 50 "
+               "rad/m: chosen "
+            << chosen << " s; all blended " << blended << " s, all stopped " << stopped << " s\n";
 }
 
 TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
@@ -417,6 +488,122 @@ TEST(CornerBlend, ThetaTurningWithTheChordsOfAnArcBlendsWithThePath) {
                 << m.theta_low << ", " << m.theta_high << "] rad, peak θ acceleration "
                 << peak_theta_acceleration << " rad/s², " << m.duration << " s\n";
     }
+}
+
+/// The largest |θ̈| along a plan from second differences of θ sampled every kStep of the
+/// plan's own time (across its joins too), independent of the sampler's θ̈.
+double theta_acceleration_from_differences(const std::vector<Segment>& plan) {
+  std::vector<double> theta;
+  double begin = 0.0;  // s: when the current segment starts
+  std::size_t k = 0;
+  const double total = motion_duration(plan);
+  for (double t = 0.0; t <= total; t += kStep) {
+    while (k + 1 < plan.size() && t > begin + plan[k].duration) begin += plan[k++].duration;
+    theta.push_back(sample(plan[k], std::min(t - begin, plan[k].duration)).pose.z());
+  }
+  double largest = 0.0;
+  for (std::size_t i = 1; i + 1 < theta.size(); ++i)
+    largest =
+        std::max(largest, std::abs(theta[i + 1] - 2.0 * theta[i] + theta[i - 1]) / (kStep * kStep));
+  return largest;
+}
+
+/// The lowest XY speed of the plan within `radius` of any of `points`.
+double slowest_near(const std::vector<Segment>& plan, const std::vector<Eigen::Vector2d>& points,
+                    double radius) {
+  double slowest = 1e9;
+  for (const Segment& s : plan)
+    for (double t = 0.0;; t = std::min(t + kStep, s.duration)) {
+      const Setpoint sp = sample(s, t);
+      for (const Eigen::Vector2d& q : points)
+        if ((sp.pose.head<2>() - q).norm() < radius)
+          slowest = std::min(slowest, sp.velocity.head<2>().norm());
+      if (t >= s.duration) break;
+    }
+  return slowest;
+}
+
+/// A stadium (obround) of 40 mm lines and R10 mm half circles, every join tangent, from the
+/// middle of its lower line counter-clockwise, C following the direction of travel: constant
+/// along the lines, turning π (100 rad/m) along each half circle.
+std::vector<Programmed> stadium_following_c() {
+  const double half_length = 20e-3, r = 10e-3;
+  const Eigen::Vector2d x(1.0, 0.0);
+  const Eigen::Vector2d bottom = kCorner - Eigen::Vector2d(0.0, r);
+  std::vector<Programmed> p{line_to(bottom, bottom + half_length * x)};
+  p.push_back(arc_from(p.back().b, x, r, kPi));
+  p.push_back(line_to(p.back().b, p.back().b - 2.0 * half_length * x));
+  p.push_back(arc_from(p.back().b, -x, r, kPi));
+  p.push_back(line_to(p.back().b, bottom));
+  double theta = 0.0;
+  for (Programmed& piece : p) {
+    piece.theta0 = theta;
+    if (piece.arc) theta += kPi;
+    piece.theta1 = theta;
+  }
+  return p;
+}
+
+TEST(CornerBlend, ATangentJoinWhereThetaChangesRateContinuesWithoutStopping) {
+  // At a tangent join no blend is needed in X, Y, but θ's rate dθ/dS changes; a window over
+  // the two moves' ends carries θ from one rate to the other within θ's acceleration, and the
+  // feed goes on: at F where the moves hold a long enough window, slower only as θ's
+  // acceleration requires where they do not (the stadium's half circles, 100 rad/m).
+  constexpr double feed = 0.05, tolerance = 0.02e-3;  // F3000, P0.02
+  const Eigen::Vector2d d(1.0, 0.0);
+  struct Case {
+    const char* what;
+    std::vector<Programmed> pieces;
+    double least_speed;  ///< of F, near every join
+  };
+  std::vector<Case> cases;
+  std::vector<Programmed> line_arc{line_to(kCorner - 20e-3 * d, kCorner),
+                                   arc_from(kCorner, d, 20e-3, kPi / 2)};
+  line_arc[0].theta1 = line_arc[1].theta0 = 0.2;
+  line_arc[1].theta1 = 0.2 + 40.0 * 20e-3 * kPi / 2;
+  cases.push_back({"line into a tangent arc R20 mm, θ at 10 then 40 rad/m", line_arc, 0.99});
+  std::vector<Programmed> collinear{line_to(kCorner - 20e-3 * d, kCorner),
+                                    line_to(kCorner, kCorner + 20e-3 * d)};
+  collinear[0].theta1 = collinear[1].theta0 = 0.2;
+  collinear[1].theta1 = -0.2;
+  cases.push_back(
+      {"collinear lines, θ at 10 then -20 rad/m (C peaks at the join)", collinear, 0.99});
+  cases.push_back(
+      {"stadium 40 mm × R10 mm, C following the direction of travel", stadium_following_c(), 0.5});
+  const PathSettings settings;
+  const MachineConfig config;
+  for (const Case& c : cases) {
+    const std::vector<Segment> planned = plan_moves(c.pieces, feed, tolerance, false);
+    const std::vector<Segment> stopped = plan_moves(c.pieces, feed, tolerance, true);
+    std::vector<Eigen::Vector2d> joins;
+    double lo = c.pieces.front().theta0, hi = lo;
+    for (const Programmed& piece : c.pieces) {
+      lo = std::min({lo, piece.theta0, piece.theta1});
+      hi = std::max({hi, piece.theta0, piece.theta1});
+    }
+    for (std::size_t k = 0; k + 1 < c.pieces.size(); ++k) joins.push_back(c.pieces[k].b);
+    const Measured m = measure(planned, c.pieces, joins.front());
+    const ThetaMeasured theta = measure_theta(planned);
+    const double differenced = theta_acceleration_from_differences(planned);
+    const double slowest = slowest_near(planned, joins, 1e-3);
+    EXPECT_LE(m.deviation, 1e-9) << c.what << ": tangent, nothing to cut";
+    EXPECT_GE(slowest, c.least_speed * feed) << c.what << ": no stop at a join";
+    EXPECT_LE(m.jump, 1e-5) << c.what << ": x, y and θ, a tenth of the core's tolerance";
+    EXPECT_LE(theta.rate_step, 1e-5) << c.what << ": θ's rate from the sampled θ";
+    EXPECT_LE(differenced, settings.angular_acceleration * 1.001) << c.what;
+    EXPECT_GE(m.theta_low, lo - 1e-12) << c.what;
+    EXPECT_LE(m.theta_high, hi + 1e-12) << c.what;
+    EXPECT_LT(m.duration, motion_duration(stopped)) << c.what;
+    const PlanVerdict v = check_plan(config.machine, config.control, planned);
+    EXPECT_TRUE(v.ok) << c.what << ": " << v.reason;
+    std::cout << "[measured] " << c.what << ", F3000 G64 P0.02: slowest within 1 mm of a join "
+              << slowest * 60000.0 << " mm/min, deviation " << m.deviation * 1e3
+              << " mm, θ rate step at a join " << theta.rate_step << " rad/s (sampler " << m.jump
+              << "), peak θ̈ " << differenced << " rad/s² (differences; sampler "
+              << theta.acceleration << "), θ in [" << m.theta_low << ", " << m.theta_high
+              << "] rad, " << m.duration << " s against " << motion_duration(stopped)
+              << " s stopped at the joins\n";
+  }
 }
 
 /// A slot with bulging ends: 40 mm lines top and bottom, arcs of R15 mm through the ends'

@@ -179,6 +179,26 @@ TEST(PlanInWindows, ADenseContourWhereThetaTurnsAsWhole) {
   expect_same_as_whole(parsed(p.str()));
 }
 
+TEST(PlanInWindows, TangentJoinsWhereThetaChangesRateAsWhole) {
+  // A stadium of lines and tangent half circles, three times round, C following the direction
+  // of travel, then a line into a tangent arc with C at another rate: a θ window at every
+  // tangent join, and no stop at any of them.
+  std::ostringstream p;
+  p << "G21 G90 G64 P0.02\nG0 X1150 Y-560 C0\nG1 F3000\n";
+  for (int turn = 0; turn < 3; ++turn)
+    p << "X1170 Y-560\nG3 X1170 Y-540 I0 J10 C" << 360 * turn + 180 << "\nG1 X1130 Y-540\n"
+      << "G3 X1130 Y-560 I0 J-10 C" << 360 * (turn + 1) << "\nG1 X1150 Y-560\n";
+  p << "X1170 Y-560 C1090\nG2 X1190 Y-580 I0 J-20 C1060\nM2\n";
+  const Program program = parsed(p.str());
+  expect_same_as_whole(program);
+  const PlannedProgram whole = plan_program(program, kHome, {});
+  ASSERT_TRUE(whole.ok());
+  int at_rest = 0;  // ends of the contour's segments at rest
+  for (const Segment& s : whole->segments)
+    if (s.profile == Profile::path && std::abs(speed(s, s.law.rate_out)) < 1e-9) ++at_rest;
+  EXPECT_EQ(at_rest, 1) << "at rest only at the contour's end";
+}
+
 TEST(PlanInWindows, ModesOffsetsArcsRapidsAndDwellsAsWhole) {
   const Program program = parsed(
       "G21 G90 G54\n"

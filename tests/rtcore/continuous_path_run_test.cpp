@@ -104,66 +104,119 @@ TEST(ContinuousPathRun, DenseCircleThroughTheCoreStaysWithinTheToleranceAtTheFee
   EXPECT_EQ(saturated, 0);
 }
 
-// A real corner where θ turns at different rates on the two moves (10 then 50 rad/m):
-// blended with θ carried across it by its own law, accepted by the core and run without
-// stopping, θ's rate continuous tick by tick.
-TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
-  const MachineConfig config = load_machine_config(default_config());
-  const double tolerance = 0.05e-3, feed = 0.05;  // G64 P0.05, F3000
-  const Eigen::Vector2d a(1.130, -0.550), corner(1.150, -0.550), b(1.150, -0.530);
-  const double theta_corner = 0.2, theta_end = 1.2;  // rad
-  std::ostringstream program;
-  program.precision(10);
-  program << "G17 G21 G90 G64 P0.05\nG0 X1130 Y-550 C0\nG1 F3000 X1150 Y-550 C"
-          << theta_corner * 180.0 / kPi << "\nX1150 Y-530 C" << theta_end * 180.0 / kPi << "\nM2\n";
-  std::vector<TelemetrySample> samples;
+/// A join where θ turns at different rates on its two moves, run through a real core from
+/// `program` (a rapid to `a` at C0, then the two moves): the setpoint's distance from the
+/// programmed moves (`distance`), the lowest speed within 1 mm of the join, θ's range and the
+/// largest change of θ's rate from one tick to the next.
+struct JoinRun {
+  double deviation = 0.0, join_speed = 1e9, theta_low = 1e9, theta_high = -1e9;
+  double rate_change = 0.0, rate_bound = 0.0, duration = 0.0;
   std::size_t segments = 0;
-  ASSERT_NO_FATAL_FAILURE(run_through_core(config, program.str(), samples, segments));
+};
 
+template <class Distance>
+JoinRun run_theta_join(const std::string& program, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& join, Distance distance) {
+  const MachineConfig config = load_machine_config(default_config());
+  JoinRun r;
+  std::vector<TelemetrySample> samples;
+  run_through_core(config, program, samples, r.segments);
+  if (::testing::Test::HasFatalFailure()) return r;
   // From the first sample at the first move's start (the rapid before it ends there at rest).
   auto first = std::find_if(samples.begin(), samples.end(), [&](const TelemetrySample& s) {
     return s.state == CoreState::moving &&
            (Eigen::Vector2d(s.desired[0], s.desired[1]) - a).norm() < 1e-7 &&
            std::abs(s.desired[2]) < 1e-9;
   });
-  ASSERT_NE(first, samples.end());
-  auto distance_to_lines = [&](const Eigen::Vector2d& q) {
-    auto to_line = [&](const Eigen::Vector2d& p0, const Eigen::Vector2d& p1) {
-      const Eigen::Vector2d d = p1 - p0;
-      const double u = std::clamp((q - p0).dot(d) / d.squaredNorm(), 0.0, 1.0);
-      return (q - p0 - u * d).norm();
-    };
-    return std::min(to_line(a, corner), to_line(corner, b));
-  };
-  double deviation = 0.0, corner_speed = 1e9, theta_low = 1e9, theta_high = -1e9;
-  double rate_change = 0.0;
+  EXPECT_NE(first, samples.end());
+  if (first == samples.end()) return r;
   for (auto it = first; it != samples.end(); ++it) {
     const Eigen::Vector2d desired(it->desired[0], it->desired[1]);
-    deviation = std::max(deviation, distance_to_lines(desired));
-    if ((desired - corner).norm() < 1e-3)
-      corner_speed =
-          std::min(corner_speed, std::hypot(it->desired_velocity[0], it->desired_velocity[1]));
-    theta_low = std::min(theta_low, it->desired[2]);
-    theta_high = std::max(theta_high, it->desired[2]);
+    r.deviation = std::max(r.deviation, distance(desired));
+    if ((desired - join).norm() < 1e-3)
+      r.join_speed =
+          std::min(r.join_speed, std::hypot(it->desired_velocity[0], it->desired_velocity[1]));
+    r.theta_low = std::min(r.theta_low, it->desired[2]);
+    r.theta_high = std::max(r.theta_high, it->desired[2]);
     if (it != first)
-      rate_change =
-          std::max(rate_change, std::abs(it->desired_velocity[2] - (it - 1)->desired_velocity[2]));
+      r.rate_change = std::max(r.rate_change,
+                               std::abs(it->desired_velocity[2] - (it - 1)->desired_velocity[2]));
   }
-  const double duration = samples.back().time - first->time;
+  r.duration = samples.back().time - first->time;
   // θ̈ ≤ α: its rate changes by at most α times the trajectory's tick (the control period) from
   // one tick to the next; a step at a join would be far more.
-  const double rate_bound = 1.05 * config.path.angular_acceleration * config.control.period;
-  std::cout << "[measured] 90° corner, θ at 10 then 50 rad/m, F3000 G64 P0.05, through the core: "
-            << segments << " segments, through the corner at " << corner_speed * 60000.0
-            << " mm/min, setpoint within " << deviation * 1e3
-            << " mm of the programmed lines, θ in [" << theta_low << ", " << theta_high
-            << "] rad, largest change of θ's rate in a tick " << rate_change << " rad/s (bound "
-            << rate_bound << "), " << duration << " s from the first move's start to rest\n";
-  EXPECT_GT(corner_speed, 0.05 * feed) << "through the corner without stopping";
-  EXPECT_LE(deviation, tolerance + 1e-9);
-  EXPECT_GE(theta_low, -1e-9);
-  EXPECT_LE(theta_high, theta_end + 1e-9);
-  EXPECT_LE(rate_change, rate_bound) << "θ's rate continuous: no step at a join";
+  r.rate_bound = 1.05 * config.path.angular_acceleration * config.control.period;
+  return r;
+}
+
+double to_line(const Eigen::Vector2d& q, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1) {
+  const Eigen::Vector2d d = p1 - p0;
+  const double u = std::clamp((q - p0).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (q - p0 - u * d).norm();
+}
+
+// A real corner (40°) where θ turns at different rates on the two moves (10 then 30 rad/m):
+// blended with θ carried across it by its own law (faster here than a stop), accepted by the
+// core and run without stopping, θ's rate continuous tick by tick.
+TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
+  const double tolerance = 0.05e-3, feed = 0.05;  // G64 P0.05, F3000
+  const double angle = 40.0 * kPi / 180.0;
+  const Eigen::Vector2d a(1.130, -0.550), corner(1.150, -0.550);
+  const Eigen::Vector2d b = corner + 20e-3 * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  const double theta_corner = 0.2, theta_end = 0.8;  // rad
+  std::ostringstream program;
+  program.precision(10);
+  program << "G17 G21 G90 G64 P0.05\nG0 X1130 Y-550 C0\nG1 F3000 X1150 Y-550 C"
+          << theta_corner * 180.0 / kPi << "\nX" << b.x() * 1e3 << " Y" << b.y() * 1e3 << " C"
+          << theta_end * 180.0 / kPi << "\nM2\n";
+  const JoinRun r = run_theta_join(program.str(), a, corner, [&](const Eigen::Vector2d& q) {
+    return std::min(to_line(q, a, corner), to_line(q, corner, b));
+  });
+  ASSERT_FALSE(HasFatalFailure());
+  std::cout << "[measured] 40° corner, θ at 10 then 30 rad/m, F3000 G64 P0.05, through the core: "
+            << r.segments << " segments, through the corner at " << r.join_speed * 60000.0
+            << " mm/min, setpoint within " << r.deviation * 1e3
+            << " mm of the programmed lines, θ in [" << r.theta_low << ", " << r.theta_high
+            << "] rad, largest change of θ's rate in a tick " << r.rate_change << " rad/s (bound "
+            << r.rate_bound << "), " << r.duration << " s from the first move's start to rest\n";
+  EXPECT_GT(r.join_speed, 0.05 * feed) << "through the corner without stopping";
+  EXPECT_LE(r.deviation, tolerance + 1e-9);
+  EXPECT_GE(r.deviation, 0.3 * tolerance) << "blended";
+  EXPECT_GE(r.theta_low, -1e-9);
+  EXPECT_LE(r.theta_high, theta_end + 1e-9);
+  EXPECT_LE(r.rate_change, r.rate_bound) << "θ's rate continuous: no step at a join";
+}
+
+// A line into a tangent arc R20 mm, θ at 10 then 40 rad/m (a G1 into a G3 as CAM writes them,
+// C at another rate): no blend in X, Y, θ's rate carried across the join by its window, run
+// through the core without slowing, θ's rate continuous tick by tick.
+TEST(ContinuousPathRun, ATangentJoinWhereThetaChangesRateRunsThroughTheCoreWithoutAStop) {
+  const double feed = 0.05, r_arc = 20e-3;  // F3000
+  const Eigen::Vector2d a(1.130, -0.550), join(1.150, -0.550), centre(1.150, -0.530);
+  const double theta_join = 0.2, theta_end = 0.2 + 40.0 * r_arc * kPi / 2.0;  // rad
+  std::ostringstream program;
+  program.precision(10);
+  program << "G17 G21 G90 G64 P0.02\nG0 X1130 Y-550 C0\nG1 F3000 X1150 Y-550 C"
+          << theta_join * 180.0 / kPi << "\nG3 X1170 Y-530 I0 J20 C" << theta_end * 180.0 / kPi
+          << "\nM2\n";
+  const JoinRun r = run_theta_join(program.str(), a, join, [&](const Eigen::Vector2d& q) {
+    const Eigen::Vector2d w = q - centre;  // on the quarter circle below and right of it
+    const double to_arc = w.x() >= -1e-9 && w.y() <= 1e-9 ? std::abs(w.norm() - r_arc) : 1e9;
+    return std::min(to_line(q, a, join), to_arc);
+  });
+  ASSERT_FALSE(HasFatalFailure());
+  std::cout << "[measured] line into a tangent arc R20 mm, θ at 10 then 40 rad/m, F3000 G64 "
+               "P0.02, through the core: "
+            << r.segments << " segments, through the join at " << r.join_speed * 60000.0
+            << " mm/min, setpoint within " << r.deviation * 1e3
+            << " mm of the programmed line and arc, θ in [" << r.theta_low << ", " << r.theta_high
+            << "] rad, largest change of θ's rate in a tick " << r.rate_change << " rad/s (bound "
+            << r.rate_bound << "), " << r.duration << " s from the first move's start to rest\n";
+  EXPECT_GE(r.join_speed, 0.99 * feed) << "through the join at the feed";
+  EXPECT_LE(r.deviation, 1e-6) << "tangent: nothing cut (the arc's centre rounded to 1 nm)";
+  EXPECT_GE(r.theta_low, -1e-9);
+  EXPECT_LE(r.theta_high, theta_end + 1e-9);
+  EXPECT_LE(r.rate_change, r.rate_bound) << "θ's rate continuous: no step at a join";
 }
 
 // The core's own check, not the planner's: a blended chain whose velocity steps at one join

@@ -17,7 +17,10 @@ constexpr double kSameTurnRate = 1.0e-6;  ///< rad/m: θ turns at the same rate 
 /// The largest share of the angular acceleration a blend's bending of θ (v² · d²θ/dS²) may
 /// take; the rest is left to dθ/dS · v̇, the feed's acceleration.
 constexpr double kBendShare = 0.5;
-constexpr int kWindowBisections = 30;       ///< of a θ window's reach: to 10⁻⁹ of the room
+constexpr int kWindowBisections = 30;  ///< of a θ window's reach: to 10⁻⁹ of the room
+/// m: the least reach of a tangent join's θ window into each move (where a shorter one would
+/// do): well above kMinLength, so that its parts are cut from the moves.
+constexpr double kLeastTangentReach = 1.0e-6;
 constexpr double kMinArcSweep = 1.0e-6;     ///< rad: a shorter sub-arc is cut as its chord
 constexpr double kTimeResolution = 1.0e-9;  ///< s: instants closer than this are one cut
 /// s: a change of the feed's jerk this close to a cut is left inside the segment (the law's
@@ -123,20 +126,27 @@ class ThetaWindow {
   double length_;
 };
 
-/// How far into each trimmed move (at most `room`) the θ window of a corner's blend reaches:
-/// none where θ's bend along the blend alone lets the blend's speed limit through within
-/// kBendShare of α; else the least that does, or `room` where none does.
-double window_reach(const Piece& blend, double rate_before, double rate_after, double room,
+/// How far into each move (at most `room`) the θ window of a join reaches: the window is
+/// the join's own length `inner` (a blend's; 0 at a tangent join) from θ `theta_in` to
+/// `theta_out` and w on either side, and must bend θ gently enough for the join's speed
+/// limit `limit` to pass within kBendShare of α. None where the blend alone does; else the
+/// least w that does (at least kLeastTangentReach at a tangent join, which has no length of
+/// its own to carry θ), or `room` where none does.
+double window_reach(double theta_in, double theta_out, double inner, double limit,
+                    double rate_before, double rate_after, double room,
                     double angular_acceleration) {
   auto window = [&](double w) {
-    return ThetaWindow(blend.geometry.start.z() - rate_before * w, rate_before,
-                       blend.geometry.end.z() + rate_after * w, rate_after, blend.length + 2.0 * w);
+    return ThetaWindow(theta_in - rate_before * w, rate_before, theta_out + rate_after * w,
+                       rate_after, inner + 2.0 * w);
   };
-  const double allowed = kBendShare * angular_acceleration / (blend.limit * blend.limit);
-  auto fits = [&](double w) { return window(w).bend() <= allowed; };
-  if (fits(0.0) || !(room > kMinLength)) return 0.0;
+  const double allowed = kBendShare * angular_acceleration / (limit * limit);
+  auto fits = [&](double w) { return inner + 2.0 * w > 0.0 && window(w).bend() <= allowed; };
+  if (inner > 0.0 && fits(0.0)) return 0.0;
+  if (!(room > kMinLength)) return 0.0;
+  const double least = inner > 0.0 ? 0.0 : std::min(room, kLeastTangentReach);
+  if (fits(least)) return least;
   if (!fits(room)) return room;
-  double lo = 0.0, hi = room;
+  double lo = least, hi = room;
   for (int i = 0; i < kWindowBisections; ++i) (fits(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
   return hi;
 }
@@ -151,9 +161,39 @@ void hold_theta_bend(Piece& piece, double angular_acceleration) {
   piece.bending = piece.limit * piece.limit * bend;
 }
 
+/// m/s: the speed limit of a programmed move: its feed and, in an arc, √(a r).
+double move_limit(const PathMove& move, const PathSettings& settings) {
+  const Segment& g = move.geometry;
+  if (g.kind != SegmentKind::arc) return move.feed;
+  const double r =
+      std::min((g.start.head<2>() - g.center).norm(), (g.end.head<2>() - g.center).norm());
+  return std::min(move.feed, std::sqrt(settings.acceleration * r));
+}
+
+double duration_of(std::vector<Piece> pieces, const PathSettings& settings);
+std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings,
+                             CornerChoice choice);
+
+/// Whether the two moves `a`, `b` alone, from rest to rest, take less time stopped at the
+/// corner between them than blended there: where θ's own acceleration sets the pace (its rate
+/// reversing, or changing severalfold), the window's bend lowers the feed's acceleration over
+/// a long stretch, and a stop can be quicker. Judged on the two moves alone (a cheap, local
+/// choice; with neighbours the speeds into and out of them differ).
+bool stopping_is_faster(const PathMove& a, const PathMove& b, const PathSettings& settings) {
+  PathMove two[] = {a, b};
+  two[1].blend_tolerance = 0.0;
+  const double blended = duration_of(pieces_of(two, settings, CornerChoice::blend), settings);
+  two[0].blend_tolerance = 0.0;
+  const double stopped = duration_of(pieces_of(two, settings, CornerChoice::blend), settings);
+  return stopped < blended;
+}
+
 /// The pieces of `moves`: lines trimmed where a corner is blended, blend arcs between them,
-/// θ carried across each blended corner by its window (ThetaWindow).
-std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings) {
+/// θ carried across each blended corner, and each tangent join where dθ/dS changes, by its
+/// window (ThetaWindow). With CornerChoice::faster a corner whose window reaches into the
+/// moves is blended only where its two moves alone take less time blended than stopped there.
+std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings& settings,
+                             CornerChoice choice) {
   const std::size_t n = moves.size();
   std::vector<double> length(n), rate(n), trim_start(n, 0.0), trim_end(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -163,7 +203,8 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
   struct Join {
     bool stop = true;
     std::optional<Piece> blend;
-    double reach = 0.0;  ///< m: how far θ's window reaches into both moves
+    bool tangent_window = false;  ///< a tangent join where dθ/dS changes: a window, no blend
+    double reach = 0.0;           ///< m: how far θ's window reaches into both moves
   };
   std::vector<Join> joins(n);  // joins[i]: between move i and i + 1 (the last: the end)
   for (std::size_t i = 0; i + 1 < n; ++i) {
@@ -173,7 +214,10 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     const Eigen::Vector2d out = travel_direction(a, true), in = travel_direction(b, false);
     const double turn = std::atan2(out.x() * in.y() - out.y() * in.x(), out.dot(in));
     if (std::abs(turn) < kTangentAngle) {
-      joins[i].stop = std::abs(rate[i] - rate[i + 1]) > kSameTurnRate;
+      // Where dθ/dS changes, θ's window below carries it across; where that has no room,
+      // the path stops here.
+      joins[i].stop = false;
+      joins[i].tangent_window = std::abs(rate[i] - rate[i + 1]) > kSameTurnRate;
       continue;
     }
     const std::optional<CornerBlend> corner =
@@ -191,22 +235,37 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     joins[i].blend = blend;
   }
   // θ's windows, each within half of the trimmed moves next to it; a corner where θ would
-  // leave the range of its two moves' C words is not blended (an exact stop instead).
+  // leave the range of its two moves' C words is not blended, and a tangent join whose
+  // window has no room is not carried across (an exact stop instead).
   auto trimmed = [&](std::size_t i) { return length[i] - trim_start[i] - trim_end[i]; };
   for (std::size_t i = 0; i + 1 < n; ++i) {
     Join& join = joins[i];
-    if (!join.blend || (rate[i] == 0.0 && rate[i + 1] == 0.0)) continue;
+    const bool windowed =
+        join.blend ? !(rate[i] == 0.0 && rate[i + 1] == 0.0) : join.tangent_window;
+    if (!windowed) continue;
     // Less kMinLength, so that the two windows on a move are cut from it apart.
     const double room = 0.5 * std::min(trimmed(i), trimmed(i + 1)) - kMinLength;
-    join.reach =
-        window_reach(*join.blend, rate[i], rate[i + 1], room, settings.angular_acceleration);
+    // At a tangent join the window reaches w either side of the join from the programmed θ
+    // there (it has no length of its own), and lets the slower of the two moves' limits
+    // through.
+    const double theta_in = join.blend ? join.blend->geometry.start.z() : moves[i].geometry.end.z();
+    const double theta_out = join.blend ? join.blend->geometry.end.z() : theta_in;
+    const double inner = join.blend ? join.blend->length : 0.0;
+    const double limit =
+        join.blend ? join.blend->limit
+                   : std::min(move_limit(moves[i], settings), move_limit(moves[i + 1], settings));
+    join.reach = window_reach(theta_in, theta_out, inner, limit, rate[i], rate[i + 1], room,
+                              settings.angular_acceleration);
     const Segment& a = moves[i].geometry;
     const Segment& b = moves[i + 1].geometry;
     const auto [lo, hi] = std::minmax({a.start.z(), a.end.z(), b.end.z()});
-    const ThetaWindow window(join.blend->geometry.start.z() - rate[i] * join.reach, rate[i],
-                             join.blend->geometry.end.z() + rate[i + 1] * join.reach, rate[i + 1],
-                             join.blend->length + 2.0 * join.reach);
-    if (!window.within(lo, hi)) {
+    const ThetaWindow window(theta_in - rate[i] * join.reach, rate[i],
+                             theta_out + rate[i + 1] * join.reach, rate[i + 1],
+                             inner + 2.0 * join.reach);
+    const bool no_room = !join.blend && !(join.reach > kMinLength);
+    if (no_room || !window.within(lo, hi) ||
+        (choice == CornerChoice::faster && join.blend && join.reach > kMinLength &&
+         stopping_is_faster(moves[i], moves[i + 1], settings))) {
       join = Join{};
       trim_end[i] = trim_start[i + 1] = 0.0;
     }
@@ -216,7 +275,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
   // the rest of a move, a blend.
   enum class Role : std::uint8_t { move, window_tail, window_head, blend };
   std::vector<Role> roles;
-  std::vector<std::size_t> blend_at(n, 0);
+  std::vector<std::size_t> join_at(n, 0);  // the index of the piece after move i's parts
   for (std::size_t i = 0; i < n; ++i) {
     const Segment& g = moves[i].geometry;
     Piece p;
@@ -226,12 +285,7 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
     if (i > 0 && joins[i - 1].blend) p.geometry.start = joins[i - 1].blend->geometry.end;
     if (joins[i].blend) p.geometry.end = joins[i].blend->geometry.start;
     p.length = path_length(p.geometry);
-    p.limit = moves[i].feed;
-    if (g.kind == SegmentKind::arc) {
-      const double r =
-          std::min((g.start.head<2>() - g.center).norm(), (g.end.head<2>() - g.center).norm());
-      p.limit = std::min(p.limit, std::sqrt(settings.acceleration * r));
-    }
+    p.limit = move_limit(moves[i], settings);
     p.stop_after = joins[i].stop;
     // The parts of the move in the windows of the corners before and after it.
     const double head = i > 0 ? joins[i - 1].reach : 0.0, tail = joins[i].reach;
@@ -253,20 +307,23 @@ std::vector<Piece> pieces_of(std::span<const PathMove> moves, const PathSettings
         pieces.back().stop_after = pieces.back().stop_after || part.stop_after;
       }
     }
+    join_at[i] = pieces.size();
     if (joins[i].blend) {
-      blend_at[i] = pieces.size();
       pieces.push_back(*joins[i].blend);
       roles.push_back(Role::blend);
     }
   }
   if (!pieces.empty()) pieces.back().stop_after = true;
   // θ along each window, from the programmed θ where it starts to where it ends: the blend
-  // and the parts of the moves next to it in the window.
+  // (if any) and the parts of the moves next to it in the window.
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    if (!joins[i].blend || (rate[i] == 0.0 && rate[i + 1] == 0.0)) continue;
-    std::size_t first = blend_at[i], last = blend_at[i] + 1;
+    const bool windowed =
+        joins[i].blend ? !(rate[i] == 0.0 && rate[i + 1] == 0.0) : joins[i].tangent_window;
+    if (!windowed) continue;
+    std::size_t first = join_at[i], last = join_at[i] + (joins[i].blend ? 1 : 0);
     if (first > 0 && roles[first - 1] == Role::window_tail) --first;
     if (last < pieces.size() && roles[last] == Role::window_head) ++last;
+    if (first == last) continue;
     double total = 0.0;
     for (std::size_t k = first; k < last; ++k) total += pieces[k].length;
     const ThetaWindow window(pieces[first].geometry.start.z(), rate[i],
@@ -531,32 +588,54 @@ std::vector<Segment> segments_of(std::span<const Piece> pieces, const SmoothedFe
   return out;
 }
 
-}  // namespace
-
-std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
-                                          const PathSettings& settings) {
-  std::vector<Segment> out;
-  if (moves.empty()) return out;
-  std::vector<Piece> all = pieces_of(moves, settings);
-  // Each piece's acceleration: the path's, and where θ turns dθ/dS · v̇ within what the
-  // piece's bend leaves of the angular acceleration.
-  for (Piece& p : all) {
+/// Each piece's acceleration: the path's, and where θ turns dθ/dS · v̇ within what the
+/// piece's bend leaves of the angular acceleration.
+void set_accelerations(std::vector<Piece>& pieces, const PathSettings& settings) {
+  for (Piece& p : pieces) {
     p.acceleration = settings.acceleration;
     const double rate = theta_slope_bound(p.geometry) / p.length;
     if (rate > 0.0)
       p.acceleration = std::min(p.acceleration, (settings.angular_acceleration - p.bending) / rate);
   }
-  // Each stretch between two stops on its own, from rest to rest.
+}
+
+/// Calls `use(stretch, feed)` for each stretch of `pieces` between two stops, each on its own
+/// from rest to rest: its pieces with the limits lowered for the smoothing, and its feed.
+template <class Use>
+void for_each_stretch(const std::vector<Piece>& pieces, const PathSettings& settings, Use&& use) {
   std::size_t first = 0;
-  for (std::size_t k = 0; k < all.size(); ++k) {
-    if (!all[k].stop_after) continue;
-    const std::vector<Piece> programmed(all.begin() + static_cast<std::ptrdiff_t>(first),
-                                        all.begin() + static_cast<std::ptrdiff_t>(k + 1));
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    if (!pieces[k].stop_after) continue;
+    const std::vector<Piece> programmed(pieces.begin() + static_cast<std::ptrdiff_t>(first),
+                                        pieces.begin() + static_cast<std::ptrdiff_t>(k + 1));
     first = k + 1;
     const std::vector<Piece> stretch = lower_limits(programmed, settings.smoothing_time);
-    const SmoothedFeed feed(feed_of(stretch), settings.smoothing_time);
-    for (const Segment& s : segments_of(stretch, feed)) out.push_back(s);
+    use(stretch, SmoothedFeed(feed_of(stretch), settings.smoothing_time));
   }
+}
+
+/// s: how long the motion along `pieces` (their accelerations not yet set) takes: the
+/// duration of the segments plan_continuous_path cuts from them.
+double duration_of(std::vector<Piece> pieces, const PathSettings& settings) {
+  set_accelerations(pieces, settings);
+  double total = 0.0;
+  for_each_stretch(pieces, settings, [&](const std::vector<Piece>&, const SmoothedFeed& feed) {
+    total += feed.duration();
+  });
+  return total;
+}
+
+}  // namespace
+
+std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
+                                          const PathSettings& settings, CornerChoice choice) {
+  std::vector<Segment> out;
+  if (moves.empty()) return out;
+  std::vector<Piece> all = pieces_of(moves, settings, choice);
+  set_accelerations(all, settings);
+  for_each_stretch(all, settings, [&](const std::vector<Piece>& stretch, const SmoothedFeed& feed) {
+    for (const Segment& s : segments_of(stretch, feed)) out.push_back(s);
+  });
   return out;
 }
 

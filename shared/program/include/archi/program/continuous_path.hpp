@@ -10,9 +10,12 @@
 //      θ too sharply, the parts of the moves next to it, θ is the cubic in S from the first
 //      move's dθ/dS to the second's, so θ's rate is continuous at every join at any speed and
 //      θ stays within the range of the two moves' C words (a corner where it would not is
-//      stopped at). Tangent joins (directions within kTangentAngle) need no blend; a near
-//      reversal, a corner no tangent arc fits and a tangent join where dθ/dS changes are
-//      exact stops.
+//      stopped at). Where the window reaches into the moves (θ's acceleration, not the
+//      blend's radius, sets the pace), the corner is blended only if that is faster than a
+//      stop there for its two moves (CornerChoice). Tangent joins (directions within kTangentAngle)
+//      need no blend; where dθ/dS changes at one, θ is carried across by a window over the two
+//      moves' ends alone (the same cubic, here a parabola in S). A near reversal and a corner no
+//      tangent arc fits are exact stops.
 //   2. Limits per piece: the feed F; in an arc of radius r, √(a r) (the acceleration across
 //      the path); where θ bends, the speed at which v² · d²θ/dS² takes half the angular
 //      acceleration α; where θ turns, the acceleration along the path within what is left of
@@ -28,6 +31,7 @@
 //      acceleration's ramps start or end; cut at those instants and at every piece's end,
 //      each part is a Profile::path segment whose quintic law (segment.hpp) reproduces S(t)
 //      exactly, so speed and acceleration are continuous at every join.
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -47,8 +51,16 @@ struct PathMove {
   double blend_tolerance = 0;  ///< m: how far the corner at its END may be cut; 0: stop there
 };
 
+/// How a corner is passed where its θ window reaches into the moves (θ's own acceleration,
+/// not the blend's radius, setting the pace there).
+enum class CornerChoice : std::uint8_t {
+  faster,  ///< blended or stopped at, whichever takes less time for its two moves (default)
+  blend,   ///< always blended (to compare against)
+};
+
 /// The segments of `moves` (joined end to start), from rest to rest. Moves must move in XY.
 std::vector<Segment> plan_continuous_path(std::span<const PathMove> moves,
-                                          const PathSettings& settings);
+                                          const PathSettings& settings,
+                                          CornerChoice choice = CornerChoice::faster);
 
 }  // namespace archi
