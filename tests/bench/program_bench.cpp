@@ -2,7 +2,8 @@
 // issue #13 names (chords of 0.05 mm), against the rate the core consumes them at 12 m/min
 // (0.2 m/s / 0.05 mm = 4000 chords per second), the plan check of the blended result, and the
 // same contour at the time-optimal feed; and planned in windows (archi-ctl run's planning).
-// Run: archi-bench --benchmark_filter='Contour'.
+// Run: archi-bench --benchmark_filter='Contour' (BM_PlanThetaContour: moves where θ turns, at
+// tangent joins and at corners).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -69,6 +70,48 @@ void BM_PlanDenseContourInWindows(benchmark::State& state) {
       benchmark::Counter(chords / kConsumed, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PlanDenseContourInWindows)->Unit(benchmark::kMillisecond);
+
+// Moves where θ turns: 100 turns of a stadium of 40 mm lines and R10 mm half circles, C
+// following the direction of travel (a θ window at each of its tangent joins), then 100 turns
+// of a 20 mm square, C at 10 then 50 rad/m on alternate sides (each corner timed blended and
+// stopped), F3000 G64 P0.05: moves planned per second.
+const Program& theta_contour() {
+  static const Program program = [] {
+    std::string p = "G21 G90 G64 P0.05\nG0 X1150 Y-560 C0\nG1 F3000\n";
+    auto deg = [](double c) { return std::to_string(c); };
+    for (int turn = 0; turn < 100; ++turn) {
+      const double c = 360.0 * turn;  // °
+      p += "X1170 Y-560\nG3 X1170 Y-540 I0 J10 C" + deg(c + 180.0) +
+           "\nG1 X1130 Y-540\nG3 X1130 Y-560 I0 J-10 C" + deg(c + 360.0) + "\nG1 X1150 Y-560\n";
+    }
+    const double slow = 10.0 * 20e-3 * 180.0 / kPi, fast = 5.0 * slow;  // ° per side
+    for (int turn = 0; turn < 100; ++turn) {
+      const double c = 36000.0 + 2.0 * (slow + fast) * turn;
+      p += "X1170 C" + deg(c + slow) + "\nY-540 C" + deg(c + slow + fast) + "\nX1150 C" +
+           deg(c + 2.0 * slow + fast) + "\nY-560 C" + deg(c + 2.0 * (slow + fast)) + "\n";
+    }
+    return parse_program(p + "M2\n").value();
+  }();
+  return program;
+}
+
+void BM_PlanThetaContour(benchmark::State& state) {
+  const Program& program = theta_contour();
+  std::size_t segments = 0;
+  double motion = 0.0;
+  for (auto _ : state) {
+    const PlannedProgram planned = plan_program(program, Pose(1.15, -0.55, 0.0), ProgramPlanning{});
+    segments = planned->segments.size();
+    motion = planned->duration();
+    benchmark::DoNotOptimize(segments);
+  }
+  const auto moves = static_cast<double>(program.blocks.size() - 4);  // less G21…, G0, G1 F, M2
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(static_cast<double>(state.iterations()) * moves));
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["motion_s"] = motion;
+}
+BENCHMARK(BM_PlanThetaContour)->Unit(benchmark::kMillisecond);
 
 // The core's plan check of the same blended contour (what program_commit waits for).
 void BM_PlanCheckDenseContour(benchmark::State& state) {
