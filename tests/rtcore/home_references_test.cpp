@@ -21,7 +21,7 @@ constexpr double kIndex = 0.005;  // m between index pulses
 struct Search {
   std::array<double, kDrives> switch_position = HomingSettings{}.switch_position;
   DrivePositions offset{0.0123, -0.0871, 0.0402, -0.0005};  ///< true = raw + offset
-  DrivePositions truth{0.26, 1.63, 0.15, 1.67};               ///< true positions now
+  DrivePositions truth{0.26, 1.63, 0.15, 1.67};             ///< true positions now
   std::uint8_t index_wired = 0;
 
   /// One tick: every drive moves kSpeed·kDt down; the readout as the backend reads it.

@@ -57,7 +57,7 @@ BlockSource blocks_of(const Program& program) {
   };
 }
 
-ProgramResult<Program> all_blocks(BlockSource source) {
+ProgramResult<Program> all_blocks(const BlockSource& source) {
   Program program;
   for (;;) {
     ProgramResult<std::optional<Block>> b = source();

@@ -165,7 +165,7 @@ ProgramResult<ProgramFromLine> program_from_line(const Program& program, int lin
   ProgramResult<BlocksFromLine> from = blocks_from_line(blocks_of(program), line, start, offsets);
   if (!from) return from.error();
   BlocksFromLine& streamed = from.value();
-  ProgramResult<Program> blocks = all_blocks(std::move(streamed.blocks));
+  ProgramResult<Program> blocks = all_blocks(streamed.blocks);
   if (!blocks) return blocks.error();
   return ProgramFromLine{std::move(blocks).value(), streamed.line_start};
 }

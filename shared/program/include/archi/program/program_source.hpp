@@ -18,7 +18,7 @@ using BlockSource = std::function<ProgramResult<std::optional<Block>>()>;
 BlockSource blocks_of(const Program& program);
 
 /// Every block `source` yields, held whole: the program as a Program, or the first error.
-ProgramResult<Program> all_blocks(BlockSource source);
+ProgramResult<Program> all_blocks(const BlockSource& source);
 
 /// The blocks of a program file (.ngc) read one line at a time (ProgramReader): the checks of
 /// load_program, without its size limit. An unreadable file is an error on line 0; after the
