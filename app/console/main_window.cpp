@@ -25,6 +25,7 @@
 #include "machine_link.hpp"
 #include "mechanism_view.hpp"
 #include "move_planner.hpp"
+#include "plant_kind.hpp"
 #include "program_panel.hpp"
 #include "program_view.hpp"
 #include "qt_text.hpp"
@@ -286,8 +287,7 @@ void MainWindow::run_program(const std::vector<Segment>& segments, double feed_o
 
 bool MainWindow::run_comparison() {
   show_comparison(true);
-  const bool simulated =
-      qt_text(link_.status().plant_name()).contains("simulated", Qt::CaseInsensitive);
+  const bool simulated = plant_kind(link_.status().plant_name()) != PlantKind::hardware;
   return comparison_view_->run(
       simulated, strategy_->chosen() == Strategy::two_arm ? strategy_->preload_N() : 0.0);
 }

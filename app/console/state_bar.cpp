@@ -7,6 +7,8 @@
 #include <QVBoxLayout>
 
 #include "drive_lamps.hpp"
+#include "live_text.hpp"
+#include "plant_kind.hpp"
 #include "qt_text.hpp"
 
 namespace archi::console {
@@ -34,6 +36,19 @@ QString state_color(CoreState s) {
   return "#707070";
 }
 
+/// Each kind its own colour, none of the states' (hardware: black on the e-stop's yellow).
+QString plant_badge(PlantKind kind) {
+  switch (kind) {
+    case PlantKind::simulated:
+      return badge(plant_badge_text(kind), "#00838f");
+    case PlantKind::simulated_board:
+      return badge(plant_badge_text(kind), "#6a1b9a");
+    case PlantKind::hardware:
+      return badge(plant_badge_text(kind), "#ffd200", "black");
+  }
+  return badge(plant_badge_text(kind), "#ffd200", "black");
+}
+
 }  // namespace
 
 StateBar::StateBar(QWidget* parent) : QWidget(parent) {
@@ -49,6 +64,7 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   info->setHorizontalSpacing(14);
   info->setVerticalSpacing(2);
   connection_ = new QLabel();
+  connection_->setWordWrap(true);  // a long machine name must not widen the window
   realtime_ = new QLabel();
   loop_ = new QLabel();
   state_ = new QLabel();
@@ -65,23 +81,42 @@ StateBar::StateBar(QWidget* parent) : QWidget(parent) {
   }
   state_->setText(badge("OFFLINE", "#b00000"));
   state_->setFixedSize(widest.expandedTo(state_->sizeHint()));
+  // Under the state, as large: what the core drives. Fixed to the widest kind, as the state.
+  plant_ = new QLabel();
+  plant_->setObjectName("plantBadge");
+  plant_->setFont(big);
+  QSize widest_plant(0, 0);
+  for (PlantKind k : {PlantKind::simulated, PlantKind::simulated_board, PlantKind::hardware}) {
+    plant_->setText(plant_badge(k));
+    widest_plant = widest_plant.expandedTo(plant_->sizeHint());
+  }
+  plant_->clear();
+  plant_->setFixedSize(widest_plant);
   fault_ = new QLabel();
   fault_->setWordWrap(true);
   message_ = new QLabel();
   message_->setWordWrap(true);
   message_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  homing_ = new QLabel();
+  homing_->setVisible(false);
+  lamps_ = new DriveLamps();
+  lamps_->setVisible(false);
+  homing_text_ = new LiveText(1);  // elided to the bar's width, the whole text in its tooltip
+  homing_text_->setObjectName("homingText");
+  homing_text_->setVisible(false);
+  // Row 0: the state (two rows high), connection, real-time, loop, homing. Under them the
+  // lamps; under the state the plant, beside what homing does, the fault and the last message.
+  // No row is wider than the first: the bar fits a 1600-pixel screen with every lamp shown.
   info->addWidget(state_, 0, 0, 2, 1, Qt::AlignVCenter);
   info->addWidget(connection_, 0, 1);
   info->addWidget(realtime_, 0, 2);
   info->addWidget(loop_, 0, 3);
-  homing_ = new QLabel();
-  homing_->setVisible(false);
   info->addWidget(homing_, 0, 4);
-  lamps_ = new DriveLamps();
-  lamps_->setVisible(false);
-  info->addWidget(lamps_, 1, 4, 2, 1, Qt::AlignTop);
-  info->addWidget(fault_, 1, 1, 1, 3);
-  info->addWidget(message_, 2, 1, 1, 3);
+  info->addWidget(lamps_, 1, 1, 1, 4, Qt::AlignLeft);
+  info->addWidget(plant_, 2, 0, 3, 1, Qt::AlignTop);
+  info->addWidget(homing_text_, 2, 1, 1, 4);
+  info->addWidget(fault_, 3, 1, 1, 4);
+  info->addWidget(message_, 4, 1, 1, 4);
   info->setColumnStretch(1, 1);
   layout->addLayout(info, 1);
 
@@ -121,6 +156,14 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
                            .arg(shm_name.toHtmlEscaped())
                            .arg(s.core_pid)
                            .arg(qt_text(s.plant_name()).toHtmlEscaped()));
+  const PlantKind kind = plant_kind(s.plant_name());
+  if (!plant_shown_ || *plant_shown_ != kind) {
+    plant_shown_ = kind;
+    plant_->setText(plant_badge(kind));
+    plant_->setToolTip(kind == PlantKind::hardware
+                           ? "The core drives the machine: " + qt_text(s.plant_name())
+                           : "Nothing moves: the core drives " + qt_text(s.plant_name()));
+  }
   realtime_->setText(s.realtime ? badge("REAL-TIME", "#1e7a32")
                                 : badge("NOT REAL-TIME", "#c86400"));
   realtime_->setToolTip(qt_text(s.realtime_message()));
@@ -145,13 +188,18 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
   enable_->setEnabled(s.state == CoreState::disabled && s.fault == FaultCode::none);
   disable_->setEnabled(s.state == CoreState::enabled);
   // Homing: shown only where the plant needs it (a simulated plant is homed from the start).
-  const bool needs_homing = !s.homed || s.homing != 0 || qt_text(s.plant_name()).contains("Comedi");
-  homing_->setVisible(needs_homing);
-  home_->setVisible(needs_homing);
+  const bool needs_homing = !s.homed || s.homing != 0 || kind != PlantKind::simulated;
+  if (homing_->isHidden() == needs_homing) {
+    homing_->setVisible(needs_homing);
+    homing_text_->setVisible(needs_homing);
+    home_->setVisible(needs_homing);
+  }
   homing_->setText(s.homing != 0 ? badge("HOMING", "#c86400")
                    : s.homed     ? badge("HOMED", "#1e7a32")
                                  : badge("NOT HOMED", "#c86400"));
   homing_->setToolTip(qt_text(s.homing_message()));
+  // What homing does, or how it ended (a new text only repaints).
+  homing_text_->set_text("Homing: " + qt_text(s.homing_message()));
   home_->setEnabled(s.state == CoreState::enabled && s.homing == 0);
   const bool wired = DriveLamps::any_wired(s.inputs);
   if (lamps_->isHidden() == wired) lamps_->setVisible(wired);
@@ -159,6 +207,8 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
 }
 
 QString StateBar::homing_text() const { return homing_->text(); }
+QString StateBar::homing_activity() const { return homing_text_->text(); }
+QString StateBar::plant_text() const { return plant_->text(); }
 
 void StateBar::show_disconnected(const QString& why) {
   connection_->setText(badge("NO CORE", "#b00000") +
@@ -166,6 +216,8 @@ void StateBar::show_disconnected(const QString& why) {
   realtime_->clear();
   loop_->clear();
   state_->setText(badge("OFFLINE", "#b00000"));
+  plant_->clear();  // unknown until a core answers again
+  plant_shown_.reset();
   fault_->clear();
   for (QPushButton* b : {reset_, enable_, disable_, home_}) b->setEnabled(false);
 }

@@ -1,7 +1,9 @@
-// The state bar on a core that needs homing (archi-rtcore --plant comedi-sim): NOT HOMED, the
-// Home button, then HOMED; on the simulated plant neither is shown. On the simulated board the
-// e-stop chain and the drives' inputs are lamps that follow the faults injected into it.
+// The state bar on a core that needs homing (archi-rtcore --plant comedi-sim): the SIMULATED
+// BOARD badge, NOT HOMED, the Home button, what homing does, then HOMED; on the simulated plant
+// the SIMULATED badge and no homing. On the simulated board the e-stop chain and the drives'
+// inputs are lamps that follow the faults injected into it.
 #include <QPushButton>
+#include <QTextDocumentFragment>
 
 #include "console_widgets.hpp"
 #include "drive_lamps.hpp"
@@ -16,6 +18,11 @@
 namespace archi::console::testing {
 namespace {
 
+/// What a badge of the state bar reads, without its markup.
+std::string plain(const QString& badge) {
+  return QTextDocumentFragment::fromHtml(badge).toPlainText().trimmed().toStdString();
+}
+
 struct Window {
   explicit Window(const QString& plant) : core(plant), link(core.shm_name()) {
     link.start(20);
@@ -28,7 +35,7 @@ struct Window {
   std::unique_ptr<MainWindow> window;
 };
 
-TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
+TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesItSayingWhatItDoes) {
   qt_app();
   Window w("comedi-sim");
   StateBar* bar = widget<StateBar>(*w.window, "stateBar");
@@ -36,6 +43,11 @@ TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
   ASSERT_TRUE(wait_until([&] { return bar->homing_text().contains("NOT HOMED"); }, 2000))
       << bar->homing_text().toStdString();
   EXPECT_TRUE(bar->connection_text().contains("simulated Comedi board"));
+  EXPECT_EQ(plain(bar->plant_text()), "SIMULATED BOARD");
+  EXPECT_TRUE(widget<QWidget>(*w.window, "plantBadge")->isVisibleTo(w.window.get()));
+  auto* doing = widget<QWidget>(*w.window, "homingText");
+  EXPECT_TRUE(doing->isVisibleTo(w.window.get()));
+  EXPECT_TRUE(bar->homing_activity().contains("not homed")) << bar->homing_activity().toStdString();
   EXPECT_FALSE(bar->home_button()->isEnabled()) << "Home needs the drives on";
   ASSERT_TRUE(wait_until([&] { return bar->enable_button()->isEnabled(); }, 2000));
   bar->enable_button()->click();
@@ -43,16 +55,18 @@ TEST(ConsoleHoming, ComediSimShowsNotHomedAndTheHomeButtonHomesIt) {
   bar->home_button()->click();
   ASSERT_TRUE(wait_until([&] { return w.link.status().homing != 0; }, 3000))
       << "homing never started";
+  // While it searches, the bar says how: the drives toward -x to their references.
+  EXPECT_TRUE(wait_until([&] { return bar->homing_activity().contains("toward -x"); }, 2000))
+      << bar->homing_activity().toStdString();
   // The search at 20 mm/s and the move to the safe pose: seconds; waited for generously.
   ASSERT_TRUE(
       wait_until([&] { return w.link.status().homed && w.link.status().homing == 0; }, 60000))
       << w.link.status().homing_message();
-  ASSERT_TRUE(wait_until(
-      [&] {
-        return bar->homing_text().contains(">HOMED<") || bar->homing_text().contains("HOMED");
-      },
-      2000));
-  EXPECT_FALSE(bar->homing_text().contains("NOT HOMED")) << bar->homing_text().toStdString();
+  EXPECT_TRUE(wait_until([&] { return plain(bar->homing_text()) == "HOMED"; }, 2000))
+      << bar->homing_text().toStdString();
+  EXPECT_TRUE(
+      wait_until([&] { return bar->homing_activity() == "Homing: homed, at the safe pose"; }, 2000))
+      << bar->homing_activity().toStdString();
 }
 
 TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
@@ -66,6 +80,7 @@ TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
   ASSERT_TRUE(wait_until([&] { return lamps->describe().startsWith(quiet); }, 3000))
       << lamps->describe().toStdString();
   EXPECT_TRUE(lamps->isVisibleTo(w.window.get()));
+  EXPECT_LE(w.window->minimumSizeHint().width(), 1600) << "every lamp shown, on a 1600 px screen";
   board.inject("amplifier_fault=2 limit_switch=3");
   ASSERT_TRUE(wait_until(
       [&] {
@@ -84,13 +99,15 @@ TEST(ConsoleHoming, TheLampsFollowTheBoardsInputs) {
   EXPECT_TRUE(lamps->describe().contains("drive 2: amplifier ok"));
 }
 
-TEST(ConsoleHoming, SimulatedPlantShowsNoHoming) {
+TEST(ConsoleHoming, SimulatedPlantShowsItsBadgeAndNoHoming) {
   qt_app();
   Window w("sim");
   StateBar* bar = widget<StateBar>(*w.window, "stateBar");
   ASSERT_TRUE(wait_until([&] { return w.link.connected() && w.link.latest().has_value(); }, 8000));
   wait_until([] { return false; }, 200);
   EXPECT_FALSE(bar->home_button()->isVisibleTo(w.window.get()));
+  EXPECT_FALSE(widget<QWidget>(*w.window, "homingText")->isVisibleTo(w.window.get()));
+  EXPECT_EQ(plain(bar->plant_text()), "SIMULATED");
   auto* lamps = widget<DriveLamps>(*w.window, "driveLamps");
   EXPECT_FALSE(lamps->isVisibleTo(w.window.get())) << "no input is wired on the simulated plant";
 }
