@@ -222,6 +222,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
   run->addWidget(run_from_, 0, 4);
   run->addWidget(new QLabel("Feed"), 1, 0);
   feed_ = new QSlider(Qt::Horizontal);
+  feed_->setObjectName("feedOverride");
   feed_->setRange(0, static_cast<int>(std::lround(100.0 * kMaxFeedOverride)));
   feed_->setValue(100);
   feed_->setPageStep(10);

@@ -6,6 +6,7 @@
 #include <QKeyEvent>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QSlider>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTextStream>
@@ -357,6 +358,43 @@ TEST_F(Console, SingleBlockPausesTheProgramAtEachBlockEndUntilResumed) {
       << program_state_name(status().program);
   EXPECT_EQ(status().state, CoreState::enabled) << status().fault_message();
   EXPECT_NEAR(setpoint().z(), 0.0, 1e-6) << "full-turn.ngc ends at C0";
+}
+
+TEST_F(Console, TheSpindleAndTheFeedAchievedFollowTheProgramAndTheSlider) {
+  enable();
+  window_->show_control_tab(MainWindow::ControlTab::program);
+  ProgramPanel* program = widget<ProgramPanel>(*window_, "programPanel");
+  auto* feed = widget<QSlider>(*program, "feedOverride");
+  // 60 mm at 1200 mm/min with the spindle on, 60 mm with it off: 3 s each at 100 %.
+  ASSERT_TRUE(
+      program->load_text("G17 G21 G90\nG0 X1150 Y-550 C0\nM3 S1200\nG1 X1210 F1200\n"
+                         "M5\nG1 X1150\nM30\n",
+                         "spindle.ngc"))
+      << program->error_text().toStdString();
+  ASSERT_TRUE(wait_until([&] { return program->start_button()->isEnabled(); }, 5000))
+      << program->status_text().toStdString();
+  EXPECT_TRUE(program->motion_text().endsWith("spindle off"))
+      << program->motion_text().toStdString();
+  program->start_button()->click();
+  ASSERT_TRUE(wait_until([&] { return status().spindle_on; }, 5000)) << "the core turns it on";
+  EXPECT_TRUE(
+      wait_until([&] { return program->motion_text().endsWith("spindle on, 1200 rpm"); }, 1000))
+      << program->motion_text().toStdString();
+  // The slider is the core's feed override; beside it, the feed the core then achieves.
+  feed->setValue(50);
+  ASSERT_TRUE(wait_until([&] { return status().feed_override == 0.5; }, 1000));
+  EXPECT_TRUE(wait_until(
+      [&] { return program->motion_text().startsWith("achieved 50 % · 600 mm/min"); }, 3000))
+      << program->motion_text().toStdString();
+  EXPECT_EQ(status().program, ProgramState::running) << "still on the spindle's line";
+  // M5: off on the next line, while the program goes on.
+  ASSERT_TRUE(wait_until([&] { return !status().spindle_on; }, 10000));
+  EXPECT_TRUE(wait_until([&] { return program->motion_text().endsWith("spindle off"); }, 1000))
+      << program->motion_text().toStdString();
+  EXPECT_EQ(status().program, ProgramState::running);
+  feed->setValue(100);
+  ASSERT_TRUE(wait_until([&] { return status().program != ProgramState::running; }, 10000));
+  EXPECT_EQ(status().state, CoreState::enabled) << status().fault_message();
 }
 
 TEST_F(Console, TheStrategyTabAppliesAStrategyAndItsPreloadThroughTheCore) {

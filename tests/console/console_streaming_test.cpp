@@ -35,7 +35,7 @@ TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   panel->start_button()->click();
   ASSERT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 10000));
   auto* queue = widget<LiveText>(*panel, "programQueue");
-  EXPECT_TRUE(wait_until([&] { return queue->text().contains("streaming"); }, 5000))
+  EXPECT_TRUE(wait_until([&] { return queue->text().contains("streaming · held 0×"); }, 5000))
       << queue->text().toStdString();
   const std::int32_t received_early = status().program_segments;
   std::int32_t received = 0;  // the core unloads a streamed program at its end: seen while it runs
