@@ -92,11 +92,27 @@ TEST_F(Backplot, ShowsTheProgramsSegmentsAndHighlightsALinePickedOnEitherSide) {
   EXPECT_NEAR(arc_top_zoomed.x(), arc_top.x(), 1.0) << "the point under the cursor stays";
   EXPECT_NEAR(arc_top_zoomed.y(), arc_top.y(), 1.0);
   EXPECT_EQ(mechanism()->line_at(arc_top_zoomed), 4);
+  // A drag pans: the path follows the cursor, and a drag that ends on the path picks nothing.
+  const QPoint grab = arc_top_zoomed.toPoint();
+  const QPoint drop = grab + QPoint(60, 40);
+  QTest::mousePress(mechanism(), Qt::LeftButton, {}, grab);
+  QTest::mouseMove(mechanism(), grab + QPoint(30, 20));
+  QTest::mouseMove(mechanism(), drop);
+  QTest::mouseRelease(mechanism(), Qt::LeftButton, {}, drop);
+  const QPointF arc_top_panned = mechanism()->to_widget(Eigen::Vector2d(1.150, -0.450));
+  EXPECT_NEAR(arc_top_panned.x(), drop.x(), 1.0) << "the path follows the drag";
+  EXPECT_NEAR(arc_top_panned.y(), drop.y(), 1.0);
+  EXPECT_EQ(mechanism()->line_at(arc_top_panned), 4);
+  EXPECT_EQ(mechanism()->highlighted_line(), 3) << "a drag is not a click";
+  EXPECT_EQ(program_view()->selected_line(), 3);
   auto* reset = mechanism()->findChild<QToolButton*>("resetView");
   ASSERT_NE(reset, nullptr);
   EXPECT_TRUE(reset->isVisible());
   reset->click();
   EXPECT_DOUBLE_EQ(mechanism()->zoom(), 1.0);
+  const QPointF arc_top_reset = mechanism()->to_widget(Eigen::Vector2d(1.150, -0.450));
+  EXPECT_NEAR(arc_top_reset.x(), arc_top.x(), 1.0) << "and the pan reset with it";
+  EXPECT_NEAR(arc_top_reset.y(), arc_top.y(), 1.0);
 }
 
 TEST_F(Backplot, AProgramRunShowsItsPathRun) {
