@@ -358,6 +358,52 @@ TEST(ProgramFeed, TheBackplotMarksWhereThePathPassesWithinTheWorkspaceMargin) {
   }
 }
 
+// On the drawing, at the programmed feed: a G0 dashed (ink broken along it), a G1 solid (ink
+// all along), a G2 as an arc (ink at its top, 50 mm off its chord, none on the chord). Ink is
+// where the view with the program differs from the same view with the program cleared.
+TEST(ProgramFeed, TheBackplotDrawsRapidsDashedFeedsSolidAndArcsAsArcs) {
+  qt_app();
+  Tab tab(load_machine_config(kShippedConfig));
+  tab.time_optimal(false);
+  tab.panel.set_start(Pose(0.95, -0.5, 0.0));
+  ASSERT_TRUE(
+      tab.panel.load_text("G21 G90 G61\nG0 X1000 Y-500\nG1 X1100 Y-500 F3000\n"
+                          "G2 X1200 Y-500 I50 J0\nG0 X1000 Y-550\nM2\n",
+                          "rapid-feed-arc.ngc"));
+  ASSERT_TRUE(tab.checked());
+  ASSERT_TRUE(tab.panel.error_text().isEmpty()) << tab.panel.error_text().toStdString();
+  tab.view.resize(1000, 520);
+  tab.view.fit_program();
+  const QImage with = tab.view.grab().toImage();
+  tab.view.show_program({});
+  const QImage without = tab.view.grab().toImage();
+  const auto ink = [&](double x_mm, double y_mm) {
+    const QPoint at = tab.view.to_widget(Eigen::Vector2d(x_mm, y_mm) / 1000.0).toPoint();
+    return with.pixel(at) != without.pixel(at);
+  };
+  // Along the middle of each straight move, one sample per 0.1 mm (under a pixel).
+  const auto breaks_along = [&](Eigen::Vector2d a, Eigen::Vector2d b, int* inked) {
+    int breaks = 0;
+    bool last = true;
+    *inked = 0;
+    for (int i = 0; i <= 1000; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * (0.2 + 0.6 * i / 1000.0);
+      const bool now = ink(p.x(), p.y());
+      *inked += now ? 1 : 0;
+      breaks += (last && !now) ? 1 : 0;
+      last = now;
+    }
+    return breaks;
+  };
+  int inked = 0;
+  EXPECT_EQ(breaks_along({1000, -500}, {1100, -500}, &inked), 0) << "the G1 is solid";
+  EXPECT_EQ(inked, 1001);
+  EXPECT_GE(breaks_along({1200, -500}, {1000, -550}, &inked), 5) << "the last G0 is dashed";
+  EXPECT_GT(inked, 400) << "and drawn";
+  EXPECT_TRUE(ink(1150, -450)) << "the G2's top, on the arc";
+  EXPECT_FALSE(ink(1150, -500)) << "nothing on its chord";
+}
+
 // The plans the backplot draws (FastestProgram::runs) are those the motion was made from:
 // each run's motion is its plan smoothed, as long plus the smoothing time, so the plans'
 // durations add up to the motion's, on blended runs with arcs, rapids and F changes
