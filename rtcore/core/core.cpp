@@ -335,9 +335,7 @@ void Core::advance_homing() {
       return;
     case Homing::seeking: {
       jog_lease_end_ = now_ + 1.0;  // the core renews its own search
-      DriveReadout raw = readout_;
-      raw.position = raw_position_;
-      if (home_.observe(raw)) {
+      if (home_.observe(readout_, raw_position_)) {
         jog_.stop();
         homing_ = Homing::settling;
         copy_text(homing_text_, "homing: all references found, settling");

@@ -24,17 +24,18 @@ class HomeReferences {
     found_ = 0;
   }
 
-  /// This tick's readout, its positions as the backend read them. True once every drive's
-  /// reference is found; a found reference is kept, later edges do not move it.
-  bool observe(const DriveReadout& raw) {
+  /// This tick's inputs (home switches, index pulses) and its positions as the backend read
+  /// them (`raw`, before any correction). True once every drive's reference is found; a found
+  /// reference is kept, later edges do not move it.
+  bool observe(const DriveReadout& in, const DrivePositions& raw) {
     for (int i = 0; i < kDrives; ++i) {
       const auto bit = static_cast<std::uint8_t>(1u << i);
       if (found_ & bit) continue;
-      if (raw.home_active & bit) switch_seen_ |= bit;
-      const bool index = (raw.index_wired & bit) != 0;
-      if ((switch_seen_ & bit) && (!index || (raw.index_active & bit))) {
+      if (in.home_active & bit) switch_seen_ |= bit;
+      const bool index = (in.index_wired & bit) != 0;
+      if ((switch_seen_ & bit) && (!index || (in.index_active & bit))) {
         found_ |= bit;
-        edge_[i] = raw.position[i];
+        edge_[i] = raw[i];
       }
     }
     return found_ == kAllDrives;

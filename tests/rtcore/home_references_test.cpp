@@ -52,7 +52,7 @@ TEST(HomeReferences, TheSwitchEdgesGiveTheTruePositionsToWithinOneTicksTravel) {
   do {
     r = search.step();
     ASSERT_LT(++ticks, 20000) << "references never all found";
-  } while (!home.observe(r));
+  } while (!home.observe(r, r.position));
   home.take(search.switch_position);
   for (int k = 0; k < 100; ++k) r = search.step();
   const DrivePositions error = home.corrected(r.position) - search.truth;
@@ -76,7 +76,7 @@ TEST(HomeReferences, WithAnIndexWiredItsFirstPulseAfterTheSwitchIsTheReference) 
     if (index && !closed) index_before_switch = true;
     if (index && closed && std::isnan(raw_at_first_index_after_switch))
       raw_at_first_index_after_switch = r.position[2];
-    if (home.observe(r)) break;
+    if (home.observe(r, r.position)) break;
   }
   ASSERT_TRUE(index_before_switch) << "the search must meet an index before the switch";
   ASSERT_FALSE(std::isnan(raw_at_first_index_after_switch));
@@ -92,7 +92,7 @@ TEST(HomeReferences, AFoundReferenceStaysAndTheMissingDrivesAreNamed) {
   DriveReadout r;
   r.position = DrivePositions(0.1, 0.2, 0.3, 0.4);
   r.home_active = 0b0010;  // drive 2's switch
-  EXPECT_FALSE(home.observe(r));
+  EXPECT_FALSE(home.observe(r, r.position));
   EXPECT_EQ(home.found(), 0b0010);
   MessageText missing;
   home.name_missing(missing);
@@ -100,7 +100,7 @@ TEST(HomeReferences, AFoundReferenceStaysAndTheMissingDrivesAreNamed) {
   // The switch bounces open and closed again further on: drive 2's reference does not move.
   r.position = DrivePositions(0.09, 0.19, 0.29, 0.39);
   r.home_active = 0b1111;
-  EXPECT_TRUE(home.observe(r));
+  EXPECT_TRUE(home.observe(r, r.position));
   home.take({1.0, 1.0, 1.0, 1.0});
   EXPECT_NEAR(home.correction()[1], 1.0 - 0.2, 1e-15);
   EXPECT_NEAR(home.correction()[0], 1.0 - 0.09, 1e-15);
