@@ -114,6 +114,17 @@ struct JoinRun {
   std::size_t segments = 0;
 };
 
+/// "[measured] WHAT, through the core: N segments, through the join at ... mm/min, ...": the
+/// figures of a run, the path it keeps to named `path`.
+void print_measured(const std::string& what, const std::string& path, const JoinRun& r) {
+  std::cout << "[measured] " << what << ", through the core: " << r.segments
+            << " segments, through the join at " << r.join_speed * 60000.0
+            << " mm/min, setpoint within " << r.deviation * 1e3 << " mm of " << path << ", θ in ["
+            << r.theta_low << ", " << r.theta_high << "] rad, largest change of θ's rate in a tick "
+            << r.rate_change << " rad/s (bound " << r.rate_bound << "), " << r.duration
+            << " s from the first move's start to rest\n";
+}
+
 template <class Distance>
 JoinRun run_theta_join(const std::string& program, const Eigen::Vector2d& a,
                        const Eigen::Vector2d& join, Distance distance) {
@@ -173,12 +184,7 @@ TEST(ContinuousPathRun, ACornerWhereThetaTurnsIsBlendedAndRunThroughTheCore) {
     return std::min(to_line(q, a, corner), to_line(q, corner, b));
   });
   ASSERT_FALSE(HasFatalFailure());
-  std::cout << "[measured] 40° corner, θ at 10 then 30 rad/m, F3000 G64 P0.05, through the core: "
-            << r.segments << " segments, through the corner at " << r.join_speed * 60000.0
-            << " mm/min, setpoint within " << r.deviation * 1e3
-            << " mm of the programmed lines, θ in [" << r.theta_low << ", " << r.theta_high
-            << "] rad, largest change of θ's rate in a tick " << r.rate_change << " rad/s (bound "
-            << r.rate_bound << "), " << r.duration << " s from the first move's start to rest\n";
+  print_measured("40° corner, θ at 10 then 30 rad/m, F3000 G64 P0.05", "the programmed lines", r);
   EXPECT_GT(r.join_speed, 0.05 * feed) << "through the corner without stopping";
   EXPECT_LE(r.deviation, tolerance + 1e-9);
   EXPECT_GE(r.deviation, 0.3 * tolerance) << "blended";
@@ -205,13 +211,8 @@ TEST(ContinuousPathRun, ATangentJoinWhereThetaChangesRateRunsThroughTheCoreWitho
     return std::min(to_line(q, a, join), to_arc);
   });
   ASSERT_FALSE(HasFatalFailure());
-  std::cout << "[measured] line into a tangent arc R20 mm, θ at 10 then 40 rad/m, F3000 G64 "
-               "P0.02, through the core: "
-            << r.segments << " segments, through the join at " << r.join_speed * 60000.0
-            << " mm/min, setpoint within " << r.deviation * 1e3
-            << " mm of the programmed line and arc, θ in [" << r.theta_low << ", " << r.theta_high
-            << "] rad, largest change of θ's rate in a tick " << r.rate_change << " rad/s (bound "
-            << r.rate_bound << "), " << r.duration << " s from the first move's start to rest\n";
+  print_measured("line into a tangent arc R20 mm, θ at 10 then 40 rad/m, F3000 G64 P0.02",
+                 "the programmed line and arc", r);
   EXPECT_GE(r.join_speed, 0.99 * feed) << "through the join at the feed";
   EXPECT_LE(r.deviation, 1e-6) << "tangent: nothing cut (the arc's centre rounded to 1 nm)";
   EXPECT_GE(r.theta_low, -1e-9);
