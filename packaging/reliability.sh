@@ -65,8 +65,8 @@ fuzz() {
   step "fuzz: build (preset fuzz, clang)"
   build fuzz fuzz_config fuzz_command fuzz_gcode
   # The three run side by side (each is one process), so the step takes SECONDS, not 3×.
-  local name pids=()
-  for name in config command gcode; do
+  local names=(config command gcode) name pids=()
+  for name in "${names[@]}"; do
     local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
     mkdir -p "$work" "$ROOT/build/fuzz/artifacts-$name/"
     step "fuzz_$name for ${seconds} s (seeds tests/fuzz/corpus/$name)"
@@ -75,9 +75,10 @@ fuzz() {
       > "$ROOT/build/fuzz/fuzz_$name.log" 2>&1 &
     pids+=($!)
   done
-  local failed=0 i=0
-  for name in config command gcode; do
-    if ! wait "${pids[i++]}"; then
+  local failed=0 i
+  for i in "${!names[@]}"; do
+    name=${names[i]}
+    if ! wait "${pids[i]}"; then
       tail -n 40 "$ROOT/build/fuzz/fuzz_$name.log" >&2
       step "fuzz_$name FAILED: reproducer in $ROOT/build/fuzz/artifacts-$name/"
       failed=1
