@@ -111,28 +111,33 @@ ProgramResult<std::optional<Block>> next_move(BlockSource& source, const Block& 
 ProgramResult<BlocksFromLine> blocks_from_line(BlockSource source, int line, const Pose& start,
                                                const WorkOffsets& offsets, std::size_t part) {
   EarlierLines earlier(start, offsets, std::max<std::size_t>(part, 1));
-  std::optional<Block> first, last, chosen;
+  std::optional<Block> chosen;
+  std::optional<int> first_line;
+  int last_line = 0;       // of the last block before the chosen line
+  bool last_ends = false;  // that block is an M2 / M30
   for (;;) {
     ProgramResult<std::optional<Block>> b = source();
     if (!b) return b.error();
     if (!*b) break;
-    if (!first) first = **b;
-    if ((*b)->line >= line) {
-      chosen = **b;
+    const Block& block = **b;
+    if (!first_line) first_line = block.line;
+    if (block.line >= line) {
+      chosen = block;
       break;
     }
-    if (std::optional<ProgramError> error = earlier.add(**b)) return *error;
-    last = **b;
+    if (std::optional<ProgramError> error = earlier.add(block)) return *error;
+    last_line = block.line;
+    last_ends = block.program_end;
   }
-  if (!first) return refusal(line, "the program is empty");
+  if (!first_line) return refusal(line, "the program is empty");
   if (line < 1)
     return refusal(line, "lines are numbered from 1; the program's first block is on line " +
-                             std::to_string(first->line));
+                             std::to_string(*first_line));
   if (!chosen)
-    return refusal(line, last->program_end
+    return refusal(line, last_ends
                              ? "it is after the program's end (M2/M30 on line " +
-                                   std::to_string(last->line) + "); nothing runs from there"
-                             : "the program's last block is on line " + std::to_string(last->line));
+                                   std::to_string(last_line) + "); nothing runs from there"
+                             : "the program's last block is on line " + std::to_string(last_line));
   if (chosen->line != line) {
     const ProgramResult<std::optional<Block>> next = next_move(source, *chosen);
     if (!next) return next.error();
