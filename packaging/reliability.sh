@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite's optimised build:
 #
-#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) and
-#                                             preset tsan (ThreadSanitizer), each on the labels
-#                                             threads and reliability
+#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) on the
+#                                             labels threads and reliability, preset tsan
+#                                             (ThreadSanitizer) on the label threads
 #   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan
 #                                             (unit too), threads, process and reliability
 #                                             under TSan
@@ -23,10 +23,14 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
 # The sanitizer options are in the test presets (CMakePresets.json). The single-threaded maths
-# has no race for TSan to find, so TSan never runs the `unit` label. CI runs both sanitizers on
-# the labels threads (the protocol, the core tick by tick, the planning thread) and reliability
+# has no race for TSan to find, so TSan never runs the `unit` label. CI runs ASan + UBSan on the
+# labels threads (the protocol, the core tick by tick, the planning thread) and reliability
 # (real processes: faults, bad input, ownership, stopping, strategy changes, a 30 s soak of
-# random programs, moves and e-stops), where the product's code meets what it does not expect.
+# random programs, moves and e-stops), where the product's code meets what it does not expect,
+# and TSan on threads: the threads a core runs (loop, planner, main) and the protocol's two
+# ends are all in one process there, where TSan sees both sides. In a real process TSan sees
+# the core's own threads only, never the other end of the shared memory, and that run took
+# 3 of CI's minutes with its build.
 # The `unit` label (the maths and parsers one call at a time; the parsers are fuzzed under ASan
 # too) took 4 of CI's 58 minutes under ASan, its build as long again, and the `process` label
 # runs the core on ordinary paths (14 minutes under both): `sanitizers-full` runs them all,
@@ -43,10 +47,10 @@ sanitizers() {
   step "asan: test the label threads, then reliability (preset asan-realtime)"
   ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^threads$' "$@"
   ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^reliability$' "$@"
-  step "tsan: build (ThreadSanitizer; labels threads, reliability)"
-  build tsan archi_tests_threads archi_tests_reliability
-  step "tsan: test the labels threads and reliability"
-  ctest --preset tsan --output-on-failure --no-tests=error -L '^(threads|reliability)$' "$@"
+  step "tsan: build (ThreadSanitizer; label threads)"
+  build tsan archi_tests_threads
+  step "tsan: test the label threads"
+  ctest --preset tsan --output-on-failure --no-tests=error -j2 -L '^threads$' "$@"
 }
 
 sanitizers_full() {

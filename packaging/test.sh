@@ -12,8 +12,8 @@
 #   6. Debian packages, soak              cpack, lintian, install and start; archi-soak 60 s
 #   7. fuzzers                            libFuzzer, the three parsers side by side for 20 s
 #   8. sanitizers                         ASan + UBSan (UBSan on the product; the test sources
-#                                         at -O1 with ASan only), then TSan, each on the labels
-#                                         threads and reliability
+#                                         at -O1 with ASan only) on the labels threads and
+#                                         reliability, then TSan on threads
 #
 # Nothing builds beside the steps that run the core: on these virtual machines a compiler at
 # nice 19 still costs the SCHED_FIFO loop grid instants (a recording test counted 6,970 ticks
