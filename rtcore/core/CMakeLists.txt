@@ -21,6 +21,7 @@ add_library(archi_core STATIC
   loop_statistics.cpp
   plan_exchange.cpp
   planner.cpp
+  program_queue.cpp
   realtime.cpp
   supervisor.cpp
   trajectory_follower.cpp

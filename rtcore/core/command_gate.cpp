@@ -243,7 +243,7 @@ void CommandGate::admit_program(const Command& c, const MachineView& m, Admissio
                     : "no program being loaded or streaming: send program_begin first");
         return;
       }
-      if (m.program_count - m.oldest_kept_segment >= static_cast<int>(kProgramCapacity)) {
+      if (m.program_free_slots <= 0) {
         refuse(a, RejectReason::program_invalid)
             << "the core's program queue is full (" << static_cast<int>(kProgramCapacity)
             << " segments): send more as the running segment frees slots";

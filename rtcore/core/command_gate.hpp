@@ -40,7 +40,8 @@ struct MachineView {
   int program_checked = 0;  ///< of these, checked
   bool program_more = false;
   double program_motion = 0.0;  ///< s in the batch being loaded
-  int oldest_kept_segment = 0;  ///< slots before it may take new segments
+  /// Slots a segment may take: those before the oldest segment still kept (ProgramQueue).
+  int program_free_slots = static_cast<int>(kProgramCapacity);
   Pose program_start = Pose::Zero();
   MotionContext program_context;  ///< what the committed program was checked in
 };

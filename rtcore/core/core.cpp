@@ -199,45 +199,23 @@ Setpoint Core::advance_jog(double dt) {
 }
 
 void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
-  trajectory_ = TrajectoryFollower(segments, count, program, feed_limit,
-                                   std::min(feed_override_, feed_limit), program && program_more_);
+  trajectory_ =
+      TrajectoryFollower(segments, count, program, feed_limit, std::min(feed_override_, feed_limit),
+                         program && program_.more());
 }
 
-void Core::extend_program(int checked, double feed_limit, bool more) {
+void Core::extend_program(double feed_limit, bool more) {
   TrajectoryFollower& tr = trajectory_;
-  const bool running =
-      source_ == Source::trajectory && tr.program &&
-      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused);
-  program_feed_limit_ = std::min(program_feed_limit_, feed_limit);
-  program_checked_ = checked;
-  program_more_ = more;
-  if (running && tr.extend(checked, feed_limit, more, feed_override_)) {
-    if (state_ == CoreState::moving && program_state_ == ProgramState::running)
+  const bool running = source_ == Source::trajectory && tr.program && program_.under_way();
+  if (running && tr.extend(program_.checked(), feed_limit, more, feed_override_)) {
+    if (state_ == CoreState::moving && program_.state() == ProgramState::running)
       tr.feed_target = granted_feed();
     log("program queue refilled: resuming");
   }
 }
 
 void Core::end_program_run() {
-  if (program_state_ != ProgramState::running && program_state_ != ProgramState::paused) return;
-  // A program that streamed no longer has its first segments, or not yet its last ones.
-  const bool whole = program_count_ <= static_cast<int>(kProgramCapacity) && !program_more_ &&
-                     program_checked_ == program_count_;
-  program_state_ = whole ? ProgramState::ready : ProgramState::empty;
-  if (!whole) {
-    program_count_ = program_checked_ = 0;
-    program_more_ = false;
-    log("the streamed program is unloaded: load it again to run it again");
-  }
-}
-
-int Core::oldest_kept_segment() const {
-  const bool running =
-      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) &&
-      source_ == Source::trajectory && trajectory_.program;
-  int oldest = running ? trajectory_.index : 0;
-  if (plans_.pending()) oldest = std::min(oldest, plans_.asked().first);
-  return oldest;
+  if (program_.run_ended()) log("the streamed program is unloaded: load it again to run it again");
 }
 
 // Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
@@ -253,20 +231,20 @@ double Core::feed_ramp_rate(double dt) {
   bool ran_dry = false;
   const double starving = tr.starvation_ramp(dt, rate, ran_dry);
   if (ran_dry) {
-    ++starved_;
+    program_.ran_dry();
     publisher_.status_changed();
     log("program queue ran dry: holding at the end of the checked segments until more arrive");
   }
   const double f = tr.feed;
   if (!tr.block_stop) {
-    if (!single_block_ || !tr.program || program_state_ != ProgramState::running ||
+    if (!single_block_ || !tr.program || program_.state() != ProgramState::running ||
         tr.block_end >= tr.count || tr.block_end == tr.released_block_end ||
         tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
       return starving > 0.0 ? starving : rate;
     tr.block_stop = true;
     tr.stop_at = tr.block_end;
     tr.feed_target = 0.0;
-    program_state_ = ProgramState::paused;
+    program_.pause();
     publisher_.status_changed();
     log("single block: pausing at the end of its block");
   }
@@ -571,14 +549,9 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.single_block = single_block_;
   st.feed_limit = state_ == CoreState::moving && source_ == Source::trajectory
                       ? trajectory_.feed_limit
-                      : (program_state_ == ProgramState::ready ? program_feed_limit_ : 1.0);
+                      : (program_.state() == ProgramState::ready ? program_.feed_limit() : 1.0);
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
-  st.program = program_state_;
-  st.program_segments = program_count_;
-  st.program_more = program_more_;
-  st.program_checked = program_checked_;
-  st.program_starved = starved_;
-  st.program_capacity = static_cast<std::int32_t>(kProgramCapacity);
+  program_.fill_status(st);
   const bool running =
       source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
   st.program_segment = running ? trajectory_.running_segment() : -1;

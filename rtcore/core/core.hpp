@@ -10,8 +10,9 @@
 // console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
 // (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
 // plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
-// homing search has found). Core orchestrates them
-// and keeps the states, stops and what each admitted command does.
+// homing search has found), ProgramQueue (the program's segments, loaded, checked and
+// streamed, and its state). Core orchestrates them and keeps the states, stops and what each
+// admitted command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -22,7 +23,6 @@
 // speed above the limit or a following error latches a fault. A loop stall with the drives
 // on, an e-stop, a lost console and a shutdown are controlled stops along the path, then
 // drives off (stop category 1).
-#include <array>
 #include <cstdint>
 
 #include "archi/config/machine_config.hpp"
@@ -40,6 +40,7 @@
 #include "loop_statistics.hpp"
 #include "plan_exchange.hpp"
 #include "planner.hpp"
+#include "program_queue.hpp"
 #include "publisher.hpp"
 #include "realtime.hpp"
 #include "segment_window.hpp"
@@ -158,14 +159,12 @@ class Core {
   Setpoint advance(double dt);
   /// Follows `count` checked segments from their start, at the granted feed. Real-time.
   void start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit);
-  /// A streamed batch passed its check: the program may go on to segment `checked` − 1, at
-  /// most at `feed_limit`, and `more` follow. Real-time.
-  void extend_program(int checked, double feed_limit, bool more);
-  /// A program's run ended (at its end, stopped, or a fault): it stays ready to run again if
-  /// the core still holds all of it, and is unloaded if it streamed. Real-time.
+  /// A streamed batch passed its check (program_ holds it): the program being followed may
+  /// go on to its last checked segment, at most at `feed_limit`, and `more` follow. Real-time.
+  void extend_program(double feed_limit, bool more);
+  /// A program's run ended (at its end, stopped, or a fault): program_ says whether it stays
+  /// ready; a streamed one is unloaded, which the log says. Real-time.
   void end_program_run();
-  /// The oldest segment the core must keep: slots before it may take new segments. Real-time.
-  [[nodiscard]] int oldest_kept_segment() const;
   /// The feed's ramp rate this tick (1/s): the checked one, or lower so that a single block
   /// stop ends where its block ends. Starts that stop when it is due. Real-time.
   double feed_ramp_rate(double dt);
@@ -241,20 +240,9 @@ class Core {
   TrajectoryFollower trajectory_;  ///< the move or program being followed
   std::uint64_t motion_ = 0;       ///< counts the moves and programs started: which one runs
   Segment move_segment_;
-  // The program: a ring of kProgramCapacity segments (SegmentWindow). A program longer than
-  // the ring streams: it is committed in batches, each checked against the end of the one
-  // before, while the running segment frees the slots behind it.
-  std::array<Segment, kProgramCapacity> program_{};
-  int program_count_ = 0;      ///< segments received since program_begin
-  int program_checked_ = 0;    ///< of these, checked (the rest is the batch being loaded)
-  bool program_more_ = false;  ///< the last commit said more segments follow
-  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since it started)
-  ProgramState program_state_ = ProgramState::empty;
-  double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
-  MotionContext program_context_;  ///< what the committed program was checked in
+  ProgramQueue program_;  ///< the program's segments, what is checked, its state
   double feed_override_ = 1.0;
   bool single_block_ = false;
-  double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
 
   // Homing: positions are home_.corrected(raw).
   enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };

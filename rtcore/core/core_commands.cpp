@@ -49,14 +49,17 @@ MachineView Core::machine_view() const {
   m.measured = step_.measured;
   m.hold = hold_;
   m.context = context();
-  m.program = program_state_;
-  m.program_count = program_count_;
-  m.program_checked = program_checked_;
-  m.program_more = program_more_;
-  m.program_motion = program_motion_;
-  m.oldest_kept_segment = oldest_kept_segment();
-  m.program_start = program_[0].start;
-  m.program_context = program_context_;
+  m.program = program_.state();
+  m.program_count = program_.count();
+  m.program_checked = program_.checked();
+  m.program_more = program_.more();
+  m.program_motion = program_.motion();
+  const bool following = source_ == Source::trajectory && trajectory_.program;
+  m.program_free_slots = program_.free_slots(program_.oldest_kept(
+      following ? std::optional<int>(trajectory_.index) : std::nullopt,
+      plans_.pending() ? std::optional<int>(plans_.asked().first) : std::nullopt));
+  m.program_start = program_.start_pose();
+  m.program_context = program_.context();
   return m;
 }
 
@@ -181,13 +184,8 @@ void Core::on_work_offset(const Command& c) {
     work_offsets_.active = c.work_system;
     t << " active";
   }
-  if (program_state_ == ProgramState::loading || program_state_ == ProgramState::ready) {
-    program_state_ = ProgramState::empty;
-    program_count_ = program_checked_ = 0;
-    program_more_ = false;
-    program_motion_ = 0.0;
+  if (program_.unload_unstarted())
     t << "; program unloaded (planned with the old offsets): load it again";
-  }
   if (offset_store_) offset_store_->publish(work_offsets_);
   publisher_.status_changed();
   log(t.view());
@@ -267,15 +265,7 @@ PlanExchange::Asked Core::asked_now() const {
 }
 
 void Core::cancel_plan(std::string_view why) {
-  if (!plans_.cancel(why) || plans_.kind() != CommandKind::program_commit) return;
-  program_motion_ = 0.0;
-  if (program_state_ == ProgramState::loading) {
-    program_state_ = ProgramState::empty;
-    program_count_ = 0;
-    program_checked_ = 0;
-  } else {
-    program_count_ = program_checked_;  // a streamed batch: dropped
-  }
+  if (plans_.cancel(why) && plans_.kind() == CommandKind::program_commit) program_.drop_batch();
 }
 
 void Core::take_plan_results() {
@@ -289,18 +279,10 @@ void Core::take_plan_results() {
   Text t;
   const bool same_context = context() == asked.context;
   if (r->kind == CommandKind::program_commit) {
-    program_motion_ = 0.0;
-    const bool batch = program_state_ != ProgramState::loading;
+    const bool batch = !program_.loading();
     if (r->ok && same_context) {
-      if (batch) {
-        extend_program(program_count_, r->feed_limit, r->open_end);
-      } else {
-        program_state_ = ProgramState::ready;
-        program_context_ = asked.context;
-        program_feed_limit_ = r->feed_limit;
-        program_checked_ = program_count_;
-        program_more_ = r->open_end;
-      }
+      program_.check_passed(r->feed_limit, r->open_end, asked.context);
+      if (batch) extend_program(r->feed_limit, r->open_end);
       publisher_.status_changed();
       plans_.answer(true, RejectReason::none, text_of(r->text));
       return;
@@ -309,16 +291,14 @@ void Core::take_plan_results() {
       describe_change(asked.context, context(), t);
       t << " while the program was being checked: load it again";
     }
+    // The batch is dropped: a first part leaves no program, a later batch what was checked
+    // before it, which runs on and holds at its end.
+    program_.drop_batch();
     if (batch) {
-      // The batch is dropped; what was checked runs on and holds at its end.
-      program_count_ = program_checked_;
       if (!r->ok) t << text_of(r->text);
       plans_.answer(false, r->ok ? RejectReason::wrong_state : r->reason, t.view());
       return;
     }
-    program_state_ = ProgramState::empty;
-    program_count_ = 0;
-    program_checked_ = 0;
     plans_.answer(false, r->ok ? RejectReason::wrong_state : r->reason,
                   r->ok ? t.view() : text_of(r->text));
     return;
@@ -359,20 +339,14 @@ void Core::take_plan_results() {
 void Core::on_program(const Command& c) {
   switch (c.kind) {
     case CommandKind::program_begin:
-      program_count_ = 0;
-      program_checked_ = 0;
-      program_more_ = false;
-      program_motion_ = 0.0;
-      program_state_ = ProgramState::loading;
+      program_.begin();
       reply(c.sequence, true, RejectReason::none, "loading a program");
       return;
     case CommandKind::program_segment: {
-      program_motion_ += c.segment.duration;
-      program_[static_cast<std::size_t>(program_count_) % kProgramCapacity] = from_wire(c.segment);
-      ++program_count_;
+      program_.append(from_wire(c.segment));
       publisher_.status_changed();
       Text t;
-      t << "segment " << program_count_;
+      t << "segment " << program_.count();
       reply(c.sequence, true, RejectReason::none, t.view());
       return;
     }
@@ -380,19 +354,19 @@ void Core::on_program(const Command& c) {
       PlanRequest r;
       r.sequence = c.sequence;
       r.kind = CommandKind::program_commit;
-      r.segments = SegmentWindow{program_.data(), static_cast<std::int32_t>(kProgramCapacity)};
+      r.segments = program_.window();
       r.open_end = c.value == 1.0;
-      if (program_state_ == ProgramState::loading) {
+      if (program_.loading()) {
         r.first = 0;
-        r.count = program_count_;
+        r.count = program_.count();
         r.feed_limit = kMaxFeedOverride;
       } else {
         // The batch with the checked segment it joins, whose end alone is sampled again, at
         // most at the feed the program already runs at (a lower one lowers it).
-        r.first = program_checked_ - 1;
-        r.count = program_count_ - r.first;
+        r.first = program_.checked() - 1;
+        r.count = program_.count() - r.first;
         r.start_time = r.segments[r.first].duration;
-        r.feed_limit = program_feed_limit_;
+        r.feed_limit = program_.feed_limit();
       }
       PlanExchange::Asked asked = asked_now();
       asked.first = r.first;
@@ -400,24 +374,22 @@ void Core::on_program(const Command& c) {
       return;
     }
     case CommandKind::program_start:
-      start_trajectory(SegmentWindow{program_.data(), static_cast<std::int32_t>(kProgramCapacity)},
-                       program_checked_, true, program_feed_limit_);
-      starved_ = 0;
+      start_trajectory(program_.window(), program_.checked(), true, program_.feed_limit());
+      program_.start();
       ++motion_;
       state_ = CoreState::moving;
       source_ = Source::trajectory;
-      program_state_ = ProgramState::running;
       log("program started");
       reply(c.sequence, true, RejectReason::none, "program started");
       return;
     case CommandKind::program_pause:
       trajectory_.feed_target = 0.0;
-      program_state_ = ProgramState::paused;
+      program_.pause();
       reply(c.sequence, true, RejectReason::none, "pausing: decelerating along the path");
       return;
     case CommandKind::program_resume:
       trajectory_.feed_target = granted_feed();
-      program_state_ = ProgramState::running;
+      program_.resume();
       if (trajectory_.block_stop) {  // single block: run the next block
         trajectory_.block_stop = false;
         trajectory_.released_block_end = trajectory_.stop_at;
@@ -435,7 +407,7 @@ void Core::on_program(const Command& c) {
 
 void Core::on_feed(const Command& c) {
   feed_override_ = c.value;
-  const bool following = state_ == CoreState::moving && program_state_ != ProgramState::paused;
+  const bool following = state_ == CoreState::moving && program_.state() != ProgramState::paused;
   if (following) trajectory_.feed_target = granted_feed();
   publisher_.status_changed();
   Text t;

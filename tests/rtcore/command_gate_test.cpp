@@ -227,15 +227,15 @@ TEST_F(CommandGateTest, ProgramSegmentsAreRefusedOnceTheQueueIsFull) {
   m.program = ProgramState::loading;
   const Command segment =
       Command::program_segment(line_segment(kPaperMoveStart, kPaperMoveEnd, 1.0));
-  m.program_count = static_cast<int>(kProgramCapacity) - 1;
+  m.program_free_slots = 1;
   EXPECT_EQ(admit(segment, m).verdict, Verdict::proceed);
-  m.program_count = static_cast<int>(kProgramCapacity);
+  m.program_free_slots = 0;
   const Admission a = admit(segment, m);
   EXPECT_EQ(a.reason, RejectReason::program_invalid);
   EXPECT_EQ(text(a),
             "the core's program queue is full (8192 segments): send more as the running segment "
             "frees slots");
-  m.oldest_kept_segment = 1;  // the running segment freed a slot
+  m.program_free_slots = 1;  // the running segment freed a slot
   EXPECT_EQ(admit(segment, m).verdict, Verdict::proceed);
   m.plan_pending = true;
   EXPECT_EQ(admit(segment, m).reason, RejectReason::program_invalid) << "being checked";
