@@ -17,6 +17,7 @@ add_library(archi_core STATIC
   core_commands.cpp
   core_degraded.cpp
   degraded_stop.cpp
+  degraded_stop_state.cpp
   loop_runner.cpp
   loop_statistics.cpp
   plan_exchange.cpp

@@ -225,7 +225,7 @@ void Core::end_program_run() {
 // of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
   TrajectoryFollower& tr = trajectory_;
-  if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
+  if (stop_reason_ == StopReason::degraded) return degraded_.ramp_rate();
   const double rate = config_.control.feed_ramp_rate();
   if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
   bool ran_dry = false;
@@ -388,10 +388,11 @@ void Core::advance_homing() {
 void Core::supervise(const DriveReadout& in, double dt) {
   supervisor_.observe(in.position, step_, dt);
   if (stop_reason_ == StopReason::degraded && step_.pose_valid)
-    degraded_travel_ += std::hypot(step_.measured_velocity.x(), step_.measured_velocity.y()) * dt;
+    degraded_.add_travel(step_.measured_velocity, dt);
   if (drives_enabled_) {
     Text t;
-    if (const FaultCode f = supervisor_.check(in, step_, degraded_drive_, t); f != FaultCode::none)
+    if (const FaultCode f = supervisor_.check(in, step_, degraded_.drive(), t);
+        f != FaultCode::none)
       latch(f, t.view());
   }
 

@@ -11,8 +11,9 @@
 // (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
 // plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
 // homing search has found), ProgramQueue (the program's segments, loaded, checked and
-// streamed, and its state). Core orchestrates them and keeps the states, stops and what each
-// admitted command does.
+// streamed, and its state), DegradedStopState (the drive a degraded stop runs without, its
+// ramp, its texts). Core orchestrates them and keeps the states, stops and what each admitted
+// command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -34,6 +35,7 @@
 #include "command_gate.hpp"
 #include "command_replies.hpp"
 #include "core_settings.hpp"
+#include "degraded_stop_state.hpp"
 #include "fixed_text.hpp"
 #include "home_references.hpp"
 #include "log_ring.hpp"
@@ -176,12 +178,10 @@ class Core {
   /// Before the controller's step, so that this tick's forces already leave the failed drive
   /// out. Real-time.
   void watch_drives(double dt);
-  /// The degraded stop without drive `failed` (0..3), if the three others can bring the nacelle
-  /// to rest along its path (conditioned, within the force limit); otherwise false and `why`
-  /// says what stood in the way. Real-time.
-  bool begin_degraded_stop(int failed, double dt, Text& why);
-  /// "drive 2 amplifier fault (bits 2)": what failed. Real-time.
-  void describe_drive_failure(const DriveReadout& in, Text& t) const;
+  /// The degraded stop without drive `failed` (0..3), `what` having failed, if the three
+  /// others can bring the nacelle to rest along its path (conditioned, within the force
+  /// limit); otherwise false and `why` says what stood in the way. Real-time.
+  bool begin_degraded_stop(int failed, std::string_view what, double dt, Text& why);
   /// The latched text once the degraded stop is over (at rest, or cut at the stop timeout).
   void end_degraded_stop(bool rested);
   /// A controlled stop for `reason`: estop latches its fault, program_stop ends holding,
@@ -253,11 +253,7 @@ class Core {
   double homing_start_x_ = 0.0;
   char homing_text_[kTextCapacity] = {};
 
-  // Degraded stop: the drive it runs without (−1: none), its feed ramp, how far it has come.
-  int degraded_drive_ = -1;
-  double degraded_ramp_rate_ = 0.0;         ///< 1/s
-  double degraded_travel_ = 0.0;            ///< m of the nacelle since the fault
-  char degraded_text_[kTextCapacity] = {};  ///< what failed, for the final text
+  DegradedStopState degraded_;  ///< the drive a degraded stop runs without, its ramp, its travel
 
   // Measurements.
   ControlStep step_;

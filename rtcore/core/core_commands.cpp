@@ -160,8 +160,8 @@ void Core::on_reset(const Command& c) {
   t << "fault cleared (" << fault_name(fault_) << "); drives off: enable to continue";
   fault_ = FaultCode::none;
   fault_text_[0] = '\0';
-  if (degraded_drive_ >= 0) {  // back to four drives; enable waits for the failed one to clear
-    degraded_drive_ = -1;
+  if (degraded_.active()) {  // back to four drives; enable waits for the failed one to clear
+    degraded_.clear();
     controller_.use_three_drives(-1);
   }
   state_ = CoreState::disabled;
