@@ -18,6 +18,7 @@ add_library(archi_core STATIC
   core_degraded.cpp
   degraded_stop.cpp
   degraded_stop_state.cpp
+  homing_sequence.cpp
   loop_runner.cpp
   loop_statistics.cpp
   plan_exchange.cpp

@@ -22,6 +22,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       jog_(settings.jog),
       supervisor_(config_, settings_),
       client_watch_(shared, log, settings.console_timeout),
+      homing_(settings.start_homed),
       publisher_(shared.core),
       replies_(shared.core, publisher_),
       plans_(planner, replies_, config_.control),
@@ -39,9 +40,6 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   hold_ = pose;
   copy_text(realtime_text_, "not real-time: set-up not done");
   copy_text(work_offsets_text_, "not kept: this core has no state file");
-  homed_ = settings_.start_homed;
-  copy_text(homing_text_, homed_ ? "no homing needed"
-                                 : "not homed: positions assumed at the park pose; run home");
 }
 
 void Core::set_realtime(const RealtimeSetup& setup) {
@@ -262,7 +260,7 @@ Setpoint Core::advance_trajectory(double dt) {
     state_ = CoreState::enabled;
     if (tr.program) end_program_run();
     log(tr.program ? "program done" : "move done");
-    if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
+    if (homing_.step() == Homing::to_safe_pose) end_homing("homed, at the safe pose");
   }
   hold_at(s.pose);
   publisher_.status_changed();
@@ -299,37 +297,26 @@ void Core::hold_at(const Pose& pose) {
 // ------------------------------------------------------------------ homing ---
 
 void Core::end_homing(std::string_view text) {
-  homing_ = Homing::idle;
-  copy_text(homing_text_, text);
+  homing_.end(text);
   log(text);
   publisher_.status_changed();
 }
 
 void Core::advance_homing() {
   const HomingSettings& h = config_.homing;
-  switch (homing_) {
+  switch (homing_.step()) {
     case Homing::idle:
     case Homing::to_safe_pose:
       return;
     case Homing::seeking: {
       jog_lease_end_ = now_ + 1.0;  // the core renews its own search
-      if (home_.observe(readout_, raw_position_)) {
-        jog_.stop();
-        homing_ = Homing::settling;
-        copy_text(homing_text_, "homing: all references found, settling");
-        publisher_.status_changed();
-        return;
-      }
-      Text t;
-      if (jog_at_boundary_ || std::abs(step_.measured.x() - homing_start_x_) > h.travel) {
-        t << "homing failed: no home reference on drive(s)";
-        home_.name_missing(t);
-        t << " within ";
-        t.fixed(jog_at_boundary_ ? std::abs(step_.measured.x() - homing_start_x_) : h.travel, 3)
-            << " m of travel" << (jog_at_boundary_ ? " (workspace boundary)" : "") << "; not homed";
-        jog_.stop();
-        end_homing(t.view());
-      }
+      const bool found = home_.observe(readout_, raw_position_);
+      const HomingSequence::Seek seek =
+          homing_.seek(found, step_.measured.x(), jog_at_boundary_, h.travel, home_);
+      if (seek == HomingSequence::Seek::searching) return;
+      jog_.stop();
+      if (seek == HomingSequence::Seek::failed) log(homing_.text());
+      publisher_.status_changed();
       return;
     }
     case Homing::settling: {
@@ -348,7 +335,7 @@ void Core::advance_homing() {
             "homing.switch_position_m)");
         return;
       }
-      homed_ = true;
+      homing_.referenced();
       controller_.reset(*pose);
       step_.measured = *pose;
       step_.pose_valid = true;
@@ -369,9 +356,8 @@ void Core::advance_homing() {
       for (int i = 0; i < kDrives; ++i)
         t.fixed(home_.correction()[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
       if (plans_.submit(r, asked_now())) {
-        homing_ = Homing::to_safe_pose;
         t << "to the safe pose";
-        copy_text(homing_text_, t.view());
+        homing_.to_safe_pose(t.view());
         log(t.view());
         publisher_.status_changed();
       } else {
@@ -423,9 +409,9 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
     copy_text(fault_text_, text);
   }
   cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
-  if (homing_ != Homing::idle)
-    end_homing(homed_ ? "homed; the move to the safe pose was stopped"
-                      : "homing stopped: not homed");
+  if (homing_.active())
+    end_homing(homing_.homed() ? "homed; the move to the safe pose was stopped"
+                               : "homing stopped: not homed");
   publisher_.status_changed();
   switch (state_) {
     case CoreState::disabled:
@@ -480,9 +466,9 @@ void Core::latch(FaultCode fault, std::string_view text) {
   }
   log(text);
   cancel_plan("cancelled: a fault cut the drives");
-  if (homing_ != Homing::idle)
-    end_homing(homed_ ? "homed; a fault stopped the move to the safe pose"
-                      : "homing stopped by a fault: not homed");
+  if (homing_.active())
+    end_homing(homing_.homed() ? "homed; a fault stopped the move to the safe pose"
+                               : "homing stopped by a fault: not homed");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::fault;
@@ -563,9 +549,7 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.client_pid = client_watch_.pid();
   st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;
-  st.homed = homed_;
-  st.homing = static_cast<std::uint8_t>(homing_);
-  std::memcpy(st.homing_text, homing_text_, sizeof st.homing_text);
+  homing_.fill_status(st);
   st.work_offsets = work_offsets_;
   st.spindle_on = spindle_on_;
   st.spindle_rpm = spindle_rpm_;

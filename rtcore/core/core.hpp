@@ -10,10 +10,10 @@
 // console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
 // (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
 // plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
-// homing search has found), ProgramQueue (the program's segments, loaded, checked and
-// streamed, and its state), DegradedStopState (the drive a degraded stop runs without, its
-// ramp, its texts). Core orchestrates them and keeps the states, stops and what each admitted
-// command does.
+// homing search has found), HomingSequence (the homing's step, homed or not), ProgramQueue (the
+// program's segments, loaded, checked and streamed, and its state), DegradedStopState (the drive a
+// degraded stop runs without, its ramp, its texts). Core orchestrates them and keeps the states,
+// stops and what each admitted command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -38,6 +38,7 @@
 #include "degraded_stop_state.hpp"
 #include "fixed_text.hpp"
 #include "home_references.hpp"
+#include "homing_sequence.hpp"
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
 #include "plan_exchange.hpp"
@@ -245,13 +246,10 @@ class Core {
   bool single_block_ = false;
 
   // Homing: positions are home_.corrected(raw).
-  enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
-  bool homed_ = true;
-  Homing homing_ = Homing::idle;
+  using Homing = HomingSequence::Step;
+  HomingSequence homing_;  ///< the sequence's step, homed or not, its status line
   DrivePositions raw_position_ = DrivePositions::Zero();  ///< this tick's, as the backend read it
   HomeReferences home_;  ///< the references found, the correction from raw positions
-  double homing_start_x_ = 0.0;
-  char homing_text_[kTextCapacity] = {};
 
   DegradedStopState degraded_;  ///< the drive a degraded stop runs without, its ramp, its travel
 

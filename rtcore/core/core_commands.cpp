@@ -37,8 +37,8 @@ MachineView Core::machine_view() const {
   m.fault = fault_;
   m.shutting_down = shutting_down_;
   m.client_version = client_watch_.version();
-  m.homed = homed_;
-  m.homing = homing_ != Homing::idle;
+  m.homed = homing_.homed();
+  m.homing = homing_.active();
   m.plan_pending = plans_.pending();
   m.at_rest = supervisor_.at_rest();
   m.drives_ok = readout_.ok;
@@ -144,9 +144,9 @@ void Core::on_enable(const Command& c) {
 }
 
 void Core::on_disable(const Command& c) {
-  if (homing_ != Homing::idle)
-    end_homing(homed_ ? "homed; drives disabled before the safe pose"
-                      : "homing stopped: drives disabled; not homed");
+  if (homing_.active())
+    end_homing(homing_.homed() ? "homed; drives disabled before the safe pose"
+                               : "homing stopped: drives disabled; not homed");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::disabled;
@@ -196,20 +196,15 @@ void Core::on_home(const Command& c) {
   // All four drives at one speed along −x: a pure translation of the nacelle, whatever the
   // (still unknown) pose, so y and θ do not change while the references are searched.
   const double speed = config_.homing.speed;
-  homed_ = false;
   home_.clear();
-  homing_start_x_ = step_.measured.x();
   jog_.reset(hold_);
   state_ = CoreState::jogging;
   source_ = Source::jog;
   jog_at_boundary_ = false;
   jog_.command(PoseRate(-speed, 0.0, 0.0));
   jog_lease_end_ = now_ + 1.0;
-  homing_ = Homing::seeking;
   Text t;
-  t << "homing: all drives toward -x at ";
-  t.fixed(speed * 1000.0, 1) << " mm/s until the home references";
-  copy_text(homing_text_, t.view());
+  homing_.start(step_.measured.x(), speed, t);
   log(t.view());
   publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, t.view());
@@ -304,7 +299,7 @@ void Core::take_plan_results() {
     return;
   }
   if (!r->ok) {
-    if (homing_ == Homing::to_safe_pose) {
+    if (homing_.step() == Homing::to_safe_pose) {
       Text h;
       h << "homed; the move to the safe pose was refused: " << text_of(r->text);
       end_homing(h.view());
@@ -313,7 +308,7 @@ void Core::take_plan_results() {
     return;
   }
   if (!same_context) {
-    if (homing_ == Homing::to_safe_pose)
+    if (homing_.step() == Homing::to_safe_pose)
       end_homing("homed; the context changed before the move to the safe pose");
     describe_change(asked.context, context(), t);
     t << " while the move was being checked: send it again";
@@ -321,7 +316,7 @@ void Core::take_plan_results() {
     return;
   }
   if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != asked.from) {
-    if (homing_ == Homing::to_safe_pose)
+    if (homing_.step() == Homing::to_safe_pose)
       end_homing("homed; the machine changed state before the move to the safe pose");
     plans_.answer(false, RejectReason::wrong_state,
                   "the machine changed state while the move was being checked; send it again");

@@ -11,13 +11,9 @@ namespace archi {
 
 void Core::watch_drives(double dt) {
   const DriveReadout& in = readout_;
-  if (in.encoder_lost != 0 && homed_) {
+  if (in.encoder_lost != 0 && homing_.homed()) {
     // Whatever that counter reads when it comes back, it missed the motion meanwhile.
-    homed_ = false;
-    Text t;
-    t << "not homed: the encoder of drive " << (std::countr_zero(unsigned{in.encoder_lost}) + 1)
-      << " was lost; run home";
-    copy_text(homing_text_, t.view());
+    homing_.encoder_lost(std::countr_zero(unsigned{in.encoder_lost}));
     publisher_.status_changed();
   }
   if (in.ok || !drives_enabled_) return;
