@@ -17,10 +17,13 @@ add_library(archi_core STATIC
   core_commands.cpp
   core_degraded.cpp
   degraded_stop.cpp
+  degraded_stop_state.cpp
+  homing_sequence.cpp
   loop_runner.cpp
   loop_statistics.cpp
   plan_exchange.cpp
   planner.cpp
+  program_queue.cpp
   realtime.cpp
   supervisor.cpp
   trajectory_follower.cpp

@@ -22,6 +22,7 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       jog_(settings.jog),
       supervisor_(config_, settings_),
       client_watch_(shared, log, settings.console_timeout),
+      homing_(settings.start_homed),
       publisher_(shared.core),
       replies_(shared.core, publisher_),
       plans_(planner, replies_, config_.control),
@@ -39,9 +40,6 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   hold_ = pose;
   copy_text(realtime_text_, "not real-time: set-up not done");
   copy_text(work_offsets_text_, "not kept: this core has no state file");
-  homed_ = settings_.start_homed;
-  copy_text(homing_text_, homed_ ? "no homing needed"
-                                 : "not homed: positions assumed at the park pose; run home");
 }
 
 void Core::set_realtime(const RealtimeSetup& setup) {
@@ -199,45 +197,23 @@ Setpoint Core::advance_jog(double dt) {
 }
 
 void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
-  trajectory_ = TrajectoryFollower(segments, count, program, feed_limit,
-                                   std::min(feed_override_, feed_limit), program && program_more_);
+  trajectory_ =
+      TrajectoryFollower(segments, count, program, feed_limit, std::min(feed_override_, feed_limit),
+                         program && program_.more());
 }
 
-void Core::extend_program(int checked, double feed_limit, bool more) {
+void Core::extend_program(double feed_limit, bool more) {
   TrajectoryFollower& tr = trajectory_;
-  const bool running =
-      source_ == Source::trajectory && tr.program &&
-      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused);
-  program_feed_limit_ = std::min(program_feed_limit_, feed_limit);
-  program_checked_ = checked;
-  program_more_ = more;
-  if (running && tr.extend(checked, feed_limit, more, feed_override_)) {
-    if (state_ == CoreState::moving && program_state_ == ProgramState::running)
+  const bool running = source_ == Source::trajectory && tr.program && program_.under_way();
+  if (running && tr.extend(program_.checked(), feed_limit, more, feed_override_)) {
+    if (state_ == CoreState::moving && program_.state() == ProgramState::running)
       tr.feed_target = granted_feed();
     log("program queue refilled: resuming");
   }
 }
 
 void Core::end_program_run() {
-  if (program_state_ != ProgramState::running && program_state_ != ProgramState::paused) return;
-  // A program that streamed no longer has its first segments, or not yet its last ones.
-  const bool whole = program_count_ <= static_cast<int>(kProgramCapacity) && !program_more_ &&
-                     program_checked_ == program_count_;
-  program_state_ = whole ? ProgramState::ready : ProgramState::empty;
-  if (!whole) {
-    program_count_ = program_checked_ = 0;
-    program_more_ = false;
-    log("the streamed program is unloaded: load it again to run it again");
-  }
-}
-
-int Core::oldest_kept_segment() const {
-  const bool running =
-      (program_state_ == ProgramState::running || program_state_ == ProgramState::paused) &&
-      source_ == Source::trajectory && trajectory_.program;
-  int oldest = running ? trajectory_.index : 0;
-  if (plans_.pending()) oldest = std::min(oldest, plans_.asked().first);
-  return oldest;
+  if (program_.run_ended()) log("the streamed program is unloaded: load it again to run it again");
 }
 
 // Single block: from feed f at a constant rate r the trajectory covers f²/(2r) before it rests,
@@ -247,26 +223,26 @@ int Core::oldest_kept_segment() const {
 // of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
   TrajectoryFollower& tr = trajectory_;
-  if (stop_reason_ == StopReason::degraded) return degraded_ramp_rate_;
+  if (stop_reason_ == StopReason::degraded) return degraded_.ramp_rate();
   const double rate = config_.control.feed_ramp_rate();
   if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
   bool ran_dry = false;
   const double starving = tr.starvation_ramp(dt, rate, ran_dry);
   if (ran_dry) {
-    ++starved_;
+    program_.ran_dry();
     publisher_.status_changed();
     log("program queue ran dry: holding at the end of the checked segments until more arrive");
   }
   const double f = tr.feed;
   if (!tr.block_stop) {
-    if (!single_block_ || !tr.program || program_state_ != ProgramState::running ||
+    if (!single_block_ || !tr.program || program_.state() != ProgramState::running ||
         tr.block_end >= tr.count || tr.block_end == tr.released_block_end ||
         tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
       return starving > 0.0 ? starving : rate;
     tr.block_stop = true;
     tr.stop_at = tr.block_end;
     tr.feed_target = 0.0;
-    program_state_ = ProgramState::paused;
+    program_.pause();
     publisher_.status_changed();
     log("single block: pausing at the end of its block");
   }
@@ -284,7 +260,7 @@ Setpoint Core::advance_trajectory(double dt) {
     state_ = CoreState::enabled;
     if (tr.program) end_program_run();
     log(tr.program ? "program done" : "move done");
-    if (homing_ == Homing::to_safe_pose) end_homing("homed, at the safe pose");
+    if (homing_.step() == Homing::to_safe_pose) end_homing("homed, at the safe pose");
   }
   hold_at(s.pose);
   publisher_.status_changed();
@@ -321,37 +297,26 @@ void Core::hold_at(const Pose& pose) {
 // ------------------------------------------------------------------ homing ---
 
 void Core::end_homing(std::string_view text) {
-  homing_ = Homing::idle;
-  copy_text(homing_text_, text);
+  homing_.end(text);
   log(text);
   publisher_.status_changed();
 }
 
 void Core::advance_homing() {
   const HomingSettings& h = config_.homing;
-  switch (homing_) {
+  switch (homing_.step()) {
     case Homing::idle:
     case Homing::to_safe_pose:
       return;
     case Homing::seeking: {
       jog_lease_end_ = now_ + 1.0;  // the core renews its own search
-      if (home_.observe(readout_, raw_position_)) {
-        jog_.stop();
-        homing_ = Homing::settling;
-        copy_text(homing_text_, "homing: all references found, settling");
-        publisher_.status_changed();
-        return;
-      }
-      Text t;
-      if (jog_at_boundary_ || std::abs(step_.measured.x() - homing_start_x_) > h.travel) {
-        t << "homing failed: no home reference on drive(s)";
-        home_.name_missing(t);
-        t << " within ";
-        t.fixed(jog_at_boundary_ ? std::abs(step_.measured.x() - homing_start_x_) : h.travel, 3)
-            << " m of travel" << (jog_at_boundary_ ? " (workspace boundary)" : "") << "; not homed";
-        jog_.stop();
-        end_homing(t.view());
-      }
+      const bool found = home_.observe(readout_, raw_position_);
+      const HomingSequence::Seek seek =
+          homing_.seek(found, step_.measured.x(), jog_at_boundary_, h.travel, home_);
+      if (seek == HomingSequence::Seek::searching) return;
+      jog_.stop();
+      if (seek == HomingSequence::Seek::failed) log(homing_.text());
+      publisher_.status_changed();
       return;
     }
     case Homing::settling: {
@@ -370,7 +335,7 @@ void Core::advance_homing() {
             "homing.switch_position_m)");
         return;
       }
-      homed_ = true;
+      homing_.referenced();
       controller_.reset(*pose);
       step_.measured = *pose;
       step_.pose_valid = true;
@@ -391,9 +356,8 @@ void Core::advance_homing() {
       for (int i = 0; i < kDrives; ++i)
         t.fixed(home_.correction()[i] * 1000.0, 3) << (i < 3 ? ", " : " mm); ");
       if (plans_.submit(r, asked_now())) {
-        homing_ = Homing::to_safe_pose;
         t << "to the safe pose";
-        copy_text(homing_text_, t.view());
+        homing_.to_safe_pose(t.view());
         log(t.view());
         publisher_.status_changed();
       } else {
@@ -410,10 +374,11 @@ void Core::advance_homing() {
 void Core::supervise(const DriveReadout& in, double dt) {
   supervisor_.observe(in.position, step_, dt);
   if (stop_reason_ == StopReason::degraded && step_.pose_valid)
-    degraded_travel_ += std::hypot(step_.measured_velocity.x(), step_.measured_velocity.y()) * dt;
+    degraded_.add_travel(step_.measured_velocity, dt);
   if (drives_enabled_) {
     Text t;
-    if (const FaultCode f = supervisor_.check(in, step_, degraded_drive_, t); f != FaultCode::none)
+    if (const FaultCode f = supervisor_.check(in, step_, degraded_.drive(), t);
+        f != FaultCode::none)
       latch(f, t.view());
   }
 
@@ -444,9 +409,9 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
     copy_text(fault_text_, text);
   }
   cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
-  if (homing_ != Homing::idle)
-    end_homing(homed_ ? "homed; the move to the safe pose was stopped"
-                      : "homing stopped: not homed");
+  if (homing_.active())
+    end_homing(homing_.homed() ? "homed; the move to the safe pose was stopped"
+                               : "homing stopped: not homed");
   publisher_.status_changed();
   switch (state_) {
     case CoreState::disabled:
@@ -501,9 +466,9 @@ void Core::latch(FaultCode fault, std::string_view text) {
   }
   log(text);
   cancel_plan("cancelled: a fault cut the drives");
-  if (homing_ != Homing::idle)
-    end_homing(homed_ ? "homed; a fault stopped the move to the safe pose"
-                      : "homing stopped by a fault: not homed");
+  if (homing_.active())
+    end_homing(homing_.homed() ? "homed; a fault stopped the move to the safe pose"
+                               : "homing stopped by a fault: not homed");
   drives_enabled_ = false;
   drives_.set_enabled(false);
   state_ = CoreState::fault;
@@ -571,14 +536,9 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.single_block = single_block_;
   st.feed_limit = state_ == CoreState::moving && source_ == Source::trajectory
                       ? trajectory_.feed_limit
-                      : (program_state_ == ProgramState::ready ? program_feed_limit_ : 1.0);
+                      : (program_.state() == ProgramState::ready ? program_.feed_limit() : 1.0);
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
-  st.program = program_state_;
-  st.program_segments = program_count_;
-  st.program_more = program_more_;
-  st.program_checked = program_checked_;
-  st.program_starved = starved_;
-  st.program_capacity = static_cast<std::int32_t>(kProgramCapacity);
+  program_.fill_status(st);
   const bool running =
       source_ == Source::trajectory && trajectory_.program && trajectory_.index < trajectory_.count;
   st.program_segment = running ? trajectory_.running_segment() : -1;
@@ -589,9 +549,7 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.client_pid = client_watch_.pid();
   st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;
-  st.homed = homed_;
-  st.homing = static_cast<std::uint8_t>(homing_);
-  std::memcpy(st.homing_text, homing_text_, sizeof st.homing_text);
+  homing_.fill_status(st);
   st.work_offsets = work_offsets_;
   st.spindle_on = spindle_on_;
   st.spindle_rpm = spindle_rpm_;

@@ -10,8 +10,10 @@
 // console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
 // (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
 // plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
-// homing search has found). Core orchestrates them
-// and keeps the states, stops and what each admitted command does.
+// homing search has found), HomingSequence (the homing's step, homed or not), ProgramQueue (the
+// program's segments, loaded, checked and streamed, and its state), DegradedStopState (the drive a
+// degraded stop runs without, its ramp, its texts). Core orchestrates them and keeps the states,
+// stops and what each admitted command does.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -22,7 +24,6 @@
 // speed above the limit or a following error latches a fault. A loop stall with the drives
 // on, an e-stop, a lost console and a shutdown are controlled stops along the path, then
 // drives off (stop category 1).
-#include <array>
 #include <cstdint>
 
 #include "archi/config/machine_config.hpp"
@@ -34,12 +35,15 @@
 #include "command_gate.hpp"
 #include "command_replies.hpp"
 #include "core_settings.hpp"
+#include "degraded_stop_state.hpp"
 #include "fixed_text.hpp"
 #include "home_references.hpp"
+#include "homing_sequence.hpp"
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
 #include "plan_exchange.hpp"
 #include "planner.hpp"
+#include "program_queue.hpp"
 #include "publisher.hpp"
 #include "realtime.hpp"
 #include "segment_window.hpp"
@@ -158,14 +162,12 @@ class Core {
   Setpoint advance(double dt);
   /// Follows `count` checked segments from their start, at the granted feed. Real-time.
   void start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit);
-  /// A streamed batch passed its check: the program may go on to segment `checked` − 1, at
-  /// most at `feed_limit`, and `more` follow. Real-time.
-  void extend_program(int checked, double feed_limit, bool more);
-  /// A program's run ended (at its end, stopped, or a fault): it stays ready to run again if
-  /// the core still holds all of it, and is unloaded if it streamed. Real-time.
+  /// A streamed batch passed its check (program_ holds it): the program being followed may
+  /// go on to its last checked segment, at most at `feed_limit`, and `more` follow. Real-time.
+  void extend_program(double feed_limit, bool more);
+  /// A program's run ended (at its end, stopped, or a fault): program_ says whether it stays
+  /// ready; a streamed one is unloaded, which the log says. Real-time.
   void end_program_run();
-  /// The oldest segment the core must keep: slots before it may take new segments. Real-time.
-  [[nodiscard]] int oldest_kept_segment() const;
   /// The feed's ramp rate this tick (1/s): the checked one, or lower so that a single block
   /// stop ends where its block ends. Starts that stop when it is due. Real-time.
   double feed_ramp_rate(double dt);
@@ -177,12 +179,10 @@ class Core {
   /// Before the controller's step, so that this tick's forces already leave the failed drive
   /// out. Real-time.
   void watch_drives(double dt);
-  /// The degraded stop without drive `failed` (0..3), if the three others can bring the nacelle
-  /// to rest along its path (conditioned, within the force limit); otherwise false and `why`
-  /// says what stood in the way. Real-time.
-  bool begin_degraded_stop(int failed, double dt, Text& why);
-  /// "drive 2 amplifier fault (bits 2)": what failed. Real-time.
-  void describe_drive_failure(const DriveReadout& in, Text& t) const;
+  /// The degraded stop without drive `failed` (0..3), `what` having failed, if the three
+  /// others can bring the nacelle to rest along its path (conditioned, within the force
+  /// limit); otherwise false and `why` says what stood in the way. Real-time.
+  bool begin_degraded_stop(int failed, std::string_view what, double dt, Text& why);
   /// The latched text once the degraded stop is over (at rest, or cut at the stop timeout).
   void end_degraded_stop(bool rested);
   /// A controlled stop for `reason`: estop latches its fault, program_stop ends holding,
@@ -241,35 +241,17 @@ class Core {
   TrajectoryFollower trajectory_;  ///< the move or program being followed
   std::uint64_t motion_ = 0;       ///< counts the moves and programs started: which one runs
   Segment move_segment_;
-  // The program: a ring of kProgramCapacity segments (SegmentWindow). A program longer than
-  // the ring streams: it is committed in batches, each checked against the end of the one
-  // before, while the running segment frees the slots behind it.
-  std::array<Segment, kProgramCapacity> program_{};
-  int program_count_ = 0;      ///< segments received since program_begin
-  int program_checked_ = 0;    ///< of these, checked (the rest is the batch being loaded)
-  bool program_more_ = false;  ///< the last commit said more segments follow
-  std::uint32_t starved_ = 0;  ///< times a streamed program ran dry (since it started)
-  ProgramState program_state_ = ProgramState::empty;
-  double program_motion_ = 0.0;    ///< s: the durations of the batch being loaded, added up
-  MotionContext program_context_;  ///< what the committed program was checked in
+  ProgramQueue program_;  ///< the program's segments, what is checked, its state
   double feed_override_ = 1.0;
   bool single_block_ = false;
-  double program_feed_limit_ = 1.0;  ///< the ready program's PlanResult::feed_limit
 
   // Homing: positions are home_.corrected(raw).
-  enum class Homing : std::uint8_t { idle = 0, seeking = 1, settling = 2, to_safe_pose = 3 };
-  bool homed_ = true;
-  Homing homing_ = Homing::idle;
+  using Homing = HomingSequence::Step;
+  HomingSequence homing_;  ///< the sequence's step, homed or not, its status line
   DrivePositions raw_position_ = DrivePositions::Zero();  ///< this tick's, as the backend read it
   HomeReferences home_;  ///< the references found, the correction from raw positions
-  double homing_start_x_ = 0.0;
-  char homing_text_[kTextCapacity] = {};
 
-  // Degraded stop: the drive it runs without (−1: none), its feed ramp, how far it has come.
-  int degraded_drive_ = -1;
-  double degraded_ramp_rate_ = 0.0;         ///< 1/s
-  double degraded_travel_ = 0.0;            ///< m of the nacelle since the fault
-  char degraded_text_[kTextCapacity] = {};  ///< what failed, for the final text
+  DegradedStopState degraded_;  ///< the drive a degraded stop runs without, its ramp, its travel
 
   // Measurements.
   ControlStep step_;
