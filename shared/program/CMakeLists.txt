@@ -1,5 +1,5 @@
 archi_shared_library(program
   SOURCES program_error.cpp line_words.cpp parse_program.cpp load_program.cpp plan_program.cpp
           continuous_path.cpp corner_blend.cpp fastest_program.cpp plan_within_limits.cpp
-          run_from_line.cpp plan_in_windows.cpp
+          run_from_line.cpp plan_in_windows.cpp planned_segments.cpp
   PUBLIC archi_motion archi_protocol)

@@ -5,8 +5,7 @@ archi_add_test(archi_program_tests
           corner_blend_test.cpp plan_in_windows_test.cpp
   LIBS archi_program archi_model archi_motion)
 
-# archi-ctl run's planning thread, alone.
+# The planning thread of archi-ctl run and the console, alone.
 archi_add_test(archi_planned_segments_test
-  SOURCES planned_segments_test.cpp ${PROJECT_SOURCE_DIR}/app/ctl/planned_segments.cpp
+  SOURCES planned_segments_test.cpp
   LIBS archi_program archi_protocol LABEL threads)
-target_include_directories(archi_planned_segments_test PRIVATE ${PROJECT_SOURCE_DIR}/app/ctl)

@@ -1,8 +1,9 @@
-// archi-ctl run's planning thread (app/ctl/planned_segments.hpp) against the whole program
-// planned at once: a consumer taking parts gets every segment in order, the whole program's;
-// the thread plans no further ahead than kPlannedAhead and one window, and waits there; and
-// the source can be dropped mid-program without waiting for the rest to be planned.
-#include "planned_segments.hpp"
+// The planning thread of archi-ctl run and the console (archi/program/planned_segments.hpp)
+// against the whole program planned at once: a consumer taking parts gets every segment in
+// order, the whole program's; the thread plans no further ahead than kPlannedAhead and one
+// window, and waits there; and the source can be dropped mid-program without waiting for the
+// rest to be planned.
+#include "archi/program/planned_segments.hpp"
 
 #include <gtest/gtest.h>
 
@@ -50,9 +51,9 @@ std::vector<Segment> whole(const Program& program) {
 TEST(PlannedSegments, APartTakerGetsTheWholeProgramsSegmentsAndThePlanningWaitsAhead) {
   const Program program = dense_contour(12);
   const std::vector<Segment> reference = whole(program);
-  ASSERT_GT(reference.size(), ctl::kPlannedAhead + 2 * kMostPerWindow);
+  ASSERT_GT(reference.size(), kPlannedAhead + 2 * kMostPerWindow);
   std::vector<Segment> seen;  // through the `sent` callback
-  ctl::PlannedSegments source(
+  PlannedSegments source(
       WindowedPlanner(blocks_of(program), kHome, {}, std::nullopt, kWindows), reference.size(),
       [&](std::span<const Segment> part) { seen.insert(seen.end(), part.begin(), part.end()); });
   EXPECT_EQ(source.size(), reference.size());
@@ -61,7 +62,7 @@ TEST(PlannedSegments, APartTakerGetsTheWholeProgramsSegmentsAndThePlanningWaitsA
   ASSERT_TRUE([&] {
     const auto end = std::chrono::steady_clock::now() + 30s;
     while (std::chrono::steady_clock::now() < end) {
-      if ((ahead = source.ready(0)) >= ctl::kPlannedAhead) return true;
+      if ((ahead = source.ready(0)) >= kPlannedAhead) return true;
       std::this_thread::sleep_for(5ms);
     }
     return false;
@@ -69,7 +70,7 @@ TEST(PlannedSegments, APartTakerGetsTheWholeProgramsSegmentsAndThePlanningWaitsA
        << ahead << " ahead in 30 s";
   std::this_thread::sleep_for(200ms);
   EXPECT_EQ(source.ready(0), ahead) << "the planning went on with nothing taken";
-  EXPECT_LT(ahead, ctl::kPlannedAhead + kMostPerWindow);
+  EXPECT_LT(ahead, kPlannedAhead + kMostPerWindow);
   EXPECT_EQ(source.ready(1), 0u) << "ready from a segment that is not the next";
   EXPECT_TRUE(source.take(1, 10).empty()) << "a part taken out of order";
 
@@ -82,7 +83,7 @@ TEST(PlannedSegments, APartTakerGetsTheWholeProgramsSegmentsAndThePlanningWaitsA
     most_ahead = std::max(most_ahead, source.ready(taken.size()));
   }
   EXPECT_FALSE(source.error().has_value());
-  EXPECT_LT(most_ahead, ctl::kPlannedAhead + kMostPerWindow);
+  EXPECT_LT(most_ahead, kPlannedAhead + kMostPerWindow);
   ASSERT_EQ(taken.size(), reference.size());
   ASSERT_EQ(seen.size(), taken.size());
   for (std::size_t k = 0; k < taken.size(); ++k) {
@@ -103,8 +104,8 @@ TEST(PlannedSegments, DroppedMidProgramItStopsPlanning) {
   const Program program = dense_contour(12);
   const auto started = std::chrono::steady_clock::now();
   {
-    ctl::PlannedSegments source(
-        WindowedPlanner(blocks_of(program), kHome, {}, std::nullopt, kWindows), 20000, nullptr);
+    PlannedSegments source(WindowedPlanner(blocks_of(program), kHome, {}, std::nullopt, kWindows),
+                           20000, nullptr);
     ASSERT_EQ(source.take(0, 100).size(), 100u);
   }  // joins the planning thread: no hang, whatever it was doing
   std::cout << "[measured] dropped after one part: "

@@ -1,8 +1,9 @@
-#include "planned_segments.hpp"
+#include "archi/program/planned_segments.hpp"
 
+#include <algorithm>
 #include <utility>
 
-namespace archi::ctl {
+namespace archi {
 
 PlannedSegments::PlannedSegments(WindowedPlanner planner, std::size_t total,
                                  std::function<void(std::span<const Segment>)> sent)
@@ -62,4 +63,4 @@ std::optional<ProgramError> PlannedSegments::error() const {
   return error_;
 }
 
-}  // namespace archi::ctl
+}  // namespace archi

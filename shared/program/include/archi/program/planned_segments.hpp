@@ -1,9 +1,10 @@
 #pragma once
-// archi-ctl run: a program's segments planned in windows (plan_in_windows.hpp) on a thread of
-// their own while it runs, at most kPlannedAhead segments ahead of those sent: the client's
-// memory stays bounded whatever the program's length, and planning never holds up its
-// heartbeat. The program was planned once before it started (its length, time and end are
-// known, its errors refused before anything moved); this is the same planning again.
+// A program's segments planned in windows (plan_in_windows.hpp) on a thread of their own while
+// it runs, at most kPlannedAhead segments ahead of those sent: the client's memory stays
+// bounded whatever the program's length, and planning never holds up its heartbeat (archi-ctl
+// run, the console's Program tab). The program was planned once before it started (its
+// length, time and end are known, its errors refused before anything moved); this is the same
+// planning again.
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -16,7 +17,7 @@
 #include "archi/program/plan_in_windows.hpp"
 #include "archi/protocol/program_feed.hpp"
 
-namespace archi::ctl {
+namespace archi {
 
 /// Segments planned and not yet sent, at most: two of the core's queues.
 inline constexpr std::size_t kPlannedAhead = 2 * kProgramCapacity;
@@ -54,4 +55,4 @@ class PlannedSegments final : public SegmentSource {
   std::thread thread_;
 };
 
-}  // namespace archi::ctl
+}  // namespace archi
