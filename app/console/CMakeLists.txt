@@ -12,6 +12,8 @@ add_library(archi_console_ui STATIC
   workspace_map.cpp
   feed_limits.cpp
   feed_along_path.cpp
+  backplot_path.cpp
+  checked_program.cpp
   program_feed_limits.cpp
   path_margins.cpp
   program_feed_plot.cpp

@@ -27,6 +27,14 @@ class ColumnExtremes {
 
   bool open() const { return open_; }
 
+  /// Adds the kept points of `later`, a column whose points all come after this one's.
+  void merge(const ColumnExtremes& later) {
+    if (!later.open_) return;
+    for (const Point& p : {later.first_, later.low_, later.high_, later.last_})
+      add(p.order, p.x, p.y);
+    last_ = later.last_;
+  }
+
   /// Gives the column's kept points to `emit(x, y)`, in their order and each once, and closes
   /// the column. Nothing if it is closed.
   template <class Emit>

@@ -5,8 +5,10 @@
 // will run (|velocity| of C of the planned setpoint). Where the second is below the first, the
 // machine slows: a corner, an exact stop, a drive limit. Moves that only turn (and dwells) have
 // no length here. Reduced for drawing to at most four points per column (first, smallest,
-// largest, last: column_extremes.hpp), so 10⁵ segments draw as fast as ten.
-#include <functional>
+// largest, last: column_extremes.hpp), so 10⁵ segments draw as fast as ten; reduced as the
+// segments come, a part at a time, so that a program of any length takes memory bounded by
+// the columns, not by its segments.
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -33,6 +35,30 @@ struct FeedAlongPath {
 
 /// Columns the curves are reduced over: about the plot's width in pixels at most.
 inline constexpr int kFeedColumns = 1200;
+
+/// The feeds along segments given one at a time in path order (a program planned in windows):
+/// sampled as feed_along_path() samples, over columns that widen as the path grows.
+class FeedAlongPathReducer {
+ public:
+  explicit FeedAlongPathReducer(int columns = kFeedColumns);
+  ~FeedAlongPathReducer();
+  FeedAlongPathReducer(FeedAlongPathReducer&&) noexcept = default;
+  FeedAlongPathReducer& operator=(FeedAlongPathReducer&&) noexcept = default;
+
+  /// The next segment, and the feed its line programs (mm/min; nothing for a move).
+  void add(const Segment& segment, std::optional<double> programmed);
+  FeedAlongPath result() &&;
+
+ private:
+  struct Columns;
+  std::unique_ptr<Columns> columns_;
+  double length_mm_ = 0.0;
+  double step_feed_ = -1.0;  ///< the programmed step being drawn
+};
+
+/// mm/min that segment `s`'s line of `program` asks: F × override, the rapid speed on G0; 0 for
+/// none.
+double programmed_feed(const Segment& s, const Program& program, const ProgramPlanning& planning);
 
 /// The feeds along `segments` (planned from `program` with `planning`: their source lines
 /// name its blocks). Each segment is sampled at a few instants, more where it spans several

@@ -152,15 +152,32 @@ void MachineLink::send(const Command& command, QObject* context, ReplyHandler on
   enqueue(std::move(r));
 }
 
-void MachineLink::send_program(std::vector<Segment> segments, QObject* context,
-                               ReplyHandler on_reply) {
+MachineLink::Request MachineLink::program_load(QObject* context, ReplyHandler on_reply) {
   Request r;
   r.context = context;
   r.has_context = context != nullptr;
   r.kind = CommandKind::program_commit;
-  r.program = std::move(segments);
   r.on_reply = std::move(on_reply);
+  return r;
+}
+
+void MachineLink::send_program(std::vector<Segment> segments, QObject* context,
+                               ReplyHandler on_reply) {
+  Request r = program_load(context, std::move(on_reply));
+  r.program = std::move(segments);
   enqueue(std::move(r));
+}
+
+void MachineLink::send_program(std::function<std::unique_ptr<SegmentSource>()> source,
+                               QObject* context, ReplyHandler on_reply) {
+  Request r = program_load(context, std::move(on_reply));
+  r.source = std::move(source);
+  enqueue(std::move(r));
+}
+
+void MachineLink::end_feed() {
+  feed_.reset();
+  source_.reset();
 }
 
 void MachineLink::estop() {
@@ -198,20 +215,27 @@ CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, Request& 
   }
   try {
     if (r.kind == CommandKind::estop) {
-      feed_.reset();
+      end_feed();
       return client->estop();
     }
-    if (r.kind != CommandKind::program_commit || r.program.empty()) return client->send(r.command);
+    if (r.kind != CommandKind::program_commit || (r.program.empty() && !r.source))
+      return client->send(r.command);
     // The program stays with this thread while it streams; a new one replaces it.
-    feed_.reset();
-    streamed_ = std::move(r.program);
-    feed_ = std::make_unique<ProgramFeed>(streamed_);
+    end_feed();
+    if (r.source) {
+      source_ = r.source();
+      if (!source_) return refusal("the program could not be planned again: load it again");
+      feed_ = std::make_unique<ProgramFeed>(*source_);
+    } else {
+      streamed_ = std::move(r.program);
+      feed_ = std::make_unique<ProgramFeed>(streamed_);
+    }
     feed_generation_ = r.estop_generation;
     const CommandReply loaded = feed_->load(*client);
-    if (!loaded.accepted || feed_->complete()) feed_.reset();
+    if (!loaded.accepted || feed_->complete()) end_feed();
     return loaded;
   } catch (const ProtocolError& e) {
-    feed_.reset();
+    end_feed();
     if (!client->core_alive()) client.reset();
     return refusal(QString::fromStdString(e.what()));
   }
@@ -219,21 +243,21 @@ CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, Request& 
 
 void MachineLink::top_up(CoreClient& client) {
   if (feed_generation_ != estop_generation_.load(std::memory_order_acquire)) {
-    feed_.reset();  // an e-stop: the core stops the program; nothing more is sent
+    end_feed();  // an e-stop: the core stops the program; nothing more is sent
     return;
   }
   try {
     const std::optional<CommandReply> r = feed_->top_up(client, client.status());
     if (r && !r->accepted) {
-      feed_.reset();  // the program holds at the end of what the core checked
+      end_feed();  // the program holds at the end of what the core checked
       Request failed;
       failed.kind = CommandKind::program_commit;
       deliver(failed, *r);
       return;
     }
-    if (feed_->complete()) feed_.reset();
+    if (feed_->complete()) end_feed();
   } catch (const ProtocolError& e) {
-    feed_.reset();
+    end_feed();
     Request failed;
     failed.kind = CommandKind::program_commit;
     deliver(failed, refusal(QString("the program's next part was not sent: %1").arg(e.what())));
@@ -265,13 +289,13 @@ void MachineLink::command_loop() {
     queue_.pop_front();
     lock.unlock();
     const CommandReply reply = execute(client, r);
-    if (!client) feed_.reset();
+    if (!client) end_feed();
     pending_.fetch_sub(1, std::memory_order_acq_rel);
     deliver(r, reply);
     lock.lock();
   }
   lock.unlock();
-  feed_.reset();
+  end_feed();
   client.reset();  // releases the channel: a motion still running is stopped by the core
 }
 

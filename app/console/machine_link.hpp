@@ -70,6 +70,10 @@ class MachineLink : public QObject {
   /// comes through commandAnswered(program_commit, …). An e-stop abandons it.
   void send_program(std::vector<Segment> segments, QObject* context = nullptr,
                     ReplyHandler on_reply = {});
+  /// The same for the segments `source` makes, called on the command thread (a program planned
+  /// in windows while it runs: planned_segments.hpp); a null source is refused.
+  void send_program(std::function<std::unique_ptr<SegmentSource>()> source,
+                    QObject* context = nullptr, ReplyHandler on_reply = {});
   /// E-stop, whatever the command thread is doing: see the top of this file.
   void estop();
   /// E-stops since construction (a reply handler can tell whether one came in between).
@@ -88,13 +92,18 @@ class MachineLink : public QObject {
   struct Request {
     CommandKind kind = CommandKind::ping;
     Command command;
-    std::vector<Segment> program;  ///< for program_commit: the whole load
+    std::vector<Segment> program;  ///< for program_commit: the whole load, or
+    std::function<std::unique_ptr<SegmentSource>()> source;  ///< what makes its segments
     ReplyHandler on_reply;
     QPointer<QObject> context;
     bool has_context = false;
     std::uint64_t estop_generation = 0;
   };
+  /// A program load's request, its segments not yet in it.
+  static Request program_load(QObject* context, ReplyHandler on_reply);
   void go_down(const QString& why);
+  /// Command thread: nothing more of the program is sent.
+  void end_feed();
   /// Reads every telemetry sample published since the last read into batch_.
   void read_batch();
   static CommandReply refusal(const QString& why);
@@ -126,6 +135,7 @@ class MachineLink : public QObject {
 
   // Command thread only: the program being streamed, and the e-stop generation it began in.
   std::vector<Segment> streamed_;
+  std::unique_ptr<SegmentSource> source_;  ///< or what gives its segments
   std::unique_ptr<ProgramFeed> feed_;
   std::uint64_t feed_generation_ = 0;
   std::atomic<std::uint64_t> estop_generation_{0};

@@ -263,8 +263,8 @@ void MainWindow::estop() {
 
 void MainWindow::start_program() {
   const Pose from = from_wire(link_.status().setpoint);
-  const auto segments = program_->checked_plan(from);
-  if (!segments) {
+  const CheckedProgram* checked = program_->checked_plan(from);
+  if (checked == nullptr) {
     state_bar_->show_message(
         program_->checking()
             ? "the program is still being checked: Start again when it says Ready"
@@ -273,16 +273,24 @@ void MainWindow::start_program() {
     program_->set_start(from);
     return;
   }
-  run_program(*segments, program_->feed_override());
+  run_program(checked->to_run, program_->feed_override());
 }
 
-void MainWindow::run_program(const std::vector<Segment>& segments, double feed_override) {
-  const std::uint64_t estops = link_.estops();
-  link_.send_program(segments, this, [this, estops, feed_override](const CommandReply& loaded) {
+void MainWindow::run_program(std::vector<Segment> segments, double feed_override) {
+  link_.send_program(std::move(segments), this, start_when_loaded(feed_override));
+}
+
+void MainWindow::run_program(std::function<std::unique_ptr<SegmentSource>()> segments,
+                             double feed_override) {
+  link_.send_program(std::move(segments), this, start_when_loaded(feed_override));
+}
+
+std::function<void(const CommandReply&)> MainWindow::start_when_loaded(double feed_override) {
+  return [this, estops = link_.estops(), feed_override](const CommandReply& loaded) {
     if (!loaded.accepted || link_.estops() != estops) return;  // refused, or E-STOP since
     link_.send(Command::feed_override(feed_override));
     link_.send(Command::make(CommandKind::program_start));
-  });
+  };
 }
 
 bool MainWindow::run_comparison() {

@@ -5,11 +5,14 @@
 // MachineLink; losing the core greys every command out at once.
 #include <QElapsedTimer>
 #include <QMainWindow>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
 #include "archi/protocol/command.hpp"
+#include "archi/protocol/program_feed.hpp"
 #include "archi/trajectory/feed_constraints.hpp"
 #include "jog_controller.hpp"
 #include "sample_ring.hpp"
@@ -87,9 +90,11 @@ class MainWindow : public QMainWindow {
   /// The mechanism view previews what the shown tab would run: the move, or the program.
   void show_preview();
   void start_program();
-  /// Loads `segments` as the core's program and starts it at `feed_override` (the Program
-  /// tab's Start, the Move tab's fastest move): nothing starts after a refusal or an E-STOP.
-  void run_program(const std::vector<Segment>& segments, double feed_override);
+  /// Loads `segments` as the core's program and starts it at `feed_override` (the Move tab's
+  /// fastest move, the Program tab's Start): nothing starts after a refusal or an E-STOP.
+  void run_program(std::vector<Segment> segments, double feed_override);
+  void run_program(std::function<std::unique_ptr<SegmentSource>()> segments, double feed_override);
+  std::function<void(const CommandReply&)> start_when_loaded(double feed_override);
   void estop();
   void close_when_at_rest();
 

@@ -8,6 +8,7 @@
 #include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "archi/model/kinematics.hpp"
 #include "archi/trajectory/paper_move.hpp"
@@ -560,11 +561,8 @@ bool MechanismView::refresh_backplot(const QTransform& w) {
     draw_limit_legend(p, QPointF(34, height() - 44 - 18 * rows),
                       "within the workspace margin:", {{near_limit_color(), near}});
   }
-  if (plot_.refused_segment >= 0 &&
-      static_cast<std::size_t>(plot_.refused_segment) < plot_.segments.size()) {
-    draw_line_path(p, w,
-                   plot_.segments[static_cast<std::size_t>(plot_.refused_segment)].source_line,
-                   QPen(limit_color(), 3.0));
+  if (plot_.refused_line > 0) {
+    draw_line_path(p, w, plot_.refused_line, QPen(limit_color(), 3.0));
     const QPointF c = w.map(QPointF(plot_.refused_pose.x(), plot_.refused_pose.y()));
     p.setPen(QPen(limit_color(), 2.5));
     p.drawLine(c + QPointF(-7, -7), c + QPointF(7, 7));
@@ -715,8 +713,14 @@ void MechanismView::draw_limit_legend(
 
 void MechanismView::draw_line_path(QPainter& p, const QTransform& w, int line,
                                    const QPen& pen) const {
-  const auto first = std::lower_bound(plot_.segments.begin(), plot_.segments.end(), line,
-                                      [](const Segment& s, int l) { return s.source_line < l; });
+  const auto by_line = [](const Segment& s, int l) { return s.source_line < l; };
+  auto first = std::lower_bound(plot_.segments.begin(), plot_.segments.end(), line, by_line);
+  // Joined pieces: a line inside one is drawn as that piece.
+  if (plot_.tolerance_m > 0.0 && first != plot_.segments.begin() &&
+      (first == plot_.segments.end() || first->source_line != line)) {
+    line = std::prev(first)->source_line;
+    first = std::lower_bound(plot_.segments.begin(), first, line, by_line);
+  }
   QPainterPath path;
   for (auto it = first; it != plot_.segments.end() && it->source_line == line; ++it) {
     const auto k = static_cast<std::size_t>(it - plot_.segments.begin());

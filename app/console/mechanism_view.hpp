@@ -35,11 +35,14 @@ namespace archi::console {
 
 /// A loaded program as the backplot draws it.
 struct Backplot {
+  /// Its path in program order: its planned segments, or, for a long program, pieces that
+  /// join them (backplot_path.hpp), each with the first line it covers.
   std::vector<Segment> segments;
-  std::vector<bool> rapid;  ///< per segment: a G0 (drawn dashed)
-  /// The plan check refused the program here (−1: it did not): the segment is drawn red
+  std::vector<bool> rapid;   ///< per piece: a G0 (drawn dashed)
+  double tolerance_m = 0.0;  ///< how far the pieces may lie from the path (0: the segments)
+  /// The plan check refused the program on this line (0: it did not): the line is drawn red
   /// with a cross at `refused_pose`.
-  int refused_segment = -1;
+  int refused_line = 0;
   Pose refused_pose = Pose::Zero();
   /// At the time-optimal feed: what bounds the feed along the path. The part not yet run is
   /// then coloured by it (G0 still dashed), with the share of each limit in the legend; empty
@@ -93,7 +96,7 @@ class MechanismView : public QWidget {
   /// From status: the program line running (−1 none) and whether a program runs; the
   /// segments of the lines before it are drawn as run.
   void show_program_progress(int line, bool running);
-  /// Highlights the segments of program line `line` (≤ 0: none).
+  /// Highlights the segments of program line `line` (≤ 0: none), or the piece that holds it.
   void highlight_line(int line);
   int highlighted_line() const { return highlighted_line_; }
   /// Segments of the loaded program drawn as already run.

@@ -17,12 +17,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "archi/motion/plan_check.hpp"
-#include "archi/program/fastest_program.hpp"
-#include "archi/program/plan_program.hpp"
-#include "archi/program/plan_within_limits.hpp"
-#include "archi/program/run_from_line.hpp"
-#include "archi/trajectory/sample.hpp"
 #include "feed_limits.hpp"
 #include "live_text.hpp"
 #include "mechanism_view.hpp"
@@ -71,106 +65,7 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
   return r;
 }
 
-/// The planner's settings for `config` in the work coordinates of `offsets`.
-ProgramPlanning program_planning(const MachineConfig& config, const WorkOffsets& offsets) {
-  ProgramPlanning planning;
-  planning.path = config.path;
-  planning.work_offsets = offsets;
-  return planning;
-}
-
-/// What the check is for: the run alone (the comparison), or also the Program tab's drawing.
-enum class Drawn { no, yes };
-
-/// The program as it will run, checked: whole (`line` 0), or from `line` after its approach
-/// from `start`.
-ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
-                             const MachineConfig& config, const WorkOffsets& offsets, Drawn drawn,
-                             std::function<bool()> cancelled = {}) {
-  if (line <= 0) {
-    ProgramCheck c = plan_and_check(program, start, config, offsets, cancelled);
-    if (drawn == Drawn::yes && !(cancelled && cancelled()))
-      describe_feed(c, program, config, offsets);
-    return c;
-  }
-  const ProgramResult<ProgramFromLine> from = program_from_line(program, line, start, offsets);
-  if (!from) {
-    ProgramCheck c;
-    c.error = from.error();
-    return c;
-  }
-  ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled);
-  if (drawn == Drawn::yes && !(cancelled && cancelled()))
-    describe_feed(c, from->program, config, offsets);
-  // The approach carries the chosen line's number: that line's own segments are rapids only
-  // if it is a G0. The approach, when there is one, starts away from where it leads.
-  const bool approached =
-      !c.segments.empty() && (c.segments.front().start - from->line_start).norm() > 1e-9;
-  const Block* chosen = program.block_at(line);
-  const bool line_rapid = chosen && chosen->motion == Motion::rapid;
-  for (std::size_t k = 0; k < c.segments.size() && c.segments[k].source_line == line; ++k)
-    c.rapid[k] = (k == 0 && approached) || line_rapid;
-  return c;
-}
-
 }  // namespace
-
-ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            const WorkOffsets& offsets, std::function<bool()> cancelled) {
-  ProgramCheck c;
-  const ProgramPlanning planning = program_planning(config, offsets);
-  PlanCheckOptions options;
-  if (cancelled)
-    options.cancelled = [cancelled](std::string& why) {
-      why = "the check was cancelled: the program, its start or the strategy changed";
-      return cancelled();
-    };
-  // The feed as the configuration (or the Time-optimal checkbox) asks: as fast as the drives
-  // allow never above F, or F with the lines slowed where the drives need it.
-  PlannedProgram planned = ProgramError{};
-  if (config.path.feed_planning == FeedPlanning::time_optimal) {
-    const FastestProgram fastest =
-        fastest_program(program, start, planning, config.machine, config.control, options);
-    planned = fastest.planned;
-    c.verdict = fastest.verdict;
-    c.time_optimal = true;
-    c.runs = fastest.runs;
-  } else {
-    const LimitedPlan limited =
-        plan_within_limits(program, start, planning, config.machine, config.control, options);
-    planned = limited.planned;
-    c.verdict = limited.verdict;
-  }
-  if (!planned) {
-    c.error = planned.error();
-    return c;
-  }
-  c.segments = planned->segments;
-  c.duration_s = planned->duration();
-  // Which segments come from G0 lines (blocks are in line order).
-  c.rapid.resize(c.segments.size(), false);
-  for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    const Block* b = program.block_at(c.segments[k].source_line);
-    c.rapid[k] = b && b->motion == Motion::rapid;
-  }
-  if (!c.verdict.ok) {
-    const int line = c.verdict.segment >= 0
-                         ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line
-                         : 0;
-    c.error = ProgramError{line, 0, c.verdict.reason};
-    return c;
-  }
-  c.ok = true;
-  return c;
-}
-
-void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
-                   const WorkOffsets& offsets) {
-  check.feed = feed_along_path(program, check.segments, program_planning(config, offsets));
-  check.limits =
-      check.time_optimal ? program_feed_limits(program, check.runs) : ProgramFeedLimits{};
-  check.near = near_stretches(config.machine, config.near, check.segments);
-}
 
 ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     : QWidget(parent), config_(config), start_(kPaperMoveStart) {
@@ -293,7 +188,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
     show_feed();
     emit feedOverrideChanged(v / 100.0);
   });
-  connect(&watcher_, &QFutureWatcher<ProgramCheck>::finished, this, &ProgramPanel::on_checked);
+  connect(&watcher_, &QFutureWatcher<CheckedProgram>::finished, this, &ProgramPanel::on_checked);
   connect(load_timer_, &QTimer::timeout, this, &ProgramPanel::show_load_progress);
   connect(cancel_load_, &QPushButton::clicked, this, &ProgramPanel::cancel_loading);
   connect(&load_watcher_, &QFutureWatcher<LoadedProgram>::finished, this, [this] {
@@ -475,8 +370,8 @@ void ProgramPanel::start_check() {
   ++checks_run_;
   auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
               offsets = offsets_, wanted = wanted_generation_, mine = generation_] {
-    return check_from_line(*program, line, start, config, offsets, Drawn::yes,
-                           [wanted, mine] { return wanted->load() != mine; });
+    return check_program(program, line, start, config, offsets,
+                         [wanted, mine] { return wanted->load() != mine; });
   };
   watcher_.setFuture(QtConcurrent::run(std::move(job)));
 }
@@ -484,12 +379,12 @@ void ProgramPanel::start_check() {
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
   if (!parsed_) return {};
   return [program = parsed_, line = from_line_, start, config = config_, offsets = offsets_] {
-    return check_from_line(*program, line, start, config, offsets, Drawn::no);
+    return check_from_line(*program, line, start, config, offsets, false);
   };
 }
 
 void ProgramPanel::on_checked() {
-  ProgramCheck c = watcher_.result();
+  CheckedProgram c = watcher_.result();
   const std::uint64_t done = running_generation_;
   const Pose from = running_start_;
   const Inputs checked_inputs = running_inputs_;
@@ -501,29 +396,18 @@ void ProgramPanel::on_checked() {
       start_check();
     }
   }
-  if (done != generation_) return;  // the program, its start or the strategy changed since
-  if (c.segments.size() <= kRememberedSegments) {  // not cancelled: it is of generation_
+  if (done != generation_) return;          // the program, its start or the strategy changed since
+  if (c.segments <= kRememberedSegments) {  // not cancelled: it is of generation_
     remembered_.emplace_front(checked_inputs, c);
     if (remembered_.size() > 2) remembered_.pop_back();
   }
   show_checked(std::move(c), from);
 }
 
-void ProgramPanel::show_checked(ProgramCheck c, const Pose& from) {
+void ProgramPanel::show_checked(CheckedProgram c, const Pose& from) {
   checking_ = false;
-  {
-    Backplot plot;
-    plot.segments = c.segments;
-    plot.rapid = c.rapid;
-    if (!c.ok && c.verdict.segment >= 0) {
-      plot.refused_segment = c.verdict.segment;
-      plot.refused_pose = c.verdict.pose;
-    }
-    plot.limits = c.limits;
-    plot.near = c.near;
-    emit backplotChanged(plot);
-  }
-  feed_plot_->show_feed(c.feed, c.time_optimal, c.limits);
+  emit backplotChanged(c.backplot);
+  feed_plot_->show_feed(c.feed, c.time_optimal, c.backplot.limits);
   if (!c.ok) {
     show_error(c.error);
     emit checked();
@@ -531,19 +415,20 @@ void ProgramPanel::show_checked(ProgramCheck c, const Pose& from) {
   }
   view_->show_error(0, 0);
   error_.clear();
-  const NearStretch* near = nearest(c.near);
+  const NearStretch* near = nearest(c.backplot.near);
   show_ok(QString("Ready%1: %2 segments, %3 s%7 from %4; peak drive speed %5 m/s, force %6 N "
                   "(predicted)%8%9.")
               .arg(from_line_text())
-              .arg(c.segments.size())
+              .arg(c.segments)
               .arg(c.duration_s, 0, 'f', 2)
               .arg(qt_text(describe_pose(from)))
               .arg(c.verdict.peak_drive_speed, 0, 'f', 2)
               .arg(c.verdict.peak_drive_force, 0, 'f', 0)
               .arg(c.time_optimal ? " at the time-optimal feed" : "")
-              .arg(c.limits.empty()
+              .arg(c.backplot.limits.empty()
                        ? QString()
-                       : "; the feed is " + describe_limit_shares(length_limit_shares(c.limits)))
+                       : "; the feed is " +
+                             describe_limit_shares(length_limit_shares(c.backplot.limits)))
               .arg(near ? QString("; within the workspace margin at line %1: %2")
                               .arg(near->line)
                               .arg(near->what)
@@ -554,10 +439,10 @@ void ProgramPanel::show_checked(ProgramCheck c, const Pose& from) {
   emit checked();
 }
 
-std::optional<std::vector<Segment>> ProgramPanel::checked_plan(const Pose& start) const {
+const CheckedProgram* ProgramPanel::checked_plan(const Pose& start) const {
   if (!checked_ || checking_ || (start - checked_start_).cwiseAbs().maxCoeff() >= 1e-7)
-    return std::nullopt;
-  return checked_->segments;
+    return nullptr;
+  return &*checked_;
 }
 
 void ProgramPanel::set_start(const Pose& setpoint) {

@@ -4,8 +4,9 @@
 // Under the program, its programmed and planned feed along the path (program_feed_plot.hpp).
 // A large program (over kBackgroundBytes) is read and parsed in the background with its
 // progress shown and a Cancel button; planning and checking the whole motion always runs in
-// the background. A result is shown only if it still matches what is loaded, from where,
-// under which strategy; an outdated check is cancelled.
+// the background, and keeps only what is shown and how to run it (checked_program.hpp), in
+// memory bounded whatever the program's length. A result is shown only if it still matches what is
+// loaded, from where, under which strategy; an outdated check is cancelled.
 #include <QFutureWatcher>
 #include <QString>
 #include <QWidget>
@@ -18,15 +19,11 @@
 #include <vector>
 
 #include "archi/config/machine_config.hpp"
-#include "archi/motion/plan_check.hpp"
 #include "archi/program/parse_program.hpp"
 #include "archi/protocol/core_state.hpp"
 #include "archi/protocol/status.hpp"
 #include "archi/protocol/work_offsets.hpp"
-#include "archi/trajectory/segment.hpp"
-#include "feed_along_path.hpp"
-#include "path_margins.hpp"
-#include "program_feed_limits.hpp"
+#include "checked_program.hpp"
 
 class QCheckBox;
 class QLabel;
@@ -40,37 +37,7 @@ namespace archi::console {
 class LiveText;
 class ProgramFeedPlot;
 class ProgramView;
-struct Backplot;
 struct ProgramText;
-
-/// A program planned from a start pose and checked as the core will check it.
-struct ProgramCheck {
-  bool ok = false;
-  ProgramError error;             ///< when not ok: where and why
-  std::vector<Segment> segments;  ///< planned (also when the check refused them)
-  std::vector<bool> rapid;        ///< per segment: from a G0 line
-  double duration_s = 0.0;
-  PlanVerdict verdict;
-  bool time_optimal = false;      ///< planned at the time-optimal feed
-  std::vector<FeedRun> runs;      ///< then: the feed plans it was made from
-  FeedAlongPath feed;             ///< programmed and planned feed along the path (describe_feed)
-  ProgramFeedLimits limits;       ///< time-optimal: what binds along the path (describe_feed)
-  std::vector<NearStretch> near;  ///< where the path passes within the workspace margin (likewise)
-};
-
-/// Plans (with the configuration's [motion] path settings, at the time-optimal feed where its
-/// feed_planning says so, in the work coordinates of `offsets`) and checks (its machine,
-/// strategy and preload); pure, safe on any thread.
-/// `cancelled` (may be empty) is asked during the check; true ends it (the result is then not
-/// ok).
-ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
-
-/// Adds to `check` (of `program`, made by plan_and_check) what the Program tab draws of it: the
-/// feed along its path, at the time-optimal feed what bounds it where, and where the path
-/// passes within the configuration's margin of a workspace limit.
-void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
-                   const WorkOffsets& offsets = {});
 
 /// A program read and parsed (on any thread).
 struct LoadedProgram {
@@ -101,9 +68,10 @@ class ProgramPanel : public QWidget {
   /// Ends a background load; nothing stays loaded.
   void cancel_loading();
 
-  /// The loaded program's segments as checked from `start` under the current strategy, or
-  /// nothing when the check from there has not ended, or refused it.
-  std::optional<std::vector<Segment>> checked_plan(const Pose& start) const;
+  /// The loaded program as checked from `start` under the current strategy (its segments to
+  /// run: CheckedProgram::to_run), or null when the check from there has not ended, or refused
+  /// it.
+  const CheckedProgram* checked_plan(const Pose& start) const;
   /// A check of the loaded program from `start` to run on another thread (for the
   /// comparison), or nothing when no program is loaded.
   std::function<ProgramCheck()> planning_job(const Pose& start) const;
@@ -181,7 +149,7 @@ class ProgramPanel : public QWidget {
   void start_check();
   void on_checked();
   /// Shows the check of the loaded program from `from`.
-  void show_checked(ProgramCheck c, const Pose& from);
+  void show_checked(CheckedProgram c, const Pose& from);
   /// What a check's result depends on.
   struct Inputs {
     std::uint64_t program = 0;  ///< program_generation_
@@ -217,13 +185,13 @@ class ProgramPanel : public QWidget {
   std::uint64_t running_generation_ = 0;
   Pose running_start_;
   Inputs running_inputs_;
-  std::deque<std::pair<Inputs, ProgramCheck>> remembered_;  ///< the newest first, at most 2
+  std::deque<std::pair<Inputs, CheckedProgram>> remembered_;  ///< the newest first, at most 2
   std::uint64_t checks_run_ = 0;
   bool checking_ = false;
-  bool queued_ = false;                  ///< a newer check is wanted when the running one ends
-  std::optional<ProgramCheck> checked_;  ///< the current check's result, if it ended ok
+  bool queued_ = false;                    ///< a newer check is wanted when the running one ends
+  std::optional<CheckedProgram> checked_;  ///< the current check's result, if it ended ok
   Pose checked_start_;
-  QFutureWatcher<ProgramCheck> watcher_;
+  QFutureWatcher<CheckedProgram> watcher_;
   /// The generation the check should be of: a running check of another one is cancelled.
   std::shared_ptr<std::atomic<std::uint64_t>> wanted_generation_;
   QFutureWatcher<LoadedProgram> load_watcher_;

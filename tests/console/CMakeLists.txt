@@ -11,6 +11,7 @@ archi_test_headers(archi_console_test_headers
 
 archi_add_test(archi_console_unit_tests
   SOURCES decimation_test.cpp workspace_map_test.cpp live_plots_test.cpp path_margins_test.cpp
+          backplot_path_test.cpp
           repaint_test.cpp machine_readouts_test.cpp background_checks_test.cpp
   LIBS archi_console_ui
   PCH archi_console_test_headers

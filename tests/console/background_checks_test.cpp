@@ -58,9 +58,9 @@ TEST(BackgroundChecks, AProgramCheckOutdatedByANewProgramIsNeverShown) {
   ASSERT_TRUE(final.startsWith("Ready")) << final.toStdString();
   for (const QString& s : shown)
     EXPECT_TRUE(s.startsWith("Checking") || s == final) << "shown on the way: " << s.toStdString();
-  const auto plan = panel.checked_plan(kPaperMoveStart);
-  ASSERT_TRUE(plan.has_value());
-  EXPECT_LT(plan->size(), 100u) << "the two lines' plan, not the 600 lines'";
+  const CheckedProgram* plan = panel.checked_plan(kPaperMoveStart);
+  ASSERT_NE(plan, nullptr);
+  EXPECT_LT(plan->segments, 100u) << "the two lines' plan, not the 600 lines'";
 }
 
 }  // namespace

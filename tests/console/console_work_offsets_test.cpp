@@ -66,9 +66,9 @@ TEST_F(WorkOffsetConsole, ALoadedProgramIsCheckedAgainInTheNewWorkCoordinates) {
                            .arg(degrees(start.z()), 0, 'f', 3)
                            .arg(start.x() * 1000.0 + 50.0, 0, 'f', 3);
   ASSERT_TRUE(program->load_text(text, "offset.ngc"));
-  ASSERT_TRUE(wait_until([&] { return program->checked_plan(setpoint()).has_value(); }, 5000))
+  ASSERT_TRUE(wait_until([&] { return program->checked_plan(setpoint()) != nullptr; }, 5000))
       << program->error_text().toStdString();
-  const double end_before = program->checked_plan(setpoint())->back().end.x();
+  const double end_before = program->checked_plan(setpoint())->end.x();
 
   // G54 20 mm further along x: the same program ends 20 mm further.
   link_->send(Command::set_work_offset(1, Pose(0.02, 0.0, 0.0)));
@@ -76,7 +76,7 @@ TEST_F(WorkOffsetConsole, ALoadedProgramIsCheckedAgainInTheNewWorkCoordinates) {
   ASSERT_TRUE(wait_until(
       [&] {
         const auto plan = program->checked_plan(setpoint());
-        return plan && std::abs(plan->back().end.x() - end_before - 0.02) < 1e-9;
+        return plan && std::abs(plan->end.x() - end_before - 0.02) < 1e-9;
       },
       5000))
       << program->error_text().toStdString();

@@ -129,11 +129,18 @@ ProgramResult<PlannedPart> WindowedPlanner::plan_window(ProgramResult<PlannedPar
                           segments[first + static_cast<std::size_t>(verdict.segment) - shift],
                           segments, limits_->machine.limits, planning, from_line);
     if (slowed) continue;
+    // The peaks along the whole program: the largest of its windows'.
+    const double speed = std::max(verdict_.peak_drive_speed, verdict.peak_drive_speed);
+    const double force = std::max(verdict_.peak_drive_force, verdict.peak_drive_force);
+    const double ramp = std::max(verdict_.peak_ramp_force, verdict.peak_ramp_force);
     if (!verdict.ok && verdict_.ok) {
       if (verdict.segment >= 0)
         verdict.segment += static_cast<int>(committed_) - static_cast<int>(shift);
       verdict_ = std::move(verdict);
     }
+    verdict_.peak_drive_speed = speed;
+    verdict_.peak_drive_force = force;
+    verdict_.peak_ramp_force = ramp;
     break;
   }
   for (auto it = planning.line_feed_scale.lower_bound(from_line);

@@ -64,7 +64,8 @@ class WindowedPlanner {
   ProgramResult<std::span<const Segment>> next();
 
   bool done() const { return done_; }  ///< every block planned and committed
-  /// The plan check of the committed part so far: its first refusal, or ok.
+  /// The plan check of the committed part so far: its first refusal, or ok; its peaks are
+  /// those of every window checked.
   const PlanVerdict& verdict() const { return verdict_; }
   std::size_t committed() const { return committed_; }          ///< segments committed so far
   double duration() const { return duration_; }                 ///< s of them
