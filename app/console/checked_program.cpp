@@ -41,7 +41,7 @@ void describe_feed(ProgramCheck& check, const Program& program, const MachineCon
 }  // namespace
 
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            const WorkOffsets& offsets, std::function<bool()> cancelled) {
+                            const WorkOffsets& offsets, const std::function<bool()>& cancelled) {
   ProgramCheck c;
   const ProgramPlanning planning = program_planning(config, offsets);
   PlanCheckOptions options;
@@ -91,7 +91,7 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
 
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets, bool drawn,
-                             std::function<bool()> cancelled) {
+                             const std::function<bool()>& cancelled) {
   if (line <= 0) {
     ProgramCheck c = plan_and_check(program, start, config, offsets, cancelled);
     if (drawn && !(cancelled && cancelled())) describe_feed(c, program, config, offsets);
@@ -292,7 +292,7 @@ CheckedProgram check_whole(const Program& program, int line, const Pose& start,
 
 CheckedProgram check_program(std::shared_ptr<const Program> program, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets,
-                             std::function<bool()> cancelled) {
+                             const std::function<bool()>& cancelled) {
   if (config.path.feed_planning == FeedPlanning::time_optimal)
     return check_whole(*program, line, start, config, offsets, cancelled);
   return check_in_windows(std::move(program), line, start, config, offsets, cancelled);

@@ -50,7 +50,8 @@ struct ProgramCheck {
 /// `cancelled` (may be empty) is asked during the check; true ends it (the result is then not
 /// ok).
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            const WorkOffsets& offsets = {}, std::function<bool()> cancelled = {});
+                            const WorkOffsets& offsets = {},
+                            const std::function<bool()>& cancelled = {});
 
 /// The same from 1-based `line` on (run_from_line.hpp: a rapid approach from `start`, then that
 /// line and the rest); 0: the whole program. With `drawn`, also what the Program tab draws of
@@ -58,7 +59,7 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
 /// path passes within the configuration's margin of a workspace limit.
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets, bool drawn,
-                             std::function<bool()> cancelled = {});
+                             const std::function<bool()>& cancelled = {});
 
 /// A program checked for the Program tab, in memory bounded whatever its length (but for the
 /// segments kept to run at the time-optimal feed).
@@ -81,6 +82,6 @@ struct CheckedProgram {
 /// on any thread. `cancelled` (may be empty) is asked as it goes; true ends it (not ok).
 CheckedProgram check_program(std::shared_ptr<const Program> program, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets,
-                             std::function<bool()> cancelled = {});
+                             const std::function<bool()>& cancelled = {});
 
 }  // namespace archi::console
