@@ -38,6 +38,35 @@ void describe_feed(ProgramCheck& check, const Program& program, const MachineCon
   check.near = near_stretches(config.machine, config.near, check.segments);
 }
 
+/// Whether each planned segment, in order, comes from a G0 line. Run from a line, that line's
+/// own segments are rapids only if it is a G0, but the approach before them always is (it
+/// carries that line's number, and starts away from where it leads).
+class RapidSegments {
+ public:
+  RapidSegments(const Program& program, int line, const std::optional<Pose>& line_start)
+      : program_(program), line_(line), line_start_(line_start.value_or(Pose::Zero())) {
+    const Block* chosen = program.block_at(line);
+    line_rapid_ = chosen != nullptr && chosen->motion == Motion::rapid;
+  }
+
+  bool operator()(const Segment& s) {
+    const bool leading = leading_ && line_ > 0 && s.source_line == line_;
+    const bool first = first_;
+    leading_ = leading;
+    first_ = false;
+    if (leading) return (first && (s.start - line_start_).norm() > 1e-9) || line_rapid_;
+    const Block* b = program_.block_at(s.source_line);
+    return b != nullptr && b->motion == Motion::rapid;
+  }
+
+ private:
+  const Program& program_;
+  int line_;
+  Pose line_start_;
+  bool line_rapid_ = false;
+  bool leading_ = true, first_ = true;
+};
+
 }  // namespace
 
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
@@ -105,14 +134,8 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
   }
   ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled);
   if (drawn && !(cancelled && cancelled())) describe_feed(c, from->program, config, offsets);
-  // The approach carries the chosen line's number: that line's own segments are rapids only
-  // if it is a G0. The approach, when there is one, starts away from where it leads.
-  const bool approached =
-      !c.segments.empty() && (c.segments.front().start - from->line_start).norm() > 1e-9;
-  const Block* chosen = program.block_at(line);
-  const bool line_rapid = chosen && chosen->motion == Motion::rapid;
-  for (std::size_t k = 0; k < c.segments.size() && c.segments[k].source_line == line; ++k)
-    c.rapid[k] = (k == 0 && approached) || line_rapid;
+  RapidSegments rapid(program, line, from->line_start);
+  for (std::size_t k = 0; k < c.segments.size(); ++k) c.rapid[k] = rapid(c.segments[k]);
   return c;
 }
 
@@ -131,35 +154,6 @@ class HeldSegments final : public SegmentSource {
 
  private:
   std::shared_ptr<const std::vector<Segment>> segments_;
-};
-
-/// Whether each planned segment, in order, comes from a G0 line. Run from a line, that line's
-/// own segments are rapids only if it is a G0, but the approach before them always is (it
-/// carries that line's number, and starts away from where it leads).
-class RapidSegments {
- public:
-  RapidSegments(const Program& program, int line, const std::optional<Pose>& line_start)
-      : program_(program), line_(line), line_start_(line_start.value_or(Pose::Zero())) {
-    const Block* chosen = program.block_at(line);
-    line_rapid_ = chosen != nullptr && chosen->motion == Motion::rapid;
-  }
-
-  bool operator()(const Segment& s) {
-    const bool leading = leading_ && line_ > 0 && s.source_line == line_;
-    const bool first = first_;
-    leading_ = leading;
-    first_ = false;
-    if (leading) return (first && (s.start - line_start_).norm() > 1e-9) || line_rapid_;
-    const Block* b = program_.block_at(s.source_line);
-    return b != nullptr && b->motion == Motion::rapid;
-  }
-
- private:
-  const Program& program_;
-  int line_;
-  Pose line_start_;
-  bool line_rapid_ = false;
-  bool leading_ = true, first_ = true;
 };
 
 /// `program` (kept alive by the planner) from `line` on (0: all of it) planned in windows from
