@@ -1,18 +1,26 @@
 // A program of 10⁵ segments from the console's Program tab through a real core: more than the
 // core's queue of kProgramCapacity, so the console's command thread streams it while it runs.
-// It runs to its end without a hold; the queue readout shows the stream while it runs.
+// It runs to its end without a hold; the queue readout shows the stream while it runs. A
+// stream that comes too late holds the machine along the path, which the readout says and
+// counts, and goes on when the rest arrives.
 // The console's peak resident memory over the load, the check and the run of such a program
 // does not grow with its length beyond its text and its parsed lines.
 // Widgets are reached by their object names.
 #include <QPushButton>
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <span>
 #include <string>
 
+#include "archi/program/parse_program.hpp"
+#include "archi/protocol/command.hpp"
 #include "archi/trajectory/sample.hpp"
 #include "backplot_path.hpp"
+#include "checked_program.hpp"
 #include "console_widgets.hpp"
 #include "contour_program.hpp"
 #include "core_under_test.hpp"
@@ -51,13 +59,7 @@ TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   enable();
   window_->show_control_tab(MainWindow::ControlTab::program);
   ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
-  // Sixteen turns of a circle of 0.05 mm chords at 12 m/min, blended within 0.02 mm.
-  const auto turn = test::contour(50.0, 0.05, false);
-  std::vector<Eigen::Vector2d> points;
-  for (int k = 0; k < 16; ++k) points.insert(points.end(), turn.begin(), turn.end() - 1);
-  points.push_back(turn.back());
-  const std::string text = test::program_of(points, 12000.0, "G64 P0.02");
-  ASSERT_TRUE(panel->load_text(QString::fromStdString(text), "circles.ngc"));
+  ASSERT_TRUE(panel->load_text(QString::fromStdString(circles(16)), "circles.ngc"));
   ASSERT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, 60000))
       << panel->error_text().toStdString();
   panel->start_button()->click();
@@ -81,8 +83,73 @@ TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   EXPECT_GE(received, 100'000) << "all of it reached the core";
   EXPECT_LE(received_early, static_cast<std::int32_t>(kProgramCapacity) + 1024);
   const Eigen::Vector2d end(s.setpoint[0], s.setpoint[1]);
-  EXPECT_LT((end - points.back()).norm(), 1e-9) << "at the program's end";
+  EXPECT_LT((end - test::contour(50.0, 0.05, false).back()).norm(), 1e-9) << "at its end";
   EXPECT_EQ(s.program, ProgramState::empty) << "a streamed program is not kept to run again";
+}
+
+/// A program's segments that come too late: the first `early` at once, the rest only once
+/// `release` is set (as a planner that falls behind).
+class LateSegments final : public SegmentSource {
+ public:
+  LateSegments(std::vector<Segment> segments, std::size_t early, const std::atomic<bool>& release)
+      : segments_(std::move(segments)), early_(early), release_(release) {}
+  std::size_t size() const override { return segments_.size(); }
+  std::size_t ready(std::size_t first) const override {
+    const std::size_t end = release_.load() ? segments_.size() : early_;
+    return end > first ? end - first : 0;
+  }
+  std::span<const Segment> take(std::size_t first, std::size_t n) override {
+    return std::span<const Segment>(segments_).subspan(first, std::min(n, ready(first)));
+  }
+
+ private:
+  std::vector<Segment> segments_;
+  std::size_t early_;
+  const std::atomic<bool>& release_;
+};
+
+TEST_F(Streaming, AStreamThatComesLateHoldsAndTheQueueLineSaysSoAndCountsTheHold) {
+  enable();
+  window_->show_control_tab(MainWindow::ControlTab::program);
+  ProgramPanel* panel = widget<ProgramPanel>(*window_, "programPanel");
+  auto* queue = widget<LiveText>(*panel, "programQueue");
+  const ParsedProgram program = parse_program(circles(3));
+  ASSERT_TRUE(program) << to_string(program.error());
+  const ProgramCheck check = plan_and_check(program.value(), setpoint(), config_);
+  ASSERT_TRUE(check.ok) << check.verdict.reason;
+  const std::size_t early = kProgramCapacity + 4000;
+  ASSERT_GT(check.segments.size(), early + 4000);
+  const Segment last = check.segments.back();
+  std::atomic<bool> release{false};
+  std::optional<CommandReply> loaded;
+  link_->send_program(
+      [&] { return std::make_unique<LateSegments>(check.segments, early, release); }, nullptr,
+      [&](const CommandReply& r) { loaded = r; });
+  ASSERT_TRUE(wait_until([&] { return loaded.has_value(); }, 10000));
+  ASSERT_TRUE(loaded->accepted) << loaded->text;
+  std::optional<CommandReply> started;
+  link_->send(Command::make(CommandKind::program_start), nullptr,
+              [&](const CommandReply& r) { started = r; });
+  ASSERT_TRUE(wait_until([&] { return started.has_value(); }, 5000));
+  ASSERT_TRUE(started->accepted) << started->text;
+
+  // The core runs out of segments, slows to a hold along the path and says so.
+  ASSERT_TRUE(wait_until([&] { return status().program_starved == 1; }, 20000))
+      << queue->text().toStdString();
+  EXPECT_TRUE(wait_until([&] { return queue->text().startsWith("HOLDING"); }, 2000))
+      << queue->text().toStdString();
+  EXPECT_TRUE(queue->text().contains("held 1×")) << queue->text().toStdString();
+  EXPECT_EQ(status().fault, FaultCode::none) << status().fault_message();
+  EXPECT_EQ(status().program, ProgramState::running) << "a hold, not an end";
+  // The rest comes: the program goes on to its end, the hold counted once.
+  release = true;
+  EXPECT_TRUE(wait_until([&] { return queue->text().contains("streaming · held 1×"); }, 5000))
+      << queue->text().toStdString();
+  ASSERT_TRUE(wait_until([&] { return status().program != ProgramState::running; }, 30000));
+  EXPECT_TRUE(wait_at_rest());
+  EXPECT_EQ(status().fault, FaultCode::none) << status().fault_message();
+  EXPECT_EQ(status().program_starved, 1u);
+  EXPECT_LT((setpoint().head<2>() - last.end.head<2>()).norm(), 1e-9) << "at the program's end";
 }
 
 /// Loads, checks and runs `text` from the Program tab to its end: the peak resident memory
