@@ -4,8 +4,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "archi/protocol/broadcast_ring.hpp"
@@ -191,6 +194,25 @@ TEST(Layout, TelemetryRingHoldsSecondsOfTicks) {
   // A console reading at 30 Hz needs 67 ticks per read at 2 kHz; the ring holds 4 s.
   EXPECT_GE(kTelemetryRingSize * 0.0005, 4.0);
   EXPECT_EQ(sizeof(CommandReply) % 8, 0u);
+}
+
+/// A core and a console that refuse each other name their versions: each must be placed in
+/// docs/design.md's "Versions", and this build's must be the last there.
+TEST(Layout, ThisVersionIsTheLastOneTheDesignDocumentPlaces) {
+  std::ifstream in(ARCHI_SOURCE_DIR "/docs/design.md");
+  ASSERT_TRUE(in) << "docs/design.md";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const std::size_t from = doc.find("**Versions.**");
+  ASSERT_NE(from, std::string::npos) << "no \"Versions\" in docs/design.md";
+  const std::string versions = doc.substr(from, doc.find("\n## ", from) - from);
+  const std::string v = std::to_string(kProtocolVersion);
+  const std::string next = std::to_string(kProtocolVersion + 1);
+  EXPECT_NE(versions.find("\n" + v + ". "), std::string::npos)
+      << "protocol " << v << " (layout.hpp) is not in docs/design.md's Versions";
+  EXPECT_EQ(versions.find("\n" + next + ". "), std::string::npos)
+      << "docs/design.md places a version " << next << " this build does not speak";
 }
 
 }  // namespace

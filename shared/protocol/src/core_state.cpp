@@ -62,4 +62,16 @@ std::string_view program_state_name(ProgramState p) {
   return "unknown";
 }
 
+std::string_view plant_kind_name(PlantKind k) {
+  switch (k) {
+    case PlantKind::simulated:
+      return "simulated";
+    case PlantKind::simulated_board:
+      return "simulated board";
+    case PlantKind::hardware:
+      return "hardware";
+  }
+  return "hardware";
+}
+
 }  // namespace archi

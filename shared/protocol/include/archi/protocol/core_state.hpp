@@ -1,5 +1,5 @@
 #pragma once
-// The machine states an operator sees, and the faults that latch.
+// The machine states an operator sees, the faults that latch, and what the core drives.
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -40,8 +40,20 @@ enum class ProgramState : std::uint8_t {
   paused = 4,  ///< decelerated to rest along the path (feed 0), can resume
 };
 
+/// What the core drives, set from how it was started (archi-rtcore --plant) and published in
+/// its status: the operator must never take a simulation for the machine, nor the machine for a
+/// simulation. 0 is hardware, where a mistake costs most: a status that does not say, or says
+/// something this build does not know, is taken for hardware.
+enum class PlantKind : std::uint8_t {
+  hardware = 0,         ///< the machine's drives (--plant comedi)
+  simulated = 1,        ///< the simulated plant (--plant sim): nothing moves
+  simulated_board = 2,  ///< the Comedi backend against the simulated board (--plant comedi-sim)
+};
+
 std::string_view state_name(CoreState s);  ///< "disabled", "enabled", ...
 std::string_view fault_name(FaultCode f);  ///< "none", "e-stop", "console lost", ...
 std::string_view program_state_name(ProgramState p);
+/// "simulated", "simulated board", "hardware" (also for a value this build does not know).
+std::string_view plant_kind_name(PlantKind k);
 
 }  // namespace archi

@@ -28,7 +28,7 @@
 namespace archi {
 
 inline constexpr std::uint64_t kProtocolMagic = 0x4d48534948435241ull;  // "ARCHISHM" little-endian
-inline constexpr std::uint32_t kProtocolVersion = 9;  ///< docs/design.md, "Versions"
+inline constexpr std::uint32_t kProtocolVersion = 10;  ///< docs/design.md, "Versions"
 
 struct CoreHeader {
   std::uint64_t magic = 0;

@@ -55,10 +55,14 @@ struct StatusSnapshot {
   char fault_text[kTextCapacity] = {};     ///< what happened, for the operator
   char realtime_text[kTextCapacity] = {};  ///< "SCHED_FIFO 80, memory locked, cpu 1" or why not
   char plant[48] = {};                     ///< DriveIo::name(): "simulated plant", ...
-  Vec3 pose{};                             ///< measured x (m, m, rad)
-  Vec3 velocity{};                         ///< measured ẋ (m/s, m/s, rad/s)
-  Vec3 setpoint{};                         ///< x_d (m, m, rad)
-  Vec4 drive_force{};                      ///< N
+  /// What the core drives (archi-rtcore --plant): what the console's badge says, whatever the
+  /// name above. Hardware unless the core says otherwise.
+  PlantKind plant_kind = PlantKind::hardware;
+  std::uint8_t reserved6[3] = {};
+  Vec3 pose{};         ///< measured x (m, m, rad)
+  Vec3 velocity{};     ///< measured ẋ (m/s, m/s, rad/s)
+  Vec3 setpoint{};     ///< x_d (m, m, rad)
+  Vec4 drive_force{};  ///< N
   Strategy strategy = Strategy::min_infinity;
   double preload = 0.0;        ///< N
   Vec3 kp{};                   ///< N/m, N/m, N·m/rad
