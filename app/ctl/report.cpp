@@ -73,7 +73,7 @@ void print_status(std::ostream& out, const StatusSnapshot& s) {
   if (s.fault != FaultCode::none) out << ": " << s.fault_message();
   out << "\n";
   out << "real-time   " << (s.realtime ? "yes" : "NO") << ": " << s.realtime_message() << "\n";
-  out << "plant       " << s.plant_name() << "\n";
+  out << "plant       " << plant_kind_name(s.plant_kind) << ": " << s.plant_name() << "\n";
   out << "homing      " << (s.homed ? "homed" : "NOT HOMED")
       << (s.homing != 0 ? " (homing in progress)" : "") << ": " << s.homing_message() << "\n";
   out << "pose        " << pose_for_operator(s.pose) << "\n";
@@ -123,6 +123,7 @@ nlohmann::json status_json(const StatusSnapshot& s) {
       {"realtime", s.realtime},
       {"realtime_text", s.realtime_message()},
       {"plant", s.plant_name()},
+      {"plant_kind", plant_kind_name(s.plant_kind)},
       {"homed", s.homed},
       {"homing", s.homing},
       {"homing_text", s.homing_message()},

@@ -524,6 +524,7 @@ void Core::fill_status(StatusSnapshot& st) const {
               fault_ == FaultCode::none ? 1 : sizeof st.fault_text);
   std::memcpy(st.realtime_text, realtime_text_, sizeof st.realtime_text);
   copy_text(st.plant, drives_.name());
+  st.plant_kind = settings_.plant;
   st.pose = to_wire(step_.measured);
   st.velocity = to_wire(step_.measured_velocity);
   st.setpoint = to_wire(setpoint_.pose);

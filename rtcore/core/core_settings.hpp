@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "archi/model/pose.hpp"
+#include "archi/protocol/core_state.hpp"
 #include "archi/protocol/timeouts.hpp"
 #include "archi/trajectory/jog.hpp"
 #include "archi/trajectory/paper_move.hpp"
@@ -40,6 +41,10 @@ struct CoreSettings {
   /// "not homed" and accepts only drive-space jogs and `home` until homing has set the
   /// positions (MachineConfig::homing).
   bool start_homed = true;
+  /// What the drives are, from how the core was started (--plant sim, comedi-sim, comedi; set
+  /// with the backend in archi-rtcore's main): published as StatusSnapshot::plant_kind.
+  /// Hardware unless said otherwise, where a mistake costs most.
+  PlantKind plant = PlantKind::hardware;
 };
 
 }  // namespace archi

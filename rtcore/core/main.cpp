@@ -60,6 +60,7 @@ std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options,
                                             archi::CoreSettings& settings) {
   using namespace archi;
   if (options.plant == "sim") {
+    settings.plant = PlantKind::simulated;
     settings.pose_hint = options.start_pose;
     settings.measured_period = false;  // --plant sim: the plant's clock is the tick count
     // The simulated plant waits for the loop: a stall cannot move it, so no stall latches unless
@@ -75,6 +76,7 @@ std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options,
     if (kSimulatedBoard)
       throw std::invalid_argument(
           "--plant comedi: this is the simulated board's build; run archi-rtcore");
+    settings.plant = PlantKind::hardware;
     if (options.stall_limit)
       settings.stall_limit = *options.stall_limit;  // else the hardware default
     return std::make_unique<ComediDrives>(config.hardware,
@@ -82,6 +84,7 @@ std::unique_ptr<archi::DriveIo> make_drives(const archi::CoreOptions& options,
   }
 #ifdef ARCHI_COMEDI_SIM
   // The simulated board's plant also advances one period per write: its clock is the tick count.
+  settings.plant = PlantKind::simulated_board;
   settings.measured_period = false;
   settings.stall_limit = options.stall_limit.value_or(std::numeric_limits<double>::infinity());
   attach_simulated_board(config, options.start_pose);

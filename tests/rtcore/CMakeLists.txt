@@ -33,6 +33,7 @@ target_include_directories(rtcore_comedi_calibration_test PRIVATE ${PROJECT_SOUR
 archi_add_test(rtcore_comedi_sim_test SOURCES comedi_sim_test.cpp degraded_stop_test.cpp
                LIBS archi_protocol archi_model
                LABEL process PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+target_link_libraries(rtcore_comedi_sim_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(rtcore_comedi_sim_test archi-rtcore archi-rtcore-comedi-sim archi-ctl)
 
 archi_add_test(rtcore_continuous_path_test SOURCES continuous_path_run_test.cpp

@@ -1,9 +1,9 @@
 // The Comedi backend end to end: real archi-rtcore processes with --plant comedi-sim (the
 // backend's comedilib calls answered by the simulated board, rtcore/comedi/sim_board.hpp).
-// Homing, the paper's move against --plant sim, every injected board fault with its reaction
-// counted in ticks, and [hardware] errors that keep the core from starting. Each test prints
-// what it measured ("[measured] ...") for the README's fault matrix; nothing asserts
-// wall-clock speed.
+// What each core says it drives, homing, the paper's move against --plant sim, every injected
+// board fault with its reaction counted in ticks, and [hardware] errors that keep the core from
+// starting. Each test prints what it measured ("[measured] ...") for the README's fault
+// matrix; nothing asserts wall-clock speed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +14,9 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <utility>
+
+#include <nlohmann/json.hpp>
 
 #include "process_harness.hpp"
 #include "sim_board_files.hpp"
@@ -155,6 +158,36 @@ TEST(ComediSim, SimulatedPlantNeedsNoHomingAndSaysSo) {
   ASSERT_TRUE(core.enable().accepted);
   const CommandReply r = core.home();
   EXPECT_TRUE(r.accepted) << r.message();
+}
+
+// ------------------------------------------------------------- the plant ---
+
+/// What `archi-ctl status` says of the plant, in words and in its JSON.
+std::pair<std::string, std::string> ctl_plant(const std::string& shm) {
+  auto [rc, out] = ctl(shm, {"status"});
+  EXPECT_EQ(rc, 0) << out;
+  const std::size_t at = out.find("plant       ");
+  const std::string line = at == std::string::npos ? out : out.substr(at, out.find('\n', at) - at);
+  std::tie(rc, out) = ctl(shm, {"status", "--json"});
+  EXPECT_EQ(rc, 0) << out;
+  return {line, nlohmann::json::parse(out).at("plant_kind").get<std::string>()};
+}
+
+TEST(ComediSim, TheStatusSaysWhatEachCoreDrivesAndArchiCtlShowsIt) {
+  const std::string sim_shm = unique_shm_name();
+  auto sim = test::start_core(sim_shm);
+  EXPECT_EQ(connect_when_up(sim_shm).status().plant_kind, PlantKind::simulated);
+  const auto [sim_line, sim_json] = ctl_plant(sim_shm);
+  EXPECT_EQ(sim_line, "plant       simulated: simulated plant");
+  EXPECT_EQ(sim_json, "simulated");
+
+  SimBoard board;
+  const std::string board_shm = unique_shm_name();
+  auto on_board = start_comedi_sim(board_shm);
+  EXPECT_EQ(connect_when_up(board_shm).status().plant_kind, PlantKind::simulated_board);
+  const auto [board_line, board_json] = ctl_plant(board_shm);
+  EXPECT_EQ(board_line, "plant       simulated board: simulated Comedi board");
+  EXPECT_EQ(board_json, "simulated board");
 }
 
 TEST(ComediSim, StopSignalDuringAMoveStopsAlongThePathAndLeavesTheAmplifiersOff) {
