@@ -287,7 +287,7 @@ void MainWindow::run_program(const std::vector<Segment>& segments, double feed_o
 
 bool MainWindow::run_comparison() {
   show_comparison(true);
-  const bool simulated = plant_kind(link_.status().plant_name()) != PlantKind::hardware;
+  const bool simulated = plant_kind(link_.status()) != PlantKind::hardware;
   return comparison_view_->run(
       simulated, strategy_->chosen() == Strategy::two_arm ? strategy_->preload_N() : 0.0);
 }

@@ -1,18 +1,20 @@
 #pragma once
 // What the core drives, which the operator must never mistake: the simulated plant, the
-// Comedi backend against a simulated board, or hardware. Read from the plant's name in the
-// status (DriveIo::name(): "simulated plant", "simulated Comedi board", "Comedi
-// /dev/comedi0"); a name the console does not know is taken for hardware, where a mistake
-// costs most.
-#include <string_view>
+// Comedi backend against a simulated board, or hardware. The core says which in its status
+// (StatusSnapshot::plant_kind, from how it was started); the plant's name is only shown.
+#include "archi/protocol/status.hpp"
 
 namespace archi::console {
 
-enum class PlantKind { simulated, simulated_board, hardware };
-
-inline PlantKind plant_kind(std::string_view plant_name) {
-  if (plant_name == "simulated plant") return PlantKind::simulated;
-  if (plant_name == "simulated Comedi board") return PlantKind::simulated_board;
+/// What the core says it drives; a kind this build does not know is taken for hardware.
+inline PlantKind plant_kind(const StatusSnapshot& s) {
+  switch (s.plant_kind) {
+    case PlantKind::simulated:
+    case PlantKind::simulated_board:
+      return s.plant_kind;
+    case PlantKind::hardware:
+      break;
+  }
   return PlantKind::hardware;
 }
 

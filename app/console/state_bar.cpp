@@ -156,7 +156,7 @@ void StateBar::show_connected(const QString& shm_name, const StatusSnapshot& s,
                            .arg(shm_name.toHtmlEscaped())
                            .arg(s.core_pid)
                            .arg(qt_text(s.plant_name()).toHtmlEscaped()));
-  const PlantKind kind = plant_kind(s.plant_name());
+  const PlantKind kind = plant_kind(s);
   if (!plant_shown_ || *plant_shown_ != kind) {
     plant_shown_ = kind;
     plant_->setText(plant_badge(kind));

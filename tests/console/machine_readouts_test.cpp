@@ -1,8 +1,8 @@
 // What the console shows of machine states a test core cannot be brought to on demand: a
-// core on hardware (the plant badge reads HARDWARE, and so does a plant whose name the
-// console does not know), and a streamed program that ran dry (the queue readout says it
-// holds and counts the holds). The state bar and the Program tab are given the status such a
-// core publishes.
+// core on hardware (the plant badge reads HARDWARE when the status says so, whatever the
+// plant's name, and so does a kind the console does not know), and a streamed program that
+// ran dry (the queue readout says it holds and counts the holds). The state bar and the
+// Program tab are given the status such a core publishes.
 #include <QTextDocumentFragment>
 #include <string>
 
@@ -19,27 +19,35 @@
 namespace archi::console::testing {
 namespace {
 
-std::string plant_badge_for(const char* plant_name) {
+std::string plant_badge_for(PlantKind kind, const char* plant_name) {
   StateBar bar;
   StatusSnapshot s;
+  s.plant_kind = kind;
   copy_text(s.plant, plant_name);
   bar.show_connected("archi", s, 0);
   return QTextDocumentFragment::fromHtml(bar.plant_text()).toPlainText().trimmed().toStdString();
 }
 
-TEST(PlantBadge, NamesEachPlantAndTakesAnUnknownOneForHardware) {
+TEST(PlantBadge, SaysWhatTheCoreSaysItDrivesWhateverThePlantsName) {
   qt_app();
-  EXPECT_EQ(plant_badge_for("simulated plant"), "SIMULATED");
-  EXPECT_EQ(plant_badge_for("simulated Comedi board"), "SIMULATED BOARD");
-  EXPECT_EQ(plant_badge_for("Comedi /dev/comedi0"), "HARDWARE");
-  EXPECT_EQ(plant_badge_for("EtherCAT drives"), "HARDWARE") << "unknown: taken for hardware";
-  EXPECT_EQ(plant_badge_for(""), "HARDWARE");
+  EXPECT_EQ(plant_badge_for(PlantKind::simulated, "simulated plant"), "SIMULATED");
+  EXPECT_EQ(plant_badge_for(PlantKind::simulated_board, "simulated Comedi board"),
+            "SIMULATED BOARD");
+  EXPECT_EQ(plant_badge_for(PlantKind::hardware, "Comedi /dev/comedi0"), "HARDWARE");
+  for (const char* name : {"simulated plant", "simulated Comedi board", "EtherCAT drives", ""})
+    EXPECT_EQ(plant_badge_for(PlantKind::hardware, name), "HARDWARE") << "named '" << name << "'";
+  EXPECT_EQ(plant_badge_for(PlantKind::simulated, "Comedi /dev/comedi0"), "SIMULATED");
+  EXPECT_EQ(plant_badge_for(StatusSnapshot{}.plant_kind, "simulated plant"), "HARDWARE")
+      << "a status that does not say is taken for hardware";
+  EXPECT_EQ(plant_badge_for(static_cast<PlantKind>(7), "simulated plant"), "HARDWARE")
+      << "a kind this build does not know is taken for hardware";
 }
 
 TEST(PlantBadge, IsClearedWhileNoCoreAnswers) {
   qt_app();
   StateBar bar;
   StatusSnapshot s;
+  s.plant_kind = PlantKind::hardware;
   copy_text(s.plant, "Comedi /dev/comedi0");
   bar.show_connected("archi", s, 0);
   ASSERT_FALSE(bar.plant_text().isEmpty());
