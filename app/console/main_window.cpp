@@ -295,7 +295,7 @@ std::function<void(const CommandReply&)> MainWindow::start_when_loaded(double fe
 
 bool MainWindow::run_comparison() {
   show_comparison(true);
-  const bool simulated = plant_kind(link_.status().plant_name()) != PlantKind::hardware;
+  const bool simulated = plant_kind(link_.status()) != PlantKind::hardware;
   return comparison_view_->run(
       simulated, strategy_->chosen() == Strategy::two_arm ? strategy_->preload_N() : 0.0);
 }
