@@ -14,6 +14,7 @@
 #include "archi/program/program_source.hpp"
 #include "archi/program/run_from_line.hpp"
 #include "backplot_path.hpp"
+#include "held_segments.hpp"
 
 namespace archi::console {
 namespace {
@@ -28,6 +29,15 @@ ProgramPlanning program_planning(const MachineConfig& config, const WorkOffsets&
 
 constexpr const char* kCancelled =
     "the check was cancelled: the program, its start or the strategy changed";
+
+/// The plan check's cancellation hook for `cancelled` (none if it is empty): it says why.
+std::function<bool(std::string&)> cancel_hook(const std::function<bool()>& cancelled) {
+  if (!cancelled) return {};
+  return [cancelled](std::string& why) {
+    why = kCancelled;
+    return cancelled();
+  };
+}
 
 /// Adds to `check` (of `program`) what the Program tab draws of it.
 void describe_feed(ProgramCheck& check, const Program& program, const MachineConfig& config,
@@ -67,18 +77,14 @@ class RapidSegments {
   bool leading_ = true, first_ = true;
 };
 
-}  // namespace
-
+/// plan_and_check, each segment's G0 flag given by `rapid`.
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
-                            const WorkOffsets& offsets, const std::function<bool()>& cancelled) {
+                            const WorkOffsets& offsets, const std::function<bool()>& cancelled,
+                            RapidSegments rapid) {
   ProgramCheck c;
   const ProgramPlanning planning = program_planning(config, offsets);
   PlanCheckOptions options;
-  if (cancelled)
-    options.cancelled = [cancelled](std::string& why) {
-      why = kCancelled;
-      return cancelled();
-    };
+  options.cancelled = cancel_hook(cancelled);
   // The feed as the configuration (or the Time-optimal checkbox) asks: as fast as the drives
   // allow never above F, or F with the lines slowed where the drives need it.
   PlannedProgram planned = ProgramError{};
@@ -101,12 +107,8 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   }
   c.segments = planned->segments;
   c.duration_s = planned->duration();
-  // Which segments come from G0 lines (blocks are in line order).
-  c.rapid.resize(c.segments.size(), false);
-  for (std::size_t k = 0; k < c.segments.size(); ++k) {
-    const Block* b = program.block_at(c.segments[k].source_line);
-    c.rapid[k] = b && b->motion == Motion::rapid;
-  }
+  c.rapid.reserve(c.segments.size());
+  for (const Segment& s : c.segments) c.rapid.push_back(rapid(s));
   if (!c.verdict.ok) {
     const int line = c.verdict.segment >= 0
                          ? c.segments[static_cast<std::size_t>(c.verdict.segment)].source_line
@@ -116,6 +118,14 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
   }
   c.ok = true;
   return c;
+}
+
+}  // namespace
+
+ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
+                            const WorkOffsets& offsets, const std::function<bool()>& cancelled) {
+  return plan_and_check(program, start, config, offsets, cancelled,
+                        RapidSegments(program, 0, std::nullopt));
 }
 
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
@@ -132,29 +142,21 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
     c.error = from.error();
     return c;
   }
-  ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled);
+  // The G0 flags from the program's own lines: the approach carries the chosen line's number.
+  ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled,
+                                  RapidSegments(program, line, from->line_start));
   if (drawn && !(cancelled && cancelled())) describe_feed(c, from->program, config, offsets);
-  RapidSegments rapid(program, line, from->line_start);
-  for (std::size_t k = 0; k < c.segments.size(); ++k) c.rapid[k] = rapid(c.segments[k]);
   return c;
 }
 
 namespace {
 
-/// The segments of a program planned whole, as a feed takes them.
-class HeldSegments final : public SegmentSource {
- public:
-  explicit HeldSegments(std::shared_ptr<const std::vector<Segment>> segments)
-      : segments_(std::move(segments)) {}
-  std::size_t size() const override { return segments_->size(); }
-  std::size_t ready(std::size_t first) const override { return size() - std::min(first, size()); }
-  std::span<const Segment> take(std::size_t first, std::size_t n) override {
-    return std::span<const Segment>(*segments_).subspan(first, std::min(n, ready(first)));
-  }
-
- private:
-  std::shared_ptr<const std::vector<Segment>> segments_;
-};
+/// The backplot's pieces from `path`.
+void keep_path(const BackplotPath& path, Backplot& plot) {
+  plot.segments = path.pieces();
+  plot.rapid = path.rapid();
+  plot.tolerance_m = path.tolerance();
+}
 
 /// `program` (kept alive by the planner) from `line` on (0: all of it) planned in windows from
 /// `start`, checked against `limits`; where the chosen line starts, into `line_start`.
@@ -182,11 +184,7 @@ CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line
   const ProgramPlanning planning = program_planning(config, offsets);
   const LimitCheck limits{config.machine, config.control, {}};
   LimitCheck checked = limits;
-  if (cancelled)
-    checked.options.cancelled = [cancelled](std::string& why) {
-      why = kCancelled;
-      return cancelled();
-    };
+  checked.options.cancelled = cancel_hook(cancelled);
   std::optional<Pose> line_start;
   ProgramResult<WindowedPlanner> planned =
       planner_from_line(program, line, start, planning, checked, &line_start);
@@ -229,9 +227,7 @@ CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line
   c.duration_s = windows.duration();
   c.end = c.segments > 0 ? windows.end() : start;
   c.verdict = windows.verdict();
-  c.backplot.segments = path.pieces();
-  c.backplot.rapid = path.rapid();
-  c.backplot.tolerance_m = path.tolerance();
+  keep_path(path, c.backplot);
   c.feed = std::move(feed).result();
   if (!c.verdict.ok) {
     c.error = ProgramError{c.backplot.refused_line, 0, c.verdict.reason};
@@ -264,9 +260,7 @@ CheckedProgram check_whole(const Program& program, int line, const Pose& start,
   BackplotPath path;
   for (std::size_t k = 0; k < whole.segments.size(); ++k)
     path.add(whole.segments[k], whole.rapid[k]);
-  c.backplot.segments = path.pieces();
-  c.backplot.rapid = path.rapid();
-  c.backplot.tolerance_m = path.tolerance();
+  keep_path(path, c.backplot);
   const auto refused = static_cast<std::size_t>(whole.verdict.segment);
   if (!whole.ok && whole.verdict.segment >= 0 && refused < whole.segments.size()) {
     c.backplot.refused_line = whole.segments[refused].source_line;
@@ -275,10 +269,7 @@ CheckedProgram check_whole(const Program& program, int line, const Pose& start,
   c.backplot.limits = std::move(whole.limits);
   c.backplot.near = std::move(whole.near);
   c.feed = std::move(whole.feed);
-  if (c.ok)
-    c.to_run = [held = std::make_shared<const std::vector<Segment>>(std::move(whole.segments))] {
-      return std::make_unique<HeldSegments>(held);
-    };
+  if (c.ok) c.to_run = held_segments(std::move(whole.segments));
   return c;
 }
 

@@ -3,6 +3,8 @@
 #include <QDateTime>
 #include <chrono>
 
+#include "held_segments.hpp"
+
 namespace archi::console {
 namespace {
 constexpr std::size_t kBatch = 8192;  // the core's whole telemetry ring: nothing is left behind
@@ -164,7 +166,7 @@ MachineLink::Request MachineLink::program_load(QObject* context, ReplyHandler on
 void MachineLink::send_program(std::vector<Segment> segments, QObject* context,
                                ReplyHandler on_reply) {
   Request r = program_load(context, std::move(on_reply));
-  r.program = std::move(segments);
+  if (!segments.empty()) r.source = held_segments(std::move(segments));
   enqueue(std::move(r));
 }
 
@@ -218,18 +220,12 @@ CommandReply MachineLink::execute(std::unique_ptr<CoreClient>& client, Request& 
       end_feed();
       return client->estop();
     }
-    if (r.kind != CommandKind::program_commit || (r.program.empty() && !r.source))
-      return client->send(r.command);
+    if (r.kind != CommandKind::program_commit || !r.source) return client->send(r.command);
     // The program stays with this thread while it streams; a new one replaces it.
     end_feed();
-    if (r.source) {
-      source_ = r.source();
-      if (!source_) return refusal("the program could not be planned again: load it again");
-      feed_ = std::make_unique<ProgramFeed>(*source_);
-    } else {
-      streamed_ = std::move(r.program);
-      feed_ = std::make_unique<ProgramFeed>(streamed_);
-    }
+    source_ = r.source();
+    if (!source_) return refusal("the program could not be planned again: load it again");
+    feed_ = std::make_unique<ProgramFeed>(*source_);
     feed_generation_ = r.estop_generation;
     const CommandReply loaded = feed_->load(*client);
     if (!loaded.accepted || feed_->complete()) end_feed();

@@ -92,8 +92,8 @@ class MachineLink : public QObject {
   struct Request {
     CommandKind kind = CommandKind::ping;
     Command command;
-    std::vector<Segment> program;  ///< for program_commit: the whole load, or
-    std::function<std::unique_ptr<SegmentSource>()> source;  ///< what makes its segments
+    /// For program_commit: what makes its segments (held_segments.hpp for a whole load).
+    std::function<std::unique_ptr<SegmentSource>()> source;
     ReplyHandler on_reply;
     QPointer<QObject> context;
     bool has_context = false;
@@ -134,8 +134,7 @@ class MachineLink : public QObject {
   std::atomic<int> pending_{0};
 
   // Command thread only: the program being streamed, and the e-stop generation it began in.
-  std::vector<Segment> streamed_;
-  std::unique_ptr<SegmentSource> source_;  ///< or what gives its segments
+  std::unique_ptr<SegmentSource> source_;  ///< what gives its segments
   std::unique_ptr<ProgramFeed> feed_;
   std::uint64_t feed_generation_ = 0;
   std::atomic<std::uint64_t> estop_generation_{0};
