@@ -7,8 +7,8 @@
 #   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan
 #                                             (unit too), threads, process and reliability
 #                                             under TSan
-#   packaging/reliability.sh fuzz [SECONDS]   preset fuzz (clang): each libFuzzer target
-#                                             SECONDS (30)
+#   packaging/reliability.sh fuzz [SECONDS]   each libFuzzer target for SECONDS (30), side by
+#                                             side, built in the asan tree (clang)
 #   packaging/reliability.sh soak [SECONDS]   archi-soak for SECONDS (120), build/reliability
 #   packaging/reliability.sh all              sanitizers-full + fuzz 30 + soak 120, a summary
 #
@@ -66,28 +66,28 @@ sanitizers_full() {
 fuzz() {
   local seconds=${1:-30}
   [[ $seconds =~ ^[0-9]+$ ]] || die "fuzz SECONDS must be a whole number, got '$seconds'"
-  step "fuzz: build (preset fuzz, clang)"
-  build fuzz fuzz_config fuzz_command fuzz_gcode
+  step "fuzz: build (preset asan: clang, ASan + UBSan, the parsers instrumented for libFuzzer)"
+  build asan fuzz_config fuzz_command fuzz_gcode
   # The three run side by side (each is one process), so the step takes SECONDS, not 3×.
-  local names=(config command gcode) name pids=()
+  local names=(config command gcode) name pids=() out="$ROOT/build/asan/fuzz"
   for name in "${names[@]}"; do
-    local work="$ROOT/build/fuzz/corpus-$name"      # grows; the seeds stay as committed
-    mkdir -p "$work" "$ROOT/build/fuzz/artifacts-$name/"
+    local work="$out/corpus-$name"      # grows; the seeds stay as committed
+    mkdir -p "$work" "$out/artifacts-$name/"
     step "fuzz_$name for ${seconds} s (seeds tests/fuzz/corpus/$name)"
-    "$ROOT/build/fuzz/bin/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 \
-      -artifact_prefix="$ROOT/build/fuzz/artifacts-$name/" "$work" "$ROOT/tests/fuzz/corpus/$name" \
-      > "$ROOT/build/fuzz/fuzz_$name.log" 2>&1 &
+    "$ROOT/build/asan/bin/fuzz_$name" -max_total_time="$seconds" -print_final_stats=1 \
+      -artifact_prefix="$out/artifacts-$name/" "$work" "$ROOT/tests/fuzz/corpus/$name" \
+      > "$out/fuzz_$name.log" 2>&1 &
     pids+=($!)
   done
   local failed=0 i
   for i in "${!names[@]}"; do
     name=${names[i]}
     if ! wait "${pids[i]}"; then
-      tail -n 40 "$ROOT/build/fuzz/fuzz_$name.log" >&2
-      step "fuzz_$name FAILED: reproducer in $ROOT/build/fuzz/artifacts-$name/"
+      tail -n 40 "$out/fuzz_$name.log" >&2
+      step "fuzz_$name FAILED: reproducer in $out/artifacts-$name/"
       failed=1
     else
-      grep -E '^stat::number_of_executed_units|^stat::peak_rss' "$ROOT/build/fuzz/fuzz_$name.log" |
+      grep -E '^stat::number_of_executed_units|^stat::peak_rss' "$out/fuzz_$name.log" |
         sed "s/^/[reliability]   fuzz_$name /" || true
     fi
   done

@@ -4,13 +4,15 @@
 # minutes:
 #
 #   1. dependencies, layout, layers       packaging/setup-deps.sh, clang-format, lint.sh layers
-#   2. build, warnings as errors          CMake preset ci
+#   2. build, warnings as errors          CMake preset ci (clang)
 #   3. unit tests, 2 at a time; tidy     ctest labels `unit` and `threads`; clang-tidy
 #   4. real processes, one at a time      labels `process` and `reliability` (core, archi-ctl,
-#                                         fault matrix)
+#                                         fault matrix); the 30 s soak of `reliability` runs
+#                                         under ASan only (step 8), step 6 soaks this build
 #   5. the console against a real core    label `console`
 #   6. Debian packages, soak              cpack, lintian, install and start; archi-soak 60 s
-#   7. fuzzers                            libFuzzer, the three parsers side by side for 20 s
+#   7. fuzzers                            libFuzzer, the three parsers side by side for 20 s,
+#                                         built in the asan tree that step 8 completes
 #   8. sanitizers                         ASan + UBSan (UBSan on the product; the test sources
 #                                         at -O1 with ASan only) on the labels threads and
 #                                         reliability, then TSan on threads
@@ -68,7 +70,8 @@ step "unit tests (labels unit, threads)" run_ctest -L '^(unit|threads)$' -j2 "$@
 step "every test has a label" bash -c \
   '! ctest --test-dir build/ci -N -LE "^(unit|threads|process|reliability|console)$" | grep -E "^ *Test +#"'
 step "clang-tidy (shared/*/src, rtcore)" bash packaging/lint.sh tidy build/ci
-step "real processes (labels process, reliability)" run_ctest -L '^(process|reliability)$' "$@"
+step "real processes (labels process, reliability)" run_ctest -L '^(process|reliability)$' \
+  -E '^Soak\.ThirtySecondsUnderTheSanitizer$' "$@"
 if [[ -n $(ctest --preset ci -N -L console | grep -E '^ *Test +#') ]]; then
   step "console against a real core (label console)" run_ctest -L console "$@"
 fi
