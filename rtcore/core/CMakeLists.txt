@@ -14,19 +14,25 @@ add_library(archi_core STATIC
   command_gate.cpp
   command_replies.cpp
   core.cpp
+  core_clock.cpp
   core_commands.cpp
   core_degraded.cpp
   degraded_stop.cpp
   degraded_stop_state.cpp
   homing_sequence.cpp
+  jog_motion.cpp
   loop_runner.cpp
   loop_statistics.cpp
+  operator_feed.cpp
   plan_exchange.cpp
   planner.cpp
   program_queue.cpp
   realtime.cpp
+  spindle_output.cpp
+  state_machine.cpp
   supervisor.cpp
   trajectory_follower.cpp
+  work_offset_keeper.cpp
   work_offset_store.cpp
 )
 target_include_directories(archi_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -19,9 +19,9 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
       planner_(planner),
       log_(log),
       controller_(config.machine, config.control),
-      jog_(settings.jog),
       supervisor_(config_, settings_),
       client_watch_(shared, log, settings.console_timeout),
+      jog_(settings.jog, config_.machine, settings.jog_margin),
       homing_(settings.start_homed),
       publisher_(shared.core),
       replies_(shared.core, publisher_),
@@ -39,7 +39,6 @@ Core::Core(const MachineConfig& config, DriveIo& drives, SharedAreas shared, Pla
   setpoint_ = Setpoint{pose, PoseRate::Zero(), PoseRate::Zero()};
   hold_ = pose;
   copy_text(realtime_text_, "not real-time: set-up not done");
-  copy_text(work_offsets_text_, "not kept: this core has no state file");
 }
 
 void Core::set_realtime(const RealtimeSetup& setup) {
@@ -50,18 +49,14 @@ void Core::set_realtime(const RealtimeSetup& setup) {
 
 void Core::keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store,
                              std::string_view note) {
-  work_offsets_ = table;
-  offset_store_ = store;
-  copy_text(work_offsets_text_, note);
+  work_offsets_.keep(table, store, note);
   publisher_.status_changed();
 }
 
-void Core::log(std::string_view text) { log_.post(text, now_ns_); }
+void Core::log(std::string_view text) { log_.post(text, clock_.now_ns()); }
 
 void Core::tick(const TickTiming& timing) {
-  if (tick_ == 0) start_ns_ = timing.wake_ns;
-  now_ns_ = timing.wake_ns;
-  now_ = static_cast<double>(timing.wake_ns - start_ns_) * 1e-9;
+  clock_.wake(timing.wake_ns);
   // On hardware the drives move in wall-clock time: the controller, the trajectory and the
   // velocity estimates use the true period (a stall beyond the limit latches a fault in
   // watch_period). The simulated plant advances one nominal period per write, whatever the
@@ -70,14 +65,14 @@ void Core::tick(const TickTiming& timing) {
   const double dt = settings_.measured_period && timing.period_ns > 0
                         ? static_cast<double>(timing.period_ns) * 1e-9
                         : period;
-  shared_.core.header.core_heartbeat.store(tick_, std::memory_order_release);
+  shared_.core.header.core_heartbeat.store(clock_.tick(), std::memory_order_release);
   shared_.core.header.core_heartbeat_ns.store(monotonic_ns(), std::memory_order_release);
 
   readout_ = drives_.read();
   raw_position_ = readout_.position;
   readout_.position = home_.corrected(raw_position_);
   // The external chain removed the power: the drives are cut this tick (no ramp is possible).
-  if (readout_.estop && (drives_enabled_ || state_ != CoreState::fault)) {
+  if (readout_.estop && (states_.drives_enabled() || states_.state() != CoreState::fault)) {
     latch(FaultCode::estop, "external e-stop chain open: drives off; close the chain, then reset");
   }
   watch_drives(dt);
@@ -91,7 +86,7 @@ void Core::tick(const TickTiming& timing) {
   step_ = controller_.step(readout_.position, setpoint_, dt);
   supervise(readout_, dt);
   written_ = DriveForces::Zero();
-  if (drives_enabled_) {
+  if (states_.drives_enabled()) {
     const GuardedForces guarded =
         guard_drive_forces(step_.forces, config_.machine.limits.drive_force);
     if (!guarded.finite) {
@@ -110,13 +105,13 @@ void Core::tick(const TickTiming& timing) {
   const bool overrun = timing.overrun || timing.wake_latency_ns + compute_ns > period_ns;
   stats_.add(timing.wake_latency_ns, compute_ns, timing.period_ns, overrun);
   publish(timing, compute_ns);
-  ++tick_;
+  clock_.tick_done();
 }
 
 void Core::watch_period(const TickTiming& timing) {
   // After a late tick the encoder window spans a gap of another length: start it again.
   if (timing.overrun) supervisor_.restart_speed_window();
-  if (!drives_enabled_ || tick_ == 0) return;
+  if (!states_.drives_enabled() || clock_.first_tick()) return;
   Text t;
   const double gap = static_cast<double>(timing.period_ns) * 1e-9;
   if (supervisor_.check_gap(gap, t) == FaultCode::none) return;
@@ -125,8 +120,7 @@ void Core::watch_period(const TickTiming& timing) {
 }
 
 void Core::begin_shutdown(std::string_view why) {
-  if (shutting_down_) return;
-  shutting_down_ = true;
+  if (!states_.begin_shutdown()) return;
   Text t;
   t << why << ": stopping the machine along its path, then drives off, then exit";
   log(t.view());
@@ -134,11 +128,10 @@ void Core::begin_shutdown(std::string_view why) {
 }
 
 void Core::shutdown() {
-  drives_enabled_ = false;
+  states_.shut_down();
   drives_.set_enabled(false);
   update_spindle();
   drives_.write(DriveForces::Zero());
-  if (state_ != CoreState::fault) state_ = CoreState::disabled;
   source_ = Source::measured;
   publisher_.publish_status([this](StatusSnapshot& st) { fill_status(st); });
 }
@@ -146,13 +139,13 @@ void Core::shutdown() {
 // ---------------------------------------------------------------- watching ---
 
 void Core::watch_client() {
-  const ClientWatch::Findings found = client_watch_.watch(now_ns_, state_);
+  const ClientWatch::Findings found = client_watch_.watch(clock_.now_ns(), states_.state());
   if (found.changed) publisher_.status_changed();
   if (found.lost) begin_stop(StopReason::console_lost, FaultCode::console_lost, found.why.view());
 }
 
 void Core::poll_estop() {
-  if (client_watch_.estop_requested(now_ns_)) begin_stop(StopReason::estop);
+  if (client_watch_.estop_requested(clock_.now_ns())) begin_stop(StopReason::estop);
 }
 
 // ------------------------------------------------------------------ motion ---
@@ -175,21 +168,11 @@ Setpoint Core::advance(double dt) {
 }
 
 Setpoint Core::advance_jog(double dt) {
-  if (now_ >= jog_lease_end_) jog_.stop();
-  // Keep the pose where the jog would come to rest inside the workspace: if one more step
-  // would put it outside, stop now (the current one was checked on the previous tick).
-  Jog probe = jog_;
-  probe.step(dt);
-  const Pose ahead = probe.stopping_pose() +
-                     Pose(probe.setpoint().velocity.array().sign() * settings_.jog_margin.array());
-  if (!probe.commanded().isZero(0.0) && !check_workspace(config_.machine, ahead).ok()) {
-    jog_.stop();
-    if (!jog_at_boundary_) log("jog stopped at the workspace boundary");
-    jog_at_boundary_ = true;
-  }
-  Setpoint s = jog_.step(dt);
-  if (jog_.at_rest() && state_ == CoreState::jogging) {
-    state_ = CoreState::enabled;
+  bool reached_boundary = false;
+  Setpoint s = jog_.advance(dt, clock_.now(), reached_boundary);
+  if (reached_boundary) log("jog stopped at the workspace boundary");
+  if (jog_.at_rest() && states_.state() == CoreState::jogging) {
+    states_.motion_ended();
     hold_at(s.pose);
     publisher_.status_changed();
   }
@@ -197,16 +180,15 @@ Setpoint Core::advance_jog(double dt) {
 }
 
 void Core::start_trajectory(SegmentWindow segments, int count, bool program, double feed_limit) {
-  trajectory_ =
-      TrajectoryFollower(segments, count, program, feed_limit, std::min(feed_override_, feed_limit),
-                         program && program_.more());
+  trajectory_ = TrajectoryFollower(segments, count, program, feed_limit, feed_.granted(feed_limit),
+                                   program && program_.more());
 }
 
 void Core::extend_program(double feed_limit, bool more) {
   TrajectoryFollower& tr = trajectory_;
   const bool running = source_ == Source::trajectory && tr.program && program_.under_way();
-  if (running && tr.extend(program_.checked(), feed_limit, more, feed_override_)) {
-    if (state_ == CoreState::moving && program_.state() == ProgramState::running)
+  if (running && tr.extend(program_.checked(), feed_limit, more, feed_.override_asked())) {
+    if (states_.state() == CoreState::moving && program_.state() == ProgramState::running)
       tr.feed_target = granted_feed();
     log("program queue refilled: resuming");
   }
@@ -223,9 +205,9 @@ void Core::end_program_run() {
 // of its checked segments (starvation_ramp).
 double Core::feed_ramp_rate(double dt) {
   TrajectoryFollower& tr = trajectory_;
-  if (stop_reason_ == StopReason::degraded) return degraded_.ramp_rate();
+  if (states_.stop_reason() == StopReason::degraded) return degraded_.ramp_rate();
   const double rate = config_.control.feed_ramp_rate();
-  if (state_ != CoreState::moving) return rate;  // a stop ramps at the full rate
+  if (states_.state() != CoreState::moving) return rate;  // a stop ramps at the full rate
   bool ran_dry = false;
   const double starving = tr.starvation_ramp(dt, rate, ran_dry);
   if (ran_dry) {
@@ -235,7 +217,7 @@ double Core::feed_ramp_rate(double dt) {
   }
   const double f = tr.feed;
   if (!tr.block_stop) {
-    if (!single_block_ || !tr.program || program_.state() != ProgramState::running ||
+    if (!feed_.single_block() || !tr.program || program_.state() != ProgramState::running ||
         tr.block_end >= tr.count || tr.block_end == tr.released_block_end ||
         tr.to_block_end() > f * f / (2.0 * rate) + f * dt)
       return starving > 0.0 ? starving : rate;
@@ -256,8 +238,8 @@ Setpoint Core::advance_trajectory(double dt) {
   TrajectoryFollower& tr = trajectory_;
   Setpoint s = tr.advance(dt, feed_ramp_rate(dt));
   if (!tr.done()) return s;
-  if (state_ == CoreState::moving) {
-    state_ = CoreState::enabled;
+  if (states_.state() == CoreState::moving) {
+    states_.motion_ended();
     if (tr.program) end_program_run();
     log(tr.program ? "program done" : "move done");
     if (homing_.step() == Homing::to_safe_pose) end_homing("homed, at the safe pose");
@@ -269,23 +251,12 @@ Setpoint Core::advance_trajectory(double dt) {
 
 void Core::update_spindle() {
   const TrajectoryFollower& tr = trajectory_;
-  const bool running = state_ == CoreState::moving && source_ == Source::trajectory && tr.program &&
-                       tr.index < tr.count && drives_enabled_;
-  const Segment* segment = running ? &tr.segments[tr.index] : nullptr;
-  const bool on = segment && segment->spindle == Spindle::clockwise;
-  const double rpm = on ? segment->spindle_rpm : 0.0;
-  if (on == spindle_on_ && rpm == spindle_rpm_) return;
-  spindle_on_ = on;
-  spindle_rpm_ = rpm;
-  drives_.set_spindle(on);
-  publisher_.status_changed();
+  const bool running = states_.state() == CoreState::moving && source_ == Source::trajectory &&
+                       tr.program && tr.index < tr.count && states_.drives_enabled();
   Text t;
-  if (on) {
-    t << "spindle on (M3 S";
-    t.fixed(rpm, 0) << ")";
-  } else {
-    t << "spindle off";
-  }
+  if (!spindle_.update(running ? &tr.segments[tr.index] : nullptr, t)) return;
+  drives_.set_spindle(spindle_.on());
+  publisher_.status_changed();
   log(t.view());
 }
 
@@ -309,10 +280,10 @@ void Core::advance_homing() {
     case Homing::to_safe_pose:
       return;
     case Homing::seeking: {
-      jog_lease_end_ = now_ + 1.0;  // the core renews its own search
+      jog_.renew(clock_.now() + 1.0);  // the core renews its own search
       const bool found = home_.observe(readout_, raw_position_);
       const HomingSequence::Seek seek =
-          homing_.seek(found, step_.measured.x(), jog_at_boundary_, h.travel, home_);
+          homing_.seek(found, step_.measured.x(), jog_.at_boundary(), h.travel, home_);
       if (seek == HomingSequence::Seek::searching) return;
       jog_.stop();
       if (seek == HomingSequence::Seek::failed) log(homing_.text());
@@ -320,7 +291,7 @@ void Core::advance_homing() {
       return;
     }
     case Homing::settling: {
-      if (state_ != CoreState::enabled || !supervisor_.at_rest()) return;
+      if (states_.state() != CoreState::enabled || !supervisor_.at_rest()) return;
       // The references were taken on the raw readings: the correction maps raw to true.
       home_.take(h.switch_position);
       readout_.position = home_.corrected(raw_position_);
@@ -373,22 +344,22 @@ void Core::advance_homing() {
 
 void Core::supervise(const DriveReadout& in, double dt) {
   supervisor_.observe(in.position, step_, dt);
-  if (stop_reason_ == StopReason::degraded && step_.pose_valid)
+  if (states_.stop_reason() == StopReason::degraded && step_.pose_valid)
     degraded_.add_travel(step_.measured_velocity, dt);
-  if (drives_enabled_) {
+  if (states_.drives_enabled()) {
     Text t;
     if (const FaultCode f = supervisor_.check(in, step_, degraded_.drive(), t);
         f != FaultCode::none)
       latch(f, t.view());
   }
 
-  if (state_ == CoreState::stopping) {
+  if (states_.state() == CoreState::stopping) {
     const bool source_still = source_ == Source::hold || source_ == Source::measured ||
                               (source_ == Source::jog && jog_.at_rest()) ||
                               (source_ == Source::trajectory && trajectory_.feed == 0.0);
     if (source_still && supervisor_.at_rest()) {
       finish_stop();
-    } else if (now_ - stop_started_ > settings_.stop_timeout) {
+    } else if (states_.stop_overdue(clock_.now(), settings_.stop_timeout)) {
       log("controlled stop not at rest in time: drives cut");
       finish_stop(false);
     }
@@ -403,77 +374,48 @@ void Core::begin_stop(StopReason reason) {
 }
 
 void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text) {
-  const bool latching = fault != FaultCode::none;
-  if (latching && fault_ == FaultCode::none) {
-    fault_ = fault;
-    copy_text(fault_text_, text);
-  }
+  const StateMachine::Interrupt interrupt = states_.begin_stop(reason, fault, text, clock_.now());
   cancel_plan("cancelled: a stop came before the plan check ended; nothing moved");
   if (homing_.active())
     end_homing(homing_.homed() ? "homed; the move to the safe pose was stopped"
                                : "homing stopped: not homed");
   publisher_.status_changed();
-  switch (state_) {
-    case CoreState::disabled:
-    case CoreState::fault:
-      if (latching) state_ = CoreState::fault;
+  switch (interrupt) {
+    case StateMachine::Interrupt::nothing:
       return;
-    case CoreState::stopping:
-      // A fault or a shutdown during a program stop still ends with the drives off.
-      if (reason != StopReason::program_stop && stop_reason_ == StopReason::program_stop)
-        stop_reason_ = reason;
-      return;
-    case CoreState::enabled:
-      break;
-    case CoreState::jogging:
+    case StateMachine::Interrupt::jog:
       jog_.stop();
-      break;
-    case CoreState::moving:
+      return;
+    case StateMachine::Interrupt::motion:
       trajectory_.feed_target = 0.0;
       trajectory_.block_stop = false;  // a stop ramps at the full rate
-      break;
+      return;
   }
-  state_ = CoreState::stopping;
-  stop_reason_ = reason;
-  stop_started_ = now_;
 }
 
 void Core::finish_stop(bool rested) {
-  if (stop_reason_ == StopReason::degraded) end_degraded_stop(rested);
-  if (stop_reason_ == StopReason::program_stop) {
-    state_ = CoreState::enabled;
+  if (states_.stop_reason() == StopReason::degraded) end_degraded_stop(rested);
+  if (states_.finish_stop()) {
     hold_at(setpoint_.pose);
     log("stopped, holding");
   } else {
-    drives_enabled_ = false;
     drives_.set_enabled(false);
-    state_ = fault_ == FaultCode::none ? CoreState::disabled : CoreState::fault;
     source_ = Source::measured;
     log("controlled stop done: drives off");
   }
   end_program_run();
-  stop_reason_ = StopReason::none;
   publisher_.status_changed();
 }
 
 void Core::latch(FaultCode fault, std::string_view text) {
-  if (fault_ == FaultCode::none || fault_ == FaultCode::estop ||
-      fault_ == FaultCode::console_lost || fault_ == FaultCode::loop_stalled ||
-      stop_reason_ == StopReason::degraded) {
-    // A hard fault during a controlled stop replaces the stop's reason: it is what cut the drives.
-    fault_ = fault;
-    copy_text(fault_text_, text);
-  }
+  states_.latch(fault, text);
   log(text);
   cancel_plan("cancelled: a fault cut the drives");
   if (homing_.active())
     end_homing(homing_.homed() ? "homed; a fault stopped the move to the safe pose"
                                : "homing stopped by a fault: not homed");
-  drives_enabled_ = false;
   drives_.set_enabled(false);
-  state_ = CoreState::fault;
   source_ = Source::measured;
-  stop_reason_ = StopReason::none;
   end_program_run();
   publisher_.status_changed();
 }
@@ -482,8 +424,8 @@ void Core::latch(FaultCode fault, std::string_view text) {
 
 void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   TelemetrySample s;
-  s.tick = tick_;
-  s.time = now_;
+  s.tick = clock_.tick();
+  s.time = clock_.now();
   s.desired = to_wire(setpoint_.pose);
   s.desired_velocity = to_wire(setpoint_.velocity);
   s.measured = to_wire(step_.measured);
@@ -495,17 +437,17 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
   s.internal_force = step_.distribution.internal;
   s.feed = source_ == Source::trajectory ? trajectory_.feed : 0.0;
   std::uint32_t flags = 0;
-  if (drives_enabled_) flags |= kDrivesEnabled;
+  if (states_.drives_enabled()) flags |= kDrivesEnabled;
   if (step_.saturated) flags |= kSaturated;
   if (step_.distribution.wrench_infeasible) flags |= kWrenchInfeasible;
   if (!step_.pose_valid) flags |= kPoseInvalid;
-  if (jog_at_boundary_) flags |= kJogAtBoundary;
+  if (jog_.at_boundary()) flags |= kJogAtBoundary;
   if (realtime_) flags |= kRealtime;
   if (client_watch_.holder() != 0) flags |= kClientAttached;
-  if (spindle_on_) flags |= kSpindleOn;
+  if (spindle_.on()) flags |= kSpindleOn;
   s.flags = flags;
-  s.state = state_;
-  s.fault = fault_;
+  s.state = states_.state();
+  s.fault = states_.fault();
   s.strategy = controller_.strategy();
   s.program_line = (source_ == Source::trajectory && trajectory_.index < trajectory_.count)
                        ? trajectory_.segments[trajectory_.running_segment()].source_line
@@ -514,14 +456,10 @@ void Core::publish(const TickTiming& timing, std::int64_t compute_ns) {
 }
 
 void Core::fill_status(StatusSnapshot& st) const {
-  st.tick = tick_;
-  st.uptime = now_;
-  st.state = state_;
-  st.fault = fault_;
+  st.tick = clock_.tick();
+  st.uptime = clock_.now();
+  states_.fill_status(st);
   st.realtime = realtime_;
-  st.drives_enabled = drives_enabled_;
-  std::memcpy(st.fault_text, fault_ == FaultCode::none ? "" : fault_text_,
-              fault_ == FaultCode::none ? 1 : sizeof st.fault_text);
   std::memcpy(st.realtime_text, realtime_text_, sizeof st.realtime_text);
   copy_text(st.plant, drives_.name());
   st.plant_kind = settings_.plant;
@@ -533,9 +471,8 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.preload = controller_.preload();
   st.kp = controller_.settings().kp;
   st.kd = controller_.settings().kd;
-  st.feed_override = feed_override_;
-  st.single_block = single_block_;
-  st.feed_limit = state_ == CoreState::moving && source_ == Source::trajectory
+  feed_.fill_status(st);
+  st.feed_limit = states_.state() == CoreState::moving && source_ == Source::trajectory
                       ? trajectory_.feed_limit
                       : (program_.state() == ProgramState::ready ? program_.feed_limit() : 1.0);
   st.jog_max_velocity = to_wire(settings_.jog.max_velocity);
@@ -551,9 +488,8 @@ void Core::fill_status(StatusSnapshot& st) const {
   st.rejected_client_version = client_watch_.rejected_version();
   st.period = config_.control.period;
   homing_.fill_status(st);
-  st.work_offsets = work_offsets_;
-  st.spindle_on = spindle_on_;
-  st.spindle_rpm = spindle_rpm_;
+  work_offsets_.fill_status(st);
+  spindle_.fill_status(st);
   const DriveReadout& in = readout_;
   st.inputs = DriveInputs{.amplifier_fault_wired = in.amplifier_fault_wired,
                           .amplifier_fault = in.amplifier_fault,
@@ -565,12 +501,6 @@ void Core::fill_status(StatusSnapshot& st) const {
                           .encoder_lost = in.encoder_lost,
                           .estop_chain_wired = in.estop_wired,
                           .estop_chain_open = in.estop};
-  if (offset_store_ && offset_store_->failures() > 0)
-    copy_text(st.work_offsets_text,
-              "NOT SAVED: the state file could not be written (see the core's log); the offsets "
-              "are lost when the core stops");
-  else
-    std::memcpy(st.work_offsets_text, work_offsets_text_, sizeof st.work_offsets_text);
 }
 
 }  // namespace archi

@@ -6,14 +6,19 @@
 //   → write drives → telemetry and status
 //
 // The parts of the tick that can be judged alone are Core's members, each in its own header:
-// Supervisor (limits, loop stall, at rest), ClientWatch (the command channel's holder, lost
-// console, e-stop requests), TrajectoryFollower (a move or program and its feed), Publisher
-// (telemetry and status), CommandGate (whether a command may take effect), PlanExchange (the
-// plan checks on the planner thread), CommandReplies (the answers), HomeReferences (what a
-// homing search has found), HomingSequence (the homing's step, homed or not), ProgramQueue (the
-// program's segments, loaded, checked and streamed, and its state), DegradedStopState (the drive a
-// degraded stop runs without, its ramp, its texts). Core orchestrates them and keeps the states,
-// stops and what each admitted command does.
+// StateMachine (the state, the fault latched, the controlled stop under way, drives on, the
+// shutdown), CoreClock (the ticks, core time), Supervisor (limits, loop stall, at rest),
+// ClientWatch (the command channel's holder, lost console, e-stop requests), JogMotion (the jog,
+// its lease, the workspace boundary), TrajectoryFollower (a move or program and its feed),
+// OperatorFeed (the feed override, single block), SpindleOutput (M3/M5 of the running segment),
+// WorkOffsetKeeper (the work offsets, where they are kept), Publisher (telemetry and status),
+// CommandGate (whether a command may take effect), PlanExchange (the plan checks on the
+// planner thread), CommandReplies (the answers), HomeReferences (what a homing search has
+// found), HomingSequence (the homing's step, homed or not), ProgramQueue (the program's
+// segments, loaded, checked and streamed, and its state), DegradedStopState (the drive a
+// degraded stop runs without, its ramp, its texts). Core orchestrates them: it reads the drives,
+// picks the setpoint's source, moves the machine as the state machine's transitions and the
+// plan checks' verdicts say, and writes the drives.
 //
 // States: disabled, enabled (holding), jogging, moving, stopping, fault. The core enforces
 // the machine's limits whatever it is told: every move and program is plan-checked
@@ -30,27 +35,31 @@
 #include "archi/control/cartesian_controller.hpp"
 #include "archi/plant/drive_io.hpp"
 #include "archi/protocol/layout.hpp"
-#include "archi/trajectory/jog.hpp"
 #include "client_watch.hpp"
 #include "command_gate.hpp"
 #include "command_replies.hpp"
+#include "core_clock.hpp"
 #include "core_settings.hpp"
 #include "degraded_stop_state.hpp"
 #include "fixed_text.hpp"
 #include "home_references.hpp"
 #include "homing_sequence.hpp"
+#include "jog_motion.hpp"
 #include "log_ring.hpp"
 #include "loop_statistics.hpp"
+#include "operator_feed.hpp"
 #include "plan_exchange.hpp"
 #include "planner.hpp"
 #include "program_queue.hpp"
 #include "publisher.hpp"
 #include "realtime.hpp"
 #include "segment_window.hpp"
+#include "spindle_output.hpp"
+#include "state_machine.hpp"
 #include "supervisor.hpp"
 #include "tick_timing.hpp"
 #include "trajectory_follower.hpp"
-#include "work_offset_store.hpp"
+#include "work_offset_keeper.hpp"
 
 namespace archi {
 
@@ -68,7 +77,7 @@ class Core {
   /// The work offsets to start with, where changes are kept (none: held until exit) and the
   /// status line about them. Before the first tick. Not real-time.
   void keep_work_offsets(const WorkOffsets& table, WorkOffsetStore* store, std::string_view note);
-  const WorkOffsets& work_offsets() const { return work_offsets_; }
+  const WorkOffsets& work_offsets() const { return work_offsets_.table(); }
 
   /// One control tick. Real-time: no allocation, no lock, no blocking call.
   void tick(const TickTiming& timing);
@@ -77,42 +86,26 @@ class Core {
   /// motion or jog decelerates along its path, then the drives go off at rest (or at the stop
   /// timeout); from now on only e-stop, disable and ping are accepted. Real-time.
   void begin_shutdown(std::string_view why);
-  bool shutting_down() const { return shutting_down_; }
+  bool shutting_down() const { return states_.shutting_down(); }
   /// The shutdown's stop is over: drives off, machine at rest (or stop timeout).
-  bool shutdown_complete() const {
-    return shutting_down_ && state_ != CoreState::stopping && !drives_enabled_;
-  }
+  bool shutdown_complete() const { return states_.shutdown_complete(); }
 
   /// Drives off; the final status published. Call after the last tick.
   void shutdown();
 
-  CoreState state() const { return state_; }
-  FaultCode fault() const { return fault_; }
-  std::uint64_t ticks() const { return tick_; }
+  CoreState state() const { return states_.state(); }
+  FaultCode fault() const { return states_.fault(); }
+  std::uint64_t ticks() const { return clock_.tick(); }
   const LoopStatistics& statistics() const { return stats_; }
   const TelemetrySample& last_sample() const { return publisher_.last_sample(); }
   bool realtime() const { return realtime_; }
 
  private:
-  /// Why a controlled stop runs. All but program_stop end with the drives off; estop,
-  /// console_lost and loop_stalled latch their fault.
-  enum class StopReason : std::uint8_t {
-    none,
-    estop,
-    console_lost,
-    loop_stalled,
-    program_stop,
-    shutdown,
-    degraded  ///< a drive failed: on the three others, then drives off (drive_fault latched)
-  };
-
   /// Where this tick's setpoint comes from.
   enum class Source : std::uint8_t { measured, hold, jog, trajectory };
 
   /// The feed the operator asked for, within what the running motion's check covered.
-  [[nodiscard]] double granted_feed() const {
-    return std::min(feed_override_, trajectory_.feed_limit);
-  }
+  [[nodiscard]] double granted_feed() const { return feed_.granted(trajectory_.feed_limit); }
 
   using Text = MessageText;
 
@@ -188,14 +181,15 @@ class Core {
   /// A controlled stop for `reason`: estop latches its fault, program_stop ends holding,
   /// shutdown ends with the drives off. Cancels a pending plan check.
   void begin_stop(StopReason reason);
-  /// A latching controlled stop: `fault` with `text` (unless a fault is already latched).
+  /// A latching controlled stop: `fault` with `text` (unless a fault is already latched); the
+  /// motion under way decelerates as states_ says. Real-time.
   void begin_stop(StopReason reason, FaultCode fault, std::string_view text);
-  /// The stop is over, at rest (`rested`) or at the stop timeout.
+  /// The stop is over, at rest (`rested`) or at the stop timeout: holding, or drives off.
   void finish_stop(bool rested = true);
+  /// A hard fault (states_ judges which text stays): drives off now. Real-time.
   void latch(FaultCode fault, std::string_view text);
   void hold_at(const Pose& pose);
-  /// The spindle of the running program's segment (off unless a program runs with the drives
-  /// on; a stop, a fault or the program's end turn it off), to the drives and the status.
+  /// The spindle of the running program's segment (spindle_), to the drives and the status.
   /// Real-time.
   void update_spindle();
   void log(std::string_view text);
@@ -211,39 +205,24 @@ class Core {
   Planner& planner_;
   LogRing& log_;
   CartesianController controller_;
-  Jog jog_;
   Supervisor supervisor_;     ///< the limits, the loop's period, "at rest"
   ClientWatch client_watch_;  ///< the command channel's holder, its heartbeat, e-stop requests
-
-  CoreState state_ = CoreState::disabled;
-  FaultCode fault_ = FaultCode::none;
-  char fault_text_[kTextCapacity] = {};
-  StopReason stop_reason_ = StopReason::none;
-  double stop_started_ = 0.0;  ///< s, core time
-  bool drives_enabled_ = false;
-  bool shutting_down_ = false;
-  DriveReadout readout_;  ///< this tick's
+  StateMachine states_;       ///< the state, the fault latched, the stop under way, drives on
+  CoreClock clock_;           ///< the ticks, core time
+  DriveReadout readout_;      ///< this tick's
   bool realtime_ = false;
   char realtime_text_[kTextCapacity] = {};
 
-  // Time.
-  std::uint64_t tick_ = 0;
-  std::int64_t start_ns_ = 0;
-  double now_ = 0.0;  ///< s since the first tick
-
   // Setpoint sources.
   Source source_ = Source::measured;
-  std::int64_t now_ns_ = 0;     ///< this tick's wake-up, CLOCK_MONOTONIC
-  Setpoint setpoint_;           ///< the one used this tick
-  Pose hold_ = Pose::Zero();    ///< enabled: where the machine holds
-  double jog_lease_end_ = 0.0;  ///< s, core time
-  bool jog_at_boundary_ = false;
+  Setpoint setpoint_;              ///< the one used this tick
+  Pose hold_ = Pose::Zero();       ///< enabled: where the machine holds
+  JogMotion jog_;                  ///< the jog, its lease, the workspace boundary
   TrajectoryFollower trajectory_;  ///< the move or program being followed
   std::uint64_t motion_ = 0;       ///< counts the moves and programs started: which one runs
   Segment move_segment_;
   ProgramQueue program_;  ///< the program's segments, what is checked, its state
-  double feed_override_ = 1.0;
-  bool single_block_ = false;
+  OperatorFeed feed_;     ///< the feed override, single block
 
   // Homing: positions are home_.corrected(raw).
   using Homing = HomingSequence::Step;
@@ -257,13 +236,8 @@ class Core {
   ControlStep step_;
   DriveForces written_ = DriveForces::Zero();
 
-  bool spindle_on_ = false;
-  double spindle_rpm_ = 0.0;
-
-  // Work coordinates: the table, where it is kept, what the status says about it.
-  WorkOffsets work_offsets_{};
-  WorkOffsetStore* offset_store_ = nullptr;
-  char work_offsets_text_[kTextCapacity] = {};
+  SpindleOutput spindle_;          ///< on, its rpm
+  WorkOffsetKeeper work_offsets_;  ///< the work coordinates, where they are kept
 
   // What is published, and the commands' parts.
   LoopStatistics stats_;

@@ -6,18 +6,6 @@
 
 namespace archi {
 
-namespace {
-
-/// "G54".."G59", "G92" (work_system_name without allocating).
-void work_system_text(MessageText& t, int system) {
-  if (system == kG92Shift)
-    t << "G92";
-  else
-    t << "G5" << (3 + system);
-}
-
-}  // namespace
-
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
                  std::string_view text) {
   replies_.reply(client_watch_.holder(), sequence, accepted, reason, text);
@@ -33,9 +21,9 @@ void Core::read_commands() {
 
 MachineView Core::machine_view() const {
   MachineView m;
-  m.state = state_;
-  m.fault = fault_;
-  m.shutting_down = shutting_down_;
+  m.state = states_.state();
+  m.fault = states_.fault();
+  m.shutting_down = states_.shutting_down();
   m.client_version = client_watch_.version();
   m.homed = homing_.homed();
   m.homing = homing_.active();
@@ -101,14 +89,13 @@ void Core::handle(const Command& c) {
     case CommandKind::feed_override:
       on_feed(c);
       return;
-    case CommandKind::single_block:
-      single_block_ = c.value == 1.0;
+    case CommandKind::single_block: {
+      Text t;
+      feed_.set_single_block(c.value == 1.0, t);
       publisher_.status_changed();
-      reply(c.sequence, true, RejectReason::none,
-            single_block_ ? "single block: a program pauses at the end of each block (Resume runs "
-                            "the next)"
-                          : "single block off");
+      reply(c.sequence, true, RejectReason::none, t.view());
       return;
+    }
     case CommandKind::select_strategy:
       on_strategy(c, a);
       return;
@@ -134,8 +121,7 @@ void Core::on_enable(const Command& c) {
   hold_at(step_.measured);
   supervisor_.restart_speed_window();  // drive speeds from readings with the drives on only
   drives_.set_enabled(true);
-  drives_enabled_ = true;
-  state_ = CoreState::enabled;
+  states_.enable();
   Text t;
   t << "drives enabled, holding at ";
   pose_text(t, hold_);
@@ -147,9 +133,8 @@ void Core::on_disable(const Command& c) {
   if (homing_.active())
     end_homing(homing_.homed() ? "homed; drives disabled before the safe pose"
                                : "homing stopped: drives disabled; not homed");
-  drives_enabled_ = false;
+  states_.disable();
   drives_.set_enabled(false);
-  state_ = CoreState::disabled;
   source_ = Source::measured;
   log("drives disabled");
   reply(c.sequence, true, RejectReason::none, "drives off");
@@ -157,14 +142,11 @@ void Core::on_disable(const Command& c) {
 
 void Core::on_reset(const Command& c) {
   Text t;
-  t << "fault cleared (" << fault_name(fault_) << "); drives off: enable to continue";
-  fault_ = FaultCode::none;
-  fault_text_[0] = '\0';
+  states_.reset(t);
   if (degraded_.active()) {  // back to four drives; enable waits for the failed one to clear
     degraded_.clear();
     controller_.use_three_drives(-1);
   }
-  state_ = CoreState::disabled;
   source_ = Source::measured;
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
@@ -172,21 +154,9 @@ void Core::on_reset(const Command& c) {
 
 void Core::on_work_offset(const Command& c) {
   Text t;
-  work_system_text(t, c.work_system);
-  if (c.kind == CommandKind::set_work_offset) {
-    if (c.work_system == kG92Shift)
-      work_offsets_.g92 = c.work_offset;
-    else
-      work_offsets_.system[static_cast<std::size_t>(c.work_system - 1)] = c.work_offset;
-    t << " set to ";
-    pose_text(t, from_wire(c.work_offset));
-  } else {
-    work_offsets_.active = c.work_system;
-    t << " active";
-  }
+  work_offsets_.change(c, t);
   if (program_.unload_unstarted())
     t << "; program unloaded (planned with the old offsets): load it again";
-  if (offset_store_) offset_store_->publish(work_offsets_);
   publisher_.status_changed();
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
@@ -197,12 +167,10 @@ void Core::on_home(const Command& c) {
   // (still unknown) pose, so y and θ do not change while the references are searched.
   const double speed = config_.homing.speed;
   home_.clear();
-  jog_.reset(hold_);
-  state_ = CoreState::jogging;
+  jog_.start(hold_);
+  states_.jog_started();
   source_ = Source::jog;
-  jog_at_boundary_ = false;
-  jog_.command(PoseRate(-speed, 0.0, 0.0));
-  jog_lease_end_ = now_ + 1.0;
+  jog_.command(PoseRate(-speed, 0.0, 0.0), clock_.now() + 1.0);
   Text t;
   homing_.start(step_.measured.x(), speed, t);
   log(t.view());
@@ -212,19 +180,12 @@ void Core::on_home(const Command& c) {
 
 void Core::on_jog(const Command& c) {
   const PoseRate v = from_wire(c.velocity);
-  if (state_ == CoreState::enabled) {
-    jog_.reset(hold_);
-    state_ = CoreState::jogging;
+  if (states_.state() == CoreState::enabled) {
+    jog_.start(hold_);
+    states_.jog_started();
     source_ = Source::jog;
-    jog_at_boundary_ = false;
   }
-  if (v.isZero(0.0)) {
-    jog_.stop();
-  } else {
-    if (jog_.commanded() != v) jog_at_boundary_ = false;
-    jog_.command(v);
-  }
-  jog_lease_end_ = now_ + c.lease;
+  jog_.command(v, clock_.now() + c.lease);
   publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, v.isZero(0.0) ? "jog stopping" : "jogging");
 }
@@ -315,7 +276,8 @@ void Core::take_plan_results() {
     plans_.answer(false, RejectReason::wrong_state, t.view());
     return;
   }
-  if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != asked.from) {
+  if (states_.fault() != FaultCode::none || states_.state() != CoreState::enabled ||
+      hold_ != asked.from) {
     if (homing_.step() == Homing::to_safe_pose)
       end_homing("homed; the machine changed state before the move to the safe pose");
     plans_.answer(false, RejectReason::wrong_state,
@@ -325,7 +287,7 @@ void Core::take_plan_results() {
   move_segment_ = from_wire(r->segment);
   start_trajectory(SegmentWindow{&move_segment_, 1}, 1, false, r->feed_limit);
   ++motion_;
-  state_ = CoreState::moving;
+  states_.motion_started();
   source_ = Source::trajectory;
   log(text_of(r->text));
   plans_.answer(true, RejectReason::none, text_of(r->text));
@@ -372,7 +334,7 @@ void Core::on_program(const Command& c) {
       start_trajectory(program_.window(), program_.checked(), true, program_.feed_limit());
       program_.start();
       ++motion_;
-      state_ = CoreState::moving;
+      states_.motion_started();
       source_ = Source::trajectory;
       log("program started");
       reply(c.sequence, true, RejectReason::none, "program started");
@@ -401,17 +363,12 @@ void Core::on_program(const Command& c) {
 }
 
 void Core::on_feed(const Command& c) {
-  feed_override_ = c.value;
-  const bool following = state_ == CoreState::moving && program_.state() != ProgramState::paused;
+  const bool following =
+      states_.state() == CoreState::moving && program_.state() != ProgramState::paused;
+  Text t;
+  feed_.set_override(c.value, following, trajectory_.feed_limit, t);
   if (following) trajectory_.feed_target = granted_feed();
   publisher_.status_changed();
-  Text t;
-  t << "feed override ";
-  t.fixed(c.value * 100.0, 0) << " %";
-  if (following && granted_feed() < feed_override_) {
-    t << ", this motion runs at most ";
-    t.fixed(trajectory_.feed_limit * 100.0, 0) << " % (its plan check: drive limits)";
-  }
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
@@ -449,7 +406,7 @@ void Core::finish_strategy_change(const PlanResult& r) {
     plans_.answer(false, RejectReason::wrong_state, t.view());
     return;
   }
-  const bool same_motion = state_ == CoreState::moving && motion_ == asked.motion;
+  const bool same_motion = states_.state() == CoreState::moving && motion_ == asked.motion;
   if (same_motion) {
     if (!r.ok) {
       plans_.answer(false, r.reason, text_of(r.text));
@@ -462,7 +419,9 @@ void Core::finish_strategy_change(const PlanResult& r) {
                   change_strategy(asked.strategy, asked.preload, t.view()).view());
     return;
   }
-  if (fault_ == FaultCode::none && (state_ == CoreState::enabled || state_ == CoreState::jogging)) {
+  const CoreState state = states_.state();
+  if (states_.fault() == FaultCode::none &&
+      (state == CoreState::enabled || state == CoreState::jogging)) {
     // The motion ended before its rest was checked: what remains is what a change at rest
     // meets, so the change is made as at rest, whatever the verdict on the motion that ended.
     plans_.answer(true, RejectReason::none,
@@ -472,7 +431,7 @@ void Core::finish_strategy_change(const PlanResult& r) {
     return;
   }
   // A stop or a fault cancels the check (cancel_plan): not reached, kept as a refusal.
-  t << "the machine is " << state_name(state_) << ": strategy unchanged";
+  t << "the machine is " << state_name(state) << ": strategy unchanged";
   plans_.answer(false, RejectReason::wrong_state, t.view());
 }
 

@@ -16,7 +16,7 @@ void Core::watch_drives(double dt) {
     homing_.encoder_lost(std::countr_zero(unsigned{in.encoder_lost}));
     publisher_.status_changed();
   }
-  if (in.ok || !drives_enabled_) return;
+  if (in.ok || !states_.drives_enabled()) return;
   Text t;
   if (degraded_.active()) {
     if (degraded_.same_failure(in.failed_drives)) return;  // the stop goes on
@@ -26,7 +26,7 @@ void Core::watch_drives(double dt) {
     return;
   }
   DegradedStopState::describe_failure(in, t);
-  const bool moving = state_ == CoreState::moving || state_ == CoreState::jogging;
+  const bool moving = states_.state() == CoreState::moving || states_.state() == CoreState::jogging;
   if (moving && config_.safety.degraded_stop && std::popcount(in.failed_drives) == 1) {
     const int failed = std::countr_zero(static_cast<unsigned>(in.failed_drives));
     Text why;
@@ -47,8 +47,8 @@ bool Core::begin_degraded_stop(int failed, std::string_view what, double dt, Tex
   ThreeDriveStop stop;
   double rate = 0.0;
   if (here >= least) {
-    if (state_ == CoreState::jogging) {
-      stop = check_jog_stop(config_.machine, failed, least, jog_, dt);
+    if (states_.state() == CoreState::jogging) {
+      stop = check_jog_stop(config_.machine, failed, least, jog_.jog(), dt);
     } else {
       const TrajectoryFollower& tr = trajectory_;
       const auto check = [&](double r) {
@@ -76,8 +76,8 @@ bool Core::begin_degraded_stop(int failed, std::string_view what, double dt, Tex
 
 void Core::end_degraded_stop(bool rested) {
   Text t;
-  degraded_.end_text(rested, now_ - stop_started_, t);
-  copy_text(fault_text_, t.view());
+  degraded_.end_text(rested, clock_.now() - states_.stop_started(), t);
+  states_.retell_fault(t.view());
   log(t.view());
 }
 

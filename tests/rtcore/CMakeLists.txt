@@ -10,7 +10,9 @@ target_include_directories(rtcore_core_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 archi_add_test(rtcore_core_parts_test SOURCES supervisor_test.cpp client_watch_test.cpp publisher_test.cpp
                trajectory_follower_test.cpp command_gate_test.cpp plan_exchange_test.cpp
                home_references_test.cpp homing_sequence_test.cpp program_queue_test.cpp
-               degraded_stop_state_test.cpp
+               degraded_stop_state_test.cpp state_machine_test.cpp jog_motion_test.cpp
+               spindle_output_test.cpp operator_feed_test.cpp core_clock_test.cpp
+               work_offset_keeper_test.cpp
                LIBS archi_core)
 archi_add_test(rtcore_work_offset_store_test SOURCES work_offset_store_test.cpp LIBS archi_core)
 # It replaces malloc to count allocations: a sanitizer runtime owns malloc, so not with ARCHI_SANITIZE.
