@@ -17,6 +17,7 @@ add_library(archi_core STATIC
   core_clock.cpp
   core_commands.cpp
   core_degraded.cpp
+  core_plans.cpp
   degraded_stop.cpp
   degraded_stop_state.cpp
   homing_sequence.cpp

@@ -387,8 +387,7 @@ void Core::begin_stop(StopReason reason, FaultCode fault, std::string_view text)
       jog_.stop();
       return;
     case StateMachine::Interrupt::motion:
-      trajectory_.feed_target = 0.0;
-      trajectory_.block_stop = false;  // a stop ramps at the full rate
+      trajectory_.stop();
       return;
   }
 }

@@ -116,19 +116,6 @@ class Core {
   [[nodiscard]] MachineView machine_view() const;
   /// Answers a command of the current holder. Real-time.
   void reply(std::uint32_t sequence, bool accepted, RejectReason reason, std::string_view text);
-  void take_plan_results();
-  /// The verdict on the rest of the motion under a strategy asked for during it. Real-time.
-  void finish_strategy_change(const PlanResult& r);
-  /// Selects the strategy now (blended over strategy_blend_s); the reply's text, which `how`
-  /// ends ("at rest", "during the move; ..."). Real-time.
-  Text change_strategy(Strategy strategy, double preload, std::string_view how);
-  /// A check asked for now: in the current context, under the current strategy and preload,
-  /// from where the machine holds. Real-time.
-  [[nodiscard]] PlanExchange::Asked asked_now() const;
-  /// A stop came while a check is pending: its command is answered now, a program batch being
-  /// checked is dropped, and the planner told to stop checking. Real-time.
-  void cancel_plan(std::string_view why);
-  [[nodiscard]] MotionContext context() const;
   void on_enable(const Command& c);
   void on_disable(const Command& c);
   void on_reset(const Command& c);
@@ -143,6 +130,23 @@ class Core {
   /// set_work_offset, select_work_offset: unloads a program planned with the old table.
   /// Real-time.
   void on_work_offset(const Command& c);
+
+  // Plan checks (core_plans.cpp): what a verdict does, what a check is asked in.
+  /// A verdict from the planner thread, acted on: a move starts, a program batch is taken or
+  /// dropped, a strategy change is made or refused. Real-time.
+  void take_plan_results();
+  /// The verdict on the rest of the motion under a strategy asked for during it. Real-time.
+  void finish_strategy_change(const PlanResult& r);
+  /// Selects the strategy now (blended over strategy_blend_s); the reply's text, which `how`
+  /// ends ("at rest", "during the move; ..."). Real-time.
+  Text change_strategy(Strategy strategy, double preload, std::string_view how);
+  /// A check asked for now: in the current context, under the current strategy and preload,
+  /// from where the machine holds. Real-time.
+  [[nodiscard]] PlanExchange::Asked asked_now() const;
+  /// A stop came while a check is pending: its command is answered now, a program batch being
+  /// checked is dropped, and the planner told to stop checking. Real-time.
+  void cancel_plan(std::string_view why);
+  [[nodiscard]] MotionContext context() const;
 
   // Motion and supervision (core.cpp).
   /// The homing sequence's step this tick (seek the switches, settle, set the positions,

@@ -85,4 +85,23 @@ void ProgramQueue::fill_status(StatusSnapshot& st) const {
   st.program_capacity = kCapacity;
 }
 
+PlanRequest ProgramQueue::commit_request(std::uint32_t sequence, bool more) const {
+  PlanRequest r;
+  r.sequence = sequence;
+  r.kind = CommandKind::program_commit;
+  r.segments = window();
+  r.open_end = more;
+  if (loading()) {
+    r.first = 0;
+    r.count = count_;
+    r.feed_limit = kMaxFeedOverride;
+  } else {
+    r.first = checked_ - 1;
+    r.count = count_ - r.first;
+    r.start_time = r.segments[r.first].duration;
+    r.feed_limit = feed_limit_;
+  }
+  return r;
+}
+
 }  // namespace archi

@@ -49,6 +49,12 @@ class ProgramQueue {
   /// its last ones) and is unloaded: true then. Nothing if no run was under way.
   bool run_ended();
 
+  /// The plan check program_commit `sequence` asks for, `more` segments to follow: a first
+  /// part whole, up to the highest feed override; a later batch with the checked segment it
+  /// joins, whose end alone is sampled again, at most at the feed the program already runs at
+  /// (a lower one lowers it). Real-time.
+  [[nodiscard]] PlanRequest commit_request(std::uint32_t sequence, bool more) const;
+
   /// The oldest segment the core must keep: the one followed (`followed`, while a run is
   /// under way), or if older the first one a pending check reads (`checking_from`). Slots
   /// before it may take new segments.

@@ -89,4 +89,25 @@ bool TrajectoryFollower::extend(int checked, double limit, bool more, double fee
   return was_starving;
 }
 
+void TrajectoryFollower::resume(double to) {
+  feed_target = to;
+  if (block_stop) {
+    block_stop = false;
+    released_block_end = stop_at;
+  }
+}
+
+PlanRequest TrajectoryFollower::rest_request(std::uint32_t sequence) const {
+  PlanRequest r;
+  r.sequence = sequence;
+  r.kind = CommandKind::select_strategy;
+  r.segments = segments;
+  r.first = index;
+  r.count = count - index;
+  r.start_time = t;
+  r.open_end = streaming;
+  r.feed_limit = feed_limit;
+  return r;
+}
+
 }  // namespace archi

@@ -5,6 +5,7 @@
 // (starvation_ramp) until the next batch extends it. The core decides the targets: the
 // operator's feed, 0 for a pause or a stop, a single block's end.
 #include "archi/trajectory/segment.hpp"
+#include "planner.hpp"
 #include "segment_window.hpp"
 
 namespace archi {
@@ -32,6 +33,23 @@ struct TrajectoryFollower {
   /// at `limit` (feed_limit lowered to it, and the target to `feed_override` within it), and
   /// `more` follow. true if it was starving: the hold at the old end is over. Real-time.
   bool extend(int checked, double limit, bool more, double feed_override);
+
+  /// program_pause: the feed ramps to 0 along the path. Real-time.
+  void pause() { feed_target = 0.0; }
+  /// program_resume at `feed`; a single block stop releases its block end: the next block
+  /// runs. Real-time.
+  void resume(double feed);
+  /// A controlled stop: the feed ramps to 0 at the full rate, not to a single block's end.
+  /// Real-time.
+  void stop() {
+    feed_target = 0.0;
+    block_stop = false;
+  }
+
+  /// The plan check of the rest of the motion, from the current segment and time, that a
+  /// strategy change during it (command `sequence`) asks for: at the feed it was granted,
+  /// open-ended if it streams. Real-time.
+  [[nodiscard]] PlanRequest rest_request(std::uint32_t sequence) const;
 
   /// The motion ran to the end of its last checked segment.
   [[nodiscard]] bool done() const { return index >= count; }

@@ -229,5 +229,30 @@ TEST_F(ProgramQueueTest, TheStatusShowsTheProgramAsTheQueueHoldsIt) {
   EXPECT_EQ(st.program_capacity, kCapacity);
 }
 
+TEST_F(ProgramQueueTest, AFirstPartIsCheckedWholeUpToTheHighestOverride) {
+  load(5);
+  const PlanRequest r = queue->commit_request(9, true);
+  EXPECT_EQ(r.sequence, 9u);
+  EXPECT_EQ(r.kind, CommandKind::program_commit);
+  EXPECT_EQ(r.first, 0);
+  EXPECT_EQ(r.count, 5);
+  EXPECT_EQ(r.start_time, 0.0);
+  EXPECT_TRUE(r.open_end);
+  EXPECT_EQ(r.feed_limit, kMaxFeedOverride);
+  EXPECT_EQ(r.segments.slots, queue->window().slots);
+}
+
+TEST_F(ProgramQueueTest, ALaterBatchIsCheckedFromTheSegmentItJoinsAtTheProgramsFeed) {
+  load(5);
+  queue->check_passed(0.7, true, context);
+  append(5, 8);
+  const PlanRequest r = queue->commit_request(10, false);
+  EXPECT_EQ(r.first, 4) << "the last checked segment, whose end the batch joins";
+  EXPECT_EQ(r.count, 4);
+  EXPECT_DOUBLE_EQ(r.start_time, 0.01) << "only that segment's end is sampled again";
+  EXPECT_FALSE(r.open_end);
+  EXPECT_EQ(r.feed_limit, 0.7);
+}
+
 }  // namespace
 }  // namespace archi

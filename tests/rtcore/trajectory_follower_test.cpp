@@ -151,5 +151,37 @@ TEST_F(TrajectoryFollowerTest, AMotionNotStreamedNeverStarves) {
   EXPECT_TRUE(f.done());
 }
 
+TEST_F(TrajectoryFollowerTest, APauseAndAStopRampToRestAResumeReleasesASingleBlockStop) {
+  TrajectoryFollower f(window(), 3, true, 1.2, 1.0, false);
+  f.pause();
+  EXPECT_EQ(f.feed_target, 0.0);
+  f.block_stop = true;  // single block: at rest at the end of the block ending at segment 2
+  f.stop_at = 2;
+  f.resume(0.8);
+  EXPECT_EQ(f.feed_target, 0.8);
+  EXPECT_FALSE(f.block_stop);
+  EXPECT_EQ(f.released_block_end, 2) << "the block end it stopped at is run past";
+  f.resume(0.9);
+  EXPECT_EQ(f.released_block_end, 2) << "no single block stop: nothing released";
+  f.block_stop = true;
+  f.stop();
+  EXPECT_EQ(f.feed_target, 0.0);
+  EXPECT_FALSE(f.block_stop) << "a stop ramps at the full rate, not to the block's end";
+}
+
+TEST_F(TrajectoryFollowerTest, TheRestOfTheMotionIsCheckedFromWhereItIs) {
+  TrajectoryFollower f(window(), 3, true, 1.2, 1.0, true);
+  for (int i = 0; i < 250; ++i) f.advance(kDt, kRate);  // 0.125 s: into segment 1
+  const PlanRequest r = f.rest_request(42);
+  EXPECT_EQ(r.sequence, 42u);
+  EXPECT_EQ(r.kind, CommandKind::select_strategy);
+  EXPECT_EQ(r.segments.slots, segments.data());
+  EXPECT_EQ(r.first, 1);
+  EXPECT_EQ(r.count, 2) << "segments 1 and 2: the checked ones left";
+  EXPECT_NEAR(r.start_time, 0.025, 1e-9);
+  EXPECT_TRUE(r.open_end) << "it streams: its last segment need not end at rest";
+  EXPECT_EQ(r.feed_limit, 1.2);
+}
+
 }  // namespace
 }  // namespace archi
