@@ -1,22 +1,11 @@
 // What the commands do to the core. The gate (command_gate.hpp) has judged each one whole
-// before anything changes; a move, a program commit and a strategy change during a motion take
-// effect when their plan check's verdict comes back (plan_exchange.hpp). Each is answered once.
+// before anything changes; each is handed to the part it acts on, or acted on here where it
+// takes more than one. A move, a program commit and a strategy change during a motion take
+// effect when their plan check's verdict comes back (core_plans.cpp). Each is answered once.
 #include "command_check.hpp"
 #include "core.hpp"
 
 namespace archi {
-
-namespace {
-
-/// "G54".."G59", "G92" (work_system_name without allocating).
-void work_system_text(MessageText& t, int system) {
-  if (system == kG92Shift)
-    t << "G92";
-  else
-    t << "G5" << (3 + system);
-}
-
-}  // namespace
 
 void Core::reply(std::uint32_t sequence, bool accepted, RejectReason reason,
                  std::string_view text) {
@@ -33,9 +22,9 @@ void Core::read_commands() {
 
 MachineView Core::machine_view() const {
   MachineView m;
-  m.state = state_;
-  m.fault = fault_;
-  m.shutting_down = shutting_down_;
+  m.state = states_.state();
+  m.fault = states_.fault();
+  m.shutting_down = states_.shutting_down();
   m.client_version = client_watch_.version();
   m.homed = homing_.homed();
   m.homing = homing_.active();
@@ -101,14 +90,13 @@ void Core::handle(const Command& c) {
     case CommandKind::feed_override:
       on_feed(c);
       return;
-    case CommandKind::single_block:
-      single_block_ = c.value == 1.0;
+    case CommandKind::single_block: {
+      Text t;
+      feed_.set_single_block(c.value == 1.0, t);
       publisher_.status_changed();
-      reply(c.sequence, true, RejectReason::none,
-            single_block_ ? "single block: a program pauses at the end of each block (Resume runs "
-                            "the next)"
-                          : "single block off");
+      reply(c.sequence, true, RejectReason::none, t.view());
       return;
+    }
     case CommandKind::select_strategy:
       on_strategy(c, a);
       return;
@@ -134,8 +122,7 @@ void Core::on_enable(const Command& c) {
   hold_at(step_.measured);
   supervisor_.restart_speed_window();  // drive speeds from readings with the drives on only
   drives_.set_enabled(true);
-  drives_enabled_ = true;
-  state_ = CoreState::enabled;
+  states_.enable();
   Text t;
   t << "drives enabled, holding at ";
   pose_text(t, hold_);
@@ -147,9 +134,8 @@ void Core::on_disable(const Command& c) {
   if (homing_.active())
     end_homing(homing_.homed() ? "homed; drives disabled before the safe pose"
                                : "homing stopped: drives disabled; not homed");
-  drives_enabled_ = false;
+  states_.disable();
   drives_.set_enabled(false);
-  state_ = CoreState::disabled;
   source_ = Source::measured;
   log("drives disabled");
   reply(c.sequence, true, RejectReason::none, "drives off");
@@ -157,14 +143,11 @@ void Core::on_disable(const Command& c) {
 
 void Core::on_reset(const Command& c) {
   Text t;
-  t << "fault cleared (" << fault_name(fault_) << "); drives off: enable to continue";
-  fault_ = FaultCode::none;
-  fault_text_[0] = '\0';
+  states_.reset(t);
   if (degraded_.active()) {  // back to four drives; enable waits for the failed one to clear
     degraded_.clear();
     controller_.use_three_drives(-1);
   }
-  state_ = CoreState::disabled;
   source_ = Source::measured;
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
@@ -172,21 +155,9 @@ void Core::on_reset(const Command& c) {
 
 void Core::on_work_offset(const Command& c) {
   Text t;
-  work_system_text(t, c.work_system);
-  if (c.kind == CommandKind::set_work_offset) {
-    if (c.work_system == kG92Shift)
-      work_offsets_.g92 = c.work_offset;
-    else
-      work_offsets_.system[static_cast<std::size_t>(c.work_system - 1)] = c.work_offset;
-    t << " set to ";
-    pose_text(t, from_wire(c.work_offset));
-  } else {
-    work_offsets_.active = c.work_system;
-    t << " active";
-  }
+  work_offsets_.change(c, t);
   if (program_.unload_unstarted())
     t << "; program unloaded (planned with the old offsets): load it again";
-  if (offset_store_) offset_store_->publish(work_offsets_);
   publisher_.status_changed();
   log(t.view());
   reply(c.sequence, true, RejectReason::none, t.view());
@@ -197,12 +168,10 @@ void Core::on_home(const Command& c) {
   // (still unknown) pose, so y and θ do not change while the references are searched.
   const double speed = config_.homing.speed;
   home_.clear();
-  jog_.reset(hold_);
-  state_ = CoreState::jogging;
+  jog_.start(hold_);
+  states_.jog_started();
   source_ = Source::jog;
-  jog_at_boundary_ = false;
-  jog_.command(PoseRate(-speed, 0.0, 0.0));
-  jog_lease_end_ = now_ + 1.0;
+  jog_.command(PoseRate(-speed, 0.0, 0.0), clock_.now() + 1.0);
   Text t;
   homing_.start(step_.measured.x(), speed, t);
   log(t.view());
@@ -212,19 +181,12 @@ void Core::on_home(const Command& c) {
 
 void Core::on_jog(const Command& c) {
   const PoseRate v = from_wire(c.velocity);
-  if (state_ == CoreState::enabled) {
-    jog_.reset(hold_);
-    state_ = CoreState::jogging;
+  if (states_.state() == CoreState::enabled) {
+    jog_.start(hold_);
+    states_.jog_started();
     source_ = Source::jog;
-    jog_at_boundary_ = false;
   }
-  if (v.isZero(0.0)) {
-    jog_.stop();
-  } else {
-    if (jog_.commanded() != v) jog_at_boundary_ = false;
-    jog_.command(v);
-  }
-  jog_lease_end_ = now_ + c.lease;
+  jog_.command(v, clock_.now() + c.lease);
   publisher_.status_changed();
   reply(c.sequence, true, RejectReason::none, v.isZero(0.0) ? "jog stopping" : "jogging");
 }
@@ -238,97 +200,6 @@ void Core::on_move(const Command& c) {
   r.to = c.pose;
   r.duration = c.duration;
   plans_.submit(r, asked_now());
-}
-
-MotionContext Core::context() const {
-  MotionContext m;
-  m.strategy = controller_.strategy();
-  m.preload = controller_.preload();
-  m.kp = controller_.settings().kp;
-  m.kd = controller_.settings().kd;
-  m.holder = client_watch_.holder();
-  return m;
-}
-
-PlanExchange::Asked Core::asked_now() const {
-  PlanExchange::Asked a;
-  a.context = context();
-  a.strategy = a.context.strategy;
-  a.preload = a.context.preload;
-  a.from = hold_;
-  return a;
-}
-
-void Core::cancel_plan(std::string_view why) {
-  if (plans_.cancel(why) && plans_.kind() == CommandKind::program_commit) program_.drop_batch();
-}
-
-void Core::take_plan_results() {
-  const std::optional<PlanResult> r = plans_.take();
-  if (!r) return;
-  if (r->kind == CommandKind::select_strategy) {
-    finish_strategy_change(*r);
-    return;
-  }
-  const PlanExchange::Asked& asked = plans_.asked();
-  Text t;
-  const bool same_context = context() == asked.context;
-  if (r->kind == CommandKind::program_commit) {
-    const bool batch = !program_.loading();
-    if (r->ok && same_context) {
-      program_.check_passed(r->feed_limit, r->open_end, asked.context);
-      if (batch) extend_program(r->feed_limit, r->open_end);
-      publisher_.status_changed();
-      plans_.answer(true, RejectReason::none, text_of(r->text));
-      return;
-    }
-    if (r->ok) {
-      describe_change(asked.context, context(), t);
-      t << " while the program was being checked: load it again";
-    }
-    // The batch is dropped: a first part leaves no program, a later batch what was checked
-    // before it, which runs on and holds at its end.
-    program_.drop_batch();
-    if (batch) {
-      if (!r->ok) t << text_of(r->text);
-      plans_.answer(false, r->ok ? RejectReason::wrong_state : r->reason, t.view());
-      return;
-    }
-    plans_.answer(false, r->ok ? RejectReason::wrong_state : r->reason,
-                  r->ok ? t.view() : text_of(r->text));
-    return;
-  }
-  if (!r->ok) {
-    if (homing_.step() == Homing::to_safe_pose) {
-      Text h;
-      h << "homed; the move to the safe pose was refused: " << text_of(r->text);
-      end_homing(h.view());
-    }
-    plans_.answer(false, r->reason, text_of(r->text));
-    return;
-  }
-  if (!same_context) {
-    if (homing_.step() == Homing::to_safe_pose)
-      end_homing("homed; the context changed before the move to the safe pose");
-    describe_change(asked.context, context(), t);
-    t << " while the move was being checked: send it again";
-    plans_.answer(false, RejectReason::wrong_state, t.view());
-    return;
-  }
-  if (fault_ != FaultCode::none || state_ != CoreState::enabled || hold_ != asked.from) {
-    if (homing_.step() == Homing::to_safe_pose)
-      end_homing("homed; the machine changed state before the move to the safe pose");
-    plans_.answer(false, RejectReason::wrong_state,
-                  "the machine changed state while the move was being checked; send it again");
-    return;
-  }
-  move_segment_ = from_wire(r->segment);
-  start_trajectory(SegmentWindow{&move_segment_, 1}, 1, false, r->feed_limit);
-  ++motion_;
-  state_ = CoreState::moving;
-  source_ = Source::trajectory;
-  log(text_of(r->text));
-  plans_.answer(true, RejectReason::none, text_of(r->text));
 }
 
 void Core::on_program(const Command& c) {
@@ -346,23 +217,7 @@ void Core::on_program(const Command& c) {
       return;
     }
     case CommandKind::program_commit: {
-      PlanRequest r;
-      r.sequence = c.sequence;
-      r.kind = CommandKind::program_commit;
-      r.segments = program_.window();
-      r.open_end = c.value == 1.0;
-      if (program_.loading()) {
-        r.first = 0;
-        r.count = program_.count();
-        r.feed_limit = kMaxFeedOverride;
-      } else {
-        // The batch with the checked segment it joins, whose end alone is sampled again, at
-        // most at the feed the program already runs at (a lower one lowers it).
-        r.first = program_.checked() - 1;
-        r.count = program_.count() - r.first;
-        r.start_time = r.segments[r.first].duration;
-        r.feed_limit = program_.feed_limit();
-      }
+      const PlanRequest r = program_.commit_request(c.sequence, c.value == 1.0);
       PlanExchange::Asked asked = asked_now();
       asked.first = r.first;
       plans_.submit(r, asked);
@@ -372,23 +227,19 @@ void Core::on_program(const Command& c) {
       start_trajectory(program_.window(), program_.checked(), true, program_.feed_limit());
       program_.start();
       ++motion_;
-      state_ = CoreState::moving;
+      states_.motion_started();
       source_ = Source::trajectory;
       log("program started");
       reply(c.sequence, true, RejectReason::none, "program started");
       return;
     case CommandKind::program_pause:
-      trajectory_.feed_target = 0.0;
+      trajectory_.pause();
       program_.pause();
       reply(c.sequence, true, RejectReason::none, "pausing: decelerating along the path");
       return;
     case CommandKind::program_resume:
-      trajectory_.feed_target = granted_feed();
+      trajectory_.resume(granted_feed());
       program_.resume();
-      if (trajectory_.block_stop) {  // single block: run the next block
-        trajectory_.block_stop = false;
-        trajectory_.released_block_end = trajectory_.stop_at;
-      }
       reply(c.sequence, true, RejectReason::none, "resuming");
       return;
     case CommandKind::program_stop:
@@ -401,17 +252,12 @@ void Core::on_program(const Command& c) {
 }
 
 void Core::on_feed(const Command& c) {
-  feed_override_ = c.value;
-  const bool following = state_ == CoreState::moving && program_.state() != ProgramState::paused;
+  const bool following =
+      states_.state() == CoreState::moving && program_.state() != ProgramState::paused;
+  Text t;
+  feed_.set_override(c.value, following, trajectory_.feed_limit, t);
   if (following) trajectory_.feed_target = granted_feed();
   publisher_.status_changed();
-  Text t;
-  t << "feed override ";
-  t.fixed(c.value * 100.0, 0) << " %";
-  if (following && granted_feed() < feed_override_) {
-    t << ", this motion runs at most ";
-    t.fixed(trajectory_.feed_limit * 100.0, 0) << " % (its plan check: drive limits)";
-  }
   reply(c.sequence, true, RejectReason::none, t.view());
 }
 
@@ -423,68 +269,13 @@ void Core::on_strategy(const Command& c, const Admission& a) {
   }
   // During a move or a program: the rest of the motion, from the current segment and time,
   // under the new strategy and preload; the verdict is taken in finish_strategy_change.
-  PlanRequest r;
-  r.sequence = c.sequence;
-  r.kind = CommandKind::select_strategy;
-  r.segments = trajectory_.segments;
-  r.first = trajectory_.index;
-  r.count = trajectory_.count - trajectory_.index;
-  r.start_time = trajectory_.t;
-  r.open_end = trajectory_.streaming;
-  r.feed_limit = trajectory_.feed_limit;
+  const PlanRequest r = trajectory_.rest_request(c.sequence);
   PlanExchange::Asked asked = asked_now();
   asked.strategy = c.strategy;
   asked.preload = c.value;
   asked.first = r.first;
   asked.motion = motion_;
   plans_.submit(r, asked);
-}
-
-void Core::finish_strategy_change(const PlanResult& r) {
-  const PlanExchange::Asked& asked = plans_.asked();
-  Text t;
-  if (context() != asked.context) {
-    describe_change(asked.context, context(), t);
-    t << " while the rest of the motion was being checked: strategy unchanged, send it again";
-    plans_.answer(false, RejectReason::wrong_state, t.view());
-    return;
-  }
-  const bool same_motion = state_ == CoreState::moving && motion_ == asked.motion;
-  if (same_motion) {
-    if (!r.ok) {
-      plans_.answer(false, r.reason, text_of(r.text));
-      return;
-    }
-    t << "during the " << (trajectory_.program ? "program" : "move")
-      << ", blended; its rest checked: peak ";
-    t.fixed(r.peak_drive_force, 0) << " N";
-    plans_.answer(true, RejectReason::none,
-                  change_strategy(asked.strategy, asked.preload, t.view()).view());
-    return;
-  }
-  if (fault_ == FaultCode::none && (state_ == CoreState::enabled || state_ == CoreState::jogging)) {
-    // The motion ended before its rest was checked: what remains is what a change at rest
-    // meets, so the change is made as at rest, whatever the verdict on the motion that ended.
-    plans_.answer(true, RejectReason::none,
-                  change_strategy(asked.strategy, asked.preload,
-                                  "at rest: the motion ended before its rest was checked")
-                      .view());
-    return;
-  }
-  // A stop or a fault cancels the check (cancel_plan): not reached, kept as a refusal.
-  t << "the machine is " << state_name(state_) << ": strategy unchanged";
-  plans_.answer(false, RejectReason::wrong_state, t.view());
-}
-
-Core::Text Core::change_strategy(Strategy strategy, double preload, std::string_view how) {
-  controller_.select_strategy(strategy, preload);
-  publisher_.status_changed();
-  Text t;
-  t << "strategy " << strategy_name(strategy) << ", preload ";
-  t.fixed(preload, 1) << " N";
-  if (!how.empty()) t << " " << how;
-  log(t.view());
-  return t;
 }
 
 }  // namespace archi
