@@ -1,10 +1,12 @@
-// Reading program files: a missing or unusable file is an error on line 0 that names it.
+// Reading program files: a missing or unusable file is an error on line 0 that names it. A
+// program's text read line by line (blocks_from_text) gives what parse_program gives.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "archi/program/parse_program.hpp"
+#include "archi/program/program_source.hpp"
 
 namespace archi {
 namespace {
@@ -65,6 +67,40 @@ TEST(LoadProgram, UnreadableFile) {
   ASSERT_FALSE(p.ok());
   EXPECT_EQ(p.error().line, 0);
   EXPECT_NE(p.error().message.find("permission"), std::string::npos) << p.error().message;
+}
+
+/// Every block of `text` as blocks_from_text gives them, or its first error.
+ProgramResult<Program> blocks_read_from(const std::string& text) {
+  return all_blocks(blocks_from_text(text));
+}
+
+TEST(BlocksFromText, GivesTheBlocksParseProgramGives) {
+  const std::string text =
+      "(pocket)\r\nG21 G90 G64 P0.02\r\nG1 X10 F600\r\n\r\nY10\r\nG0 X0 Y0\r\nM2";
+  const ParsedProgram whole = parse_program(text);
+  ASSERT_TRUE(whole.ok()) << to_string(whole.error());
+  const ProgramResult<Program> read = blocks_read_from(text);
+  ASSERT_TRUE(read.ok()) << to_string(read.error());
+  ASSERT_EQ(read->blocks.size(), whole->blocks.size());
+  for (std::size_t k = 0; k < whole->blocks.size(); ++k) {
+    EXPECT_EQ(read->blocks[k].line, whole->blocks[k].line);
+    EXPECT_EQ(read->blocks[k].column, whole->blocks[k].column);
+    EXPECT_EQ(read->blocks[k].motion, whole->blocks[k].motion);
+    EXPECT_EQ(read->blocks[k].feed_mm_per_min, whole->blocks[k].feed_mm_per_min);
+  }
+}
+
+TEST(BlocksFromText, ErrorsKeepTheirLineAndColumnAsParseProgramGivesThem) {
+  for (const std::string text :
+       {"G0 X1\nG0 X2 Z1\nM2\n", "G0 X1\nG1 X2\n", "", "(only)\n", "G0 X1\nM2\nG0 X2\n"}) {
+    const ParsedProgram whole = parse_program(text);
+    const ProgramResult<Program> read = blocks_read_from(text);
+    ASSERT_EQ(read.ok(), whole.ok()) << text;
+    if (whole.ok()) continue;
+    EXPECT_EQ(read.error().line, whole.error().line) << text;
+    EXPECT_EQ(read.error().column, whole.error().column) << text;
+    EXPECT_EQ(read.error().message, whole.error().message) << text;
+  }
 }
 
 }  // namespace

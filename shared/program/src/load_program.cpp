@@ -5,6 +5,7 @@
 #include <iterator>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "archi/program/parse_program.hpp"
@@ -54,6 +55,34 @@ BlockSource blocks_of(const Program& program) {
   return [&program, next = std::size_t{0}]() mutable -> ProgramResult<std::optional<Block>> {
     if (next == program.blocks.size()) return std::optional<Block>{};
     return std::optional<Block>{program.blocks[next++]};
+  };
+}
+
+BlockSource blocks_from_text(std::string_view text) {
+  struct Reading {
+    std::string_view text;
+    ProgramReader reader;
+    std::size_t begin = 0;
+    bool finished = false;
+  };
+  // Shared, as read_blocks' file: a copy of the source reads on from where it is.
+  auto reading = std::make_shared<Reading>();
+  reading->text = text;
+  return [reading]() -> ProgramResult<std::optional<Block>> {
+    Reading& r = *reading;
+    // As parse_program splits the text: at each '\n' (read_line takes a '\r' before it), what
+    // follows the last one a line of its own.
+    while (!r.finished) {
+      std::size_t end = r.text.find('\n', r.begin);
+      if (end == std::string_view::npos) end = r.text.size();
+      ProgramResult<std::optional<Block>> block =
+          r.reader.read_line(r.text.substr(r.begin, end - r.begin));
+      r.finished = end == r.text.size();
+      r.begin = end + 1;
+      if (!block || *block) return block;
+    }
+    if (auto e = r.reader.finish()) return *e;
+    return std::optional<Block>{};
   };
 }
 
