@@ -23,6 +23,7 @@ add_library(archi_console_ui STATIC
   jog_controller.cpp
   jog_panel.cpp
   move_planner.cpp
+  program_text.cpp
   program_view.cpp
   program_panel.cpp
   strategy_panel.cpp

@@ -1,6 +1,7 @@
 #include "checked_program.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <iterator>
 #include <optional>
 #include <span>
@@ -48,34 +49,78 @@ void describe_feed(ProgramCheck& check, const Program& program, const MachineCon
   check.near = near_stretches(config.machine, config.near, check.segments);
 }
 
-/// Whether each planned segment, in order, comes from a G0 line. Run from a line, that line's
-/// own segments are rapids only if it is a G0, but the approach before them always is (it
-/// carries that line's number, and starts away from where it leads).
+/// The block of a program line, nullptr where it holds none.
+using BlockAt = std::function<const Block*(int line)>;
+
+/// Whether each planned segment, in order, comes from a G0 line (its block from `block_at`).
+/// Run from a line, that line's own segments are rapids only if it is a G0, but the approach
+/// before them always is (it carries that line's number, and starts away from where it leads).
 class RapidSegments {
  public:
-  RapidSegments(const Program& program, int line, const std::optional<Pose>& line_start)
-      : program_(program), line_(line), line_start_(line_start.value_or(Pose::Zero())) {
-    const Block* chosen = program.block_at(line);
-    line_rapid_ = chosen != nullptr && chosen->motion == Motion::rapid;
-  }
+  RapidSegments(BlockAt block_at, int line, const std::optional<Pose>& line_start)
+      : block_at_(std::move(block_at)),
+        line_(line),
+        line_start_(line_start.value_or(Pose::Zero())) {}
 
   bool operator()(const Segment& s) {
     const bool leading = leading_ && line_ > 0 && s.source_line == line_;
     const bool first = first_;
     leading_ = leading;
     first_ = false;
-    if (leading) return (first && (s.start - line_start_).norm() > 1e-9) || line_rapid_;
-    const Block* b = program_.block_at(s.source_line);
+    if (leading) {
+      if (!line_rapid_) {
+        const Block* chosen = block_at_(line_);
+        line_rapid_ = chosen != nullptr && chosen->motion == Motion::rapid;
+      }
+      return (first && (s.start - line_start_).norm() > 1e-9) || *line_rapid_;
+    }
+    const Block* b = block_at_(s.source_line);
     return b != nullptr && b->motion == Motion::rapid;
   }
 
  private:
-  const Program& program_;
+  BlockAt block_at_;
   int line_;
   Pose line_start_;
-  bool line_rapid_ = false;
+  std::optional<bool> line_rapid_;  ///< the chosen line is a G0: asked at its first segment
   bool leading_ = true, first_ = true;
 };
+
+/// The blocks a windowed planner has read through tap() and not yet left behind: each
+/// segment's line (its G0, its F) as the planner's segments come, in line order, without the
+/// program parsed whole. It holds the blocks of the planner's window and its look-ahead.
+class BlocksInFlight {
+ public:
+  /// `from_line`: the line the program runs from (0: all of it); the earlier lines, which the
+  /// planner reads only to reach it, are not kept.
+  explicit BlocksInFlight(int from_line) : from_line_(from_line) {}
+
+  /// `source`, every block it gives kept until at() leaves it behind.
+  BlockSource tap(BlockSource source) const {
+    return [source = std::move(source), blocks = blocks_,
+            from = from_line_]() -> ProgramResult<std::optional<Block>> {
+      ProgramResult<std::optional<Block>> b = source();
+      if (b && *b && (*b)->line >= from) blocks->push_back(**b);
+      return b;
+    };
+  }
+
+  /// The block of `line`, or nullptr; the blocks of earlier lines are dropped (the segments
+  /// come in line order).
+  const Block* at(int line) {
+    while (!blocks_->empty() && blocks_->front().line < line) blocks_->pop_front();
+    return !blocks_->empty() && blocks_->front().line == line ? &blocks_->front() : nullptr;
+  }
+
+ private:
+  int from_line_;
+  std::shared_ptr<std::deque<Block>> blocks_ = std::make_shared<std::deque<Block>>();
+};
+
+/// The block lookup of a program held whole.
+BlockAt blocks_in(const Program& program) {
+  return [&program](int line) { return program.block_at(line); };
+}
 
 /// plan_and_check, each segment's G0 flag given by `rapid`.
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
@@ -125,7 +170,7 @@ ProgramCheck plan_and_check(const Program& program, const Pose& start, const Mac
 ProgramCheck plan_and_check(const Program& program, const Pose& start, const MachineConfig& config,
                             const WorkOffsets& offsets, const std::function<bool()>& cancelled) {
   return plan_and_check(program, start, config, offsets, cancelled,
-                        RapidSegments(program, 0, std::nullopt));
+                        RapidSegments(blocks_in(program), 0, std::nullopt));
 }
 
 ProgramCheck check_from_line(const Program& program, int line, const Pose& start,
@@ -144,7 +189,7 @@ ProgramCheck check_from_line(const Program& program, int line, const Pose& start
   }
   // The G0 flags from the program's own lines: the approach carries the chosen line's number.
   ProgramCheck c = plan_and_check(from->program, start, config, offsets, cancelled,
-                                  RapidSegments(program, line, from->line_start));
+                                  RapidSegments(blocks_in(program), line, from->line_start));
   if (drawn && !(cancelled && cancelled())) describe_feed(c, from->program, config, offsets);
   return c;
 }
@@ -158,14 +203,17 @@ void keep_path(const BackplotPath& path, Backplot& plot) {
   plot.tolerance_m = path.tolerance();
 }
 
-/// `program` (kept alive by the planner) from `line` on (0: all of it) planned in windows from
-/// `start`, checked against `limits`; where the chosen line starts, into `line_start`.
-ProgramResult<WindowedPlanner> planner_from_line(const std::shared_ptr<const Program>& program,
+/// The program `text` (kept alive by the planner) from `line` on (0: all of it) planned in
+/// windows from `start`, checked against `limits`; where the chosen line starts, into
+/// `line_start`; the blocks it reads through `in_flight` where given.
+ProgramResult<WindowedPlanner> planner_from_line(const std::shared_ptr<const ProgramText>& text,
                                                  int line, const Pose& start,
                                                  const ProgramPlanning& planning,
                                                  const LimitCheck& limits,
-                                                 std::optional<Pose>* line_start = nullptr) {
-  BlockSource blocks = [program, all = blocks_of(*program)] { return all(); };
+                                                 std::optional<Pose>* line_start = nullptr,
+                                                 const BlocksInFlight* in_flight = nullptr) {
+  BlockSource blocks = blocks_of(text);
+  if (in_flight) blocks = in_flight->tap(std::move(blocks));
   if (line > 0) {
     ProgramResult<BlocksFromLine> from =
         blocks_from_line(std::move(blocks), line, start, planning.work_offsets);
@@ -177,8 +225,9 @@ ProgramResult<WindowedPlanner> planner_from_line(const std::shared_ptr<const Pro
 }
 
 /// At the programmed feed: planned in windows once through, its summaries kept.
-CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line, const Pose& start,
-                                const MachineConfig& config, const WorkOffsets& offsets,
+CheckedProgram check_in_windows(std::shared_ptr<const ProgramText> text, int line,
+                                const Pose& start, const MachineConfig& config,
+                                const WorkOffsets& offsets,
                                 const std::function<bool()>& cancelled) {
   CheckedProgram c;
   const ProgramPlanning planning = program_planning(config, offsets);
@@ -186,14 +235,15 @@ CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line
   LimitCheck checked = limits;
   checked.options.cancelled = cancel_hook(cancelled);
   std::optional<Pose> line_start;
+  BlocksInFlight in_flight(line);
   ProgramResult<WindowedPlanner> planned =
-      planner_from_line(program, line, start, planning, checked, &line_start);
+      planner_from_line(text, line, start, planning, checked, &line_start, &in_flight);
   if (!planned) {
     c.error = planned.error();
     return c;
   }
   WindowedPlanner& windows = planned.value();
-  RapidSegments rapid(*program, line, line_start);
+  RapidSegments rapid([&in_flight](int l) { return in_flight.at(l); }, line, line_start);
   BackplotPath path;
   FeedAlongPathReducer feed;
   std::size_t before = 0;  // segments committed before the part
@@ -209,7 +259,7 @@ CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line
     }
     for (const Segment& s : *part) {
       path.add(s, rapid(s));
-      feed.add(s, programmed_feed(s, *program, planning));
+      feed.add(s, programmed_feed(in_flight.at(s.source_line), planning));
     }
     std::vector<NearStretch> near = near_stretches(config.machine, config.near, *part);
     c.backplot.near.insert(c.backplot.near.end(), std::make_move_iterator(near.begin()),
@@ -234,22 +284,33 @@ CheckedProgram check_in_windows(std::shared_ptr<const Program> program, int line
     return c;
   }
   c.ok = true;
-  c.to_run = [program = std::move(program), line, start, planning, limits,
+  c.to_run = [text = std::move(text), line, start, planning, limits,
               total = c.segments]() -> std::unique_ptr<SegmentSource> {
-    ProgramResult<WindowedPlanner> again =
-        planner_from_line(program, line, start, planning, limits);
+    ProgramResult<WindowedPlanner> again = planner_from_line(text, line, start, planning, limits);
     if (!again) return nullptr;
     return std::make_unique<PlannedSegments>(std::move(again).value(), total, nullptr);
   };
   return c;
 }
 
-/// At the time-optimal feed: planned whole, its segments kept to run.
-CheckedProgram check_whole(const Program& program, int line, const Pose& start,
+/// At the time-optimal feed: parsed and planned whole, its segments kept to run.
+CheckedProgram check_whole(const ProgramText& text, int line, const Pose& start,
                            const MachineConfig& config, const WorkOffsets& offsets,
                            const std::function<bool()>& cancelled) {
-  ProgramCheck whole = check_from_line(program, line, start, config, offsets, true, cancelled);
   CheckedProgram c;
+  // fastest_program plans each run between two stops as one and takes the whole Program: for
+  // this mode only it is parsed whole here, and freed when the check ends (its segments are
+  // kept to run). Until fastest_program plans in windows too, a program of 10⁶ lines holds
+  // its parsed blocks (264 B a line) for as long as this check.
+  ProgramCheck whole;
+  {
+    const ProgramResult<Program> program = all_blocks(blocks_from_text(text.view()));
+    if (!program) {
+      c.error = program.error();
+      return c;
+    }
+    whole = check_from_line(program.value(), line, start, config, offsets, true, cancelled);
+  }
   c.ok = whole.ok;
   c.error = whole.error;
   c.segments = whole.segments.size();
@@ -275,12 +336,12 @@ CheckedProgram check_whole(const Program& program, int line, const Pose& start,
 
 }  // namespace
 
-CheckedProgram check_program(std::shared_ptr<const Program> program, int line, const Pose& start,
+CheckedProgram check_program(std::shared_ptr<const ProgramText> text, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets,
                              const std::function<bool()>& cancelled) {
   if (config.path.feed_planning == FeedPlanning::time_optimal)
-    return check_whole(*program, line, start, config, offsets, cancelled);
-  return check_in_windows(std::move(program), line, start, config, offsets, cancelled);
+    return check_whole(*text, line, start, config, offsets, cancelled);
+  return check_in_windows(std::move(text), line, start, config, offsets, cancelled);
 }
 
 }  // namespace archi::console

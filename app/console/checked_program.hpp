@@ -2,14 +2,16 @@
 // A program checked from a start pose as the core will check it, in two forms:
 //   * plan_and_check: planned whole, every segment kept (the comparison simulates them);
 //   * check_program: what the Program tab shows and runs, in memory bounded whatever the
-//     program's length. At the programmed feed it is planned in windows (plan_in_windows.hpp)
-//     once through to its end before anything moves, keeping only summaries: its segment count,
-//     time and end, the plan check's verdict and peaks, the backplot's pieces
-//     (backplot_path.hpp), the feed along the path reduced to columns (feed_along_path.hpp) and
-//     where it passes near a workspace limit; it is planned again in windows on a thread while
-//     it runs (planned_segments.hpp), as archi-ctl run does. At the time-optimal feed, which
-//     plans each run between two stops as one, it is planned whole and its segments are kept to
-//     run (as archi-ctl run does too), with the same summaries.
+//     program's length. It is given the program's text (program_text.hpp), never its parsed
+//     blocks: they are parsed line by line as the planner reads them. At the programmed feed it
+//     is planned in windows (plan_in_windows.hpp) once through to its end before anything
+//     moves, keeping only summaries: its segment count, time and end, the plan check's verdict
+//     and peaks, the backplot's pieces (backplot_path.hpp), the feed along the path reduced to
+//     columns (feed_along_path.hpp) and where it passes near a workspace limit; it is planned again
+//     in windows on a thread while it runs (planned_segments.hpp), as archi-ctl run does. At the
+//     time-optimal feed, which plans each run between two stops as one, it is parsed and planned
+//     whole for the check and its segments are kept to run (as archi-ctl run does too), with the
+//     same summaries.
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -26,6 +28,7 @@
 #include "mechanism_view.hpp"
 #include "path_margins.hpp"
 #include "program_feed_limits.hpp"
+#include "program_text.hpp"
 
 namespace archi::console {
 
@@ -78,9 +81,10 @@ struct CheckedProgram {
   std::function<std::unique_ptr<SegmentSource>()> to_run;
 };
 
-/// Checks `program` from `line` (0: all of it) as the Program tab shows and runs it; pure, safe
-/// on any thread. `cancelled` (may be empty) is asked as it goes; true ends it (not ok).
-CheckedProgram check_program(std::shared_ptr<const Program> program, int line, const Pose& start,
+/// Checks the program `text` from `line` (0: all of it) as the Program tab shows and runs it;
+/// pure, safe on any thread. `cancelled` (may be empty) is asked as it goes; true ends it (not
+/// ok).
+CheckedProgram check_program(std::shared_ptr<const ProgramText> text, int line, const Pose& start,
                              const MachineConfig& config, const WorkOffsets& offsets,
                              const std::function<bool()>& cancelled = {});
 

@@ -102,8 +102,7 @@ FeedAlongPath FeedAlongPathReducer::result() && {
   return out;
 }
 
-double programmed_feed(const Segment& s, const Program& program, const ProgramPlanning& planning) {
-  const Block* block = program.block_at(s.source_line);
+double programmed_feed(const Block* block, const ProgramPlanning& planning) {
   if (block == nullptr || !block->motion) return 0.0;
   if (*block->motion == Motion::rapid) return planning.rapid_speed * 60000.0;
   return block->feed_mm_per_min ? *block->feed_mm_per_min * planning.feed_override : 0.0;
@@ -112,7 +111,8 @@ double programmed_feed(const Segment& s, const Program& program, const ProgramPl
 FeedAlongPath feed_along_path(const Program& program, std::span<const Segment> segments,
                               const ProgramPlanning& planning, int columns) {
   FeedAlongPathReducer feed(columns);
-  for (const Segment& s : segments) feed.add(s, programmed_feed(s, program, planning));
+  for (const Segment& s : segments)
+    feed.add(s, programmed_feed(program.block_at(s.source_line), planning));
   return std::move(feed).result();
 }
 

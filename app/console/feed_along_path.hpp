@@ -56,9 +56,9 @@ class FeedAlongPathReducer {
   double step_feed_ = -1.0;  ///< the programmed step being drawn
 };
 
-/// mm/min that segment `s`'s line of `program` asks: F × override, the rapid speed on G0; 0 for
-/// none.
-double programmed_feed(const Segment& s, const Program& program, const ProgramPlanning& planning);
+/// mm/min that a segment's `block` (its line's, nullptr for none) asks: F × override, the rapid
+/// speed on G0; 0 for none.
+double programmed_feed(const Block* block, const ProgramPlanning& planning);
 
 /// The feeds along `segments` (planned from `program` with `planning`: their source lines
 /// name its blocks). Each segment is sampled at a few instants, more where it spans several

@@ -16,6 +16,8 @@
 #include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <optional>
 
 #include "feed_limits.hpp"
 #include "live_text.hpp"
@@ -47,21 +49,29 @@ LoadedProgram read_and_parse(const QString& path, QByteArray utf8, const std::at
     utf8 = file.readAll();
   }
   r.text = ProgramText::index(std::move(utf8));
+  // Parsed through to its end for its errors, each block dropped once read: the checks parse
+  // the lines again as they plan them.
+  constexpr std::size_t kProgressBlocks = 4096;
   const double lines = std::max(1, r.text->lines());
-  const std::string_view text(r.text->utf8.constData(),
-                              static_cast<std::size_t>(r.text->utf8.size()));
-  ParsedProgram parsed = parse_program(text, [&](int line) {
-    permille.store(static_cast<int>(1000.0 * line / lines), std::memory_order_relaxed);
-    return !cancel.load(std::memory_order_relaxed);
-  });
-  if (cancel.load()) {
-    r.cancelled = true;
-    return r;
+  const BlockSource blocks = blocks_from_text(r.text->view());
+  for (std::size_t n = 1;; ++n) {
+    const ProgramResult<std::optional<Block>> block = blocks();
+    if (!block) {
+      r.error = block.error();
+      break;
+    }
+    if (!*block) {
+      r.parsed = true;
+      break;
+    }
+    if (n % kProgressBlocks != 0) continue;
+    permille.store(static_cast<int>(1000.0 * (*block)->line / lines), std::memory_order_relaxed);
+    if (cancel.load(std::memory_order_relaxed)) break;
   }
-  if (parsed)
-    r.program = std::make_shared<const Program>(std::move(parsed).value());
-  else
-    r.error = parsed.error();
+  if (cancel.load()) {
+    r.parsed = false;
+    r.cancelled = true;
+  }
   return r;
 }
 
@@ -170,7 +180,7 @@ ProgramPanel::ProgramPanel(const MachineConfig& config, QWidget* parent)
       const int line = index.row() + 1;
       menu.addAction(QString("Run from line %1").arg(line), this,
                      [this, line] { set_from_line(line); })
-          ->setEnabled(parsed_ != nullptr);
+          ->setEnabled(program_ != nullptr);
     }
     menu.addAction("Run the whole program", this, [this] { set_from_line(0); })
         ->setEnabled(from_line_ > 0);
@@ -233,7 +243,7 @@ void ProgramPanel::show_load_progress() {
 
 void ProgramPanel::begin_load(const QString& name) {
   if (load_cancel_) load_cancel_->store(true);  // a load under way is dropped
-  parsed_.reset();
+  program_.reset();
   checked_.reset();
   from_line_ = 0;
   ++program_generation_;
@@ -267,12 +277,12 @@ void ProgramPanel::start_background_load(
 
 bool ProgramPanel::finish_load(LoadedProgram loaded) {
   view_->set_program(loaded.text);
-  if (!loaded.program) {
+  if (!loaded.parsed) {
     show_error(loaded.error);
     emit loadFinished(false);
     return false;
   }
-  parsed_ = std::move(loaded.program);
+  program_ = std::move(loaded.text);
   view_->show_error(0, 0);
   error_.clear();
   recheck();
@@ -337,7 +347,7 @@ ProgramPanel::Inputs ProgramPanel::inputs() const {
 
 void ProgramPanel::recheck() {
   checked_.reset();
-  if (!parsed_) return;
+  if (!program_) return;
   ++generation_;
   const Inputs now = inputs();
   for (const auto& [known, result] : remembered_) {
@@ -368,7 +378,7 @@ void ProgramPanel::start_check() {
   wanted_generation_->store(generation_);
   running_inputs_ = inputs();
   ++checks_run_;
-  auto job = [program = parsed_, line = from_line_, start = start_, config = config_,
+  auto job = [program = program_, line = from_line_, start = start_, config = config_,
               offsets = offsets_, wanted = wanted_generation_, mine = generation_] {
     return check_program(program, line, start, config, offsets,
                          [wanted, mine] { return wanted->load() != mine; });
@@ -377,9 +387,17 @@ void ProgramPanel::start_check() {
 }
 
 std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) const {
-  if (!parsed_) return {};
-  return [program = parsed_, line = from_line_, start, config = config_, offsets = offsets_] {
-    return check_from_line(*program, line, start, config, offsets, false);
+  if (!program_) return {};
+  return [text = program_, line = from_line_, start, config = config_, offsets = offsets_] {
+    // The comparison plans the program whole and keeps every segment to simulate: its blocks
+    // are parsed whole for it too, and freed when the job ends.
+    const ProgramResult<Program> program = all_blocks(blocks_of(text));
+    if (!program) {
+      ProgramCheck c;
+      c.error = program.error();
+      return c;
+    }
+    return check_from_line(program.value(), line, start, config, offsets, false);
   };
 }
 
@@ -390,7 +408,7 @@ void ProgramPanel::on_checked() {
   const Inputs checked_inputs = running_inputs_;
   if (queued_) {
     queued_ = false;
-    if (parsed_) {
+    if (program_) {
       running_generation_ = generation_;
       running_start_ = start_;
       start_check();
@@ -448,11 +466,11 @@ const CheckedProgram* ProgramPanel::checked_plan(const Pose& start) const {
 void ProgramPanel::set_start(const Pose& setpoint) {
   if ((setpoint - start_).cwiseAbs().maxCoeff() < 1e-7) return;
   start_ = setpoint;
-  if (parsed_) recheck();
+  if (program_) recheck();
 }
 
 void ProgramPanel::set_from_line(int line) {
-  if (!parsed_ || line < 0 || line == from_line_) return;
+  if (!program_ || line < 0 || line == from_line_) return;
   from_line_ = line;
   recheck();
 }
@@ -465,13 +483,13 @@ void ProgramPanel::set_strategy(Strategy strategy, double preload_N) {
   if (strategy == config_.control.strategy && preload_N == config_.control.preload) return;
   config_.control.strategy = strategy;
   config_.control.preload = preload_N;
-  if (parsed_) recheck();
+  if (program_) recheck();
 }
 
 void ProgramPanel::set_work_offsets(const WorkOffsets& offsets) {
   if (offsets == offsets_) return;
   offsets_ = offsets;
-  if (parsed_) recheck();
+  if (program_) recheck();
 }
 
 void ProgramPanel::show_error(const ProgramError& e) {
@@ -561,12 +579,12 @@ void ProgramPanel::set_commands_enabled(bool on) {
 void ProgramPanel::update_buttons() {
   const bool running = core_state_ == ProgramState::running;
   const bool paused = core_state_ == ProgramState::paused;
-  run_start_->setEnabled(commands_enabled_ && parsed_ && checked_ && !checking_ &&
+  run_start_->setEnabled(commands_enabled_ && program_ && checked_ && !checking_ &&
                          error_.isEmpty() && !running && !paused);
   pause_->setEnabled(commands_enabled_ && running);
   resume_->setEnabled(commands_enabled_ && paused);
   stop_->setEnabled(commands_enabled_ && (running || paused));
-  run_from_->setEnabled(parsed_ && !running && !paused);
+  run_from_->setEnabled(program_ && !running && !paused);
   feed_->setEnabled(commands_enabled_);
   single_block_->setEnabled(commands_enabled_);
 }

@@ -3,10 +3,11 @@
 // run it (start, pause, resume, stop) with a feed override, and follow the running line.
 // Under the program, its programmed and planned feed along the path (program_feed_plot.hpp).
 // A large program (over kBackgroundBytes) is read and parsed in the background with its
-// progress shown and a Cancel button; planning and checking the whole motion always runs in
-// the background, and keeps only what is shown and how to run it (checked_program.hpp), in
-// memory bounded whatever the program's length. A result is shown only if it still matches what is
-// loaded, from where, under which strategy; an outdated check is cancelled.
+// progress shown and a Cancel button; only its text is kept, not its parsed lines. Planning and
+// checking the whole motion always runs in the background, and keeps only what is shown and how to
+// run it (checked_program.hpp), in memory bounded whatever the program's length. A result is shown
+// only if it still matches what is loaded, from where, under which strategy; an outdated check is
+// cancelled.
 #include <QFutureWatcher>
 #include <QString>
 #include <QWidget>
@@ -24,6 +25,7 @@
 #include "archi/protocol/status.hpp"
 #include "archi/protocol/work_offsets.hpp"
 #include "checked_program.hpp"
+#include "program_text.hpp"
 
 class QCheckBox;
 class QLabel;
@@ -37,13 +39,12 @@ namespace archi::console {
 class LiveText;
 class ProgramFeedPlot;
 class ProgramView;
-struct ProgramText;
 
-/// A program read and parsed (on any thread).
+/// A program read and parsed (on any thread): its text, not its blocks (checked_program.hpp).
 struct LoadedProgram {
   std::shared_ptr<const ProgramText> text;
-  std::shared_ptr<const Program> program;  ///< when it parsed (shared: 10⁶ blocks are not copied)
-  ProgramError error;                      ///< when not
+  bool parsed = false;  ///< every line parsed
+  ProgramError error;   ///< when not
   bool cancelled = false;
 };
 
@@ -103,7 +104,7 @@ class ProgramPanel : public QWidget {
   /// Grey out or enable the run controls (no core, machine not enabled).
   void set_commands_enabled(bool on);
 
-  bool loaded() const { return parsed_ != nullptr; }
+  bool loaded() const { return program_ != nullptr; }
   QString error_text() const;
   /// What the panel says of the loaded program ("Ready: …", "Checking …", a refusal).
   QString status_text() const;
@@ -175,8 +176,10 @@ class ProgramPanel : public QWidget {
   MachineConfig config_;
   WorkOffsets offsets_;
   Pose start_;
-  std::shared_ptr<const Program> parsed_;  ///< shared with the checks: never copied
-  int from_line_ = 0;                      ///< the line it runs from, 0 for all of it
+  /// The program, when it parsed: its text, shared with the view and the checks (which parse
+  /// its lines as they plan them), never copied.
+  std::shared_ptr<const ProgramText> program_;
+  int from_line_ = 0;  ///< the line it runs from, 0 for all of it
   QString error_;
   bool commands_enabled_ = false;
   double feed_limit_ = 1.0;  ///< StatusSnapshot::feed_limit

@@ -3,25 +3,12 @@
 // visible rows are ever laid out), with line numbers, the running line highlighted, an error
 // marked at its line and column, and a line picked by the operator (shown on the backplot).
 #include <QAbstractListModel>
-#include <QByteArray>
 #include <QListView>
 #include <memory>
-#include <vector>
+
+#include "program_text.hpp"
 
 namespace archi::console {
-
-/// A program's text and where each of its lines starts: built once (on any thread), shared
-/// read-only between the view and whoever loaded it.
-struct ProgramText {
-  QByteArray utf8;
-  std::vector<qsizetype> line_start;  ///< offset of each line in utf8; one entry per line
-
-  /// Indexes the lines of `utf8` (LF or CRLF).
-  static std::shared_ptr<const ProgramText> index(QByteArray utf8);
-  int lines() const { return static_cast<int>(line_start.size()); }
-  /// 1-based line `line`, without its line end.
-  QString line(int line) const;
-};
 
 /// The lines of a ProgramText as rows (row r is line r + 1).
 class ProgramLinesModel : public QAbstractListModel {
