@@ -224,6 +224,14 @@ ProgramResult<WindowedPlanner> planner_from_line(const std::shared_ptr<const Pro
   return WindowedPlanner(std::move(blocks), start, planning, limits);
 }
 
+/// Adds `more` to the stretches near a limit that `plot` keeps, at most kMostNearStretches
+/// of them once done (trimmed as they come to twice that).
+void add_near(Backplot& plot, std::vector<NearStretch> more) {
+  plot.near.insert(plot.near.end(), std::make_move_iterator(more.begin()),
+                   std::make_move_iterator(more.end()));
+  if (plot.near.size() > 2 * kMostNearStretches) plot.near_dropped += keep_nearest(plot.near);
+}
+
 /// At the programmed feed: planned in windows once through, its summaries kept.
 CheckedProgram check_in_windows(std::shared_ptr<const ProgramText> text, int line,
                                 const Pose& start, const MachineConfig& config,
@@ -261,9 +269,7 @@ CheckedProgram check_in_windows(std::shared_ptr<const ProgramText> text, int lin
       path.add(s, rapid(s));
       feed.add(s, programmed_feed(in_flight.at(s.source_line), planning));
     }
-    std::vector<NearStretch> near = near_stretches(config.machine, config.near, *part);
-    c.backplot.near.insert(c.backplot.near.end(), std::make_move_iterator(near.begin()),
-                           std::make_move_iterator(near.end()));
+    add_near(c.backplot, near_stretches(config.machine, config.near, *part));
     const PlanVerdict& verdict = windows.verdict();
     const auto refused = static_cast<std::size_t>(verdict.segment);
     if (!verdict.ok && c.backplot.refused_line == 0 && verdict.segment >= 0 && refused >= before &&
@@ -278,6 +284,7 @@ CheckedProgram check_in_windows(std::shared_ptr<const ProgramText> text, int lin
   c.end = c.segments > 0 ? windows.end() : start;
   c.verdict = windows.verdict();
   keep_path(path, c.backplot);
+  c.backplot.near_dropped += keep_nearest(c.backplot.near);
   c.feed = std::move(feed).result();
   if (!c.verdict.ok) {
     c.error = ProgramError{c.backplot.refused_line, 0, c.verdict.reason};
@@ -329,6 +336,7 @@ CheckedProgram check_whole(const ProgramText& text, int line, const Pose& start,
   }
   c.backplot.limits = std::move(whole.limits);
   c.backplot.near = std::move(whole.near);
+  c.backplot.near_dropped = keep_nearest(c.backplot.near);
   c.feed = std::move(whole.feed);
   if (c.ok) c.to_run = held_segments(std::move(whole.segments));
   return c;

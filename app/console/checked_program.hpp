@@ -7,11 +7,11 @@
 //     is planned in windows (plan_in_windows.hpp) once through to its end before anything
 //     moves, keeping only summaries: its segment count, time and end, the plan check's verdict
 //     and peaks, the backplot's pieces (backplot_path.hpp), the feed along the path reduced to
-//     columns (feed_along_path.hpp) and where it passes near a workspace limit; it is planned again
-//     in windows on a thread while it runs (planned_segments.hpp), as archi-ctl run does. At the
-//     time-optimal feed, which plans each run between two stops as one, it is parsed and planned
-//     whole for the check and its segments are kept to run (as archi-ctl run does too), with the
-//     same summaries.
+//     columns (feed_along_path.hpp) and the kMostNearStretches stretches where it passes
+//     nearest a workspace limit; it is planned again in windows on a thread while it runs
+//     (planned_segments.hpp), as archi-ctl run does. At the time-optimal feed, which plans each
+//     run between two stops as one, it is parsed and planned whole for the check and its
+//     segments are kept to run (as archi-ctl run does too), with the same summaries.
 #include <cstddef>
 #include <functional>
 #include <memory>

@@ -143,8 +143,12 @@ QString MechanismView::near_text() const {
   const NearStretch* n = nearest_program;
   if (!n || (nearest_path && nearest_path->used > n->used)) n = nearest_path;
   if (!n) return {};
-  return QString("nearest: %1%2")
-      .arg(n->what, n->line > 0 ? QString(" (line %1)").arg(n->line) : QString());
+  return QString("nearest: %1%2%3")
+      .arg(
+          n->what, n->line > 0 ? QString(" (line %1)").arg(n->line) : QString(),
+          plot_.near_dropped > 0
+              ? QString("; %1 stretches farther from their limit not drawn").arg(plot_.near_dropped)
+              : QString());
 }
 
 void MechanismView::show_program(Backplot backplot) {

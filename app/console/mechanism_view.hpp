@@ -15,6 +15,7 @@
 #include <QImage>
 #include <QWidget>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -49,8 +50,10 @@ struct Backplot {
   /// (the programmed feed): rapid and feed colours. The part run is then grey, not green:
   /// green is the programmed feed's colour.
   ProgramFeedLimits limits;
-  /// Where the path passes within the workspace margin (near_stretches of `segments`).
+  /// Where the path passes within the workspace margin (near_stretches of `segments`): the
+  /// kMostNearStretches nearest their limit (keep_nearest), and how many more there were.
   std::vector<NearStretch> near;
+  std::size_t near_dropped = 0;
 };
 
 class MechanismView : public QWidget {
@@ -84,7 +87,8 @@ class MechanismView : public QWidget {
   /// Where the program's path and the move's pass within the workspace margin.
   const std::vector<NearStretch>& program_near() const { return plot_.near; }
   const std::vector<NearStretch>& path_near() const { return path_near_; }
-  /// The margin legend's words: the nearest limit, or empty when nothing is near.
+  /// The margin legend's words: the nearest limit (and how many stretches are not drawn), or
+  /// empty when nothing is near.
   QString near_text() const;
   /// The tooltip at `widget_point`: the limit near there on the path, or the view's help.
   QString tooltip_at(const QPointF& widget_point) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/sample.hpp"
@@ -32,6 +33,7 @@ class Stretches {
       open_ = true;
     }
     NearStretch& s = out_.back();
+    if (s.points.size() >= kMostStretchPoints) thin(s.points);
     s.points.push_back(x);
     const double used = 1.0 - used_fraction(*slack, limit);
     if (s.limit == NearLimit::none || used > s.used) {
@@ -43,6 +45,13 @@ class Stretches {
   }
 
   std::vector<NearStretch> take() { return std::move(out_); }
+
+  /// Every other point of `points`, the first kept.
+  static void thin(std::vector<Pose>& points) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < points.size(); k += 2) points[kept++] = points[k];
+    points.resize(kept);
+  }
 
  private:
   double used_fraction(const WorkspaceSlack& slack, NearLimit limit) const {
@@ -87,6 +96,26 @@ std::vector<NearStretch> near_stretches(const Machine& machine, const WorkspaceM
       s.add(pose_along(seg, static_cast<double>(i) / n), seg.source_line);
   }
   return s.take();
+}
+
+std::size_t keep_nearest(std::vector<NearStretch>& stretches, std::size_t most) {
+  if (stretches.size() <= most) return 0;
+  std::vector<std::size_t> order(stretches.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return stretches[a].used > stretches[b].used;
+  });
+  std::vector<bool> kept(stretches.size(), false);
+  for (std::size_t k = 0; k < most; ++k) kept[order[k]] = true;
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < stretches.size(); ++k) {
+    if (!kept[k]) continue;
+    if (at != k) stretches[at] = std::move(stretches[k]);
+    ++at;
+  }
+  const std::size_t dropped = stretches.size() - at;
+  stretches.resize(at);
+  return dropped;
 }
 
 const NearStretch* nearest(const std::vector<NearStretch>& stretches) {

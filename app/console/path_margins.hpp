@@ -4,6 +4,7 @@
 // Move tab's preview: the stretches of path within a margin, each with the limit nearest at
 // its nearest point, in words.
 #include <QString>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -24,6 +25,12 @@ struct NearStretch {
   int line = 0;         ///< there: the program line (0 for a move)
 };
 
+/// The most stretches the Program tab keeps of a program (keep_nearest): the rest are counted.
+inline constexpr std::size_t kMostNearStretches = 64;
+/// The most points a stretch keeps: a longer one keeps every other point (the band drawn
+/// coarser), so that a path along a limit holds no more whatever its length.
+inline constexpr std::size_t kMostStretchPoints = 4096;
+
 /// The stretches of `path` (poses in order) within `margin` of a limit of `machine`.
 std::vector<NearStretch> near_stretches(const Machine& machine, const WorkspaceMargin& margin,
                                         std::span<const Pose> path);
@@ -33,6 +40,11 @@ std::vector<NearStretch> near_stretches(const Machine& machine, const WorkspaceM
 std::vector<NearStretch> near_stretches(const Machine& machine, const WorkspaceMargin& margin,
                                         std::span<const Segment> segments, double step_m = 0.001,
                                         double step_rad = 0.01);
+
+/// Keeps the `most` stretches of `stretches` that come nearest their limit (the largest `used`),
+/// in path order: how many it dropped.
+std::size_t keep_nearest(std::vector<NearStretch>& stretches,
+                         std::size_t most = kMostNearStretches);
 
 /// The stretch that comes nearest its limit (the largest `used`), or nullptr.
 const NearStretch* nearest(const std::vector<NearStretch>& stretches);

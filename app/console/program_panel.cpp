@@ -447,9 +447,14 @@ void ProgramPanel::show_checked(CheckedProgram c, const Pose& from) {
                        ? QString()
                        : "; the feed is " +
                              describe_limit_shares(length_limit_shares(c.backplot.limits)))
-              .arg(near ? QString("; within the workspace margin at line %1: %2")
+              .arg(near ? QString("; within the workspace margin at line %1: %2%3")
                               .arg(near->line)
                               .arg(near->what)
+                              .arg(c.backplot.near_dropped > 0
+                                       ? QString(" (the %1 nearest stretches drawn, %2 more not)")
+                                             .arg(c.backplot.near.size())
+                                             .arg(c.backplot.near_dropped)
+                                       : QString())
                         : QString()));
   checked_start_ = from;
   checked_ = std::move(c);

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <iostream>
 #include <span>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -355,6 +356,43 @@ TEST(ProgramFeed, TheBackplotMarksWhereThePathPassesWithinTheWorkspaceMargin) {
         << tab.view.tooltip_at(at[at.size() / 2]).toStdString();
     EXPECT_FALSE(tab.view.tooltip_at(tab.view.to_widget(Eigen::Vector2d(1.1, -0.55)))
                      .contains("workspace margin"));
+  }
+}
+
+// 80 times out towards the start of drive 1's stroke and back, 10 times to each of x = 790,
+// 791, ... 797 mm (10.8 to 17.8 mm from it): 80 stretches within the margin.
+std::string eighty_excursions() {
+  std::string text = "G17 G21 G90 G61\nG1 X1000 Y-500 C0 F3000\n";
+  for (int k = 0; k < 80; ++k)
+    text += "G1 X" + std::to_string(790 + k % 8) + " Y-500\nG1 X1000 Y-500\n";
+  return text + "M2\n";
+}
+
+TEST(ProgramFeed, TheProgramTabKeepsTheStretchesNearestALimitAndSaysHowManyMoreThereWere) {
+  qt_app();
+  const MachineConfig config = load_machine_config(kShippedConfig);
+  const double q1_zero = config.machine.geometry.half_width +
+                         std::sqrt(std::pow(config.machine.geometry.arm_length[0], 2) - 0.25);
+  const double used_at_797 = 1.0 - (0.797 - q1_zero) / config.near.stroke;
+  for (const bool time_optimal : {false, true}) {
+    SCOPED_TRACE(time_optimal ? "time-optimal feed" : "programmed feed");
+    Tab tab(config);
+    tab.time_optimal(time_optimal);
+    ASSERT_TRUE(tab.panel.load_text(QString::fromStdString(eighty_excursions()), "80.ngc"));
+    ASSERT_TRUE(tab.checked());
+    ASSERT_TRUE(tab.panel.error_text().isEmpty()) << tab.panel.error_text().toStdString();
+    const std::vector<NearStretch>& near = tab.view.program_near();
+    ASSERT_EQ(near.size(), kMostNearStretches);
+    for (std::size_t k = 0; k < near.size(); ++k) {
+      EXPECT_GT(near[k].used, used_at_797 + 1e-6) << "the nearest kept: none of the farthest";
+      if (k > 0) {
+        EXPECT_GT(near[k].line, near[k - 1].line) << "in path order";
+      }
+    }
+    EXPECT_TRUE(tab.panel.status_text().contains("(the 64 nearest stretches drawn, 16 more not)"))
+        << tab.panel.status_text().toStdString();
+    EXPECT_TRUE(tab.view.near_text().contains("16 stretches farther from their limit not drawn"))
+        << tab.view.near_text().toStdString();
   }
 }
 

@@ -58,5 +58,36 @@ TEST(PathMargins, APreviewsPosesAreCheckedAsTheyAre) {
   EXPECT_EQ(near.front().points.size(), 5u);  // 0.797, 0.794, 0.791, 0.788, 0.785
 }
 
+TEST(PathMargins, KeepsTheStretchesNearestTheirLimitInPathOrderAndCountsTheRest) {
+  std::vector<NearStretch> near(10);
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    near[k].used = (k % 2 == 0) ? 0.1 * static_cast<double>(k) : 0.01;
+    near[k].line = static_cast<int>(k) + 1;
+  }
+  EXPECT_EQ(keep_nearest(near, 3), 7u);
+  ASSERT_EQ(near.size(), 3u);
+  EXPECT_EQ(near[0].line, 5) << "in path order";
+  EXPECT_EQ(near[1].line, 7);
+  EXPECT_EQ(near[2].line, 9);
+  EXPECT_EQ(keep_nearest(near, 3), 0u) << "no more than asked: nothing dropped";
+  EXPECT_EQ(near.size(), 3u);
+}
+
+TEST(PathMargins, AStretchAlongALimitHoldsABoundedNumberOfPoints) {
+  // 1,000 times to and fro between 11 and 16 mm from the stroke's start, sampled every mm:
+  // one stretch of 6,000 points.
+  const double closest = kQ1AtZero + 0.011;
+  const Pose a(closest, -0.5, 0.0), b(closest + 0.005, -0.5, 0.0);
+  std::vector<Segment> path;
+  for (int k = 0; k < 1000; ++k)
+    path.push_back(k % 2 == 0 ? line_segment(a, b, 1.0, Profile::path)
+                              : line_segment(b, a, 1.0, Profile::path));
+  const std::vector<NearStretch> near = near_stretches(kMachine, WorkspaceMargin{}, path);
+  ASSERT_EQ(near.size(), 1u);
+  EXPECT_LE(near.front().points.size(), kMostStretchPoints);
+  EXPECT_GT(near.front().points.size(), kMostStretchPoints / 2);
+  EXPECT_NEAR(near.front().used, 1.0 - 11.0 / 20.0, 1e-6) << "its nearest point still found";
+}
+
 }  // namespace
 }  // namespace archi::console
