@@ -4,8 +4,11 @@
 // stream that comes too late holds the machine along the path, which the readout says and
 // counts, and goes on when the rest arrives.
 // The console's peak resident memory over the load, the check and the run of such a program
-// does not grow with its length beyond its text and its parsed lines.
+// does not grow with its length beyond its text and its line index: it keeps no parsed line
+// (a Block, 264 B) per line of the program, and nothing per segment.
 // Widgets are reached by their object names.
+#include <malloc.h>
+
 #include <QPushButton>
 #include <algorithm>
 #include <atomic>
@@ -52,8 +55,13 @@ long resident_kB(const std::string& which) {
   return -1;
 }
 
-/// Starts the peak resident memory again from what is resident now (Linux: clear_refs 5).
-void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
+/// Starts the peak resident memory again from what is resident now (Linux: clear_refs 5),
+/// the heap's free memory first given back (glibc: malloc_trim), so that what an earlier run
+/// left free is not counted as resident before a run that reuses it.
+void reset_peak() {
+  malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
 
 TEST_F(Streaming, AHundredThousandSegmentProgramRunsToItsEndFromTheProgramTab) {
   enable();
@@ -176,8 +184,8 @@ TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
     lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     QString program = QString::fromStdString(text);
     text = {};
-    const long before = resident_kB("VmRSS");
     reset_peak();
+    const long before = resident_kB("VmRSS");
     EXPECT_TRUE(panel->load_text(program, "circles.ngc"));
     program = {};
     EXPECT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, timeout_ms))
@@ -198,6 +206,7 @@ TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
     return m;
   };
   std::size_t short_text = 0, long_text = 0, short_lines = 0, long_lines = 0;
+  run(2, short_text, short_lines);  // first: what the process allocates once (threads, caches)
   const RunMemory shorter = run(2, short_text, short_lines);
   const RunMemory longer = run(long_turns, long_text, long_lines);
   std::cout << "[memory] " << shorter.segments << " segments: peak " << shorter.peak_kB << " kB, "
@@ -207,15 +216,16 @@ TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
             << sizeof(Block) << " B each\n";
   ASSERT_GE(longer.segments, 100'000);
   ASSERT_LE(shorter.segments, 15'000);
-  // What may grow with the length: the text (with the panel's copy and its line index) and
-  // the parsed blocks, one per line; 8 MB for the allocator's slack.
-  const double allowed_kB =
-      (3.0 * static_cast<double>(long_text - short_text) +
-       static_cast<double>((sizeof(Block) + 16) * (long_lines - short_lines))) /
-          1024.0 +
-      8192.0;
+  // What may grow with the length: the text (with the panel's copy) and its line index, one
+  // offset a line; 8 MB for the allocator's slack: 15.8 MB at 16 turns, where the console grew
+  // 3.9 MB on Dec 25. Not the parsed blocks, sizeof(Block) a line: held whole (as before #13),
+  // the console grew 34 MB and the test failed.
+  const double allowed_kB = (3.0 * static_cast<double>(long_text - short_text) +
+                             static_cast<double>(sizeof(qsizetype) * (long_lines - short_lines))) /
+                                1024.0 +
+                            8192.0;
   EXPECT_LT(static_cast<double>(longer.above_kB - shorter.above_kB), allowed_kB)
-      << "the console holds something per segment";
+      << "the console holds something per line or per segment: the parsed program whole?";
 }
 
 }  // namespace
