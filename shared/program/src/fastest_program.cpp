@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "archi/motion/fastest_motion.hpp"
+#include "archi/program/feed_caps.hpp"
 #include "archi/trajectory/path.hpp"
 #include "archi/trajectory/time_optimal_feed.hpp"
 
@@ -18,70 +19,6 @@ struct RunError {
   int line = 0;
   std::string what;
 };
-
-bool moves(const Segment& s) {
-  return path_length(s) > 0.0 || std::abs(s.end.z() - s.start.z()) > 0.0;
-}
-
-// The motion stops at the end of `s`: every law but the path law ends at rest.
-bool ends_at_rest(const Segment& s) {
-  return s.profile != Profile::path || !(std::abs(s.law.rate_out) > 1e-12);
-}
-
-// What the program asks of the segment's line: its F, or the rapid speed on G0.
-FeedCap cap_of(const Segment& s, const Program& program, const ProgramPlanning& planning) {
-  FeedCap cap;
-  const Block* block = program.block_at(s.source_line);
-  if (block == nullptr || !block->motion) return cap;
-  if (*block->motion == Motion::rapid) return {planning.rapid_speed, planning.rapid_turn_rate};
-  if (!block->feed_mm_per_min) return cap;
-  const double f = *block->feed_mm_per_min * planning.feed_override;
-  if (path_length(s) > 0.0)
-    cap.speed = f / 60000.0;  // mm/min → m/s
-  else
-    cap.turn_rate = radians(f) / 60.0;  // a move that only turns: F in degrees a minute
-  return cap;
-}
-
-// How far along a run the distance measure of each piece reaches: its start and end.
-struct Span {
-  double begin = 0.0, end = 0.0;
-};
-
-// The lowest of `limit(j)` over the pieces within `reach` of piece k, behind and ahead.
-template <typename Limit>
-double lowest_near(const std::vector<Span>& spans, std::size_t k, double reach, Limit limit) {
-  double lowest = limit(k);
-  for (std::size_t j = k; j-- > 0 && spans[j].end >= spans[k].begin - reach;)
-    lowest = std::min(lowest, limit(j));
-  for (std::size_t j = k + 1; j < spans.size() && spans[j].begin <= spans[k].end + reach; ++j)
-    lowest = std::min(lowest, limit(j));
-  return lowest;
-}
-
-// The smoothed motion lags the plan by up to the smoothing time τ (trajectory/
-// time_optimal_feed.hpp, "feed_segments"): its speed at a point is the plan's average over the
-// last τ. So each piece's cap is lowered to the lowest cap within the distance the fastest cap
-// covers in τ, behind and ahead: then the smoothed feed stays within every piece's own cap (the
-// rule continuous_path.hpp follows for the programmed feed).
-void lower_caps_near_lower_ones(const std::vector<Segment>& run, std::vector<FeedCap>& caps,
-                                double smoothing_time) {
-  std::vector<Span> along(run.size()), turning(run.size());
-  double fastest = 0.0, fastest_turn = 0.0, at = 0.0, angle = 0.0;
-  for (std::size_t k = 0; k < run.size(); ++k) {
-    along[k] = {at, at += path_length(run[k])};
-    turning[k] = {angle, angle += std::abs(run[k].end.z() - run[k].start.z())};
-    if (std::isfinite(caps[k].speed)) fastest = std::max(fastest, caps[k].speed);
-    if (std::isfinite(caps[k].turn_rate)) fastest_turn = std::max(fastest_turn, caps[k].turn_rate);
-  }
-  const std::vector<FeedCap> given = caps;
-  for (std::size_t k = 0; k < run.size(); ++k) {
-    caps[k].speed = lowest_near(along, k, fastest * smoothing_time,
-                                [&](std::size_t j) { return given[j].speed; });
-    caps[k].turn_rate = lowest_near(turning, k, fastest_turn * smoothing_time,
-                                    [&](std::size_t j) { return given[j].turn_rate; });
-  }
-}
 
 // The runs of `motion` between stops, each planned as one path within `headroom` (its plan
 // kept in `runs`); segments that do not move (dwells) as they are.
@@ -110,13 +47,13 @@ std::vector<Segment> plan_runs(const std::vector<Segment>& motion, const Program
     caps.clear();
   };
   for (const Segment& s : motion) {
-    if (!moves(s)) {
+    if (!moves_along(s)) {
       flush();
       out.push_back(s);
       continue;
     }
     run.push_back(s);
-    caps.push_back(cap_of(s, program, planning));
+    caps.push_back(feed_cap_of(s, program.block_at(s.source_line), planning));
     if (ends_at_rest(s)) flush();
   }
   flush();

@@ -1,11 +1,26 @@
 #include "archi/program/planned_segments.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <utility>
 
 namespace archi {
 
+template <typename WindowsPlanner>
+PlannedSegments::Planner PlannedSegments::planner_of(WindowsPlanner planner) {
+  auto held = std::make_shared<WindowsPlanner>(std::move(planner));
+  return {[held] { return held->next(); }, [held] { return held->done(); }};
+}
+
 PlannedSegments::PlannedSegments(WindowedPlanner planner, std::size_t total,
+                                 std::function<void(std::span<const Segment>)> sent)
+    : PlannedSegments(planner_of(std::move(planner)), total, std::move(sent)) {}
+
+PlannedSegments::PlannedSegments(WindowedFastestPlanner planner, std::size_t total,
+                                 std::function<void(std::span<const Segment>)> sent)
+    : PlannedSegments(planner_of(std::move(planner)), total, std::move(sent)) {}
+
+PlannedSegments::PlannedSegments(Planner planner, std::size_t total,
                                  std::function<void(std::span<const Segment>)> sent)
     : planner_(std::move(planner)),
       total_(total),

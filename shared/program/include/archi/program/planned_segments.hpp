@@ -1,5 +1,6 @@
 #pragma once
-// A program's segments planned in windows (plan_in_windows.hpp) on a thread of their own while
+// A program's segments planned in windows (plan_in_windows.hpp, or fastest_in_windows.hpp at
+// the time-optimal feed) on a thread of their own while
 // it runs, at most kPlannedAhead segments ahead of those sent: the client's memory stays
 // bounded whatever the program's length, and planning never holds up its heartbeat (archi-ctl
 // run, the console's Program tab). The program was planned once before it started (its
@@ -14,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "archi/program/fastest_in_windows.hpp"
 #include "archi/program/plan_in_windows.hpp"
 #include "archi/protocol/program_feed.hpp"
 
@@ -28,6 +30,8 @@ class PlannedSegments final : public SegmentSource {
   /// taken, in order.
   PlannedSegments(WindowedPlanner planner, std::size_t total,
                   std::function<void(std::span<const Segment>)> sent);
+  PlannedSegments(WindowedFastestPlanner planner, std::size_t total,
+                  std::function<void(std::span<const Segment>)> sent);
   ~PlannedSegments() override;
   PlannedSegments(const PlannedSegments&) = delete;
   PlannedSegments& operator=(const PlannedSegments&) = delete;
@@ -40,9 +44,18 @@ class PlannedSegments final : public SegmentSource {
   std::optional<ProgramError> error() const;
 
  private:
+  /// A planner's next() and done(), whichever it is.
+  struct Planner {
+    std::function<ProgramResult<std::span<const Segment>>()> next;
+    std::function<bool()> done;
+  };
+  template <typename WindowsPlanner>
+  static Planner planner_of(WindowsPlanner planner);
+  PlannedSegments(Planner planner, std::size_t total,
+                  std::function<void(std::span<const Segment>)> sent);
   void plan();
 
-  WindowedPlanner planner_;
+  Planner planner_;
   std::size_t total_;
   std::function<void(std::span<const Segment>)> sent_;
   mutable std::mutex mutex_;
