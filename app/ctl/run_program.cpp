@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "archi/program/fastest_program.hpp"
+#include "archi/program/fastest_in_windows.hpp"
 #include "archi/program/plan_in_windows.hpp"
 #include "archi/program/plan_program.hpp"
 #include "archi/program/planned_segments.hpp"
@@ -263,56 +263,15 @@ int run_planned(CoreClient& core, const RunRequest& request, const RunPlan& plan
   return follow(core, feed, planned, progress, interrupt, plan.end, sent_at);
 }
 
-}  // namespace
-
-int run_program(CoreClient& core, const RunRequest& request) {
-  // In the core's work coordinates, within the drives' limits as the core will check them (its
-  // strategy and preload).
-  const StatusSnapshot status = core.status();
-  const Pose start = from_wire(status.setpoint);
-  ProgramPlanning planning;
-  planning.path = request.config.path;
-  planning.work_offsets = status.work_offsets;
-  ControlSettings control = request.config.control;
-  control.strategy = status.strategy;
-  control.preload = status.preload;
-  if (request.config.path.feed_planning == FeedPlanning::time_optimal) {
-    // Planned whole: the time-optimal feed plans each run between two stops as one.
-    const ParsedProgram parsed = load_program(request.file);
-    if (!parsed) return refused(request.file, parsed.error());
-    Program whole = parsed.value();
-    if (request.from_line) {
-      ProgramResult<ProgramFromLine> from =
-          program_from_line(whole, *request.from_line, start, status.work_offsets);
-      if (!from) return refused(request.file, from.error());
-      whole = std::move(from).value().program;
-    }
-    const FastestProgram f =
-        fastest_program(whole, start, planning, request.config.machine, control);
-    if (f.planned && !f.verdict.ok) {
-      std::cerr << "archi-ctl: " << request.file.string()
-                << ": no time-optimal feed passes the plan check: " << f.verdict.reason << "\n";
-      return kRefused;
-    }
-    if (!f.planned) return refused(request.file, f.planned.error());
-    const PlannedMotion& motion = *f.planned;
-    const RunPlan plan{motion.segments.size(), motion.duration(), motion.end, true};
-    RunProgress progress(plan.segments, plan.duration, ctl::ProgramText(request.file));
-    progress.sent(motion.segments);
-    ProgramFeed feed(motion.segments);
-    return run_planned(core, request, plan, feed, nullptr, progress);
-  }
-  // Planned in windows (plan_in_windows.hpp), within the drives' limits: once through to the
-  // end before anything moves (its errors, its length, time and end), then again while it runs.
-  const LimitCheck limits{request.config.machine, control, {}};
-  auto planner = [&]() -> ProgramResult<WindowedPlanner> {
-    ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets);
-    if (!source) return source.error();
-    return WindowedPlanner(std::move(source).value(), start, planning, limits);
-  };
+/// Plans the program with the planners `planner()` makes: once through to the end before
+/// anything moves (its errors, its length, time and end; at the time-optimal feed, its plan
+/// check), then again while it runs.
+template <typename MakePlanner>
+int run_in_windows(CoreClient& core, const RunRequest& request, bool fastest,
+                   const MakePlanner& planner) {
   RunPlan plan;
   {
-    ProgramResult<WindowedPlanner> first = planner();
+    auto first = planner();
     if (!first) return refused(request.file, first.error());
     // A long program takes a while (about 100 s for 10⁶ lines): how far it has come.
     LiveLine live(isatty(STDOUT_FILENO) == 1);
@@ -333,15 +292,50 @@ int run_program(CoreClient& core, const RunRequest& request) {
       live.show(checking.str());
     }
     live.clear();
-    plan = {first->committed(), first->duration(), first->end(), false};
+    if (fastest && !first->verdict().ok) {
+      std::cerr << "archi-ctl: " << request.file.string()
+                << ": no time-optimal feed passes the plan check: " << first->verdict().reason
+                << "\n";
+      return kRefused;
+    }
+    plan = {first->committed(), first->duration(), first->end(), fastest};
   }
-  ProgramResult<WindowedPlanner> again = planner();
+  auto again = planner();
   if (!again) return refused(request.file, again.error());
   RunProgress progress(plan.segments, plan.duration, ctl::ProgramText(request.file));
   PlannedSegments segments(std::move(again).value(), plan.segments,
                            [&](std::span<const Segment> part) { progress.sent(part); });
   ProgramFeed feed(segments);
   return run_planned(core, request, plan, feed, &segments, progress);
+}
+
+}  // namespace
+
+int run_program(CoreClient& core, const RunRequest& request) {
+  // In the core's work coordinates, within the drives' limits as the core will check them (its
+  // strategy and preload).
+  const StatusSnapshot status = core.status();
+  const Pose start = from_wire(status.setpoint);
+  ProgramPlanning planning;
+  planning.path = request.config.path;
+  planning.work_offsets = status.work_offsets;
+  ControlSettings control = request.config.control;
+  control.strategy = status.strategy;
+  control.preload = status.preload;
+  // Planned in windows within the drives' limits, from the file line by line: at the
+  // programmed feed (plan_in_windows.hpp) or at the time-optimal feed (fastest_in_windows.hpp).
+  const LimitCheck limits{request.config.machine, control, {}};
+  if (request.config.path.feed_planning == FeedPlanning::time_optimal)
+    return run_in_windows(core, request, true, [&]() -> ProgramResult<WindowedFastestPlanner> {
+      ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets);
+      if (!source) return source.error();
+      return WindowedFastestPlanner(std::move(source).value(), start, planning, limits);
+    });
+  return run_in_windows(core, request, false, [&]() -> ProgramResult<WindowedPlanner> {
+    ProgramResult<BlockSource> source = blocks_to_run(request, start, status.work_offsets);
+    if (!source) return source.error();
+    return WindowedPlanner(std::move(source).value(), start, planning, limits);
+  });
 }
 
 }  // namespace archi::ctl

@@ -2,9 +2,11 @@
 // of a program file: read line by line and planned in windows within the default machine's
 // limits (plan_in_windows.hpp), the segments counted and dropped, as archi-ctl's first pass
 // does; or, with --whole, parsed whole and planned whole (plan_within_limits.hpp), as before.
+// With --fastest, at the time-optimal feed: in windows (fastest_in_windows.hpp), or with
+// --whole too, parsed whole and planned whole (fastest_program.hpp).
 // Development tooling, not a test: generate the programs with
 //   python3 resources/programs/make-cam-contour.py --rounds 1000 > /tmp/cam-1e6.ngc
-// and run: archi-plan-memory /tmp/cam-1e6.ngc [--whole]
+// and run: archi-plan-memory /tmp/cam-1e6.ngc [--whole] [--fastest]
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +15,8 @@
 #include <string_view>
 
 #include "archi/config/machine_config.hpp"
+#include "archi/program/fastest_in_windows.hpp"
+#include "archi/program/fastest_program.hpp"
 #include "archi/program/plan_in_windows.hpp"
 #include "archi/program/plan_within_limits.hpp"
 
@@ -35,11 +39,17 @@ int fail(const archi::ProgramError& e) {
 
 int main(int argc, char** argv) {
   using namespace archi;
-  if (argc < 2 || (argc == 3 && std::string_view(argv[2]) != "--whole") || argc > 3) {
-    std::cerr << "usage: archi-plan-memory PROGRAM.ngc [--whole]\n";
+  bool whole = false, fastest = false, known = argc >= 2;
+  for (int i = 2; i < argc; ++i) {
+    const std::string_view option(argv[i]);
+    whole = whole || option == "--whole";
+    fastest = fastest || option == "--fastest";
+    known = known && (option == "--whole" || option == "--fastest");
+  }
+  if (!known) {
+    std::cerr << "usage: archi-plan-memory PROGRAM.ngc [--whole] [--fastest]\n";
     return 2;
   }
-  const bool whole = argc == 3;
   const MachineConfig config;
   ProgramPlanning planning;
   planning.path = config.path;
@@ -47,7 +57,27 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t segments = 0, windows = 0, blocks = 0;
   bool ok = true;
-  if (whole) {
+  if (whole && fastest) {
+    const ParsedProgram program = load_program(argv[1]);
+    if (!program) return fail(program.error());
+    blocks = program->blocks.size();
+    const FastestProgram plan =
+        fastest_program(*program, start, planning, config.machine, config.control);
+    if (!plan.planned) return fail(plan.planned.error());
+    segments = plan.planned->segments.size();
+    ok = plan.verdict.ok;
+  } else if (fastest) {
+    ProgramResult<BlockSource> source = read_blocks(argv[1]);
+    if (!source) return fail(source.error());
+    WindowedFastestPlanner planner(std::move(source).value(), start, planning,
+                                   LimitCheck{config.machine, config.control, {}});
+    while (!planner.done())
+      if (const auto part = planner.next(); !part) return fail(part.error());
+    segments = planner.committed();
+    windows = planner.windows();
+    blocks = planner.most_blocks();
+    ok = planner.verdict().ok;
+  } else if (whole) {
     const ParsedProgram program = load_program(argv[1]);
     if (!program) return fail(program.error());
     blocks = program->blocks.size();
@@ -70,8 +100,8 @@ int main(int argc, char** argv) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s %s: %zu segments%s, %zu %s, plan check %s, %.1f s, peak RSS %.1f MB\n",
-              whole ? "whole" : "windowed", argv[1], segments,
+  std::printf("%s%s %s: %zu segments%s, %zu %s, plan check %s, %.1f s, peak RSS %.1f MB\n",
+              whole ? "whole" : "windowed", fastest ? " time-optimal" : "", argv[1], segments,
               whole ? "" : (" in " + std::to_string(windows) + " windows").c_str(), blocks,
               whole ? "blocks" : "blocks held at most", ok ? "passed" : "refused", seconds,
               static_cast<double>(peak_resident_kb()) / 1024.0);

@@ -1,7 +1,8 @@
 // archi-bench, program part: the continuous-path planner's throughput on the densest contour
 // issue #13 names (chords of 0.05 mm), against the rate the core consumes them at 12 m/min
 // (0.2 m/s / 0.05 mm = 4000 chords per second), the plan check of the blended result, and the
-// same contour at the time-optimal feed; and planned in windows (archi-ctl run's planning).
+// same contour at the time-optimal feed; and planned in windows (archi-ctl run's planning), at
+// its feed and at the time-optimal feed.
 // Run: archi-bench --benchmark_filter='Contour' (BM_PlanThetaContour: moves where θ turns, at
 // tangent joins and at corners).
 #include <benchmark/benchmark.h>
@@ -10,6 +11,7 @@
 
 #include "archi/config/machine_config.hpp"
 #include "archi/motion/plan_check.hpp"
+#include "archi/program/fastest_in_windows.hpp"
 #include "archi/program/fastest_program.hpp"
 #include "archi/program/plan_in_windows.hpp"
 #include "archi/program/plan_program.hpp"
@@ -145,9 +147,40 @@ void BM_FastestDenseContour(benchmark::State& state) {
   state.SetItemsProcessed(
       static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
   state.counters["segments"] = static_cast<double>(segments);
+  state.counters["segments_per_s"] = benchmark::Counter(
+      static_cast<double>(segments), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["motion_s"] = motion;
 }
 BENCHMARK(BM_FastestDenseContour)->Unit(benchmark::kMillisecond);
+
+// The same at the time-optimal feed in windows (fastest_in_windows.hpp, archi-ctl run's
+// planning): each window planned with its lead-in and look-ahead, and its committed part
+// checked as the core checks it (fastest_program checks the whole once too).
+void BM_FastestDenseContourInWindows(benchmark::State& state) {
+  const MachineConfig config;
+  const Program& program = dense_contour();
+  ProgramPlanning planning;
+  planning.path = config.path;
+  std::size_t segments = 0, windows = 0;
+  double motion = 0.0;
+  for (auto _ : state) {
+    WindowedFastestPlanner planner(blocks_of(program), Pose(1.15, -0.55, 0.0), planning,
+                                   LimitCheck{config.machine, config.control, {}});
+    while (!planner.done()) benchmark::DoNotOptimize(planner.next().ok());
+    segments = planner.committed();
+    windows = planner.windows();
+    motion = planner.duration();
+  }
+  const auto chords = static_cast<double>(program.blocks.size() - 3);
+  state.SetItemsProcessed(
+      static_cast<std::int64_t>(static_cast<double>(state.iterations()) * chords));
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["segments_per_s"] = benchmark::Counter(
+      static_cast<double>(segments), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["windows"] = static_cast<double>(windows);
+  state.counters["motion_s"] = motion;
+}
+BENCHMARK(BM_FastestDenseContourInWindows)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace archi
