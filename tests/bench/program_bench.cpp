@@ -163,12 +163,14 @@ void BM_FastestDenseContourInWindows(benchmark::State& state) {
   planning.path = config.path;
   std::size_t segments = 0, windows = 0;
   double motion = 0.0;
+  int replans = 0;
   for (auto _ : state) {
     WindowedFastestPlanner planner(blocks_of(program), Pose(1.15, -0.55, 0.0), planning,
                                    LimitCheck{config.machine, config.control, {}});
     while (!planner.done()) benchmark::DoNotOptimize(planner.next().ok());
     segments = planner.committed();
     windows = planner.windows();
+    replans = planner.replans();
     motion = planner.duration();
   }
   const auto chords = static_cast<double>(program.blocks.size() - 3);
@@ -178,6 +180,7 @@ void BM_FastestDenseContourInWindows(benchmark::State& state) {
   state.counters["segments_per_s"] = benchmark::Counter(
       static_cast<double>(segments), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["windows"] = static_cast<double>(windows);
+  state.counters["replans"] = replans;
   state.counters["motion_s"] = motion;
 }
 BENCHMARK(BM_FastestDenseContourInWindows)->Unit(benchmark::kMillisecond);

@@ -23,6 +23,13 @@ const double kGridLength = FeedPlanOptions{}.intervals * 1e-3;
 /// s: a cut falls after a segment the motion takes longer than this to pass, so that
 /// chain_feed_segments ends a piece exactly at its end (it merges ends closer than 1 µs).
 constexpr double kCutTime = 1e-4;
+/// s: a window's plan longer than this has come to rest inside it, where no feed but 0 keeps
+/// the limits (its pieces, one each 2 ms, would not fit in memory): planned again with a
+/// longer look-ahead, or refused with the run's end in the window.
+constexpr double kLongestWindow = 1e5;
+/// A window starts and ends at rest only on a segment at least this share of its mean length:
+/// not in a blend of a few µm between two moves, where a rest can ask for a rest inside.
+constexpr double kRestShare = 0.5;
 /// The back-off of fastest_within_check: the force headroom lowered by 2 % of the limit per
 /// try, the speed headroom by half that, up to four times.
 constexpr int kHeadroomTries = 5;
@@ -133,6 +140,20 @@ std::optional<ProgramError> WindowedFastestPlanner::fill_run(std::size_t count) 
   return std::nullopt;
 }
 
+ProgramError WindowedFastestPlanner::rest_inside(const FeedPlan& plan) const {
+  return {std::max(0, run_.front().source_line), 0,
+          "time-optimal feed: the plan of lines " + std::to_string(run_.front().source_line) +
+              " to " + std::to_string(run_.back().source_line) + " comes to rest inside a run (" +
+              std::to_string(plan.duration) +
+              " s); stop the motion there (G61) or blend it wider (G64 P)"};
+}
+
+bool WindowedFastestPlanner::rests_well(std::size_t k) const {
+  double length = 0.0;
+  for (const Segment& s : run_) length += measure(s);
+  return measure(run_[k]) >= kRestShare * length / static_cast<double>(run_.size());
+}
+
 ProgramResult<std::vector<Segment>> WindowedFastestPlanner::plan_window(FeedPlan& plan) {
   std::vector<FeedCap> caps = caps_;
   lower_caps_near_lower_ones(run_, caps, planning_.path.smoothing_time);
@@ -140,6 +161,7 @@ ProgramResult<std::vector<Segment>> WindowedFastestPlanner::plan_window(FeedPlan
   options.smoothing_time = planning_.path.smoothing_time;
   try {
     plan = plan_time_optimal_chain(limits_.machine, run_, caps, options);
+    if (!(plan.duration < kLongestWindow)) return std::vector<Segment>{};  // rests inside
     return chain_feed_segments(run_, plan, planning_.path.smoothing_time);
   } catch (const FeedPlanError& e) {
     return ProgramError{std::max(0, run_.front().source_line), 0,
@@ -223,28 +245,46 @@ ProgramResult<std::span<const Segment>> WindowedFastestPlanner::next() {
   Reach reach;
   for (int tries = 0;; ++tries) {
     if (auto e = fill_run(commit_from_ + sizes_.committed_segments + look_ahead_)) return *e;
+    while (!run_closed_ && !rests_well(run_.size() - 1))
+      if (auto e = fill_run(run_.size() + 1)) return *e;
     timed = plan_window(plan);
     if (!timed) return timed.error();
     if (tries > 0) ++replans_;
+    if (!(plan.duration < kLongestWindow)) {
+      // At rest inside: where the whole run does not, a longer look-ahead does not either.
+      if (run_closed_) return rest_inside(plan);
+      look_ahead_ *= 2;
+      continue;
+    }
     reach = context_reach(plan);
     commit_end = run_.size();
     if (run_closed_) break;  // the run's end is in the window: all of it is committed
-    commit_end = std::min(commit_from_ + sizes_.committed_segments, run_.size());
-    while (commit_end < run_.size() && measure(run_[commit_end - 1]) < kCutTime * reach.fastest)
-      ++commit_end;
-    double ahead = 0.0, length = 0.0;
-    for (std::size_t k = commit_end; k < run_.size(); ++k) ahead += measure(run_[k]);
+    // The latest cut, up to committed_segments on, whose look-ahead reaches R: a window
+    // whose look-ahead falls short commits less rather than being planned again.
+    double length = 0.0;
     for (const Segment& seg : run_) length += measure(seg);
-    if (run_.size() - commit_end >= sizes_.context_segments && ahead >= reach.distance &&
-        length >= kGridLength)
-      break;
-    // At least twice as many, and as many as the window's mean segment length asks for.
+    const std::size_t most = std::min(commit_from_ + sizes_.committed_segments, run_.size());
+    double ahead = 0.0;
+    for (std::size_t k = most; k < run_.size(); ++k) ahead += measure(run_[k]);
+    commit_end = 0;
+    for (std::size_t cut = most; cut > commit_from_ && length >= kGridLength;
+         ahead += measure(run_[--cut])) {
+      if (run_.size() - cut >= sizes_.context_segments && ahead >= reach.distance &&
+          measure(run_[cut - 1]) >= kCutTime * reach.fastest) {
+        commit_end = cut;
+        break;
+      }
+    }
+    // The next windows' look-ahead: at least as many segments as R asks at the window's mean
+    // segment length; and where this one commits nothing, at least twice as many.
     const double per_segment = length / static_cast<double>(run_.size());
-    look_ahead_ =
-        std::max(2 * look_ahead_,
-                 per_segment > 0.0
-                     ? static_cast<std::size_t>(kLookAheadSlack * reach.distance / per_segment) + 1
-                     : std::size_t{0});
+    const std::size_t asked =
+        per_segment > 0.0
+            ? static_cast<std::size_t>(kLookAheadSlack * reach.distance / per_segment) + 1
+            : std::size_t{0};
+    look_ahead_ = std::max({look_ahead_, asked, sizes_.context_segments});
+    if (commit_end > commit_from_) break;
+    look_ahead_ *= 2;
   }
   const bool run_end = commit_end == run_.size();
   bool program_end = false;
@@ -274,6 +314,7 @@ ProgramResult<std::span<const Segment>> WindowedFastestPlanner::next() {
       headroom_.speed -= kHeadroomStep / 2.0;
       timed = plan_window(plan);
       if (!timed) return timed.error();
+      if (!(plan.duration < kLongestWindow)) return rest_inside(plan);
       ++replans_;
       continue;
     }
@@ -294,7 +335,7 @@ ProgramResult<std::span<const Segment>> WindowedFastestPlanner::next() {
   double behind = 0.0;
   for (std::size_t k = commit_end; k-- > 0;) {
     behind += measure(run_[k]);
-    if (commit_end - k >= sizes_.context_segments && behind >= reach.distance) {
+    if (commit_end - k >= sizes_.context_segments && behind >= reach.distance && rests_well(k)) {
       start = k;
       break;
     }

@@ -30,10 +30,14 @@
 // So R = 2 (v_max² / (2 a) + 3 v_max τ), v_max the fastest the window's plan runs, and at
 // least FastestWindowSizes::context_segments segments; and a window is at least 0.2 m long
 // (FeedPlanOptions::intervals mm), so that its grid is the whole run's, one interval a
-// millimetre of each segment and at least two. A window whose look-ahead reaches less
-// than R is planned again with more of the run. A window is cut only after a segment that the
-// motion takes more than kCutTime to pass, where chain_feed_segments always ends a piece; the
-// next window starts from the end of the piece last committed, exactly.
+// millimetre of each segment and at least two. A window commits up to the latest cut whose
+// look-ahead reaches R; one that can commit nothing is planned again with more of the run. A window
+// starts and ends at rest only on a segment of at least half its mean length, never in a
+// blend of a few µm; a window whose plan comes to rest inside it (over 1e5 s) where the
+// run goes on is planned again with a longer look-ahead (a rest at its end can ask for one). A
+// window is cut only after a segment that the motion takes more than kCutTime to pass, where
+// chain_feed_segments always ends a piece; the next window starts from the end of the piece last
+// committed, exactly.
 //
 // Within the drives' limits, each window's committed part is checked as the core checks it
 // (open-ended but at the program's end, from the end of the last piece committed). A refusal
@@ -97,7 +101,12 @@ class WindowedFastestPlanner {
   /// The next path segment into incoming_, planning the path's next window when it is empty;
   /// false after the program's last.
   ProgramResult<bool> pull();
-  /// The window's plan: run_ as one chain within headroom_.
+  /// The error of a window whose plan comes to rest inside it (kLongestWindow).
+  ProgramError rest_inside(const FeedPlan& plan) const;
+  /// run_[k] is long enough for the window to start or end at rest on it (kRestShare).
+  bool rests_well(std::size_t k) const;
+  /// The window's plan: run_ as one chain within headroom_, its pieces (none where the plan
+  /// comes to rest inside it, plan.duration over kLongestWindow).
   ProgramResult<std::vector<Segment>> plan_window(FeedPlan& plan);
   /// How far the lead-in and the look-ahead must reach (R, m of the chain's measure) and the
   /// fastest the window runs (v_max, m/s), from its `plan`; a updated from it.
@@ -117,8 +126,7 @@ class WindowedFastestPlanner {
   FastestWindowSizes sizes_;
   FeedHeadroom headroom_;
   std::deque<PathPiece> incoming_;  ///< planned by path_, not yet in the run
-  bool path_done_ = false;
-  std::vector<Segment> run_;  ///< the window's chain, from its lead-in on
+  std::vector<Segment> run_;        ///< the window's chain, from its lead-in on
   std::vector<FeedCap> caps_;
   std::size_t commit_from_ = 0;  ///< index in run_ of the first segment not yet committed
   bool run_closed_ = false;      ///< run_ holds the run's last segment
