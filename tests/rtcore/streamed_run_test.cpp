@@ -116,6 +116,34 @@ TEST(StreamedRun, ArchiCtlRunsA100kSegmentContourAtItsFeedWithinTheTolerance) {
             << " samples, none lost\n";
 }
 
+// The time-optimal feed planned in windows from the file (fastest_in_windows.hpp): a program
+// longer than the core's queue streamed at it, to its end on the circle, without a fault. It
+// may hold: the windows plan fewer segments a second than 0.05 mm chords at 12 m/min ask.
+TEST(StreamedRun, ArchiCtlStreamsALongProgramAtTheTimeOptimalFeed) {
+  const std::string shm = test::unique_shm_name();
+  auto core = test::start_core(shm);
+  CoreClient watcher = test::connect_when_up(shm);
+  ASSERT_EQ(test::ctl(shm, {"enable"}).first, 0);
+  const test::TempFile program(test::program_of(circle_turns(0.05, 2), 12000.0, "G64 P0.02"),
+                               ".ngc");
+  test::Process run(test::binary("archi-ctl"),
+                    {"--shm-name", shm, "run", program.path(), "--feed", "time-optimal"});
+  const std::optional<int> rc = run.wait(120s);
+  const std::string out = run.output();
+  EXPECT_EQ(rc.value_or(-1), 0) << out;
+  EXPECT_NE(out.find("of the time-optimal feed"), std::string::npos) << out;
+  EXPECT_NE(out.find("streamed in"), std::string::npos) << out;
+  const std::size_t at = out.find("running ");
+  const std::size_t n =
+      at == std::string::npos ? 0 : std::stoul(out.substr(out.find(": ", at) + 2));
+  EXPECT_GT(n, kProgramCapacity) << out;
+  const StatusSnapshot st = watcher.status();
+  EXPECT_EQ(st.fault, FaultCode::none) << st.fault_message();
+  EXPECT_LT(std::abs((from_wire(st.setpoint).head<2>() - kCentre).norm() - kRadius), 1e-6)
+      << "it ends on the circle";
+  std::cout << "[measured] " << out;
+}
+
 TEST(StreamedRun, AClientTooSlowForTheProgramMakesItHoldNeverFault) {
   const MachineConfig config = load_machine_config(ARCHI_SOURCE_DIR "/resources/archi.toml");
   const std::string shm = test::unique_shm_name();
