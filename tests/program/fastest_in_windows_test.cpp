@@ -183,11 +183,28 @@ std::string cam_contour(int rounds) {
   return p.str();
 }
 
+/// A contour of `rounds` laps of a 30 mm circle in 0.15 mm chords at `feed_mm_per_min`: one
+/// run of about 1250 segments a lap.
+Program laps(int rounds, double feed_mm_per_min) {
+  const std::vector<Eigen::Vector2d> lap = test::contour(30.0, 0.15, false);
+  std::ostringstream p;
+  p.precision(10);
+  p << "G17 G21 G90 G64\nG0 X" << lap[0].x() * 1e3 << " Y" << lap[0].y() * 1e3 << " C0\nG1 F"
+    << feed_mm_per_min << "\n";
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t k = 1; k < lap.size(); ++k)
+      p << "X" << lap[k].x() * 1e3 << " Y" << lap[k].y() * 1e3 << "\n";
+  p << "M2\n";
+  return parsed(p.str());
+}
+
 TEST(FastestInWindows, TheDenseCamContourIsTheWholePlan) {
   const ParsedProgram program = load_program(kPrograms / "cam-contour.ngc");
   ASSERT_TRUE(program.ok());
   expect_same_as_whole("cam-contour.ngc", *program);
   expect_same_as_whole("cam-contour.ngc 3 times round", parsed(cam_contour(3)));
+  // At 0.2 m/s the stopping distance and the smoothing's reach are 50 chords and more.
+  expect_same_as_whole("30 mm circle at F12000, 2 laps", laps(2, 12000.0));
 }
 
 TEST(FastestInWindows, ProgramsWithStopsCornersAndDwellsAreTheWholePlan) {
@@ -228,20 +245,6 @@ TEST(FastestInWindows, ALineOutOfReachIsRefusedOnItsLine) {
   EXPECT_EQ(w.segments[static_cast<std::size_t>(w.verdict.segment)].source_line, 3);
 }
 
-/// A contour of `rounds` laps of a 30 mm circle in 0.15 mm chords: one run of about 1250
-/// segments a lap.
-Program laps(int rounds) {
-  const std::vector<Eigen::Vector2d> lap = test::contour(30.0, 0.15, false);
-  std::ostringstream p;
-  p.precision(10);
-  p << "G17 G21 G90 G64\nG0 X" << lap[0].x() * 1e3 << " Y" << lap[0].y() * 1e3 << " C0\nG1 F3000\n";
-  for (int r = 0; r < rounds; ++r)
-    for (std::size_t k = 1; k < lap.size(); ++k)
-      p << "X" << lap[k].x() * 1e3 << " Y" << lap[k].y() * 1e3 << "\n";
-  p << "M2\n";
-  return parsed(p.str());
-}
-
 // Four times the laps, the same segments held at most: the window, not the program.
 TEST(FastestInWindows, TheSegmentsHeldDoNotGrowWithTheProgram) {
   const MachineConfig config;
@@ -250,8 +253,8 @@ TEST(FastestInWindows, TheSegmentsHeldDoNotGrowWithTheProgram) {
   FastestWindowSizes sizes;
   sizes.committed_segments = 500;
   sizes.path.committed_blocks = 256;
-  const Windowed two = fastest_in_windows(laps(2), planning, config, sizes);
-  const Windowed eight = fastest_in_windows(laps(8), planning, config, sizes);
+  const Windowed two = fastest_in_windows(laps(2, 3000.0), planning, config, sizes);
+  const Windowed eight = fastest_in_windows(laps(8, 3000.0), planning, config, sizes);
   EXPECT_TRUE(eight.verdict.ok) << eight.verdict.reason;
   std::printf("laps: 2 in %zu windows, %zu segments held; 8 in %zu, %zu held\n", two.windows,
               two.most_segments, eight.windows, eight.most_segments);
