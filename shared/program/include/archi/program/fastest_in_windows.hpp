@@ -23,7 +23,10 @@
 //     by the acceleration distance v_max² / (2 a).
 //   * a is measured on the plans themselves, the lowest seen: the mean deceleration of each
 //     window's final braking to rest (from the last point where ṡ stops rising backwards),
-//     v_b² / (2 d_b), and the mean acceleration of its start from rest, v_a² / (2 d_a).
+//     v_b² / (2 d_b), and the mean acceleration of its start from rest, v_a² / (2 d_a). It
+//     is an estimate, not a bound (braking at v_max on a curve leaves less than the mean):
+//     the factor 2 on R covers that, and the tests against the whole plan check it (a
+//     look-ahead and lead-in without R fail them by up to 0.1 m/s).
 //   * the smoothing over τ (chain_feed_segments) reaches back τ in time, the second plan's caps
 //     near dips reach τ either side, and the caps' lowering reaches τ · F_max (feed_caps.hpp):
 //     3 v_max τ in all.
@@ -35,7 +38,7 @@
 // starts and ends at rest only on a segment of at least half its mean length, never in a
 // blend of a few µm; a window whose plan comes to rest inside it (over 1e5 s) where the
 // run goes on is planned again with a longer look-ahead (a rest at its end can ask for one). A
-// window is cut only after a segment that the motion takes more than kCutTime to pass, where
+// window is cut only after a segment that the motion takes more than 100 µs to pass, where
 // chain_feed_segments always ends a piece; the next window starts from the end of the piece last
 // committed, exactly.
 //
