@@ -34,11 +34,10 @@ const Pose kHome(1.15, -0.55, 0.0);
 /// from the window's start, not the run's: the LPs of TOPP-RA round differently, and the
 /// quintic pieces between knots placed elsewhere follow the same smoothed feed to within
 /// their own interpolation error (about 1e-7 of the speed at 2 ms knots).
-constexpr double kSameTime = 1e-6;       ///< s: where a line ends, and the motion's end
-constexpr double kSameSpeed = 1e-5;      ///< m/s at a line's end (the core's join: 1e-4)
-constexpr double kSamePose = 1e-9;       ///< m and rad: a line's end
-constexpr double kSamePeak = 1e-3;       ///< of the peak drive speed and forces
-constexpr double kLineEndSearch = 1e-9;  ///< m: a piece ends at a path segment's end
+constexpr double kSameTime = 1e-6;   ///< s: where a line ends, and the motion's end
+constexpr double kSameSpeed = 1e-5;  ///< m/s at a line's end (the core's join: 1e-4)
+constexpr double kSamePose = 1e-9;   ///< m and rad: a line's end
+constexpr double kSamePeak = 1e-3;   ///< of the peak drive speed and forces
 
 struct Windowed {
   std::vector<Segment> segments;
