@@ -197,11 +197,18 @@ Program laps(int rounds, double feed_mm_per_min) {
   return parsed(p.str());
 }
 
+// Three tests, not one, so that CTest runs them side by side.
 TEST(FastestInWindows, TheDenseCamContourIsTheWholePlan) {
   const ParsedProgram program = load_program(kPrograms / "cam-contour.ngc");
   ASSERT_TRUE(program.ok());
   expect_same_as_whole("cam-contour.ngc", *program);
+}
+
+TEST(FastestInWindows, TheDenseCamContourThreeTimesRoundIsTheWholePlan) {
   expect_same_as_whole("cam-contour.ngc 3 times round", parsed(cam_contour(3)));
+}
+
+TEST(FastestInWindows, AFastCircleWhoseStoppingDistanceSpansManyChordsIsTheWholePlan) {
   // At 0.2 m/s the stopping distance and the smoothing's reach are 50 chords and more.
   expect_same_as_whole("30 mm circle at F12000, 2 laps", laps(2, 12000.0));
 }
