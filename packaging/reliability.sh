@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # ARCHI's reliability runs, beyond the CI suite's optimised build:
 #
-#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) on the
-#                                             labels threads and reliability, preset tsan
-#                                             (ThreadSanitizer) on the label threads
+#   packaging/reliability.sh sanitizers       CI's plan: preset asan (ASan + UBSan) and preset
+#                                             tsan (ThreadSanitizer) on the label threads
 #   packaging/reliability.sh sanitizers-full  every test without the GUI under ASan + UBSan
-#                                             (unit too), threads, process and reliability
-#                                             under TSan
+#                                             (unit, threads, process, reliability), threads,
+#                                             process and reliability under TSan
 #   packaging/reliability.sh fuzz [SECONDS]   each libFuzzer target for SECONDS (30), side by
 #                                             side, built in the asan tree (clang)
 #   packaging/reliability.sh soak [SECONDS]   archi-soak for SECONDS (120), build/reliability
@@ -23,18 +22,15 @@ die() { printf '[reliability] ERROR: %s\n' "$*" >&2; exit 1; }
 export QT_QPA_PLATFORM=${QT_QPA_PLATFORM:-offscreen}
 
 # The sanitizer options are in the test presets (CMakePresets.json). The single-threaded maths
-# has no race for TSan to find, so TSan never runs the `unit` label. CI runs ASan + UBSan on the
-# labels threads (the protocol, the core tick by tick, the planning thread) and reliability
-# (real processes: faults, bad input, ownership, stopping, strategy changes, a 30 s soak of
-# random programs, moves and e-stops), where the product's code meets what it does not expect,
-# and TSan on threads: the threads a core runs (loop, planner, main) and the protocol's two
-# ends are all in one process there, where TSan sees both sides. In a real process TSan sees
-# the core's own threads only, never the other end of the shared memory, and that run took
-# 3 of CI's minutes with its build.
-# The `unit` label (the maths and parsers one call at a time; the parsers are fuzzed under ASan
-# too) took 4 of CI's 58 minutes under ASan, its build as long again, and the `process` label
-# runs the core on ordinary paths (14 minutes under both): `sanitizers-full` runs them all,
-# before a release.
+# has no race for TSan to find, so TSan never runs the `unit` label. CI runs ASan + UBSan and
+# TSan on the label threads: the protocol's two ends, the core tick by tick (every command,
+# stop and fault path of its state machine, streaming, strategy changes) and the planning
+# thread, all in one process, where TSan sees both sides of the shared memory (in a real
+# process it sees the core's own threads only). The parsers that take outside input are fuzzed
+# under ASan + UBSan (`fuzz`). The real processes under ASan (the labels process and
+# reliability: faults, bad input, ownership, stopping, a 30 s soak, 111 s and their build about
+# 40 s more) and the `unit` label are `sanitizers-full`'s, before a release: CI keeps within
+# 25 minutes on a new 2-core machine without them, and runs both labels on the optimised build.
 build() {  # build PRESET TARGET...: configures the preset's tree and builds the targets
   local preset=$1; shift
   cmake --preset "$preset" > /dev/null
@@ -42,11 +38,10 @@ build() {  # build PRESET TARGET...: configures the preset's tree and builds the
 }
 
 sanitizers() {
-  step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; labels threads, reliability)"
-  build asan archi_tests_threads archi_tests_reliability
-  step "asan: test the label threads, then reliability (preset asan-realtime)"
+  step "asan: build (AddressSanitizer + UndefinedBehaviorSanitizer; label threads)"
+  build asan archi_tests_threads
+  step "asan: test the label threads"
   ctest --preset asan --output-on-failure --no-tests=error -j2 -L '^threads$' "$@"
-  ctest --preset asan-realtime --output-on-failure --no-tests=error -L '^reliability$' "$@"
   step "tsan: build (ThreadSanitizer; label threads)"
   build tsan archi_tests_threads
   step "tsan: test the label threads"

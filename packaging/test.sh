@@ -7,15 +7,16 @@
 #   2. build, warnings as errors          CMake preset ci (clang)
 #   3. unit tests, 2 at a time; tidy     ctest labels `unit` and `threads`; clang-tidy
 #   4. real processes, one at a time      labels `process` and `reliability` (core, archi-ctl,
-#                                         fault matrix); the 30 s soak of `reliability` runs
-#                                         under ASan only (step 8), step 6 soaks this build
+#                                         fault matrix); the 30 s soak of `reliability` is for
+#                                         ASan (sanitizers-full), step 6 soaks this build
 #   5. the console against a real core    label `console`
 #   6. Debian packages, soak              cpack, lintian, install and start; archi-soak 60 s
 #   7. fuzzers                            libFuzzer, the three parsers side by side for 20 s,
 #                                         built in the asan tree that step 8 completes
 #   8. sanitizers                         ASan + UBSan (UBSan on the product; the test sources
-#                                         at -O1 with ASan only) on the labels threads and
-#                                         reliability, then TSan on threads
+#                                         at -O1 with ASan only), then TSan, on the label
+#                                         threads; the real processes under ASan are
+#                                         `packaging/reliability.sh sanitizers-full`'s
 #
 # Nothing builds beside the steps that run the core: on these virtual machines a compiler at
 # nice 19 still costs the SCHED_FIFO loop grid instants (a recording test counted 6,970 ticks

@@ -8,7 +8,7 @@ include(GoogleTest)
 #   threads      in one process, with threads: the protocol, the core tick by tick
 #   process      real archi-rtcore / archi-ctl processes, run one at a time
 #   reliability  real processes too: faults, bad input, ownership, stopping, the soak; the
-#                ones CI also runs under each sanitizer (packaging/reliability.sh)
+#                ones `packaging/reliability.sh sanitizers-full` also runs under each sanitizer
 #   console      the console's window against a real core
 # unit and threads run in parallel. A target archi_tests_<label> builds the tests of one
 # label with the programs they start.
