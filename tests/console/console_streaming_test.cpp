@@ -165,6 +165,7 @@ TEST_F(Streaming, AStreamThatComesLateHoldsAndTheQueueLineSaysSoAndCountsTheHold
 struct RunMemory {
   long peak_kB = 0, above_kB = 0;
   std::int32_t segments = 0;
+  std::size_t pieces = 0;  ///< the backplot's
 };
 
 TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
@@ -190,7 +191,8 @@ TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
     program = {};
     EXPECT_TRUE(wait_until([&] { return panel->start_button()->isEnabled(); }, timeout_ms))
         << panel->error_text().toStdString();
-    EXPECT_LE(view->program_segments(), kBackplotPieces) << "the backplot is bounded";
+    m.pieces = view->program_segments();
+    EXPECT_LE(m.pieces, kBackplotPieces) << "the backplot is bounded";
     panel->start_button()->click();
     EXPECT_TRUE(wait_until([&] { return status().program == ProgramState::running; }, 20000));
     EXPECT_TRUE(wait_until(
@@ -211,19 +213,23 @@ TEST_F(Streaming, TheConsolesPeakMemoryDoesNotGrowWithTheProgramsLength) {
   const RunMemory longer = run(long_turns, long_text, long_lines);
   std::cout << "[memory] " << shorter.segments << " segments: peak " << shorter.peak_kB << " kB, "
             << shorter.above_kB << " kB above the start; " << longer.segments << " segments: peak "
-            << longer.peak_kB << " kB, " << longer.above_kB << " kB above the start; text "
-            << short_text / 1024 << " and " << long_text / 1024 << " kB, parsed lines "
-            << sizeof(Block) << " B each\n";
+            << longer.peak_kB << " kB, " << longer.above_kB << " kB above the start; backplot "
+            << shorter.pieces << " and " << longer.pieces << " pieces; text " << short_text / 1024
+            << " and " << long_text / 1024 << " kB, parsed lines " << sizeof(Block) << " B each\n";
   ASSERT_GE(longer.segments, 100'000);
   ASSERT_LE(shorter.segments, 15'000);
   // What may grow with the length: the text (with the panel's copy) and its line index, one
-  // offset a line; 8 MB for the allocator's slack: 15.8 MB at 16 turns, where the console grew
-  // 3.9 MB on Dec 25. Not the parsed blocks, sizeof(Block) a line: held whole (as before #13),
-  // the console grew 34 MB and the test failed.
-  const double allowed_kB = (3.0 * static_cast<double>(long_text - short_text) +
-                             static_cast<double>(sizeof(qsizetype) * (long_lines - short_lines))) /
-                                1024.0 +
-                            8192.0;
+  // offset a line; the backplot up to kBackplotPieces, which a long program's reaches before its
+  // pieces are joined (in the check's BackplotPath, the check's result and the view, one
+  // Segment a piece); 8 MB for the allocator's slack: 26 MB at 16 turns, where the console grew
+  // 2.6, 3.2, 3.9, 13.8 and 18.4 MB in five runs on Dec 25. Not the parsed
+  // blocks, sizeof(Block) a line: held whole (as before #13), the console grew 34 MB.
+  const double allowed_kB =
+      (3.0 * static_cast<double>(long_text - short_text) +
+       static_cast<double>(sizeof(qsizetype) * (long_lines - short_lines)) +
+       3.0 * static_cast<double>(sizeof(Segment) * (kBackplotPieces - shorter.pieces))) /
+          1024.0 +
+      8192.0;
   EXPECT_LT(static_cast<double>(longer.above_kB - shorter.above_kB), allowed_kB)
       << "the console holds something per line or per segment: the parsed program whole?";
 }
