@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -35,6 +36,22 @@ int fail(const archi::ProgramError& e) {
   return 1;
 }
 
+/// What a plan counted: segments, windows, blocks (held at most, or the program's), its verdict.
+struct Counts {
+  std::size_t segments = 0, windows = 0, blocks = 0;
+  bool ok = true;
+};
+
+/// Plans what a windowed planner (WindowedPlanner, WindowedFastestPlanner) gives to its end,
+/// each window's segments dropped: its counts, or the first error.
+template <class Planner>
+std::optional<archi::ProgramError> plan_to_end(Planner& planner, Counts& counts) {
+  while (!planner.done())
+    if (const auto part = planner.next(); !part) return part.error();
+  counts = {planner.committed(), planner.windows(), planner.most_blocks(), planner.verdict().ok};
+  return std::nullopt;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,8 +72,8 @@ int main(int argc, char** argv) {
   planning.path = config.path;
   const Pose start(1.15, -0.55, 0.0);
   const auto t0 = std::chrono::steady_clock::now();
-  std::size_t segments = 0, windows = 0, blocks = 0;
-  bool ok = true;
+  Counts counts;
+  auto& [segments, windows, blocks, ok] = counts;
   if (whole && fastest) {
     const ParsedProgram program = load_program(argv[1]);
     if (!program) return fail(program.error());
@@ -71,12 +88,7 @@ int main(int argc, char** argv) {
     if (!source) return fail(source.error());
     WindowedFastestPlanner planner(std::move(source).value(), start, planning,
                                    LimitCheck{config.machine, config.control, {}});
-    while (!planner.done())
-      if (const auto part = planner.next(); !part) return fail(part.error());
-    segments = planner.committed();
-    windows = planner.windows();
-    blocks = planner.most_blocks();
-    ok = planner.verdict().ok;
+    if (const auto error = plan_to_end(planner, counts)) return fail(*error);
   } else if (whole) {
     const ParsedProgram program = load_program(argv[1]);
     if (!program) return fail(program.error());
@@ -91,12 +103,7 @@ int main(int argc, char** argv) {
     if (!source) return fail(source.error());
     WindowedPlanner planner(std::move(source).value(), start, planning,
                             LimitCheck{config.machine, config.control, {}});
-    while (!planner.done())
-      if (const auto part = planner.next(); !part) return fail(part.error());
-    segments = planner.committed();
-    windows = planner.windows();
-    blocks = planner.most_blocks();
-    ok = planner.verdict().ok;
+    if (const auto error = plan_to_end(planner, counts)) return fail(*error);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
