@@ -311,7 +311,7 @@ CheckedProgram check_whole(const ProgramText& text, int line, const Pose& start,
   // its parsed blocks (264 B a line) for as long as this check.
   ProgramCheck whole;
   {
-    const ProgramResult<Program> program = all_blocks(blocks_from_text(text.view()));
+    const ParsedProgram program = parse_program(text.view());
     if (!program) {
       c.error = program.error();
       return c;

@@ -391,7 +391,7 @@ std::function<ProgramCheck()> ProgramPanel::planning_job(const Pose& start) cons
   return [text = program_, line = from_line_, start, config = config_, offsets = offsets_] {
     // The comparison plans the program whole and keeps every segment to simulate: its blocks
     // are parsed whole for it too, and freed when the job ends.
-    const ProgramResult<Program> program = all_blocks(blocks_of(text));
+    const ParsedProgram program = parse_program(text->view());
     if (!program) {
       ProgramCheck c;
       c.error = program.error();
